@@ -1,0 +1,133 @@
+//! Exact conversion of any matrix-spline segment to its cubic Bézier control points, and SVG output.
+//!
+//! Every cubic segment is a cubic Bézier: with `P = [S(0), S(0) + S'(0)/3, S(1) − S'(1)/3, S(1)]`
+//! the Bézier polynomial reproduces `S` exactly. In matrix form the control points are
+//! `B⁻¹·M·K`, where `B` is the Bézier basis matrix, so the conversion is a change of basis
+//! computed once per basis, not a fit.
+
+use crate::basis::{Basis, Matrix4};
+use crate::curve::{Curve, CurveError};
+use crate::reference::apply;
+use glam::DVec4;
+use std::fmt::Write;
+
+/// `B⁻¹` in the memo's row order: row `r` gives control point `P_r` as a combination of the
+/// coefficient rows `(t³, t², t, 1)`: `P0 = d`, `P1 = d + c/3`, `P2 = d + 2c/3 + b/3`, `P3 = a + b + c + d`.
+const BEZIER_INVERSE: Matrix4 = [
+    [0.0, 0.0, 0.0, 1.0],
+    [0.0, 0.0, 1.0 / 3.0, 1.0],
+    [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0],
+    [1.0, 1.0, 1.0, 1.0],
+];
+
+/// The matrix `B⁻¹·M` whose row `r` gives Bézier control point `P_r` as weights of the window's knots.
+pub fn to_bezier_matrix(basis: &Basis) -> Matrix4 {
+    let m = basis.matrix();
+    let mut out = [[0.0; 4]; 4];
+    for (r, row) in out.iter_mut().enumerate() {
+        for (k, x) in row.iter_mut().enumerate() {
+            *x = (0..4).map(|j| BEZIER_INVERSE[r][j] * m[j][k]).sum();
+        }
+    }
+    out
+}
+
+/// The four Bézier control points of every segment of `curve`, in order.
+pub fn curve_to_beziers(curve: &Curve) -> Result<Vec<[DVec4; 4]>, CurveError> {
+    let c = to_bezier_matrix(&curve.basis);
+    let points = curve.control_points()?;
+    let step = curve.basis.step();
+    Ok((0..curve.segment_count()?)
+        .map(|i| {
+            let w = &points[i * step..i * step + 4];
+            c.map(|row| apply(row, w))
+        })
+        .collect())
+}
+
+/// An SVG document drawing each curve as one `<path>` of exact cubic Bézier commands.
+///
+/// Curves are drawn in the `x, y` plane with `y` up (the document flips its `y` axis); the view
+/// box is the control points' bounding box, which contains every curve, with a 5% margin. A segment
+/// that does not start where the previous one ended (a basis that is not C0) starts a new subpath;
+/// a closed curve's path ends with `Z`.
+pub fn to_svg(curves: &[Curve]) -> Result<String, CurveError> {
+    let beziers = curves
+        .iter()
+        .map(curve_to_beziers)
+        .collect::<Result<Vec<_>, _>>()?;
+    let (mut lo, mut hi) = (DVec4::splat(f64::INFINITY), DVec4::splat(f64::NEG_INFINITY));
+    for p in beziers.iter().flatten().flatten() {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    if beziers.iter().all(|b| b.is_empty()) {
+        (lo, hi) = (DVec4::ZERO, DVec4::ONE);
+    }
+    let size = (hi - lo).truncate().truncate().max_element().max(1e-9);
+    let margin = 0.05 * size;
+    let (x0, y0) = (lo.x - margin, lo.y - margin);
+    let (w, h) = (hi.x - lo.x + 2.0 * margin, hi.y - lo.y + 2.0 * margin);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="{x0:?} {:?} {w:?} {h:?}" width="800" height="{:.0}">"#,
+        -(y0 + h),
+        800.0 * h / w
+    );
+    let _ = writeln!(
+        s,
+        r#"<g transform="scale(1,-1)" fill="none" stroke="black" stroke-width="{:?}" stroke-linecap="round" stroke-linejoin="round">"#,
+        size / 300.0
+    );
+    for (curve, segs) in curves.iter().zip(&beziers) {
+        let mut d = String::new();
+        let mut pen: Option<DVec4> = None;
+        for b in segs {
+            let joined = pen.is_some_and(|p| (p - b[0]).abs().max_element() <= 1e-12 * (1.0 + size));
+            if !joined {
+                let _ = write!(d, "M {:?} {:?} ", b[0].x, b[0].y);
+            }
+            let _ = write!(
+                d,
+                "C {:?} {:?} {:?} {:?} {:?} {:?} ",
+                b[1].x, b[1].y, b[2].x, b[2].y, b[3].x, b[3].y
+            );
+            pen = Some(b[3]);
+        }
+        if curve.ends == crate::curve::Ends::Closed && !d.is_empty() {
+            d.push('Z');
+        }
+        let _ = writeln!(s, r#"<path d="{}"/>"#, d.trim_end());
+    }
+    s.push_str("</g>\n</svg>\n");
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference::eval;
+
+    #[test]
+    fn bezier_of_bezier_is_identity() {
+        let c = to_bezier_matrix(&Basis::bezier());
+        for (r, row) in c.iter().enumerate() {
+            for (k, x) in row.iter().enumerate() {
+                assert!((x - (r == k) as u8 as f64).abs() < 1e-15);
+            }
+        }
+    }
+
+    #[test]
+    fn controls_reproduce_the_segment() {
+        let b = Basis::tspline(0.3, 0.8);
+        let w = [1.0, -2.0, 4.0, 0.5].map(|x| DVec4::new(x, x * x, -x, 1.0 + x));
+        let c = to_bezier_matrix(&b).map(|row| apply(row, &w));
+        let bez = Basis::bezier();
+        for t in [0.0, 0.2, 0.5, 0.9, 1.0] {
+            let d = eval(&b, &w, t) - eval(&bez, &c, t);
+            assert!(d.abs().max_element() < 1e-13, "{t}: {d}");
+        }
+    }
+}

@@ -1,0 +1,254 @@
+//! The `matspline` command line: DESIGN.md's commands, exit status 2 for bad input and 1 for other failures.
+
+mod output;
+
+use clap::{Parser, Subcommand};
+use output::Format;
+use matspline::analysis::{self, Analysis};
+use matspline::knot_file;
+use matspline::{Basis, Curve, Ends, bezier, reference};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Duff's local matrix splines: bases, analysis and tessellation.
+#[derive(Parser)]
+#[command(version, about, arg_required_else_help = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print a basis matrix (rows for t³ t² t 1), or its M-spline parameters.
+    Matrix {
+        /// The basis, such as `cardinal(c=0.3)`.
+        spec: String,
+        /// Print the M-spline parameters `i s g t d` instead (an error where the basis has none).
+        #[arg(long)]
+        as_m: bool,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print the properties of a basis, proved from its matrix.
+    Analyze {
+        /// The basis, such as `tspline(t1=0.25)`.
+        spec: String,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write the vertices of the curves in a knot file.
+    Tessellate {
+        #[command(flatten)]
+        input: Input,
+        /// Samples per segment.
+        #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u64).range(1..))]
+        samples: u64,
+        /// Use the f64 CPU reference.
+        #[arg(long)]
+        cpu: bool,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Csv)]
+        format: Format,
+        /// Output file (standard output if absent).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// Write the curves as exact cubic Bézier SVG paths.
+    Svg {
+        #[command(flatten)]
+        input: Input,
+        /// Output file (standard output if absent).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+}
+
+/// The knot file and the defaults for curves that do not name their own basis or ends.
+#[derive(clap::Args)]
+struct Input {
+    /// The basis of curves that do not name one.
+    #[arg(long)]
+    basis: Option<String>,
+    /// The knot file, JSON or CSV.
+    #[arg(long)]
+    knots: PathBuf,
+    /// The end mode of curves that do not name one.
+    #[arg(long, default_value = "open", value_parser = parse_ends)]
+    ends: Ends,
+}
+
+fn parse_ends(s: &str) -> Result<Ends, String> {
+    s.parse().map_err(|e: matspline::curve::UnknownEnds| e.to_string())
+}
+
+/// A failure, classified by DESIGN.md's exit statuses.
+enum Failure {
+    /// Bad input: exit status 2.
+    Input(String),
+    /// Anything else: exit status 1.
+    Other(String),
+}
+
+type Outcome = Result<(), Failure>;
+
+fn bad(msg: impl ToString) -> Failure {
+    Failure::Input(msg.to_string())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Matrix { spec, as_m, json } => matrix(&spec, as_m, json),
+        Command::Analyze { spec, json } => analyze(&spec, json),
+        Command::Tessellate {
+            input,
+            samples,
+            cpu,
+            format,
+            output,
+        } => tessellate(&input, samples, cpu, format, output.as_deref()),
+        Command::Svg { input, output } => svg(&input, output.as_deref()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(msg)) => {
+            eprintln!("matspline: {msg}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Other(msg)) => {
+            eprintln!("matspline: {msg}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn basis(spec: &str) -> Result<Basis, Failure> {
+    spec.parse().map_err(|e| bad(format!("basis `{spec}`: {e}")))
+}
+
+fn matrix(spec: &str, as_m: bool, json: bool) -> Outcome {
+    let b = basis(spec)?;
+    let text = if as_m {
+        let p = analysis::m_spline(&b)
+            .map_err(|why| bad(format!("`{spec}` is not an M-spline: {why}")))?;
+        if json {
+            serde_json::to_string(&p).expect("plain numbers serialise")
+        } else {
+            p.to_spec()
+        }
+    } else if json {
+        serde_json::json!({"basis": spec, "step": b.step(), "matrix": b.matrix()}).to_string()
+    } else {
+        output::matrix_table(spec, &b)
+    };
+    print(&text)
+}
+
+fn analyze(spec: &str, json: bool) -> Outcome {
+    let a: Analysis = analysis::analyze(&basis(spec)?);
+    let text = if json {
+        serde_json::to_string_pretty(&a).expect("plain values serialise")
+    } else {
+        output::analysis_table(&a)
+    };
+    print(&text)
+}
+
+/// Loads the knot file and gives every curve its basis and ends, checking that each has segments.
+fn curves(input: &Input) -> Result<Vec<Curve>, Failure> {
+    let file = knot_file::load(&input.knots).map_err(bad)?;
+    let default_basis = input.basis.as_deref().map(basis).transpose()?;
+    let name = input.knots.display();
+    file.into_iter()
+        .map(|fc| {
+            let b = match (fc.basis, default_basis) {
+                (Some(b), _) | (None, Some(b)) => b,
+                (None, None) => {
+                    return Err(bad(format!(
+                        "{name}: {} names no basis and --basis is not given",
+                        fc.origin
+                    )));
+                }
+            };
+            let curve = Curve::new(fc.knots, b, fc.ends.unwrap_or(input.ends));
+            curve
+                .segment_count()
+                .map_err(|e| bad(format!("{name}: {}: {e}", fc.origin)))?;
+            Ok(curve)
+        })
+        .collect()
+}
+
+/// Refuses, before allocating anything, an output larger than the memory this machine has free.
+fn check_size(curves: &[Curve], samples: u64) -> Result<usize, Failure> {
+    let samples = usize::try_from(samples).map_err(|_| bad("--samples is too large"))?;
+    let mut total: u128 = 0;
+    for c in curves {
+        let n = c.segment_count().map_err(bad)? as u128;
+        total += n * samples as u128 + 1;
+    }
+    let bytes = total * matspline::Vertex::SIZE as u128;
+    let budget = output::memory_available();
+    if bytes > budget as u128 {
+        return Err(bad(format!(
+            "--samples {samples} asks for {total} vertices, {} of output, more than the {} of memory available",
+            output::human_bytes(bytes),
+            output::human_bytes(budget as u128)
+        )));
+    }
+    Ok(samples)
+}
+
+fn tessellate(
+    input: &Input,
+    samples: u64,
+    cpu: bool,
+    format: Format,
+    path: Option<&Path>,
+) -> Outcome {
+    let curves = curves(input)?;
+    let samples = check_size(&curves, samples)?;
+    if !cpu {
+        return Err(Failure::Other(
+            "GPU tessellation is not in this build yet; pass --cpu for the f64 reference".into(),
+        ));
+    }
+    let mut out = output::open(path).map_err(Failure::Other)?;
+    let mut writer = output::VertexWriter::new(format);
+    let run = (|| -> std::io::Result<()> {
+        writer.begin(&mut out)?;
+        for (n, c) in curves.iter().enumerate() {
+            let vertices = reference::uniform(c, samples).expect("checked by curves()");
+            for v in vertices {
+                writer.write(&mut out, n, &v)?;
+            }
+        }
+        writer.end(&mut out)?;
+        out.flush()
+    })();
+    Ok(output::finish(run, path)?)
+}
+
+fn svg(input: &Input, path: Option<&Path>) -> Outcome {
+    let curves = curves(input)?;
+    let text = bezier::to_svg(&curves).map_err(bad)?;
+    let mut out = output::open(path).map_err(Failure::Other)?;
+    let run = out.write_all(text.as_bytes()).and_then(|()| out.flush());
+    Ok(output::finish(run, path)?)
+}
+
+fn print(text: &str) -> Outcome {
+    let mut out = std::io::stdout().lock();
+    let run = writeln!(out, "{text}").and_then(|()| out.flush());
+    Ok(output::finish(run, None)?)
+}
+
+impl From<output::WriteFailure> for Failure {
+    fn from(e: output::WriteFailure) -> Self {
+        Failure::Other(e.0)
+    }
+}

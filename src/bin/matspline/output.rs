@@ -1,0 +1,187 @@
+//! What the command line writes: vertex records in CSV, JSON or binary, and its text tables.
+
+use matspline::analysis::Analysis;
+use matspline::reference::RefVertex;
+use matspline::{Basis, Vertex};
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
+use std::path::Path;
+
+/// The vertex output formats of `tessellate --format`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// Header `curve,segment,t,x,y,z,w,dx,dy,dz,u`, one line per vertex.
+    Csv,
+    /// The same fields, as an array of objects.
+    Json,
+    /// The 32-byte GPU records, nothing else.
+    Bin,
+}
+
+/// A failure to write the output, with the message to print.
+pub struct WriteFailure(pub String);
+
+/// The output file, or standard output, buffered.
+pub fn open(path: Option<&Path>) -> Result<Box<dyn Write>, String> {
+    Ok(match path {
+        Some(p) => Box::new(BufWriter::new(File::create(p).map_err(|e| {
+            format!("cannot create {}: {e}", p.display())
+        })?)),
+        None => Box::new(BufWriter::new(io::stdout().lock())),
+    })
+}
+
+/// Ends a write: a reader that closed the pipe early (`| head`) is not a failure.
+pub fn finish(run: io::Result<()>, path: Option<&Path>) -> Result<(), WriteFailure> {
+    match run {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(WriteFailure(match path {
+            Some(p) => format!("cannot write {}: {e}", p.display()),
+            None => format!("cannot write the output: {e}"),
+        })),
+    }
+}
+
+/// Writes vertices one at a time in one of the three formats.
+pub struct VertexWriter {
+    format: Format,
+    first: bool,
+}
+
+impl VertexWriter {
+    /// A writer for `format`.
+    pub fn new(format: Format) -> Self {
+        VertexWriter {
+            format,
+            first: true,
+        }
+    }
+
+    /// The header or opening bracket.
+    pub fn begin(&mut self, out: &mut dyn Write) -> io::Result<()> {
+        match self.format {
+            Format::Csv => writeln!(out, "curve,segment,t,x,y,z,w,dx,dy,dz,u"),
+            Format::Json => write!(out, "["),
+            Format::Bin => Ok(()),
+        }
+    }
+
+    /// One vertex of curve `curve`, numbers in shortest round-trip form.
+    pub fn write(&mut self, out: &mut dyn Write, curve: usize, v: &RefVertex) -> io::Result<()> {
+        let (p, d) = (v.position, v.tangent);
+        match self.format {
+            Format::Csv => writeln!(
+                out,
+                "{curve},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
+                v.segment, v.t, p.x, p.y, p.z, p.w, d.x, d.y, d.z, v.u
+            ),
+            Format::Json => {
+                let sep = if std::mem::take(&mut self.first) { "\n" } else { ",\n" };
+                write!(
+                    out,
+                    r#"{sep}{{"curve":{curve},"segment":{},"t":{},"x":{},"y":{},"z":{},"w":{},"dx":{},"dy":{},"dz":{},"u":{}}}"#,
+                    v.segment,
+                    json(v.t),
+                    json(p.x),
+                    json(p.y),
+                    json(p.z),
+                    json(p.w),
+                    json(d.x),
+                    json(d.y),
+                    json(d.z),
+                    json(v.u)
+                )
+            }
+            Format::Bin => out.write_all(bytemuck::bytes_of(&Vertex::from(v))),
+        }
+    }
+
+    /// The closing bracket.
+    pub fn end(&mut self, out: &mut dyn Write) -> io::Result<()> {
+        match self.format {
+            Format::Json => writeln!(out, "\n]"),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// A JSON number in shortest round-trip form (`null` for the non-finite values JSON cannot hold).
+fn json(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:?}")
+    } else {
+        "null".into()
+    }
+}
+
+/// The matrix as an aligned table under a one-line comment.
+pub fn matrix_table(spec: &str, b: &Basis) -> String {
+    let cells: Vec<Vec<String>> = b
+        .matrix()
+        .iter()
+        .map(|r| r.iter().map(|x| format!("{x:?}")).collect())
+        .collect();
+    let width = cells.iter().flatten().map(String::len).max().unwrap_or(1);
+    let mut s = format!(
+        "# {spec}: rows multiply [t³ t² t 1], columns weigh K_(i·step) … K_(i·step+3); step {}\n",
+        b.step()
+    );
+    for row in cells {
+        let line: Vec<String> = row.iter().map(|c| format!("{c:>width$}")).collect();
+        s.push_str(&line.join("  "));
+        s.push('\n');
+    }
+    s.pop();
+    s
+}
+
+/// The analysis as `key value` lines, in DESIGN.md's order.
+pub fn analysis_table(a: &Analysis) -> String {
+    let opt = |x: Option<String>| x.unwrap_or_else(|| "null".into());
+    let rows = [
+        ("translation_invariant", a.translation_invariant.to_string()),
+        ("c0", a.c0.to_string()),
+        ("c1", a.c1.to_string()),
+        ("c2", a.c2.to_string()),
+        ("g1", a.g1.to_string()),
+        ("g1_ratio", opt(a.g1_ratio.map(|x| format!("{x:?}")))),
+        ("g2", a.g2.to_string()),
+        ("beta", opt(a.beta.map(|[b1, b2]| format!("[{b1:?}, {b2:?}]")))),
+        ("interpolating", a.interpolating.to_string()),
+        ("convex_hull", a.convex_hull.to_string()),
+        ("m_spline", opt(a.m_spline.map(|p| p.to_spec()))),
+    ];
+    rows.iter()
+        .map(|(k, v)| format!("{k:<22}{v}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The memory this machine has free (`MemAvailable`), or 4 GiB where that cannot be read.
+pub fn memory_available() -> u64 {
+    std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("MemAvailable:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
+        })
+        .map_or(4 << 30, |kib| kib * 1024)
+}
+
+/// `12.3 GB`-style sizes for messages.
+pub fn human_bytes(b: u128) -> String {
+    let units = ["bytes", "KB", "MB", "GB", "TB", "PB", "EB"];
+    let mut x = b as f64;
+    let mut u = 0;
+    while x >= 1000.0 && u + 1 < units.len() {
+        x /= 1000.0;
+        u += 1;
+    }
+    if u == 0 {
+        format!("{b} bytes")
+    } else {
+        format!("{x:.1} {}", units[u])
+    }
+}

@@ -1,0 +1,326 @@
+//! Curves (knots, a basis and an end mode) and the open knot sequence each end mode amounts to.
+//!
+//! Every end mode is reduced to DESIGN.md's open definition, `S_i` acting on the window that starts
+//! at knot `i·step`, by adding knots:
+//!
+//! - `open`: the knots as they are; `m` knots give `(m − 4)/step + 1` segments.
+//! - `closed`: the first `4 − step` knots are appended again (indices taken modulo `m`), so a
+//!   step-1 curve of `m` knots has `m` segments and its last one runs back into the first.
+//! - `pinned`: one phantom knot before the first and one after the last, each a fixed combination
+//!   of the three nearest real knots chosen so that the curve starts exactly at the first knot and
+//!   ends exactly at the last ([`Pins`]). For the B-spline and Catmull-Rom this is USD's rule,
+//!   the reflection `P = 2K₀ − K₁`.
+
+use crate::basis::Basis;
+use glam::DVec4;
+use std::fmt;
+use std::str::FromStr;
+
+/// How a curve's ends are treated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Ends {
+    /// The memo's definition: segments only where a full window of knots exists.
+    #[default]
+    Open,
+    /// Phantom knots make the curve start at the first knot and end at the last.
+    Pinned,
+    /// Periodic: the knot sequence wraps around.
+    Closed,
+}
+
+impl Ends {
+    /// The name used in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Ends::Open => "open",
+            Ends::Pinned => "pinned",
+            Ends::Closed => "closed",
+        }
+    }
+}
+
+impl fmt::Display for Ends {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An end mode that is not `open`, `pinned` or `closed`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown end mode `{0}`: expected open, pinned or closed")]
+pub struct UnknownEnds(pub String);
+
+impl FromStr for Ends {
+    type Err = UnknownEnds;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim() {
+            "open" => Ok(Ends::Open),
+            "pinned" => Ok(Ends::Pinned),
+            "closed" => Ok(Ends::Closed),
+            other => Err(UnknownEnds(other.into())),
+        }
+    }
+}
+
+/// Why a curve has no segments.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum CurveError {
+    /// Not enough knots for one segment.
+    #[error("{ends} curves need at least {need} knots for this basis, found {found}")]
+    TooFewKnots {
+        /// The end mode.
+        ends: Ends,
+        /// The minimum.
+        need: usize,
+        /// What there is.
+        found: usize,
+    },
+    /// The windows do not tile the knots (a step-3 Bézier needs `3n + 1` open knots).
+    #[error(
+        "{ends} curves of a basis with step {step} need {rule} knots, found {found}"
+    )]
+    KnotCount {
+        /// The end mode.
+        ends: Ends,
+        /// The basis's step.
+        step: usize,
+        /// The rule, such as `3n + 1`.
+        rule: String,
+        /// What there is.
+        found: usize,
+    },
+    /// No phantom knot can pin this basis's end.
+    #[error(
+        "this basis cannot be pinned: its {end} value {weights:?} neither ignores the phantom knot nor depends on it"
+    )]
+    CannotPin {
+        /// `start` or `end`.
+        end: &'static str,
+        /// The weights of the end value.
+        weights: [f64; 4],
+    },
+}
+
+/// The phantom knots of `pinned` ends, as weights of real knots.
+///
+/// `start = [w0, w1, w2]` adds `P = w0·K₀ + w1·K₁ + w2·K₂` before the first knot; `end` adds
+/// `P = w0·K_{m−1} + w1·K_{m−2} + w2·K_{m−3}` after the last one; `None` where the basis already
+/// starts (ends) at its first (last) window knot, as cubic Bézier does.
+///
+/// With `r = [r0 r1 r2 r3]` the weights of `S_0(0)` over the window `[P, K₀, K₁, K₂]`,
+/// `S_0(0) = K₀` asks `r0·P = (1 − r1)K₀ − r2·K₁ − r3·K₂`. Where `r0 ≠ 0` that is the phantom; where
+/// `r0 = 0` and `r = [0 1 0 0]` (interpolating bases) the start is pinned whatever `P` is, and `P`
+/// is the reflection `2K₀ − K₁`, which gives Catmull-Rom the end tangent `K₁ − K₀`. The end is the
+/// mirror image with the weights of `S(1)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pins {
+    /// The phantom before the first knot.
+    pub start: Option<[f64; 3]>,
+    /// The phantom after the last knot.
+    pub end: Option<[f64; 3]>,
+}
+
+const REFLECTION: [f64; 3] = [2.0, -1.0, 0.0];
+
+fn pin(r: [f64; 4], tol: f64, end: &'static str) -> Result<Option<[f64; 3]>, CurveError> {
+    let near = |a: [f64; 4], b: [f64; 4]| a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol);
+    if near(r, [1.0, 0.0, 0.0, 0.0]) {
+        Ok(None)
+    } else if r[0].abs() > tol {
+        Ok(Some([(1.0 - r[1]) / r[0], -r[2] / r[0], -r[3] / r[0]]))
+    } else if near(r, [0.0, 1.0, 0.0, 0.0]) {
+        Ok(Some(REFLECTION))
+    } else {
+        Err(CurveError::CannotPin { end, weights: r })
+    }
+}
+
+impl Pins {
+    /// The phantom-knot rules of `basis`; an error for a basis (necessarily not one of the memo's)
+    /// whose end value does not involve the phantom knot and is not already the end knot.
+    pub fn of(basis: &Basis) -> Result<Pins, CurveError> {
+        let tol = 1e-12 * (1.0 + basis.magnitude());
+        let mut at1 = basis.weights(1.0);
+        at1.reverse(); // the end, read from the last knot backwards
+        Ok(Pins {
+            start: pin(basis.weights(0.0), tol, "start")?,
+            end: pin(at1, tol, "end")?,
+        })
+    }
+
+    fn count(&self) -> usize {
+        self.start.is_some() as usize + self.end.is_some() as usize
+    }
+
+    fn needs_third_knot(&self) -> bool {
+        [self.start, self.end]
+            .iter()
+            .flatten()
+            .any(|w| w[2] != 0.0)
+    }
+}
+
+/// One curve: its knots `(x, y, z, w)`, its basis and its end mode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    /// The knots; `z` is 0 for 2D curves and `w` is the width (1 by default).
+    pub knots: Vec<DVec4>,
+    /// The basis.
+    pub basis: Basis,
+    /// The end mode.
+    pub ends: Ends,
+}
+
+impl Curve {
+    /// A curve of `knots` with the given basis and ends.
+    pub fn new(knots: Vec<DVec4>, basis: Basis, ends: Ends) -> Curve {
+        Curve { knots, basis, ends }
+    }
+
+    /// How many segments the curve has; an error where its knots cannot make one.
+    pub fn segment_count(&self) -> Result<usize, CurveError> {
+        let (len, _) = self.extended()?;
+        Ok((len - 4) / self.basis.step() + 1)
+    }
+
+    /// The length of the open knot sequence the end mode amounts to, and the pins it uses.
+    fn extended(&self) -> Result<(usize, Option<Pins>), CurveError> {
+        let (m, step, ends) = (self.knots.len(), self.basis.step(), self.ends);
+        let too_few = |need| CurveError::TooFewKnots {
+            ends,
+            need,
+            found: m,
+        };
+        let tiling = |rule: String| CurveError::KnotCount {
+            ends,
+            step,
+            rule,
+            found: m,
+        };
+        match ends {
+            Ends::Open => {
+                if m < 4 {
+                    return Err(too_few(4));
+                }
+                if (m - 4) % step != 0 {
+                    return Err(tiling(format!("{step}n + 1")));
+                }
+                Ok((m, None))
+            }
+            Ends::Closed => {
+                if m < 3 {
+                    return Err(too_few(3));
+                }
+                if m % step != 0 {
+                    return Err(tiling(format!("{step}n")));
+                }
+                Ok((m + 4 - step, None))
+            }
+            Ends::Pinned => {
+                let pins = Pins::of(&self.basis)?;
+                let extra = pins.count();
+                let third = if pins.needs_third_knot() { 3 } else { 2 };
+                let need = (4 - extra).max(third);
+                if m < need {
+                    return Err(too_few(need));
+                }
+                if (m + extra - 4) % step != 0 {
+                    return Err(tiling(format!("{step}n + {}", (4 - extra) % step)));
+                }
+                Ok((m + extra, Some(pins)))
+            }
+        }
+    }
+
+    /// The knots of the equivalent open curve: phantoms added for `pinned`, the first knots repeated
+    /// for `closed`. Segment `i` is the basis applied to `control_points()[i·step .. i·step + 4]`.
+    pub fn control_points(&self) -> Result<Vec<DVec4>, CurveError> {
+        let (len, pins) = self.extended()?;
+        let k = &self.knots;
+        let m = k.len();
+        let mut out = Vec::with_capacity(len);
+        match self.ends {
+            Ends::Open => out.extend_from_slice(k),
+            Ends::Closed => {
+                out.extend_from_slice(k);
+                out.extend((0..len - m).map(|j| k[j % m]));
+            }
+            Ends::Pinned => {
+                let pins = pins.expect("pinned curves have pins");
+                let third = |a: usize| k.get(a).copied().unwrap_or(DVec4::ZERO);
+                if let Some(w) = pins.start {
+                    out.push(w[0] * k[0] + w[1] * k[1] + w[2] * third(2));
+                }
+                out.extend_from_slice(k);
+                if let Some(w) = pins.end {
+                    out.push(w[0] * k[m - 1] + w[1] * k[m - 2] + w[2] * third(m.wrapping_sub(3)));
+                }
+            }
+        }
+        debug_assert_eq!(out.len(), len);
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn knots(n: usize) -> Vec<DVec4> {
+        (0..n)
+            .map(|i| DVec4::new(i as f64, (i * i) as f64, 0.0, 1.0))
+            .collect()
+    }
+
+    #[test]
+    fn segment_counts() {
+        let cr = Basis::catmull_rom();
+        assert_eq!(Curve::new(knots(6), cr, Ends::Open).segment_count(), Ok(3));
+        assert_eq!(Curve::new(knots(6), cr, Ends::Pinned).segment_count(), Ok(5));
+        assert_eq!(Curve::new(knots(6), cr, Ends::Closed).segment_count(), Ok(6));
+        let bz = Basis::bezier();
+        assert_eq!(Curve::new(knots(7), bz, Ends::Open).segment_count(), Ok(2));
+        assert_eq!(Curve::new(knots(7), bz, Ends::Pinned).segment_count(), Ok(2));
+        assert_eq!(Curve::new(knots(6), bz, Ends::Closed).segment_count(), Ok(2));
+        assert!(matches!(
+            Curve::new(knots(6), bz, Ends::Open).segment_count(),
+            Err(CurveError::KnotCount { .. })
+        ));
+        assert!(matches!(
+            Curve::new(knots(3), cr, Ends::Open).segment_count(),
+            Err(CurveError::TooFewKnots { need: 4, .. })
+        ));
+        assert_eq!(Curve::new(knots(2), cr, Ends::Pinned).segment_count(), Ok(1));
+    }
+
+    #[test]
+    fn pins_are_usd_reflections_for_bspline_and_catmull_rom() {
+        for b in [Basis::bspline(), Basis::catmull_rom()] {
+            let p = Pins::of(&b).unwrap();
+            for w in [p.start.unwrap(), p.end.unwrap()] {
+                assert!((w[0] - 2.0).abs() < 1e-12 && (w[1] + 1.0).abs() < 1e-12 && w[2].abs() < 1e-12);
+            }
+        }
+        assert_eq!(
+            Pins::of(&Basis::bezier()).unwrap(),
+            Pins {
+                start: None,
+                end: None
+            }
+        );
+    }
+
+    #[test]
+    fn closed_wraps() {
+        let k = knots(4);
+        let c = Curve::new(k.clone(), Basis::bspline(), Ends::Closed);
+        let p = c.control_points().unwrap();
+        assert_eq!(&p[4..], &[k[0], k[1], k[2]]);
+    }
+
+    #[test]
+    fn ends_parse() {
+        assert_eq!("pinned".parse::<Ends>(), Ok(Ends::Pinned));
+        assert!("periodic".parse::<Ends>().is_err());
+    }
+}

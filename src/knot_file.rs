@@ -1,0 +1,351 @@
+//! Knot files in DESIGN.md's two formats, JSON and CSV, read into curves with precise error locations.
+//!
+//! JSON is either an array of points (one curve), `[[x, y], [x, y, z], …]`, or an object
+//! `{"curves": [{"knots": […], "widths": […], "basis": "SPEC", "ends": "open"}, …]}` where `widths`,
+//! `basis` and `ends` are optional. A point has 2 or 3 numbers, or 4 with the width inline; `z`
+//! defaults to 0 and the width to 1.
+//!
+//! CSV has one knot a line, `x,y` or `x,y,z` or `x,y,z,w`; a blank line starts a new curve and `#`
+//! starts a comment (a line holding only a comment is skipped, it does not end a curve).
+
+use crate::basis::Basis;
+use crate::curve::Ends;
+use glam::DVec4;
+use serde_json::Value;
+use std::path::Path;
+
+/// One curve as a file gives it: the knots and whatever the file says of its basis and ends.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FileCurve {
+    /// The knots, `(x, y, z, w)`.
+    pub knots: Vec<DVec4>,
+    /// The curve's own basis, if the file names one.
+    pub basis: Option<Basis>,
+    /// The curve's own end mode, if the file names one.
+    pub ends: Option<Ends>,
+    /// Where the curve is in the file, for messages: `curves[2]` or `line 14`.
+    pub origin: String,
+}
+
+/// A knot file that cannot be read, with the file and the place in it.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {problem}")]
+pub struct KnotFileError {
+    /// The file as named.
+    pub path: String,
+    /// What is wrong and where.
+    pub problem: Problem,
+}
+
+/// What is wrong with a knot file.
+#[derive(Debug, thiserror::Error)]
+pub enum Problem {
+    /// The file cannot be read.
+    #[error("cannot read it: {0}")]
+    Io(#[from] std::io::Error),
+    /// Not valid JSON.
+    #[error("line {line}, column {column}: {message}")]
+    Json {
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// serde_json's description.
+        message: String,
+    },
+    /// Valid JSON, but not a knot file.
+    #[error("{at}: {message}")]
+    Field {
+        /// The JSON path, such as `curves[1].knots[3]`.
+        at: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A bad CSV line.
+    #[error("line {line}: {message}")]
+    Csv {
+        /// 1-based line.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// No knots at all.
+    #[error("it holds no knots")]
+    Empty,
+}
+
+/// The two formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// DESIGN.md's JSON.
+    Json,
+    /// DESIGN.md's CSV.
+    Csv,
+}
+
+impl Format {
+    /// `.json` and `.csv` by extension; otherwise JSON if the text starts with `[` or `{`.
+    pub fn guess(path: &Path, text: &str) -> Format {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("json") => Format::Json,
+            Some(e) if e.eq_ignore_ascii_case("csv") => Format::Csv,
+            _ if text.trim_start().starts_with(['[', '{']) => Format::Json,
+            _ => Format::Csv,
+        }
+    }
+}
+
+/// Reads and parses a knot file, guessing its format with [`Format::guess`].
+pub fn load(path: &Path) -> Result<Vec<FileCurve>, KnotFileError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| KnotFileError {
+        path: name.clone(),
+        problem: Problem::Io(e),
+    })?;
+    parse(&text, Format::guess(path, &text)).map_err(|problem| KnotFileError {
+        path: name,
+        problem,
+    })
+}
+
+/// Parses the text of a knot file.
+pub fn parse(text: &str, format: Format) -> Result<Vec<FileCurve>, Problem> {
+    let curves = match format {
+        Format::Json => parse_json(text)?,
+        Format::Csv => parse_csv(text)?,
+    };
+    if curves.iter().all(|c| c.knots.is_empty()) {
+        return Err(Problem::Empty);
+    }
+    Ok(curves)
+}
+
+fn field(at: impl Into<String>, message: impl Into<String>) -> Problem {
+    Problem::Field {
+        at: at.into(),
+        message: message.into(),
+    }
+}
+
+fn parse_json(text: &str) -> Result<Vec<FileCurve>, Problem> {
+    let value: Value = serde_json::from_str(text).map_err(|e| Problem::Json {
+        line: e.line(),
+        column: e.column(),
+        message: e.to_string(),
+    })?;
+    match &value {
+        Value::Array(points) => Ok(vec![FileCurve {
+            knots: json_points(points, "", None)?,
+            basis: None,
+            ends: None,
+            origin: "the curve".into(),
+        }]),
+        Value::Object(top) => {
+            if let Some(k) = top.keys().find(|k| *k != "curves") {
+                return Err(field(k.as_str(), "unknown key; a knot file object has only `curves`"));
+            }
+            let Some(Value::Array(curves)) = top.get("curves") else {
+                return Err(field("curves", "expected an array of curves"));
+            };
+            curves
+                .iter()
+                .enumerate()
+                .map(|(n, c)| json_curve(c, &format!("curves[{n}]")))
+                .collect()
+        }
+        _ => Err(field("the top level", "expected an array of points or an object with `curves`")),
+    }
+}
+
+fn json_curve(value: &Value, at: &str) -> Result<FileCurve, Problem> {
+    let Value::Object(obj) = value else {
+        return Err(field(at, "expected an object with `knots`"));
+    };
+    for k in obj.keys() {
+        if !["knots", "widths", "basis", "ends"].contains(&k.as_str()) {
+            return Err(field(
+                format!("{at}.{k}"),
+                "unknown key; a curve has `knots`, `widths`, `basis` and `ends`",
+            ));
+        }
+    }
+    let widths = match obj.get("widths") {
+        None => None,
+        Some(Value::Array(ws)) => Some(
+            ws.iter()
+                .enumerate()
+                .map(|(n, w)| json_number(w, &format!("{at}.widths[{n}]")))
+                .collect::<Result<Vec<f64>, _>>()?,
+        ),
+        Some(_) => return Err(field(format!("{at}.widths"), "expected an array of numbers")),
+    };
+    let knots = match obj.get("knots") {
+        Some(Value::Array(points)) => json_points(points, &format!("{at}.knots"), widths.as_deref())?,
+        Some(_) => return Err(field(format!("{at}.knots"), "expected an array of points")),
+        None => return Err(field(at, "missing `knots`")),
+    };
+    if let Some(ws) = &widths
+        && ws.len() != knots.len()
+    {
+        return Err(field(
+            format!("{at}.widths"),
+            format!("{} widths for {} knots; give one width per knot", ws.len(), knots.len()),
+        ));
+    }
+    let text = |key: &str| -> Result<Option<&str>, Problem> {
+        match obj.get(key) {
+            None => Ok(None),
+            Some(Value::String(s)) => Ok(Some(s.as_str())),
+            Some(_) => Err(field(format!("{at}.{key}"), "expected a string")),
+        }
+    };
+    let basis = text("basis")?
+        .map(|s| s.parse::<Basis>().map_err(|e| field(format!("{at}.basis"), e.to_string())))
+        .transpose()?;
+    let ends = text("ends")?
+        .map(|s| s.parse::<Ends>().map_err(|e| field(format!("{at}.ends"), e.to_string())))
+        .transpose()?;
+    Ok(FileCurve {
+        knots,
+        basis,
+        ends,
+        origin: at.into(),
+    })
+}
+
+fn json_number(v: &Value, at: &str) -> Result<f64, Problem> {
+    match v.as_f64() {
+        Some(x) if x.is_finite() => Ok(x),
+        Some(_) => Err(field(at, "not a finite number")),
+        None => Err(field(at, format!("expected a number, found {v}"))),
+    }
+}
+
+fn json_points(points: &[Value], at: &str, widths: Option<&[f64]>) -> Result<Vec<DVec4>, Problem> {
+    points
+        .iter()
+        .enumerate()
+        .map(|(n, p)| {
+            let here = &format!("{at}[{n}]");
+            let Value::Array(xs) = p else {
+                return Err(field(here, "expected a point, an array of 2 to 4 numbers"));
+            };
+            let xs = xs
+                .iter()
+                .enumerate()
+                .map(|(k, x)| json_number(x, &format!("{here}[{k}]")))
+                .collect::<Result<Vec<f64>, _>>()?;
+            if xs.len() == 4 && widths.is_some() {
+                return Err(field(here, "the width is given both inline and in `widths`"));
+            }
+            let knot = point(&xs).map_err(|m| field(here, m))?;
+            Ok(match widths.and_then(|w| w.get(n)) {
+                Some(&w) => knot.with_w(w),
+                None => knot,
+            })
+        })
+        .collect()
+}
+
+/// `(x, y)`, `(x, y, z)` or `(x, y, z, w)` as a knot.
+fn point(xs: &[f64]) -> Result<DVec4, String> {
+    match *xs {
+        [x, y] => Ok(DVec4::new(x, y, 0.0, 1.0)),
+        [x, y, z] => Ok(DVec4::new(x, y, z, 1.0)),
+        [x, y, z, w] => Ok(DVec4::new(x, y, z, w)),
+        _ => Err(format!("a point has 2, 3 or 4 numbers (x, y[, z[, w]]), found {}", xs.len())),
+    }
+}
+
+fn parse_csv(text: &str) -> Result<Vec<FileCurve>, Problem> {
+    let mut curves: Vec<FileCurve> = Vec::new();
+    let mut open = false;
+    for (n, raw) in text.lines().enumerate() {
+        let line = n + 1;
+        if raw.trim().is_empty() {
+            open = false;
+            continue;
+        }
+        let body = raw.split('#').next().unwrap_or("").trim();
+        if body.is_empty() {
+            continue;
+        }
+        let xs = body
+            .split(',')
+            .map(|f| {
+                let f = f.trim();
+                match f.parse::<f64>() {
+                    Ok(x) if x.is_finite() => Ok(x),
+                    Ok(_) => Err(format!("`{f}` is not a finite number")),
+                    Err(_) => Err(format!("`{f}` is not a number")),
+                }
+            })
+            .collect::<Result<Vec<f64>, String>>()
+            .map_err(|message| Problem::Csv { line, message })?;
+        let knot = point(&xs).map_err(|message| Problem::Csv { line, message })?;
+        if !open {
+            curves.push(FileCurve {
+                knots: Vec::new(),
+                basis: None,
+                ends: None,
+                origin: format!("the curve at line {line}"),
+            });
+            open = true;
+        }
+        curves.last_mut().expect("a curve is open").knots.push(knot);
+    }
+    Ok(curves)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn json_array_is_one_curve() {
+        let c = parse("[[0, 1], [2, 3, 4], [5, 6, 7, 8]]", Format::Json).unwrap();
+        assert_eq!(c.len(), 1);
+        assert_eq!(c[0].knots[0], DVec4::new(0.0, 1.0, 0.0, 1.0));
+        assert_eq!(c[0].knots[2], DVec4::new(5.0, 6.0, 7.0, 8.0));
+    }
+
+    #[test]
+    fn json_object_with_widths_basis_ends() {
+        let text = r#"{"curves": [
+            {"knots": [[0,0],[1,0],[1,1],[0,1]], "widths": [1,2,3,4], "basis": "bezier", "ends": "pinned"},
+            {"knots": [[0,0,1],[1,0,1],[1,1,1],[0,1,1]]}]}"#;
+        let c = parse(text, Format::Json).unwrap();
+        assert_eq!(c[0].knots[3].w, 4.0);
+        assert_eq!(c[0].basis, Some(Basis::bezier()));
+        assert_eq!(c[0].ends, Some(Ends::Pinned));
+        assert_eq!(c[1].basis, None);
+        assert_eq!(c[1].knots[0].z, 1.0);
+    }
+
+    #[test]
+    fn json_errors_name_the_field() {
+        let bad = |t: &str| parse(t, Format::Json).unwrap_err().to_string();
+        assert!(bad("[[0, 1], [2]]").contains("[1]"));
+        assert!(bad(r#"{"curves": [{"knots": [[0, "x"]]}]}"#).contains("curves[0].knots[0][1]"));
+        assert!(bad(r#"{"curves": [{"knots": [[0,0]], "basis": "nurbs"}]}"#).contains("curves[0].basis"));
+        assert!(bad(r#"{"curves": [{"knots": [[0,0]], "ends": "loop"}]}"#).contains("curves[0].ends"));
+        assert!(bad(r#"{"curves": [{"knots": [[0,0]], "widths": [1, 2]}]}"#).contains("widths"));
+        assert!(bad(r#"{"curves": [{"knots": [[0,0]], "colour": 1}]}"#).contains("colour"));
+        assert!(bad("[[0, 1e999]]").contains("line 1"));
+        assert!(bad("[[0, 1],").contains("line 1"));
+        assert!(matches!(parse("[]", Format::Json), Err(Problem::Empty)));
+    }
+
+    #[test]
+    fn csv_curves_comments_and_errors() {
+        let text = "# a header comment\n0,0\n1,0 # trailing\n\n\n2,2,2\n# not a break\n3,3,3,0.5\n";
+        let c = parse(text, Format::Csv).unwrap();
+        assert_eq!(c.len(), 2);
+        assert_eq!(c[0].knots.len(), 2);
+        assert_eq!(c[1].knots[1], DVec4::new(3.0, 3.0, 3.0, 0.5));
+        let bad = |t: &str| parse(t, Format::Csv).unwrap_err().to_string();
+        assert_eq!(bad("0,0\n1,nan\n"), "line 2: `nan` is not a finite number");
+        assert!(bad("0,0\n1\n").starts_with("line 2:"));
+        assert!(bad("x,y\n").contains("`x` is not a number"));
+    }
+}
