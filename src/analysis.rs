@@ -148,8 +148,8 @@ pub fn analyze(basis: &Basis) -> Analysis {
         zero(&residual).then_some([b1, b2])
     });
 
-    let interpolating = zero(&joint(p0, [0.0, 1.0, 0.0, 0.0], 0))
-        && zero(&joint(p1, [0.0, 0.0, 1.0, 0.0], 0));
+    let interpolating =
+        zero(&joint(p0, [0.0, 1.0, 0.0, 0.0], 0)) && zero(&joint(p1, [0.0, 0.0, 1.0, 0.0], 0));
 
     let convex_hull = translation_invariant
         && (0..4).all(|k| cubic_min(m[0][k], m[1][k], m[2][k], m[3][k]) >= -tol);
@@ -242,7 +242,10 @@ mod tests {
         let a = analyze(&Basis::bspline());
         assert!(a.translation_invariant && a.c0 && a.c1 && a.c2 && a.g1 && a.g2);
         assert!(a.convex_hull && !a.interpolating);
-        assert_eq!(a.beta.map(|b| b.map(|x| (x * 1e9).round() / 1e9)), Some([1.0, 0.0]));
+        assert_eq!(
+            a.beta.map(|b| b.map(|x| (x * 1e9).round() / 1e9)),
+            Some([1.0, 0.0])
+        );
     }
 
     #[test]

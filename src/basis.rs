@@ -45,7 +45,9 @@ pub enum BasisError {
         b2: f64,
     },
     /// The substitution `b1 = −g1/(g1 + 1)` has a zero denominator.
-    #[error("beta-gamma is undefined for g1 = -1: the substitution b1 = -g1/(g1+1) divides by zero")]
+    #[error(
+        "beta-gamma is undefined for g1 = -1: the substitution b1 = -g1/(g1+1) divides by zero"
+    )]
     GammaPole,
     /// The step of an arbitrary matrix is outside `1..=4`.
     #[error(

@@ -84,7 +84,8 @@ pub fn to_svg(curves: &[Curve]) -> Result<String, CurveError> {
         let mut d = String::new();
         let mut pen: Option<DVec4> = None;
         for b in segs {
-            let joined = pen.is_some_and(|p| (p - b[0]).abs().max_element() <= 1e-12 * (1.0 + size));
+            let joined =
+                pen.is_some_and(|p| (p - b[0]).abs().max_element() <= 1e-12 * (1.0 + size));
             if !joined {
                 let _ = write!(d, "M {:?} {:?} ", b[0].x, b[0].y);
             }

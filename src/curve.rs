@@ -76,9 +76,7 @@ pub enum CurveError {
         found: usize,
     },
     /// The windows do not tile the knots (a step-3 Bézier needs `3n + 1` open knots).
-    #[error(
-        "{ends} curves of a basis with step {step} need {rule} knots, found {found}"
-    )]
+    #[error("{ends} curves of a basis with step {step} need {rule} knots, found {found}")]
     KnotCount {
         /// The end mode.
         ends: Ends,
@@ -127,7 +125,12 @@ fn pin(r: [f64; 4], tol: f64, end: &'static str) -> Result<Option<[f64; 3]>, Cur
     if near(r, [1.0, 0.0, 0.0, 0.0]) {
         Ok(None)
     } else if r[0].abs() > tol {
-        Ok(Some([(1.0 - r[1]) / r[0], -r[2] / r[0], -r[3] / r[0]]))
+        // Rounding residue (a weight of 1e-17 where the algebra gives 0) would make a 2-knot
+        // curve seem to need a third knot: snap it.
+        let snap = |x: f64| if x.abs() <= tol { 0.0 } else { x };
+        Ok(Some(
+            [(1.0 - r[1]) / r[0], -r[2] / r[0], -r[3] / r[0]].map(snap),
+        ))
     } else if near(r, [0.0, 1.0, 0.0, 0.0]) {
         Ok(Some(REFLECTION))
     } else {
@@ -153,10 +156,7 @@ impl Pins {
     }
 
     fn needs_third_knot(&self) -> bool {
-        [self.start, self.end]
-            .iter()
-            .flatten()
-            .any(|w| w[2] != 0.0)
+        [self.start, self.end].iter().flatten().any(|w| w[2] != 0.0)
     }
 }
 
@@ -276,12 +276,24 @@ mod tests {
     fn segment_counts() {
         let cr = Basis::catmull_rom();
         assert_eq!(Curve::new(knots(6), cr, Ends::Open).segment_count(), Ok(3));
-        assert_eq!(Curve::new(knots(6), cr, Ends::Pinned).segment_count(), Ok(5));
-        assert_eq!(Curve::new(knots(6), cr, Ends::Closed).segment_count(), Ok(6));
+        assert_eq!(
+            Curve::new(knots(6), cr, Ends::Pinned).segment_count(),
+            Ok(5)
+        );
+        assert_eq!(
+            Curve::new(knots(6), cr, Ends::Closed).segment_count(),
+            Ok(6)
+        );
         let bz = Basis::bezier();
         assert_eq!(Curve::new(knots(7), bz, Ends::Open).segment_count(), Ok(2));
-        assert_eq!(Curve::new(knots(7), bz, Ends::Pinned).segment_count(), Ok(2));
-        assert_eq!(Curve::new(knots(6), bz, Ends::Closed).segment_count(), Ok(2));
+        assert_eq!(
+            Curve::new(knots(7), bz, Ends::Pinned).segment_count(),
+            Ok(2)
+        );
+        assert_eq!(
+            Curve::new(knots(6), bz, Ends::Closed).segment_count(),
+            Ok(2)
+        );
         assert!(matches!(
             Curve::new(knots(6), bz, Ends::Open).segment_count(),
             Err(CurveError::KnotCount { .. })
@@ -290,7 +302,10 @@ mod tests {
             Curve::new(knots(3), cr, Ends::Open).segment_count(),
             Err(CurveError::TooFewKnots { need: 4, .. })
         ));
-        assert_eq!(Curve::new(knots(2), cr, Ends::Pinned).segment_count(), Ok(1));
+        assert_eq!(
+            Curve::new(knots(2), cr, Ends::Pinned).segment_count(),
+            Ok(1)
+        );
     }
 
     #[test]
@@ -298,7 +313,9 @@ mod tests {
         for b in [Basis::bspline(), Basis::catmull_rom()] {
             let p = Pins::of(&b).unwrap();
             for w in [p.start.unwrap(), p.end.unwrap()] {
-                assert!((w[0] - 2.0).abs() < 1e-12 && (w[1] + 1.0).abs() < 1e-12 && w[2].abs() < 1e-12);
+                assert!(
+                    (w[0] - 2.0).abs() < 1e-12 && (w[1] + 1.0).abs() < 1e-12 && w[2].abs() < 1e-12
+                );
             }
         }
         assert_eq!(

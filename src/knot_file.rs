@@ -142,7 +142,10 @@ fn parse_json(text: &str) -> Result<Vec<FileCurve>, Problem> {
         }]),
         Value::Object(top) => {
             if let Some(k) = top.keys().find(|k| *k != "curves") {
-                return Err(field(k.as_str(), "unknown key; a knot file object has only `curves`"));
+                return Err(field(
+                    k.as_str(),
+                    "unknown key; a knot file object has only `curves`",
+                ));
             }
             let Some(Value::Array(curves)) = top.get("curves") else {
                 return Err(field("curves", "expected an array of curves"));
@@ -153,7 +156,10 @@ fn parse_json(text: &str) -> Result<Vec<FileCurve>, Problem> {
                 .map(|(n, c)| json_curve(c, &format!("curves[{n}]")))
                 .collect()
         }
-        _ => Err(field("the top level", "expected an array of points or an object with `curves`")),
+        _ => Err(field(
+            "the top level",
+            "expected an array of points or an object with `curves`",
+        )),
     }
 }
 
@@ -177,10 +183,17 @@ fn json_curve(value: &Value, at: &str) -> Result<FileCurve, Problem> {
                 .map(|(n, w)| json_number(w, &format!("{at}.widths[{n}]")))
                 .collect::<Result<Vec<f64>, _>>()?,
         ),
-        Some(_) => return Err(field(format!("{at}.widths"), "expected an array of numbers")),
+        Some(_) => {
+            return Err(field(
+                format!("{at}.widths"),
+                "expected an array of numbers",
+            ));
+        }
     };
     let knots = match obj.get("knots") {
-        Some(Value::Array(points)) => json_points(points, &format!("{at}.knots"), widths.as_deref())?,
+        Some(Value::Array(points)) => {
+            json_points(points, &format!("{at}.knots"), widths.as_deref())?
+        }
         Some(_) => return Err(field(format!("{at}.knots"), "expected an array of points")),
         None => return Err(field(at, "missing `knots`")),
     };
@@ -189,7 +202,11 @@ fn json_curve(value: &Value, at: &str) -> Result<FileCurve, Problem> {
     {
         return Err(field(
             format!("{at}.widths"),
-            format!("{} widths for {} knots; give one width per knot", ws.len(), knots.len()),
+            format!(
+                "{} widths for {} knots; give one width per knot",
+                ws.len(),
+                knots.len()
+            ),
         ));
     }
     let text = |key: &str| -> Result<Option<&str>, Problem> {
@@ -200,10 +217,16 @@ fn json_curve(value: &Value, at: &str) -> Result<FileCurve, Problem> {
         }
     };
     let basis = text("basis")?
-        .map(|s| s.parse::<Basis>().map_err(|e| field(format!("{at}.basis"), e.to_string())))
+        .map(|s| {
+            s.parse::<Basis>()
+                .map_err(|e| field(format!("{at}.basis"), e.to_string()))
+        })
         .transpose()?;
     let ends = text("ends")?
-        .map(|s| s.parse::<Ends>().map_err(|e| field(format!("{at}.ends"), e.to_string())))
+        .map(|s| {
+            s.parse::<Ends>()
+                .map_err(|e| field(format!("{at}.ends"), e.to_string()))
+        })
         .transpose()?;
     Ok(FileCurve {
         knots,
@@ -236,7 +259,10 @@ fn json_points(points: &[Value], at: &str, widths: Option<&[f64]>) -> Result<Vec
                 .map(|(k, x)| json_number(x, &format!("{here}[{k}]")))
                 .collect::<Result<Vec<f64>, _>>()?;
             if xs.len() == 4 && widths.is_some() {
-                return Err(field(here, "the width is given both inline and in `widths`"));
+                return Err(field(
+                    here,
+                    "the width is given both inline and in `widths`",
+                ));
             }
             let knot = point(&xs).map_err(|m| field(here, m))?;
             Ok(match widths.and_then(|w| w.get(n)) {
@@ -253,7 +279,10 @@ fn point(xs: &[f64]) -> Result<DVec4, String> {
         [x, y] => Ok(DVec4::new(x, y, 0.0, 1.0)),
         [x, y, z] => Ok(DVec4::new(x, y, z, 1.0)),
         [x, y, z, w] => Ok(DVec4::new(x, y, z, w)),
-        _ => Err(format!("a point has 2, 3 or 4 numbers (x, y[, z[, w]]), found {}", xs.len())),
+        _ => Err(format!(
+            "a point has 2, 3 or 4 numbers (x, y[, z[, w]]), found {}",
+            xs.len()
+        )),
     }
 }
 
@@ -327,8 +356,13 @@ mod tests {
         let bad = |t: &str| parse(t, Format::Json).unwrap_err().to_string();
         assert!(bad("[[0, 1], [2]]").contains("[1]"));
         assert!(bad(r#"{"curves": [{"knots": [[0, "x"]]}]}"#).contains("curves[0].knots[0][1]"));
-        assert!(bad(r#"{"curves": [{"knots": [[0,0]], "basis": "nurbs"}]}"#).contains("curves[0].basis"));
-        assert!(bad(r#"{"curves": [{"knots": [[0,0]], "ends": "loop"}]}"#).contains("curves[0].ends"));
+        assert!(
+            bad(r#"{"curves": [{"knots": [[0,0]], "basis": "nurbs"}]}"#)
+                .contains("curves[0].basis")
+        );
+        assert!(
+            bad(r#"{"curves": [{"knots": [[0,0]], "ends": "loop"}]}"#).contains("curves[0].ends")
+        );
         assert!(bad(r#"{"curves": [{"knots": [[0,0]], "widths": [1, 2]}]}"#).contains("widths"));
         assert!(bad(r#"{"curves": [{"knots": [[0,0]], "colour": 1}]}"#).contains("colour"));
         assert!(bad("[[0, 1e999]]").contains("line 1"));

@@ -35,14 +35,19 @@
 
 pub mod analysis;
 pub mod basis;
+pub mod batch;
 pub mod bezier;
 pub mod curve;
+pub mod headless;
 pub mod knot_file;
 pub mod reference;
 pub mod spec;
+pub mod tessellator;
 pub mod vertex;
 
 pub use basis::{Basis, BasisError, MSplineParams, lerp};
+pub use batch::{Batch, BatchError};
 pub use curve::{Curve, CurveError, Ends};
 pub use spec::SpecError;
+pub use tessellator::{GpuBatch, GpuError, Tessellator};
 pub use vertex::Vertex;

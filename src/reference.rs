@@ -107,7 +107,9 @@ mod tests {
 
     #[test]
     fn uniform_numbering() {
-        let k: Vec<DVec4> = (0..6).map(|i| DVec4::new(i as f64, 0.0, 0.0, 1.0)).collect();
+        let k: Vec<DVec4> = (0..6)
+            .map(|i| DVec4::new(i as f64, 0.0, 0.0, 1.0))
+            .collect();
         let c = Curve::new(k, Basis::catmull_rom(), Ends::Open);
         let v: Vec<RefVertex> = uniform(&c, 4).unwrap().collect();
         assert_eq!(v.len(), 3 * 4 + 1);

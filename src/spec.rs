@@ -45,7 +45,10 @@ pub enum SpecError {
         key: String,
     },
     /// A value without `key=` for a family whose parameters are named.
-    #[error("`{family}`: `{value}` needs a parameter name, as in `{family}({})`", example(family))]
+    #[error(
+        "`{family}`: `{value}` needs a parameter name, as in `{family}({})`",
+        example(family)
+    )]
     Unnamed {
         /// The family.
         family: &'static str,
@@ -454,7 +457,10 @@ mod tests {
         assert!(matches!(parse("  "), Err(Empty)));
         assert!(matches!(parse("nurbs"), Err(UnknownName { .. })));
         assert!(matches!(parse("cardinal(k=1)"), Err(UnknownKey { .. })));
-        assert!(matches!(parse("cardinal(c=1, c=2)"), Err(RepeatedKey { .. })));
+        assert!(matches!(
+            parse("cardinal(c=1, c=2)"),
+            Err(RepeatedKey { .. })
+        ));
         assert!(matches!(parse("cardinal(c=abc)"), Err(NotANumber { .. })));
         assert!(matches!(parse("cardinal(c=inf)"), Err(NotFinite { .. })));
         assert!(matches!(parse("cardinal(c=NaN)"), Err(NotFinite { .. })));
@@ -464,11 +470,23 @@ mod tests {
         assert!(matches!(parse("cardinal(c=)"), Err(Syntax { .. })));
         assert!(matches!(parse("beta-gamma(g1=-1)"), Err(Undefined { .. })));
         assert!(matches!(parse("beta(b1=1, b2=-12)"), Err(Undefined { .. })));
-        assert!(matches!(parse("matrix(1, 2, 3)"), Err(MatrixEntries { found: 3 })));
+        assert!(matches!(
+            parse("matrix(1, 2, 3)"),
+            Err(MatrixEntries { found: 3 })
+        ));
         let m16 = "1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1";
-        assert!(matches!(parse(&format!("matrix({m16}, step=5)")), Err(Undefined { .. })));
-        assert!(matches!(parse(&format!("matrix({m16}, step=1.5)")), Err(Undefined { .. })));
-        assert!(matches!(parse(&format!("matrix({m16}, scale=1)")), Err(UnknownKey { .. })));
+        assert!(matches!(
+            parse(&format!("matrix({m16}, step=5)")),
+            Err(Undefined { .. })
+        ));
+        assert!(matches!(
+            parse(&format!("matrix({m16}, step=1.5)")),
+            Err(Undefined { .. })
+        ));
+        assert!(matches!(
+            parse(&format!("matrix({m16}, scale=1)")),
+            Err(UnknownKey { .. })
+        ));
         assert_eq!(parse(&format!("matrix({m16}, step=2)")).unwrap().step(), 2);
         let msg = parse("beta(b1=1, b2=-12)").unwrap_err().to_string();
         assert!(msg.contains("normaliser"), "{msg}");

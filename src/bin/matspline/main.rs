@@ -3,10 +3,10 @@
 mod output;
 
 use clap::{Parser, Subcommand};
-use output::Format;
 use matspline::analysis::{self, Analysis};
 use matspline::knot_file;
 use matspline::{Basis, Curve, Ends, bezier, reference};
+use output::Format;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -82,7 +82,8 @@ struct Input {
 }
 
 fn parse_ends(s: &str) -> Result<Ends, String> {
-    s.parse().map_err(|e: matspline::curve::UnknownEnds| e.to_string())
+    s.parse()
+        .map_err(|e: matspline::curve::UnknownEnds| e.to_string())
 }
 
 /// A failure, classified by DESIGN.md's exit statuses.
@@ -127,7 +128,8 @@ fn main() -> ExitCode {
 }
 
 fn basis(spec: &str) -> Result<Basis, Failure> {
-    spec.parse().map_err(|e| bad(format!("basis `{spec}`: {e}")))
+    spec.parse()
+        .map_err(|e| bad(format!("basis `{spec}`: {e}")))
 }
 
 fn matrix(spec: &str, as_m: bool, json: bool) -> Outcome {

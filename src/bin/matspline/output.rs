@@ -24,9 +24,9 @@ pub struct WriteFailure(pub String);
 /// The output file, or standard output, buffered.
 pub fn open(path: Option<&Path>) -> Result<Box<dyn Write>, String> {
     Ok(match path {
-        Some(p) => Box::new(BufWriter::new(File::create(p).map_err(|e| {
-            format!("cannot create {}: {e}", p.display())
-        })?)),
+        Some(p) => Box::new(BufWriter::new(
+            File::create(p).map_err(|e| format!("cannot create {}: {e}", p.display()))?,
+        )),
         None => Box::new(BufWriter::new(io::stdout().lock())),
     })
 }
@@ -77,7 +77,11 @@ impl VertexWriter {
                 v.segment, v.t, p.x, p.y, p.z, p.w, d.x, d.y, d.z, v.u
             ),
             Format::Json => {
-                let sep = if std::mem::take(&mut self.first) { "\n" } else { ",\n" };
+                let sep = if std::mem::take(&mut self.first) {
+                    "\n"
+                } else {
+                    ",\n"
+                };
                 write!(
                     out,
                     r#"{sep}{{"curve":{curve},"segment":{},"t":{},"x":{},"y":{},"z":{},"w":{},"dx":{},"dy":{},"dz":{},"u":{}}}"#,
@@ -147,7 +151,10 @@ pub fn analysis_table(a: &Analysis) -> String {
         ("g1", a.g1.to_string()),
         ("g1_ratio", opt(a.g1_ratio.map(|x| format!("{x:?}")))),
         ("g2", a.g2.to_string()),
-        ("beta", opt(a.beta.map(|[b1, b2]| format!("[{b1:?}, {b2:?}]")))),
+        (
+            "beta",
+            opt(a.beta.map(|[b1, b2]| format!("[{b1:?}, {b2:?}]"))),
+        ),
         ("interpolating", a.interpolating.to_string()),
         ("convex_hull", a.convex_hull.to_string()),
         ("m_spline", opt(a.m_spline.map(|p| p.to_spec()))),

@@ -1,0 +1,370 @@
+//! A batch of curves laid out for the GPU: knots and curve records as offsets (CSR), distinct bases, and dispatch windows.
+//!
+//! A batch is built on the CPU from [`Curve`]s and needs no device: it converts knots and matrices
+//! to `f32`, numbers every curve's segments and vertices within the batch, and plans the
+//! dispatches that cover the output within the device's limits. [`crate::tessellator`] uploads it.
+
+use crate::basis::Basis;
+use crate::curve::{Curve, CurveError, Ends, Pins};
+use glam::Vec4;
+use std::collections::HashMap;
+
+/// One curve on the GPU, 32 bytes.
+///
+/// Twin of `struct CurveRecord` in `shaders/tessellate.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct CurveRecord {
+    /// Index of the curve's first knot in the batch's knot buffer.
+    pub first_knot: u32,
+    /// The curve's knot count `m`.
+    pub knot_count: u32,
+    /// Index into the batch's bases.
+    pub basis: u32,
+    /// 0 open, 1 pinned, 2 closed.
+    pub ends: u32,
+    /// Index of the curve's vertex 0 in the output.
+    pub first_vertex: u32,
+    /// Samples per segment `S`.
+    pub samples: u32,
+    /// Segments `n`.
+    pub segments: u32,
+    /// Index of the curve's segment 0 in the batch.
+    pub first_segment: u32,
+}
+
+/// One distinct basis on the GPU, 112 bytes.
+///
+/// Twin of `struct BasisRecord` in `shaders/tessellate.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct BasisRecord {
+    /// `rows[j]` is row `j` of `M` (the knot weights of `t^(3−j)`), stored as WGSL matrix column `j`.
+    pub rows: [[f32; 4]; 4],
+    /// The start phantom's weights of `K₀, K₁, K₂`, and `w = 1` where the basis has one ([`Pins`]).
+    pub pin_start: [f32; 4],
+    /// The end phantom's weights of `K_{m−1}, K_{m−2}, K_{m−3}`, and `w = 1` where it exists.
+    pub pin_end: [f32; 4],
+    /// The basis's step.
+    pub step: u32,
+    /// Padding to WGSL's 16-byte struct alignment.
+    pub _pad: [u32; 3],
+}
+
+/// The uniform parameters of one dispatch, 16 bytes.
+///
+/// Twin of `struct DispatchParams` in `shaders/tessellate.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct DispatchParams {
+    /// Batch segment of invocation 0.
+    pub first_segment: u32,
+    /// How many segments (invocations) the dispatch covers.
+    pub segment_count: u32,
+    /// Output vertex index of the bound window's element 0.
+    pub window_vertex: u32,
+    /// Invocations per row of a 2D dispatch.
+    pub row_pitch: u32,
+}
+
+/// One dispatch of a plan: a run of consecutive segments and the window of the output they write.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Dispatch {
+    /// The first batch segment.
+    pub first_segment: u64,
+    /// How many segments.
+    pub segment_count: u64,
+    /// The first output vertex of the window (a multiple of the alignment).
+    pub window_vertex: u64,
+    /// The window's length in vertices: up to the last vertex these segments write.
+    pub window_len: u64,
+}
+
+/// Why curves cannot make a batch.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum BatchError {
+    /// A curve has no segments.
+    #[error("curve {index}: {source}")]
+    Curve {
+        /// The curve's position in the batch.
+        index: usize,
+        /// Why.
+        source: CurveError,
+    },
+    /// Zero samples per segment.
+    #[error("a curve needs at least one sample per segment")]
+    NoSamples,
+    /// More vertices, knots or segments than 32-bit GPU indices can address.
+    #[error(
+        "the batch has {count} {what}, more than the 4 294 967 295 that 32-bit GPU indices address"
+    )]
+    TooMany {
+        /// `vertices`, `knots` or `segments`.
+        what: &'static str,
+        /// How many.
+        count: u64,
+    },
+    /// One segment's vertices do not fit in one binding of the output.
+    #[error("one segment of {samples} samples needs more than a whole binding ({window} vertices)")]
+    SegmentTooLarge {
+        /// The samples per segment.
+        samples: u32,
+        /// The window size in vertices.
+        window: u64,
+    },
+}
+
+/// Curves laid out for the GPU, with uniform sampling.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Batch {
+    knots: Vec<Vec4>,
+    curves: Vec<CurveRecord>,
+    bases: Vec<BasisRecord>,
+    segments: u64,
+    vertices: u64,
+}
+
+fn basis_record(b: &Basis) -> BasisRecord {
+    let pins = Pins::of(b).unwrap_or(Pins {
+        start: None,
+        end: None,
+    });
+    let pin = |w: Option<[f64; 3]>| match w {
+        Some([a, b, c]) => [a as f32, b as f32, c as f32, 1.0],
+        None => [0.0; 4],
+    };
+    BasisRecord {
+        rows: b.matrix().map(|r| r.map(|x| x as f32)),
+        pin_start: pin(pins.start),
+        pin_end: pin(pins.end),
+        step: b.step() as u32,
+        _pad: [0; 3],
+    }
+}
+
+fn basis_key(b: &Basis) -> ([u64; 16], usize) {
+    let m = b.matrix();
+    let mut k = [0u64; 16];
+    for (n, x) in m.iter().flatten().enumerate() {
+        k[n] = x.to_bits();
+    }
+    (k, b.step())
+}
+
+fn u32_of(what: &'static str, count: u64) -> Result<u32, BatchError> {
+    u32::try_from(count).map_err(|_| BatchError::TooMany { what, count })
+}
+
+impl Batch {
+    /// Lays out `curves`, each sampled `samples` times per segment (DESIGN.md's uniform sampling).
+    pub fn uniform(curves: &[Curve], samples: u32) -> Result<Batch, BatchError> {
+        if samples == 0 {
+            return Err(BatchError::NoSamples);
+        }
+        let mut batch = Batch {
+            knots: Vec::with_capacity(curves.iter().map(|c| c.knots.len()).sum()),
+            curves: Vec::with_capacity(curves.len()),
+            bases: Vec::new(),
+            segments: 0,
+            vertices: 0,
+        };
+        let mut seen: HashMap<([u64; 16], usize), u32> = HashMap::new();
+        for (index, c) in curves.iter().enumerate() {
+            let n = c
+                .segment_count()
+                .map_err(|source| BatchError::Curve { index, source })? as u64;
+            let basis = *seen.entry(basis_key(&c.basis)).or_insert_with(|| {
+                batch.bases.push(basis_record(&c.basis));
+                (batch.bases.len() - 1) as u32
+            });
+            let record = CurveRecord {
+                first_knot: u32_of("knots", batch.knots.len() as u64)?,
+                knot_count: u32_of("knots", c.knots.len() as u64)?,
+                basis,
+                ends: match c.ends {
+                    Ends::Open => 0,
+                    Ends::Pinned => 1,
+                    Ends::Closed => 2,
+                },
+                first_vertex: u32_of("vertices", batch.vertices)?,
+                samples,
+                segments: u32_of("segments", n)?,
+                first_segment: u32_of("segments", batch.segments)?,
+            };
+            batch.knots.extend(c.knots.iter().map(|k| k.as_vec4()));
+            batch.curves.push(record);
+            batch.segments += n;
+            batch.vertices += n * samples as u64 + 1;
+        }
+        u32_of("knots", batch.knots.len() as u64)?;
+        u32_of("segments", batch.segments)?;
+        u32_of("vertices", batch.vertices)?;
+        Ok(batch)
+    }
+
+    /// The knots of all curves, curve after curve, as `f32`.
+    pub fn knots(&self) -> &[Vec4] {
+        &self.knots
+    }
+
+    /// The curve records.
+    pub fn curves(&self) -> &[CurveRecord] {
+        &self.curves
+    }
+
+    /// The distinct bases.
+    pub fn bases(&self) -> &[BasisRecord] {
+        &self.bases
+    }
+
+    /// Total segments.
+    pub fn segment_count(&self) -> u64 {
+        self.segments
+    }
+
+    /// Total output vertices: `Σ (n·S + 1)` over the curves.
+    pub fn vertex_count(&self) -> u64 {
+        self.vertices
+    }
+
+    /// The output size in bytes.
+    pub fn output_bytes(&self) -> u64 {
+        self.vertices * crate::Vertex::SIZE as u64
+    }
+
+    /// The vertex range of curve `c` in the output.
+    pub fn curve_vertices(&self, c: usize) -> std::ops::Range<usize> {
+        let r = &self.curves[c];
+        let first = r.first_vertex as usize;
+        first..first + (r.segments * r.samples) as usize + 1
+    }
+
+    /// The dispatches that cover every segment, each writing a window of at most `window` vertices
+    /// that starts at a multiple of `align` vertices (the binding-size and offset-alignment limits).
+    pub fn plan(&self, window: u64, align: u64) -> Result<Vec<Dispatch>, BatchError> {
+        let align = align.max(1);
+        let window = window / align * align;
+        let mut plan = Vec::new();
+        let mut cur: Option<Dispatch> = None;
+        for c in &self.curves {
+            let (fv, s, n) = (c.first_vertex as u64, c.samples as u64, c.segments as u64);
+            // End (exclusive) of segment i's vertices: the last segment also writes t = 1.
+            let end = |i: u64| fv + (i + 1) * s + (i + 1 == n) as u64;
+            let mut i = 0;
+            while i < n {
+                let d = cur.get_or_insert(Dispatch {
+                    first_segment: c.first_segment as u64 + i,
+                    segment_count: 0,
+                    window_vertex: (fv + i * s) / align * align,
+                    window_len: 0,
+                });
+                let limit = d.window_vertex + window;
+                let room = limit.saturating_sub(fv + i * s);
+                let mut take = (room / s).min(n - i);
+                if take > 0 && end(i + take - 1) > limit {
+                    take -= 1;
+                }
+                if take == 0 {
+                    if d.segment_count == 0 {
+                        return Err(BatchError::SegmentTooLarge {
+                            samples: c.samples,
+                            window,
+                        });
+                    }
+                    plan.extend(cur.take());
+                    continue;
+                }
+                d.segment_count += take;
+                d.window_len = end(i + take - 1) - d.window_vertex;
+                i += take;
+                if i < n {
+                    plan.extend(cur.take());
+                }
+            }
+        }
+        plan.extend(cur);
+        Ok(plan)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec4;
+
+    fn line(m: usize) -> Vec<DVec4> {
+        (0..m)
+            .map(|i| DVec4::new(i as f64, 0.0, 0.0, 1.0))
+            .collect()
+    }
+
+    #[test]
+    fn records_are_the_wgsl_sizes() {
+        assert_eq!(size_of::<CurveRecord>(), 32);
+        assert_eq!(size_of::<BasisRecord>(), 112);
+        assert_eq!(size_of::<DispatchParams>(), 16);
+    }
+
+    #[test]
+    fn csr_offsets_and_distinct_bases() {
+        let cr = Basis::catmull_rom();
+        let curves = [
+            Curve::new(line(5), cr, Ends::Open),
+            Curve::new(line(4), Basis::bspline(), Ends::Pinned),
+            Curve::new(line(6), cr, Ends::Closed),
+        ];
+        let b = Batch::uniform(&curves, 4).unwrap();
+        assert_eq!(b.bases().len(), 2);
+        let r = b.curves();
+        assert_eq!((r[0].segments, r[1].segments, r[2].segments), (2, 3, 6));
+        assert_eq!((r[1].first_knot, r[2].first_knot), (5, 9));
+        assert_eq!((r[1].first_vertex, r[2].first_vertex), (9, 9 + 13));
+        assert_eq!((r[1].first_segment, r[2].first_segment), (2, 5));
+        assert_eq!(b.vertex_count(), 9 + 13 + 25);
+        assert_eq!(r[2].basis, 0);
+    }
+
+    /// Every segment is planned exactly once, each window holds its segments' vertices, starts
+    /// aligned and stays within the limit.
+    fn check_plan(b: &Batch, window: u64, align: u64) {
+        let plan = b.plan(window, align).unwrap();
+        let mut next = 0;
+        for d in &plan {
+            assert_eq!(d.first_segment, next);
+            assert!(d.segment_count > 0);
+            assert_eq!(d.window_vertex % align, 0);
+            assert!(d.window_len <= window);
+            next += d.segment_count;
+        }
+        assert_eq!(next, b.segment_count());
+        // Each vertex is inside the window of the dispatch of its segment.
+        for c in b.curves() {
+            for i in 0..c.segments as u64 {
+                let g = c.first_segment as u64 + i;
+                let d = plan
+                    .iter()
+                    .find(|d| (d.first_segment..d.first_segment + d.segment_count).contains(&g))
+                    .unwrap();
+                let first = c.first_vertex as u64 + i * c.samples as u64;
+                let last = first + c.samples as u64 - (i + 1 != c.segments as u64) as u64;
+                assert!(first >= d.window_vertex && last < d.window_vertex + d.window_len);
+            }
+        }
+    }
+
+    #[test]
+    fn plans_split_at_the_window() {
+        let curves: Vec<Curve> = (4..40)
+            .map(|m| Curve::new(line(m), Basis::bspline(), Ends::Open))
+            .collect();
+        let b = Batch::uniform(&curves, 5).unwrap();
+        for (window, align) in [(1 << 20, 8), (64, 8), (17, 1), (13, 4), (6, 1)] {
+            check_plan(&b, window, align);
+        }
+        assert!(matches!(
+            b.plan(4, 1),
+            Err(BatchError::SegmentTooLarge { .. })
+        ));
+        assert_eq!(b.plan(1 << 20, 8).unwrap().len(), 1);
+    }
+}

@@ -1,0 +1,50 @@
+//! A device of our own, for the command line and tests: a real GPU where there is one, else lavapipe.
+
+use crate::tessellator::GpuError;
+
+/// A device and queue created without a window, with the adapter that made them.
+#[derive(Debug)]
+pub struct Headless {
+    /// The device, with the adapter's own limits (lavapipe: 128 MiB storage bindings).
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// What the adapter is, such as `llvmpipe (LLVM 15.0.6, 256 bits)`.
+    pub info: wgpu::AdapterInfo,
+}
+
+/// Creates a device on the best adapter: a high-performance GPU first, then any fallback (CPU)
+/// adapter. `WGPU_BACKEND` and `WGPU_ADAPTER_NAME` select others, as in wgpu's examples.
+///
+/// The device asks for the adapter's full limits, and for `TIMESTAMP_QUERY` where the adapter has
+/// it (the benchmark times dispatches with it).
+pub fn device() -> Result<Headless, GpuError> {
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+        backends: wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY),
+        ..wgpu::InstanceDescriptor::new_without_display_handle_from_env()
+    });
+    let request = |force_fallback_adapter| {
+        pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter,
+            compatible_surface: None,
+            ..Default::default()
+        }))
+    };
+    let adapter = request(false)
+        .or_else(|_| request(true))
+        .map_err(|_| GpuError::NoAdapter)?;
+    let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some("matspline"),
+        required_features: features,
+        required_limits: adapter.limits(),
+        ..Default::default()
+    }))
+    .map_err(|e| GpuError::RequestDevice(e.to_string()))?;
+    Ok(Headless {
+        device,
+        queue,
+        info: adapter.get_info(),
+    })
+}

@@ -1,0 +1,384 @@
+//! The GPU tessellator: a compute pipeline that evaluates a [`Batch`] into a vertex buffer the host can draw.
+//!
+//! The library borrows the host's `wgpu::Device` and `Queue` and creates no instance or adapter of
+//! its own (see [`crate::headless`] for a device of our own). The long-lived [`Tessellator`] holds
+//! the pipeline; [`Tessellator::upload`] turns a batch into a [`GpuBatch`] whose buffers are
+//! created once and can be re-tessellated every frame after [`GpuBatch::write_knots`], by recording
+//! into the caller's encoder ([`Tessellator::encode`]) or with [`Tessellator::run`]. Validation and
+//! out-of-memory errors are caught with error scopes and returned as [`GpuError`], never as a panic.
+
+use crate::batch::{Batch, BatchError, DispatchParams};
+use crate::vertex::Vertex;
+use glam::Vec4;
+use wgpu::util::DeviceExt;
+
+/// Invocations per workgroup; twin of `@workgroup_size` in `shaders/tessellate.wgsl`.
+const WORKGROUP: u32 = 64;
+
+/// A GPU failure.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    /// No adapter at all.
+    #[error(
+        "no GPU adapter found; on Debian or Ubuntu install the software Vulkan driver with `apt-get install -y mesa-vulkan-drivers`"
+    )]
+    NoAdapter,
+    /// The adapter refused to create a device.
+    #[error("the GPU adapter could not create a device: {0}")]
+    RequestDevice(String),
+    /// wgpu reported a validation error.
+    #[error("wgpu validation error: {0}")]
+    Validation(String),
+    /// The device ran out of memory.
+    #[error("the GPU ran out of memory: {0}")]
+    OutOfMemory(String),
+    /// Waiting for the device failed (device lost, timeout).
+    #[error("waiting for the GPU failed: {0}")]
+    Poll(String),
+    /// Mapping the read-back buffer failed.
+    #[error("reading vertices back from the GPU failed: {0}")]
+    Map(String),
+    /// The output does not fit in one buffer of this device.
+    #[error(
+        "the output needs {bytes} bytes, more than this device's largest buffer ({max} bytes); split the batch"
+    )]
+    TooLarge {
+        /// The output size.
+        bytes: u64,
+        /// `max_buffer_size`.
+        max: u64,
+    },
+    /// `write_knots` was given a different number of knots than the batch has.
+    #[error("the batch has {expected} knots, {found} were written")]
+    KnotCount {
+        /// The batch's knot count.
+        expected: usize,
+        /// What was given.
+        found: usize,
+    },
+    /// The curves do not make a batch.
+    #[error(transparent)]
+    Batch(#[from] BatchError),
+}
+
+/// Runs `f` inside validation and out-of-memory error scopes and returns what they caught.
+fn scoped<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let value = f();
+    let v = pollster::block_on(validation.pop());
+    let o = pollster::block_on(oom.pop());
+    if let Some(e) = v {
+        return Err(GpuError::Validation(e.to_string()));
+    }
+    if let Some(e) = o {
+        return Err(GpuError::OutOfMemory(e.to_string()));
+    }
+    Ok(value)
+}
+
+/// The compute pipeline for uniform tessellation; create it once per device.
+#[derive(Debug)]
+pub struct Tessellator {
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    limits: wgpu::Limits,
+}
+
+/// A batch resident on the GPU: its input buffers, the output vertex buffer and one bind group per
+/// dispatch of its plan.
+#[derive(Debug)]
+pub struct GpuBatch {
+    knots: wgpu::Buffer,
+    vertices: wgpu::Buffer,
+    knot_count: usize,
+    vertex_count: u64,
+    dispatches: Vec<(wgpu::BindGroup, [u32; 3])>,
+    // Kept alive for the bind groups.
+    _curves: wgpu::Buffer,
+    _bases: wgpu::Buffer,
+    _params: wgpu::Buffer,
+}
+
+impl Tessellator {
+    /// Compiles the pipeline on `device`, reading its limits for splitting large batches.
+    pub fn new(device: &wgpu::Device) -> Result<Tessellator, GpuError> {
+        scoped(device, || {
+            // The shader, validated by naga in this crate's tests.
+            let module =
+                device.create_shader_module(wgpu::include_wgsl!("../shaders/tessellate.wgsl"));
+            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("matspline tessellate"),
+                layout: None,
+                module: &module,
+                entry_point: Some("main"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            let layout = pipeline.get_bind_group_layout(0);
+            Tessellator {
+                pipeline,
+                layout,
+                limits: device.limits(),
+            }
+        })
+    }
+
+    /// Caps the output window bound per dispatch at `bytes` (never above the device's limit), so
+    /// that tests can exercise the split of large batches on small ones.
+    pub fn with_binding_limit(mut self, bytes: u64) -> Tessellator {
+        let l = &mut self.limits.max_storage_buffer_binding_size;
+        *l = (*l).min(bytes);
+        self
+    }
+
+    /// The dispatch-window limits: vertices per binding and the offset alignment in vertices.
+    fn window(&self) -> (u64, u64) {
+        let size = Vertex::SIZE as u64;
+        let align = (self.limits.min_storage_buffer_offset_alignment as u64 / size).max(1);
+        let binding =
+            (self.limits.max_storage_buffer_binding_size as u64).min(self.limits.max_buffer_size);
+        (binding / size, align)
+    }
+
+    /// Uploads `batch`: creates its buffers (the output with usage `VERTEX | STORAGE | COPY_SRC |
+    /// COPY_DST`) and the bind groups of its dispatch plan. Nothing is dispatched yet.
+    pub fn upload(&self, device: &wgpu::Device, batch: &Batch) -> Result<GpuBatch, GpuError> {
+        let bytes = batch.output_bytes();
+        if bytes > self.limits.max_buffer_size {
+            return Err(GpuError::TooLarge {
+                bytes,
+                max: self.limits.max_buffer_size,
+            });
+        }
+        let (window, align) = self.window();
+        let plan = batch.plan(window, align)?;
+        let groups_per_row = self.limits.max_compute_workgroups_per_dimension.max(1);
+        let params_stride = (self.limits.min_uniform_buffer_offset_alignment as usize)
+            .max(size_of::<DispatchParams>());
+        let mut params = vec![0u8; params_stride * plan.len().max(1)];
+        let mut shapes = Vec::with_capacity(plan.len());
+        for (n, d) in plan.iter().enumerate() {
+            let groups = d.segment_count.div_ceil(WORKGROUP as u64) as u32;
+            let (x, y) = if groups <= groups_per_row {
+                (groups, 1)
+            } else {
+                (groups_per_row, groups.div_ceil(groups_per_row))
+            };
+            let p = DispatchParams {
+                first_segment: d.first_segment as u32,
+                segment_count: d.segment_count as u32,
+                window_vertex: d.window_vertex as u32,
+                row_pitch: x * WORKGROUP,
+            };
+            params[n * params_stride..][..size_of::<DispatchParams>()]
+                .copy_from_slice(bytemuck::bytes_of(&p));
+            shapes.push([x, y, 1]);
+        }
+        scoped(device, || {
+            // Storage buffers may not be empty: give empty inputs one element.
+            let init = |label, contents: &[u8], usage| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents: if contents.is_empty() {
+                        &[0; 32]
+                    } else {
+                        contents
+                    },
+                    usage,
+                })
+            };
+            let storage = wgpu::BufferUsages::STORAGE;
+            let knots = init(
+                "matspline knots",
+                bytemuck::cast_slice(batch.knots()),
+                storage | wgpu::BufferUsages::COPY_DST,
+            );
+            let curves = init(
+                "matspline curves",
+                bytemuck::cast_slice(batch.curves()),
+                storage,
+            );
+            let bases = init(
+                "matspline bases",
+                bytemuck::cast_slice(batch.bases()),
+                storage,
+            );
+            let params_buf = init(
+                "matspline dispatch params",
+                &params,
+                wgpu::BufferUsages::UNIFORM,
+            );
+            let vertices = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("matspline vertices"),
+                size: bytes.max(Vertex::SIZE as u64),
+                usage: wgpu::BufferUsages::VERTEX
+                    | wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let size = Vertex::SIZE as u64;
+            let dispatches = plan
+                .iter()
+                .zip(shapes)
+                .enumerate()
+                .map(|(n, (d, shape))| {
+                    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("matspline dispatch"),
+                        layout: &self.layout,
+                        entries: &[
+                            entry(0, knots.as_entire_binding()),
+                            entry(1, curves.as_entire_binding()),
+                            entry(2, bases.as_entire_binding()),
+                            entry(
+                                3,
+                                wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                                    buffer: &params_buf,
+                                    offset: (n * params_stride) as u64,
+                                    size: wgpu::BufferSize::new(size_of::<DispatchParams>() as u64),
+                                }),
+                            ),
+                            entry(
+                                4,
+                                wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                                    buffer: &vertices,
+                                    offset: d.window_vertex * size,
+                                    size: wgpu::BufferSize::new(d.window_len * size),
+                                }),
+                            ),
+                        ],
+                    });
+                    (group, shape)
+                })
+                .collect();
+            GpuBatch {
+                knots,
+                vertices,
+                knot_count: batch.knots().len(),
+                vertex_count: batch.vertex_count(),
+                dispatches,
+                _curves: curves,
+                _bases: bases,
+                _params: params_buf,
+            }
+        })
+    }
+
+    /// Records the tessellation of `batch` into the caller's encoder, as one compute pass.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, batch: &GpuBatch) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("matspline tessellate"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        for (group, [x, y, z]) in &batch.dispatches {
+            // One dispatch per output window; the shader offsets its writes by the window's start.
+            pass.set_bind_group(0, group, &[]);
+            pass.dispatch_workgroups(*x, *y, *z);
+        }
+    }
+
+    /// Tessellates `batch` now: encodes, submits and waits until the vertices are written.
+    pub fn run(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        batch: &GpuBatch,
+    ) -> Result<(), GpuError> {
+        scoped(device, || {
+            let mut encoder = device.create_command_encoder(&Default::default());
+            self.encode(&mut encoder, batch);
+            queue.submit([encoder.finish()]);
+        })?;
+        wait(device)
+    }
+
+    /// Uploads, tessellates and reads back in one call: the convenience path of the command line.
+    pub fn tessellate(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        batch: &Batch,
+    ) -> Result<Vec<Vertex>, GpuError> {
+        let gpu = self.upload(device, batch)?;
+        self.run(device, queue, &gpu)?;
+        gpu.read_vertices(device, queue)
+    }
+}
+
+fn entry(binding: u32, resource: wgpu::BindingResource<'_>) -> wgpu::BindGroupEntry<'_> {
+    wgpu::BindGroupEntry { binding, resource }
+}
+
+fn wait(device: &wgpu::Device) -> Result<(), GpuError> {
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map(|_| ())
+        .map_err(|e| GpuError::Poll(e.to_string()))
+}
+
+impl GpuBatch {
+    /// The output: `vertex_count()` records of DESIGN.md's 32-byte layout, usable as a vertex buffer.
+    pub fn vertices(&self) -> &wgpu::Buffer {
+        &self.vertices
+    }
+
+    /// How many vertices the output holds.
+    pub fn vertex_count(&self) -> u64 {
+        self.vertex_count
+    }
+
+    /// Replaces the knots (same curves, same counts: an animated groom) before the next tessellation.
+    pub fn write_knots(&self, queue: &wgpu::Queue, knots: &[Vec4]) -> Result<(), GpuError> {
+        if knots.len() != self.knot_count {
+            return Err(GpuError::KnotCount {
+                expected: self.knot_count,
+                found: knots.len(),
+            });
+        }
+        queue.write_buffer(&self.knots, 0, bytemuck::cast_slice(knots));
+        Ok(())
+    }
+
+    /// Copies the output back to host memory (waits for the GPU).
+    pub fn read_vertices(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<Vec<Vertex>, GpuError> {
+        let bytes = self.vertex_count * Vertex::SIZE as u64;
+        if bytes == 0 {
+            return Ok(Vec::new());
+        }
+        let staging = scoped(device, || {
+            // A mappable copy of the output.
+            let staging = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("matspline read-back"),
+                size: bytes,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let mut encoder = device.create_command_encoder(&Default::default());
+            encoder.copy_buffer_to_buffer(&self.vertices, 0, &staging, 0, bytes);
+            queue.submit([encoder.finish()]);
+            staging
+        })?;
+        let slice = staging.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        wait(device)?;
+        rx.recv()
+            .map_err(|e| GpuError::Map(e.to_string()))?
+            .map_err(|e| GpuError::Map(e.to_string()))?;
+        let view = slice
+            .get_mapped_range()
+            .map_err(|e| GpuError::Map(e.to_string()))?;
+        let out = bytemuck::pod_collect_to_vec(&view);
+        drop(view);
+        staging.unmap();
+        Ok(out)
+    }
+}

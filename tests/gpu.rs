@@ -1,0 +1,253 @@
+//! The GPU tessellator against the f64 CPU reference, on lavapipe in CI.
+//!
+//! Every vertex must match the reference within `1e-5 · (1 + max |K|)` in position and tangent, and
+//! every vertex must be written: the output is filled with NaN before each dispatch.
+
+mod common;
+
+use glam::{DVec4, Vec4};
+use matspline::{Basis, Batch, Curve, Ends, MSplineParams, Vertex, reference};
+use proptest::prelude::*;
+
+/// Tessellates on the GPU after poisoning the output with NaN.
+fn gpu_vertices(gpu: &common::Gpu, tess: &matspline::Tessellator, batch: &Batch) -> Vec<Vertex> {
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let up = tess.upload(device, batch).expect("upload");
+    let poison = vec![0xFFu8; batch.output_bytes() as usize]; // all-ones f32 is a NaN
+    queue.write_buffer(up.vertices(), 0, &poison);
+    tess.run(device, queue, &up).expect("dispatch");
+    up.read_vertices(device, queue).expect("read back")
+}
+
+/// Checks the GPU output of `curves` against the reference, vertex by vertex.
+fn check(curves: &[Curve], samples: u32, tess: Option<&matspline::Tessellator>) {
+    let Some(gpu) = common::gpu() else { return };
+    let tess = tess.unwrap_or(&gpu.tessellator);
+    let batch = Batch::uniform(curves, samples).expect("valid batch");
+    let got = gpu_vertices(gpu, tess, &batch);
+    assert_eq!(got.len() as u64, batch.vertex_count());
+    for (n, c) in curves.iter().enumerate() {
+        let scale = c
+            .knots
+            .iter()
+            .map(|k| k.abs().max_element())
+            .fold(0.0, f64::max);
+        let tol = 1e-5 * (1.0 + scale);
+        let range = batch.curve_vertices(n);
+        let want: Vec<_> = reference::uniform(c, samples as usize).unwrap().collect();
+        assert_eq!(want.len(), range.len(), "curve {n}: vertex count");
+        for (k, (w, g)) in want.iter().zip(&got[range]).enumerate() {
+            let p = Vec4::from(g.position).as_dvec4();
+            let d = Vec4::from(g.tangent).as_dvec4();
+            let ep = (p - w.position).abs().max_element();
+            let ed = (d.truncate() - w.tangent).abs().max_element();
+            let eu = (d.w - w.u).abs();
+            assert!(
+                ep <= tol && ed <= tol && eu <= 1e-6,
+                "curve {n} ({:?}, {}), vertex {k} (segment {}, t = {}): position error {ep:e}, tangent error {ed:e}, u error {eu:e}, tolerance {tol:e}\n  gpu {g:?}\n  cpu {w:?}",
+                c.ends,
+                c.basis,
+                w.segment,
+                w.t
+            );
+        }
+    }
+}
+
+/// Every family of the memo with parameters drawn from `p` (eight numbers in [0, 1]).
+fn family(which: usize, p: &[f64]) -> Basis {
+    match which % 16 {
+        0 => Basis::bspline(),
+        1 => Basis::beta(0.2 + 2.8 * p[0], 10.0 * p[1]).unwrap(),
+        2 => Basis::beta_gamma(-0.9 + 0.8 * p[0], 0.1 + 0.9 * p[1]).unwrap(),
+        3 => Basis::tense_bspline(p[0]),
+        4 => Basis::cardinal(p[0]),
+        5 => Basis::catmull_rom(),
+        6 => Basis::ease(),
+        7 => Basis::skew_left(),
+        8 => Basis::skew_right(),
+        9 => Basis::left(),
+        10 => Basis::right(),
+        11 => Basis::tspline(p[0], p[1]),
+        12 => Basis::dspline(p[0], p[1]),
+        13 => Basis::mspline(MSplineParams {
+            i: p[0],
+            s: p[1],
+            g: 0.1 + 0.8 * p[2],
+            t: 4.0 * p[3],
+            d: p[4],
+        }),
+        14 => Basis::bezier(),
+        _ => Basis::cardinal_one(),
+    }
+}
+
+/// A valid knot count near `m` for the basis and ends.
+fn valid_count(m: usize, basis: &Basis, ends: Ends) -> usize {
+    let step = basis.step();
+    match (step, ends) {
+        (1, _) => m.max(4),
+        (_, Ends::Closed) => (m / step).max(1) * step,
+        _ => ((m.max(4) - 4) / step) * step + 4,
+    }
+}
+
+fn curve_strategy() -> impl Strategy<Value = Curve> {
+    (
+        0usize..16,
+        prop::collection::vec(0.0f64..1.0, 8),
+        0usize..3,
+        4usize..200,
+        any::<bool>(),
+        prop::collection::vec(-10.0f64..10.0, 4 * 200),
+        0usize..4,
+    )
+        .prop_map(|(which, p, ends, m, three_d, xs, repeat)| {
+            let basis = family(which, &p);
+            let ends = [Ends::Open, Ends::Pinned, Ends::Closed][ends];
+            let m = valid_count(m, &basis, ends);
+            let mut knots: Vec<DVec4> = (0..m)
+                .map(|k| {
+                    let z = if three_d { xs[4 * k + 2] } else { 0.0 };
+                    DVec4::new(xs[4 * k], xs[4 * k + 1], z, 1.0 + 0.1 * xs[4 * k + 3])
+                })
+                .collect();
+            // Repeated knots: the degenerate case where a segment's window has coincident knots.
+            for k in 0..repeat.min(m - 1) {
+                knots[k + 1] = knots[k];
+            }
+            Curve::new(knots, basis, ends)
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Random families, parameters, 2D and 3D knots, end modes and lengths, a batch at a time.
+    #[test]
+    fn random_batches_match_the_reference(
+        curves in prop::collection::vec(curve_strategy(), 1..12),
+        samples in 1u32..24,
+    ) {
+        check(&curves, samples, None);
+    }
+}
+
+#[test]
+fn long_curves_of_every_family() {
+    let p = [0.3, 0.6, 0.2, 0.8, 0.4, 0.5, 0.5, 0.5];
+    let curves: Vec<Curve> = (0..16)
+        .flat_map(|f| {
+            let basis = family(f, &p);
+            [Ends::Open, Ends::Pinned, Ends::Closed].map(|ends| {
+                let m = valid_count(1000, &basis, ends);
+                let knots = (0..m)
+                    .map(|k| {
+                        let a = k as f64 * 0.37;
+                        DVec4::new(a.cos() * (1.0 + a), a.sin() * 3.0, (a * 0.5).sin(), 1.0)
+                    })
+                    .collect();
+                Curve::new(knots, basis, ends)
+            })
+        })
+        .collect();
+    check(&curves, 16, None);
+}
+
+#[test]
+fn ten_thousand_mixed_curves_in_one_batch() {
+    let p = [0.7, 0.2, 0.5, 0.5, 0.9, 0.1, 0.5, 0.5];
+    let curves: Vec<Curve> = (0..10_000)
+        .map(|n| {
+            let basis = family(n, &p);
+            let ends = [Ends::Open, Ends::Pinned, Ends::Closed][n % 3];
+            let m = valid_count(4 + n % 29, &basis, ends);
+            let knots = (0..m)
+                .map(|k| {
+                    let a = (n * 7 + k * 13) as f64;
+                    DVec4::new(a.sin() * 5.0, (a * 0.7).cos() * 5.0, (a * 0.3).sin(), 0.5)
+                })
+                .collect();
+            Curve::new(knots, basis, ends)
+        })
+        .collect();
+    check(&curves, 8, None);
+}
+
+#[test]
+fn all_knots_equal_and_minimal_curves() {
+    let k = DVec4::new(1.5, -2.0, 0.25, 3.0);
+    let curves = vec![
+        Curve::new(vec![k; 4], Basis::catmull_rom(), Ends::Open),
+        Curve::new(vec![k; 2], Basis::bspline(), Ends::Pinned),
+        Curve::new(vec![k; 3], Basis::tspline(0.2, 0.7), Ends::Closed),
+        Curve::new(vec![k; 4], Basis::bezier(), Ends::Open),
+        Curve::new(vec![k, k, k * 2.0], Basis::cardinal(0.3), Ends::Pinned),
+    ];
+    check(&curves, 1, None);
+    check(&curves, 5, None);
+}
+
+/// The split across bindings, forced small so that it happens often: windows of 4 KiB (128
+/// vertices) and of 256 bytes + 32 (the smallest a 8-sample segment fits).
+#[test]
+fn batches_split_across_many_small_windows_match() {
+    let Some(gpu) = common::gpu() else { return };
+    let p = [0.5; 8];
+    let curves: Vec<Curve> = (0..300)
+        .map(|n| {
+            let basis = family(n, &p);
+            let m = valid_count(4 + n % 40, &basis, Ends::Open);
+            let knots = (0..m)
+                .map(|k| DVec4::new(k as f64, ((n + k) % 5) as f64, 0.0, 1.0))
+                .collect();
+            Curve::new(knots, basis, Ends::Open)
+        })
+        .collect();
+    for limit in [4096, 512, 320] {
+        let small = matspline::Tessellator::new(&gpu.headless.device)
+            .unwrap()
+            .with_binding_limit(limit);
+        check(&curves, 8, Some(&small));
+    }
+}
+
+/// A batch larger than lavapipe's real 128 MiB binding (4.5 M vertices, 144 MB): split for real.
+#[test]
+fn batch_larger_than_one_binding_matches() {
+    let knots: Vec<DVec4> = (0..280_003)
+        .map(|k| {
+            let a = k as f64 * 1e-3;
+            DVec4::new(a, (a * 7.0).sin(), (a * 3.0).cos(), 1.0)
+        })
+        .collect();
+    let curves = vec![
+        Curve::new(knots.clone(), Basis::bspline(), Ends::Open),
+        Curve::new(knots[..1000].to_vec(), Basis::catmull_rom(), Ends::Closed),
+    ];
+    check(&curves, 16, None);
+}
+
+#[test]
+fn write_knots_retessellates_in_place() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let knots: Vec<DVec4> = (0..8)
+        .map(|k| DVec4::new(k as f64, 0.0, 0.0, 1.0))
+        .collect();
+    let mut curve = Curve::new(knots, Basis::catmull_rom(), Ends::Pinned);
+    let batch = Batch::uniform(std::slice::from_ref(&curve), 4).unwrap();
+    let up = gpu.tessellator.upload(device, &batch).unwrap();
+    for frame in 0..3 {
+        curve.knots.iter_mut().for_each(|k| k.y = frame as f64);
+        let f32_knots: Vec<Vec4> = curve.knots.iter().map(|k| k.as_vec4()).collect();
+        up.write_knots(queue, &f32_knots).unwrap();
+        gpu.tessellator.run(device, queue, &up).unwrap();
+        let v = up.read_vertices(device, queue).unwrap();
+        assert!(
+            v.iter()
+                .all(|v| (v.position[1] - frame as f32).abs() < 1e-6)
+        );
+    }
+    assert!(up.write_knots(queue, &[Vec4::ZERO]).is_err());
+}
