@@ -127,11 +127,77 @@ fn field(at: impl Into<String>, message: impl Into<String>) -> Problem {
     }
 }
 
+/// A JSON value read with one rule more than serde_json's: a key repeated within an object is an
+/// error (serde_json keeps the last one, which would silently drop a curve's first `knots`).
+struct Strict(Value);
+
+impl<'de> serde::Deserialize<'de> for Strict {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(StrictVisitor).map(Strict)
+    }
+}
+
+struct StrictVisitor;
+
+impl<'de> serde::de::Visitor<'de> for StrictVisitor {
+    type Value = Value;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, b: bool) -> Result<Value, E> {
+        Ok(Value::Bool(b))
+    }
+    fn visit_i64<E>(self, x: i64) -> Result<Value, E> {
+        Ok(x.into())
+    }
+    fn visit_u64<E>(self, x: u64) -> Result<Value, E> {
+        Ok(x.into())
+    }
+    fn visit_f64<E>(self, x: f64) -> Result<Value, E> {
+        Ok(serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number))
+    }
+    fn visit_str<E>(self, s: &str) -> Result<Value, E> {
+        Ok(Value::String(s.into()))
+    }
+    fn visit_unit<E>(self) -> Result<Value, E> {
+        Ok(Value::Null)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Value, A::Error> {
+        let mut items = Vec::new();
+        while let Some(Strict(v)) = seq.next_element()? {
+            items.push(v);
+        }
+        Ok(Value::Array(items))
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Value, A::Error> {
+        let mut obj = serde_json::Map::new();
+        while let Some(key) = map.next_key::<String>()? {
+            if obj.contains_key(&key) {
+                return Err(serde::de::Error::custom(format!(
+                    "key `{key}` appears twice"
+                )));
+            }
+            let Strict(v) = map.next_value()?;
+            obj.insert(key, v);
+        }
+        Ok(Value::Object(obj))
+    }
+}
+
 fn parse_json(text: &str) -> Result<Vec<FileCurve>, Problem> {
-    let value: Value = serde_json::from_str(text).map_err(|e| Problem::Json {
-        line: e.line(),
-        column: e.column(),
-        message: e.to_string(),
+    let Strict(value) = serde_json::from_str(text).map_err(|e| {
+        // serde_json's message ends with its own " at line L column C", which Problem::Json gives already.
+        let message = e.to_string();
+        let message = match message.rfind(" at line ") {
+            Some(at) => message[..at].to_string(),
+            None => message,
+        };
+        Problem::Json {
+            line: e.line(),
+            column: e.column(),
+            message,
+        }
     })?;
     match &value {
         Value::Array(points) => Ok(vec![FileCurve {
@@ -367,6 +433,11 @@ mod tests {
         assert!(bad(r#"{"curves": [{"knots": [[0,0]], "colour": 1}]}"#).contains("colour"));
         assert!(bad("[[0, 1e999]]").contains("line 1"));
         assert!(bad("[[0, 1],").contains("line 1"));
+        let twice = bad(r#"{"curves": [{"knots": [[0,0]], "knots": [[1,1]]}]}"#);
+        assert!(
+            twice.contains("`knots` appears twice") && twice.contains("line 1"),
+            "{twice}"
+        );
         assert!(matches!(parse("[]", Format::Json), Err(Problem::Empty)));
     }
 

@@ -136,8 +136,10 @@ impl Tessellator {
     fn window(&self) -> (u64, u64) {
         let size = Vertex::SIZE as u64;
         let align = (self.limits.min_storage_buffer_offset_alignment as u64 / size).max(1);
-        let binding =
-            (self.limits.max_storage_buffer_binding_size as u64).min(self.limits.max_buffer_size);
+        let binding = self
+            .limits
+            .max_storage_buffer_binding_size
+            .min(self.limits.max_buffer_size);
         (binding / size, align)
     }
 

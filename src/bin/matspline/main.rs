@@ -5,7 +5,8 @@ mod output;
 use clap::{Parser, Subcommand};
 use matspline::analysis::{self, Analysis};
 use matspline::knot_file;
-use matspline::{Basis, Curve, Ends, bezier, reference};
+use matspline::tessellator::GpuError;
+use matspline::{Basis, Batch, Curve, Ends, Tessellator, Vertex, bezier, headless, reference};
 use output::Format;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -45,9 +46,9 @@ enum Command {
         #[command(flatten)]
         input: Input,
         /// Samples per segment.
-        #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u64).range(1..))]
+        #[arg(long, default_value_t = 16, value_parser = parse_samples)]
         samples: u64,
-        /// Use the f64 CPU reference.
+        /// Use the f64 CPU reference instead of the GPU.
         #[arg(long)]
         cpu: bool,
         /// Output format.
@@ -81,6 +82,44 @@ struct Input {
     ends: Ends,
 }
 
+fn parse_samples(s: &str) -> Result<u64, String> {
+    match s.parse::<u64>() {
+        Ok(0) => Err("samples per segment must be at least 1".into()),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!("`{s}` is not a whole number of samples")),
+    }
+}
+
+/// Help and version go to stdout with status 0; a bad command line is one paragraph and status 2.
+fn usage_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(
+        e.kind(),
+        ErrorKind::DisplayHelp
+            | ErrorKind::DisplayVersion
+            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        let _ = e.print();
+        return ExitCode::from(
+            if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                2
+            } else {
+                0
+            },
+        );
+    }
+    // clap's layout is several paragraphs; keep its words, drop the usage block, make one paragraph.
+    let text = e.render().to_string();
+    let words: Vec<&str> = text
+        .lines()
+        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+        .map(|l| l.trim().trim_start_matches("error: "))
+        .filter(|l| !l.is_empty())
+        .collect();
+    eprintln!("matspline: {}; see `matspline --help`", words.join(" "));
+    ExitCode::from(2)
+}
+
 fn parse_ends(s: &str) -> Result<Ends, String> {
     s.parse()
         .map_err(|e: matspline::curve::UnknownEnds| e.to_string())
@@ -101,7 +140,10 @@ fn bad(msg: impl ToString) -> Failure {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return usage_error(e),
+    };
     let result = match cli.command {
         Command::Matrix { spec, as_m, json } => matrix(&spec, as_m, json),
         Command::Analyze { spec, json } => analyze(&spec, json),
@@ -214,25 +256,59 @@ fn tessellate(
 ) -> Outcome {
     let curves = curves(input)?;
     let samples = check_size(&curves, samples)?;
-    if !cpu {
-        return Err(Failure::Other(
-            "GPU tessellation is not in this build yet; pass --cpu for the f64 reference".into(),
-        ));
-    }
+    let gpu = if cpu {
+        None
+    } else {
+        Some(gpu_tessellate(&curves, samples)?)
+    };
     let mut out = output::open(path).map_err(Failure::Other)?;
     let mut writer = output::VertexWriter::new(format);
     let run = (|| -> std::io::Result<()> {
         writer.begin(&mut out)?;
         for (n, c) in curves.iter().enumerate() {
-            let vertices = reference::uniform(c, samples).expect("checked by curves()");
-            for v in vertices {
-                writer.write(&mut out, n, &v)?;
+            match &gpu {
+                Some((batch, vertices)) => {
+                    let segments = c.segment_count().expect("checked by curves()");
+                    let range = batch.curve_vertices(n);
+                    for (k, v) in vertices[range].iter().enumerate() {
+                        let site = reference::uniform_site(k, segments, samples);
+                        writer.write_gpu(&mut out, n, site, v)?;
+                    }
+                }
+                None => {
+                    for v in reference::uniform(c, samples).expect("checked by curves()") {
+                        writer.write_ref(&mut out, n, &v)?;
+                    }
+                }
             }
         }
         writer.end(&mut out)?;
         out.flush()
     })();
     Ok(output::finish(run, path)?)
+}
+
+/// Tessellates on the headless device: a real GPU if there is one, else lavapipe.
+fn gpu_tessellate(curves: &[Curve], samples: usize) -> Result<(Batch, Vec<Vertex>), Failure> {
+    let samples = u32::try_from(samples).map_err(|_| bad("--samples is too large for the GPU"))?;
+    let batch = Batch::uniform(curves, samples).map_err(bad)?;
+    let gpu = headless::device().map_err(gpu_failure)?;
+    let tessellator = Tessellator::new(&gpu.device).map_err(gpu_failure)?;
+    let vertices = tessellator
+        .tessellate(&gpu.device, &gpu.queue, &batch)
+        .map_err(gpu_failure)?;
+    Ok((batch, vertices))
+}
+
+/// Outputs too large for the device are bad input; everything else is a failure of the machine.
+fn gpu_failure(e: GpuError) -> Failure {
+    match e {
+        GpuError::TooLarge { .. } | GpuError::Batch(_) => bad(e),
+        GpuError::NoAdapter => Failure::Other(format!(
+            "{e}, or pass --cpu to use the f64 CPU reference instead"
+        )),
+        other => Failure::Other(other.to_string()),
+    }
 }
 
 fn svg(input: &Input, path: Option<&Path>) -> Outcome {

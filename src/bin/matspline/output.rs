@@ -67,16 +67,53 @@ impl VertexWriter {
         }
     }
 
-    /// One vertex of curve `curve`, numbers in shortest round-trip form.
-    pub fn write(&mut self, out: &mut dyn Write, curve: usize, v: &RefVertex) -> io::Result<()> {
+    /// One vertex of the f64 reference, numbers in shortest round-trip form.
+    pub fn write_ref(
+        &mut self,
+        out: &mut dyn Write,
+        curve: usize,
+        v: &RefVertex,
+    ) -> io::Result<()> {
+        if self.format == Format::Bin {
+            return out.write_all(bytemuck::bytes_of(&Vertex::from(v)));
+        }
         let (p, d) = (v.position, v.tangent);
+        let fields = [p.x, p.y, p.z, p.w, d.x, d.y, d.z, v.u].map(|x| num(x, self.format));
+        self.write_fields(out, curve, v.segment, v.t, &fields)
+    }
+
+    /// One GPU vertex on `segment` at `t`, its `f32` numbers in shortest round-trip form.
+    pub fn write_gpu(
+        &mut self,
+        out: &mut dyn Write,
+        curve: usize,
+        (segment, t): (usize, f64),
+        v: &Vertex,
+    ) -> io::Result<()> {
+        if self.format == Format::Bin {
+            return out.write_all(bytemuck::bytes_of(v));
+        }
+        let (p, d) = (v.position, v.tangent);
+        let fields = [p[0], p[1], p[2], p[3], d[0], d[1], d[2], d[3]].map(|x| num(x, self.format));
+        self.write_fields(out, curve, segment, t, &fields)
+    }
+
+    fn write_fields(
+        &mut self,
+        out: &mut dyn Write,
+        curve: usize,
+        segment: usize,
+        t: f64,
+        f: &[String; 8],
+    ) -> io::Result<()> {
+        let t = num(t, self.format);
         match self.format {
             Format::Csv => writeln!(
                 out,
-                "{curve},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
-                v.segment, v.t, p.x, p.y, p.z, p.w, d.x, d.y, d.z, v.u
+                "{curve},{segment},{t},{},{},{},{},{},{},{},{}",
+                f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7]
             ),
-            Format::Json => {
+            _ => {
                 let sep = if std::mem::take(&mut self.first) {
                     "\n"
                 } else {
@@ -84,20 +121,10 @@ impl VertexWriter {
                 };
                 write!(
                     out,
-                    r#"{sep}{{"curve":{curve},"segment":{},"t":{},"x":{},"y":{},"z":{},"w":{},"dx":{},"dy":{},"dz":{},"u":{}}}"#,
-                    v.segment,
-                    json(v.t),
-                    json(p.x),
-                    json(p.y),
-                    json(p.z),
-                    json(p.w),
-                    json(d.x),
-                    json(d.y),
-                    json(d.z),
-                    json(v.u)
+                    r#"{sep}{{"curve":{curve},"segment":{segment},"t":{t},"x":{},"y":{},"z":{},"w":{},"dx":{},"dy":{},"dz":{},"u":{}}}"#,
+                    f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7]
                 )
             }
-            Format::Bin => out.write_all(bytemuck::bytes_of(&Vertex::from(v))),
         }
     }
 
@@ -110,12 +137,12 @@ impl VertexWriter {
     }
 }
 
-/// A JSON number in shortest round-trip form (`null` for the non-finite values JSON cannot hold).
-fn json(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x:?}")
-    } else {
+/// A number in shortest round-trip form; in JSON, `null` for the non-finite values it cannot hold.
+fn num<F: std::fmt::Debug + Into<f64> + Copy>(x: F, format: Format) -> String {
+    if format == Format::Json && !x.into().is_finite() {
         "null".into()
+    } else {
+        format!("{x:?}")
     }
 }
 
