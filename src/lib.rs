@@ -51,3 +51,8 @@ pub use curve::{Curve, CurveError, Ends};
 pub use spec::SpecError;
 pub use tessellator::{GpuBatch, GpuError, Tessellator};
 pub use vertex::Vertex;
+
+/// README's library example, compiled and run as a doctest.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -1,0 +1,119 @@
+//! `matspline tessellate` on the GPU (the default) agrees with `--cpu` on the same files, in every format.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn run(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_matspline"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("gpu_cli")
+        .join(name);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn floats(bytes: &[u8]) -> Vec<f32> {
+    assert_eq!(bytes.len() % 32, 0, "whole 32-byte records");
+    bytes
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+        .collect()
+}
+
+/// GPU and CPU `bin` outputs of the same file agree within `1e-5 · (1 + max |K|)`.
+fn agree(knots: &Path, args: &[&str], scale: f32) {
+    let path = knots.to_str().unwrap();
+    let mut gpu_args = vec!["tessellate", "--knots", path, "--format", "bin"];
+    gpu_args.extend_from_slice(args);
+    let gpu = run(&gpu_args);
+    assert!(
+        gpu.status.success(),
+        "{}",
+        String::from_utf8_lossy(&gpu.stderr)
+    );
+    gpu_args.push("--cpu");
+    let cpu = run(&gpu_args);
+    assert!(
+        cpu.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cpu.stderr)
+    );
+    let (g, c) = (floats(&gpu.stdout), floats(&cpu.stdout));
+    assert_eq!(g.len(), c.len());
+    let tol = 1e-5 * (1.0 + scale);
+    for (n, (a, b)) in g.iter().zip(&c).enumerate() {
+        assert!(
+            (a - b).abs() <= tol,
+            "float {n} (vertex {}): gpu {a}, cpu {b}",
+            n / 8
+        );
+    }
+}
+
+#[test]
+fn gpu_and_cpu_agree_on_a_mixed_file() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let d = dir("mixed");
+    let f = d.join("k.json");
+    std::fs::write(
+        &f,
+        r#"{"curves": [
+            {"knots": [[0,0],[1,2],[3,3],[4,1],[6,0]], "basis": "tspline(t1=0.3, t2=0.8)", "ends": "pinned"},
+            {"knots": [[0,0,1],[1,1,2],[2,0,3],[3,1,4],[4,0,5],[5,1,6],[6,0,7]], "basis": "bezier"},
+            {"knots": [[0,0],[1,0],[1,1],[0,1]], "widths": [1,2,3,4], "ends": "closed"}
+        ]}"#,
+    )
+    .unwrap();
+    agree(&f, &["--basis", "bspline", "--samples", "7"], 7.0);
+    // csv from the GPU has the CPU's header and numbering.
+    let out = run(&[
+        "tessellate",
+        "--knots",
+        f.to_str().unwrap(),
+        "--basis",
+        "bspline",
+    ]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    let cpu = run(&[
+        "tessellate",
+        "--knots",
+        f.to_str().unwrap(),
+        "--basis",
+        "bspline",
+        "--cpu",
+    ]);
+    let cpu_text = String::from_utf8(cpu.stdout).unwrap();
+    assert_eq!(text.lines().count(), cpu_text.lines().count());
+    for (g, c) in text.lines().zip(cpu_text.lines()) {
+        let key = |l: &str| l.split(',').take(3).collect::<Vec<_>>().join(",");
+        assert_eq!(key(g), key(c));
+    }
+}
+
+/// An output larger than lavapipe's 128 MiB storage binding: 300 001 B-spline segments × 16 samples
+/// = 4.8 M vertices, 154 MB.
+#[test]
+fn gpu_and_cpu_agree_beyond_one_binding() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let d = dir("large");
+    let f = d.join("k.csv");
+    let mut text = String::new();
+    for k in 0..300_004 {
+        let a = k as f64 * 1e-4;
+        text.push_str(&format!("{a},{},{}\n", (a * 5.0).sin(), (a * 2.0).cos()));
+    }
+    std::fs::write(&f, text).unwrap();
+    agree(&f, &["--basis", "bspline"], 30.0);
+}
