@@ -179,7 +179,7 @@ impl Basis {
         self.step
     }
 
-    /// The uniform cubic B-spline [Riesenfeld]: the Beta-spline with `b1 = 1, b2 = 0`, that is the C2
+    /// The uniform cubic B-spline (Riesenfeld 1973): the Beta-spline with `b1 = 1, b2 = 0`, that is the C2
     /// translation-invariant cubic with a window of four knots.
     pub fn bspline() -> Basis {
         Self::beta_unchecked(1.0, 0.0)

@@ -5,7 +5,7 @@
 //! is a family of matrices and every continuity proof is a linear identity between matrix rows
 //! ("Families of Local Matrix Splines", Lucasfilm Technical Memo 104). This crate builds every
 //! family of the memo from its definition ([`Basis`]), proves their properties from the matrix
-//! ([`analysis`]), evaluates curves exactly in `f64` ([`reference`]) and converts them exactly to
+//! ([`analysis`]), evaluates curves exactly in `f64` ([`reference`](mod@reference)) and converts them exactly to
 //! cubic Béziers ([`bezier`]).
 //!
 //! The data path runs one way: a specification string or constructor gives a [`Basis`]; a basis,
