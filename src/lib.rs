@@ -38,11 +38,15 @@ pub mod basis;
 pub mod batch;
 pub mod bezier;
 pub mod curve;
+pub mod figure1;
 pub mod headless;
 pub mod knot_file;
+pub mod picture;
 pub mod reference;
+pub mod render;
 pub mod spec;
 pub mod tessellator;
+pub mod text;
 pub mod vertex;
 
 pub use basis::{Basis, BasisError, MSplineParams, lerp};

@@ -5,6 +5,7 @@ mod output;
 use clap::{Parser, Subcommand};
 use matspline::analysis::{self, Analysis};
 use matspline::knot_file;
+use matspline::render::Renderer;
 use matspline::tessellator::GpuError;
 use matspline::{Basis, Batch, Curve, Ends, Tessellator, Vertex, bezier, headless, reference};
 use output::Format;
@@ -14,14 +15,27 @@ use std::process::ExitCode;
 
 /// Duff's local matrix splines: bases, analysis and tessellation.
 #[derive(Parser)]
-#[command(version, about, arg_required_else_help = true)]
+#[command(version, about)]
 struct Cli {
+    /// Without a command: `figure1 -o figure1.png`.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// Render the memo's Figure 1 (four spline families through six knots) to PNG.
+    Figure1 {
+        /// The PNG to write.
+        #[arg(short, long, default_value = "figure1.png")]
+        output: PathBuf,
+        /// Width in pixels.
+        #[arg(long, default_value_t = 1200, value_parser = parse_pixels)]
+        width: u32,
+        /// Height in pixels.
+        #[arg(long, default_value_t = 900, value_parser = parse_pixels)]
+        height: u32,
+    },
     /// Print a basis matrix (rows for t³ t² t 1), or its M-spline parameters.
     Matrix {
         /// The basis, such as `cardinal(c=0.3)`.
@@ -80,6 +94,13 @@ struct Input {
     /// The end mode of curves that do not name one.
     #[arg(long, default_value = "open", value_parser = parse_ends)]
     ends: Ends,
+}
+
+fn parse_pixels(s: &str) -> Result<u32, String> {
+    match s.parse::<u32>() {
+        Ok(n) if (16..=16384).contains(&n) => Ok(n),
+        _ => Err(format!("`{s}` is not a size from 16 to 16384 pixels")),
+    }
 }
 
 fn parse_samples(s: &str) -> Result<u64, String> {
@@ -144,7 +165,17 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return usage_error(e),
     };
-    let result = match cli.command {
+    let command = cli.command.unwrap_or(Command::Figure1 {
+        output: PathBuf::from("figure1.png"),
+        width: 1200,
+        height: 900,
+    });
+    let result = match command {
+        Command::Figure1 {
+            output,
+            width,
+            height,
+        } => figure1(&output, width, height),
         Command::Matrix { spec, as_m, json } => matrix(&spec, as_m, json),
         Command::Analyze { spec, json } => analyze(&spec, json),
         Command::Tessellate {
@@ -309,6 +340,36 @@ fn gpu_failure(e: GpuError) -> Failure {
         )),
         other => Failure::Other(other.to_string()),
     }
+}
+
+fn figure1(path: &Path, width: u32, height: u32) -> Outcome {
+    let picture = matspline::figure1::picture(width, height);
+    save_png(&picture, path)?;
+    println!(
+        "wrote {} ({width}×{height}): Duff's Figure 1",
+        path.display()
+    );
+    Ok(())
+}
+
+/// Renders on the headless device and writes the PNG.
+fn save_png(picture: &matspline::picture::Picture, path: &Path) -> Outcome {
+    let gpu = headless::device().map_err(gpu_failure)?;
+    let max = gpu.device.limits().max_texture_dimension_2d;
+    if picture.width > max || picture.height > max {
+        return Err(bad(format!(
+            "{}×{} pixels is larger than this GPU's largest texture, {max}×{max}",
+            picture.width, picture.height
+        )));
+    }
+    let renderer =
+        Renderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm).map_err(gpu_failure)?;
+    let image = renderer
+        .render_image(&gpu.device, &gpu.queue, picture)
+        .map_err(gpu_failure)?;
+    image
+        .save_with_format(path, image::ImageFormat::Png)
+        .map_err(|e| Failure::Other(format!("cannot write {}: {e}", path.display())))
 }
 
 fn svg(input: &Input, path: Option<&Path>) -> Outcome {

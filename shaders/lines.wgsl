@@ -1,0 +1,193 @@
+// Anti-aliased, optionally dashed lines through tessellated curves, in two steps.
+//
+// `prep` (compute, one invocation per curve) maps the curve's vertices to pixels, drops vertices
+// closer than a quarter pixel to the previous kept one, links each kept vertex to its kept
+// neighbours and accumulates arc length in pixels, so dashes have equal length wherever the curve
+// is fast or slow.
+//
+// `vs_line`/`fs_line` draw one quad per kept vertex: the capsule from it to its next kept vertex.
+// A pixel is drawn only by the segment nearest to it among its neighbours, so consecutive
+// capsules never blend twice where they overlap, and joins come out round. Coverage is the exact
+// distance to the segment: 1 inside the line, falling to 0 over one pixel at its edge.
+
+// Twin of `Vertex` in src/vertex.rs.
+struct Vertex {
+    position: vec4<f32>,
+    tangent: vec4<f32>,
+}
+
+// Twin of `LineVertex` in src/render.rs.
+struct LineVertex {
+    pos: vec2<f32>,  // pixels, origin at the top left, y down
+    s: f32,          // arc length from the start of the curve, pixels
+    style: u32,
+    prev: u32,       // previous kept vertex, or NONE
+    next: u32,       // next kept vertex, or NONE (also for dropped vertices)
+    _pad0: u32,
+    _pad1: u32,
+}
+
+// Twin of `PrepCurve` in src/render.rs.
+struct PrepCurve {
+    first_vertex: u32,  // in the tessellated vertex buffer
+    count: u32,
+    style: u32,
+    out_first: u32,     // in the line-vertex buffer
+    transform: vec4<f32>, // pixel = (x·t.x + t.z, y·t.y + t.w)
+}
+
+// Twin of `Style` in src/render.rs.
+struct Style {
+    colour: vec4<f32>,  // straight (not premultiplied) RGBA
+    dash: vec4<f32>,    // on, off, on, off lengths in pixels; dash.x = 0 is solid
+    width: f32,         // pixels
+    _pad0: f32,
+    _pad1: f32,
+    _pad2: f32,
+}
+
+// Twin of `Canvas` in src/render.rs.
+struct Canvas {
+    size: vec2<f32>,
+    _pad: vec2<f32>,
+}
+
+const NONE: u32 = 0xffffffffu;
+
+@group(0) @binding(0) var<storage, read> tessellated: array<Vertex>;
+@group(0) @binding(1) var<storage, read> prep_curves: array<PrepCurve>;
+@group(0) @binding(2) var<storage, read_write> prep_out: array<LineVertex>;
+
+@compute @workgroup_size(64)
+fn prep(@builtin(global_invocation_id) id: vec3<u32>) {
+    if (id.x >= arrayLength(&prep_curves)) {
+        return;
+    }
+    let c = prep_curves[id.x];
+    var last = NONE;
+    var last_pos = vec2<f32>(0.0);
+    var s = 0.0;
+    for (var k = 0u; k < c.count; k++) {
+        let p = tessellated[c.first_vertex + k].position.xy * c.transform.xy + c.transform.zw;
+        let o = c.out_first + k;
+        let is_last = k + 1u == c.count;
+        if (last != NONE && distance(p, last_pos) < 0.25 && !is_last) {
+            prep_out[o] = LineVertex(p, s, c.style, NONE, NONE, 0u, 0u);
+            continue;
+        }
+        if (last != NONE) {
+            s += distance(p, last_pos);
+            prep_out[last].next = o;
+        }
+        prep_out[o] = LineVertex(p, s, c.style, last, NONE, 0u, 0u);
+        last = o;
+        last_pos = p;
+    }
+}
+
+// The draw's bindings are numbered after prep's, so that the two entry points can share the file.
+@group(0) @binding(3) var<storage, read> lines: array<LineVertex>;
+@group(0) @binding(4) var<storage, read> styles: array<Style>;
+@group(0) @binding(5) var<uniform> canvas: Canvas;
+
+struct LineOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) pixel: vec2<f32>,
+    @location(1) @interpolate(flat) a: vec2<f32>,
+    @location(2) @interpolate(flat) b: vec2<f32>,
+    @location(3) @interpolate(flat) before: vec2<f32>,  // the previous kept vertex (= a at a start)
+    @location(4) @interpolate(flat) after: vec2<f32>,   // the vertex after b (= b at an end)
+    @location(5) @interpolate(flat) s_a: f32,
+    @location(6) @interpolate(flat) style: u32,
+}
+
+fn to_clip(p: vec2<f32>) -> vec4<f32> {
+    return vec4<f32>(p.x / canvas.size.x * 2.0 - 1.0, 1.0 - p.y / canvas.size.y * 2.0, 0.0, 1.0);
+}
+
+@vertex
+fn vs_line(@builtin(vertex_index) corner: u32, @builtin(instance_index) k: u32) -> LineOut {
+    var out: LineOut;
+    let v = lines[k];
+    if (v.next == NONE) {
+        out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);  // no segment starts here: outside the view
+        return out;
+    }
+    let w = lines[v.next];
+    let st = styles[v.style];
+    let a = v.pos;
+    let b = w.pos;
+    // The capsule's bounding quad, with room for the anti-aliased edge and MSAA samples.
+    let r = 0.5 * st.width + 1.5;
+    let len = distance(a, b);
+    let dir = select(vec2<f32>(1.0, 0.0), (b - a) / len, len > 1e-6);
+    let normal = vec2<f32>(-dir.y, dir.x);
+    // Two triangles: corners (0,0) (1,0) (0,1) and (0,1) (1,0) (1,1) in (along, across).
+    var alongs = array<f32, 6>(0.0, 1.0, 0.0, 0.0, 1.0, 1.0);
+    var acrosses = array<f32, 6>(-1.0, -1.0, 1.0, 1.0, -1.0, 1.0);
+    let along = alongs[corner];
+    let across = acrosses[corner];
+    let p = select(a - dir * r, b + dir * r, along > 0.5) + normal * (across * r);
+    out.clip = to_clip(p);
+    out.pixel = p;
+    out.a = a;
+    out.b = b;
+    out.before = a;
+    if (v.prev != NONE) {
+        out.before = lines[v.prev].pos;
+    }
+    out.after = b;
+    if (w.next != NONE) {
+        out.after = lines[w.next].pos;
+    }
+    out.s_a = v.s;
+    out.style = v.style;
+    return out;
+}
+
+// Distance from p to the segment ab, and the parameter of the nearest point.
+fn segment_distance(p: vec2<f32>, a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
+    let ab = b - a;
+    let l2 = dot(ab, ab);
+    let t = select(0.0, clamp(dot(p - a, ab) / l2, 0.0, 1.0), l2 > 1e-12);
+    return vec2<f32>(distance(p, a + t * ab), t);
+}
+
+// How far inside the nearest dash s is (negative outside), for the pattern on, off, on, off.
+fn dash_depth(s: f32, d: vec4<f32>) -> f32 {
+    let period = d.x + d.y + d.z + d.w;
+    let m = s - floor(s / period) * period;
+    var best = -1e9;
+    // The two dashes of this period and the first of the next and the second of the previous.
+    var starts = array<f32, 4>(0.0, d.x + d.y, period, d.x + d.y - period);
+    var ends = array<f32, 4>(d.x, d.x + d.y + d.z, period + d.x, d.x + d.y + d.z - period);
+    for (var i = 0u; i < 4u; i++) {
+        if (ends[i] > starts[i]) {
+            best = max(best, min(m - starts[i], ends[i] - m));
+        }
+    }
+    return best;
+}
+
+@fragment
+fn fs_line(in: LineOut) -> @location(0) vec4<f32> {
+    let st = styles[in.style];
+    let own = segment_distance(in.pixel, in.a, in.b);
+    // Leave the pixel to a neighbouring segment that is nearer (ties go to the later segment).
+    if (any(in.after != in.b) && segment_distance(in.pixel, in.b, in.after).x <= own.x) {
+        discard;
+    }
+    if (any(in.before != in.a) && segment_distance(in.pixel, in.before, in.a).x < own.x) {
+        discard;
+    }
+    var coverage = clamp(0.5 * st.width + 0.5 - own.x, 0.0, 1.0);
+    if (st.dash.x > 0.0) {
+        let s = in.s_a + own.y * distance(in.a, in.b);
+        coverage *= clamp(dash_depth(s, st.dash) + 0.5, 0.0, 1.0);
+    }
+    if (coverage <= 0.0) {
+        discard;
+    }
+    let alpha = st.colour.a * coverage;
+    return vec4<f32>(st.colour.rgb * alpha, alpha);  // premultiplied
+}

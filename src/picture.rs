@@ -1,0 +1,507 @@
+//! What a picture shows (panels of styled curves, knots, control polygons, titles and legends),
+//! laid out on the CPU into the records the renderer draws.
+//!
+//! A [`Picture`] is a canvas of [`Panel`]s. Each panel fits a 2D view to its content (the knots and
+//! the curves' exact Bézier control points, which contain the curves) with a margin, keeping the
+//! aspect ratio, and `y` pointing up. [`Picture::layout`] turns the description into GPU records:
+//! curves to tessellate with their pixel transforms and styles, and the overlays that are cheap on
+//! the CPU (polygons, frames, legend samples, knot dots and text).
+
+use crate::bezier::curve_to_beziers;
+use crate::curve::{Curve, CurveError};
+use crate::text::{Anchor, Label};
+use glam::{DVec2, DVec4};
+
+/// How a curve is stroked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LineStyle {
+    /// Straight RGBA in `[0, 1]`, written to the image as given (no colour-space conversion).
+    pub colour: [f32; 4],
+    /// Line width in pixels.
+    pub width: f32,
+    /// Dash pattern in pixels of arc length, `[on, off]` or `[on, off, on, off]`; empty for solid.
+    pub dash: Vec<f32>,
+}
+
+impl Default for LineStyle {
+    fn default() -> Self {
+        LineStyle {
+            colour: [0.0, 0.0, 0.0, 1.0],
+            width: 2.0,
+            dash: Vec::new(),
+        }
+    }
+}
+
+/// A curve with its style and, optionally, its legend entry.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlotCurve {
+    /// The curve.
+    pub curve: Curve,
+    /// Its stroke.
+    pub style: LineStyle,
+    /// Its legend text; panels draw a legend when any of their curves has one.
+    pub label: Option<String>,
+}
+
+/// One plot on the canvas.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Panel {
+    /// `[x, y, width, height]` in pixels from the canvas's top left.
+    pub rect: [f32; 4],
+    /// Drawn at the top of the panel.
+    pub title: Option<String>,
+    /// The curves.
+    pub curves: Vec<PlotCurve>,
+    /// Dots at the knots.
+    pub show_knots: bool,
+    /// The control polygon (the knots joined by straight lines).
+    pub show_polygon: bool,
+    /// A thin frame around the panel.
+    pub frame: bool,
+}
+
+/// A canvas of panels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Picture {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Straight RGBA.
+    pub background: [f32; 4],
+    /// Samples per segment for every curve.
+    pub samples: u32,
+    /// The panels.
+    pub panels: Vec<Panel>,
+}
+
+/// The affine map from a panel's world coordinates to canvas pixels: `x_px = x·scale + offset.x`,
+/// `y_px = −y·scale + offset.y`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct View {
+    /// Pixels per world unit.
+    pub scale: f64,
+    /// The pixel position of the world origin.
+    pub offset: DVec2,
+}
+
+impl View {
+    /// The pixel position of a world point.
+    pub fn to_pixel(&self, p: DVec2) -> DVec2 {
+        DVec2::new(
+            p.x * self.scale + self.offset.x,
+            -p.y * self.scale + self.offset.y,
+        )
+    }
+}
+
+/// One vertex of the renderer's line list, 32 bytes.
+///
+/// Twin of `struct LineVertex` in `shaders/lines.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct LineVertex {
+    /// Pixels.
+    pub pos: [f32; 2],
+    /// Arc length from the start of the line, pixels.
+    pub s: f32,
+    /// Index into the styles.
+    pub style: u32,
+    /// Previous kept vertex or [`NONE`].
+    pub prev: u32,
+    /// Next kept vertex or [`NONE`].
+    pub next: u32,
+    /// Padding.
+    pub _pad: [u32; 2],
+}
+
+/// The "no vertex" index of [`LineVertex::prev`] and [`LineVertex::next`].
+pub const NONE: u32 = u32::MAX;
+
+/// The pixel transform and style of one tessellated curve, 32 bytes.
+///
+/// Twin of `struct PrepCurve` in `shaders/lines.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct PrepCurve {
+    /// First vertex in the tessellated buffer.
+    pub first_vertex: u32,
+    /// Vertex count.
+    pub count: u32,
+    /// Style index.
+    pub style: u32,
+    /// First vertex in the line buffer.
+    pub out_first: u32,
+    /// `(scale_x, scale_y, offset_x, offset_y)`.
+    pub transform: [f32; 4],
+}
+
+/// A stroke style on the GPU, 48 bytes.
+///
+/// Twin of `struct Style` in `shaders/lines.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct StyleRecord {
+    /// Straight RGBA.
+    pub colour: [f32; 4],
+    /// `on, off, on, off`; `on = 0` is solid.
+    pub dash: [f32; 4],
+    /// Width in pixels.
+    pub width: f32,
+    /// Padding.
+    pub _pad: [f32; 3],
+}
+
+/// A knot dot, 32 bytes.
+///
+/// Twin of `struct Dot` in `shaders/marks.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Dot {
+    /// Pixels.
+    pub centre: [f32; 2],
+    /// Pixels.
+    pub radius: f32,
+    /// Padding.
+    pub _pad: f32,
+    /// Straight RGBA.
+    pub colour: [f32; 4],
+}
+
+/// Everything the renderer draws, as records.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Layout {
+    /// The curves to tessellate, in order.
+    pub curves: Vec<Curve>,
+    /// One per curve, in the same order; `out_first` is after the overlays.
+    pub prep: Vec<PrepCurve>,
+    /// The styles.
+    pub styles: Vec<StyleRecord>,
+    /// Lines made on the CPU (polygons, frames, legend samples), before the curves' lines.
+    pub overlay: Vec<LineVertex>,
+    /// Knot dots.
+    pub dots: Vec<Dot>,
+    /// Text.
+    pub labels: Vec<Label>,
+    /// Each panel's view.
+    pub views: Vec<View>,
+}
+
+const TITLE_SIZE: f32 = 18.0;
+const LEGEND_SIZE: f32 = 13.0;
+const LEGEND_SAMPLE: f32 = 40.0;
+const GREY: [f32; 4] = [0.62, 0.62, 0.62, 1.0];
+const FRAME: [f32; 4] = [0.8, 0.8, 0.8, 1.0];
+const INK: [f32; 4] = [0.1, 0.1, 0.1, 1.0];
+
+fn style_record(s: &LineStyle) -> StyleRecord {
+    let mut dash = [0.0; 4];
+    match s.dash.len() {
+        2 => dash[..2].copy_from_slice(&s.dash),
+        4 => dash.copy_from_slice(&s.dash),
+        _ => {}
+    }
+    if dash.iter().sum::<f32>() <= 0.0 {
+        dash = [0.0; 4];
+    }
+    StyleRecord {
+        colour: s.colour,
+        dash,
+        width: s.width,
+        _pad: [0.0; 3],
+    }
+}
+
+/// Appends a polyline through pixel points, linked as the line shader expects.
+fn push_polyline(out: &mut Vec<LineVertex>, points: &[DVec2], style: u32, closed: bool) {
+    let mut pts: Vec<DVec2> = points.to_vec();
+    if closed && pts.len() > 2 {
+        pts.push(pts[0]);
+    }
+    let base = out.len() as u32;
+    let mut s = 0.0;
+    for (k, p) in pts.iter().enumerate() {
+        if k > 0 {
+            s += p.distance(pts[k - 1]);
+        }
+        let k = k as u32;
+        out.push(LineVertex {
+            pos: p.as_vec2().to_array(),
+            s: s as f32,
+            style,
+            prev: if k == 0 { NONE } else { base + k - 1 },
+            next: if k as usize + 1 == pts.len() {
+                NONE
+            } else {
+                base + k + 1
+            },
+            _pad: [0; 2],
+        });
+    }
+}
+
+/// The world-space bounding box of a panel's content: knots and Bézier control points.
+fn bounds(panel: &Panel) -> Result<(DVec2, DVec2), CurveError> {
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for pc in &panel.curves {
+        let beziers = curve_to_beziers(&pc.curve)?;
+        for p in pc.curve.knots.iter().chain(beziers.iter().flatten()) {
+            lo = lo.min(p.truncate().truncate());
+            hi = hi.max(p.truncate().truncate());
+        }
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (DVec2::ZERO, DVec2::ONE);
+    }
+    Ok((lo, hi))
+}
+
+impl Panel {
+    /// The rectangle inside the panel where curves go: below the title, inside a margin.
+    fn plot_area(&self) -> [f64; 4] {
+        let [x, y, w, h] = self.rect.map(f64::from);
+        let top = if self.title.is_some() {
+            1.8 * TITLE_SIZE as f64
+        } else {
+            0.0
+        };
+        let bottom = self.legend().1 as f64;
+        let m = 0.05 * w.min(h) + 4.0;
+        [
+            x + m,
+            y + top + m,
+            (w - 2.0 * m).max(1.0),
+            (h - top - bottom - 2.0 * m).max(1.0),
+        ]
+    }
+
+    /// The legend along the bottom of the panel: for each labelled curve, the pixel position where
+    /// its sample stroke starts (rows fill left to right and wrap), and the height the rows take.
+    fn legend(&self) -> (Vec<(usize, [f32; 2])>, f32) {
+        let [x, y, w, h] = self.rect;
+        let widths: Vec<(usize, f32)> = self
+            .curves
+            .iter()
+            .enumerate()
+            .filter_map(|(n, pc)| {
+                let t = pc.label.as_ref()?;
+                Some((
+                    n,
+                    LEGEND_SAMPLE + 6.0 + crate::text::measure(t, LEGEND_SIZE)[0] + 18.0,
+                ))
+            })
+            .collect();
+        if widths.is_empty() {
+            return (Vec::new(), 0.0);
+        }
+        let row_height = 1.6 * LEGEND_SIZE;
+        let mut rows: Vec<Vec<(usize, f32)>> = vec![Vec::new()];
+        let mut used = 0.0;
+        for (n, width) in widths {
+            if used + width > w - 16.0 && !rows.last().unwrap().is_empty() {
+                rows.push(Vec::new());
+                used = 0.0;
+            }
+            rows.last_mut().unwrap().push((n, width));
+            used += width;
+        }
+        let height = row_height * rows.len() as f32 + 8.0;
+        let mut out = Vec::new();
+        for (r, row) in rows.iter().enumerate() {
+            let total: f32 = row.iter().map(|e| e.1).sum::<f32>() - 18.0;
+            let mut cx = x + 0.5 * (w - total);
+            let cy = y + h - height + row_height * (r as f32 + 0.5);
+            for &(n, width) in row {
+                out.push((n, [cx.round(), cy.round()]));
+                cx += width;
+            }
+        }
+        (out, height)
+    }
+
+    /// The panel's view: its content's bounds fitted to its plot area, centred, aspect kept.
+    pub fn view(&self) -> Result<View, CurveError> {
+        let (lo, hi) = bounds(self)?;
+        let [ax, ay, aw, ah] = self.plot_area();
+        let size = (hi - lo).max(DVec2::splat(1e-12));
+        let scale = (aw / size.x).min(ah / size.y);
+        let centre = 0.5 * (lo + hi);
+        let pixel_centre = DVec2::new(ax + 0.5 * aw, ay + 0.5 * ah);
+        Ok(View {
+            scale,
+            offset: DVec2::new(
+                pixel_centre.x - centre.x * scale,
+                pixel_centre.y + centre.y * scale,
+            ),
+        })
+    }
+}
+
+impl Picture {
+    /// Lays the picture out into GPU records; an error where a curve has no segments.
+    pub fn layout(&self) -> Result<Layout, CurveError> {
+        let mut l = Layout::default();
+        let style_of = |l: &mut Layout, s: &LineStyle| {
+            let r = style_record(s);
+            match l.styles.iter().position(|x| *x == r) {
+                Some(i) => i as u32,
+                None => {
+                    l.styles.push(r);
+                    (l.styles.len() - 1) as u32
+                }
+            }
+        };
+        let thin = |colour| LineStyle {
+            colour,
+            width: 1.0,
+            dash: Vec::new(),
+        };
+        let mut tessellated = Vec::new();
+        for panel in &self.panels {
+            let view = panel.view()?;
+            l.views.push(view);
+            let px = |k: &DVec4| view.to_pixel(k.truncate().truncate());
+            let [x, y, w, h] = panel.rect;
+            if panel.frame {
+                let s = style_of(&mut l, &thin(FRAME));
+                let corners = [(x, y), (x + w, y), (x + w, y + h), (x, y + h)]
+                    .map(|(a, b)| DVec2::new(a as f64 + 0.5, b as f64 + 0.5));
+                push_polyline(&mut l.overlay, &corners, s, true);
+            }
+            if let Some(title) = &panel.title {
+                l.labels.push(Label {
+                    text: title.clone(),
+                    at: [x + 0.5 * w, y + 0.6 * TITLE_SIZE],
+                    size: TITLE_SIZE,
+                    colour: INK,
+                    anchor: Anchor::TopCentre,
+                });
+            }
+            for pc in &panel.curves {
+                if panel.show_polygon {
+                    let s = style_of(&mut l, &thin(GREY));
+                    let pts: Vec<DVec2> = pc.curve.knots.iter().map(px).collect();
+                    push_polyline(&mut l.overlay, &pts, s, false);
+                }
+                let style = style_of(&mut l, &pc.style);
+                tessellated.push((pc.curve.clone(), style, view));
+            }
+            if panel.show_knots {
+                let mut seen: Vec<DVec2> = Vec::new();
+                for pc in &panel.curves {
+                    for k in &pc.curve.knots {
+                        let p = px(k);
+                        if seen.iter().any(|q| q.distance(p) < 0.5) {
+                            continue;
+                        }
+                        seen.push(p);
+                        l.dots.push(Dot {
+                            centre: p.as_vec2().to_array(),
+                            radius: 3.5,
+                            _pad: 0.0,
+                            colour: INK,
+                        });
+                    }
+                }
+            }
+            // The legend: a sample stroke and the label of each labelled curve.
+            for (n, [lx, ly]) in panel.legend().0 {
+                let pc = &panel.curves[n];
+                let s = style_of(&mut l, &pc.style);
+                let a = DVec2::new(lx as f64, ly as f64 + 0.5);
+                let b = a + DVec2::new(LEGEND_SAMPLE as f64, 0.0);
+                push_polyline(&mut l.overlay, &[a, b], s, false);
+                l.labels.push(Label {
+                    text: pc.label.clone().unwrap_or_default(),
+                    at: [lx + LEGEND_SAMPLE + 6.0, ly],
+                    size: LEGEND_SIZE,
+                    colour: INK,
+                    anchor: Anchor::MiddleLeft,
+                });
+            }
+        }
+        let mut out_first = l.overlay.len() as u32;
+        let mut first_vertex = 0u32;
+        for (curve, style, view) in tessellated {
+            let count = (curve.segment_count()? as u32) * self.samples + 1;
+            l.prep.push(PrepCurve {
+                first_vertex,
+                count,
+                style,
+                out_first,
+                transform: [
+                    view.scale as f32,
+                    -view.scale as f32,
+                    view.offset.x as f32,
+                    view.offset.y as f32,
+                ],
+            });
+            l.curves.push(curve);
+            first_vertex += count;
+            out_first += count;
+        }
+        Ok(l)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Basis, Ends};
+
+    fn panel() -> Panel {
+        let knots = [(0.0, 0.0), (1.0, 2.0), (3.0, 2.0), (4.0, 0.0)]
+            .map(|(x, y)| DVec4::new(x, y, 0.0, 1.0))
+            .to_vec();
+        Panel {
+            rect: [0.0, 0.0, 400.0, 300.0],
+            title: Some("t".into()),
+            curves: vec![PlotCurve {
+                curve: Curve::new(knots, Basis::catmull_rom(), Ends::Pinned),
+                style: LineStyle::default(),
+                label: Some("catmull-rom".into()),
+            }],
+            show_knots: true,
+            show_polygon: true,
+            frame: true,
+        }
+    }
+
+    #[test]
+    fn view_fits_content_inside_the_plot_area_with_y_up() {
+        let p = panel();
+        let v = p.view().unwrap();
+        let [ax, ay, aw, ah] = p.plot_area();
+        for k in &p.curves[0].curve.knots {
+            let q = v.to_pixel(k.truncate().truncate());
+            assert!(
+                q.x >= ax - 1e-9
+                    && q.x <= ax + aw + 1e-9
+                    && q.y >= ay - 1e-9
+                    && q.y <= ay + ah + 1e-9
+            );
+        }
+        assert!(v.to_pixel(DVec2::new(0.0, 2.0)).y < v.to_pixel(DVec2::ZERO).y);
+    }
+
+    #[test]
+    fn layout_links_overlays_and_counts_vertices() {
+        let pic = Picture {
+            width: 400,
+            height: 300,
+            background: [1.0; 4],
+            samples: 8,
+            panels: vec![panel()],
+        };
+        let l = pic.layout().unwrap();
+        // frame (5) + polygon (4) + legend sample (2)
+        assert_eq!(l.overlay.len(), 11);
+        assert_eq!(l.overlay[4].next, NONE);
+        assert_eq!(l.overlay[5].prev, NONE);
+        assert_eq!(l.prep[0].out_first, 11);
+        assert_eq!(l.prep[0].count, 3 * 8 + 1);
+        assert_eq!(l.dots.len(), 4);
+        assert_eq!(l.labels.len(), 2);
+    }
+}
