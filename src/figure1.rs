@@ -28,8 +28,11 @@ pub const COLOURS: [[f32; 4]; 5] = [
     [0.72, 0.12, 0.15, 1.0],
 ];
 
-/// The four panels' titles, families and legend parameter names.
-fn families() -> [(&'static str, &'static str, fn(f64) -> Basis); 4] {
+/// A panel of the figure: its title, the swept parameter's name, and the family as a function of it.
+type Sweep = (&'static str, &'static str, fn(f64) -> Basis);
+
+/// The four panels.
+fn families() -> [Sweep; 4] {
     [
         ("Tensed B-splines", "g2", Basis::tense_bspline),
         ("Cardinal splines", "c", Basis::cardinal),
