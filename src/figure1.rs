@@ -48,7 +48,11 @@ pub fn picture(width: u32, height: u32) -> Picture {
         .remove(0)
         .knots;
     let (w, h) = (width as f32 / 2.0, height as f32 / 2.0);
-    let line = (width.min(height) as f32 / 450.0).clamp(1.2, 3.0);
+    // Text, dots and strokes scale with the canvas, 1 at the default 1200 × 900.
+    let ui = (width as f32 / 1200.0)
+        .min(height as f32 / 900.0)
+        .clamp(0.6, 3.0);
+    let line = (2.0 * ui).max(1.2);
     let panels = families()
         .into_iter()
         .enumerate()
@@ -71,6 +75,7 @@ pub fn picture(width: u32, height: u32) -> Picture {
             show_knots: true,
             show_polygon: true,
             frame: true,
+            ui_scale: ui,
         })
         .collect();
     Picture {

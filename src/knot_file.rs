@@ -120,7 +120,8 @@ pub fn parse(text: &str, format: Format) -> Result<Vec<FileCurve>, Problem> {
     Ok(curves)
 }
 
-fn field(at: impl Into<String>, message: impl Into<String>) -> Problem {
+/// A [`Problem::Field`].
+pub(crate) fn field(at: impl Into<String>, message: impl Into<String>) -> Problem {
     Problem::Field {
         at: at.into(),
         message: message.into(),
@@ -185,7 +186,8 @@ impl<'de> serde::de::Visitor<'de> for StrictVisitor {
     }
 }
 
-fn parse_json(text: &str) -> Result<Vec<FileCurve>, Problem> {
+/// Parses JSON text with [`Strict`]'s rule, reporting faults with their line and column.
+pub(crate) fn strict_json(text: &str) -> Result<Value, Problem> {
     let Strict(value) = serde_json::from_str(text).map_err(|e| {
         // serde_json's message ends with its own " at line L column C", which Problem::Json gives already.
         let message = e.to_string();
@@ -199,6 +201,11 @@ fn parse_json(text: &str) -> Result<Vec<FileCurve>, Problem> {
             message,
         }
     })?;
+    Ok(value)
+}
+
+fn parse_json(text: &str) -> Result<Vec<FileCurve>, Problem> {
+    let value = strict_json(text)?;
     match &value {
         Value::Array(points) => Ok(vec![FileCurve {
             knots: json_points(points, "", None)?,
@@ -219,7 +226,7 @@ fn parse_json(text: &str) -> Result<Vec<FileCurve>, Problem> {
             curves
                 .iter()
                 .enumerate()
-                .map(|(n, c)| json_curve(c, &format!("curves[{n}]")))
+                .map(|(n, c)| json_curve(c, &format!("curves[{n}]"), &[]))
                 .collect()
         }
         _ => Err(field(
@@ -229,15 +236,21 @@ fn parse_json(text: &str) -> Result<Vec<FileCurve>, Problem> {
     }
 }
 
-fn json_curve(value: &Value, at: &str) -> Result<FileCurve, Problem> {
+/// A curve object at JSON path `at`; keys in `extra` are left for the caller (scene files add
+/// styles), any other unknown key is an error.
+pub(crate) fn json_curve(value: &Value, at: &str, extra: &[&str]) -> Result<FileCurve, Problem> {
     let Value::Object(obj) = value else {
         return Err(field(at, "expected an object with `knots`"));
     };
     for k in obj.keys() {
-        if !["knots", "widths", "basis", "ends"].contains(&k.as_str()) {
+        if !["knots", "widths", "basis", "ends"].contains(&k.as_str())
+            && !extra.contains(&k.as_str())
+        {
+            let mut keys = vec!["knots", "widths", "basis", "ends"];
+            keys.extend_from_slice(extra);
             return Err(field(
                 format!("{at}.{k}"),
-                "unknown key; a curve has `knots`, `widths`, `basis` and `ends`",
+                format!("unknown key; a curve has {}", keys.join(", ")),
             ));
         }
     }
@@ -302,7 +315,8 @@ fn json_curve(value: &Value, at: &str) -> Result<FileCurve, Problem> {
     })
 }
 
-fn json_number(v: &Value, at: &str) -> Result<f64, Problem> {
+/// A finite JSON number at `at`.
+pub(crate) fn json_number(v: &Value, at: &str) -> Result<f64, Problem> {
     match v.as_f64() {
         Some(x) if x.is_finite() => Ok(x),
         Some(_) => Err(field(at, "not a finite number")),

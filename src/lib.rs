@@ -44,6 +44,7 @@ pub mod knot_file;
 pub mod picture;
 pub mod reference;
 pub mod render;
+pub mod scene;
 pub mod spec;
 pub mod tessellator;
 pub mod text;

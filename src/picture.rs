@@ -59,6 +59,8 @@ pub struct Panel {
     pub show_polygon: bool,
     /// A thin frame around the panel.
     pub frame: bool,
+    /// The size of text, dots and legend relative to their defaults (18 px titles, 13 px legend).
+    pub ui_scale: f32,
 }
 
 /// A canvas of panels.
@@ -262,7 +264,7 @@ impl Panel {
     fn plot_area(&self) -> [f64; 4] {
         let [x, y, w, h] = self.rect.map(f64::from);
         let top = if self.title.is_some() {
-            1.8 * TITLE_SIZE as f64
+            1.8 * (TITLE_SIZE * self.ui_scale) as f64
         } else {
             0.0
         };
@@ -280,6 +282,7 @@ impl Panel {
     /// its sample stroke starts (rows fill left to right and wrap), and the height the rows take.
     fn legend(&self) -> (Vec<(usize, [f32; 2])>, f32) {
         let [x, y, w, h] = self.rect;
+        let (size, sample) = (LEGEND_SIZE * self.ui_scale, LEGEND_SAMPLE * self.ui_scale);
         let widths: Vec<(usize, f32)> = self
             .curves
             .iter()
@@ -288,14 +291,14 @@ impl Panel {
                 let t = pc.label.as_ref()?;
                 Some((
                     n,
-                    LEGEND_SAMPLE + 6.0 + crate::text::measure(t, LEGEND_SIZE)[0] + 18.0,
+                    sample + 6.0 + crate::text::measure(t, size)[0] + 18.0 * self.ui_scale,
                 ))
             })
             .collect();
         if widths.is_empty() {
             return (Vec::new(), 0.0);
         }
-        let row_height = 1.6 * LEGEND_SIZE;
+        let row_height = 1.6 * size;
         let mut rows: Vec<Vec<(usize, f32)>> = vec![Vec::new()];
         let mut used = 0.0;
         for (n, width) in widths {
@@ -309,7 +312,7 @@ impl Panel {
         let height = row_height * rows.len() as f32 + 8.0;
         let mut out = Vec::new();
         for (r, row) in rows.iter().enumerate() {
-            let total: f32 = row.iter().map(|e| e.1).sum::<f32>() - 18.0;
+            let total: f32 = row.iter().map(|e| e.1).sum::<f32>() - 18.0 * self.ui_scale;
             let mut cx = x + 0.5 * (w - total);
             let cy = y + h - height + row_height * (r as f32 + 0.5);
             for &(n, width) in row {
@@ -372,8 +375,8 @@ impl Picture {
             if let Some(title) = &panel.title {
                 l.labels.push(Label {
                     text: title.clone(),
-                    at: [x + 0.5 * w, y + 0.6 * TITLE_SIZE],
-                    size: TITLE_SIZE,
+                    at: [x + 0.5 * w, y + 0.6 * TITLE_SIZE * panel.ui_scale],
+                    size: TITLE_SIZE * panel.ui_scale,
                     colour: INK,
                     anchor: Anchor::TopCentre,
                 });
@@ -382,7 +385,8 @@ impl Picture {
                 if panel.show_polygon {
                     let s = style_of(&mut l, &thin(GREY));
                     let pts: Vec<DVec2> = pc.curve.knots.iter().map(px).collect();
-                    push_polyline(&mut l.overlay, &pts, s, false);
+                    let closed = pc.curve.ends == crate::curve::Ends::Closed;
+                    push_polyline(&mut l.overlay, &pts, s, closed);
                 }
                 let style = style_of(&mut l, &pc.style);
                 tessellated.push((pc.curve.clone(), style, view));
@@ -398,7 +402,7 @@ impl Picture {
                         seen.push(p);
                         l.dots.push(Dot {
                             centre: p.as_vec2().to_array(),
-                            radius: 3.5,
+                            radius: 3.5 * panel.ui_scale,
                             _pad: 0.0,
                             colour: INK,
                         });
@@ -410,12 +414,13 @@ impl Picture {
                 let pc = &panel.curves[n];
                 let s = style_of(&mut l, &pc.style);
                 let a = DVec2::new(lx as f64, ly as f64 + 0.5);
-                let b = a + DVec2::new(LEGEND_SAMPLE as f64, 0.0);
+                let sample = LEGEND_SAMPLE * panel.ui_scale;
+                let b = a + DVec2::new(sample as f64, 0.0);
                 push_polyline(&mut l.overlay, &[a, b], s, false);
                 l.labels.push(Label {
                     text: pc.label.clone().unwrap_or_default(),
-                    at: [lx + LEGEND_SAMPLE + 6.0, ly],
-                    size: LEGEND_SIZE,
+                    at: [lx + sample + 6.0 * panel.ui_scale, ly],
+                    size: LEGEND_SIZE * panel.ui_scale,
                     colour: INK,
                     anchor: Anchor::MiddleLeft,
                 });
@@ -465,6 +470,7 @@ mod tests {
             show_knots: true,
             show_polygon: true,
             frame: true,
+            ui_scale: 1.0,
         }
     }
 

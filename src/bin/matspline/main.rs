@@ -36,6 +36,14 @@ enum Command {
         #[arg(long, default_value_t = 900, value_parser = parse_pixels)]
         height: u32,
     },
+    /// Render a scene file (curves, styles, panels: see README) to PNG.
+    Render {
+        /// The scene, JSON.
+        scene: PathBuf,
+        /// The PNG to write (default: the scene's name with `.png`, in the current folder).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
     /// Print a basis matrix (rows for t³ t² t 1), or its M-spline parameters.
     Matrix {
         /// The basis, such as `cardinal(c=0.3)`.
@@ -176,6 +184,7 @@ fn main() -> ExitCode {
             width,
             height,
         } => figure1(&output, width, height),
+        Command::Render { scene, output } => render(&scene, output),
         Command::Matrix { spec, as_m, json } => matrix(&spec, as_m, json),
         Command::Analyze { spec, json } => analyze(&spec, json),
         Command::Tessellate {
@@ -348,6 +357,22 @@ fn figure1(path: &Path, width: u32, height: u32) -> Outcome {
     println!(
         "wrote {} ({width}×{height}): Duff's Figure 1",
         path.display()
+    );
+    Ok(())
+}
+
+fn render(scene: &Path, output: Option<PathBuf>) -> Outcome {
+    let picture = matspline::scene::load(scene).map_err(bad)?;
+    let path = output.unwrap_or_else(|| {
+        PathBuf::from(scene.file_stem().unwrap_or_default()).with_extension("png")
+    });
+    save_png(&picture, &path)?;
+    println!(
+        "wrote {} ({}×{}) from {}",
+        path.display(),
+        picture.width,
+        picture.height,
+        scene.display()
     );
     Ok(())
 }

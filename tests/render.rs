@@ -1,0 +1,320 @@
+//! Pictures on lavapipe: golden images compared perceptually, ink where the CPU reference puts the
+//! curve, and bad scene files refused.
+//!
+//! Golden images live in `assets/golden/`. They are compared with NVIDIA's FLIP (`nv-flip`, as wgpu
+//! and Vello do): the mean error over the image must stay below [`FLIP_MEAN`], never bit-exact,
+//! because rasterisation changes a little between Mesa releases and GPUs. On failure the test writes
+//! `NAME-actual.png` and `NAME-difference.png` and names them. `MATSPLINE_BLESS=1 cargo test --test
+//! render` rewrites the references.
+
+mod common;
+
+use glam::{DVec2, DVec4};
+use matspline::picture::{LineStyle, Panel, Picture, PlotCurve};
+use matspline::render::Renderer;
+use matspline::{Basis, Curve, Ends, reference};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// Mean FLIP error allowed against a golden image. A picture whose curves moved by one pixel scores
+/// about 0.02 here; lavapipe run to run scores 0.
+const FLIP_MEAN: f32 = 0.005;
+
+fn renderer() -> Option<(&'static common::Gpu, &'static Renderer)> {
+    static RENDERER: OnceLock<Renderer> = OnceLock::new();
+    let gpu = common::gpu()?;
+    let r = RENDERER.get_or_init(|| {
+        Renderer::new(&gpu.headless.device, wgpu::TextureFormat::Rgba8Unorm).expect("pipelines")
+    });
+    Some((gpu, r))
+}
+
+fn render(picture: &Picture) -> Option<image::RgbaImage> {
+    let (gpu, r) = renderer()?;
+    Some(
+        r.render_image(&gpu.headless.device, &gpu.headless.queue, picture)
+            .expect("renders"),
+    )
+}
+
+fn out_dir() -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("golden");
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn rgb(img: &image::RgbaImage) -> nv_flip::FlipImageRgb8 {
+    let rgb = image::DynamicImage::ImageRgba8(img.clone()).to_rgb8();
+    nv_flip::FlipImageRgb8::with_data(img.width(), img.height(), rgb.as_raw())
+}
+
+fn golden(name: &str, actual: &image::RgbaImage) {
+    let reference = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/golden")
+        .join(format!("{name}.png"));
+    if std::env::var("MATSPLINE_BLESS").as_deref() == Ok("1") {
+        std::fs::create_dir_all(reference.parent().unwrap()).unwrap();
+        actual.save(&reference).unwrap();
+        eprintln!("blessed {}", reference.display());
+        return;
+    }
+    let expected = image::open(&reference)
+        .unwrap_or_else(|e| {
+            panic!(
+                "{}: {e}; run with MATSPLINE_BLESS=1 to create it",
+                reference.display()
+            )
+        })
+        .to_rgba8();
+    let actual_path = out_dir().join(format!("{name}-actual.png"));
+    assert_eq!(
+        expected.dimensions(),
+        actual.dimensions(),
+        "{name}: size differs from {}",
+        reference.display()
+    );
+    let error = nv_flip::flip(
+        rgb(&expected),
+        rgb(actual),
+        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+    );
+    let mean = nv_flip::FlipPool::from_image(&error).mean();
+    if mean > FLIP_MEAN {
+        actual.save(&actual_path).unwrap();
+        let diff_path = out_dir().join(format!("{name}-difference.png"));
+        let diff = error.apply_color_lut(&nv_flip::magma_lut());
+        image::RgbImage::from_raw(diff.width(), diff.height(), diff.to_vec())
+            .unwrap()
+            .save(&diff_path)
+            .unwrap();
+        panic!(
+            "{name}: mean FLIP error {mean:.4} > {FLIP_MEAN} against {}; see {} and {}",
+            reference.display(),
+            actual_path.display(),
+            diff_path.display()
+        );
+    }
+}
+
+#[test]
+fn figure1_matches_its_golden_image() {
+    if let Some(img) = render(&matspline::figure1::picture(600, 450)) {
+        golden("figure1-600x450", &img);
+    }
+}
+
+#[test]
+fn example_scenes_match_their_golden_images() {
+    for name in ["bias", "closed-and-bezier"] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets/scenes")
+            .join(format!("{name}.json"));
+        let picture = matspline::scene::load(&path).expect("the example scenes load");
+        if let Some(img) = render(&picture) {
+            golden(name, &img);
+        }
+    }
+}
+
+/// The golden comparison itself must be able to fail: a picture with its curves moved by a few
+/// pixels is far over the threshold.
+#[test]
+fn golden_comparison_detects_a_shifted_curve() {
+    // Moving the middle knot by 0.03 moves the curve by up to 2 pixels.
+    let pic = |dy: f64| {
+        let mut p = one_curve_picture(Basis::catmull_rom(), 3.0);
+        p.panels[0].curves[0].curve.knots[3].y += dy;
+        p
+    };
+    let Some(a) = render(&pic(0.0)) else { return };
+    for dy in [0.01, 0.03, 0.1] {
+        let b = render(&pic(dy)).unwrap();
+        let error = nv_flip::flip(rgb(&a), rgb(&b), nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+        let mean = nv_flip::FlipPool::from_image(&error).mean();
+        eprintln!("knot moved by {dy}: mean FLIP {mean}");
+        if dy >= 0.03 {
+            assert!(mean > FLIP_MEAN, "a curve moved by {dy} scored only {mean}");
+        }
+    }
+    let same = nv_flip::flip(rgb(&a), rgb(&a), nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+    assert!(nv_flip::FlipPool::from_image(&same).mean() < 1e-6);
+}
+
+fn wavy_knots() -> Vec<DVec4> {
+    [
+        (0.0, 0.0),
+        (1.0, 2.0),
+        (2.0, -1.0),
+        (3.5, 1.5),
+        (4.0, 0.2),
+        (6.0, 1.0),
+        (6.5, -0.5),
+    ]
+    .iter()
+    .map(|&(x, y)| DVec4::new(x, y, 0.0, 1.0))
+    .collect()
+}
+
+fn one_curve_picture(basis: Basis, width: f32) -> Picture {
+    Picture {
+        width: 480,
+        height: 320,
+        background: [1.0; 4],
+        samples: 24,
+        panels: vec![Panel {
+            rect: [0.0, 0.0, 480.0, 320.0],
+            title: None,
+            curves: vec![PlotCurve {
+                curve: Curve::new(wavy_knots(), basis, Ends::Pinned),
+                style: LineStyle {
+                    colour: [0.0, 0.0, 0.0, 1.0],
+                    width,
+                    dash: Vec::new(),
+                },
+                label: None,
+            }],
+            show_knots: false,
+            show_polygon: false,
+            frame: false,
+            ui_scale: 1.0,
+        }],
+    }
+}
+
+/// Ink lies where the CPU reference puts the curve, and nowhere else: every reference point has a
+/// dark pixel within a pixel of it, and every dark pixel is within half the line width (plus a
+/// pixel of anti-aliasing) of the densely sampled reference curve.
+#[test]
+fn ink_lies_on_the_reference_curve() {
+    for basis in [
+        Basis::catmull_rom(),
+        Basis::bspline(),
+        Basis::tspline(0.2, 0.8),
+    ] {
+        let width = 3.0;
+        let picture = one_curve_picture(basis, width);
+        let Some(img) = render(&picture) else { return };
+        let view = picture.panels[0].view().unwrap();
+        let curve = &picture.panels[0].curves[0].curve;
+        let points: Vec<DVec2> = reference::uniform(curve, 200)
+            .unwrap()
+            .map(|v| view.to_pixel(v.position.truncate().truncate()))
+            .collect();
+        let dark = |x: i64, y: i64| {
+            x >= 0
+                && y >= 0
+                && (x as u32) < img.width()
+                && (y as u32) < img.height()
+                && img.get_pixel(x as u32, y as u32)[0] < 100
+        };
+        for p in points.iter().step_by(37) {
+            // Pixel (x, y) covers [x, x + 1) × [y, y + 1); its centre is (x + 0.5, y + 0.5).
+            let (cx, cy) = (p.x.floor() as i64, p.y.floor() as i64);
+            let found = (-1..=1).any(|dy| (-1..=1).any(|dx| dark(cx + dx, cy + dy)));
+            assert!(found, "{basis}: no ink near the reference point {p}");
+        }
+        let mut inked = 0;
+        for (x, y, px) in img.enumerate_pixels() {
+            if px[0] >= 100 {
+                continue;
+            }
+            inked += 1;
+            let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+            let nearest = points
+                .iter()
+                .map(|p| p.distance(c))
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                nearest <= 0.5 * width as f64 + 1.0,
+                "{basis}: ink at ({x}, {y}) is {nearest:.2} px from the curve"
+            );
+        }
+        assert!(inked > 500, "{basis}: only {inked} dark pixels");
+    }
+}
+
+/// Dashes have equal arc length wherever the curve is fast or slow: along a dashed line the runs
+/// of ink are as long as the pattern says.
+#[test]
+fn dashes_are_measured_in_arc_length() {
+    // A Ease spline is very slow near its knots and fast between them.
+    let mut picture = one_curve_picture(Basis::ease(), 2.0);
+    picture.panels[0].curves[0].curve.knots = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (3.0, 0.0)]
+        .iter()
+        .map(|&(x, y)| DVec4::new(x, y, 0.0, 1.0))
+        .collect();
+    picture.panels[0].curves[0].style.dash = vec![10.0, 10.0];
+    let Some(img) = render(&picture) else { return };
+    // The line is horizontal through the middle; measure runs of ink on its row.
+    let view = picture.panels[0].view().unwrap();
+    let y = view.to_pixel(DVec2::ZERO).y.floor() as u32;
+    let (x0, x1) = (
+        view.to_pixel(DVec2::ZERO).x as u32 + 3,
+        view.to_pixel(DVec2::new(3.0, 0.0)).x as u32 - 3,
+    );
+    let mut runs = Vec::new();
+    let mut run = 0;
+    for x in x0..x1 {
+        if img.get_pixel(x, y)[0] < 128 {
+            run += 1;
+        } else if run > 0 {
+            runs.push(run);
+            run = 0;
+        }
+    }
+    assert!(runs.len() > 10, "{runs:?}");
+    for r in &runs[1..runs.len() - 1] {
+        assert!((9..=11).contains(r), "dash of {r} px, want 10: {runs:?}");
+    }
+}
+
+#[test]
+fn bad_scene_files_exit_2_naming_the_field() {
+    let dir = out_dir().join("bad-scenes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases = [
+        (
+            r#"{"basis": "bspline", "curves": [{"knots": [[0,0],[1,1],[2,0],[3,1]], "colour": "blue"}]}"#,
+            "curves[0].colour",
+        ),
+        (
+            r#"{"basis": "bspline", "curves": [{"knots": [[0,0],[1,1]]}]}"#,
+            "curves[0]",
+        ),
+        (
+            r#"{"basis": "bspline", "panels": [{"curves": [], "style": 1}]}"#,
+            "panels[0].style",
+        ),
+        (
+            r#"{"basis": "bspline", "curves": [{"knots": [[0,0],[1,1],[2,0],[3,1]]}], "height": 1e9}"#,
+            "height",
+        ),
+        (
+            r#"{"curves": [{"knots": [[0,0],[1,1],[2,0],[3,1]], "basis": "cardinal(c=inf)"}]}"#,
+            "curves[0].basis",
+        ),
+        (r#"{"curves": [ }"#, "line 1"),
+    ];
+    for (n, (text, want)) in cases.iter().enumerate() {
+        let path = dir.join(format!("bad{n}.json"));
+        std::fs::write(&path, text).unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_matspline"))
+            .args(["render", path.to_str().unwrap(), "-o"])
+            .arg(dir.join("never.png"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{text}: {err}");
+        assert!(
+            err.contains(want),
+            "{text}: message does not name {want}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!dir.join("never.png").exists());
+    }
+    let missing = std::process::Command::new(env!("CARGO_BIN_EXE_matspline"))
+        .args(["render", "no/such/scene.json"])
+        .output()
+        .unwrap();
+    assert_eq!(missing.status.code(), Some(2));
+}
