@@ -504,21 +504,15 @@ mod tests {
                 "width",
             ),
             (
-                format!(
-                    r#"{{"basis": "bspline", "panels": [{{"curves": [{{"knots": [[0,0]]}}]}}]}}"#
-                ),
+                r#"{"basis": "bspline", "panels": [{"curves": [{"knots": [[0,0]]}]}]}"#.to_string(),
                 "panels[0].curves[0]",
             ),
             (
-                format!(
-                    r#"{{"basis": "bspline", "panels": [{{"show": ["axes"], "curves": []}}]}}"#
-                ),
+                r#"{"basis": "bspline", "panels": [{"show": ["axes"], "curves": []}]}"#.to_string(),
                 "panels[0].show[0]",
             ),
             (
-                format!(
-                    r#"{{"basis": "bspline", "curves": [{{"knot_file": "no-such-file.csv"}}]}}"#
-                ),
+                r#"{"basis": "bspline", "curves": [{"knot_file": "no-such-file.csv"}]}"#.to_string(),
                 "curves[0].knot_file",
             ),
             (r#"{"panels": []}"#.to_string(), "panels"),
