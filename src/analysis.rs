@@ -57,11 +57,12 @@ pub enum NotMSpline {
     /// The segments do not join.
     #[error("it is not C0: S_i(1) differs from S_(i+1)(0)")]
     NotC0,
-    /// The end derivatives are not of the form of equation (7).
+    /// Translation invariant and C0, but no `i, s, g, t, d` reproduce the matrix: equation (7)
+    /// reaches neither its end values nor its end derivatives (or not both at once).
     #[error(
-        "its end derivatives are not of the M-spline form: S_i'(1) must not depend on K_i, S_i'(0) not on K_(i+3), and S_i'(1) must be S_i'(0) moved one knot and rescaled"
+        "no M-spline parameters reproduce its matrix: equation (7) needs S_i(0) = [i(1-s), 1-i, is, 0], S_i'(0) = (1-g)t[d-1, 1-2d, d, 0] and S_i'(1) = gt[0, d-1, 1-2d, d] over K_i..K_(i+3)"
     )]
-    Derivatives,
+    NoParameters,
 }
 
 /// The residual, knot by knot, of `left·(window of segment i) = right·(window of segment i+1)`,
@@ -209,7 +210,7 @@ pub fn m_spline(basis: &Basis) -> Result<MSplineParams, NotMSpline> {
     if same {
         Ok(p)
     } else {
-        Err(NotMSpline::Derivatives)
+        Err(NotMSpline::NoParameters)
     }
 }
 

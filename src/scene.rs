@@ -512,7 +512,8 @@ mod tests {
                 "panels[0].show[0]",
             ),
             (
-                r#"{"basis": "bspline", "curves": [{"knot_file": "no-such-file.csv"}]}"#.to_string(),
+                r#"{"basis": "bspline", "curves": [{"knot_file": "no-such-file.csv"}]}"#
+                    .to_string(),
                 "curves[0].knot_file",
             ),
             (r#"{"panels": []}"#.to_string(), "panels"),
