@@ -1,10 +1,16 @@
-// Uniform tessellation of a batch of matrix-spline curves: one invocation per segment.
+// Uniform tessellation of a batch of matrix-spline curves, in two passes.
 //
-// Segment i of a curve is S_i(t) = [t³ t² t 1] · M · [K_(i·step) … K_(i·step+3)]ᵀ over the curve's
-// extended knot sequence (phantom knots for pinned ends, wrap-around for closed ones: src/curve.rs).
-// Each invocation forms the four coefficient vectors of its segment once and evaluates position and
-// derivative by Horner's rule at its samples. Vertex numbering is DESIGN.md's: vertex k of a curve
-// lies on segment min(k / S, n − 1) at t = (k − i·S) / S; the last segment also writes t = 1.
+// `extend` (one invocation per control point) writes every curve's extended knot sequence: its
+// knots, plus the phantom knots of pinned ends and the wrapped-around knots of closed ones, exactly
+// as src/curve.rs builds them on the CPU. `main` (one invocation per segment) then reads each
+// segment's window straight from that sequence: segment i of a curve is
+// S_i(t) = [t³ t² t 1] · M · [P_(i·step) … P_(i·step+3)]ᵀ. It forms the four coefficient vectors
+// once and evaluates position and derivative by Horner's rule at its samples. Vertex numbering is
+// DESIGN.md's: vertex k of a curve lies on segment min(k / S, n − 1) at t = (k − i·S) / S, and the
+// last segment also writes t = 1.
+//
+// Measured on lavapipe (BENCHMARKS.md): resolving the ends inside `main` cost a quarter of its
+// time, and so did loading the basis with a per-invocation index where one constant index would do.
 
 // Twin of `Vertex` in src/vertex.rs.
 struct Vertex {
@@ -22,6 +28,10 @@ struct CurveRecord {
     samples: u32,       // S
     segments: u32,      // n
     first_segment: u32, // index of the curve's segment 0 in the batch
+    first_point: u32,   // index of the curve's first control point in the extended sequence
+    point_count: u32,   // its control points: (n − 1)·step + 4
+    _pad0: u32,
+    _pad1: u32,
 }
 
 // Twin of `BasisRecord` in src/batch.rs.
@@ -49,6 +59,8 @@ struct DispatchParams {
 @group(0) @binding(2) var<storage, read> bases: array<BasisRecord>;
 @group(0) @binding(3) var<uniform> params: DispatchParams;
 @group(0) @binding(4) var<storage, read_write> out: array<Vertex>;
+@group(0) @binding(5) var<storage, read_write> points_out: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read> points: array<vec4<f32>>;
 
 const ENDS_PINNED: u32 = 1u;
 const ENDS_CLOSED: u32 = 2u;
@@ -60,6 +72,21 @@ fn find_curve(g: u32) -> u32 {
     while (hi - lo > 1u) {
         let mid = (lo + hi) / 2u;
         if (curves[mid].first_segment <= g) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
+
+// The curve that owns control point `x`: the last record whose first_point ≤ x.
+fn find_curve_of_point(x: u32) -> u32 {
+    var lo = 0u;
+    var hi = arrayLength(&curves);
+    while (hi - lo > 1u) {
+        let mid = (lo + hi) / 2u;
+        if (curves[mid].first_point <= x) {
             lo = mid;
         } else {
             hi = mid;
@@ -92,42 +119,67 @@ fn extended_knot(c: CurveRecord, b: BasisRecord, e: u32) -> vec4<f32> {
     return knots[k0 + e];
 }
 
+// Pass 1: the extended knot sequences. `params.segment_count` is the number of control points here.
 @compute @workgroup_size(64)
+fn extend(@builtin(global_invocation_id) id: vec3<u32>) {
+    let x = id.x + id.y * params.row_pitch;
+    if (x >= params.segment_count) {
+        return;
+    }
+    let c = curves[find_curve_of_point(x)];
+    points_out[x] = extended_knot(c, bases[c.basis], x - c.first_point);
+}
+
+// Pass 2: the vertices, one segment per invocation.
+@compute @workgroup_size(256)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let local = id.x + id.y * params.row_pitch;
     if (local >= params.segment_count) {
         return;
     }
     let g = params.first_segment + local;
-    let c = curves[find_curve(g)];
-    let b = bases[c.basis];
+    // A constant index lets the compiler load a record shared by all invocations once instead of
+    // once per invocation: batches of one curve, or of one basis (a groom, a plot), take that path.
+    var c: CurveRecord;
+    if (arrayLength(&curves) == 1u) {
+        c = curves[0];
+    } else {
+        c = curves[find_curve(g)];
+    }
+    var rows: mat4x4<f32>;
+    var step: u32;
+    if (arrayLength(&bases) == 1u) {
+        rows = bases[0].rows;
+        step = bases[0].step;
+    } else {
+        rows = bases[c.basis].rows;
+        step = bases[c.basis].step;
+    }
     let i = g - c.first_segment;
 
-    // The window's knots as the columns of a matrix, so that K · (row j of M) is coefficient j.
-    let e = i * b.step;
-    let k = mat4x4<f32>(
-        extended_knot(c, b, e),
-        extended_knot(c, b, e + 1u),
-        extended_knot(c, b, e + 2u),
-        extended_knot(c, b, e + 3u),
-    );
-    let a3 = k * b.rows[0];
-    let a2 = k * b.rows[1];
-    let a1 = k * b.rows[2];
-    let a0 = k * b.rows[3];
-
+    // The window as the columns of a matrix, so that P · (row j of M) is coefficient j.
+    let e = c.first_point + i * step;
+    let k = mat4x4<f32>(points[e], points[e + 1u], points[e + 2u], points[e + 3u]);
+    let a3 = k * rows[0];
+    let a2 = k * rows[1];
+    let a1 = k * rows[2];
+    let a0 = k * rows[3];
+    // Derivative coefficients and reciprocals once per segment; the loop only multiplies and adds.
+    let b3 = 3.0 * a3;
+    let b2 = 2.0 * a2;
     let s = c.samples;
-    // Divisions, not reciprocals, so that t and u are exactly 1 at the curve's end.
-    let fs = f32(s);
-    let total = f32(c.segments * s);
+    let inv_s = 1.0 / f32(s);
+    let inv_n = 1.0 / f32(c.segments);
+    let fi = f32(i);
     let first = c.first_vertex + i * s - params.window_vertex;
-    // The last segment also writes t = 1, the curve's final vertex.
-    let count = s + u32(i + 1u == c.segments);
-    for (var j = 0u; j < count; j++) {
-        let t = f32(j) / fs;
+    for (var j = 0u; j < s; j++) {
+        let t = f32(j) * inv_s;
         let p = ((a3 * t + a2) * t + a1) * t + a0;
-        let d = (3.0 * a3 * t + 2.0 * a2) * t + a1;
-        let u = f32(i * s + j) / total;
-        out[first + j] = Vertex(p, vec4<f32>(d.xyz, u));
+        let d = (b3 * t + b2) * t + a1;
+        out[first + j] = Vertex(p, vec4<f32>(d.xyz, (fi + t) * inv_n));
+    }
+    // The last segment also writes t = 1, the curve's final vertex, exactly.
+    if (i + 1u == c.segments) {
+        out[first + s] = Vertex(a3 + a2 + a1 + a0, vec4<f32>((b3 + b2 + a1).xyz, 1.0));
     }
 }

@@ -9,7 +9,7 @@ use crate::curve::{Curve, CurveError, Ends, Pins};
 use glam::Vec4;
 use std::collections::HashMap;
 
-/// One curve on the GPU, 32 bytes.
+/// One curve on the GPU, 48 bytes.
 ///
 /// Twin of `struct CurveRecord` in `shaders/tessellate.wgsl`.
 #[repr(C)]
@@ -31,6 +31,12 @@ pub struct CurveRecord {
     pub segments: u32,
     /// Index of the curve's segment 0 in the batch.
     pub first_segment: u32,
+    /// Index of the curve's first control point in the batch's extended knot sequence.
+    pub first_point: u32,
+    /// The curve's control points, `(n − 1)·step + 4` ([`Curve::control_points`]).
+    pub point_count: u32,
+    /// Padding to WGSL's 16-byte struct alignment.
+    pub _pad: [u32; 2],
 }
 
 /// One distinct basis on the GPU, 112 bytes.
@@ -94,7 +100,7 @@ pub enum BatchError {
     /// Zero samples per segment.
     #[error("a curve needs at least one sample per segment")]
     NoSamples,
-    /// More vertices, knots or segments than 32-bit GPU indices can address.
+    /// More vertices, knots, control points or segments than 32-bit GPU indices can address.
     #[error(
         "the batch has {count} {what}, more than the 4 294 967 295 that 32-bit GPU indices address"
     )]
@@ -122,6 +128,7 @@ pub struct Batch {
     bases: Vec<BasisRecord>,
     segments: u64,
     vertices: u64,
+    points: u64,
 }
 
 fn basis_record(b: &Basis) -> BasisRecord {
@@ -167,6 +174,7 @@ impl Batch {
             bases: Vec::new(),
             segments: 0,
             vertices: 0,
+            points: 0,
         };
         let mut seen: HashMap<([u64; 16], usize), u32> = HashMap::new();
         for (index, c) in curves.iter().enumerate() {
@@ -190,15 +198,20 @@ impl Batch {
                 samples,
                 segments: u32_of("segments", n)?,
                 first_segment: u32_of("segments", batch.segments)?,
+                first_point: u32_of("control points", batch.points)?,
+                point_count: u32_of("control points", (n - 1) * c.basis.step() as u64 + 4)?,
+                _pad: [0; 2],
             };
             batch.knots.extend(c.knots.iter().map(|k| k.as_vec4()));
             batch.curves.push(record);
             batch.segments += n;
             batch.vertices += n * samples as u64 + 1;
+            batch.points += record.point_count as u64;
         }
         u32_of("knots", batch.knots.len() as u64)?;
         u32_of("segments", batch.segments)?;
         u32_of("vertices", batch.vertices)?;
+        u32_of("control points", batch.points)?;
         Ok(batch)
     }
 
@@ -220,6 +233,11 @@ impl Batch {
     /// Total segments.
     pub fn segment_count(&self) -> u64 {
         self.segments
+    }
+
+    /// Total control points: the length of the extended knot sequence the GPU builds.
+    pub fn point_count(&self) -> u64 {
+        self.points
     }
 
     /// Total output vertices: `Σ (n·S + 1)` over the curves.
@@ -300,7 +318,7 @@ mod tests {
 
     #[test]
     fn records_are_the_wgsl_sizes() {
-        assert_eq!(size_of::<CurveRecord>(), 32);
+        assert_eq!(size_of::<CurveRecord>(), 48);
         assert_eq!(size_of::<BasisRecord>(), 112);
         assert_eq!(size_of::<DispatchParams>(), 16);
     }
@@ -322,6 +340,11 @@ mod tests {
         assert_eq!((r[1].first_segment, r[2].first_segment), (2, 5));
         assert_eq!(b.vertex_count(), 9 + 13 + 25);
         assert_eq!(r[2].basis, 0);
+        // Control points: 5 open; 4 + 2 phantoms; 6 + 3 wrapped.
+        assert_eq!(
+            (r[1].first_point, r[2].first_point, b.point_count()),
+            (5, 11, 20)
+        );
     }
 
     /// Every segment is planned exactly once, each window holds its segments' vertices, starts

@@ -12,8 +12,11 @@ use crate::vertex::Vertex;
 use glam::Vec4;
 use wgpu::util::DeviceExt;
 
-/// Invocations per workgroup; twin of `@workgroup_size` in `shaders/tessellate.wgsl`.
-const WORKGROUP: u32 = 64;
+/// Invocations per workgroup of `main`; twin of its `@workgroup_size` in `shaders/tessellate.wgsl`.
+const WORKGROUP: u32 = 256;
+
+/// Invocations per workgroup of `extend`; twin of its `@workgroup_size`.
+const EXTEND_WORKGROUP: u32 = 64;
 
 /// A GPU failure.
 #[derive(Debug, thiserror::Error)]
@@ -38,6 +41,18 @@ pub enum GpuError {
     /// Mapping the read-back buffer failed.
     #[error("reading vertices back from the GPU failed: {0}")]
     Map(String),
+    /// The knots do not fit in one storage binding of this device.
+    #[error(
+        "the batch's {what} need {bytes} bytes, more than one storage binding of this device ({max} bytes); split the batch"
+    )]
+    InputTooLarge {
+        /// `knots` or `control points`.
+        what: &'static str,
+        /// Their size.
+        bytes: u64,
+        /// `max_storage_buffer_binding_size`.
+        max: u64,
+    },
     /// The output does not fit in one buffer of this device.
     #[error(
         "the output needs {bytes} bytes, more than this device's largest buffer ({max} bytes); split the batch"
@@ -80,9 +95,11 @@ fn scoped<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, GpuError
 /// The compute pipeline for uniform tessellation; create it once per device.
 #[derive(Debug)]
 pub struct Tessellator {
+    extend: wgpu::ComputePipeline,
     pipeline: wgpu::ComputePipeline,
-    layout: wgpu::BindGroupLayout,
     limits: wgpu::Limits,
+    /// The largest output window bound per dispatch, in bytes.
+    window_limit: u64,
 }
 
 /// A batch resident on the GPU: its input buffers, the output vertex buffer and one bind group per
@@ -93,11 +110,8 @@ pub struct GpuBatch {
     vertices: wgpu::Buffer,
     knot_count: usize,
     vertex_count: u64,
+    extend: Option<(wgpu::BindGroup, [u32; 3])>,
     dispatches: Vec<(wgpu::BindGroup, [u32; 3])>,
-    // Kept alive for the bind groups.
-    _curves: wgpu::Buffer,
-    _bases: wgpu::Buffer,
-    _params: wgpu::Buffer,
 }
 
 impl Tessellator {
@@ -107,19 +121,21 @@ impl Tessellator {
             // The shader, validated by naga in this crate's tests.
             let module =
                 device.create_shader_module(wgpu::include_wgsl!("../shaders/tessellate.wgsl"));
-            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("matspline tessellate"),
-                layout: None,
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
-            let layout = pipeline.get_bind_group_layout(0);
+            let pipeline = |entry_point| {
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(entry_point),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some(entry_point),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+            };
             Tessellator {
-                pipeline,
-                layout,
+                extend: pipeline("extend"),
+                pipeline: pipeline("main"),
                 limits: device.limits(),
+                window_limit: device.limits().max_storage_buffer_binding_size,
             }
         })
     }
@@ -127,8 +143,7 @@ impl Tessellator {
     /// Caps the output window bound per dispatch at `bytes` (never above the device's limit), so
     /// that tests can exercise the split of large batches on small ones.
     pub fn with_binding_limit(mut self, bytes: u64) -> Tessellator {
-        let l = &mut self.limits.max_storage_buffer_binding_size;
-        *l = (*l).min(bytes);
+        self.window_limit = self.window_limit.min(bytes);
         self
     }
 
@@ -136,10 +151,7 @@ impl Tessellator {
     fn window(&self) -> (u64, u64) {
         let size = Vertex::SIZE as u64;
         let align = (self.limits.min_storage_buffer_offset_alignment as u64 / size).max(1);
-        let binding = self
-            .limits
-            .max_storage_buffer_binding_size
-            .min(self.limits.max_buffer_size);
+        let binding = self.window_limit.min(self.limits.max_buffer_size);
         (binding / size, align)
     }
 
@@ -153,37 +165,65 @@ impl Tessellator {
                 max: self.limits.max_buffer_size,
             });
         }
+        let binding = self.limits.max_storage_buffer_binding_size;
+        for (what, count) in [
+            ("knots", batch.knots().len() as u64),
+            ("control points", batch.point_count()),
+        ] {
+            let bytes = count * size_of::<Vec4>() as u64;
+            if bytes > binding {
+                return Err(GpuError::InputTooLarge {
+                    what,
+                    bytes,
+                    max: binding,
+                });
+            }
+        }
         let (window, align) = self.window();
         let plan = batch.plan(window, align)?;
-        let groups_per_row = self.limits.max_compute_workgroups_per_dimension.max(1);
         let params_stride = (self.limits.min_uniform_buffer_offset_alignment as usize)
             .max(size_of::<DispatchParams>());
-        let mut params = vec![0u8; params_stride * plan.len().max(1)];
-        let mut shapes = Vec::with_capacity(plan.len());
-        for (n, d) in plan.iter().enumerate() {
-            let groups = d.segment_count.div_ceil(WORKGROUP as u64) as u32;
-            let (x, y) = if groups <= groups_per_row {
+        // Slot 0 is the extend pass's; slot n + 1 is dispatch n's.
+        let mut params = vec![0u8; params_stride * (plan.len() + 1)];
+        let per_row = self.limits.max_compute_workgroups_per_dimension.max(1);
+        let mut put = |slot: usize, first: u64, count: u64, window_vertex: u64, workgroup: u32| {
+            let groups = count.div_ceil(workgroup as u64) as u32;
+            let (x, y) = if groups <= per_row {
                 (groups, 1)
             } else {
-                (groups_per_row, groups.div_ceil(groups_per_row))
+                (per_row, groups.div_ceil(per_row))
             };
             let p = DispatchParams {
-                first_segment: d.first_segment as u32,
-                segment_count: d.segment_count as u32,
-                window_vertex: d.window_vertex as u32,
-                row_pitch: x * WORKGROUP,
+                first_segment: first as u32,
+                segment_count: count as u32,
+                window_vertex: window_vertex as u32,
+                row_pitch: x * workgroup,
             };
-            params[n * params_stride..][..size_of::<DispatchParams>()]
+            params[slot * params_stride..][..size_of::<DispatchParams>()]
                 .copy_from_slice(bytemuck::bytes_of(&p));
-            shapes.push([x, y, 1]);
-        }
+            [x, y, 1]
+        };
+        let extend_shape = put(0, 0, batch.point_count(), 0, EXTEND_WORKGROUP);
+        let shapes: Vec<[u32; 3]> = plan
+            .iter()
+            .enumerate()
+            .map(|(n, d)| {
+                put(
+                    n + 1,
+                    d.first_segment,
+                    d.segment_count,
+                    d.window_vertex,
+                    WORKGROUP,
+                )
+            })
+            .collect();
         scoped(device, || {
             // Storage buffers may not be empty: give empty inputs one element.
             let init = |label, contents: &[u8], usage| {
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some(label),
                     contents: if contents.is_empty() {
-                        &[0; 32]
+                        &[0; 48]
                     } else {
                         contents
                     },
@@ -211,6 +251,12 @@ impl Tessellator {
                 &params,
                 wgpu::BufferUsages::UNIFORM,
             );
+            let points = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("matspline control points"),
+                size: (batch.point_count() * size_of::<Vec4>() as u64).max(16),
+                usage: storage,
+                mapped_at_creation: false,
+            });
             let vertices = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("matspline vertices"),
                 size: bytes.max(Vertex::SIZE as u64),
@@ -220,7 +266,29 @@ impl Tessellator {
                     | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
+            let params_slot = |slot: usize| {
+                wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &params_buf,
+                    offset: (slot * params_stride) as u64,
+                    size: wgpu::BufferSize::new(size_of::<DispatchParams>() as u64),
+                })
+            };
+            let extend = (batch.point_count() > 0).then(|| {
+                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("matspline extend"),
+                    layout: &self.extend.get_bind_group_layout(0),
+                    entries: &[
+                        entry(0, knots.as_entire_binding()),
+                        entry(1, curves.as_entire_binding()),
+                        entry(2, bases.as_entire_binding()),
+                        entry(3, params_slot(0)),
+                        entry(5, points.as_entire_binding()),
+                    ],
+                });
+                (group, extend_shape)
+            });
             let size = Vertex::SIZE as u64;
+            let layout = self.pipeline.get_bind_group_layout(0);
             let dispatches = plan
                 .iter()
                 .zip(shapes)
@@ -228,19 +296,11 @@ impl Tessellator {
                 .map(|(n, (d, shape))| {
                     let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                         label: Some("matspline dispatch"),
-                        layout: &self.layout,
+                        layout: &layout,
                         entries: &[
-                            entry(0, knots.as_entire_binding()),
                             entry(1, curves.as_entire_binding()),
                             entry(2, bases.as_entire_binding()),
-                            entry(
-                                3,
-                                wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                                    buffer: &params_buf,
-                                    offset: (n * params_stride) as u64,
-                                    size: wgpu::BufferSize::new(size_of::<DispatchParams>() as u64),
-                                }),
-                            ),
+                            entry(3, params_slot(n + 1)),
                             entry(
                                 4,
                                 wgpu::BindingResource::Buffer(wgpu::BufferBinding {
@@ -249,6 +309,7 @@ impl Tessellator {
                                     size: wgpu::BufferSize::new(d.window_len * size),
                                 }),
                             ),
+                            entry(6, points.as_entire_binding()),
                         ],
                     });
                     (group, shape)
@@ -259,20 +320,30 @@ impl Tessellator {
                 vertices,
                 knot_count: batch.knots().len(),
                 vertex_count: batch.vertex_count(),
+                extend,
                 dispatches,
-                _curves: curves,
-                _bases: bases,
-                _params: params_buf,
             }
         })
     }
 
-    /// Records the tessellation of `batch` into the caller's encoder, as one compute pass.
+    /// Records the tessellation of `batch` into the caller's encoder, as one compute pass: the
+    /// extended knot sequences first, then one dispatch per output window.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, batch: &GpuBatch) {
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("matspline tessellate"),
             timestamp_writes: None,
         });
+        self.encode_pass(&mut pass, batch);
+    }
+
+    /// Records the tessellation into a compute pass the caller has begun (to time it, say).
+    pub fn encode_pass(&self, pass: &mut wgpu::ComputePass<'_>, batch: &GpuBatch) {
+        if let Some((group, [x, y, z])) = &batch.extend {
+            // Phantom and wrapped-around knots, so that every window below is a straight read.
+            pass.set_pipeline(&self.extend);
+            pass.set_bind_group(0, group, &[]);
+            pass.dispatch_workgroups(*x, *y, *z);
+        }
         pass.set_pipeline(&self.pipeline);
         for (group, [x, y, z]) in &batch.dispatches {
             // One dispatch per output window; the shader offsets its writes by the window's start.
