@@ -62,6 +62,8 @@ struct DispatchParams {
 @group(0) @binding(5) var<storage, read_write> points_out: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read> points: array<vec4<f32>>;
 
+// The samples per segment of every curve, set when the pipeline is made (0: read each curve's).
+override SAMPLES: u32 = 0u;
 const ENDS_PINNED: u32 = 1u;
 const ENDS_CLOSED: u32 = 2u;
 
@@ -126,8 +128,21 @@ fn extend(@builtin(global_invocation_id) id: vec3<u32>) {
     if (x >= params.segment_count) {
         return;
     }
-    let c = curves[find_curve_of_point(x)];
-    points_out[x] = extended_knot(c, bases[c.basis], x - c.first_point);
+    var c: CurveRecord;
+    if (arrayLength(&curves) == 1u) {
+        c = curves[0];
+    } else {
+        c = curves[find_curve_of_point(x)];
+    }
+    let e = x - c.first_point;
+    // Open curves and closed ones are copies; only pinned ends need the basis's phantom rule.
+    if (c.ends == ENDS_CLOSED) {
+        points_out[x] = knots[c.first_knot + e % c.knot_count];
+    } else if (c.ends == ENDS_PINNED) {
+        points_out[x] = extended_knot(c, bases[c.basis], e);
+    } else {
+        points_out[x] = knots[c.first_knot + e];
+    }
 }
 
 // Pass 2: the vertices, one segment per invocation.
@@ -167,7 +182,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     // Derivative coefficients and reciprocals once per segment; the loop only multiplies and adds.
     let b3 = 3.0 * a3;
     let b2 = 2.0 * a2;
-    let s = c.samples;
+    let s = select(c.samples, SAMPLES, SAMPLES != 0u);
     let inv_s = 1.0 / f32(s);
     let inv_n = 1.0 / f32(c.segments);
     let fi = f32(i);

@@ -129,6 +129,7 @@ pub struct Batch {
     segments: u64,
     vertices: u64,
     points: u64,
+    samples: u32,
 }
 
 fn basis_record(b: &Basis) -> BasisRecord {
@@ -175,6 +176,7 @@ impl Batch {
             segments: 0,
             vertices: 0,
             points: 0,
+            samples,
         };
         let mut seen: HashMap<([u64; 16], usize), u32> = HashMap::new();
         for (index, c) in curves.iter().enumerate() {
@@ -233,6 +235,11 @@ impl Batch {
     /// Total segments.
     pub fn segment_count(&self) -> u64 {
         self.segments
+    }
+
+    /// The samples per segment of every curve.
+    pub fn samples(&self) -> u32 {
+        self.samples
     }
 
     /// Total control points: the length of the extended knot sequence the GPU builds.

@@ -36,6 +36,9 @@
 pub mod analysis;
 pub mod basis;
 pub mod batch;
+pub mod bench;
+#[cfg(feature = "peers")]
+pub mod bench_peers;
 pub mod bezier;
 pub mod curve;
 pub mod figure1;

@@ -18,6 +18,9 @@ const WORKGROUP: u32 = 256;
 /// Invocations per workgroup of `extend`; twin of its `@workgroup_size`.
 const EXTEND_WORKGROUP: u32 = 64;
 
+/// Sample counts up to this get a pipeline of their own, whose loop the shader compiler unrolls.
+const SPECIALISE_UP_TO: u32 = 64;
+
 /// A GPU failure.
 #[derive(Debug, thiserror::Error)]
 pub enum GpuError {
@@ -95,8 +98,11 @@ fn scoped<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, GpuError
 /// The compute pipeline for uniform tessellation; create it once per device.
 #[derive(Debug)]
 pub struct Tessellator {
+    module: wgpu::ShaderModule,
     extend: wgpu::ComputePipeline,
-    pipeline: wgpu::ComputePipeline,
+    /// `main` specialised for each sample count met so far (`SAMPLES` in the shader): a constant
+    /// loop count lets the shader compiler unroll, worth 5% on lavapipe.
+    specialised: std::sync::Mutex<std::collections::HashMap<u32, wgpu::ComputePipeline>>,
     limits: wgpu::Limits,
     /// The largest output window bound per dispatch, in bytes.
     window_limit: u64,
@@ -111,6 +117,7 @@ pub struct GpuBatch {
     knot_count: usize,
     vertex_count: u64,
     extend: Option<(wgpu::BindGroup, [u32; 3])>,
+    pipeline: wgpu::ComputePipeline,
     dispatches: Vec<(wgpu::BindGroup, [u32; 3])>,
 }
 
@@ -121,23 +128,49 @@ impl Tessellator {
             // The shader, validated by naga in this crate's tests.
             let module =
                 device.create_shader_module(wgpu::include_wgsl!("../shaders/tessellate.wgsl"));
-            let pipeline = |entry_point| {
-                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(entry_point),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some(entry_point),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
-            };
+            let extend = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("matspline extend"),
+                layout: None,
+                module: &module,
+                entry_point: Some("extend"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
             Tessellator {
-                extend: pipeline("extend"),
-                pipeline: pipeline("main"),
+                module,
+                extend,
+                specialised: Default::default(),
                 limits: device.limits(),
                 window_limit: device.limits().max_storage_buffer_binding_size,
             }
         })
+    }
+
+    /// `main` for `samples` samples per segment, compiled on first use (about 40 ms on lavapipe).
+    /// Counts above [`SPECIALISE_UP_TO`] share one pipeline that reads the count at run time.
+    fn main_pipeline(&self, device: &wgpu::Device, samples: u32) -> wgpu::ComputePipeline {
+        let samples = if samples <= SPECIALISE_UP_TO {
+            samples
+        } else {
+            0
+        };
+        let mut cache = self.specialised.lock().unwrap_or_else(|e| e.into_inner());
+        cache
+            .entry(samples)
+            .or_insert_with(|| {
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("matspline tessellate"),
+                    layout: None,
+                    module: &self.module,
+                    entry_point: Some("main"),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &[("SAMPLES", samples as f64)],
+                        ..Default::default()
+                    },
+                    cache: None,
+                })
+            })
+            .clone()
     }
 
     /// Caps the output window bound per dispatch at `bytes` (never above the device's limit), so
@@ -251,12 +284,17 @@ impl Tessellator {
                 &params,
                 wgpu::BufferUsages::UNIFORM,
             );
-            let points = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("matspline control points"),
-                size: (batch.point_count() * size_of::<Vec4>() as u64).max(16),
-                usage: storage,
-                mapped_at_creation: false,
+            // A batch of open curves has its control points already: its knots.
+            let all_open = batch.curves().iter().all(|c| c.ends == 0);
+            let extended = (!all_open).then(|| {
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("matspline control points"),
+                    size: (batch.point_count() * size_of::<Vec4>() as u64).max(16),
+                    usage: storage,
+                    mapped_at_creation: false,
+                })
             });
+            let points = extended.as_ref().unwrap_or(&knots);
             let vertices = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("matspline vertices"),
                 size: bytes.max(Vertex::SIZE as u64),
@@ -273,7 +311,7 @@ impl Tessellator {
                     size: wgpu::BufferSize::new(size_of::<DispatchParams>() as u64),
                 })
             };
-            let extend = (batch.point_count() > 0).then(|| {
+            let extend = (batch.point_count() > 0 && !all_open).then(|| {
                 let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("matspline extend"),
                     layout: &self.extend.get_bind_group_layout(0),
@@ -288,7 +326,8 @@ impl Tessellator {
                 (group, extend_shape)
             });
             let size = Vertex::SIZE as u64;
-            let layout = self.pipeline.get_bind_group_layout(0);
+            let pipeline = self.main_pipeline(device, batch.samples());
+            let layout = pipeline.get_bind_group_layout(0);
             let dispatches = plan
                 .iter()
                 .zip(shapes)
@@ -321,6 +360,7 @@ impl Tessellator {
                 knot_count: batch.knots().len(),
                 vertex_count: batch.vertex_count(),
                 extend,
+                pipeline,
                 dispatches,
             }
         })
@@ -344,7 +384,7 @@ impl Tessellator {
             pass.set_bind_group(0, group, &[]);
             pass.dispatch_workgroups(*x, *y, *z);
         }
-        pass.set_pipeline(&self.pipeline);
+        pass.set_pipeline(&batch.pipeline);
         for (group, [x, y, z]) in &batch.dispatches {
             // One dispatch per output window; the shader offsets its writes by the window's start.
             pass.set_bind_group(0, group, &[]);

@@ -44,6 +44,15 @@ enum Command {
         #[arg(short, long)]
         output: Option<PathBuf>,
     },
+    /// Run the throughput benchmark and print its table (see BENCHMARKS.md).
+    Bench {
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// A few seconds' worth of small sizes, to check that it runs.
+        #[arg(long)]
+        quick: bool,
+    },
     /// Print a basis matrix (rows for t³ t² t 1), or its M-spline parameters.
     Matrix {
         /// The basis, such as `cardinal(c=0.3)`.
@@ -185,6 +194,7 @@ fn main() -> ExitCode {
             height,
         } => figure1(&output, width, height),
         Command::Render { scene, output } => render(&scene, output),
+        Command::Bench { json, quick } => bench(json, quick),
         Command::Matrix { spec, as_m, json } => matrix(&spec, as_m, json),
         Command::Analyze { spec, json } => analyze(&spec, json),
         Command::Tessellate {
@@ -359,6 +369,33 @@ fn figure1(path: &Path, width: u32, height: u32) -> Outcome {
         path.display()
     );
     Ok(())
+}
+
+fn bench(json: bool, quick: bool) -> Outcome {
+    let gpu = headless::device().map_err(gpu_failure)?;
+    let options = if quick {
+        matspline::bench::Options::quick()
+    } else {
+        matspline::bench::Options::full()
+    };
+    if !cfg!(feature = "peers") {
+        eprintln!(
+            "matspline: this build has no peers; `cargo run --release --features peers -- bench` adds their rows"
+        );
+    }
+    eprintln!("{} ({}): measuring…", gpu.info.name, gpu.info.driver_info);
+    let report = matspline::bench::run(&gpu, &options, |r| {
+        if !json {
+            eprintln!("  {}", output::bench_line(r));
+        }
+    })
+    .map_err(gpu_failure)?;
+    let text = if json {
+        serde_json::to_string_pretty(&report).expect("plain values serialise")
+    } else {
+        output::bench_table(&report)
+    };
+    print(&text)
 }
 
 fn render(scene: &Path, output: Option<PathBuf>) -> Outcome {

@@ -192,6 +192,45 @@ pub fn analysis_table(a: &Analysis) -> String {
         .join("\n")
 }
 
+/// One benchmark row as a line of text.
+pub fn bench_line(r: &matspline::bench::Row) -> String {
+    format!(
+        "{:<22} {:<12} {:>10} segments {:>9.1} M vertices/s {:>6.2} GB/s ({})",
+        r.name,
+        r.basis,
+        r.segments,
+        r.vertices_per_s / 1e6,
+        r.bytes_per_s / 1e9,
+        r.timing
+    )
+}
+
+/// The benchmark as a table, each row's bandwidth also as a fraction of the memory bound.
+pub fn bench_table(report: &matspline::bench::Report) -> String {
+    let mut s = format!(
+        "adapter: {} ({})\nmemory write bandwidth: {:.2} GB/s (2 threads), {:.2} GB/s (1 thread)\n\n",
+        report.adapter,
+        report.driver.trim(),
+        report.memory_write_bytes_per_s / 1e9,
+        report.memory_write_bytes_per_s_one_thread / 1e9
+    );
+    s.push_str("row                    basis          segments   M vertices/s     GB/s  of memory  timing\n");
+    for r in &report.rows {
+        s.push_str(&format!(
+            "{:<22} {:<12} {:>10} {:>14.1} {:>8.2} {:>9.1}%  {}\n",
+            r.name,
+            r.basis,
+            r.segments,
+            r.vertices_per_s / 1e6,
+            r.bytes_per_s / 1e9,
+            100.0 * r.bytes_per_s / report.memory_write_bytes_per_s,
+            r.timing
+        ));
+    }
+    s.pop();
+    s
+}
+
 /// The memory this machine has free (`MemAvailable`), or 4 GiB where that cannot be read.
 pub fn memory_available() -> u64 {
     std::fs::read_to_string("/proc/meminfo")

@@ -1,0 +1,524 @@
+//! The throughput benchmark: GPU tessellation, its store ceiling, the CPU reference, the peers and this
+//! machine's memory write bandwidth, on the same curves, in one run.
+//!
+//! Every row tessellates one open curve of `segments` segments (uniform B-spline or Catmull-Rom
+//! through a deterministic 3D helix) at 16 samples per segment into DESIGN.md's 32-byte vertices
+//! (position and tangent), so every row writes the same `(n·16 + 1)·32` bytes. Times are medians
+//! of several runs after a warm-up; pipelines and buffers are created once per size and reused.
+//! Rows:
+//!
+//! - `gpu`: our tessellation on the adapter, output left on the device; once timed by timestamp
+//!   queries around the compute pass (`timing: "timestamp"`, where the adapter has them) and once
+//!   by the wall clock around submit and wait (`timing: "wall"`).
+//! - `gpu+readback`: the same plus the copy of every vertex back into host memory.
+//! - `gpu-store-ceiling`: `shaders/store_ceiling.wgsl`, the same dispatch shape and bytes with no
+//!   loads and no arithmetic: what the adapter can store at all.
+//! - `cpu-reference`: our `f64` reference evaluator writing the same records, one thread.
+//! - with the `peers` feature, the peers ([`crate::bench_peers`]), in host memory and `+upload`.
+//!
+//! `memory_write_bytes_per_s` is a two-thread fill of a 512 MiB host buffer, the machine's limit
+//! for writing memory at all, measured in the same run.
+
+use crate::batch::{Batch, DispatchParams};
+use crate::headless::Headless;
+use crate::tessellator::{GpuError, Tessellator};
+use crate::vertex::Vertex;
+use crate::{Basis, Curve, Ends, reference};
+use glam::DVec4;
+use std::time::Instant;
+use wgpu::util::DeviceExt;
+
+/// Samples per segment in every row.
+pub const SAMPLES: u32 = 16;
+
+/// One measurement.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Row {
+    /// `gpu`, `gpu+readback`, `gpu-store-ceiling`, `cpu-reference`, or a peer's crate name.
+    pub name: String,
+    /// `bspline` or `catmull-rom`.
+    pub basis: &'static str,
+    /// Segments tessellated per run.
+    pub segments: u64,
+    /// Samples per segment.
+    pub samples: u32,
+    /// Vertices written per run.
+    pub vertices: u64,
+    /// Bytes written per run (32 per vertex).
+    pub bytes: u64,
+    /// The median time of a run, seconds.
+    pub median_s: f64,
+    /// `vertices / median_s`.
+    pub vertices_per_s: f64,
+    /// `bytes / median_s`.
+    pub bytes_per_s: f64,
+    /// How the run was timed: `timestamp` (GPU timestamp queries) or `wall`.
+    pub timing: &'static str,
+}
+
+/// The whole benchmark.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Report {
+    /// The wgpu adapter's name.
+    pub adapter: String,
+    /// The adapter's driver and its version.
+    pub driver: String,
+    /// Writing host memory with two threads (a 512 MiB fill), bytes per second.
+    pub memory_write_bytes_per_s: f64,
+    /// The same with one thread.
+    pub memory_write_bytes_per_s_one_thread: f64,
+    /// The measurements.
+    pub rows: Vec<Row>,
+}
+
+/// What to measure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    /// Segment counts for the GPU rows.
+    pub gpu_sizes: Vec<u64>,
+    /// Segment counts for the CPU rows (ours and the peers').
+    pub cpu_sizes: Vec<u64>,
+    /// Segment counts for `gpu+readback`.
+    pub readback_sizes: Vec<u64>,
+    /// Timed runs per row, after the warm-up.
+    pub runs: usize,
+    /// Bytes of the memory-bandwidth fill.
+    pub fill_bytes: usize,
+}
+
+impl Options {
+    /// The full benchmark: 1 000 to 10 000 000 segments on the GPU (under two minutes on lavapipe).
+    pub fn full() -> Options {
+        Options {
+            gpu_sizes: vec![1_000, 10_000, 100_000, 1_000_000, 10_000_000],
+            cpu_sizes: vec![1_000, 100_000, 1_000_000],
+            readback_sizes: vec![100_000, 1_000_000],
+            runs: 7,
+            fill_bytes: 512 << 20,
+        }
+    }
+
+    /// A few seconds' worth, for smoke tests.
+    pub fn quick() -> Options {
+        Options {
+            gpu_sizes: vec![1_000, 20_000],
+            cpu_sizes: vec![1_000],
+            readback_sizes: vec![1_000],
+            runs: 3,
+            fill_bytes: 16 << 20,
+        }
+    }
+}
+
+/// The benchmark's curve: `segments` open segments through a deterministic helix.
+pub fn workload(basis: &Basis, segments: u64) -> Curve {
+    let knots = (0..segments + 3)
+        .map(|k| {
+            let a = k as f64 * 0.05;
+            DVec4::new(
+                a.cos() * (2.0 + (a * 0.1).sin()),
+                a.sin() * 2.0,
+                a * 0.1,
+                1.0,
+            )
+        })
+        .collect();
+    Curve::new(knots, *basis, Ends::Open)
+}
+
+/// The two bases measured, by name.
+pub fn bases() -> [(&'static str, Basis); 2] {
+    [
+        ("bspline", Basis::bspline()),
+        ("catmull-rom", Basis::catmull_rom()),
+    ]
+}
+
+/// The median of `samples` (sorted in place).
+pub fn median(samples: &mut [f64]) -> f64 {
+    samples.sort_by(f64::total_cmp);
+    samples[samples.len() / 2]
+}
+
+/// Times `f` `runs` times after one warm-up call and returns the median, seconds.
+pub fn time(runs: usize, mut f: impl FnMut()) -> f64 {
+    f();
+    let mut t: Vec<f64> = (0..runs.max(1))
+        .map(|_| {
+            let start = Instant::now();
+            f();
+            start.elapsed().as_secs_f64()
+        })
+        .collect();
+    median(&mut t)
+}
+
+/// A row from a measurement of `segments` segments.
+pub fn row(
+    name: &str,
+    basis: &'static str,
+    segments: u64,
+    median_s: f64,
+    timing: &'static str,
+) -> Row {
+    let vertices = segments * SAMPLES as u64 + 1;
+    let bytes = vertices * Vertex::SIZE as u64;
+    Row {
+        name: name.to_string(),
+        basis,
+        segments,
+        samples: SAMPLES,
+        vertices,
+        bytes,
+        median_s,
+        vertices_per_s: vertices as f64 / median_s,
+        bytes_per_s: bytes as f64 / median_s,
+        timing,
+    }
+}
+
+/// Host memory write bandwidth: `threads` threads filling `bytes` of already-touched memory.
+pub fn memory_bandwidth(bytes: usize, threads: usize, runs: usize) -> f64 {
+    let mut buf = vec![1u8; bytes];
+    let chunk = bytes.div_ceil(threads);
+    let mut value = 0u8;
+    let t = time(runs, || {
+        value = value.wrapping_add(1);
+        std::thread::scope(|s| {
+            for part in buf.chunks_mut(chunk) {
+                s.spawn(move || part.fill(value));
+            }
+        });
+    });
+    std::hint::black_box(&buf);
+    bytes as f64 / t
+}
+
+/// Curves of more vertices than `max_output` bytes run as repeated passes over one smaller batch:
+/// the same work, in a buffer the device can hold (lavapipe's largest is 2 GiB).
+fn chunking(segments: u64, max_output: u64) -> (u64, u64) {
+    let per_segment = SAMPLES as u64 * Vertex::SIZE as u64;
+    let max_segments = (max_output / per_segment).max(1);
+    let passes = segments.div_ceil(max_segments);
+    (segments / passes, passes)
+}
+
+/// GPU timestamps around one compute pass, where the adapter has them.
+struct Timestamps {
+    set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    read: wgpu::Buffer,
+    period_ns: f64,
+}
+
+impl Timestamps {
+    fn new(gpu: &Headless) -> Option<Timestamps> {
+        let device = &gpu.device;
+        if !device.features().contains(wgpu::Features::TIMESTAMP_QUERY) {
+            return None;
+        }
+        Some(Timestamps {
+            set: device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("matspline bench timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2,
+            }),
+            resolve: device.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size: 16,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            }),
+            read: device.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size: 16,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            period_ns: gpu.queue.get_timestamp_period() as f64,
+        })
+    }
+
+    fn writes(&self) -> wgpu::ComputePassTimestampWrites<'_> {
+        wgpu::ComputePassTimestampWrites {
+            query_set: &self.set,
+            beginning_of_pass_write_index: Some(0),
+            end_of_pass_write_index: Some(1),
+        }
+    }
+
+    fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.resolve_query_set(&self.set, 0..2, &self.resolve, 0);
+        encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.read, 0, 16);
+    }
+
+    fn seconds(&self, device: &wgpu::Device) -> Result<f64, GpuError> {
+        let slice = self.read.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        wait(device)?;
+        let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(
+            &slice
+                .get_mapped_range()
+                .map_err(|e| GpuError::Map(e.to_string()))?,
+        );
+        self.read.unmap();
+        Ok(ticks[1].saturating_sub(ticks[0]) as f64 * self.period_ns * 1e-9)
+    }
+}
+
+fn wait(device: &wgpu::Device) -> Result<(), GpuError> {
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map(|_| ())
+        .map_err(|e| GpuError::Poll(e.to_string()))
+}
+
+/// Times `passes` repetitions of `record` in one compute pass: (timestamp median, wall median).
+fn time_passes(
+    gpu: &Headless,
+    stamps: Option<&Timestamps>,
+    runs: usize,
+    mut record: impl FnMut(&mut wgpu::ComputePass<'_>),
+) -> Result<(Option<f64>, f64), GpuError> {
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let mut gpu_times = Vec::new();
+    let mut wall = Vec::new();
+    for run in 0..runs + 2 {
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("matspline bench"),
+                timestamp_writes: stamps.map(Timestamps::writes),
+            });
+            record(&mut pass);
+        }
+        if let Some(s) = stamps {
+            s.resolve(&mut encoder);
+        }
+        let start = Instant::now();
+        queue.submit([encoder.finish()]);
+        wait(device)?;
+        let elapsed = start.elapsed().as_secs_f64();
+        if run >= 2 {
+            // Two warm-up runs: shader compilation and first-touch of new buffers.
+            wall.push(elapsed);
+            if let Some(s) = stamps {
+                gpu_times.push(s.seconds(device)?);
+            }
+        }
+    }
+    let stamp = (!gpu_times.is_empty()).then(|| median(&mut gpu_times));
+    Ok((stamp, median(&mut wall)))
+}
+
+/// Twin of `struct StoreShape` in `shaders/store_ceiling.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+struct StoreShape {
+    samples: u32,
+    segments: u32,
+    _pad: [u32; 2],
+}
+
+/// The store-ceiling kernel over the same windows as the tessellator's plan for `batch`.
+struct StoreCeiling {
+    groups: Vec<(wgpu::BindGroup, [u32; 3])>,
+    pipeline: wgpu::ComputePipeline,
+    _buffers: Vec<wgpu::Buffer>,
+}
+
+impl StoreCeiling {
+    fn new(gpu: &Headless, batch: &Batch, output: &wgpu::Buffer) -> Result<StoreCeiling, GpuError> {
+        let device = &gpu.device;
+        let limits = device.limits();
+        let module =
+            device.create_shader_module(wgpu::include_wgsl!("../shaders/store_ceiling.wgsl"));
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("matspline store ceiling"),
+            layout: None,
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let size = Vertex::SIZE as u64;
+        let align = (limits.min_storage_buffer_offset_alignment as u64 / size).max(1);
+        let plan = batch.plan(limits.max_storage_buffer_binding_size / size, align)?;
+        let shape = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: None,
+            contents: bytemuck::bytes_of(&StoreShape {
+                samples: SAMPLES,
+                segments: batch.segment_count() as u32,
+                _pad: [0; 2],
+            }),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let mut buffers = vec![];
+        let mut groups = vec![];
+        let per_row = limits.max_compute_workgroups_per_dimension;
+        for d in &plan {
+            let blocks = d.segment_count.div_ceil(256) as u32;
+            let (x, y) = if blocks <= per_row {
+                (blocks, 1)
+            } else {
+                (per_row, blocks.div_ceil(per_row))
+            };
+            let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: None,
+                contents: bytemuck::bytes_of(&DispatchParams {
+                    first_segment: d.first_segment as u32,
+                    segment_count: d.segment_count as u32,
+                    window_vertex: d.window_vertex as u32,
+                    row_pitch: x * 256,
+                }),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: shape.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: params.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                            buffer: output,
+                            offset: d.window_vertex * size,
+                            size: wgpu::BufferSize::new(d.window_len * size),
+                        }),
+                    },
+                ],
+            });
+            buffers.push(params);
+            groups.push((group, [x, y, 1]));
+        }
+        buffers.push(shape);
+        Ok(StoreCeiling {
+            groups,
+            pipeline,
+            _buffers: buffers,
+        })
+    }
+
+    fn record(&self, pass: &mut wgpu::ComputePass<'_>) {
+        pass.set_pipeline(&self.pipeline);
+        for (group, [x, y, z]) in &self.groups {
+            pass.set_bind_group(0, group, &[]);
+            pass.dispatch_workgroups(*x, *y, *z);
+        }
+    }
+}
+
+/// Runs the benchmark, reporting each row to `progress` as it is measured.
+pub fn run(
+    gpu: &Headless,
+    options: &Options,
+    mut progress: impl FnMut(&Row),
+) -> Result<Report, GpuError> {
+    let mut rows = Vec::new();
+    let mut push = |r: Row, rows: &mut Vec<Row>| {
+        progress(&r);
+        rows.push(r);
+    };
+    let memory = memory_bandwidth(options.fill_bytes, 2, options.runs);
+    let memory_one = memory_bandwidth(options.fill_bytes, 1, options.runs);
+    let tessellator = Tessellator::new(&gpu.device)?;
+    let stamps = Timestamps::new(gpu);
+    let limits = gpu.device.limits();
+    let max_output = limits.max_buffer_size.min(1 << 30);
+    for (name, basis) in bases() {
+        for &n in &options.gpu_sizes {
+            let (chunk, passes) = chunking(n, max_output);
+            let batch = Batch::uniform(&[workload(&basis, chunk)], SAMPLES)?;
+            let resident = tessellator.upload(&gpu.device, &batch)?;
+            let (stamp, wall) = time_passes(gpu, stamps.as_ref(), options.runs, |pass| {
+                for _ in 0..passes {
+                    tessellator.encode_pass(pass, &resident);
+                }
+            })?;
+            let segments = chunk * passes;
+            if let Some(s) = stamp {
+                push(row("gpu", name, segments, s, "timestamp"), &mut rows);
+            }
+            push(row("gpu", name, segments, wall, "wall"), &mut rows);
+            if name == "bspline" {
+                let ceiling = StoreCeiling::new(gpu, &batch, resident.vertices())?;
+                let (stamp, wall) = time_passes(gpu, stamps.as_ref(), options.runs, |pass| {
+                    for _ in 0..passes {
+                        ceiling.record(pass);
+                    }
+                })?;
+                let (t, how) = stamp.map_or((wall, "wall"), |s| (s, "timestamp"));
+                push(row("gpu-store-ceiling", name, segments, t, how), &mut rows);
+            }
+            if options.readback_sizes.contains(&n) && passes == 1 {
+                let mut failure = None;
+                let t = time(options.runs, || {
+                    let run = tessellator
+                        .run(&gpu.device, &gpu.queue, &resident)
+                        .and_then(|()| resident.read_vertices(&gpu.device, &gpu.queue));
+                    match run {
+                        Ok(v) => drop(std::hint::black_box(v)),
+                        Err(e) => failure = Some(e),
+                    }
+                });
+                if let Some(e) = failure {
+                    return Err(e);
+                }
+                push(row("gpu+readback", name, n, t, "wall"), &mut rows);
+            }
+        }
+        for &n in &options.cpu_sizes {
+            let curve = workload(&basis, n);
+            let mut out: Vec<Vertex> = Vec::with_capacity((n * SAMPLES as u64 + 1) as usize);
+            let t = time(options.runs, || {
+                out.clear();
+                out.extend(
+                    reference::uniform(&curve, SAMPLES as usize)
+                        .expect("the workload is valid")
+                        .map(|v| Vertex::from(&v)),
+                );
+                std::hint::black_box(&out);
+            });
+            push(row("cpu-reference", name, n, t, "wall"), &mut rows);
+            #[cfg(feature = "peers")]
+            for r in crate::bench_peers::rows(gpu, name, &basis, n, options.runs)? {
+                push(r, &mut rows);
+            }
+        }
+    }
+    Ok(Report {
+        adapter: gpu.info.name.clone(),
+        driver: format!("{} {}", gpu.info.driver, gpu.info.driver_info),
+        memory_write_bytes_per_s: memory,
+        memory_write_bytes_per_s_one_thread: memory_one,
+        rows,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chunks_cover_the_work_in_equal_passes() {
+        assert_eq!(chunking(1_000_000, 1 << 30), (1_000_000, 1));
+        let (chunk, passes) = chunking(10_000_000, 1 << 30);
+        assert_eq!(chunk * passes, 10_000_000);
+        assert!(chunk * 16 * 32 <= 1 << 30);
+    }
+
+    #[test]
+    fn rows_count_the_bytes_they_write() {
+        let r = row("gpu", "bspline", 1000, 0.5, "wall");
+        assert_eq!(r.vertices, 16_001);
+        assert_eq!(r.bytes, 16_001 * 32);
+        assert_eq!(r.vertices_per_s, 32_002.0);
+    }
+}
