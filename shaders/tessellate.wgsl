@@ -9,8 +9,8 @@
 // DESIGN.md's: vertex k of a curve lies on segment min(k / S, n − 1) at t = (k − i·S) / S, and the
 // last segment also writes t = 1.
 //
-// Measured on lavapipe (BENCHMARKS.md): resolving the ends inside `main` cost a quarter of its
-// time, and so did loading the basis with a per-invocation index where one constant index would do.
+// Measured on lavapipe (BENCHMARKS.md): resolving the ends inside `main` cost it 8%, and loading
+// the basis with a per-invocation index where one constant index would do cost 18%.
 
 // Twin of `Vertex` in src/vertex.rs.
 struct Vertex {

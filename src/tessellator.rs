@@ -119,6 +119,8 @@ pub struct GpuBatch {
     extend: Option<(wgpu::BindGroup, [u32; 3])>,
     pipeline: wgpu::ComputePipeline,
     dispatches: Vec<(wgpu::BindGroup, [u32; 3])>,
+    /// The mappable copy of the output, made on the first read-back and reused.
+    staging: std::sync::OnceLock<wgpu::Buffer>,
 }
 
 impl Tessellator {
@@ -362,6 +364,7 @@ impl Tessellator {
                 extend,
                 pipeline,
                 dispatches,
+                staging: std::sync::OnceLock::new(),
             }
         })
     }
@@ -465,15 +468,17 @@ impl GpuBatch {
             return Ok(Vec::new());
         }
         let staging = scoped(device, || {
-            // A mappable copy of the output.
-            let staging = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("matspline read-back"),
-                size: bytes,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
+            // A mappable copy of the output, kept for the next read-back.
+            let staging = self.staging.get_or_init(|| {
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("matspline read-back"),
+                    size: bytes,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
             });
             let mut encoder = device.create_command_encoder(&Default::default());
-            encoder.copy_buffer_to_buffer(&self.vertices, 0, &staging, 0, bytes);
+            encoder.copy_buffer_to_buffer(&self.vertices, 0, staging, 0, bytes);
             queue.submit([encoder.finish()]);
             staging
         })?;

@@ -251,3 +251,39 @@ fn write_knots_retessellates_in_place() {
     }
     assert!(up.write_knots(queue, &[Vec4::ZERO]).is_err());
 }
+
+/// The scaling path, checked for correctness only (timings belong to the benchmark): a batch of
+/// ten million vertices, 320 MB, written through three 128 MiB windows on lavapipe. Every vertex
+/// must be written (the output is poisoned first) and every 1 009th is compared with the reference.
+#[test]
+fn ten_million_vertices_through_binding_windows() {
+    let Some(gpu) = common::gpu() else { return };
+    let segments = 625_000;
+    let curve = matspline::bench::workload(&Basis::catmull_rom(), segments);
+    let batch = Batch::uniform(std::slice::from_ref(&curve), 16).unwrap();
+    assert!(batch.vertex_count() >= 10_000_000);
+    let got = gpu_vertices(gpu, &gpu.tessellator, &batch);
+    assert_eq!(got.len() as u64, batch.vertex_count());
+    assert!(
+        got.iter()
+            .all(|v| v.position.iter().chain(&v.tangent).all(|x| x.is_finite())),
+        "a vertex was not written"
+    );
+    let scale = curve
+        .knots
+        .iter()
+        .map(|k| k.abs().max_element())
+        .fold(0.0, f64::max);
+    let tol = 1e-5 * (1.0 + scale);
+    let points = curve.control_points().unwrap();
+    let n = curve.segment_count().unwrap();
+    for k in (0..got.len()).step_by(1009).chain([got.len() - 1]) {
+        let (i, t) = reference::uniform_site(k, n, 16);
+        let want = reference::eval(&curve.basis, &points[i..i + 4], t);
+        let p = Vec4::from(got[k].position).as_dvec4();
+        assert!(
+            (p - want).abs().max_element() <= tol,
+            "vertex {k}: {p} vs {want}"
+        );
+    }
+}

@@ -1,0 +1,108 @@
+//! `cargo bench`: the benchmark's main rows under divan's harness, at 100 000 segments × 16 samples.
+//!
+//! `matspline bench` is the full run (all sizes, the store ceiling, the memory bound and, with
+//! `--features peers`, the peers, in one table); this harness gives the same measurements divan's
+//! statistics and lets `cargo bench --features peers` compare the peers one by one.
+
+use matspline::bench::{SAMPLES, workload};
+use matspline::{Basis, Batch, Tessellator, Vertex, reference};
+use std::sync::OnceLock;
+
+const SEGMENTS: u64 = 100_000;
+
+fn main() {
+    divan::main();
+}
+
+struct Gpu {
+    headless: matspline::headless::Headless,
+    tessellator: Tessellator,
+}
+
+fn gpu() -> &'static Gpu {
+    static GPU: OnceLock<Gpu> = OnceLock::new();
+    GPU.get_or_init(|| {
+        let headless = matspline::headless::device()
+            .expect("a GPU adapter (apt-get install mesa-vulkan-drivers)");
+        let tessellator = Tessellator::new(&headless.device).expect("the pipeline builds");
+        Gpu {
+            headless,
+            tessellator,
+        }
+    })
+}
+
+fn basis(name: &str) -> Basis {
+    if name == "bspline" {
+        Basis::bspline()
+    } else {
+        Basis::catmull_rom()
+    }
+}
+
+/// Our tessellation on the adapter, buffers created once; one iteration is submit and wait.
+#[divan::bench(args = ["bspline", "catmull-rom"])]
+fn gpu_tessellate(bencher: divan::Bencher, name: &str) {
+    let g = gpu();
+    let batch = Batch::uniform(&[workload(&basis(name), SEGMENTS)], SAMPLES).unwrap();
+    let resident = g.tessellator.upload(&g.headless.device, &batch).unwrap();
+    bencher
+        .counter(divan::counter::BytesCount::new(batch.output_bytes()))
+        .bench(|| {
+            g.tessellator
+                .run(&g.headless.device, &g.headless.queue, &resident)
+                .unwrap()
+        });
+}
+
+/// The same, plus the copy back into host memory.
+#[divan::bench(args = ["bspline", "catmull-rom"])]
+fn gpu_tessellate_and_read_back(bencher: divan::Bencher, name: &str) {
+    let g = gpu();
+    let batch = Batch::uniform(&[workload(&basis(name), SEGMENTS)], SAMPLES).unwrap();
+    let resident = g.tessellator.upload(&g.headless.device, &batch).unwrap();
+    let (device, queue) = (&g.headless.device, &g.headless.queue);
+    bencher
+        .counter(divan::counter::BytesCount::new(batch.output_bytes()))
+        .bench(|| {
+            g.tessellator.run(device, queue, &resident).unwrap();
+            resident.read_vertices(device, queue).unwrap()
+        });
+}
+
+/// Our f64 CPU reference writing the same 32-byte records, one thread.
+#[divan::bench(args = ["bspline", "catmull-rom"])]
+fn cpu_reference(bencher: divan::Bencher, name: &str) {
+    let curve = workload(&basis(name), SEGMENTS);
+    let mut out: Vec<Vertex> = Vec::with_capacity((SEGMENTS * SAMPLES as u64 + 1) as usize);
+    bencher
+        .counter(divan::counter::BytesCount::new(
+            (SEGMENTS * SAMPLES as u64 + 1) * 32,
+        ))
+        .bench_local(|| {
+            out.clear();
+            out.extend(
+                reference::uniform(&curve, SAMPLES as usize)
+                    .unwrap()
+                    .map(|v| Vertex::from(&v)),
+            );
+        });
+}
+
+/// Every peer row of `matspline bench` at this size (each already a median of its own runs).
+#[cfg(feature = "peers")]
+#[divan::bench(args = ["bspline", "catmull-rom"], sample_count = 1, sample_size = 1)]
+fn peers(name: &str) -> Vec<matspline::bench::Row> {
+    matspline::bench_peers::rows(
+        &gpu().headless,
+        if name == "bspline" {
+            "bspline"
+        } else {
+            "catmull-rom"
+        },
+        &basis(name),
+        SEGMENTS,
+        3,
+    )
+    .unwrap()
+}
