@@ -117,3 +117,39 @@ fn gpu_and_cpu_agree_beyond_one_binding() {
     std::fs::write(&f, text).unwrap();
     agree(&f, &["--basis", "bspline"], 30.0);
 }
+
+/// `matspline bench --quick --json` prints DESIGN.md's shape: `adapter`, the memory bound of the same
+/// run and rows with `name`, `segments`, `samples`, `vertices_per_s` and `bytes_per_s`, including
+/// the GPU, store-ceiling, read-back and CPU-reference rows. (It times nothing the test checks.)
+#[test]
+fn bench_prints_designs_json() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let out = run(&["bench", "--quick", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    assert!(report["adapter"].as_str().is_some_and(|a| !a.is_empty()));
+    assert!(report["memory_write_bytes_per_s"].as_f64().unwrap() > 0.0);
+    let rows = report["rows"].as_array().unwrap();
+    for name in ["gpu", "gpu+readback", "gpu-store-ceiling", "cpu-reference"] {
+        assert!(rows.iter().any(|r| r["name"] == name), "no {name} row");
+    }
+    for r in rows {
+        for key in ["segments", "samples", "vertices_per_s", "bytes_per_s"] {
+            assert!(r[key].as_f64().is_some_and(|x| x > 0.0), "{key} in {r}");
+        }
+        let (v, b) = (
+            r["vertices_per_s"].as_f64().unwrap(),
+            r["bytes_per_s"].as_f64().unwrap(),
+        );
+        assert!(
+            (b / v - 32.0).abs() < 1e-6,
+            "a row must count 32 bytes a vertex: {r}"
+        );
+    }
+}
