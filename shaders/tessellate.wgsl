@@ -67,28 +67,15 @@ override SAMPLES: u32 = 0u;
 const ENDS_PINNED: u32 = 1u;
 const ENDS_CLOSED: u32 = 2u;
 
-// The curve that owns batch segment `g`: the last record whose first_segment ≤ g.
-fn find_curve(g: u32) -> u32 {
+// The curve that owns batch segment `key` (`by_point` false) or control point `key` (true): the
+// last record whose first_segment (first_point) is at most `key`.
+fn find_curve(key: u32, by_point: bool) -> u32 {
     var lo = 0u;
     var hi = arrayLength(&curves);
     while (hi - lo > 1u) {
         let mid = (lo + hi) / 2u;
-        if (curves[mid].first_segment <= g) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    return lo;
-}
-
-// The curve that owns control point `x`: the last record whose first_point ≤ x.
-fn find_curve_of_point(x: u32) -> u32 {
-    var lo = 0u;
-    var hi = arrayLength(&curves);
-    while (hi - lo > 1u) {
-        let mid = (lo + hi) / 2u;
-        if (curves[mid].first_point <= x) {
+        let start = select(curves[mid].first_segment, curves[mid].first_point, by_point);
+        if (start <= key) {
             lo = mid;
         } else {
             hi = mid;
@@ -132,7 +119,7 @@ fn extend(@builtin(global_invocation_id) id: vec3<u32>) {
     if (arrayLength(&curves) == 1u) {
         c = curves[0];
     } else {
-        c = curves[find_curve_of_point(x)];
+        c = curves[find_curve(x, true)];
     }
     let e = x - c.first_point;
     // Open curves and closed ones are copies; only pinned ends need the basis's phantom rule.
@@ -159,7 +146,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if (arrayLength(&curves) == 1u) {
         c = curves[0];
     } else {
-        c = curves[find_curve(g)];
+        c = curves[find_curve(g, false)];
     }
     var rows: mat4x4<f32>;
     var step: u32;

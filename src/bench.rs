@@ -21,7 +21,7 @@
 
 use crate::batch::{Batch, DispatchParams};
 use crate::headless::Headless;
-use crate::tessellator::{GpuError, Tessellator};
+use crate::tessellator::{GpuError, Tessellator, read_mapped, wait};
 use crate::vertex::Vertex;
 use crate::{Basis, Curve, Ends, reference};
 use glam::DVec4;
@@ -253,24 +253,9 @@ impl Timestamps {
     }
 
     fn seconds(&self, device: &wgpu::Device) -> Result<f64, GpuError> {
-        let slice = self.read.slice(..);
-        slice.map_async(wgpu::MapMode::Read, |_| {});
-        wait(device)?;
-        let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(
-            &slice
-                .get_mapped_range()
-                .map_err(|e| GpuError::Map(e.to_string()))?,
-        );
-        self.read.unmap();
+        let ticks: Vec<u64> = read_mapped(device, &self.read, bytemuck::pod_collect_to_vec)?;
         Ok(ticks[1].saturating_sub(ticks[0]) as f64 * self.period_ns * 1e-9)
     }
-}
-
-fn wait(device: &wgpu::Device) -> Result<(), GpuError> {
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map(|_| ())
-        .map_err(|e| GpuError::Poll(e.to_string()))
 }
 
 /// Times `passes` repetitions of `record` in one compute pass: (timestamp median, wall median).

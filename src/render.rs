@@ -9,7 +9,7 @@
 
 use crate::batch::Batch;
 use crate::picture::{Dot, LineVertex, Picture, StyleRecord};
-use crate::tessellator::{GpuBatch, GpuError, Tessellator};
+use crate::tessellator::{GpuBatch, GpuError, Tessellator, read_mapped};
 use crate::text;
 use wgpu::util::DeviceExt;
 
@@ -417,26 +417,13 @@ impl Renderer {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Validation(e.to_string()));
         }
-        let slice = readback.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Poll(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| GpuError::Map(e.to_string()))?
-            .map_err(|e| GpuError::Map(e.to_string()))?;
-        let data = slice
-            .get_mapped_range()
-            .map_err(|e| GpuError::Map(e.to_string()))?;
-        let mut pixels = Vec::with_capacity((row * h) as usize);
-        for line in data.chunks(padded as usize) {
-            pixels.extend_from_slice(&line[..row as usize]);
-        }
-        drop(data);
-        readback.unmap();
+        let pixels = read_mapped(device, &readback, |data| {
+            let mut pixels = Vec::with_capacity((row * h) as usize);
+            for line in data.chunks(padded as usize) {
+                pixels.extend_from_slice(&line[..row as usize]);
+            }
+            pixels
+        })?;
         Ok(image::RgbaImage::from_raw(w, h, pixels).expect("w·h·4 bytes"))
     }
 }

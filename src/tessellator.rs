@@ -427,11 +427,36 @@ fn entry(binding: u32, resource: wgpu::BindingResource<'_>) -> wgpu::BindGroupEn
     wgpu::BindGroupEntry { binding, resource }
 }
 
-fn wait(device: &wgpu::Device) -> Result<(), GpuError> {
+/// Blocks until the device has finished all submitted work.
+pub(crate) fn wait(device: &wgpu::Device) -> Result<(), GpuError> {
     device
         .poll(wgpu::PollType::wait_indefinitely())
         .map(|_| ())
         .map_err(|e| GpuError::Poll(e.to_string()))
+}
+
+/// Maps a `MAP_READ` buffer (after its copy was submitted), hands its bytes to `f`, and unmaps it.
+pub(crate) fn read_mapped<T>(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+    f: impl FnOnce(&[u8]) -> T,
+) -> Result<T, GpuError> {
+    let slice = buffer.slice(..);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    wait(device)?;
+    rx.recv()
+        .map_err(|e| GpuError::Map(e.to_string()))?
+        .map_err(|e| GpuError::Map(e.to_string()))?;
+    let view = slice
+        .get_mapped_range()
+        .map_err(|e| GpuError::Map(e.to_string()))?;
+    let out = f(&view);
+    drop(view);
+    buffer.unmap();
+    Ok(out)
 }
 
 impl GpuBatch {
@@ -482,21 +507,6 @@ impl GpuBatch {
             queue.submit([encoder.finish()]);
             staging
         })?;
-        let slice = staging.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        wait(device)?;
-        rx.recv()
-            .map_err(|e| GpuError::Map(e.to_string()))?
-            .map_err(|e| GpuError::Map(e.to_string()))?;
-        let view = slice
-            .get_mapped_range()
-            .map_err(|e| GpuError::Map(e.to_string()))?;
-        let out = bytemuck::pod_collect_to_vec(&view);
-        drop(view);
-        staging.unmap();
-        Ok(out)
+        read_mapped(device, staging, bytemuck::pod_collect_to_vec)
     }
 }
