@@ -42,6 +42,7 @@ pub mod bench_peers;
 pub mod bezier;
 pub mod curve;
 pub mod figure1;
+pub mod flatten;
 pub mod headless;
 pub mod knot_file;
 pub mod picture;

@@ -80,6 +80,33 @@ pub fn uniform(
     }))
 }
 
+/// The adaptive tessellation of `curve`: segment `i` gets its own count `S_i` from
+/// [`crate::flatten::counts`] (the same counts as the GPU's), sampled at `t = j / S_i`, and the
+/// last vertex is `t = 1` of the last segment (DESIGN.md).
+pub fn adaptive(
+    curve: &Curve,
+    tolerance: crate::flatten::Tolerance,
+) -> Result<impl Iterator<Item = RefVertex> + '_, CurveError> {
+    let counts = crate::flatten::counts(curve, tolerance)?;
+    let points = curve.control_points()?;
+    let n = counts.len();
+    let step = curve.basis.step();
+    Ok(counts.into_iter().enumerate().flat_map(move |(i, s)| {
+        let window = points[i * step..i * step + 4].to_vec();
+        let last = usize::from(i + 1 == n);
+        (0..s as usize + last).map(move |j| {
+            let t = j as f64 / s as f64;
+            RefVertex {
+                segment: i,
+                t,
+                position: eval(&curve.basis, &window, t),
+                tangent: eval_d1(&curve.basis, &window, t).truncate(),
+                u: (i as f64 + t) / n as f64,
+            }
+        })
+    }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
