@@ -132,33 +132,35 @@ fn extend(@builtin(global_invocation_id) id: vec3<u32>) {
     }
 }
 
-// Pass 2: the vertices, one segment per invocation.
-@compute @workgroup_size(256)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let local = id.x + id.y * params.row_pitch;
-    if (local >= params.segment_count) {
-        return;
-    }
-    let g = params.first_segment + local;
-    // A constant index lets the compiler load a record shared by all invocations once instead of
-    // once per invocation: batches of one curve, or of one basis (a groom, a plot), take that path.
-    var c: CurveRecord;
-    if (arrayLength(&curves) == 1u) {
-        c = curves[0];
-    } else {
-        c = curves[find_curve(g, false)];
-    }
-    var rows: mat4x4<f32>;
-    var step: u32;
-    if (arrayLength(&bases) == 1u) {
-        rows = bases[0].rows;
-        step = bases[0].step;
-    } else {
-        rows = bases[c.basis].rows;
-        step = bases[c.basis].step;
-    }
-    let i = g - c.first_segment;
+// The curve record and basis of batch segment `g`, with a constant index where the batch has
+// one curve or one basis, so that the compiler loads a record shared by all invocations once
+// instead of once per invocation (a groom, a plot and a benchmark are one basis).
+struct Segment {
+    c: CurveRecord,
+    rows: mat4x4<f32>,
+    step: u32,
+}
 
+fn segment_of(g: u32) -> Segment {
+    var out: Segment;
+    if (arrayLength(&curves) == 1u) {
+        out.c = curves[0];
+    } else {
+        out.c = curves[find_curve(g, false)];
+    }
+    if (arrayLength(&bases) == 1u) {
+        out.rows = bases[0].rows;
+        out.step = bases[0].step;
+    } else {
+        out.rows = bases[out.c.basis].rows;
+        out.step = bases[out.c.basis].step;
+    }
+    return out;
+}
+
+// Writes segment `i` of curve `c` sampled `s` times at output index `first` (and its t = 1 if it
+// is the curve's last segment).
+fn write_segment(c: CurveRecord, rows: mat4x4<f32>, step: u32, i: u32, s: u32, first: u32) {
     // The window as the columns of a matrix, so that P · (row j of M) is coefficient j.
     let e = c.first_point + i * step;
     let k = mat4x4<f32>(points[e], points[e + 1u], points[e + 2u], points[e + 3u]);
@@ -169,11 +171,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     // Derivative coefficients and reciprocals once per segment; the loop only multiplies and adds.
     let b3 = 3.0 * a3;
     let b2 = 2.0 * a2;
-    let s = select(c.samples, SAMPLES, SAMPLES != 0u);
     let inv_s = 1.0 / f32(s);
     let inv_n = 1.0 / f32(c.segments);
     let fi = f32(i);
-    let first = c.first_vertex + i * s - params.window_vertex;
     for (var j = 0u; j < s; j++) {
         let t = f32(j) * inv_s;
         let p = ((a3 * t + a2) * t + a1) * t + a0;
@@ -184,4 +184,101 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if (i + 1u == c.segments) {
         out[first + s] = Vertex(a3 + a2 + a1 + a0, vec4<f32>((b3 + b2 + a1).xyz, 1.0));
     }
+}
+
+// Pass 2 of uniform sampling: the vertices, one segment per invocation.
+@compute @workgroup_size(256)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let local = id.x + id.y * params.row_pitch;
+    if (local >= params.segment_count) {
+        return;
+    }
+    let g = params.first_segment + local;
+    let seg = segment_of(g);
+    let i = g - seg.c.first_segment;
+    let s = select(seg.c.samples, SAMPLES, SAMPLES != 0u);
+    write_segment(seg.c, seg.rows, seg.step, i, s, seg.c.first_vertex + i * s - params.window_vertex);
+}
+
+// Adaptive sampling (src/flatten.rs, whose `segment_count` is the CPU twin of `count_for` and of
+// the arithmetic in `count`): a count per segment, their exclusive prefix sum (shaders/scan.wgsl),
+// then the vertices at those offsets.
+
+// Twin of `AdaptiveParams` in src/adaptive.rs.
+struct AdaptiveParams {
+    limit: f32,        // 64·tolerance², in f32 as on the CPU
+    max_samples: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+@group(0) @binding(7) var<storage, read_write> seg_counts: array<u32>;
+@group(0) @binding(8) var<storage, read_write> spans: array<u32>;  // vertex spans, then their offsets
+@group(0) @binding(9) var<uniform> adaptive: AdaptiveParams;
+
+fn fits(q: f32, limit: f32, n: u32) -> bool {
+    let m = f32(n);
+    return q <= limit * (m * m) * (m * m);
+}
+
+// The smallest n in 1..=max_samples with q ≤ limit·n⁴ (max_samples where there is none).
+fn count_for(q: f32, limit: f32) -> u32 {
+    let top = adaptive.max_samples;
+    // q != q is NaN; WGSL has no isNan.
+    if (q != q || q > 3.4028235e38 || !(limit > 0.0) || !fits(q, limit, top)) {
+        return top;
+    }
+    // An estimate from roots, then exact steps: the roots may round either way.
+    var n = clamp(u32(ceil(sqrt(sqrt(q / limit)))), 1u, top);
+    while (n < top && !fits(q, limit, n)) {
+        n += 1u;
+    }
+    while (n > 1u && fits(q, limit, n - 1u)) {
+        n -= 1u;
+    }
+    return n;
+}
+
+fn length_squared(v: vec4<f32>) -> f32 {
+    return (v.x * v.x + v.y * v.y) + v.z * v.z;
+}
+
+// Adaptive pass 1: each segment's sample count, and its vertex span (+1 for a curve's last).
+@compute @workgroup_size(256)
+fn count(@builtin(global_invocation_id) id: vec3<u32>) {
+    let local = id.x + id.y * params.row_pitch;
+    if (local >= params.segment_count) {
+        return;
+    }
+    let g = params.first_segment + local;
+    let seg = segment_of(g);
+    let i = g - seg.c.first_segment;
+    let e = seg.c.first_point + i * seg.step;
+    let p0 = points[e];
+    let p1 = points[e + 1u];
+    let p2 = points[e + 2u];
+    let p3 = points[e + 3u];
+    // Written out in the order src/flatten.rs uses, so that both round alike.
+    let r3 = seg.rows[0];
+    let r2 = seg.rows[1];
+    let a3 = ((p0 * r3.x + p1 * r3.y) + p2 * r3.z) + p3 * r3.w;
+    let a2 = ((p0 * r2.x + p1 * r2.y) + p2 * r2.z) + p3 * r2.w;
+    let d0 = a2 * 2.0;  // S''(0)
+    let d1 = a3 * 6.0 + d0;  // S''(1)
+    let n = count_for(max(length_squared(d0), length_squared(d1)), adaptive.limit);
+    seg_counts[g] = n;
+    spans[g] = n + u32(i + 1u == seg.c.segments);
+}
+
+// Adaptive pass 3: the vertices, at the scanned offsets.
+@compute @workgroup_size(256)
+fn write_adaptive(@builtin(global_invocation_id) id: vec3<u32>) {
+    let local = id.x + id.y * params.row_pitch;
+    if (local >= params.segment_count) {
+        return;
+    }
+    let g = params.first_segment + local;
+    let seg = segment_of(g);
+    let i = g - seg.c.first_segment;
+    write_segment(seg.c, seg.rows, seg.step, i, seg_counts[g], spans[g] - params.window_vertex);
 }

@@ -108,15 +108,55 @@ pub struct Tessellator {
     window_limit: u64,
 }
 
+/// A batch's inputs on the GPU: knots, curve and basis records, and (unless every curve is open,
+/// when they are the knots) the control points that the extend pass writes.
+#[derive(Debug)]
+pub(crate) struct Inputs {
+    pub(crate) knots: wgpu::Buffer,
+    pub(crate) curves: wgpu::Buffer,
+    pub(crate) bases: wgpu::Buffer,
+    extended: Option<wgpu::Buffer>,
+    extend: Option<(wgpu::BindGroup, [u32; 3])>,
+    knot_count: usize,
+    _extend_params: wgpu::Buffer,
+}
+
+impl Inputs {
+    /// Replaces the knots (same counts) before the next tessellation.
+    pub(crate) fn write_knots(&self, queue: &wgpu::Queue, knots: &[Vec4]) -> Result<(), GpuError> {
+        if knots.len() != self.knot_count {
+            return Err(GpuError::KnotCount {
+                expected: self.knot_count,
+                found: knots.len(),
+            });
+        }
+        queue.write_buffer(&self.knots, 0, bytemuck::cast_slice(knots));
+        Ok(())
+    }
+
+    /// The control points the segment passes read.
+    pub(crate) fn points(&self) -> &wgpu::Buffer {
+        self.extended.as_ref().unwrap_or(&self.knots)
+    }
+
+    /// Records the extend pass, where the batch needs it.
+    pub(crate) fn encode_extend(&self, pass: &mut wgpu::ComputePass<'_>, pipeline: &wgpu::ComputePipeline) {
+        if let Some((group, [x, y, z])) = &self.extend {
+            // Phantom and wrapped-around knots, so that every window is a straight read.
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, group, &[]);
+            pass.dispatch_workgroups(*x, *y, *z);
+        }
+    }
+}
+
 /// A batch resident on the GPU: its input buffers, the output vertex buffer and one bind group per
 /// dispatch of its plan.
 #[derive(Debug)]
 pub struct GpuBatch {
-    knots: wgpu::Buffer,
+    inputs: Inputs,
     vertices: wgpu::Buffer,
-    knot_count: usize,
     vertex_count: u64,
-    extend: Option<(wgpu::BindGroup, [u32; 3])>,
     pipeline: wgpu::ComputePipeline,
     dispatches: Vec<(wgpu::BindGroup, [u32; 3])>,
     /// The mappable copy of the output, made on the first read-back and reused.
@@ -200,6 +240,69 @@ impl Tessellator {
                 max: self.limits.max_buffer_size,
             });
         }
+        let (window, align) = self.window();
+        let plan = batch.plan(window, align)?;
+        let mut params = Params::new(&self.limits, plan.len());
+        let shapes: Vec<[u32; 3]> = plan
+            .iter()
+            .enumerate()
+            .map(|(n, d)| params.put(n, d.first_segment, d.segment_count, d.window_vertex, WORKGROUP))
+            .collect();
+        scoped(device, || -> Result<GpuBatch, GpuError> {
+            let inputs = self.upload_inputs(device, batch)?;
+            let params_buf = params.buffer(device, "matspline dispatch params");
+            let vertices = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("matspline vertices"),
+                size: bytes.max(Vertex::SIZE as u64),
+                usage: wgpu::BufferUsages::VERTEX
+                    | wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let size = Vertex::SIZE as u64;
+            let pipeline = self.main_pipeline(device, batch.samples());
+            let layout = pipeline.get_bind_group_layout(0);
+            let dispatches = plan
+                .iter()
+                .zip(shapes)
+                .enumerate()
+                .map(|(n, (d, shape))| {
+                    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("matspline dispatch"),
+                        layout: &layout,
+                        entries: &[
+                            entry(1, inputs.curves.as_entire_binding()),
+                            entry(2, inputs.bases.as_entire_binding()),
+                            entry(3, params.slot(&params_buf, n)),
+                            entry(
+                                4,
+                                wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                                    buffer: &vertices,
+                                    offset: d.window_vertex * size,
+                                    size: wgpu::BufferSize::new(d.window_len * size),
+                                }),
+                            ),
+                            entry(6, inputs.points().as_entire_binding()),
+                        ],
+                    });
+                    (group, shape)
+                })
+                .collect();
+            Ok(GpuBatch {
+                inputs,
+                vertices,
+                vertex_count: batch.vertex_count(),
+                pipeline,
+                dispatches,
+                staging: std::sync::OnceLock::new(),
+            })
+        })?
+    }
+
+    /// Uploads a batch's inputs and prepares its extend pass: shared by uniform and adaptive
+    /// tessellation. Inputs larger than one storage binding are an error.
+    pub(crate) fn upload_inputs(&self, device: &wgpu::Device, batch: &Batch) -> Result<Inputs, GpuError> {
         let binding = self.limits.max_storage_buffer_binding_size;
         for (what, count) in [
             ("knots", batch.knots().len() as u64),
@@ -214,158 +317,57 @@ impl Tessellator {
                 });
             }
         }
-        let (window, align) = self.window();
-        let plan = batch.plan(window, align)?;
-        let params_stride = (self.limits.min_uniform_buffer_offset_alignment as usize)
-            .max(size_of::<DispatchParams>());
-        // Slot 0 is the extend pass's; slot n + 1 is dispatch n's.
-        let mut params = vec![0u8; params_stride * (plan.len() + 1)];
-        let per_row = self.limits.max_compute_workgroups_per_dimension.max(1);
-        let mut put = |slot: usize, first: u64, count: u64, window_vertex: u64, workgroup: u32| {
-            let groups = count.div_ceil(workgroup as u64) as u32;
-            let (x, y) = if groups <= per_row {
-                (groups, 1)
-            } else {
-                (per_row, groups.div_ceil(per_row))
-            };
-            let p = DispatchParams {
-                first_segment: first as u32,
-                segment_count: count as u32,
-                window_vertex: window_vertex as u32,
-                row_pitch: x * workgroup,
-            };
-            params[slot * params_stride..][..size_of::<DispatchParams>()]
-                .copy_from_slice(bytemuck::bytes_of(&p));
-            [x, y, 1]
-        };
-        let extend_shape = put(0, 0, batch.point_count(), 0, EXTEND_WORKGROUP);
-        let shapes: Vec<[u32; 3]> = plan
-            .iter()
-            .enumerate()
-            .map(|(n, d)| {
-                put(
-                    n + 1,
-                    d.first_segment,
-                    d.segment_count,
-                    d.window_vertex,
-                    WORKGROUP,
-                )
+        // Storage buffers may not be empty: give empty inputs one element.
+        let init = |label, contents: &[u8], usage| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: if contents.is_empty() { &[0; 48] } else { contents },
+                usage,
             })
-            .collect();
-        scoped(device, || {
-            // Storage buffers may not be empty: give empty inputs one element.
-            let init = |label, contents: &[u8], usage| {
-                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some(label),
-                    contents: if contents.is_empty() {
-                        &[0; 48]
-                    } else {
-                        contents
-                    },
-                    usage,
-                })
-            };
-            let storage = wgpu::BufferUsages::STORAGE;
-            let knots = init(
-                "matspline knots",
-                bytemuck::cast_slice(batch.knots()),
-                storage | wgpu::BufferUsages::COPY_DST,
-            );
-            let curves = init(
-                "matspline curves",
-                bytemuck::cast_slice(batch.curves()),
-                storage,
-            );
-            let bases = init(
-                "matspline bases",
-                bytemuck::cast_slice(batch.bases()),
-                storage,
-            );
-            let params_buf = init(
-                "matspline dispatch params",
-                &params,
-                wgpu::BufferUsages::UNIFORM,
-            );
-            // A batch of open curves has its control points already: its knots.
-            let all_open = batch.curves().iter().all(|c| c.ends == 0);
-            let extended = (!all_open).then(|| {
-                device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("matspline control points"),
-                    size: (batch.point_count() * size_of::<Vec4>() as u64).max(16),
-                    usage: storage,
-                    mapped_at_creation: false,
-                })
-            });
-            let points = extended.as_ref().unwrap_or(&knots);
-            let vertices = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("matspline vertices"),
-                size: bytes.max(Vertex::SIZE as u64),
-                usage: wgpu::BufferUsages::VERTEX
-                    | wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::COPY_SRC
-                    | wgpu::BufferUsages::COPY_DST,
+        };
+        let storage = wgpu::BufferUsages::STORAGE;
+        let knots = init(
+            "matspline knots",
+            bytemuck::cast_slice(batch.knots()),
+            storage | wgpu::BufferUsages::COPY_DST,
+        );
+        let curves = init("matspline curves", bytemuck::cast_slice(batch.curves()), storage);
+        let bases = init("matspline bases", bytemuck::cast_slice(batch.bases()), storage);
+        // A batch of open curves has its control points already: its knots.
+        let all_open = batch.curves().iter().all(|c| c.ends == 0);
+        let extended = (!all_open).then(|| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("matspline control points"),
+                size: (batch.point_count() * size_of::<Vec4>() as u64).max(16),
+                usage: storage,
                 mapped_at_creation: false,
+            })
+        });
+        let mut params = Params::new(&self.limits, 1);
+        let shape = params.put(0, 0, batch.point_count(), 0, EXTEND_WORKGROUP);
+        let params_buf = params.buffer(device, "matspline extend params");
+        let extend = extended.as_ref().filter(|_| batch.point_count() > 0).map(|points| {
+            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("matspline extend"),
+                layout: &self.extend.get_bind_group_layout(0),
+                entries: &[
+                    entry(0, knots.as_entire_binding()),
+                    entry(1, curves.as_entire_binding()),
+                    entry(2, bases.as_entire_binding()),
+                    entry(3, params.slot(&params_buf, 0)),
+                    entry(5, points.as_entire_binding()),
+                ],
             });
-            let params_slot = |slot: usize| {
-                wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: &params_buf,
-                    offset: (slot * params_stride) as u64,
-                    size: wgpu::BufferSize::new(size_of::<DispatchParams>() as u64),
-                })
-            };
-            let extend = (batch.point_count() > 0 && !all_open).then(|| {
-                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("matspline extend"),
-                    layout: &self.extend.get_bind_group_layout(0),
-                    entries: &[
-                        entry(0, knots.as_entire_binding()),
-                        entry(1, curves.as_entire_binding()),
-                        entry(2, bases.as_entire_binding()),
-                        entry(3, params_slot(0)),
-                        entry(5, points.as_entire_binding()),
-                    ],
-                });
-                (group, extend_shape)
-            });
-            let size = Vertex::SIZE as u64;
-            let pipeline = self.main_pipeline(device, batch.samples());
-            let layout = pipeline.get_bind_group_layout(0);
-            let dispatches = plan
-                .iter()
-                .zip(shapes)
-                .enumerate()
-                .map(|(n, (d, shape))| {
-                    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("matspline dispatch"),
-                        layout: &layout,
-                        entries: &[
-                            entry(1, curves.as_entire_binding()),
-                            entry(2, bases.as_entire_binding()),
-                            entry(3, params_slot(n + 1)),
-                            entry(
-                                4,
-                                wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                                    buffer: &vertices,
-                                    offset: d.window_vertex * size,
-                                    size: wgpu::BufferSize::new(d.window_len * size),
-                                }),
-                            ),
-                            entry(6, points.as_entire_binding()),
-                        ],
-                    });
-                    (group, shape)
-                })
-                .collect();
-            GpuBatch {
-                knots,
-                vertices,
-                knot_count: batch.knots().len(),
-                vertex_count: batch.vertex_count(),
-                extend,
-                pipeline,
-                dispatches,
-                staging: std::sync::OnceLock::new(),
-            }
+            (group, shape)
+        });
+        Ok(Inputs {
+            knots,
+            curves,
+            bases,
+            extended,
+            extend,
+            knot_count: batch.knots().len(),
+            _extend_params: params_buf,
         })
     }
 
@@ -381,12 +383,7 @@ impl Tessellator {
 
     /// Records the tessellation into a compute pass the caller has begun (to time it, say).
     pub fn encode_pass(&self, pass: &mut wgpu::ComputePass<'_>, batch: &GpuBatch) {
-        if let Some((group, [x, y, z])) = &batch.extend {
-            // Phantom and wrapped-around knots, so that every window below is a straight read.
-            pass.set_pipeline(&self.extend);
-            pass.set_bind_group(0, group, &[]);
-            pass.dispatch_workgroups(*x, *y, *z);
-        }
+        batch.inputs.encode_extend(pass, &self.extend);
         pass.set_pipeline(&batch.pipeline);
         for (group, [x, y, z]) in &batch.dispatches {
             // One dispatch per output window; the shader offsets its writes by the window's start.
@@ -472,14 +469,7 @@ impl GpuBatch {
 
     /// Replaces the knots (same curves, same counts: an animated groom) before the next tessellation.
     pub fn write_knots(&self, queue: &wgpu::Queue, knots: &[Vec4]) -> Result<(), GpuError> {
-        if knots.len() != self.knot_count {
-            return Err(GpuError::KnotCount {
-                expected: self.knot_count,
-                found: knots.len(),
-            });
-        }
-        queue.write_buffer(&self.knots, 0, bytemuck::cast_slice(knots));
-        Ok(())
+        self.inputs.write_knots(queue, knots)
     }
 
     /// Copies the output back to host memory (waits for the GPU).
@@ -508,5 +498,58 @@ impl GpuBatch {
             staging
         })?;
         read_mapped(device, staging, bytemuck::pod_collect_to_vec)
+    }
+}
+
+/// Dispatch parameters, one 256-byte-aligned uniform slot per dispatch, and the 2D shape of each.
+pub(crate) struct Params {
+    bytes: Vec<u8>,
+    stride: usize,
+    per_row: u32,
+}
+
+impl Params {
+    pub(crate) fn new(limits: &wgpu::Limits, slots: usize) -> Params {
+        let stride = (limits.min_uniform_buffer_offset_alignment as usize).max(size_of::<DispatchParams>());
+        Params {
+            bytes: vec![0; stride * slots.max(1)],
+            stride,
+            per_row: limits.max_compute_workgroups_per_dimension.max(1),
+        }
+    }
+
+    /// Fills slot `n` for `count` invocations from `first`, returning the workgroup grid: more
+    /// workgroups than one dimension holds become a second dimension.
+    pub(crate) fn put(&mut self, n: usize, first: u64, count: u64, window_vertex: u64, workgroup: u32) -> [u32; 3] {
+        let groups = count.div_ceil(workgroup as u64) as u32;
+        let (x, y) = if groups <= self.per_row {
+            (groups, 1)
+        } else {
+            (self.per_row, groups.div_ceil(self.per_row))
+        };
+        let p = DispatchParams {
+            first_segment: first as u32,
+            segment_count: count as u32,
+            window_vertex: window_vertex as u32,
+            row_pitch: x * workgroup,
+        };
+        self.bytes[n * self.stride..][..size_of::<DispatchParams>()].copy_from_slice(bytemuck::bytes_of(&p));
+        [x, y, 1]
+    }
+
+    pub(crate) fn buffer(&self, device: &wgpu::Device, label: &str) -> wgpu::Buffer {
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: &self.bytes,
+            usage: wgpu::BufferUsages::UNIFORM,
+        })
+    }
+
+    pub(crate) fn slot<'a>(&self, buffer: &'a wgpu::Buffer, n: usize) -> wgpu::BindingResource<'a> {
+        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+            buffer,
+            offset: (n * self.stride) as u64,
+            size: wgpu::BufferSize::new(size_of::<DispatchParams>() as u64),
+        })
     }
 }
