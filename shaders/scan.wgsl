@@ -8,10 +8,10 @@
 
 // Twin of `ScanParams` in src/adaptive.rs.
 struct ScanParams {
-    length: u32,     // values in `data`
-    groups_x: u32,   // workgroups per row of a 2D dispatch (65 535 at most per dimension)
-    _pad0: u32,
-    _pad1: u32,
+    length: u32,        // values in `data`
+    groups_x: u32,      // scan_blocks: workgroups per row of its 2D grid (65 535 at most a dimension)
+    add_groups_x: u32,  // add_offsets: the same for its grid
+    _pad: u32,
 }
 
 const BLOCK: u32 = 512u;
@@ -26,6 +26,10 @@ var<workgroup> tile: array<u32, 512>;
 fn scan_blocks(@builtin(local_invocation_index) l: u32, @builtin(workgroup_id) wg: vec3<u32>) {
     let block = wg.x + wg.y * params.groups_x;
     let base = block * BLOCK;
+    // A 2D grid can overshoot the last block; those workgroups have nothing to do.
+    if (base >= params.length) {
+        return;
+    }
     let a = base + 2u * l;
     tile[2u * l] = select(0u, data[a], a < params.length);
     tile[2u * l + 1u] = select(0u, data[a + 1u], a + 1u < params.length);
@@ -68,7 +72,7 @@ fn scan_blocks(@builtin(local_invocation_index) l: u32, @builtin(workgroup_id) w
 
 @compute @workgroup_size(256)
 fn add_offsets(@builtin(global_invocation_id) id: vec3<u32>) {
-    let i = id.x + id.y * params.groups_x * 256u;
+    let i = id.x + id.y * params.add_groups_x * 256u;
     if (i < params.length) {
         data[i] += sums[i / BLOCK];
     }

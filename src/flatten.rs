@@ -125,7 +125,11 @@ pub fn counts(curve: &Curve, tolerance: Tolerance) -> Result<Vec<u32>, CurveErro
 
 /// The deviation bound of a segment sampled `n` times: `max |S''| / (8 n²)`, in `f64`.
 pub fn deviation_bound(basis: &Basis, window: &[glam::DVec4], n: u32) -> f64 {
-    let d = |t| crate::reference::eval_d2(basis, window, t).truncate().length();
+    let d = |t| {
+        crate::reference::eval_d2(basis, window, t)
+            .truncate()
+            .length()
+    };
     d(0.0).max(d(1.0)) / (8.0 * (n as f64) * (n as f64))
 }
 
@@ -142,7 +146,10 @@ mod tests {
             assert!(q <= limit * (m * m) * (m * m) || n == MAX_SAMPLES);
             if n > 1 {
                 let m = (n - 1) as f32;
-                assert!(q > limit * (m * m) * (m * m), "{q}: {n} is not the smallest");
+                assert!(
+                    q > limit * (m * m) * (m * m),
+                    "{q}: {n} is not the smallest"
+                );
             }
         }
         assert_eq!(count_for(f32::NAN, limit), MAX_SAMPLES);
@@ -152,7 +159,9 @@ mod tests {
 
     #[test]
     fn straight_lines_need_one_sample() {
-        let knots = (0..6).map(|k| glam::DVec4::new(k as f64, 2.0 * k as f64, 0.0, 1.0)).collect();
+        let knots = (0..6)
+            .map(|k| glam::DVec4::new(k as f64, 2.0 * k as f64, 0.0, 1.0))
+            .collect();
         let c = Curve::new(knots, Basis::catmull_rom(), crate::Ends::Open);
         assert_eq!(counts(&c, Tolerance::World(1e-6)).unwrap(), vec![1, 1, 1]);
     }

@@ -33,6 +33,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod adaptive;
 pub mod analysis;
 pub mod basis;
 pub mod batch;
@@ -54,9 +55,11 @@ pub mod tessellator;
 pub mod text;
 pub mod vertex;
 
+pub use adaptive::GpuAdaptive;
 pub use basis::{Basis, BasisError, MSplineParams, lerp};
 pub use batch::{Batch, BatchError};
 pub use curve::{Curve, CurveError, Ends};
+pub use flatten::Tolerance;
 pub use spec::SpecError;
 pub use tessellator::{GpuBatch, GpuError, Tessellator};
 pub use vertex::Vertex;

@@ -80,7 +80,7 @@ pub enum GpuError {
 }
 
 /// Runs `f` inside validation and out-of-memory error scopes and returns what they caught.
-fn scoped<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+pub(crate) fn scoped<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, GpuError> {
     let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let value = f();
@@ -106,6 +106,8 @@ pub struct Tessellator {
     limits: wgpu::Limits,
     /// The largest output window bound per dispatch, in bytes.
     window_limit: u64,
+    /// The adaptive passes, made on first use.
+    adaptive: std::sync::OnceLock<crate::adaptive::Pipelines>,
 }
 
 /// A batch's inputs on the GPU: knots, curve and basis records, and (unless every curve is open,
@@ -140,7 +142,11 @@ impl Inputs {
     }
 
     /// Records the extend pass, where the batch needs it.
-    pub(crate) fn encode_extend(&self, pass: &mut wgpu::ComputePass<'_>, pipeline: &wgpu::ComputePipeline) {
+    pub(crate) fn encode_extend(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        pipeline: &wgpu::ComputePipeline,
+    ) {
         if let Some((group, [x, y, z])) = &self.extend {
             // Phantom and wrapped-around knots, so that every window is a straight read.
             pass.set_pipeline(pipeline);
@@ -184,6 +190,7 @@ impl Tessellator {
                 specialised: Default::default(),
                 limits: device.limits(),
                 window_limit: device.limits().max_storage_buffer_binding_size,
+                adaptive: std::sync::OnceLock::new(),
             }
         })
     }
@@ -222,8 +229,19 @@ impl Tessellator {
         self
     }
 
+    /// The adaptive passes (compiled on the first adaptive upload).
+    pub(crate) fn adaptive_pipelines(&self, device: &wgpu::Device) -> &crate::adaptive::Pipelines {
+        self.adaptive
+            .get_or_init(|| crate::adaptive::Pipelines::new(device, &self.module))
+    }
+
+    /// The extend pass's pipeline.
+    pub(crate) fn extend_pipeline(&self) -> &wgpu::ComputePipeline {
+        &self.extend
+    }
+
     /// The dispatch-window limits: vertices per binding and the offset alignment in vertices.
-    fn window(&self) -> (u64, u64) {
+    pub(crate) fn window(&self) -> (u64, u64) {
         let size = Vertex::SIZE as u64;
         let align = (self.limits.min_storage_buffer_offset_alignment as u64 / size).max(1);
         let binding = self.window_limit.min(self.limits.max_buffer_size);
@@ -246,7 +264,15 @@ impl Tessellator {
         let shapes: Vec<[u32; 3]> = plan
             .iter()
             .enumerate()
-            .map(|(n, d)| params.put(n, d.first_segment, d.segment_count, d.window_vertex, WORKGROUP))
+            .map(|(n, d)| {
+                params.put(
+                    n,
+                    d.first_segment,
+                    d.segment_count,
+                    d.window_vertex,
+                    WORKGROUP,
+                )
+            })
             .collect();
         scoped(device, || -> Result<GpuBatch, GpuError> {
             let inputs = self.upload_inputs(device, batch)?;
@@ -302,7 +328,11 @@ impl Tessellator {
 
     /// Uploads a batch's inputs and prepares its extend pass: shared by uniform and adaptive
     /// tessellation. Inputs larger than one storage binding are an error.
-    pub(crate) fn upload_inputs(&self, device: &wgpu::Device, batch: &Batch) -> Result<Inputs, GpuError> {
+    pub(crate) fn upload_inputs(
+        &self,
+        device: &wgpu::Device,
+        batch: &Batch,
+    ) -> Result<Inputs, GpuError> {
         let binding = self.limits.max_storage_buffer_binding_size;
         for (what, count) in [
             ("knots", batch.knots().len() as u64),
@@ -321,7 +351,11 @@ impl Tessellator {
         let init = |label, contents: &[u8], usage| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),
-                contents: if contents.is_empty() { &[0; 48] } else { contents },
+                contents: if contents.is_empty() {
+                    &[0; 48]
+                } else {
+                    contents
+                },
                 usage,
             })
         };
@@ -331,8 +365,16 @@ impl Tessellator {
             bytemuck::cast_slice(batch.knots()),
             storage | wgpu::BufferUsages::COPY_DST,
         );
-        let curves = init("matspline curves", bytemuck::cast_slice(batch.curves()), storage);
-        let bases = init("matspline bases", bytemuck::cast_slice(batch.bases()), storage);
+        let curves = init(
+            "matspline curves",
+            bytemuck::cast_slice(batch.curves()),
+            storage,
+        );
+        let bases = init(
+            "matspline bases",
+            bytemuck::cast_slice(batch.bases()),
+            storage,
+        );
         // A batch of open curves has its control points already: its knots.
         let all_open = batch.curves().iter().all(|c| c.ends == 0);
         let extended = (!all_open).then(|| {
@@ -346,20 +388,23 @@ impl Tessellator {
         let mut params = Params::new(&self.limits, 1);
         let shape = params.put(0, 0, batch.point_count(), 0, EXTEND_WORKGROUP);
         let params_buf = params.buffer(device, "matspline extend params");
-        let extend = extended.as_ref().filter(|_| batch.point_count() > 0).map(|points| {
-            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("matspline extend"),
-                layout: &self.extend.get_bind_group_layout(0),
-                entries: &[
-                    entry(0, knots.as_entire_binding()),
-                    entry(1, curves.as_entire_binding()),
-                    entry(2, bases.as_entire_binding()),
-                    entry(3, params.slot(&params_buf, 0)),
-                    entry(5, points.as_entire_binding()),
-                ],
+        let extend = extended
+            .as_ref()
+            .filter(|_| batch.point_count() > 0)
+            .map(|points| {
+                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("matspline extend"),
+                    layout: &self.extend.get_bind_group_layout(0),
+                    entries: &[
+                        entry(0, knots.as_entire_binding()),
+                        entry(1, curves.as_entire_binding()),
+                        entry(2, bases.as_entire_binding()),
+                        entry(3, params.slot(&params_buf, 0)),
+                        entry(5, points.as_entire_binding()),
+                    ],
+                });
+                (group, shape)
             });
-            (group, shape)
-        });
         Ok(Inputs {
             knots,
             curves,
@@ -510,7 +555,8 @@ pub(crate) struct Params {
 
 impl Params {
     pub(crate) fn new(limits: &wgpu::Limits, slots: usize) -> Params {
-        let stride = (limits.min_uniform_buffer_offset_alignment as usize).max(size_of::<DispatchParams>());
+        let stride =
+            (limits.min_uniform_buffer_offset_alignment as usize).max(size_of::<DispatchParams>());
         Params {
             bytes: vec![0; stride * slots.max(1)],
             stride,
@@ -520,7 +566,14 @@ impl Params {
 
     /// Fills slot `n` for `count` invocations from `first`, returning the workgroup grid: more
     /// workgroups than one dimension holds become a second dimension.
-    pub(crate) fn put(&mut self, n: usize, first: u64, count: u64, window_vertex: u64, workgroup: u32) -> [u32; 3] {
+    pub(crate) fn put(
+        &mut self,
+        n: usize,
+        first: u64,
+        count: u64,
+        window_vertex: u64,
+        workgroup: u32,
+    ) -> [u32; 3] {
         let groups = count.div_ceil(workgroup as u64) as u32;
         let (x, y) = if groups <= self.per_row {
             (groups, 1)
@@ -533,7 +586,8 @@ impl Params {
             window_vertex: window_vertex as u32,
             row_pitch: x * workgroup,
         };
-        self.bytes[n * self.stride..][..size_of::<DispatchParams>()].copy_from_slice(bytemuck::bytes_of(&p));
+        self.bytes[n * self.stride..][..size_of::<DispatchParams>()]
+            .copy_from_slice(bytemuck::bytes_of(&p));
         [x, y, 1]
     }
 

@@ -121,19 +121,34 @@ fn vertex_counts_against_lyon() {
             .collect();
         let curve = Curve::new(knots, *basis, Ends::Pinned);
         for tol in [0.1, 0.01, 0.001] {
-            let ours: u64 = flatten::counts(&curve, Tolerance::World(tol)).unwrap().iter().map(|&c| c as u64).sum();
+            let ours: u64 = flatten::counts(&curve, Tolerance::World(tol))
+                .unwrap()
+                .iter()
+                .map(|&c| c as u64)
+                .sum();
             let mut lyon = 0u64;
             for b in matspline::bezier::curve_to_beziers(&curve).unwrap() {
                 let p = |k: usize| lyon_geom::point(b[k].x, b[k].y);
-                let seg = lyon_geom::CubicBezierSegment { from: p(0), ctrl1: p(1), ctrl2: p(2), to: p(3) };
+                let seg = lyon_geom::CubicBezierSegment {
+                    from: p(0),
+                    ctrl1: p(1),
+                    ctrl2: p(2),
+                    to: p(3),
+                };
                 seg.for_each_flattened(tol, &mut |_| lyon += 1);
             }
-            eprintln!("{name} tol {tol}: ours {ours} line segments, lyon {lyon} ({:.2}×)", ours as f64 / lyon as f64);
+            eprintln!(
+                "{name} tol {tol}: ours {ours} line segments, lyon {lyon} ({:.2}×)",
+                ours as f64 / lyon as f64
+            );
             ours_total += ours;
             lyon_total += lyon;
         }
     }
     let ratio = ours_total as f64 / lyon_total as f64;
     eprintln!("all: ours {ours_total}, lyon {lyon_total}: {ratio:.2}×");
-    assert!(ratio <= 1.01, "we need {ratio:.2}× lyon's vertices for the same tolerance");
+    assert!(
+        ratio <= 1.01,
+        "we need {ratio:.2}× lyon's vertices for the same tolerance"
+    );
 }

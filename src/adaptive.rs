@@ -1,0 +1,568 @@
+//! Adaptive tessellation on the GPU: a sample count per segment, a parallel prefix sum, then the
+//! vertices in curve and segment order.
+//!
+//! Three steps on the device, after the extend pass that uniform tessellation also runs:
+//!
+//! 1. `count` (`shaders/tessellate.wgsl`) gives every segment its count from
+//!    [`crate::flatten`]'s bound, computed in `f32` exactly as the CPU reference does, and its vertex
+//!    span (the count, plus one for a curve's last segment, whose `t = 1` closes the curve).
+//! 2. `shaders/scan.wgsl` turns the spans into each segment's first output vertex: an exclusive
+//!    prefix sum, block by block and then over the block sums, for any length.
+//! 3. The total is read back. An output larger than the vertex buffer grows it (never truncates);
+//!    one larger than a storage binding reads back the offsets to split the writes into windows.
+//!    `write_adaptive` then writes each segment's vertices at its offset.
+//!
+//! So the output is in order and identical from run to run, which golden images and the
+//! comparison with the CPU need.
+
+use crate::batch::{Batch, Dispatch};
+use crate::curve::Curve;
+use crate::flatten::{MAX_SAMPLES, Tolerance};
+use crate::tessellator::{GpuError, Inputs, Params, Tessellator, read_mapped, scoped, wait};
+use crate::vertex::Vertex;
+use wgpu::util::DeviceExt;
+
+/// Workgroup size of `count` and `write_adaptive`; twin of their `@workgroup_size`.
+const WORKGROUP: u32 = 256;
+
+/// Values one `scan_blocks` workgroup scans; twin of `BLOCK` in `shaders/scan.wgsl`.
+const SCAN_BLOCK: u64 = 512;
+
+/// Twin of `struct AdaptiveParams` in `shaders/tessellate.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+struct AdaptiveParams {
+    limit: f32,
+    max_samples: u32,
+    _pad: [u32; 2],
+}
+
+/// Twin of `struct ScanParams` in `shaders/scan.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+struct ScanParams {
+    length: u32,
+    groups_x: u32,
+    add_groups_x: u32,
+    _pad: u32,
+}
+
+/// The adaptive pipelines, made on the first adaptive upload of a [`Tessellator`].
+#[derive(Debug)]
+pub(crate) struct Pipelines {
+    count: wgpu::ComputePipeline,
+    write: wgpu::ComputePipeline,
+    scan_blocks: wgpu::ComputePipeline,
+    add_offsets: wgpu::ComputePipeline,
+    scan_layout: wgpu::BindGroupLayout,
+}
+
+impl Pipelines {
+    pub(crate) fn new(device: &wgpu::Device, tessellate: &wgpu::ShaderModule) -> Pipelines {
+        let compute = |label, module: &wgpu::ShaderModule, entry_point, layout| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout,
+                module,
+                entry_point: Some(entry_point),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        // The two scan entry points share one explicit layout, so one bind group serves both.
+        let storage = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: false },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let scan_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("matspline scan"),
+            entries: &[
+                storage(0),
+                storage(1),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("matspline scan"),
+            bind_group_layouts: &[Some(&scan_layout)],
+            immediate_size: 0,
+        });
+        let scan = device.create_shader_module(wgpu::include_wgsl!("../shaders/scan.wgsl"));
+        Pipelines {
+            count: compute("matspline count", tessellate, "count", None),
+            write: compute(
+                "matspline write adaptive",
+                tessellate,
+                "write_adaptive",
+                None,
+            ),
+            scan_blocks: compute("matspline scan blocks", &scan, "scan_blocks", Some(&layout)),
+            add_offsets: compute("matspline add offsets", &scan, "add_offsets", Some(&layout)),
+            scan_layout,
+        }
+    }
+}
+
+/// An exclusive prefix sum of `u32`s on the GPU, for any length: level 0 holds the values (and
+/// then their prefix sums), each further level the block totals of the one below.
+#[derive(Debug)]
+struct Scan {
+    levels: Vec<wgpu::Buffer>,
+    groups: Vec<(wgpu::BindGroup, [u32; 3], [u32; 3])>,
+    _params: wgpu::Buffer,
+}
+
+impl Scan {
+    fn new(device: &wgpu::Device, pipelines: &Pipelines, length: u64) -> Scan {
+        let limits = device.limits();
+        let mut lengths = vec![length.max(1)];
+        while *lengths.last().expect("one level") > SCAN_BLOCK {
+            lengths.push(lengths.last().expect("one level").div_ceil(SCAN_BLOCK));
+        }
+        let per_row = limits.max_compute_workgroups_per_dimension.max(1);
+        let grid = |invocations: u64, per_group: u64| {
+            let groups = invocations.div_ceil(per_group) as u32;
+            if groups <= per_row {
+                [groups, 1, 1]
+            } else {
+                [per_row, groups.div_ceil(per_row), 1]
+            }
+        };
+        let rw = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+        let mut levels: Vec<wgpu::Buffer> = lengths
+            .iter()
+            .map(|&len| storage_buffer(device, "matspline scan level", len, rw))
+            .collect();
+        levels.push(storage_buffer(device, "matspline scan total", 1, rw));
+        // One parameter slot per level, at the uniform offset alignment.
+        let stride = (limits.min_uniform_buffer_offset_alignment as usize).max(16);
+        let mut bytes = vec![0u8; stride * lengths.len()];
+        let mut shapes = Vec::new();
+        for (l, &len) in lengths.iter().enumerate() {
+            let (blocks, adds) = (grid(len, SCAN_BLOCK), grid(len, 256));
+            let p = ScanParams {
+                length: len as u32,
+                groups_x: blocks[0],
+                add_groups_x: adds[0],
+                _pad: 0,
+            };
+            bytes[l * stride..][..16].copy_from_slice(bytemuck::bytes_of(&p));
+            shapes.push((blocks, adds));
+        }
+        let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("matspline scan params"),
+            contents: &bytes,
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let groups = shapes
+            .into_iter()
+            .enumerate()
+            .map(|(l, (blocks, adds))| {
+                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("matspline scan level"),
+                    layout: &pipelines.scan_layout,
+                    entries: &[
+                        entry(0, levels[l].as_entire_binding()),
+                        entry(1, levels[l + 1].as_entire_binding()),
+                        entry(
+                            2,
+                            wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                                buffer: &params,
+                                offset: (l * stride) as u64,
+                                size: wgpu::BufferSize::new(16),
+                            }),
+                        ),
+                    ],
+                });
+                (group, blocks, adds)
+            })
+            .collect();
+        Scan {
+            levels,
+            groups,
+            _params: params,
+        }
+    }
+
+    /// Records the scan: blocks at every level, then block offsets added back from the top down.
+    fn encode(&self, pass: &mut wgpu::ComputePass<'_>, pipelines: &Pipelines) {
+        pass.set_pipeline(&pipelines.scan_blocks);
+        for (group, [x, y, z], _) in &self.groups {
+            pass.set_bind_group(0, group, &[]);
+            pass.dispatch_workgroups(*x, *y, *z);
+        }
+        pass.set_pipeline(&pipelines.add_offsets);
+        for (group, _, [x, y, z]) in self.groups.iter().rev().skip(1) {
+            pass.set_bind_group(0, group, &[]);
+            pass.dispatch_workgroups(*x, *y, *z);
+        }
+    }
+}
+
+/// An adaptively tessellated batch resident on the GPU.
+#[derive(Debug)]
+pub struct GpuAdaptive {
+    inputs: Inputs,
+    segments: u64,
+    counts: wgpu::Buffer,
+    /// Its level 0 holds the spans, then the offsets (`segments + 1` values: the last is the total).
+    scan: Scan,
+    count_group: wgpu::BindGroup,
+    count_shape: [u32; 3],
+    _adaptive_params: wgpu::Buffer,
+    _count_params: wgpu::Buffer,
+    total: wgpu::Buffer,
+    vertices: wgpu::Buffer,
+    vertex_count: u64,
+    writes: Vec<(wgpu::BindGroup, [u32; 3])>,
+    _write_params: Option<wgpu::Buffer>,
+}
+
+fn storage_buffer(
+    device: &wgpu::Device,
+    label: &str,
+    values: u64,
+    extra: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: (values * 4).max(16),
+        usage: wgpu::BufferUsages::STORAGE | extra,
+        mapped_at_creation: false,
+    })
+}
+
+/// The dispatches that cover every segment when segment `g`'s vertices are
+/// `offsets[g]..offsets[g + 1]`, each writing a window of at most `window` vertices starting at a
+/// multiple of `align`.
+pub fn plan_offsets(offsets: &[u32], window: u64, align: u64) -> Result<Vec<Dispatch>, GpuError> {
+    let mut plan: Vec<Dispatch> = Vec::new();
+    for g in 0..offsets.len().saturating_sub(1) {
+        let (start, end) = (offsets[g] as u64, offsets[g + 1] as u64);
+        if end - start > window.saturating_sub(align) {
+            return Err(GpuError::Batch(crate::batch::BatchError::SegmentTooLarge {
+                samples: (end - start) as u32,
+                window,
+            }));
+        }
+        match plan.last_mut() {
+            Some(d) if end - d.window_vertex <= window => {
+                d.segment_count += 1;
+                d.window_len = end - d.window_vertex;
+            }
+            _ => {
+                let window_vertex = start / align * align;
+                plan.push(Dispatch {
+                    first_segment: g as u64,
+                    segment_count: 1,
+                    window_vertex,
+                    window_len: end - window_vertex,
+                });
+            }
+        }
+    }
+    Ok(plan)
+}
+
+impl Tessellator {
+    /// Uploads `curves` for adaptive tessellation within `tolerance` (see [`crate::flatten`]).
+    /// Nothing is dispatched until [`Tessellator::run_adaptive`].
+    pub fn upload_adaptive(
+        &self,
+        device: &wgpu::Device,
+        curves: &[Curve],
+        tolerance: Tolerance,
+    ) -> Result<GpuAdaptive, GpuError> {
+        let batch = Batch::uniform(curves, 1)?;
+        let pipelines = self.adaptive_pipelines(device);
+        let limits = device.limits();
+        let n = batch.segment_count();
+        scoped(device, || -> Result<GpuAdaptive, GpuError> {
+            let inputs = self.upload_inputs(device, &batch)?;
+            let counts =
+                storage_buffer(device, "matspline counts", n, wgpu::BufferUsages::COPY_SRC);
+            let scan = Scan::new(device, pipelines, n + 1);
+            let adaptive_params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("matspline tolerance"),
+                contents: bytemuck::bytes_of(&AdaptiveParams {
+                    limit: tolerance.limit(),
+                    max_samples: MAX_SAMPLES,
+                    _pad: [0; 2],
+                }),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let mut params = Params::new(&limits, 1);
+            let count_shape = params.put(0, 0, n, 0, WORKGROUP);
+            let count_params = params.buffer(device, "matspline count params");
+            let count_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("matspline count"),
+                layout: &pipelines.count.get_bind_group_layout(0),
+                entries: &[
+                    entry(1, inputs.curves.as_entire_binding()),
+                    entry(2, inputs.bases.as_entire_binding()),
+                    entry(3, params.slot(&count_params, 0)),
+                    entry(6, inputs.points().as_entire_binding()),
+                    entry(7, counts.as_entire_binding()),
+                    entry(8, scan.levels[0].as_entire_binding()),
+                    entry(9, adaptive_params.as_entire_binding()),
+                ],
+            });
+            let total = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("matspline total"),
+                size: 16,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let vertices = vertex_buffer(device, 1);
+            Ok(GpuAdaptive {
+                inputs,
+                segments: n,
+                counts,
+                scan,
+                count_group,
+                count_shape,
+                _adaptive_params: adaptive_params,
+                _count_params: count_params,
+                total,
+                vertices,
+                vertex_count: 0,
+                writes: Vec::new(),
+                _write_params: None,
+            })
+        })?
+    }
+
+    /// Tessellates `batch` now and returns how many vertices it wrote: counts, scan, the total
+    /// read back (growing the vertex buffer if it is too small), then the vertices.
+    pub fn run_adaptive(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        batch: &mut GpuAdaptive,
+    ) -> Result<u64, GpuError> {
+        let pipelines = self.adaptive_pipelines(device);
+        let n = batch.segments;
+        if n == 0 {
+            batch.vertex_count = 0;
+            return Ok(0);
+        }
+        scoped(device, || {
+            let mut encoder = device.create_command_encoder(&Default::default());
+            {
+                let mut pass = encoder.begin_compute_pass(&Default::default());
+                batch
+                    .inputs
+                    .encode_extend(&mut pass, self.extend_pipeline());
+                // Counts and spans, one invocation per segment.
+                pass.set_pipeline(&pipelines.count);
+                pass.set_bind_group(0, &batch.count_group, &[]);
+                let [x, y, z] = batch.count_shape;
+                pass.dispatch_workgroups(x, y, z);
+                batch.scan.encode(&mut pass, pipelines);
+            }
+            encoder.copy_buffer_to_buffer(&batch.scan.levels[0], n * 4, &batch.total, 0, 4);
+            queue.submit([encoder.finish()]);
+        })?;
+        let total: u64 = read_mapped(device, &batch.total, |b| {
+            u32::from_le_bytes([b[0], b[1], b[2], b[3]])
+        })? as u64;
+        let bytes = total * Vertex::SIZE as u64;
+        let max = device.limits().max_buffer_size;
+        if bytes > max {
+            return Err(GpuError::TooLarge { bytes, max });
+        }
+        let (window, align) = self.window();
+        let grow = total > batch.vertices.size() / Vertex::SIZE as u64;
+        if grow || batch.vertex_count != total || batch.writes.is_empty() {
+            // The windows depend on every offset only when the output outgrows one binding.
+            let plan = if total <= window {
+                vec![Dispatch {
+                    first_segment: 0,
+                    segment_count: n,
+                    window_vertex: 0,
+                    window_len: total,
+                }]
+            } else {
+                let offsets = read_u32s(device, queue, &batch.scan.levels[0], n + 1)?;
+                plan_offsets(&offsets, window, align)?
+            };
+            scoped(device, || {
+                if grow {
+                    // A quarter more than needed, so that a growing groom does not reallocate every frame.
+                    batch.vertices = vertex_buffer(device, total + total / 4);
+                }
+                let mut params = Params::new(&device.limits(), plan.len());
+                let shapes: Vec<[u32; 3]> = plan
+                    .iter()
+                    .enumerate()
+                    .map(|(k, d)| {
+                        params.put(
+                            k,
+                            d.first_segment,
+                            d.segment_count,
+                            d.window_vertex,
+                            WORKGROUP,
+                        )
+                    })
+                    .collect();
+                let buffer = params.buffer(device, "matspline write params");
+                let size = Vertex::SIZE as u64;
+                batch.writes = plan
+                    .iter()
+                    .zip(shapes)
+                    .enumerate()
+                    .map(|(k, (d, shape))| {
+                        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                            label: Some("matspline write adaptive"),
+                            layout: &pipelines.write.get_bind_group_layout(0),
+                            entries: &[
+                                entry(1, batch.inputs.curves.as_entire_binding()),
+                                entry(2, batch.inputs.bases.as_entire_binding()),
+                                entry(3, params.slot(&buffer, k)),
+                                entry(
+                                    4,
+                                    wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                                        buffer: &batch.vertices,
+                                        offset: d.window_vertex * size,
+                                        size: wgpu::BufferSize::new(d.window_len.max(1) * size),
+                                    }),
+                                ),
+                                entry(6, batch.inputs.points().as_entire_binding()),
+                                entry(7, batch.counts.as_entire_binding()),
+                                entry(8, batch.scan.levels[0].as_entire_binding()),
+                            ],
+                        });
+                        (group, shape)
+                    })
+                    .collect();
+                batch._write_params = Some(buffer);
+            })?;
+            batch.vertex_count = total;
+        }
+        scoped(device, || {
+            let mut encoder = device.create_command_encoder(&Default::default());
+            {
+                let mut pass = encoder.begin_compute_pass(&Default::default());
+                pass.set_pipeline(&pipelines.write);
+                for (group, [x, y, z]) in &batch.writes {
+                    pass.set_bind_group(0, group, &[]);
+                    pass.dispatch_workgroups(*x, *y, *z);
+                }
+            }
+            queue.submit([encoder.finish()]);
+        })?;
+        wait(device)?;
+        Ok(total)
+    }
+}
+
+fn entry(binding: u32, resource: wgpu::BindingResource<'_>) -> wgpu::BindGroupEntry<'_> {
+    wgpu::BindGroupEntry { binding, resource }
+}
+
+fn vertex_buffer(device: &wgpu::Device, vertices: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("matspline adaptive vertices"),
+        size: (vertices.max(1) * Vertex::SIZE as u64).next_multiple_of(256),
+        usage: wgpu::BufferUsages::VERTEX
+            | wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_SRC
+            | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+/// Copies `count` u32s from the start of `buffer` to the host.
+fn read_u32s(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    buffer: &wgpu::Buffer,
+    count: u64,
+) -> Result<Vec<u32>, GpuError> {
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("matspline read-back"),
+        size: (count * 4).max(4),
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, count * 4);
+    queue.submit([encoder.finish()]);
+    read_mapped(device, &staging, bytemuck::pod_collect_to_vec)
+}
+
+impl Tessellator {
+    /// The exclusive prefix sum of `values` on the GPU: the scan the adaptive passes use, here on
+    /// its own (it is tested at lengths around every power of two up to several million).
+    pub fn prefix_sum(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        values: &[u32],
+    ) -> Result<Vec<u32>, GpuError> {
+        let pipelines = self.adaptive_pipelines(device);
+        let scan = scoped(device, || {
+            let scan = Scan::new(device, pipelines, values.len() as u64);
+            queue.write_buffer(&scan.levels[0], 0, bytemuck::cast_slice(values));
+            let mut encoder = device.create_command_encoder(&Default::default());
+            {
+                let mut pass = encoder.begin_compute_pass(&Default::default());
+                scan.encode(&mut pass, pipelines);
+            }
+            queue.submit([encoder.finish()]);
+            scan
+        })?;
+        read_u32s(device, queue, &scan.levels[0], values.len() as u64)
+    }
+}
+
+impl GpuAdaptive {
+    /// The output vertex buffer (its first [`GpuAdaptive::vertex_count`] records are this run's).
+    pub fn vertices(&self) -> &wgpu::Buffer {
+        &self.vertices
+    }
+
+    /// How many vertices the last run wrote.
+    pub fn vertex_count(&self) -> u64 {
+        self.vertex_count
+    }
+
+    /// Replaces the knots (same counts) before the next run.
+    pub fn write_knots(&self, queue: &wgpu::Queue, knots: &[glam::Vec4]) -> Result<(), GpuError> {
+        self.inputs.write_knots(queue, knots)
+    }
+
+    /// The last run's sample count of every segment, in batch order.
+    pub fn read_counts(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<Vec<u32>, GpuError> {
+        read_u32s(device, queue, &self.counts, self.segments)
+    }
+
+    /// The last run's vertices, copied to the host.
+    pub fn read_vertices(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<Vec<Vertex>, GpuError> {
+        let bytes = read_u32s(device, queue, &self.vertices, self.vertex_count * 8)?;
+        Ok(bytemuck::cast_slice(&bytes).to_vec())
+    }
+}
