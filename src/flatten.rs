@@ -93,7 +93,7 @@ pub fn count_for(q: f32, limit: f32) -> u32 {
         let m = n as f32;
         q <= limit * (m * m) * (m * m)
     };
-    if !(q.is_finite() && limit > 0.0) || !fits(MAX_SAMPLES) {
+    if !(q.is_finite() && limit > 0.0 && fits(MAX_SAMPLES)) {
         return MAX_SAMPLES;
     }
     // An estimate from roots, then exact steps: the roots may round either way.
