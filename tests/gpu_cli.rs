@@ -153,3 +153,55 @@ fn bench_prints_designs_json() {
         );
     }
 }
+
+/// `tessellate --tolerance` on the GPU and with `--cpu`: the same vertices in the same order (the
+/// same per-segment counts), values within DESIGN.md's tolerance, and bad tolerances refused.
+#[test]
+fn tolerance_on_gpu_and_cpu_agree() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let d = dir("tolerance");
+    let f = d.join("k.json");
+    std::fs::write(
+        &f,
+        r#"{"curves": [
+            {"knots": [[0,0],[1,2],[3,3],[4,1],[6,0],[7,4]], "basis": "catmull-rom", "ends": "pinned"},
+            {"knots": [[0,0,1],[2,1,2],[3,0,3],[5,1,4],[6,3,5],[8,1,6],[9,0,7]], "basis": "bezier"},
+            {"knots": [[0,0],[3,0],[3,3],[0,3]], "basis": "bspline", "ends": "closed"}
+        ]}"#,
+    )
+    .unwrap();
+    let path = f.to_str().unwrap();
+    let gpu = run(&["tessellate", "--knots", path, "--tolerance", "0.001"]);
+    let cpu = run(&[
+        "tessellate",
+        "--knots",
+        path,
+        "--tolerance",
+        "0.001",
+        "--cpu",
+    ]);
+    assert!(gpu.status.success() && cpu.status.success());
+    let (g, c) = (
+        String::from_utf8(gpu.stdout).unwrap(),
+        String::from_utf8(cpu.stdout).unwrap(),
+    );
+    assert!(
+        g.lines().count() > 100,
+        "a tight tolerance needs many vertices"
+    );
+    assert_eq!(g.lines().count(), c.lines().count());
+    for (a, b) in g.lines().zip(c.lines()).skip(1) {
+        let (a, b): (Vec<&str>, Vec<&str>) = (a.split(',').collect(), b.split(',').collect());
+        assert_eq!(a[..3], b[..3], "curve, segment and t agree");
+        for (x, y) in a[3..].iter().zip(&b[3..]) {
+            let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
+            assert!((x - y).abs() <= 1e-5 * 10.0, "{x} vs {y}");
+        }
+    }
+    for bad in ["0", "-1", "nan", "inf", "x"] {
+        let out = run(&["tessellate", "--knots", path, "--tolerance", bad]);
+        assert_eq!(out.status.code(), Some(2), "--tolerance {bad}");
+    }
+}

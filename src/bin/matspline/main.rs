@@ -79,6 +79,10 @@ enum Command {
         /// Samples per segment.
         #[arg(long, default_value_t = 16, value_parser = parse_samples)]
         samples: u64,
+        /// Instead of --samples: as many samples per segment as keep the polyline within TOL of
+        /// the curve (world units).
+        #[arg(long, value_name = "TOL", conflicts_with = "samples", value_parser = parse_tolerance)]
+        tolerance: Option<f64>,
         /// Use the f64 CPU reference instead of the GPU.
         #[arg(long)]
         cpu: bool,
@@ -117,6 +121,13 @@ fn parse_pixels(s: &str) -> Result<u32, String> {
     match s.parse::<u32>() {
         Ok(n) if (16..=16384).contains(&n) => Ok(n),
         _ => Err(format!("`{s}` is not a size from 16 to 16384 pixels")),
+    }
+}
+
+fn parse_tolerance(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(t) if t.is_finite() && t > 0.0 => Ok(t),
+        _ => Err(format!("`{s}` is not a positive, finite tolerance")),
     }
 }
 
@@ -200,10 +211,17 @@ fn main() -> ExitCode {
         Command::Tessellate {
             input,
             samples,
+            tolerance,
             cpu,
             format,
             output,
-        } => tessellate(&input, samples, cpu, format, output.as_deref()),
+        } => {
+            let sampling = match tolerance {
+                Some(t) => Sampling::Tolerance(matspline::Tolerance::World(t)),
+                None => Sampling::Uniform(samples),
+            };
+            tessellate(&input, sampling, cpu, format, output.as_deref())
+        }
         Command::Svg { input, output } => svg(&input, output.as_deref()),
     };
     match result {
@@ -277,59 +295,104 @@ fn curves(input: &Input) -> Result<Vec<Curve>, Failure> {
         .collect()
 }
 
-/// Refuses, before allocating anything, an output larger than the memory this machine has free.
-fn check_size(curves: &[Curve], samples: u64) -> Result<usize, Failure> {
-    let samples = usize::try_from(samples).map_err(|_| bad("--samples is too large"))?;
-    let mut total: u128 = 0;
-    for c in curves {
-        let n = c.segment_count().map_err(bad)? as u128;
-        total += n * samples as u128 + 1;
-    }
+/// How `tessellate` samples: DESIGN.md's uniform `S`, or a tolerance.
+#[derive(Clone, Copy)]
+enum Sampling {
+    Uniform(u64),
+    Tolerance(matspline::Tolerance),
+}
+
+/// Each curve's vertex counts per segment (uniform: `S` each), checked before anything large is
+/// allocated against the memory this machine has free.
+fn plan_counts(curves: &[Curve], sampling: Sampling) -> Result<Vec<Vec<u32>>, Failure> {
+    let counts: Vec<Vec<u32>> = match sampling {
+        Sampling::Uniform(samples) => {
+            let s = u32::try_from(samples).map_err(|_| bad("--samples is too large"))?;
+            let mut total: u128 = 0;
+            for c in curves {
+                total += c.segment_count().map_err(bad)? as u128 * s as u128 + 1;
+            }
+            check_size(total, &format!("--samples {samples}"))?;
+            curves
+                .iter()
+                .map(|c| vec![s; c.segment_count().expect("checked by curves()")])
+                .collect()
+        }
+        Sampling::Tolerance(t) => {
+            let counts: Vec<Vec<u32>> = curves
+                .iter()
+                .map(|c| matspline::flatten::counts(c, t).map_err(bad))
+                .collect::<Result<_, _>>()?;
+            let total: u128 = counts
+                .iter()
+                .map(|c| c.iter().map(|&n| n as u128).sum::<u128>() + 1)
+                .sum();
+            check_size(total, &format!("--tolerance {}", t.world()))?;
+            counts
+        }
+    };
+    Ok(counts)
+}
+
+/// Refuses an output larger than the memory this machine has free.
+fn check_size(total: u128, what: &str) -> Result<(), Failure> {
     let bytes = total * matspline::Vertex::SIZE as u128;
     let budget = output::memory_available();
     if bytes > budget as u128 {
         return Err(bad(format!(
-            "--samples {samples} asks for {total} vertices, {} of output, more than the {} of memory available",
+            "{what} asks for {total} vertices, {} of output, more than the {} of memory available",
             output::human_bytes(bytes),
             output::human_bytes(budget as u128)
         )));
     }
-    Ok(samples)
+    Ok(())
 }
 
 fn tessellate(
     input: &Input,
-    samples: u64,
+    sampling: Sampling,
     cpu: bool,
     format: Format,
     path: Option<&Path>,
 ) -> Outcome {
     let curves = curves(input)?;
-    let samples = check_size(&curves, samples)?;
+    let counts = plan_counts(&curves, sampling)?;
     let gpu = if cpu {
         None
     } else {
-        Some(gpu_tessellate(&curves, samples)?)
+        Some(gpu_tessellate(&curves, sampling)?)
     };
     let mut out = output::open(path).map_err(Failure::Other)?;
     let mut writer = output::VertexWriter::new(format);
     let run = (|| -> std::io::Result<()> {
         writer.begin(&mut out)?;
-        for (n, c) in curves.iter().enumerate() {
+        let mut first = 0;
+        for (n, (c, counts)) in curves.iter().zip(&counts).enumerate() {
             match &gpu {
-                Some((batch, vertices)) => {
-                    let segments = c.segment_count().expect("checked by curves()");
-                    let range = batch.curve_vertices(n);
-                    for (k, v) in vertices[range].iter().enumerate() {
-                        let site = reference::uniform_site(k, segments, samples);
+                Some(vertices) => {
+                    // Vertex k of the curve, numbered as DESIGN.md says, from the per-segment counts.
+                    let sites = counts.iter().enumerate().flat_map(|(i, &s)| {
+                        let last = usize::from(i + 1 == counts.len());
+                        (0..s as usize + last).map(move |j| (i, j as f64 / s as f64))
+                    });
+                    let len = counts.iter().map(|&s| s as usize).sum::<usize>() + 1;
+                    for (site, v) in sites.zip(&vertices[first..first + len]) {
                         writer.write_gpu(&mut out, n, site, v)?;
                     }
+                    first += len;
                 }
-                None => {
-                    for v in reference::uniform(c, samples).expect("checked by curves()") {
-                        writer.write_ref(&mut out, n, &v)?;
+                None => match sampling {
+                    Sampling::Uniform(s) => {
+                        for v in reference::uniform(c, s as usize).expect("checked by curves()") {
+                            writer.write_ref(&mut out, n, &v)?;
+                        }
                     }
-                }
+                    Sampling::Tolerance(t) => {
+                        for v in reference::adaptive(c, t).expect("checked by curves()") {
+                            writer.write_ref(&mut out, n, &v)?;
+                        }
+                    }
+                },
             }
         }
         writer.end(&mut out)?;
@@ -339,15 +402,29 @@ fn tessellate(
 }
 
 /// Tessellates on the headless device: a real GPU if there is one, else lavapipe.
-fn gpu_tessellate(curves: &[Curve], samples: usize) -> Result<(Batch, Vec<Vertex>), Failure> {
-    let samples = u32::try_from(samples).map_err(|_| bad("--samples is too large for the GPU"))?;
-    let batch = Batch::uniform(curves, samples).map_err(bad)?;
+fn gpu_tessellate(curves: &[Curve], sampling: Sampling) -> Result<Vec<Vertex>, Failure> {
     let gpu = headless::device().map_err(gpu_failure)?;
     let tessellator = Tessellator::new(&gpu.device).map_err(gpu_failure)?;
-    let vertices = tessellator
-        .tessellate(&gpu.device, &gpu.queue, &batch)
-        .map_err(gpu_failure)?;
-    Ok((batch, vertices))
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    match sampling {
+        Sampling::Uniform(samples) => {
+            let samples =
+                u32::try_from(samples).map_err(|_| bad("--samples is too large for the GPU"))?;
+            let batch = Batch::uniform(curves, samples).map_err(bad)?;
+            tessellator
+                .tessellate(device, queue, &batch)
+                .map_err(gpu_failure)
+        }
+        Sampling::Tolerance(t) => {
+            let mut batch = tessellator
+                .upload_adaptive(device, curves, t)
+                .map_err(gpu_failure)?;
+            tessellator
+                .run_adaptive(device, queue, &mut batch)
+                .map_err(gpu_failure)?;
+            batch.read_vertices(device, queue).map_err(gpu_failure)
+        }
+    }
 }
 
 /// Outputs too large for the device are bad input; everything else is a failure of the machine.
