@@ -54,6 +54,10 @@ pub struct Row {
     pub bytes_per_s: f64,
     /// How the run was timed: `timestamp` (GPU timestamp queries) or `wall`.
     pub timing: &'static str,
+    /// For adaptive rows, the tolerance (world units; `samples` is then 0 and `vertices` what the
+    /// tolerance produced).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
 }
 
 /// The whole benchmark.
@@ -80,6 +84,8 @@ pub struct Options {
     pub cpu_sizes: Vec<u64>,
     /// Segment counts for `gpu+readback`.
     pub readback_sizes: Vec<u64>,
+    /// Segment counts and tolerances of the adaptive rows.
+    pub adaptive: Vec<(u64, f64)>,
     /// Timed runs per row, after the warm-up.
     pub runs: usize,
     /// Bytes of the memory-bandwidth fill.
@@ -93,6 +99,7 @@ impl Options {
             gpu_sizes: vec![1_000, 10_000, 100_000, 1_000_000, 10_000_000],
             cpu_sizes: vec![1_000, 100_000, 1_000_000],
             readback_sizes: vec![100_000, 1_000_000],
+            adaptive: vec![(100_000, 1e-4), (100_000, 1e-6), (1_000_000, 1e-5)],
             runs: 7,
             fill_bytes: 512 << 20,
         }
@@ -104,6 +111,7 @@ impl Options {
             gpu_sizes: vec![1_000, 20_000],
             cpu_sizes: vec![1_000],
             readback_sizes: vec![1_000],
+            adaptive: vec![(1_000, 1e-5)],
             runs: 3,
             fill_bytes: 16 << 20,
         }
@@ -174,6 +182,32 @@ pub fn row(
         vertices_per_s: vertices as f64 / median_s,
         bytes_per_s: bytes as f64 / median_s,
         timing,
+        tolerance: None,
+    }
+}
+
+/// An adaptive row: `vertices` produced for `tolerance`, `bytes_per_vertex` written each.
+pub fn adaptive_row(
+    name: &str,
+    basis: &'static str,
+    segments: u64,
+    tolerance: f64,
+    vertices: u64,
+    bytes_per_vertex: u64,
+    median_s: f64,
+) -> Row {
+    Row {
+        name: name.to_string(),
+        basis,
+        segments,
+        samples: 0,
+        vertices,
+        bytes: vertices * bytes_per_vertex,
+        median_s,
+        vertices_per_s: vertices as f64 / median_s,
+        bytes_per_s: (vertices * bytes_per_vertex) as f64 / median_s,
+        timing: "wall",
+        tolerance: Some(tolerance),
     }
 }
 
@@ -457,6 +491,43 @@ pub fn run(
                     return Err(e);
                 }
                 push(row("gpu+readback", name, n, t, "wall"), &mut rows);
+            }
+        }
+        for &(n, tol) in &options.adaptive {
+            // Count, scan, read the total back, write: the whole adaptive path, each run.
+            let curve = workload(&basis, n);
+            let tolerance = crate::Tolerance::World(tol);
+            let mut resident = tessellator.upload_adaptive(
+                &gpu.device,
+                std::slice::from_ref(&curve),
+                tolerance,
+            )?;
+            let mut produced = 0;
+            let mut failure = None;
+            let t = time(options.runs, || {
+                match tessellator.run_adaptive(&gpu.device, &gpu.queue, &mut resident) {
+                    Ok(v) => produced = v,
+                    Err(e) => failure = Some(e),
+                }
+            });
+            if let Some(e) = failure {
+                return Err(e);
+            }
+            push(
+                adaptive_row(
+                    "gpu-adaptive",
+                    name,
+                    n,
+                    tol,
+                    produced,
+                    Vertex::SIZE as u64,
+                    t,
+                ),
+                &mut rows,
+            );
+            #[cfg(feature = "peers")]
+            for r in crate::bench_peers::flatten_rows(name, &curve, tol, options.runs) {
+                push(r, &mut rows);
             }
         }
         for &n in &options.cpu_sizes {

@@ -192,3 +192,76 @@ pub fn rows(
     }
     Ok(rows)
 }
+
+/// The adaptive peers: `lyon_geom`'s `CubicBezierSegment::for_each_flattened` and `kurbo::flatten`
+/// on our exact Bézier conversion of `curve`, at the same tolerance, collecting the points (2D:
+/// 8 bytes a point for lyon's `f32`, 16 for kurbo's `f64`). One thread, host memory.
+pub fn flatten_rows(
+    name: &'static str,
+    curve: &crate::Curve,
+    tolerance: f64,
+    runs: usize,
+) -> Vec<Row> {
+    use crate::bench::adaptive_row;
+    let beziers = curve_to_beziers(curve).expect("the workload is valid");
+    let n = beziers.len() as u64;
+    let lyon: Vec<lyon_geom::CubicBezierSegment<f32>> = beziers
+        .iter()
+        .map(|b| {
+            let p = |k: usize| lyon_geom::point(b[k].x as f32, b[k].y as f32);
+            lyon_geom::CubicBezierSegment {
+                from: p(0),
+                ctrl1: p(1),
+                ctrl2: p(2),
+                to: p(3),
+            }
+        })
+        .collect();
+    let mut path = kurbo::BezPath::new();
+    for (k, b) in beziers.iter().enumerate() {
+        let p = |i: usize| kurbo::Point::new(b[i].x, b[i].y);
+        if k == 0 {
+            path.move_to(p(0));
+        }
+        path.curve_to(p(1), p(2), p(3));
+    }
+    let mut points: Vec<lyon_geom::Point<f32>> = Vec::new();
+    let t_lyon = time(runs, || {
+        points.clear();
+        points.push(lyon[0].from);
+        for seg in &lyon {
+            seg.for_each_flattened(tolerance as f32, &mut |line| points.push(line.to));
+        }
+        std::hint::black_box(&points);
+    });
+    let lyon_count = points.len() as u64;
+    let mut kpoints: Vec<kurbo::Point> = Vec::new();
+    let t_kurbo = time(runs, || {
+        kpoints.clear();
+        kurbo::flatten(&path, tolerance, |el| match el {
+            kurbo::PathEl::MoveTo(p) | kurbo::PathEl::LineTo(p) => kpoints.push(p),
+            _ => {}
+        });
+        std::hint::black_box(&kpoints);
+    });
+    vec![
+        adaptive_row(
+            "lyon_geom-flatten",
+            name,
+            n,
+            tolerance,
+            lyon_count,
+            8,
+            t_lyon,
+        ),
+        adaptive_row(
+            "kurbo-flatten",
+            name,
+            n,
+            tolerance,
+            kpoints.len() as u64,
+            16,
+            t_kurbo,
+        ),
+    ]
+}

@@ -195,13 +195,14 @@ pub fn analysis_table(a: &Analysis) -> String {
 /// One benchmark row as a line of text.
 pub fn bench_line(r: &matspline::bench::Row) -> String {
     format!(
-        "{:<22} {:<12} {:>10} segments {:>9.1} M vertices/s {:>6.2} GB/s ({})",
+        "{:<22} {:<12} {:>10} segments {:>9.1} M vertices/s {:>6.2} GB/s ({}){}",
         r.name,
         r.basis,
         r.segments,
         r.vertices_per_s / 1e6,
         r.bytes_per_s / 1e9,
-        r.timing
+        r.timing,
+        tolerance_note(r)
     )
 }
 
@@ -226,9 +227,19 @@ pub fn bench_table(report: &matspline::bench::Report) -> String {
             100.0 * r.bytes_per_s / report.memory_write_bytes_per_s,
             r.timing
         ));
+        s.pop();
+        s.push_str(&tolerance_note(r));
+        s.push('\n');
     }
     s.pop();
     s
+}
+
+/// `, tolerance 0.01: 1 234 567 vertices` for adaptive rows.
+fn tolerance_note(r: &matspline::bench::Row) -> String {
+    r.tolerance
+        .map(|t| format!(", tolerance {t}: {} vertices", r.vertices))
+        .unwrap_or_default()
 }
 
 /// The memory this machine has free (`MemAvailable`), or 4 GiB where that cannot be read.
