@@ -140,18 +140,30 @@ fn bench_prints_designs_json() {
         assert!(rows.iter().any(|r| r["name"] == name), "no {name} row");
     }
     for r in rows {
-        for key in ["segments", "samples", "vertices_per_s", "bytes_per_s"] {
+        for key in ["segments", "vertices_per_s", "bytes_per_s"] {
             assert!(r[key].as_f64().is_some_and(|x| x > 0.0), "{key} in {r}");
         }
-        let (v, b) = (
-            r["vertices_per_s"].as_f64().unwrap(),
-            r["bytes_per_s"].as_f64().unwrap(),
-        );
+        // Uniform rows have their samples; adaptive rows their tolerance instead (samples 0).
+        let adaptive = r["tolerance"].as_f64().is_some_and(|t| t > 0.0);
         assert!(
-            (b / v - 32.0).abs() < 1e-6,
-            "a row must count 32 bytes a vertex: {r}"
+            adaptive || r["samples"].as_f64().is_some_and(|s| s > 0.0),
+            "samples in {r}"
         );
+        if r["name"].as_str().unwrap().starts_with("gpu") || r["name"] == "cpu-reference" {
+            let (v, b) = (
+                r["vertices_per_s"].as_f64().unwrap(),
+                r["bytes_per_s"].as_f64().unwrap(),
+            );
+            assert!(
+                (b / v - 32.0).abs() < 1e-6,
+                "our rows count 32 bytes a vertex: {r}"
+            );
+        }
     }
+    assert!(
+        rows.iter().any(|r| r["name"] == "gpu-adaptive"),
+        "no adaptive row"
+    );
 }
 
 /// `tessellate --tolerance` on the GPU and with `--cpu`: the same vertices in the same order (the
