@@ -83,6 +83,7 @@ pub fn picture(width: u32, height: u32) -> Picture {
         height,
         background: [1.0, 1.0, 1.0, 1.0],
         samples: 48,
+        tolerance: None,
         panels,
     }
 }

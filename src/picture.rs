@@ -72,8 +72,11 @@ pub struct Picture {
     pub height: u32,
     /// Straight RGBA.
     pub background: [f32; 4],
-    /// Samples per segment for every curve.
+    /// Samples per segment for every curve, unless `tolerance` is given.
     pub samples: u32,
+    /// Instead of `samples`: adaptive sampling that keeps every curve within this many pixels of
+    /// its polyline ([`crate::flatten`]), in every panel.
+    pub tolerance: Option<f32>,
     /// The panels.
     pub panels: Vec<Panel>,
 }
@@ -188,6 +191,9 @@ pub struct Layout {
     pub labels: Vec<Label>,
     /// Each panel's view.
     pub views: Vec<View>,
+    /// With [`Picture::tolerance`]: the tolerance in world units that keeps every panel within
+    /// its pixel tolerance (the pixel tolerance over the largest panel scale).
+    pub world_tolerance: Option<crate::flatten::Tolerance>,
 }
 
 const TITLE_SIZE: f32 = 18.0;
@@ -426,10 +432,25 @@ impl Picture {
                 });
             }
         }
+        l.world_tolerance = self.tolerance.map(|px| {
+            let scale = l
+                .views
+                .iter()
+                .map(|v| v.scale)
+                .fold(f64::MIN_POSITIVE, f64::max);
+            crate::flatten::Tolerance::Pixels {
+                pixels: px as f64,
+                pixels_per_unit: scale,
+            }
+        });
         let mut out_first = l.overlay.len() as u32;
         let mut first_vertex = 0u32;
         for (curve, style, view) in tessellated {
-            let count = (curve.segment_count()? as u32) * self.samples + 1;
+            // The GPU's adaptive counts are the CPU's, so each curve's vertex range is known here.
+            let count = match l.world_tolerance {
+                Some(t) => crate::flatten::counts(&curve, t)?.iter().sum::<u32>() + 1,
+                None => (curve.segment_count()? as u32) * self.samples + 1,
+            };
             l.prep.push(PrepCurve {
                 first_vertex,
                 count,
@@ -498,6 +519,7 @@ mod tests {
             height: 300,
             background: [1.0; 4],
             samples: 8,
+            tolerance: None,
             panels: vec![panel()],
         };
         let l = pic.layout().unwrap();

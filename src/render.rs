@@ -49,10 +49,26 @@ pub struct Renderer {
     format: wgpu::TextureFormat,
 }
 
+/// A picture's curves on the GPU.
+#[derive(Debug)]
+enum Tessellated {
+    Uniform(GpuBatch),
+    Adaptive(crate::adaptive::GpuAdaptive),
+}
+
+impl Tessellated {
+    fn vertices(&self) -> &wgpu::Buffer {
+        match self {
+            Tessellated::Uniform(b) => b.vertices(),
+            Tessellated::Adaptive(b) => b.vertices(),
+        }
+    }
+}
+
 /// A picture uploaded and ready to draw, any number of times.
 #[derive(Debug)]
 pub struct Prepared {
-    batch: Option<GpuBatch>,
+    tessellated: Option<Tessellated>,
     prep_group: Option<wgpu::BindGroup>,
     prep_curves: u32,
     line_group: wgpu::BindGroup,
@@ -153,11 +169,23 @@ impl Renderer {
         let layout = picture.layout().map_err(|source| {
             GpuError::Batch(crate::batch::BatchError::Curve { index: 0, source })
         })?;
-        let batch = Batch::uniform(&layout.curves, picture.samples)?;
-        let gpu_batch = if layout.curves.is_empty() {
-            None
-        } else {
-            Some(self.tessellator.upload(device, &batch)?)
+        let vertex_count: u64 = layout.prep.iter().map(|p| p.count as u64).sum();
+        let tessellated = match (layout.curves.is_empty(), layout.world_tolerance) {
+            (true, _) => None,
+            (false, None) => {
+                let batch = Batch::uniform(&layout.curves, picture.samples)?;
+                Some(Tessellated::Uniform(
+                    self.tessellator.upload(device, &batch)?,
+                ))
+            }
+            (false, Some(t)) => {
+                // A picture's knots do not move: tessellate adaptively once, now.
+                let mut batch = self
+                    .tessellator
+                    .upload_adaptive(device, &layout.curves, t)?;
+                self.tessellator.run_adaptive(device, queue, &mut batch)?;
+                Some(Tessellated::Adaptive(batch))
+            }
         };
         let atlas = text::rasterise(&layout.labels);
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -169,7 +197,7 @@ impl Renderer {
             })
         };
         // The line buffer: the CPU's overlays first, then room for every tessellated vertex.
-        let line_count = layout.overlay.len() as u64 + batch.vertex_count();
+        let line_count = layout.overlay.len() as u64 + vertex_count;
         let line_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("matspline line vertices"),
             size: (line_count.max(1) * size_of::<LineVertex>() as u64).max(64),
@@ -195,7 +223,7 @@ impl Renderer {
             bytemuck::cast_slice(&layout.prep),
             wgpu::BufferUsages::empty(),
         );
-        let prep_group = gpu_batch.as_ref().map(|b| {
+        let prep_group = tessellated.as_ref().map(|b| {
             device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("matspline prep"),
                 layout: &self.prep.get_bind_group_layout(0),
@@ -289,7 +317,7 @@ impl Renderer {
         }
         let [r, g, b, a] = picture.background.map(f64::from);
         Ok(Prepared {
-            batch: gpu_batch,
+            tessellated,
             prep_group,
             prep_curves: layout.prep.len() as u32,
             line_group,
@@ -319,9 +347,12 @@ impl Renderer {
         prepared: &Prepared,
         target: &wgpu::TextureView,
     ) {
-        if let (Some(batch), Some(group)) = (&prepared.batch, &prepared.prep_group) {
-            // The curves' vertices, then their pixel positions and arc lengths.
-            self.tessellator.encode(encoder, batch);
+        if let (Some(t), Some(group)) = (&prepared.tessellated, &prepared.prep_group) {
+            // The curves' vertices (adaptive ones were written by `prepare`), then their pixel
+            // positions and arc lengths.
+            if let Tessellated::Uniform(batch) = t {
+                self.tessellator.encode(encoder, batch);
+            }
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("matspline line prep"),
                 timestamp_writes: None,

@@ -5,6 +5,7 @@
 //!   "width": 900, "height": 600,          // pixels; defaults 800 × 600
 //!   "background": "#ffffff",              // "#rrggbb", "#rrggbbaa" or [r, g, b(, a)] in 0..1
 //!   "samples": 32,                        // samples per segment; default 32
+//!   "tolerance": 0.25,                    // or: adaptive sampling within this many pixels
 //!   "basis": "catmull-rom",               // default basis of curves that name none
 //!   "ends": "open",                       // default end mode
 //!   "columns": 2,                         // panels per row; default ⌈√panels⌉
@@ -360,6 +361,22 @@ pub fn parse(text: &str, dir: &Path) -> Result<Picture, Problem> {
     let width = size(top, "width", "", 800, (16, 16384))?;
     let height = size(top, "height", "", 600, (16, 16384))?;
     let samples = size(top, "samples", "", 32, (1, 4096))?;
+    let tolerance = match number(top, "tolerance", "")? {
+        None => None,
+        Some(t) if t > 0.0 && t <= 100.0 => Some(t as f32),
+        Some(t) => {
+            return Err(field(
+                "tolerance",
+                format!("{t} is not a tolerance from 0 to 100 pixels"),
+            ));
+        }
+    };
+    if tolerance.is_some() && top.contains_key("samples") {
+        return Err(field(
+            "tolerance",
+            "give `samples` or `tolerance`, not both",
+        ));
+    }
     let background = match top.get("background") {
         Some(v) => colour(v, "background")?,
         None => [1.0; 4],
@@ -423,6 +440,7 @@ pub fn parse(text: &str, dir: &Path) -> Result<Picture, Problem> {
         height,
         background,
         samples,
+        tolerance,
         panels,
     })
 }
@@ -517,6 +535,18 @@ mod tests {
                 "curves[0].knot_file",
             ),
             (r#"{"panels": []}"#.to_string(), "panels"),
+            (
+                format!(
+                    r#"{{"basis": "bspline", "tolerance": 0, "curves": [{{"knots": {curve}}}]}}"#
+                ),
+                "tolerance",
+            ),
+            (
+                format!(
+                    r#"{{"basis": "bspline", "tolerance": 0.5, "samples": 8, "curves": [{{"knots": {curve}}}]}}"#
+                ),
+                "tolerance",
+            ),
             (r#"[1, 2]"#.to_string(), "the top level"),
         ];
         for (text, want) in cases {

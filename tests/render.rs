@@ -161,6 +161,7 @@ fn one_curve_picture(basis: Basis, width: f32) -> Picture {
         height: 320,
         background: [1.0; 4],
         samples: 24,
+        tolerance: None,
         panels: vec![Panel {
             rect: [0.0, 0.0, 480.0, 320.0],
             title: None,
@@ -317,4 +318,15 @@ fn bad_scene_files_exit_2_naming_the_field() {
         .output()
         .unwrap();
     assert_eq!(missing.status.code(), Some(2));
+}
+
+/// Figure 1 tessellated adaptively to a tenth of a pixel looks like the uniformly sampled golden
+/// image: the tolerance, in pixels through each panel's view, is tight enough to be invisible.
+#[test]
+fn adaptive_figure1_matches_the_uniform_golden_image() {
+    let mut picture = matspline::figure1::picture(600, 450);
+    picture.tolerance = Some(0.1);
+    if let Some(img) = render(&picture) {
+        golden("figure1-600x450", &img);
+    }
 }

@@ -35,6 +35,9 @@ enum Command {
         /// Height in pixels.
         #[arg(long, default_value_t = 900, value_parser = parse_pixels)]
         height: u32,
+        /// Adaptive sampling within this many pixels, instead of 48 samples per segment.
+        #[arg(long, value_name = "PIXELS", value_parser = parse_tolerance)]
+        tolerance: Option<f64>,
     },
     /// Render a scene file (curves, styles, panels: see README) to PNG.
     Render {
@@ -197,13 +200,15 @@ fn main() -> ExitCode {
         output: PathBuf::from("figure1.png"),
         width: 1200,
         height: 900,
+        tolerance: None,
     });
     let result = match command {
         Command::Figure1 {
             output,
             width,
             height,
-        } => figure1(&output, width, height),
+            tolerance,
+        } => figure1(&output, width, height, tolerance),
         Command::Render { scene, output } => render(&scene, output),
         Command::Bench { json, quick } => bench(json, quick),
         Command::Matrix { spec, as_m, json } => matrix(&spec, as_m, json),
@@ -438,8 +443,9 @@ fn gpu_failure(e: GpuError) -> Failure {
     }
 }
 
-fn figure1(path: &Path, width: u32, height: u32) -> Outcome {
-    let picture = matspline::figure1::picture(width, height);
+fn figure1(path: &Path, width: u32, height: u32, tolerance: Option<f64>) -> Outcome {
+    let mut picture = matspline::figure1::picture(width, height);
+    picture.tolerance = tolerance.map(|t| t as f32);
     save_png(&picture, path)?;
     println!(
         "wrote {} ({width}×{height}): Duff's Figure 1",
