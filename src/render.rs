@@ -53,7 +53,7 @@ pub struct Renderer {
 #[derive(Debug)]
 enum Tessellated {
     Uniform(GpuBatch),
-    Adaptive(crate::adaptive::GpuAdaptive),
+    Adaptive(Box<crate::adaptive::GpuAdaptive>),
 }
 
 impl Tessellated {
@@ -184,7 +184,7 @@ impl Renderer {
                     .tessellator
                     .upload_adaptive(device, &layout.curves, t)?;
                 self.tessellator.run_adaptive(device, queue, &mut batch)?;
-                Some(Tessellated::Adaptive(batch))
+                Some(Tessellated::Adaptive(Box::new(batch)))
             }
         };
         let atlas = text::rasterise(&layout.labels);
