@@ -52,7 +52,7 @@ pub struct Renderer {
 /// A picture's curves on the GPU.
 #[derive(Debug)]
 enum Tessellated {
-    Uniform(GpuBatch),
+    Uniform(Box<GpuBatch>),
     Adaptive(Box<crate::adaptive::GpuAdaptive>),
 }
 
