@@ -174,9 +174,8 @@ impl Renderer {
             (true, _) => None,
             (false, None) => {
                 let batch = Batch::uniform(&layout.curves, picture.samples)?;
-                Some(Tessellated::Uniform(
-                    self.tessellator.upload(device, &batch)?,
-                ))
+                let resident = self.tessellator.upload(device, &batch)?;
+                Some(Tessellated::Uniform(Box::new(resident)))
             }
             (false, Some(t)) => {
                 // A picture's knots do not move: tessellate adaptively once, now.
