@@ -46,6 +46,22 @@ fn sample(out: &mut Vec<Vertex>, n: usize, mut f: impl FnMut(usize, f32) -> ([f3
     }
 }
 
+/// The Béziers as lyon's `f32` segments (2D).
+fn lyon_segments(beziers: &[[glam::DVec4; 4]]) -> Vec<lyon_geom::CubicBezierSegment<f32>> {
+    beziers
+        .iter()
+        .map(|b| {
+            let p = |k: usize| lyon_geom::point(b[k].x as f32, b[k].y as f32);
+            lyon_geom::CubicBezierSegment {
+                from: p(0),
+                ctrl1: p(1),
+                ctrl2: p(2),
+                to: p(3),
+            }
+        })
+        .collect()
+}
+
 /// The rows of every peer for `basis` at `n` segments.
 pub fn rows(
     gpu: &Headless,
@@ -78,18 +94,7 @@ pub fn rows(
         segments,
         "bevy makes the same segments"
     );
-    let lyon: Vec<lyon_geom::CubicBezierSegment<f32>> = beziers
-        .iter()
-        .map(|b| {
-            let p = |k: usize| lyon_geom::point(b[k].x as f32, b[k].y as f32);
-            lyon_geom::CubicBezierSegment {
-                from: p(0),
-                ctrl1: p(1),
-                ctrl2: p(2),
-                to: p(3),
-            }
-        })
-        .collect();
+    let lyon = lyon_segments(&beziers);
     let kurbo: Vec<kurbo::CubicBez> = beziers
         .iter()
         .map(|b| {
@@ -205,18 +210,7 @@ pub fn flatten_rows(
     use crate::bench::adaptive_row;
     let beziers = curve_to_beziers(curve).expect("the workload is valid");
     let n = beziers.len() as u64;
-    let lyon: Vec<lyon_geom::CubicBezierSegment<f32>> = beziers
-        .iter()
-        .map(|b| {
-            let p = |k: usize| lyon_geom::point(b[k].x as f32, b[k].y as f32);
-            lyon_geom::CubicBezierSegment {
-                from: p(0),
-                ctrl1: p(1),
-                ctrl2: p(2),
-                to: p(3),
-            }
-        })
-        .collect();
+    let lyon = lyon_segments(&beziers);
     let mut path = kurbo::BezPath::new();
     for (k, b) in beziers.iter().enumerate() {
         let p = |i: usize| kurbo::Point::new(b[i].x, b[i].y);

@@ -1,37 +1,12 @@
 //! Adaptive tessellation on the CPU: the polyline stays within the tolerance, the counts never exceed
 //! the closed-form bound, and they compare with lyon's flattening of the same curves.
 
+mod common;
+
 use glam::DVec4;
 use matspline::flatten::{self, MAX_SAMPLES, Tolerance};
-use matspline::{Basis, Curve, Ends, MSplineParams, reference};
+use matspline::{Basis, Curve, Ends, reference};
 use proptest::prelude::*;
-
-/// Every family of the memo with parameters drawn from `p`.
-fn family(which: usize, p: &[f64]) -> Basis {
-    match which % 15 {
-        0 => Basis::bspline(),
-        1 => Basis::beta(0.2 + 2.8 * p[0], 10.0 * p[1]).unwrap(),
-        2 => Basis::beta_gamma(-0.9 + 0.8 * p[0], 0.1 + 0.9 * p[1]).unwrap(),
-        3 => Basis::tense_bspline(p[0]),
-        4 => Basis::cardinal(p[0]),
-        5 => Basis::catmull_rom(),
-        6 => Basis::ease(),
-        7 => Basis::skew_left(),
-        8 => Basis::skew_right(),
-        9 => Basis::left(),
-        10 => Basis::right(),
-        11 => Basis::tspline(p[0], p[1]),
-        12 => Basis::dspline(p[0], p[1]),
-        13 => Basis::mspline(MSplineParams {
-            i: p[0],
-            s: p[1],
-            g: 0.1 + 0.8 * p[2],
-            t: 4.0 * p[3],
-            d: p[4],
-        }),
-        _ => Basis::bezier(),
-    }
-}
 
 fn curve_strategy() -> impl Strategy<Value = Curve> {
     (
@@ -42,7 +17,7 @@ fn curve_strategy() -> impl Strategy<Value = Curve> {
         prop::collection::vec(-10.0f64..10.0, 3 * 30),
     )
         .prop_map(|(which, p, ends, m, xs)| {
-            let basis = family(which, &p);
+            let basis = common::family(which, &p);
             let ends = [Ends::Open, Ends::Pinned, Ends::Closed][ends];
             let m = match (basis.step(), ends) {
                 (1, _) => m,

@@ -6,7 +6,7 @@
 mod common;
 
 use glam::{DVec4, Vec4};
-use matspline::{Basis, Batch, Curve, Ends, MSplineParams, Vertex, reference};
+use matspline::{Basis, Batch, Curve, Ends, Vertex, reference};
 use proptest::prelude::*;
 
 /// Tessellates on the GPU after poisoning the output with NaN.
@@ -54,34 +54,6 @@ fn check(curves: &[Curve], samples: u32, tess: Option<&matspline::Tessellator>) 
     }
 }
 
-/// Every family of the memo with parameters drawn from `p` (eight numbers in [0, 1]).
-fn family(which: usize, p: &[f64]) -> Basis {
-    match which % 16 {
-        0 => Basis::bspline(),
-        1 => Basis::beta(0.2 + 2.8 * p[0], 10.0 * p[1]).unwrap(),
-        2 => Basis::beta_gamma(-0.9 + 0.8 * p[0], 0.1 + 0.9 * p[1]).unwrap(),
-        3 => Basis::tense_bspline(p[0]),
-        4 => Basis::cardinal(p[0]),
-        5 => Basis::catmull_rom(),
-        6 => Basis::ease(),
-        7 => Basis::skew_left(),
-        8 => Basis::skew_right(),
-        9 => Basis::left(),
-        10 => Basis::right(),
-        11 => Basis::tspline(p[0], p[1]),
-        12 => Basis::dspline(p[0], p[1]),
-        13 => Basis::mspline(MSplineParams {
-            i: p[0],
-            s: p[1],
-            g: 0.1 + 0.8 * p[2],
-            t: 4.0 * p[3],
-            d: p[4],
-        }),
-        14 => Basis::bezier(),
-        _ => Basis::cardinal_one(),
-    }
-}
-
 /// A valid knot count near `m` for the basis and ends.
 fn valid_count(m: usize, basis: &Basis, ends: Ends) -> usize {
     let step = basis.step();
@@ -103,7 +75,7 @@ fn curve_strategy() -> impl Strategy<Value = Curve> {
         0usize..4,
     )
         .prop_map(|(which, p, ends, m, three_d, xs, repeat)| {
-            let basis = family(which, &p);
+            let basis = common::family(which, &p);
             let ends = [Ends::Open, Ends::Pinned, Ends::Closed][ends];
             let m = valid_count(m, &basis, ends);
             let mut knots: Vec<DVec4> = (0..m)
@@ -138,7 +110,7 @@ fn long_curves_of_every_family() {
     let p = [0.3, 0.6, 0.2, 0.8, 0.4, 0.5, 0.5, 0.5];
     let curves: Vec<Curve> = (0..16)
         .flat_map(|f| {
-            let basis = family(f, &p);
+            let basis = common::family(f, &p);
             [Ends::Open, Ends::Pinned, Ends::Closed].map(|ends| {
                 let m = valid_count(1000, &basis, ends);
                 let knots = (0..m)
@@ -159,7 +131,7 @@ fn ten_thousand_mixed_curves_in_one_batch() {
     let p = [0.7, 0.2, 0.5, 0.5, 0.9, 0.1, 0.5, 0.5];
     let curves: Vec<Curve> = (0..10_000)
         .map(|n| {
-            let basis = family(n, &p);
+            let basis = common::family(n, &p);
             let ends = [Ends::Open, Ends::Pinned, Ends::Closed][n % 3];
             let m = valid_count(4 + n % 29, &basis, ends);
             let knots = (0..m)
@@ -196,7 +168,7 @@ fn batches_split_across_many_small_windows_match() {
     let p = [0.5; 8];
     let curves: Vec<Curve> = (0..300)
         .map(|n| {
-            let basis = family(n, &p);
+            let basis = common::family(n, &p);
             let m = valid_count(4 + n % 40, &basis, Ends::Open);
             let knots = (0..m)
                 .map(|k| DVec4::new(k as f64, ((n + k) % 5) as f64, 0.0, 1.0))

@@ -5,37 +5,11 @@ mod common;
 
 use glam::{DVec4, Vec4};
 use matspline::flatten::{self, Tolerance};
-use matspline::{Basis, Curve, Ends, MSplineParams, reference};
+use matspline::{Basis, Curve, Ends, reference};
 use proptest::prelude::*;
 
-fn family(which: usize, p: &[f64]) -> Basis {
-    match which % 15 {
-        0 => Basis::bspline(),
-        1 => Basis::beta(0.2 + 2.8 * p[0], 10.0 * p[1]).unwrap(),
-        2 => Basis::beta_gamma(-0.9 + 0.8 * p[0], 0.1 + 0.9 * p[1]).unwrap(),
-        3 => Basis::tense_bspline(p[0]),
-        4 => Basis::cardinal(p[0]),
-        5 => Basis::catmull_rom(),
-        6 => Basis::ease(),
-        7 => Basis::skew_left(),
-        8 => Basis::skew_right(),
-        9 => Basis::left(),
-        10 => Basis::right(),
-        11 => Basis::tspline(p[0], p[1]),
-        12 => Basis::dspline(p[0], p[1]),
-        13 => Basis::mspline(MSplineParams {
-            i: p[0],
-            s: p[1],
-            g: 0.1 + 0.8 * p[2],
-            t: 4.0 * p[3],
-            d: p[4],
-        }),
-        _ => Basis::bezier(),
-    }
-}
-
 fn curve(which: usize, p: &[f64], ends: usize, m: usize, xs: &[f64]) -> Curve {
-    let basis = family(which, p);
+    let basis = common::family(which, p);
     let ends = [Ends::Open, Ends::Pinned, Ends::Closed][ends % 3];
     let m = match (basis.step(), ends) {
         (1, _) => m,
