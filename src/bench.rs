@@ -14,7 +14,7 @@
 //! - `gpu-store-ceiling`: `shaders/store_ceiling.wgsl`, the same dispatch shape and bytes with no
 //!   loads and no arithmetic: what the adapter can store at all.
 //! - `cpu-reference`: our `f64` reference evaluator writing the same records, one thread.
-//! - with the `peers` feature, the peers ([`crate::bench_peers`]), in host memory and `+upload`.
+//! - with the `peers` feature, the peers (`bench_peers`), in host memory and `+upload`.
 //!
 //! `memory_write_bytes_per_s` is a two-thread fill of a 512 MiB host buffer, the machine's limit
 //! for writing memory at all, measured in the same run.
