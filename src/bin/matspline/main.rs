@@ -4,10 +4,14 @@ mod output;
 
 use clap::{Parser, Subcommand};
 use matspline::analysis::{self, Analysis};
+use matspline::hair_render::{HairRenderer, HairScene};
 use matspline::knot_file;
 use matspline::render::Renderer;
+use matspline::ribbons::RibbonError;
 use matspline::tessellator::GpuError;
-use matspline::{Basis, Batch, Curve, Ends, Tessellator, Vertex, bezier, headless, reference};
+use matspline::{
+    Basis, Batch, Curve, Ends, Tessellator, Vertex, bezier, hair, headless, reference,
+};
 use output::Format;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -43,6 +47,38 @@ enum Command {
         /// The PNG to write (default: the scene's name with `.png`, in the current folder).
         #[arg(short, long)]
         output: Option<PathBuf>,
+    },
+    /// Render hair to PNG: a procedural groom (or a strand file) tessellated on the GPU into
+    /// ribbons, drawn in perspective with depth and Kajiya–Kay highlights.
+    Hair {
+        /// The PNG to write.
+        #[arg(short, long, default_value = "hair.png")]
+        output: PathBuf,
+        /// How many strands the procedural groom grows.
+        #[arg(long, default_value_t = DEFAULT_STRANDS, value_parser = parse_strands, conflicts_with = "strands_file")]
+        strands: usize,
+        /// The procedural groom's seed: the same seed gives the same picture.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Draw the strands of this file instead: a JSON or CSV knot file, or the USD-like layout
+        /// `{"curveVertexCounts", "points", "widths"}` (see README).
+        #[arg(long)]
+        strands_file: Option<PathBuf>,
+        /// The basis of strands that name none.
+        #[arg(long, default_value = "catmull-rom")]
+        basis: String,
+        /// The end mode of strands that name none.
+        #[arg(long, default_value = "pinned", value_parser = parse_ends)]
+        ends: Ends,
+        /// Samples per segment.
+        #[arg(long, default_value_t = 4, value_parser = parse_hair_samples)]
+        samples: u32,
+        /// Width in pixels.
+        #[arg(long, default_value_t = 1200, value_parser = parse_pixels)]
+        width: u32,
+        /// Height in pixels.
+        #[arg(long, default_value_t = 900, value_parser = parse_pixels)]
+        height: u32,
     },
     /// Run the throughput benchmark and print its table (see BENCHMARKS.md).
     Bench {
@@ -120,6 +156,23 @@ fn parse_pixels(s: &str) -> Result<u32, String> {
     }
 }
 
+/// `matspline hair`'s strands by default: the most that render in under 30 s on lavapipe here (README).
+const DEFAULT_STRANDS: usize = 100_000;
+
+fn parse_strands(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n) if (1..=10_000_000).contains(&n) => Ok(n),
+        _ => Err(format!("`{s}` is not a strand count from 1 to 10 000 000")),
+    }
+}
+
+fn parse_hair_samples(s: &str) -> Result<u32, String> {
+    match s.parse::<u32>() {
+        Ok(n) if (1..=64).contains(&n) => Ok(n),
+        _ => Err(format!("`{s}` is not a sample count from 1 to 64")),
+    }
+}
+
 fn parse_samples(s: &str) -> Result<u64, String> {
     match s.parse::<u64>() {
         Ok(0) => Err("samples per segment must be at least 1".into()),
@@ -194,6 +247,27 @@ fn main() -> ExitCode {
             height,
         } => figure1(&output, width, height),
         Command::Render { scene, output } => render(&scene, output),
+        Command::Hair {
+            output,
+            strands,
+            seed,
+            strands_file,
+            basis,
+            ends,
+            samples,
+            width,
+            height,
+        } => hair(HairArgs {
+            output,
+            strands,
+            seed,
+            strands_file,
+            basis,
+            ends,
+            samples,
+            width,
+            height,
+        }),
         Command::Bench { json, quick } => bench(json, quick),
         Command::Matrix { spec, as_m, json } => matrix(&spec, as_m, json),
         Command::Analyze { spec, json } => analyze(&spec, json),
@@ -369,6 +443,120 @@ fn figure1(path: &Path, width: u32, height: u32) -> Outcome {
         path.display()
     );
     Ok(())
+}
+
+/// `matspline hair`'s arguments.
+struct HairArgs {
+    output: PathBuf,
+    strands: usize,
+    seed: u64,
+    strands_file: Option<PathBuf>,
+    basis: String,
+    ends: Ends,
+    samples: u32,
+    width: u32,
+    height: u32,
+}
+
+/// Bytes a tessellated strand vertex costs on the way to the picture: its 32-byte record, two
+/// 48-byte ribbon vertices and two 4-byte indices.
+const HAIR_BYTES_PER_VERTEX: u128 = 32 + 2 * 48 + 2 * 4;
+
+fn hair(a: HairArgs) -> Outcome {
+    let started = std::time::Instant::now();
+    let b = basis(&a.basis)?;
+    let budget = output::memory_available() as u128;
+    let (groom, what) = match &a.strands_file {
+        Some(path) => {
+            let file = hair::load(path).map_err(bad)?;
+            let groom = file.into_groom(b, a.ends).map_err(|problem| {
+                bad(knot_file::KnotFileError {
+                    path: path.display().to_string(),
+                    problem,
+                })
+            })?;
+            let what = format!("{} strands from {}", groom.strands.len(), path.display());
+            (groom, what)
+        }
+        None => {
+            let options = hair::GroomOptions {
+                strands: a.strands,
+                seed: a.seed,
+                basis: b,
+                ends: a.ends,
+                ..Default::default()
+            };
+            // Refuse before growing anything a groom whose picture could not fit in memory.
+            let per_strand = (options.knots as u128 + 2) * a.samples as u128 + 1;
+            let bytes = a.strands as u128
+                * (per_strand * HAIR_BYTES_PER_VERTEX + options.knots as u128 * 96);
+            if bytes > budget {
+                return Err(bad(format!(
+                    "--strands {} needs about {} of memory, more than the {} available",
+                    a.strands,
+                    output::human_bytes(bytes),
+                    output::human_bytes(budget)
+                )));
+            }
+            let groom = hair::procedural(&options);
+            (groom, format!("{} strands, seed {}", a.strands, a.seed))
+        }
+    };
+    let mut vertices: u128 = 0;
+    for c in &groom.strands {
+        vertices += c.segment_count().map_err(bad)? as u128 * a.samples as u128 + 1;
+    }
+    let bytes = vertices * HAIR_BYTES_PER_VERTEX;
+    if bytes > budget {
+        return Err(bad(format!(
+            "{vertices} vertices at --samples {} need {} of memory, more than the {} available",
+            a.samples,
+            output::human_bytes(bytes),
+            output::human_bytes(budget)
+        )));
+    }
+    let gpu = headless::device().map_err(gpu_failure)?;
+    let limits = gpu.device.limits();
+    let ribbon_bytes = vertices * 2 * matspline::ribbons::RibbonVertex::SIZE as u128;
+    if ribbon_bytes > limits.max_buffer_size as u128 {
+        return Err(bad(format!(
+            "{vertices} vertices make {} of ribbons, more than this GPU's largest buffer ({}); use fewer strands or samples",
+            output::human_bytes(ribbon_bytes),
+            output::human_bytes(limits.max_buffer_size as u128)
+        )));
+    }
+    let max = limits.max_texture_dimension_2d;
+    if a.width > max || a.height > max {
+        return Err(bad(format!(
+            "{}×{} pixels is larger than this GPU's largest texture, {max}×{max}",
+            a.width, a.height
+        )));
+    }
+    let renderer =
+        HairRenderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm).map_err(ribbon_failure)?;
+    let scene = HairScene::framing(&groom, a.width, a.height, a.samples);
+    let image = renderer
+        .render_image(&gpu.device, &gpu.queue, &groom, &scene)
+        .map_err(ribbon_failure)?;
+    image
+        .save_with_format(&a.output, image::ImageFormat::Png)
+        .map_err(|e| Failure::Other(format!("cannot write {}: {e}", a.output.display())))?;
+    println!(
+        "wrote {} ({}×{}): {what}, {vertices} vertices, in {:.1} s",
+        a.output.display(),
+        a.width,
+        a.height,
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// Ribbon errors: sizes are bad input, the GPU's own failures are [`gpu_failure`]'s.
+fn ribbon_failure(e: RibbonError) -> Failure {
+    match e {
+        RibbonError::Gpu(e) => gpu_failure(e),
+        other => bad(other),
+    }
 }
 
 fn bench(json: bool, quick: bool) -> Outcome {

@@ -1,0 +1,193 @@
+// The perspective hair renderer: a backdrop (background and head), then the ribbons, in one 4×
+// multisampled pass with a depth buffer.
+//
+// `vs_backdrop`/`fs_backdrop` draw one full-screen triangle, shaded per sample: a vertical
+// gradient, and the head, a sphere ray-traced where the view ray meets it, writing its depth so
+// that the hair behind it is hidden and the hair in front of it is not.
+//
+// `vs_hair`/`fs_hair` draw the ribbons of src/ribbons.rs (their vertex buffer and strip indices).
+// Hair is far thinner than a pixel, and a ribbon that thin would break into dots under the samples.
+// The vertex shader widens every ribbon to at least `light.w` pixels about its centre and passes
+// coverage = true width / drawn width, which the fragment shader multiplies into alpha: the standard
+// trick, so a thin strand stays continuous and is as faint as it is thin. The host draws strands
+// back to front, so blending composes them in order; the depth buffer still hides what the head
+// covers.
+//
+// Shading is Kajiya–Kay, from the tangent alone: diffuse sin(T, L), and two specular lobes
+// sin(T', H)^p = sqrt(1 − (T'·H)²)^p about tangents T' shifted along the ribbon's normal
+// (Scheuermann's two highlights: a bright one of the light's colour and a broader one tinted by
+// the hair). The colour runs from the root to the tip by u; strands vary a little each; the head
+// shadows the light; roots and strands near the scalp are darker, as the hair around them hides
+// them from the light.
+
+// Twin of `Frame` in src/hair_render.rs.
+struct Frame {
+    view_proj: mat4x4<f32>,
+    inv_view_proj: mat4x4<f32>,
+    eye: vec4<f32>,         // xyz: the eye; w: the world size of a pixel at view depth 1
+    light: vec4<f32>,       // xyz: unit direction towards the light; w: narrowest ribbon drawn, pixels
+    root: vec4<f32>,        // rgb: the colour at the root; a: the primary highlight's strength
+    tip: vec4<f32>,         // rgb: the colour at the tip; a: the secondary highlight's strength
+    sky_top: vec4<f32>,     // rgb: the background at the top
+    sky_bottom: vec4<f32>,  // rgb: the background at the bottom
+    head: vec4<f32>,        // xyz: the head's centre; w: its radius, 0 for none
+    skin: vec4<f32>,        // rgb: the head's colour
+    viewport: vec4<f32>,    // xy: the target's size in pixels
+}
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+
+// ---------------------------------------------------------------------------------------------
+// The backdrop
+// ---------------------------------------------------------------------------------------------
+
+@vertex
+fn vs_backdrop(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    // One triangle that covers the viewport.
+    let x = f32(i32(i & 1u) * 4 - 1);
+    let y = f32(i32(i >> 1u) * 4 - 1);
+    return vec4<f32>(x, y, 1.0, 1.0);
+}
+
+struct BackdropOut {
+    @location(0) colour: vec4<f32>,
+    @builtin(frag_depth) depth: f32,
+}
+
+@fragment
+fn fs_backdrop(@builtin(position) pos: vec4<f32>, @builtin(sample_index) sample: u32) -> BackdropOut {
+    // `sample_index` makes this run once per sample, at the sample's position: the head's
+    // silhouette is antialiased by the multisampling like any triangle's edge.
+    let p = pos.xy + vec2<f32>(0.0 * f32(sample));
+    let ndc = vec2<f32>(p.x / frame.viewport.x * 2.0 - 1.0, 1.0 - p.y / frame.viewport.y * 2.0);
+    let far = frame.inv_view_proj * vec4<f32>(ndc, 1.0, 1.0);
+    let dir = normalize(far.xyz / far.w - frame.eye.xyz);
+    var out: BackdropOut;
+    let g = p.y / frame.viewport.y;
+    out.colour = vec4<f32>(mix(frame.sky_top.rgb, frame.sky_bottom.rgb, g), 1.0);
+    out.depth = 1.0;
+    let r = frame.head.w;
+    if (r > 0.0) {
+        let oc = frame.eye.xyz - frame.head.xyz;
+        let b = dot(oc, dir);
+        let disc = b * b - (dot(oc, oc) - r * r);
+        if (disc > 0.0) {
+            let t = -b - sqrt(disc);
+            if (t > 0.0) {
+                let hit = frame.eye.xyz + t * dir;
+                let n = normalize(hit - frame.head.xyz);
+                let lit = max(dot(n, frame.light.xyz), 0.0);
+                let rim = pow(1.0 - max(dot(n, -dir), 0.0), 3.0);
+                let c = frame.skin.rgb * (0.25 + 0.75 * lit) + 0.08 * rim;
+                out.colour = vec4<f32>(c, 1.0);
+                let clip = frame.view_proj * vec4<f32>(hit, 1.0);
+                out.depth = clip.z / clip.w;
+            }
+        }
+    }
+    return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The hair
+// ---------------------------------------------------------------------------------------------
+
+// The attributes of `RibbonVertex` in src/ribbons.rs (its `LAYOUT`).
+struct RibbonIn {
+    @location(0) position: vec4<f32>,  // the edge; w = u
+    @location(1) tangent: vec4<f32>,   // the unit tangent; w = the signed half width
+    @location(2) side: vec3<f32>,
+    @location(3) strand: u32,
+}
+
+struct HairOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) tangent: vec3<f32>,
+    @location(2) u: f32,
+    @location(3) coverage: f32,
+    @location(4) @interpolate(flat) strand: u32,
+}
+
+@vertex
+fn vs_hair(in: RibbonIn, @builtin(vertex_index) index: u32) -> HairOut {
+    // Which edge this is comes from the record's parity, not the sign of its half width, which is
+    // lost where the width is 0.
+    let edge = select(-1.0, 1.0, (index & 1u) == 1u);
+    let half = abs(in.tangent.w);
+    let centre = in.position.xyz - in.tangent.w * in.side;
+    let c = frame.view_proj * vec4<f32>(centre, 1.0);
+    let pixel = frame.eye.w * max(c.w, 1e-6);
+    let drawn = max(half, 0.5 * frame.light.w * pixel);
+    let p = centre + edge * drawn * in.side;
+    var out: HairOut;
+    out.clip = frame.view_proj * vec4<f32>(p, 1.0);
+    out.world = p;
+    out.tangent = in.tangent.xyz;
+    out.u = in.position.w;
+    out.coverage = select(1.0, half / drawn, drawn > 0.0);
+    out.strand = in.strand;
+    return out;
+}
+
+// Three numbers in [0, 1) from a strand's index (PCG's output permutation).
+fn hash3(n: u32) -> vec3<f32> {
+    var s = n * 747796405u + 2891336453u;
+    var out: vec3<f32>;
+    for (var i = 0u; i < 3u; i++) {
+        let w = ((s >> ((s >> 28u) + 4u)) ^ s) * 277803737u;
+        out[i] = f32((w >> 22u) ^ w) / 4294967296.0;
+        s = s * 747796405u + 2891336453u;
+    }
+    return out;
+}
+
+// sin of the angle between unit vectors a and b.
+fn sin_between(a: vec3<f32>, b: vec3<f32>) -> f32 {
+    let c = dot(a, b);
+    return sqrt(max(1.0 - c * c, 0.0));
+}
+
+// How much of the light reaches p past the head: 1 in the open, falling softly to 0.2 in its shadow.
+fn head_shadow(p: vec3<f32>) -> f32 {
+    let r = frame.head.w;
+    if (r <= 0.0) {
+        return 1.0;
+    }
+    let oc = p - frame.head.xyz;
+    let b = dot(oc, frame.light.xyz);
+    if (b >= 0.0) {
+        return 1.0;  // the head is behind p, seen from the light
+    }
+    let closest = sqrt(max(dot(oc, oc) - b * b, 0.0));
+    return mix(0.2, 1.0, smoothstep(0.85 * r, 1.1 * r, closest));
+}
+
+@fragment
+fn fs_hair(in: HairOut) -> @location(0) vec4<f32> {
+    let t = normalize(in.tangent);
+    let v = normalize(frame.eye.xyz - in.world);
+    let l = frame.light.xyz;
+    // The ribbon's normal: the view made perpendicular to the tangent.
+    let n = normalize(v - t * dot(t, v) + vec3<f32>(0.0, 1e-7, 0.0));
+    let rnd = hash3(in.strand);
+    var base = mix(frame.root.rgb, frame.tip.rgb, smoothstep(0.0, 1.0, in.u));
+    base *= 0.7 + 0.6 * rnd.x;
+    let diffuse = sin_between(t, l);
+    let h = normalize(l + v);
+    // Highlights about tangents tilted towards the root and the tip, jittered per strand.
+    let t1 = normalize(t + n * (0.12 + 0.2 * (rnd.y - 0.5)));
+    let t2 = normalize(t - n * (0.25 + 0.2 * (rnd.z - 0.5)));
+    let primary = pow(sin_between(t1, h), 120.0) * frame.root.a;
+    let secondary = pow(sin_between(t2, h), 24.0) * frame.tip.a;
+    var occlusion = mix(0.3, 1.0, smoothstep(0.0, 0.5, in.u));
+    if (frame.head.w > 0.0) {
+        let above = length(in.world - frame.head.xyz) / frame.head.w - 1.0;
+        occlusion *= mix(0.45, 1.0, smoothstep(0.0, 0.12, above));
+    }
+    let light = head_shadow(in.world);
+    let colour = occlusion * (base * (0.12 + 0.85 * diffuse * light)
+        + light * (primary * vec3<f32>(1.0, 0.96, 0.9) + secondary * base * 2.0));
+    let alpha = in.coverage;
+    return vec4<f32>(colour * alpha, alpha);  // premultiplied
+}
