@@ -172,14 +172,14 @@ fn fs_hair(in: HairOut) -> @location(0) vec4<f32> {
     let n = normalize(v - t * dot(t, v) + vec3<f32>(0.0, 1e-7, 0.0));
     let rnd = hash3(in.strand);
     var base = mix(frame.root.rgb, frame.tip.rgb, smoothstep(0.0, 1.0, in.u));
-    base *= 0.7 + 0.6 * rnd.x;
+    base *= 0.75 + 0.5 * rnd.x;
     let diffuse = sin_between(t, l);
     let h = normalize(l + v);
     // Highlights about tangents tilted towards the root and the tip, jittered per strand.
-    let t1 = normalize(t + n * (0.12 + 0.2 * (rnd.y - 0.5)));
-    let t2 = normalize(t - n * (0.25 + 0.2 * (rnd.z - 0.5)));
-    let primary = pow(sin_between(t1, h), 120.0) * frame.root.a;
-    let secondary = pow(sin_between(t2, h), 24.0) * frame.tip.a;
+    let t1 = normalize(t + n * (0.1 + 0.1 * (rnd.y - 0.5)));
+    let t2 = normalize(t - n * (0.2 + 0.1 * (rnd.z - 0.5)));
+    let primary = pow(sin_between(t1, h), 80.0) * frame.root.a;
+    let secondary = pow(sin_between(t2, h), 16.0) * frame.tip.a;
     var occlusion = mix(0.3, 1.0, smoothstep(0.0, 0.5, in.u));
     if (frame.head.w > 0.0) {
         let above = length(in.world - frame.head.xyz) / frame.head.w - 1.0;

@@ -144,7 +144,7 @@ impl Default for HairStyle {
         HairStyle {
             root: [0.13, 0.07, 0.035],
             tip: [0.62, 0.42, 0.22],
-            highlights: [0.55, 0.35],
+            highlights: [0.5, 0.22],
             background: [[0.16, 0.17, 0.2], [0.045, 0.045, 0.055]],
             skin: [0.42, 0.29, 0.22],
             min_width_px: 1.0,
@@ -170,12 +170,12 @@ pub struct HairScene {
 }
 
 impl HairScene {
-    /// A scene that frames `groom` on a `width × height` canvas from the front-right, slightly
-    /// above, lit from the upper left of the camera.
+    /// A scene that frames `groom` on a `width × height` canvas from behind on the right, slightly
+    /// above (the procedural groom's face is towards `+z`), lit from the upper left of the camera.
     pub fn framing(groom: &Groom, width: u32, height: u32, samples: u32) -> HairScene {
         let (lo, hi) = groom.bounds();
         let aspect = width as f64 / height.max(1) as f64;
-        let camera = Camera::framing(lo, hi, DVec3::new(0.8, 0.3, 1.0), aspect);
+        let camera = Camera::framing(lo, hi, DVec3::new(1.0, 0.35, -0.55), aspect);
         let forward = (camera.target - camera.eye).normalize();
         let right = forward.cross(camera.up).normalize();
         let light = (-0.55 * right + 0.75 * camera.up - 0.55 * forward).normalize();

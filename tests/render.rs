@@ -1,11 +1,9 @@
 //! Pictures on lavapipe: golden images compared perceptually, ink where the CPU reference puts the
 //! curve, and bad scene files refused.
 //!
-//! Golden images live in `assets/golden/`. They are compared with NVIDIA's FLIP (`nv-flip`, as wgpu
-//! and Vello do): the mean error over the image must stay below [`FLIP_MEAN`], never bit-exact,
-//! because rasterisation changes a little between Mesa releases and GPUs. On failure the test writes
-//! `NAME-actual.png` and `NAME-difference.png` and names them. `MATSPLINE_BLESS=1 cargo test --test
-//! render` rewrites the references.
+//! Golden images live in `assets/golden/` and are compared by [`common::golden`] (NVIDIA's FLIP,
+//! mean error below [`common::FLIP_MEAN`]). `MATSPLINE_BLESS=1 cargo test --test render` rewrites
+//! the references.
 
 mod common;
 
@@ -13,12 +11,8 @@ use glam::{DVec2, DVec4};
 use matspline::picture::{LineStyle, Panel, Picture, PlotCurve};
 use matspline::render::Renderer;
 use matspline::{Basis, Curve, Ends, reference};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::OnceLock;
-
-/// Mean FLIP error allowed against a golden image. A picture whose curves moved by one pixel scores
-/// about 0.02 here; lavapipe run to run scores 0.
-const FLIP_MEAN: f32 = 0.005;
 
 fn renderer() -> Option<(&'static common::Gpu, &'static Renderer)> {
     static RENDERER: OnceLock<Renderer> = OnceLock::new();
@@ -37,69 +31,10 @@ fn render(picture: &Picture) -> Option<image::RgbaImage> {
     )
 }
 
-fn out_dir() -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("golden");
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn rgb(img: &image::RgbaImage) -> nv_flip::FlipImageRgb8 {
-    let rgb = image::DynamicImage::ImageRgba8(img.clone()).to_rgb8();
-    nv_flip::FlipImageRgb8::with_data(img.width(), img.height(), rgb.as_raw())
-}
-
-fn golden(name: &str, actual: &image::RgbaImage) {
-    let reference = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("assets/golden")
-        .join(format!("{name}.png"));
-    if std::env::var("MATSPLINE_BLESS").as_deref() == Ok("1") {
-        std::fs::create_dir_all(reference.parent().unwrap()).unwrap();
-        actual.save(&reference).unwrap();
-        eprintln!("blessed {}", reference.display());
-        return;
-    }
-    let expected = image::open(&reference)
-        .unwrap_or_else(|e| {
-            panic!(
-                "{}: {e}; run with MATSPLINE_BLESS=1 to create it",
-                reference.display()
-            )
-        })
-        .to_rgba8();
-    let actual_path = out_dir().join(format!("{name}-actual.png"));
-    assert_eq!(
-        expected.dimensions(),
-        actual.dimensions(),
-        "{name}: size differs from {}",
-        reference.display()
-    );
-    let error = nv_flip::flip(
-        rgb(&expected),
-        rgb(actual),
-        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
-    );
-    let mean = nv_flip::FlipPool::from_image(&error).mean();
-    if mean > FLIP_MEAN {
-        actual.save(&actual_path).unwrap();
-        let diff_path = out_dir().join(format!("{name}-difference.png"));
-        let diff = error.apply_color_lut(&nv_flip::magma_lut());
-        image::RgbImage::from_raw(diff.width(), diff.height(), diff.to_vec())
-            .unwrap()
-            .save(&diff_path)
-            .unwrap();
-        panic!(
-            "{name}: mean FLIP error {mean:.4} > {FLIP_MEAN} against {}; see {} and {}",
-            reference.display(),
-            actual_path.display(),
-            diff_path.display()
-        );
-    }
-}
-
 #[test]
 fn figure1_matches_its_golden_image() {
     if let Some(img) = render(&matspline::figure1::picture(600, 450)) {
-        golden("figure1-600x450", &img);
+        common::golden("figure1-600x450", &img);
     }
 }
 
@@ -111,7 +46,7 @@ fn example_scenes_match_their_golden_images() {
             .join(format!("{name}.json"));
         let picture = matspline::scene::load(&path).expect("the example scenes load");
         if let Some(img) = render(&picture) {
-            golden(name, &img);
+            common::golden(name, &img);
         }
     }
 }
@@ -129,15 +64,16 @@ fn golden_comparison_detects_a_shifted_curve() {
     let Some(a) = render(&pic(0.0)) else { return };
     for dy in [0.01, 0.03, 0.1] {
         let b = render(&pic(dy)).unwrap();
-        let error = nv_flip::flip(rgb(&a), rgb(&b), nv_flip::DEFAULT_PIXELS_PER_DEGREE);
-        let mean = nv_flip::FlipPool::from_image(&error).mean();
+        let mean = common::flip_mean(&a, &b);
         eprintln!("knot moved by {dy}: mean FLIP {mean}");
         if dy >= 0.03 {
-            assert!(mean > FLIP_MEAN, "a curve moved by {dy} scored only {mean}");
+            assert!(
+                mean > common::FLIP_MEAN,
+                "a curve moved by {dy} scored only {mean}"
+            );
         }
     }
-    let same = nv_flip::flip(rgb(&a), rgb(&a), nv_flip::DEFAULT_PIXELS_PER_DEGREE);
-    assert!(nv_flip::FlipPool::from_image(&same).mean() < 1e-6);
+    assert!(common::flip_mean(&a, &a) < 1e-6);
 }
 
 fn wavy_knots() -> Vec<DVec4> {
@@ -270,7 +206,7 @@ fn dashes_are_measured_in_arc_length() {
 
 #[test]
 fn bad_scene_files_exit_2_naming_the_field() {
-    let dir = out_dir().join("bad-scenes");
+    let dir = common::out_dir().join("bad-scenes");
     std::fs::create_dir_all(&dir).unwrap();
     let cases = [
         (

@@ -1,9 +1,21 @@
-//! What the GPU test files share: one device and one tessellator for the whole test binary.
+//! What the GPU test files share: one device and one tessellator for the whole test binary, and
+//! the golden-image comparison.
+//!
+//! Golden images live in `assets/golden/`. They are compared with NVIDIA's FLIP (`nv-flip`, as wgpu
+//! and Vello do): the mean error over the image must stay below [`FLIP_MEAN`], never bit-exact,
+//! because rasterisation changes a little between Mesa releases and GPUs. On failure the test writes
+//! `NAME-actual.png` and `NAME-difference.png` and names them. `MATSPLINE_BLESS=1` rewrites the
+//! references.
 #![allow(dead_code)]
 
 use matspline::Tessellator;
 use matspline::headless::{self, Headless};
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
+
+/// Mean FLIP error allowed against a golden image. A picture whose curves moved by one pixel scores
+/// about 0.02 here; lavapipe run to run scores 0.
+pub const FLIP_MEAN: f32 = 0.005;
 
 /// A device and the pipelines built on it.
 pub struct Gpu {
@@ -32,4 +44,70 @@ pub fn gpu() -> Option<&'static Gpu> {
             tessellator,
         }
     }))
+}
+
+/// `target/tmp/golden/`, where failed comparisons leave their pictures.
+pub fn out_dir() -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("golden");
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn rgb(img: &image::RgbaImage) -> nv_flip::FlipImageRgb8 {
+    let rgb = image::DynamicImage::ImageRgba8(img.clone()).to_rgb8();
+    nv_flip::FlipImageRgb8::with_data(img.width(), img.height(), rgb.as_raw())
+}
+
+/// Compares `actual` with `assets/golden/NAME.png` (or, with `MATSPLINE_BLESS=1`, replaces it).
+pub fn golden(name: &str, actual: &image::RgbaImage) {
+    let reference = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/golden")
+        .join(format!("{name}.png"));
+    if std::env::var("MATSPLINE_BLESS").as_deref() == Ok("1") {
+        std::fs::create_dir_all(reference.parent().unwrap()).unwrap();
+        actual.save(&reference).unwrap();
+        eprintln!("blessed {}", reference.display());
+        return;
+    }
+    let expected = image::open(&reference)
+        .unwrap_or_else(|e| {
+            panic!(
+                "{}: {e}; run with MATSPLINE_BLESS=1 to create it",
+                reference.display()
+            )
+        })
+        .to_rgba8();
+    let actual_path = out_dir().join(format!("{name}-actual.png"));
+    assert_eq!(
+        expected.dimensions(),
+        actual.dimensions(),
+        "{name}: size differs from {}",
+        reference.display()
+    );
+    let error = flip(&expected, actual);
+    let mean = nv_flip::FlipPool::from_image(&error).mean();
+    if mean > FLIP_MEAN {
+        actual.save(&actual_path).unwrap();
+        let diff_path = out_dir().join(format!("{name}-difference.png"));
+        let diff = error.apply_color_lut(&nv_flip::magma_lut());
+        image::RgbImage::from_raw(diff.width(), diff.height(), diff.to_vec())
+            .unwrap()
+            .save(&diff_path)
+            .unwrap();
+        panic!(
+            "{name}: mean FLIP error {mean:.4} > {FLIP_MEAN} against {}; see {} and {}",
+            reference.display(),
+            actual_path.display(),
+            diff_path.display()
+        );
+    }
+}
+
+fn flip(a: &image::RgbaImage, b: &image::RgbaImage) -> nv_flip::FlipImageFloat {
+    nv_flip::flip(rgb(a), rgb(b), nv_flip::DEFAULT_PIXELS_PER_DEGREE)
+}
+
+/// The mean FLIP error between two pictures of the same size.
+pub fn flip_mean(a: &image::RgbaImage, b: &image::RgbaImage) -> f32 {
+    nv_flip::FlipPool::from_image(&flip(a, b)).mean()
 }

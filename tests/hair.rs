@@ -1,0 +1,647 @@
+//! Hair on lavapipe: ribbons read back and checked against their definition, widths of pinned
+//! strands, a golden image of a small groom, and bad strand files refused with DESIGN.md's exit
+//! status.
+
+mod common;
+
+use glam::{DVec3, DVec4, Vec3};
+use matspline::hair::{self, Groom, GroomOptions};
+use matspline::hair_render::{HairRenderer, HairScene};
+use matspline::ribbons::{Eye, Facing, RESTART, RibbonVertex, Ribbons};
+use matspline::{Basis, Batch, Curve, Ends, Vertex, reference};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+fn ribbons() -> Option<(&'static common::Gpu, &'static Ribbons)> {
+    static RIBBONS: OnceLock<Ribbons> = OnceLock::new();
+    let gpu = common::gpu()?;
+    Some((
+        gpu,
+        RIBBONS.get_or_init(|| Ribbons::new(&gpu.headless.device).expect("the pipeline builds")),
+    ))
+}
+
+/// What one expansion gave: the tessellated vertices, the normals' vertices (if any), the ribbon
+/// vertices and the indices.
+struct Expanded {
+    batch: Batch,
+    vertices: Vec<Vertex>,
+    normals: Option<Vec<Vertex>>,
+    ribbon: Vec<RibbonVertex>,
+    indices: Vec<u32>,
+}
+
+/// Tessellates `strands` (and `normals`, if given) and builds their ribbons, facing `eye` or the
+/// normals, after poisoning the outputs with NaN so that every record must be written.
+fn expand(
+    gpu: &common::Gpu,
+    ribbons: &Ribbons,
+    strands: &[Curve],
+    normals: Option<&[Curve]>,
+    eye: Eye,
+    samples: u32,
+) -> Expanded {
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let tess = &gpu.tessellator;
+    let batch = Batch::uniform(strands, samples).expect("valid strands");
+    let up = tess.upload(device, &batch).expect("upload");
+    let normal_batch = normals.map(|ns| {
+        let b = Batch::uniform(ns, samples).expect("valid normals");
+        tess.upload(device, &b).expect("upload")
+    });
+    let facing = match &normal_batch {
+        Some(n) => Facing::Normals(n),
+        None => Facing::Camera(eye),
+    };
+    let gpu_ribbons = ribbons
+        .upload(device, &batch, &up, facing)
+        .expect("ribbons upload");
+    queue.write_buffer(
+        gpu_ribbons.vertices(),
+        0,
+        &vec![0xFF; (gpu_ribbons.vertex_count() * RibbonVertex::SIZE as u64) as usize],
+    );
+    queue.write_buffer(
+        gpu_ribbons.indices(),
+        0,
+        &vec![0x7F; (gpu_ribbons.index_count() * 4) as usize],
+    );
+    let mut encoder = device.create_command_encoder(&Default::default());
+    tess.encode(&mut encoder, &up);
+    if let Some(n) = &normal_batch {
+        tess.encode(&mut encoder, n);
+    }
+    ribbons.encode(&mut encoder, &gpu_ribbons);
+    queue.submit([encoder.finish()]);
+    Expanded {
+        vertices: up.read_vertices(device, queue).expect("read back"),
+        normals: normal_batch.map(|n| n.read_vertices(device, queue).expect("read back")),
+        ribbon: gpu_ribbons.read_vertices(device, queue).expect("read back"),
+        indices: gpu_ribbons.read_indices(device, queue).expect("read back"),
+        batch,
+    }
+}
+
+/// Strands of every kind the expansion meets: a procedural groom's, and hand-made ones of other
+/// bases and lengths (so strands differ in vertex count), one with a repeated knot (a vanishing
+/// derivative) and one of width 0.
+fn mixed_strands() -> Vec<Curve> {
+    let mut strands = hair::procedural(&GroomOptions {
+        strands: 40,
+        ..Default::default()
+    })
+    .strands;
+    let k = |x: f64, y: f64, z: f64, w: f64| DVec4::new(x, y, z, w);
+    strands.push(Curve::new(
+        vec![
+            k(0.0, 1.0, 0.0, 0.02),
+            k(0.3, 1.2, 0.1, 0.015),
+            k(0.6, 1.0, 0.3, 0.01),
+            k(0.9, 0.5, 0.2, 0.004),
+            k(1.0, 0.0, 0.0, 0.001),
+        ],
+        Basis::bspline(),
+        Ends::Pinned,
+    ));
+    strands.push(Curve::new(
+        vec![
+            k(0.0, 0.0, 1.0, 0.1),
+            k(0.0, 0.0, 1.0, 0.1),
+            k(0.5, -0.5, 1.0, 0.05),
+            k(1.0, -0.5, 1.5, 0.0),
+        ],
+        Basis::catmull_rom(),
+        Ends::Pinned,
+    ));
+    strands.push(Curve::new(
+        vec![
+            k(-1.0, 0.0, 0.0, 0.0),
+            k(-1.2, -0.5, 0.2, 0.0),
+            k(-1.1, -1.0, 0.1, 0.0),
+        ],
+        Basis::tspline(0.3, 0.8),
+        Ends::Pinned,
+    ));
+    strands
+}
+
+/// Checks every ribbon vertex against the definition: the tessellated centre ∓ ½·w along a unit
+/// side perpendicular to the tangent and to `facing(centre)` (the view, or the normal), the unit
+/// analytic tangent, `u`, the strand, and the strips' indices.
+fn check(e: &Expanded, facing: impl Fn(usize, Vec3) -> Vec3) {
+    let v = &e.vertices;
+    assert_eq!(e.ribbon.len(), 2 * v.len());
+    for (k, t) in v.iter().enumerate() {
+        let centre = Vec3::from_slice(&t.position[..3]);
+        let w = t.position[3];
+        let d = Vec3::from_slice(&t.tangent[..3]);
+        let (a, b) = (&e.ribbon[2 * k], &e.ribbon[2 * k + 1]);
+        let side = Vec3::from(a.side);
+        let tol = 1e-5 * (1.0 + centre.abs().max_element());
+        assert!(
+            (side.length() - 1.0).abs() < 1e-5,
+            "vertex {k}: side {side}"
+        );
+        assert_eq!(a.side, b.side);
+        let pa = Vec3::from_slice(&a.position[..3]);
+        let pb = Vec3::from_slice(&b.position[..3]);
+        assert!(
+            (pa - (centre - 0.5 * w * side)).length() <= tol
+                && (pb - (centre + 0.5 * w * side)).length() <= tol,
+            "vertex {k}: edges {pa} {pb}, centre {centre}, width {w}, side {side}"
+        );
+        assert!(((pb - pa).length() - w).abs() <= 2.0 * tol);
+        assert_eq!((a.tangent[3], b.tangent[3]), (-0.5 * w, 0.5 * w));
+        assert_eq!((a.position[3], b.position[3]), (t.tangent[3], t.tangent[3]));
+        assert!((a.centre() - centre).length() <= tol);
+        let unit = Vec3::from_slice(&a.tangent[..3]);
+        assert!((unit.length() - 1.0).abs() < 1e-5);
+        if d.length() > 1e-6 {
+            assert!((unit - d.normalize()).length() < 1e-5, "vertex {k}");
+            assert!(side.dot(unit).abs() < 1e-5, "vertex {k}: side·tangent");
+            let f = facing(k, centre);
+            // Perpendicular to the facing direction, unless the tangent lies along it.
+            if unit.cross(f.normalize()).length() > 1e-3 {
+                assert!(
+                    side.dot(f.normalize()).abs() < 1e-4,
+                    "vertex {k}: side·view = {}",
+                    side.dot(f.normalize())
+                );
+            }
+        }
+    }
+    // One strip per strand: its vertices' pairs in order, then the restart index.
+    let mut next = 0;
+    for (s, c) in e.batch.curves().iter().enumerate() {
+        let range = e.batch.curve_vertices(s);
+        for k in range.clone() {
+            assert_eq!(e.ribbon[2 * k].strand, s as u32);
+            assert_eq!(
+                &e.indices[next..next + 2],
+                &[2 * k as u32, 2 * k as u32 + 1],
+                "strand {s}"
+            );
+            next += 2;
+        }
+        assert_eq!(e.indices[next], RESTART, "strand {s} ({c:?})");
+        next += 1;
+    }
+    assert_eq!(next, e.indices.len());
+}
+
+#[test]
+fn ribbon_vertices_lie_at_the_centre_plus_minus_half_the_width_across_tangent_and_view() {
+    let Some((gpu, ribbons)) = ribbons() else {
+        return;
+    };
+    let strands = mixed_strands();
+    let eye = Vec3::new(3.0, 1.5, 4.0);
+    let e = expand(gpu, ribbons, &strands, None, Eye::Point(eye), 6);
+    check(&e, |_, c| c - eye);
+    // The ribbons' tangents are the analytic derivative's direction: the CPU reference's.
+    for (n, c) in strands.iter().enumerate() {
+        let range = e.batch.curve_vertices(n);
+        for (r, k) in reference::uniform(c, 6).unwrap().zip(range) {
+            let want = r.tangent;
+            if want.length() > 1e-6 {
+                let got = Vec3::from_slice(&e.ribbon[2 * k].tangent[..3]).as_dvec3();
+                assert!(
+                    (got - want.normalize()).length() < 1e-4,
+                    "strand {n}, vertex {k}"
+                );
+            }
+        }
+    }
+    // An orthographic view: every side is perpendicular to the one view direction.
+    let dir = Vec3::new(-1.0, -0.2, -0.5);
+    let e = expand(gpu, ribbons, &strands, None, Eye::Direction(dir), 3);
+    check(&e, |_, _| dir);
+}
+
+/// Batches split into windows of a small binding give the same ribbons as one window.
+#[test]
+fn ribbons_split_across_bindings_match() {
+    let Some((gpu, whole)) = ribbons() else {
+        return;
+    };
+    let small = Ribbons::new(&gpu.headless.device)
+        .unwrap()
+        .with_binding_limit(8192);
+    let strands = mixed_strands();
+    let eye = Eye::Point(Vec3::new(0.5, 4.0, 2.0));
+    let a = expand(gpu, whole, &strands, None, eye, 5);
+    let b = expand(gpu, &small, &strands, None, eye, 5);
+    assert_eq!(a.ribbon, b.ribbon);
+    assert_eq!(a.indices, b.indices);
+    let up = gpu
+        .tessellator
+        .upload(&gpu.headless.device, &a.batch)
+        .unwrap();
+    let split = small
+        .upload(&gpu.headless.device, &a.batch, &up, Facing::Camera(eye))
+        .unwrap();
+    assert!(split.dispatch_count() > 1);
+}
+
+#[test]
+fn oriented_ribbons_are_perpendicular_to_the_interpolated_normals() {
+    let Some((gpu, ribbons)) = ribbons() else {
+        return;
+    };
+    // Strands along a wave, with normals that turn about them.
+    let strands: Vec<Curve> = (0..5)
+        .map(|s| {
+            let knots = (0..7)
+                .map(|i| {
+                    let x = i as f64 * 0.3;
+                    DVec4::new(x, (x * 2.0 + s as f64).sin() * 0.2, s as f64 * 0.1, 0.05)
+                })
+                .collect();
+            Curve::new(knots, Basis::catmull_rom(), Ends::Pinned)
+        })
+        .collect();
+    let normals: Vec<Curve> = strands
+        .iter()
+        .map(|c| {
+            let knots = (0..c.knots.len())
+                .map(|i| {
+                    let a = i as f64 * 0.4;
+                    DVec4::new(0.0, a.cos(), a.sin(), 0.0)
+                })
+                .collect();
+            Curve::new(knots, c.basis, c.ends)
+        })
+        .collect();
+    let e = expand(
+        gpu,
+        ribbons,
+        &strands,
+        Some(&normals),
+        Eye::Direction(Vec3::NEG_Z),
+        8,
+    );
+    let n = e.normals.clone().unwrap();
+    check(&e, |k, _| Vec3::from_slice(&n[k].position[..3]));
+    // The normal is the spline's: the same as the CPU reference of the normals' curves.
+    for (s, c) in normals.iter().enumerate() {
+        for (r, k) in reference::uniform(c, 8)
+            .unwrap()
+            .zip(e.batch.curve_vertices(s))
+        {
+            let got = Vec3::from_slice(&n[k].position[..3]).as_dvec3();
+            assert!((got - r.position.truncate()).length() < 1e-5);
+        }
+    }
+}
+
+#[test]
+fn pinned_strands_start_at_their_root_width_and_end_at_their_tip_width() {
+    let Some((gpu, ribbons)) = ribbons() else {
+        return;
+    };
+    let widths = [0.08, 0.05, 0.045, 0.03, 0.02, 0.012, 0.005];
+    let knots: Vec<DVec4> = widths
+        .iter()
+        .enumerate()
+        .map(|(i, &w)| {
+            let a = i as f64 * 0.7;
+            DVec4::new(a.cos(), i as f64 * 0.3, a.sin(), w)
+        })
+        .collect();
+    // Every family the memo pins, and a groom.
+    let mut strands: Vec<Curve> = [
+        Basis::bspline(),
+        Basis::catmull_rom(),
+        Basis::beta(1.5, 4.0).unwrap(),
+        Basis::tense_bspline(0.3),
+        Basis::cardinal(0.2),
+        Basis::tspline(0.2, 0.7),
+        Basis::dspline(0.4, 0.6),
+        Basis::ease(),
+        Basis::bezier(),
+    ]
+    .iter()
+    .map(|b| Curve::new(knots.clone(), *b, Ends::Pinned))
+    .collect();
+    strands.extend(
+        hair::procedural(&GroomOptions {
+            strands: 30,
+            ..Default::default()
+        })
+        .strands,
+    );
+    let e = expand(
+        gpu,
+        ribbons,
+        &strands,
+        None,
+        Eye::Point(Vec3::splat(5.0)),
+        4,
+    );
+    for (s, c) in strands.iter().enumerate() {
+        let range = e.batch.curve_vertices(s);
+        let (root, tip) = (c.knots[0].w as f32, c.knots.last().unwrap().w as f32);
+        let first = e.vertices[range.start].position[3];
+        let last = e.vertices[range.end - 1].position[3];
+        assert!(
+            (first - root).abs() < 1e-6,
+            "{}: w(0) = {first}, root {root}",
+            c.basis
+        );
+        assert!(
+            (last - tip).abs() < 1e-6,
+            "{}: w(1) = {last}, tip {tip}",
+            c.basis
+        );
+        // And the ribbon is exactly that wide at the root.
+        let (a, b) = (&e.ribbon[2 * range.start], &e.ribbon[2 * range.start + 1]);
+        let across = Vec3::from_slice(&b.position[..3]) - Vec3::from_slice(&a.position[..3]);
+        assert!((across.length() - root).abs() < 1e-5, "{}", c.basis);
+        let at_root = Vec3::from_slice(&e.vertices[range.start].position[..3]).as_dvec3();
+        assert!(
+            (at_root - c.knots[0].truncate()).length() < 1e-5,
+            "{}",
+            c.basis
+        );
+    }
+}
+
+fn small_groom() -> Groom {
+    hair::procedural(&GroomOptions {
+        strands: 2500,
+        ..Default::default()
+    })
+}
+
+fn render(groom: &Groom, width: u32, height: u32) -> Option<image::RgbaImage> {
+    static RENDERER: OnceLock<HairRenderer> = OnceLock::new();
+    let gpu = common::gpu()?;
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let r = RENDERER.get_or_init(|| {
+        HairRenderer::new(device, wgpu::TextureFormat::Rgba8Unorm).expect("pipelines")
+    });
+    let scene = HairScene::framing(groom, width, height, 4);
+    Some(
+        r.render_image(device, queue, groom, &scene)
+            .expect("renders"),
+    )
+}
+
+#[test]
+fn small_groom_matches_its_golden_image() {
+    let groom = small_groom();
+    let Some(img) = render(&groom, 320, 240) else {
+        return;
+    };
+    common::golden("hair-small", &img);
+    // The comparison can fail: another seed's groom is far from it.
+    let other = render(
+        &hair::procedural(&GroomOptions {
+            strands: 2500,
+            seed: 7,
+            ..Default::default()
+        }),
+        320,
+        240,
+    )
+    .unwrap();
+    let mean = common::flip_mean(&img, &other);
+    assert!(mean > common::FLIP_MEAN, "another seed scored only {mean}");
+}
+
+/// The picture has hair in front of the head and the head in front of the background: the head is
+/// drawn with depth, and hair behind it is hidden.
+#[test]
+fn the_head_hides_the_hair_behind_it() {
+    let mut groom = small_groom();
+    // One bright strand straight behind the head, seen from the camera, and nothing else.
+    let scene = HairScene::framing(&groom, 200, 150, 4);
+    let eye = scene.camera.eye;
+    let away = (DVec3::ZERO - eye).normalize();
+    let behind = away * 2.0;
+    let across = away.cross(DVec3::Y).normalize();
+    groom.strands = vec![Curve::new(
+        (0..4)
+            .map(|i| (behind + across * (i as f64 - 1.5) * 2.0).extend(0.2))
+            .collect(),
+        Basis::catmull_rom(),
+        Ends::Pinned,
+    )];
+    let Some(gpu) = common::gpu() else { return };
+    let r = HairRenderer::new(&gpu.headless.device, wgpu::TextureFormat::Rgba8Unorm).unwrap();
+    let img = r
+        .render_image(&gpu.headless.device, &gpu.headless.queue, &groom, &scene)
+        .unwrap();
+    let without = {
+        let mut g = groom.clone();
+        g.strands.clear();
+        g.strands.push(Curve::new(
+            vec![DVec4::new(50.0, 50.0, 50.0, 0.0); 2],
+            Basis::catmull_rom(),
+            Ends::Pinned,
+        ));
+        r.render_image(&gpu.headless.device, &gpu.headless.queue, &g, &scene)
+            .unwrap()
+    };
+    // The head's centre is the head in both; the strand shows beside it only.
+    let clip = scene.camera.view_proj(200.0 / 150.0) * glam::DVec4::new(0.0, 0.0, 0.0, 1.0);
+    let (cx, cy) = (
+        ((clip.x / clip.w + 1.0) * 100.0) as u32,
+        ((1.0 - clip.y / clip.w) * 75.0) as u32,
+    );
+    assert_eq!(img.get_pixel(cx, cy), without.get_pixel(cx, cy));
+    assert_ne!(
+        img.get_pixel(cx, cy),
+        img.get_pixel(2, 2),
+        "the head is drawn"
+    );
+    let changed = img
+        .pixels()
+        .zip(without.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        changed > 100,
+        "the strand beside the head is drawn ({changed} pixels)"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// The command line
+// ---------------------------------------------------------------------------------------------
+
+fn run(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_matspline"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("hair")
+        .join(name);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn hair_command_writes_a_png_of_a_groom_or_a_strand_file() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let d = dir("ok");
+    let png = d.join("groom.png");
+    let out = run(&[
+        "hair",
+        "-o",
+        png.to_str().unwrap(),
+        "--strands",
+        "400",
+        "--seed",
+        "3",
+        "--width",
+        "160",
+        "--height",
+        "120",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("400 strands, seed 3"));
+    assert_eq!(
+        image::open(&png).unwrap().to_rgba8().dimensions(),
+        (160, 120)
+    );
+    // A USD-like file with normals (oriented ribbons), and a knot file.
+    let usd = d.join("strands.json");
+    std::fs::write(
+        &usd,
+        r#"{"curveVertexCounts": [4, 3], "points": [[0,0,0],[0.2,-0.5,0],[0.1,-1,0.1],[0.3,-1.5,0],
+            [1,0,0],[1.1,-0.5,0],[1.2,-1,0]], "widths": [0.05, 0.02],
+            "normals": [[0,0,1],[0,0,1],[0,0.2,1],[0,0,1],[0,0,1],[0,0,1],[1,0,1]], "basis": "catmullRom", "wrap": "pinned"}"#,
+    )
+    .unwrap();
+    let knots = d.join("knots.csv");
+    std::fs::write(&knots, "0,0,0,0.05\n0,-1,0,0.03\n0.5,-2,0,0.01\n").unwrap();
+    for file in [&usd, &knots] {
+        let png = file.with_extension("png");
+        let out = run(&[
+            "hair",
+            "--strands-file",
+            file.to_str().unwrap(),
+            "-o",
+            png.to_str().unwrap(),
+            "--width",
+            "64",
+            "--height",
+            "48",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            file.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(png.exists());
+    }
+}
+
+#[test]
+fn bad_strand_files_and_flags_exit_2_naming_the_fault() {
+    let d = dir("bad");
+    let never = d.join("never.png");
+    let files = [
+        (
+            r#"{"curveVertexCounts": [3, 2], "points": [[0,0,0],[0,1,0],[0,2,0],[1,0,0]]}"#,
+            "curveVertexCounts: the counts add up to 5 points, but `points` has 4",
+        ),
+        (
+            r#"{"curveVertexCounts": [2], "points": [[0,0,0],[0,1]]}"#,
+            "points[1]: a point has 3 numbers",
+        ),
+        (
+            r#"{"curveVertexCounts": [2, 2], "points": [[0,0,0],[0,1,0],[1,0,0],[1,1,0]], "widths": [1, 2, 3]}"#,
+            "widths: 3 widths for 2 curves of 4 points",
+        ),
+        (
+            r#"{"curveVertexCounts": [2, 1], "points": [[0,0,0],[0,1,0],[1,0,0]]}"#,
+            "curveVertexCounts[1]: pinned curves need at least 2 knots",
+        ),
+        (
+            r#"{"curveVertexCounts": [2], "points": [[0,0,0],[0,1,0]], "widths": [0.1, -1]}"#,
+            "widths[1]: a width cannot be negative",
+        ),
+        (
+            r#"{"curves": [{"knots": [[0,0,0],[0,"y",0]]}]}"#,
+            "curves[0].knots[1][1]",
+        ),
+        (
+            r#"{"curves": [{"knots": [[0,0,0],[1,1,1]]}, {"knots": [[0,0,0]]}]}"#,
+            "curves[1]: pinned curves need at least 2 knots",
+        ),
+        (
+            r#"{"curveVertexCounts": [2], "points": [[0,0,0],"#,
+            "line 1",
+        ),
+    ];
+    for (n, (text, want)) in files.iter().enumerate() {
+        let path = d.join(format!("bad{n}.json"));
+        std::fs::write(&path, text).unwrap();
+        let out = run(&[
+            "hair",
+            "--strands-file",
+            path.to_str().unwrap(),
+            "-o",
+            never.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{text}: {err}");
+        assert!(
+            err.contains(want),
+            "{text}: message does not say `{want}`: {err}"
+        );
+        assert!(err.contains(&format!("bad{n}.json")), "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let flags: [(&[&str], &str); 7] = [
+        (&["--strands", "0"], "--strands"),
+        (&["--strands", "many"], "--strands"),
+        (&["--samples", "0"], "--samples"),
+        (&["--basis", "nurbs"], "nurbs"),
+        (&["--ends", "loop"], "loop"),
+        (
+            &["--strands", "10", "--strands-file", "x.json"],
+            "cannot be used with",
+        ),
+        (
+            &["--strands-file", "no/such/file.json"],
+            "no/such/file.json",
+        ),
+    ];
+    for (args, want) in flags {
+        let mut all = vec!["hair", "-o", never.to_str().unwrap()];
+        all.extend_from_slice(args);
+        let out = run(&all);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // Too much for memory: refused at once, before anything is grown or allocated.
+    let started = std::time::Instant::now();
+    let out = run(&[
+        "hair",
+        "--strands",
+        "10000000",
+        "--samples",
+        "64",
+        "-o",
+        never.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("of memory"), "{err}");
+    assert!(started.elapsed().as_secs_f64() < 5.0);
+    assert!(!never.exists());
+}
