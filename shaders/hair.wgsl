@@ -172,7 +172,8 @@ fn fs_hair(in: HairOut) -> @location(0) vec4<f32> {
     let n = normalize(v - t * dot(t, v) + vec3<f32>(0.0, 1e-7, 0.0));
     let rnd = hash3(in.strand);
     var base = mix(frame.root.rgb, frame.tip.rgb, smoothstep(0.0, 1.0, in.u));
-    base *= 0.75 + 0.5 * rnd.x;
+    // Strands differ, and more of them are darker than lighter: the layers beneath show through.
+    base *= 0.5 + 0.8 * rnd.x * rnd.x + 0.2 * rnd.x;
     let diffuse = sin_between(t, l);
     let h = normalize(l + v);
     // Highlights about tangents tilted towards the root and the tip, jittered per strand.

@@ -15,12 +15,20 @@
 //!   loads and no arithmetic: what the adapter can store at all.
 //! - `cpu-reference`: our `f64` reference evaluator writing the same records, one thread.
 //! - with the `peers` feature, the peers ([`crate::bench_peers`]), in host memory and `+upload`.
+//! - `hair`: a procedural groom ([`crate::hair::procedural`], 12 knots a strand, pinned
+//!   Catmull-Rom) at [`HAIR_SAMPLES`] samples per segment, through tessellation and camera-facing
+//!   ribbon expansion ([`crate::ribbons`]) in one compute pass, as `matspline hair` runs them. Its
+//!   `segments` are all the strands' segments, `strands` and `knots` say how many of each, and its
+//!   `bytes` are what it really writes: 32 bytes a vertex, two 48-byte ribbon vertices and two
+//!   4-byte indices, and a restart index a strand.
 //!
 //! `memory_write_bytes_per_s` is a two-thread fill of a 512 MiB host buffer, the machine's limit
 //! for writing memory at all, measured in the same run.
 
 use crate::batch::{Batch, DispatchParams};
+use crate::hair::{GroomOptions, procedural};
 use crate::headless::Headless;
+use crate::ribbons::{Eye, Facing, RibbonError, RibbonVertex, Ribbons};
 use crate::tessellator::{GpuError, Tessellator, read_mapped, wait};
 use crate::vertex::Vertex;
 use crate::{Basis, Curve, Ends, reference};
@@ -28,8 +36,11 @@ use glam::DVec4;
 use std::time::Instant;
 use wgpu::util::DeviceExt;
 
-/// Samples per segment in every row.
+/// Samples per segment in every row but `hair`.
 pub const SAMPLES: u32 = 16;
+
+/// Samples per segment of the `hair` row, as `matspline hair` draws by default.
+pub const HAIR_SAMPLES: u32 = 4;
 
 /// One measurement.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -54,6 +65,12 @@ pub struct Row {
     pub bytes_per_s: f64,
     /// How the run was timed: `timestamp` (GPU timestamp queries) or `wall`.
     pub timing: &'static str,
+    /// Strands in the run (the `hair` row only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub strands: Option<u64>,
+    /// Knots in the run (the `hair` row only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub knots: Option<u64>,
 }
 
 /// The whole benchmark.
@@ -84,6 +101,8 @@ pub struct Options {
     pub runs: usize,
     /// Bytes of the memory-bandwidth fill.
     pub fill_bytes: usize,
+    /// Strand counts for the `hair` row.
+    pub hair_strands: Vec<u64>,
 }
 
 impl Options {
@@ -95,6 +114,7 @@ impl Options {
             readback_sizes: vec![100_000, 1_000_000],
             runs: 7,
             fill_bytes: 512 << 20,
+            hair_strands: vec![10_000, 100_000],
         }
     }
 
@@ -106,6 +126,7 @@ impl Options {
             readback_sizes: vec![1_000],
             runs: 3,
             fill_bytes: 16 << 20,
+            hair_strands: vec![500],
         }
     }
 }
@@ -174,6 +195,8 @@ pub fn row(
         vertices_per_s: vertices as f64 / median_s,
         bytes_per_s: bytes as f64 / median_s,
         timing,
+        strands: None,
+        knots: None,
     }
 }
 
@@ -478,6 +501,11 @@ pub fn run(
             }
         }
     }
+    for &strands in &options.hair_strands {
+        for r in hair_rows(gpu, &tessellator, stamps.as_ref(), strands, options.runs)? {
+            push(r, &mut rows);
+        }
+    }
     Ok(Report {
         adapter: gpu.info.name.clone(),
         driver: format!("{} {}", gpu.info.driver, gpu.info.driver_info),
@@ -485,6 +513,61 @@ pub fn run(
         memory_write_bytes_per_s_one_thread: memory_one,
         rows,
     })
+}
+
+/// The ribbon errors a fixed, valid groom can meet are the GPU's own.
+fn gpu_error(e: RibbonError) -> GpuError {
+    match e {
+        RibbonError::Gpu(e) => e,
+        RibbonError::TooLarge { bytes, max } => GpuError::TooLarge { bytes, max },
+        other => GpuError::Validation(other.to_string()),
+    }
+}
+
+/// The `hair` rows for a groom of `strands` strands: tessellation and ribbon expansion recorded
+/// into one compute pass, timed by timestamps where the adapter has them and by the wall clock.
+fn hair_rows(
+    gpu: &Headless,
+    tessellator: &Tessellator,
+    stamps: Option<&Timestamps>,
+    strands: u64,
+    runs: usize,
+) -> Result<Vec<Row>, GpuError> {
+    let groom = procedural(&GroomOptions {
+        strands: strands as usize,
+        ..Default::default()
+    });
+    let batch = Batch::uniform(&groom.strands, HAIR_SAMPLES)?;
+    let resident = tessellator.upload(&gpu.device, &batch)?;
+    let ribbons = Ribbons::new(&gpu.device).map_err(gpu_error)?;
+    let eye = Eye::Point(glam::Vec3::new(4.0, 1.5, -2.5));
+    let built = ribbons
+        .upload(&gpu.device, &batch, &resident, Facing::Camera(eye))
+        .map_err(gpu_error)?;
+    let (stamp, wall) = time_passes(gpu, stamps, runs, |pass| {
+        tessellator.encode_pass(pass, &resident);
+        ribbons.encode_pass(pass, &built);
+    })?;
+    let vertices = batch.vertex_count();
+    let bytes =
+        vertices * (Vertex::SIZE as u64 + 2 * RibbonVertex::SIZE as u64) + built.index_count() * 4;
+    let row = |median_s: f64, timing| Row {
+        name: "hair".into(),
+        basis: "catmull-rom",
+        segments: batch.segment_count(),
+        samples: HAIR_SAMPLES,
+        vertices,
+        bytes,
+        median_s,
+        vertices_per_s: vertices as f64 / median_s,
+        bytes_per_s: bytes as f64 / median_s,
+        timing,
+        strands: Some(strands),
+        knots: Some(groom.knot_count() as u64),
+    };
+    let mut out: Vec<Row> = stamp.map(|s| row(s, "timestamp")).into_iter().collect();
+    out.push(row(wall, "wall"));
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -77,20 +77,54 @@ pub struct Camera {
 
 impl Camera {
     /// A camera that frames the box `lo..hi` from `direction` (from the box's centre towards the
-    /// eye), with a 30° field of view and near and far planes around the box.
+    /// eye): [`Camera::fit`] to the box's corners.
     pub fn framing(lo: DVec3, hi: DVec3, direction: DVec3, aspect: f64) -> Camera {
+        let corners = (0..8).map(|i| {
+            DVec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            )
+        });
+        Camera::fit(lo, hi, corners, direction, aspect)
+    }
+
+    /// A camera with a 30° field of view that looks at the centre of the box `lo..hi` from
+    /// `direction` (towards the eye), as near as it can while every one of `points` stays in view
+    /// with a 4% margin, with near and far planes around the box.
+    pub fn fit(
+        lo: DVec3,
+        hi: DVec3,
+        points: impl IntoIterator<Item = DVec3>,
+        direction: DVec3,
+        aspect: f64,
+    ) -> Camera {
         let fov_y: f64 = 30.0;
         let centre = 0.5 * (lo + hi);
+        let back = direction.normalize_or(DVec3::Z);
+        let up = if back.cross(DVec3::Y).length() > 1e-6 {
+            DVec3::Y
+        } else {
+            DVec3::Z
+        };
+        let right = up.cross(back).normalize();
+        let up_c = back.cross(right);
+        let tan_v = (fov_y.to_radians() / 2.0).tan() / 1.04;
+        let tan_h = tan_v * aspect;
+        // A point p (from the centre) is in view from distance d when |p·right| ≤ (d − p·back)·tan_h,
+        // and likewise upwards.
+        let mut distance: f64 = 1e-9;
+        for q in points {
+            let p = q - centre;
+            distance = distance
+                .max(p.dot(back) + p.dot(right).abs() / tan_h)
+                .max(p.dot(back) + p.dot(up_c).abs() / tan_v);
+        }
         let radius = (0.5 * (hi - lo).length()).max(1e-9);
-        // The bounding sphere fits the narrower of the two fields of view.
-        let half = (fov_y.to_radians() / 2.0).tan();
-        let narrow = half.min(half * aspect).atan();
-        let distance = radius / narrow.sin() * 0.92;
-        let eye = centre + direction.normalize_or(DVec3::Z) * distance;
         Camera {
-            eye,
+            eye: centre + back * distance,
             target: centre,
-            up: DVec3::Y,
+            up,
             fov_y,
             near: (distance - radius * 1.5).max(distance * 1e-3),
             far: distance + radius * 1.5,
@@ -175,7 +209,19 @@ impl HairScene {
     pub fn framing(groom: &Groom, width: u32, height: u32, samples: u32) -> HairScene {
         let (lo, hi) = groom.bounds();
         let aspect = width as f64 / height.max(1) as f64;
-        let camera = Camera::framing(lo, hi, DVec3::new(1.0, 0.35, -0.55), aspect);
+        // Fitted to the knots (and the head), which fill the picture better than their box.
+        let direction = DVec3::new(1.0, 0.35, -0.55);
+        let knots = groom
+            .strands
+            .iter()
+            .flat_map(|c| &c.knots)
+            .map(|k| k.truncate());
+        let head = groom.head.into_iter().flat_map(|(c, r)| {
+            [DVec3::X, DVec3::Y, DVec3::Z]
+                .into_iter()
+                .flat_map(move |a| [c + a * r, c - a * r])
+        });
+        let camera = Camera::fit(lo, hi, knots.chain(head), direction, aspect);
         let forward = (camera.target - camera.eye).normalize();
         let right = forward.cross(camera.up).normalize();
         let light = (-0.55 * right + 0.75 * camera.up - 0.55 * forward).normalize();

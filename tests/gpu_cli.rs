@@ -120,7 +120,7 @@ fn gpu_and_cpu_agree_beyond_one_binding() {
 
 /// `matspline bench --quick --json` prints DESIGN.md's shape: `adapter`, the memory bound of the same
 /// run and rows with `name`, `segments`, `samples`, `vertices_per_s` and `bytes_per_s`, including
-/// the GPU, store-ceiling, read-back and CPU-reference rows. (It times nothing the test checks.)
+/// the GPU, store-ceiling, read-back, CPU-reference and hair rows. (It times nothing the test checks.)
 #[test]
 fn bench_prints_designs_json() {
     if common::gpu().is_none() {
@@ -136,7 +136,13 @@ fn bench_prints_designs_json() {
     assert!(report["adapter"].as_str().is_some_and(|a| !a.is_empty()));
     assert!(report["memory_write_bytes_per_s"].as_f64().unwrap() > 0.0);
     let rows = report["rows"].as_array().unwrap();
-    for name in ["gpu", "gpu+readback", "gpu-store-ceiling", "cpu-reference"] {
+    for name in [
+        "gpu",
+        "gpu+readback",
+        "gpu-store-ceiling",
+        "cpu-reference",
+        "hair",
+    ] {
         assert!(rows.iter().any(|r| r["name"] == name), "no {name} row");
     }
     for r in rows {
@@ -147,9 +153,17 @@ fn bench_prints_designs_json() {
             r["vertices_per_s"].as_f64().unwrap(),
             r["bytes_per_s"].as_f64().unwrap(),
         );
-        assert!(
-            (b / v - 32.0).abs() < 1e-6,
-            "a row must count 32 bytes a vertex: {r}"
-        );
+        if r["name"] == "hair" {
+            // A tessellated vertex, its two ribbon vertices and two indices, and a restart a strand.
+            assert!(
+                (136.0..137.0).contains(&(b / v)),
+                "the hair row must count 136 bytes a vertex and a restart index a strand: {r}"
+            );
+        } else {
+            assert!(
+                (b / v - 32.0).abs() < 1e-6,
+                "a row must count 32 bytes a vertex: {r}"
+            );
+        }
     }
 }
