@@ -14,7 +14,7 @@
 //! - `gpu-store-ceiling`: `shaders/store_ceiling.wgsl`, the same dispatch shape and bytes with no
 //!   loads and no arithmetic: what the adapter can store at all.
 //! - `cpu-reference`: our `f64` reference evaluator writing the same records, one thread.
-//! - with the `peers` feature, the peers ([`crate::bench_peers`]), in host memory and `+upload`.
+//! - with the `peers` feature, the peers (`src/bench_peers.rs`), in host memory and `+upload`.
 //! - `hair`: a procedural groom ([`crate::hair::procedural`], 12 knots a strand, pinned
 //!   Catmull-Rom) at [`HAIR_SAMPLES`] samples per segment, through tessellation and camera-facing
 //!   ribbon expansion ([`crate::ribbons`]) in one compute pass, as `matspline hair` runs them. Its
