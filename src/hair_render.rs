@@ -121,6 +121,8 @@ impl Camera {
                 .max(p.dot(back) + p.dot(up_c).abs() / tan_v);
         }
         let radius = (0.5 * (hi - lo).length()).max(1e-9);
+        // No points, or all in one place: stand off by the box's size instead.
+        let distance = distance.max(1.05 * radius);
         Camera {
             eye: centre + back * distance,
             target: centre,

@@ -467,6 +467,24 @@ fn the_head_hides_the_hair_behind_it() {
     );
 }
 
+/// No strands at all is a picture of the backdrop, not an error or a panic.
+#[test]
+fn an_empty_groom_draws_the_backdrop() {
+    let mut groom = small_groom();
+    groom.strands.clear();
+    let Some(with_head) = render(&groom, 64, 48) else {
+        return;
+    };
+    groom.head = None;
+    let bare = render(&groom, 64, 48).unwrap();
+    // A vertical gradient, the same along every row.
+    for y in [0, 24, 47] {
+        assert_eq!(bare.get_pixel(0, y), bare.get_pixel(63, y));
+    }
+    assert_ne!(bare.get_pixel(0, 0), bare.get_pixel(0, 47));
+    assert_ne!(with_head, bare);
+}
+
 // ---------------------------------------------------------------------------------------------
 // The command line
 // ---------------------------------------------------------------------------------------------

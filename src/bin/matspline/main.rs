@@ -551,9 +551,11 @@ fn hair(a: HairArgs) -> Outcome {
     Ok(())
 }
 
-/// Ribbon errors: sizes are bad input, the GPU's own failures are [`gpu_failure`]'s.
+/// Ribbon errors: sizes are bad input (a groom whose knots overflow one storage binding too), the
+/// GPU's own failures are [`gpu_failure`]'s.
 fn ribbon_failure(e: RibbonError) -> Failure {
     match e {
+        RibbonError::Gpu(e @ GpuError::InputTooLarge { .. }) => bad(e),
         RibbonError::Gpu(e) => gpu_failure(e),
         other => bad(other),
     }
