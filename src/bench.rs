@@ -36,6 +36,9 @@ use glam::DVec4;
 use std::time::Instant;
 use wgpu::util::DeviceExt;
 
+/// The largest size at which `cpu-reference` is measured.
+pub const REFERENCE_MAX_SEGMENTS: u64 = 100_000;
+
 /// Samples per segment in every row but `hair`.
 pub const SAMPLES: u32 = 16;
 
@@ -119,7 +122,7 @@ impl Options {
             cpu_sizes: vec![1_000, 100_000, 1_000_000],
             readback_sizes: vec![100_000, 1_000_000],
             adaptive: vec![(100_000, 1e-4), (100_000, 1e-6), (1_000_000, 1e-5)],
-            runs: 7,
+            runs: 5,
             fill_bytes: 512 << 20,
             hair_strands: vec![10_000, 100_000],
         }
@@ -558,16 +561,20 @@ pub fn run(
         for &n in &options.cpu_sizes {
             let curve = workload(&basis, n);
             let mut out: Vec<Vertex> = Vec::with_capacity((n * SAMPLES as u64 + 1) as usize);
-            let t = time(options.runs, || {
-                out.clear();
-                out.extend(
-                    reference::uniform(&curve, SAMPLES as usize)
-                        .expect("the workload is valid")
-                        .map(|v| Vertex::from(&v)),
-                );
-                std::hint::black_box(&out);
-            });
-            push(row("cpu-reference", name, n, t, "wall"), &mut rows);
+            // The reference costs the same per vertex at every size (it is written to be obviously
+            // right, not fast): measured where a run takes well under a second.
+            if n <= REFERENCE_MAX_SEGMENTS {
+                let t = time(options.runs, || {
+                    out.clear();
+                    out.extend(
+                        reference::uniform(&curve, SAMPLES as usize)
+                            .expect("the workload is valid")
+                            .map(|v| Vertex::from(&v)),
+                    );
+                    std::hint::black_box(&out);
+                });
+                push(row("cpu-reference", name, n, t, "wall"), &mut rows);
+            }
             #[cfg(feature = "peers")]
             for r in crate::bench_peers::rows(gpu, name, &basis, n, options.runs)? {
                 push(r, &mut rows);
