@@ -18,8 +18,8 @@
 
 use crate::batch::Batch;
 use crate::hair::Groom;
-use crate::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex, Ribbons, scoped};
-use crate::tessellator::{GpuBatch, GpuError, Tessellator, read_mapped};
+use crate::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex, Ribbons};
+use crate::tessellator::{GpuBatch, GpuError, Tessellator, read_mapped, scoped};
 use glam::{DMat4, DVec3, DVec4};
 
 /// MSAA samples: WebGPU guarantees 4× for `Rgba8Unorm` and `Depth32Float`.

@@ -19,7 +19,7 @@
 //! (as [`crate::hair_render`] does), so this buffer stays testable against the definition above.
 
 use crate::batch::Batch;
-use crate::tessellator::{GpuBatch, GpuError, read_mapped};
+use crate::tessellator::{GpuBatch, GpuError, read_mapped, scoped};
 use glam::Vec3;
 use wgpu::util::DeviceExt;
 
@@ -191,22 +191,6 @@ pub enum RibbonError {
         /// `max_storage_buffer_binding_size`.
         max: u64,
     },
-}
-
-/// Runs `f` inside validation and out-of-memory error scopes and returns what they caught.
-pub(crate) fn scoped<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, GpuError> {
-    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let value = f();
-    let v = pollster::block_on(validation.pop());
-    let o = pollster::block_on(oom.pop());
-    if let Some(e) = v {
-        return Err(GpuError::Validation(e.to_string()));
-    }
-    if let Some(e) = o {
-        return Err(GpuError::OutOfMemory(e.to_string()));
-    }
-    Ok(value)
 }
 
 /// The ribbon pipeline; create it once per device.
