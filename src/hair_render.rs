@@ -19,7 +19,7 @@
 use crate::batch::Batch;
 use crate::hair::Groom;
 use crate::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex, Ribbons};
-use crate::tessellator::{GpuBatch, GpuError, Tessellator, read_mapped, scoped};
+use crate::tessellator::{GpuBatch, GpuError, Tessellator, scoped};
 use glam::{DMat4, DVec3, DVec4};
 
 /// MSAA samples: WebGPU guarantees 4× for `Rgba8Unorm` and `Depth32Float`.
@@ -552,61 +552,14 @@ impl HairRenderer {
         scene: &HairScene,
     ) -> Result<image::RgbaImage, RibbonError> {
         let prepared = self.prepare(device, queue, groom, scene)?;
-        let (w, h) = (scene.width, scene.height);
-        let row = w * 4;
-        let padded =
-            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let readback = scoped(device, || {
-            let target = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("matspline hair picture"),
-                size: wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: self.format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
-            // Rows of the read-back are padded to wgpu's 256-byte copy alignment.
-            let readback = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("matspline hair read-back"),
-                size: padded as u64 * h as u64,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let mut encoder = device.create_command_encoder(&Default::default());
-            self.encode(
-                &mut encoder,
-                &prepared,
-                &target.create_view(&Default::default()),
-            );
-            encoder.copy_texture_to_buffer(
-                target.as_image_copy(),
-                wgpu::TexelCopyBufferInfo {
-                    buffer: &readback,
-                    layout: wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(padded),
-                        rows_per_image: None,
-                    },
-                },
-                target.size(),
-            );
-            queue.submit([encoder.finish()]);
-            readback
-        })?;
-        let pixels = read_mapped(device, &readback, |data| {
-            let mut pixels = Vec::with_capacity((row * h) as usize);
-            for line in data.chunks(padded as usize) {
-                pixels.extend_from_slice(&line[..row as usize]);
-            }
-            pixels
-        })?;
-        Ok(image::RgbaImage::from_raw(w, h, pixels).expect("w·h·4 bytes"))
+        let size = (scene.width, scene.height);
+        Ok(crate::render::render_offscreen(
+            device,
+            queue,
+            self.format,
+            size,
+            |encoder, view| self.encode(encoder, &prepared, view),
+        )?)
     }
 }
 

@@ -9,7 +9,7 @@
 
 use crate::batch::Batch;
 use crate::picture::{Dot, LineVertex, Picture, StyleRecord};
-use crate::tessellator::{GpuBatch, GpuError, Tessellator, read_mapped};
+use crate::tessellator::{GpuBatch, GpuError, Tessellator, read_mapped, scoped};
 use crate::text;
 use wgpu::util::DeviceExt;
 
@@ -399,8 +399,29 @@ impl Renderer {
         picture: &Picture,
     ) -> Result<image::RgbaImage, GpuError> {
         let prepared = self.prepare(device, queue, picture)?;
-        let (w, h) = (picture.width, picture.height);
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        render_offscreen(
+            device,
+            queue,
+            self.format,
+            (picture.width, picture.height),
+            |encoder, view| self.encode(encoder, &prepared, view),
+        )
+    }
+}
+
+/// Renders with `encode` into a texture of its own (`format`, `size`) and reads the pixels back,
+/// rows unpadded from wgpu's 256-byte copy alignment: the PNG path of both renderers.
+pub(crate) fn render_offscreen(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    format: wgpu::TextureFormat,
+    (w, h): (u32, u32),
+    encode: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::TextureView),
+) -> Result<image::RgbaImage, GpuError> {
+    let row = w * 4;
+    let padded =
+        row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let readback = scoped(device, || {
         let target = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("matspline picture"),
             size: wgpu::Extent3d {
@@ -411,14 +432,10 @@ impl Renderer {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: self.format,
+            format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
-        // Rows of the read-back are padded to wgpu's 256-byte copy alignment.
-        let row = w * 4;
-        let padded =
-            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("matspline picture read-back"),
             size: padded as u64 * h as u64,
@@ -426,11 +443,7 @@ impl Renderer {
             mapped_at_creation: false,
         });
         let mut encoder = device.create_command_encoder(&Default::default());
-        self.encode(
-            &mut encoder,
-            &prepared,
-            &target.create_view(&Default::default()),
-        );
+        encode(&mut encoder, &target.create_view(&Default::default()));
         encoder.copy_texture_to_buffer(
             target.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
@@ -444,18 +457,16 @@ impl Renderer {
             target.size(),
         );
         queue.submit([encoder.finish()]);
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Validation(e.to_string()));
+        readback
+    })?;
+    let pixels = read_mapped(device, &readback, |data| {
+        let mut pixels = Vec::with_capacity((row * h) as usize);
+        for line in data.chunks(padded as usize) {
+            pixels.extend_from_slice(&line[..row as usize]);
         }
-        let pixels = read_mapped(device, &readback, |data| {
-            let mut pixels = Vec::with_capacity((row * h) as usize);
-            for line in data.chunks(padded as usize) {
-                pixels.extend_from_slice(&line[..row as usize]);
-            }
-            pixels
-        })?;
-        Ok(image::RgbaImage::from_raw(w, h, pixels).expect("w·h·4 bytes"))
-    }
+        pixels
+    })?;
+    Ok(image::RgbaImage::from_raw(w, h, pixels).expect("w·h·4 bytes"))
 }
 
 impl Prepared {
