@@ -61,6 +61,13 @@ struct DispatchParams {
 @group(0) @binding(4) var<storage, read_write> out: array<Vertex>;
 @group(0) @binding(5) var<storage, read_write> points_out: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read> points: array<vec4<f32>>;
+// Twin of `Batch::search_blocks` in src/batch.rs: where a curve search may start and stop. Entry 0
+// is where the points' table begins; segment block b (segments b·256 …) is at 1 + b, point block b
+// at entry[0] + b, and each holds the curve of its block's first segment (point), with one entry
+// past the last block.
+@group(0) @binding(10) var<storage, read> blocks: array<u32>;
+
+const SEARCH_BLOCK: u32 = 256u;
 
 // The samples per segment of every curve, set when the pipeline is made (0: read each curve's).
 override SAMPLES: u32 = 0u;
@@ -68,10 +75,13 @@ const ENDS_PINNED: u32 = 1u;
 const ENDS_CLOSED: u32 = 2u;
 
 // The curve that owns batch segment `key` (`by_point` false) or control point `key` (true): the
-// last record whose first_segment (first_point) is at most `key`.
+// last record whose first_segment (first_point) is at most `key`. The search is confined to the
+// curves of the key's block of 256, so that a groom of 100 000 short strands costs a few steps,
+// not seventeen.
 fn find_curve(key: u32, by_point: bool) -> u32 {
-    var lo = 0u;
-    var hi = arrayLength(&curves);
+    let base = select(1u, blocks[0], by_point) + key / SEARCH_BLOCK;
+    var lo = blocks[base];
+    var hi = min(blocks[base + 1u] + 1u, arrayLength(&curves));
     while (hi - lo > 1u) {
         let mid = (lo + hi) / 2u;
         let start = select(curves[mid].first_segment, curves[mid].first_point, by_point);

@@ -320,6 +320,7 @@ impl Tessellator {
                     entry(7, counts.as_entire_binding()),
                     entry(8, scan.levels[0].as_entire_binding()),
                     entry(9, adaptive_params.as_entire_binding()),
+                    entry(10, inputs.blocks.as_entire_binding()),
                 ],
             });
             let total = device.create_buffer(&wgpu::BufferDescriptor {
@@ -445,6 +446,7 @@ impl Tessellator {
                                 entry(6, batch.inputs.points().as_entire_binding()),
                                 entry(7, batch.counts.as_entire_binding()),
                                 entry(8, batch.scan.levels[0].as_entire_binding()),
+                                entry(10, batch.inputs.blocks.as_entire_binding()),
                             ],
                         });
                         (group, shape)

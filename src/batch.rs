@@ -257,6 +257,34 @@ impl Batch {
         self.vertices * crate::Vertex::SIZE as u64
     }
 
+    /// The curve search table of `shaders/tessellate.wgsl`: entry 0 is where the points' part
+    /// begins; then, for every block of 256 segments and then of 256 control points, the curve
+    /// that holds the block's first one, and one more entry (the last curve) past each part.
+    pub fn search_blocks(&self) -> Vec<u32> {
+        const BLOCK: u64 = 256;
+        let part = |total: u64, first: fn(&CurveRecord) -> u32| {
+            let blocks = total.div_ceil(BLOCK);
+            let mut out = Vec::with_capacity(blocks as usize + 1);
+            let mut c = 0usize;
+            for b in 0..blocks {
+                let key = b * BLOCK;
+                while c + 1 < self.curves.len() && first(&self.curves[c + 1]) as u64 <= key {
+                    c += 1;
+                }
+                out.push(c as u32);
+            }
+            out.push(self.curves.len().saturating_sub(1) as u32);
+            out
+        };
+        let segments = part(self.segments, |c| c.first_segment);
+        let points = part(self.points, |c| c.first_point);
+        let mut table = Vec::with_capacity(1 + segments.len() + points.len());
+        table.push(1 + segments.len() as u32);
+        table.extend(segments);
+        table.extend(points);
+        table
+    }
+
     /// The vertex range of curve `c` in the output.
     pub fn curve_vertices(&self, c: usize) -> std::ops::Range<usize> {
         let r = &self.curves[c];
@@ -380,6 +408,44 @@ mod tests {
                 assert!(first >= d.window_vertex && last < d.window_vertex + d.window_len);
             }
         }
+    }
+
+    /// The search table brackets every segment's and point's curve, as the shader assumes.
+    #[test]
+    fn search_blocks_bracket_every_curve() {
+        let curves: Vec<Curve> = (0..700)
+            .map(|n| {
+                Curve::new(
+                    line(4 + n % 37),
+                    Basis::bspline(),
+                    [Ends::Open, Ends::Pinned][n % 2],
+                )
+            })
+            .collect();
+        let b = Batch::uniform(&curves, 3).unwrap();
+        let t = b.search_blocks();
+        let owner = |key: u64, first: fn(&CurveRecord) -> u32| {
+            b.curves()
+                .iter()
+                .rposition(|c| first(c) as u64 <= key)
+                .unwrap() as u32
+        };
+        let check = |base: usize, total: u64, first: fn(&CurveRecord) -> u32| {
+            for key in 0..total {
+                let blk = base + (key / 256) as usize;
+                let c = owner(key, first);
+                assert!(
+                    t[blk] <= c && c <= t[blk + 1],
+                    "key {key}: {c} not in {}..={}",
+                    t[blk],
+                    t[blk + 1]
+                );
+            }
+        };
+        check(1, b.segment_count(), |c| c.first_segment);
+        check(t[0] as usize, b.point_count(), |c| c.first_point);
+        let single = Batch::uniform(&curves[..1], 3).unwrap().search_blocks();
+        assert!(single[1..].iter().all(|&c| c == 0));
     }
 
     #[test]

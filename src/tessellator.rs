@@ -116,6 +116,8 @@ pub struct Tessellator {
 pub(crate) struct Inputs {
     pub(crate) knots: wgpu::Buffer,
     pub(crate) curves: wgpu::Buffer,
+    /// The curve search table ([`Batch::search_blocks`]).
+    pub(crate) blocks: wgpu::Buffer,
     pub(crate) bases: wgpu::Buffer,
     extended: Option<wgpu::Buffer>,
     extend: Option<(wgpu::BindGroup, [u32; 3])>,
@@ -310,6 +312,7 @@ impl Tessellator {
                                 }),
                             ),
                             entry(6, inputs.points().as_entire_binding()),
+                            entry(10, inputs.blocks.as_entire_binding()),
                         ],
                     });
                     (group, shape)
@@ -375,6 +378,11 @@ impl Tessellator {
             bytemuck::cast_slice(batch.bases()),
             storage,
         );
+        let blocks = init(
+            "matspline curve search",
+            bytemuck::cast_slice(&batch.search_blocks()),
+            storage,
+        );
         // A batch of open curves has its control points already: its knots.
         let all_open = batch.curves().iter().all(|c| c.ends == 0);
         let extended = (!all_open).then(|| {
@@ -401,6 +409,7 @@ impl Tessellator {
                         entry(2, bases.as_entire_binding()),
                         entry(3, params.slot(&params_buf, 0)),
                         entry(5, points.as_entire_binding()),
+                        entry(10, blocks.as_entire_binding()),
                     ],
                 });
                 (group, shape)
@@ -408,6 +417,7 @@ impl Tessellator {
         Ok(Inputs {
             knots,
             curves,
+            blocks,
             bases,
             extended,
             extend,
