@@ -407,20 +407,7 @@ impl Tessellator {
                     // A quarter more than needed, so that a growing groom does not reallocate every frame.
                     batch.vertices = vertex_buffer(device, total + total / 4);
                 }
-                let mut params = Params::new(&device.limits(), plan.len());
-                let shapes: Vec<[u32; 3]> = plan
-                    .iter()
-                    .enumerate()
-                    .map(|(k, d)| {
-                        params.put(
-                            k,
-                            d.first_segment,
-                            d.segment_count,
-                            d.window_vertex,
-                            WORKGROUP,
-                        )
-                    })
-                    .collect();
+                let (params, shapes) = Params::for_plan(&device.limits(), &plan, WORKGROUP);
                 let buffer = params.buffer(device, "matspline write params");
                 let size = Vertex::SIZE as u64;
                 batch.writes = plan

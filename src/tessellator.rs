@@ -262,20 +262,7 @@ impl Tessellator {
         }
         let (window, align) = self.window();
         let plan = batch.plan(window, align)?;
-        let mut params = Params::new(&self.limits, plan.len());
-        let shapes: Vec<[u32; 3]> = plan
-            .iter()
-            .enumerate()
-            .map(|(n, d)| {
-                params.put(
-                    n,
-                    d.first_segment,
-                    d.segment_count,
-                    d.window_vertex,
-                    WORKGROUP,
-                )
-            })
-            .collect();
+        let (params, shapes) = Params::for_plan(&self.limits, &plan, WORKGROUP);
         scoped(device, || -> Result<GpuBatch, GpuError> {
             let inputs = self.upload_inputs(device, batch)?;
             let params_buf = params.buffer(device, "matspline dispatch params");
@@ -599,6 +586,29 @@ impl Params {
         self.bytes[n * self.stride..][..size_of::<DispatchParams>()]
             .copy_from_slice(bytemuck::bytes_of(&p));
         [x, y, 1]
+    }
+
+    /// One slot per dispatch of `plan`, and each dispatch's workgroup grid.
+    pub(crate) fn for_plan(
+        limits: &wgpu::Limits,
+        plan: &[crate::batch::Dispatch],
+        workgroup: u32,
+    ) -> (Params, Vec<[u32; 3]>) {
+        let mut params = Params::new(limits, plan.len());
+        let shapes = plan
+            .iter()
+            .enumerate()
+            .map(|(n, d)| {
+                params.put(
+                    n,
+                    d.first_segment,
+                    d.segment_count,
+                    d.window_vertex,
+                    workgroup,
+                )
+            })
+            .collect();
+        (params, shapes)
     }
 
     pub(crate) fn buffer(&self, device: &wgpu::Device, label: &str) -> wgpu::Buffer {

@@ -3,21 +3,13 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn run(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_matspline"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+    common::matspline(args)
 }
 
 fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("gpu_cli")
-        .join(name);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("gpu_cli", name)
 }
 
 fn floats(bytes: &[u8]) -> Vec<f32> {

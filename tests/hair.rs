@@ -9,8 +9,7 @@ use matspline::hair::{self, Groom, GroomOptions};
 use matspline::hair_render::{HairRenderer, HairScene};
 use matspline::ribbons::{Eye, Facing, RESTART, RibbonVertex, Ribbons};
 use matspline::{Basis, Batch, Curve, Ends, Vertex, reference};
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 use std::sync::OnceLock;
 
 fn ribbons() -> Option<(&'static common::Gpu, &'static Ribbons)> {
@@ -490,18 +489,11 @@ fn an_empty_groom_draws_the_backdrop() {
 // ---------------------------------------------------------------------------------------------
 
 fn run(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_matspline"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+    common::matspline(args)
 }
 
 fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("hair")
-        .join(name);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("hair", name)
 }
 
 #[test]

@@ -139,3 +139,20 @@ fn flip(a: &image::RgbaImage, b: &image::RgbaImage) -> nv_flip::FlipImageFloat {
 pub fn flip_mean(a: &image::RgbaImage, b: &image::RgbaImage) -> f32 {
     nv_flip::FlipPool::from_image(&flip(a, b)).mean()
 }
+
+/// Runs the `matspline` binary with `args`.
+pub fn matspline(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_matspline"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+/// A fresh-enough scratch folder `target/tmp/GROUP/NAME` for one test.
+pub fn scratch(group: &str, name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(group)
+        .join(name);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
