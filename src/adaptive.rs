@@ -217,8 +217,11 @@ impl Scan {
 /// An adaptively tessellated batch resident on the GPU.
 #[derive(Debug)]
 pub struct GpuAdaptive {
-    inputs: Inputs,
+    /// The curves' own output first, then each attribute's ([`Tessellator::upload_adaptive_with`]).
+    targets: Vec<Target>,
     segments: u64,
+    /// Each curve's first segment, and the segment count after the last curve.
+    curve_segments: Vec<u32>,
     counts: wgpu::Buffer,
     /// Its level 0 holds the spans, then the offsets (`segments + 1` values: the last is the total).
     scan: Scan,
@@ -227,10 +230,17 @@ pub struct GpuAdaptive {
     _adaptive_params: wgpu::Buffer,
     _count_params: wgpu::Buffer,
     total: wgpu::Buffer,
-    vertices: wgpu::Buffer,
     vertex_count: u64,
-    writes: Vec<(wgpu::BindGroup, [u32; 3])>,
     _write_params: Option<wgpu::Buffer>,
+}
+
+/// Control points tessellated at the batch's counts into a vertex buffer of their own: the curves'
+/// positions, or an attribute's.
+#[derive(Debug)]
+struct Target {
+    inputs: Inputs,
+    vertices: wgpu::Buffer,
+    writes: Vec<(wgpu::BindGroup, [u32; 3])>,
 }
 
 fn storage_buffer(
@@ -288,12 +298,59 @@ impl Tessellator {
         curves: &[Curve],
         tolerance: Tolerance,
     ) -> Result<GpuAdaptive, GpuError> {
+        self.upload_adaptive_with(device, curves, tolerance, &[])
+    }
+
+    /// Uploads `curves` for adaptive tessellation within `tolerance`, and with them `attributes`:
+    /// further sets of curves of the same shape (knot counts, bases and ends, curve by curve) whose
+    /// knots carry something else, such as a groom's normals. Every attribute is tessellated at
+    /// the counts of `curves`, so its vertex `k` lies at the same segment and `t` as the curves'
+    /// vertex `k` ([`GpuAdaptive::attribute_vertices`]); its own shape does not change the counts.
+    pub fn upload_adaptive_with(
+        &self,
+        device: &wgpu::Device,
+        curves: &[Curve],
+        tolerance: Tolerance,
+        attributes: &[&[Curve]],
+    ) -> Result<GpuAdaptive, GpuError> {
         let batch = Batch::uniform(curves, 1)?;
+        let mut batches = vec![batch];
+        for (a, set) in attributes.iter().enumerate() {
+            let b = Batch::uniform(set, 1)?;
+            // Same records (knots, ends, segments) and the same basis, curve by curve.
+            let shape = |b: &Batch, c: usize| {
+                b.curves()
+                    .get(c)
+                    .map(|r| (*r, b.bases()[r.basis as usize]))
+            };
+            let curve = (0..curves.len().max(set.len()))
+                .find(|&c| shape(&batches[0], c) != shape(&b, c));
+            if let Some(curve) = curve {
+                return Err(GpuError::AttributeShape {
+                    attribute: a,
+                    curve,
+                });
+            }
+            batches.push(b);
+        }
         let pipelines = self.adaptive_pipelines(device);
         let limits = device.limits();
-        let n = batch.segment_count();
+        let n = batches[0].segment_count();
+        let mut curve_segments: Vec<u32> =
+            batches[0].curves().iter().map(|c| c.first_segment).collect();
+        curve_segments.push(n as u32);
         scoped(device, || -> Result<GpuAdaptive, GpuError> {
-            let inputs = self.upload_inputs(device, &batch)?;
+            let targets = batches
+                .iter()
+                .map(|b| {
+                    Ok(Target {
+                        inputs: self.upload_inputs(device, b)?,
+                        vertices: vertex_buffer(device, 1),
+                        writes: Vec::new(),
+                    })
+                })
+                .collect::<Result<Vec<_>, GpuError>>()?;
+            let inputs = &targets[0].inputs;
             let counts =
                 storage_buffer(device, "matspline counts", n, wgpu::BufferUsages::COPY_SRC);
             let scan = Scan::new(device, pipelines, n + 1);
@@ -329,10 +386,10 @@ impl Tessellator {
                 usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
-            let vertices = vertex_buffer(device, 1);
             Ok(GpuAdaptive {
-                inputs,
+                targets,
                 segments: n,
+                curve_segments,
                 counts,
                 scan,
                 count_group,
@@ -340,16 +397,15 @@ impl Tessellator {
                 _adaptive_params: adaptive_params,
                 _count_params: count_params,
                 total,
-                vertices,
                 vertex_count: 0,
-                writes: Vec::new(),
                 _write_params: None,
             })
         })?
     }
 
     /// Tessellates `batch` now and returns how many vertices it wrote: counts, scan, the total
-    /// read back (growing the vertex buffer if it is too small), then the vertices.
+    /// read back (growing the vertex buffers if they are too small), then the vertices of the
+    /// curves and of every attribute.
     pub fn run_adaptive(
         &self,
         device: &wgpu::Device,
@@ -366,9 +422,9 @@ impl Tessellator {
             let mut encoder = device.create_command_encoder(&Default::default());
             {
                 let mut pass = encoder.begin_compute_pass(&Default::default());
-                batch
-                    .inputs
-                    .encode_extend(&mut pass, self.extend_pipeline());
+                for target in &batch.targets {
+                    target.inputs.encode_extend(&mut pass, self.extend_pipeline());
+                }
                 // Counts and spans, one invocation per segment.
                 pass.set_pipeline(&pipelines.count);
                 pass.set_bind_group(0, &batch.count_group, &[]);
@@ -388,8 +444,8 @@ impl Tessellator {
             return Err(GpuError::TooLarge { bytes, max });
         }
         let (window, align) = self.window();
-        let grow = total > batch.vertices.size() / Vertex::SIZE as u64;
-        if grow || batch.vertex_count != total || batch.writes.is_empty() {
+        let grow = total > batch.targets[0].vertices.size() / Vertex::SIZE as u64;
+        if grow || batch.vertex_count != total || batch.targets[0].writes.is_empty() {
             // The windows depend on every offset only when the output outgrows one binding.
             let plan = if total <= window {
                 vec![Dispatch {
@@ -403,42 +459,51 @@ impl Tessellator {
                 plan_offsets(&offsets, window, align)?
             };
             scoped(device, || {
-                if grow {
-                    // A quarter more than needed, so that a growing groom does not reallocate every frame.
-                    batch.vertices = vertex_buffer(device, total + total / 4);
-                }
                 let (params, shapes) = Params::for_plan(&device.limits(), &plan, WORKGROUP);
                 let buffer = params.buffer(device, "matspline write params");
                 let size = Vertex::SIZE as u64;
-                batch.writes = plan
-                    .iter()
-                    .zip(shapes)
-                    .enumerate()
-                    .map(|(k, (d, shape))| {
-                        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                            label: Some("matspline write adaptive"),
-                            layout: &pipelines.write.get_bind_group_layout(0),
-                            entries: &[
-                                entry(1, batch.inputs.curves.as_entire_binding()),
-                                entry(2, batch.inputs.bases.as_entire_binding()),
-                                entry(3, params.slot(&buffer, k)),
-                                entry(
-                                    4,
-                                    wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                                        buffer: &batch.vertices,
-                                        offset: d.window_vertex * size,
-                                        size: wgpu::BufferSize::new(d.window_len.max(1) * size),
-                                    }),
-                                ),
-                                entry(6, batch.inputs.points().as_entire_binding()),
-                                entry(7, batch.counts.as_entire_binding()),
-                                entry(8, batch.scan.levels[0].as_entire_binding()),
-                                entry(10, batch.inputs.blocks.as_entire_binding()),
-                            ],
-                        });
-                        (group, shape)
-                    })
-                    .collect();
+                let layout = pipelines.write.get_bind_group_layout(0);
+                for target in &mut batch.targets {
+                    if grow {
+                        // A quarter more than needed, so that a growing groom does not
+                        // reallocate every frame.
+                        target.vertices = vertex_buffer(device, total + total / 4);
+                    }
+                    let inputs = &target.inputs;
+                    target.writes = plan
+                        .iter()
+                        .zip(&shapes)
+                        .enumerate()
+                        .map(|(k, (d, shape))| {
+                            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                                label: Some("matspline write adaptive"),
+                                layout: &layout,
+                                entries: &[
+                                    entry(1, inputs.curves.as_entire_binding()),
+                                    entry(2, inputs.bases.as_entire_binding()),
+                                    entry(3, params.slot(&buffer, k)),
+                                    entry(
+                                        4,
+                                        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                                            buffer: &target.vertices,
+                                            offset: d.window_vertex * size,
+                                            size: wgpu::BufferSize::new(
+                                                d.window_len.max(1) * size,
+                                            ),
+                                        }),
+                                    ),
+                                    // The curves' own points, or the attribute's.
+                                    entry(6, inputs.points().as_entire_binding()),
+                                    // The counts and offsets are always the curves'.
+                                    entry(7, batch.counts.as_entire_binding()),
+                                    entry(8, batch.scan.levels[0].as_entire_binding()),
+                                    entry(10, inputs.blocks.as_entire_binding()),
+                                ],
+                            });
+                            (group, *shape)
+                        })
+                        .collect();
+                }
                 batch._write_params = Some(buffer);
             })?;
             batch.vertex_count = total;
@@ -448,9 +513,11 @@ impl Tessellator {
             {
                 let mut pass = encoder.begin_compute_pass(&Default::default());
                 pass.set_pipeline(&pipelines.write);
-                for (group, [x, y, z]) in &batch.writes {
-                    pass.set_bind_group(0, group, &[]);
-                    pass.dispatch_workgroups(*x, *y, *z);
+                for target in &batch.targets {
+                    for (group, [x, y, z]) in &target.writes {
+                        pass.set_bind_group(0, group, &[]);
+                        pass.dispatch_workgroups(*x, *y, *z);
+                    }
                 }
             }
             queue.submit([encoder.finish()]);
@@ -523,17 +590,46 @@ impl Tessellator {
 impl GpuAdaptive {
     /// The output vertex buffer (its first [`GpuAdaptive::vertex_count`] records are this run's).
     pub fn vertices(&self) -> &wgpu::Buffer {
-        &self.vertices
+        &self.targets[0].vertices
     }
 
-    /// How many vertices the last run wrote.
+    /// How many vertices the last run wrote (for the curves, and for every attribute).
     pub fn vertex_count(&self) -> u64 {
         self.vertex_count
     }
 
+    /// How many attributes were uploaded with the curves.
+    pub fn attribute_count(&self) -> usize {
+        self.targets.len() - 1
+    }
+
+    /// Attribute `a`'s vertex buffer, laid out like [`GpuAdaptive::vertices`]: vertex `k` is the
+    /// attribute's curve (value and derivative) at the segment and `t` of the curves' vertex `k`.
+    ///
+    /// # Panics
+    ///
+    /// If there is no attribute `a`.
+    pub fn attribute_vertices(&self, a: usize) -> &wgpu::Buffer {
+        &self.targets[1 + a].vertices
+    }
+
     /// Replaces the knots (same counts) before the next run.
     pub fn write_knots(&self, queue: &wgpu::Queue, knots: &[glam::Vec4]) -> Result<(), GpuError> {
-        self.inputs.write_knots(queue, knots)
+        self.targets[0].inputs.write_knots(queue, knots)
+    }
+
+    /// Replaces attribute `a`'s knots (same counts) before the next run.
+    ///
+    /// # Panics
+    ///
+    /// If there is no attribute `a`.
+    pub fn write_attribute_knots(
+        &self,
+        queue: &wgpu::Queue,
+        a: usize,
+        knots: &[glam::Vec4],
+    ) -> Result<(), GpuError> {
+        self.targets[1 + a].inputs.write_knots(queue, knots)
     }
 
     /// The last run's sample count of every segment, in batch order.
@@ -545,13 +641,54 @@ impl GpuAdaptive {
         read_u32s(device, queue, &self.counts, self.segments)
     }
 
+    /// The last run's vertex count of every curve, in batch order: curve `c`'s vertices follow
+    /// those of the curves before it.
+    pub fn read_curve_vertex_counts(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<Vec<u32>, GpuError> {
+        if self.segments == 0 {
+            return Ok(vec![0; self.curve_segments.len() - 1]);
+        }
+        let offsets = read_u32s(device, queue, &self.scan.levels[0], self.segments + 1)?;
+        Ok(self
+            .curve_segments
+            .windows(2)
+            .map(|w| offsets[w[1] as usize] - offsets[w[0] as usize])
+            .collect())
+    }
+
     /// The last run's vertices, copied to the host.
     pub fn read_vertices(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
     ) -> Result<Vec<Vertex>, GpuError> {
-        let bytes = read_u32s(device, queue, &self.vertices, self.vertex_count * 8)?;
-        Ok(bytemuck::cast_slice(&bytes).to_vec())
+        self.read_target(device, queue, 0)
+    }
+
+    /// The last run's vertices of attribute `a`, copied to the host.
+    ///
+    /// # Panics
+    ///
+    /// If there is no attribute `a`.
+    pub fn read_attribute_vertices(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        a: usize,
+    ) -> Result<Vec<Vertex>, GpuError> {
+        self.read_target(device, queue, 1 + a)
+    }
+
+    fn read_target(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        t: usize,
+    ) -> Result<Vec<Vertex>, GpuError> {
+        let words = read_u32s(device, queue, &self.targets[t].vertices, self.vertex_count * 8)?;
+        Ok(bytemuck::cast_slice(&words).to_vec())
     }
 }

@@ -16,7 +16,10 @@
 //! Kajiya–Kay from the tangent (see `shaders/hair.wgsl`): diffuse `sin(T, L)`, two specular lobes
 //! `sqrt(1 − (T'·H)²)^p`, colour from root to tip by the curve parameter `u`.
 
-use crate::batch::Batch;
+use crate::adaptive::GpuAdaptive;
+use crate::batch::{Batch, BatchError};
+use crate::curve::Curve;
+use crate::flatten::Tolerance;
 use crate::hair::Groom;
 use crate::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex, Ribbons};
 use crate::tessellator::{GpuBatch, GpuError, Tessellator, scoped};
@@ -195,8 +198,11 @@ pub struct HairScene {
     pub width: u32,
     /// Height in pixels.
     pub height: u32,
-    /// Samples per segment of every strand.
+    /// Samples per segment of every strand (unless `tolerance` is set).
     pub samples: u32,
+    /// Adaptive tessellation instead: every strand's centre line within this many pixels of the
+    /// curve on screen ([`HairScene::world_tolerance`] says how that becomes world units).
+    pub tolerance: Option<f32>,
     /// The camera.
     pub camera: Camera,
     /// The unit direction towards the (distant) light.
@@ -231,10 +237,50 @@ impl HairScene {
             width,
             height,
             samples,
+            tolerance: None,
             camera,
             light,
             style: HairStyle::default(),
         }
+    }
+
+    /// The world tolerance that keeps `strands` within [`HairScene::tolerance`] pixels on screen
+    /// (`None` without one), for this camera.
+    ///
+    /// A point at view depth `z` and off-axis image position `p` (in units of the focal length)
+    /// projects through `(x/z, y/z)`, whose Jacobian has norm `√(1 + |p|²) / z`; so within the
+    /// picture, where `|p| ≤ tan(fov/2)·√(1 + aspect²)` (the corner), a world distance `d` at depth
+    /// at least `z` spans at most `f·d·√(1 + |p|²)/(z − d)` pixels (`f` the focal length in
+    /// pixels, `z − d` the nearest the displaced point can be). The strands' nearest depth `z` is
+    /// taken over their exact Bézier control points, whose convex hull holds every curve (and
+    /// every polyline through its points), and is at least the near plane (nearer is clipped).
+    /// Solving `f·d·k/(z − d) = tol` gives `d = tol·z / (f·k + tol)`. This bounds the centre
+    /// lines; a ribbon's edges add the interpolated width, which is not a distance on the curve.
+    /// A strand without segments is an error that names it.
+    pub fn world_tolerance(&self, strands: &[Curve]) -> Result<Option<Tolerance>, BatchError> {
+        let Some(pixels) = self.tolerance else {
+            return Ok(None);
+        };
+        let forward = (self.camera.target - self.camera.eye).normalize_or(-DVec3::Z);
+        let mut nearest = f64::INFINITY;
+        for (index, c) in strands.iter().enumerate() {
+            let beziers = crate::bezier::curve_to_beziers(c)
+                .map_err(|source| BatchError::Curve { index, source })?;
+            for bezier in beziers {
+                for p in bezier {
+                    nearest = nearest.min((p.truncate() - self.camera.eye).dot(forward));
+                }
+            }
+        }
+        let z = nearest.max(self.camera.near);
+        let tan = (self.camera.fov_y.to_radians() / 2.0).tan();
+        let focal = self.height.max(1) as f64 / (2.0 * tan);
+        let aspect = self.width as f64 / self.height.max(1) as f64;
+        let k = (1.0 + tan * tan * (1.0 + aspect * aspect)).sqrt();
+        Ok(Some(Tolerance::Pixels {
+            pixels: pixels as f64,
+            pixels_per_unit: (focal * k + pixels as f64) / z,
+        }))
     }
 
     fn frame(&self, head: Option<(DVec3, f64)>) -> Frame {
@@ -279,8 +325,7 @@ pub struct HairRenderer {
 /// A groom uploaded for a scene, ready to draw any number of times.
 #[derive(Debug)]
 pub struct PreparedHair {
-    batch: GpuBatch,
-    normals: Option<GpuBatch>,
+    strands_on_gpu: Strands,
     ribbons: GpuRibbons,
     frame_buffer: wgpu::Buffer,
     group: wgpu::BindGroup,
@@ -290,6 +335,18 @@ pub struct PreparedHair {
     height: u32,
     strands: usize,
     vertices: u64,
+}
+
+/// The tessellated strands (and normals) behind a [`PreparedHair`].
+#[derive(Debug)]
+enum Strands {
+    /// Retessellated by every [`HairRenderer::encode`].
+    Uniform {
+        batch: GpuBatch,
+        normals: Option<GpuBatch>,
+    },
+    /// Tessellated once, by [`HairRenderer::prepare`]: the ribbons' buffers depend on the counts.
+    Adaptive(Box<GpuAdaptive>),
 }
 
 /// The strands' order from the farthest to the nearest (by the distance of their middle knot).
@@ -414,8 +471,9 @@ impl HairRenderer {
     }
 
     /// Orders `groom`'s strands back to front for the scene's camera, batches them at
-    /// `scene.samples` samples per segment and uploads everything the picture needs. Strands
-    /// without segments are bad input, reported as [`GpuError::Batch`].
+    /// `scene.samples` samples per segment (or, with `scene.tolerance`, tessellates them
+    /// adaptively now, normals at the strands' counts) and uploads everything the picture needs.
+    /// Strands without segments are bad input, reported as [`GpuError::Batch`].
     pub fn prepare(
         &self,
         device: &wgpu::Device,
@@ -425,21 +483,48 @@ impl HairRenderer {
     ) -> Result<PreparedHair, RibbonError> {
         let order = back_to_front(groom, scene.camera.eye);
         let strands: Vec<_> = order.iter().map(|&n| groom.strands[n].clone()).collect();
-        let batch = Batch::uniform(&strands, scene.samples).map_err(GpuError::from)?;
-        let gpu_batch = self.tessellator.upload(device, &batch)?;
-        let normals = match &groom.normals {
-            Some(ns) => {
-                let ordered: Vec<_> = order.iter().map(|&n| ns[n].clone()).collect();
-                let nb = Batch::uniform(&ordered, scene.samples).map_err(GpuError::from)?;
-                Some(self.tessellator.upload(device, &nb)?)
+        let normals: Option<Vec<_>> = groom
+            .normals
+            .as_ref()
+            .map(|ns| order.iter().map(|&n| ns[n].clone()).collect());
+        let eye = Facing::Camera(Eye::Point(scene.camera.eye.as_vec3()));
+        let tolerance = scene.world_tolerance(&strands).map_err(GpuError::from)?;
+        let (strands_on_gpu, ribbons, vertices) = match tolerance {
+            None => {
+                let batch = Batch::uniform(&strands, scene.samples).map_err(GpuError::from)?;
+                let gpu_batch = self.tessellator.upload(device, &batch)?;
+                let normals = match &normals {
+                    Some(ns) => {
+                        let nb = Batch::uniform(ns, scene.samples).map_err(GpuError::from)?;
+                        Some(self.tessellator.upload(device, &nb)?)
+                    }
+                    None => None,
+                };
+                let facing = match &normals {
+                    Some(n) => Facing::Normals(n.vertices()),
+                    None => eye,
+                };
+                let ribbons = self.ribbons.upload(device, &batch, &gpu_batch, facing)?;
+                let uniform = Strands::Uniform {
+                    batch: gpu_batch,
+                    normals,
+                };
+                (uniform, ribbons, batch.vertex_count())
             }
-            None => None,
+            Some(t) => {
+                let attributes: Vec<&[Curve]> = normals.iter().map(|n| n.as_slice()).collect();
+                let mut a = self
+                    .tessellator
+                    .upload_adaptive_with(device, &strands, t, &attributes)?;
+                let total = self.tessellator.run_adaptive(device, queue, &mut a)?;
+                let facing = match normals {
+                    Some(_) => Facing::Normals(a.attribute_vertices(0)),
+                    None => eye,
+                };
+                let ribbons = self.ribbons.upload_adaptive(device, queue, &a, facing)?;
+                (Strands::Adaptive(Box::new(a)), ribbons, total)
+            }
         };
-        let facing = match &normals {
-            Some(n) => Facing::Normals(n),
-            None => Facing::Camera(Eye::Point(scene.camera.eye.as_vec3())),
-        };
-        let ribbons = self.ribbons.upload(device, &batch, &gpu_batch, facing)?;
         let frame = scene.frame(groom.head);
         let (w, h) = (scene.width, scene.height);
         let (frame_buffer, group, msaa, depth) = scoped(device, || {
@@ -481,8 +566,7 @@ impl HairRenderer {
             (frame_buffer, group, msaa, depth)
         })?;
         Ok(PreparedHair {
-            batch: gpu_batch,
-            normals,
+            strands_on_gpu,
             ribbons,
             frame_buffer,
             group,
@@ -491,7 +575,7 @@ impl HairRenderer {
             width: w,
             height: h,
             strands: strands.len(),
-            vertices: batch.vertex_count(),
+            vertices,
         })
     }
 
@@ -504,9 +588,11 @@ impl HairRenderer {
         prepared: &PreparedHair,
         target: &wgpu::TextureView,
     ) {
-        self.tessellator.encode(encoder, &prepared.batch);
-        if let Some(n) = &prepared.normals {
-            self.tessellator.encode(encoder, n);
+        if let Strands::Uniform { batch, normals } = &prepared.strands_on_gpu {
+            self.tessellator.encode(encoder, batch);
+            if let Some(n) = normals {
+                self.tessellator.encode(encoder, n);
+            }
         }
         self.ribbons.encode(encoder, &prepared.ribbons);
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -577,6 +663,16 @@ impl PreparedHair {
     /// The tessellated vertices (each gives two ribbon vertices).
     pub fn vertex_count(&self) -> u64 {
         self.vertices
+    }
+
+    /// The tessellated strands ([`crate::Vertex`] records, [`PreparedHair::vertex_count`] of
+    /// them), strand after strand in the back-to-front order of [`back_to_front`]: written by
+    /// each [`HairRenderer::encode`] for uniform sampling, once by `prepare` for a tolerance.
+    pub fn vertices(&self) -> &wgpu::Buffer {
+        match &self.strands_on_gpu {
+            Strands::Uniform { batch, .. } => batch.vertices(),
+            Strands::Adaptive(a) => a.vertices(),
+        }
     }
 
     /// The ribbons, for reading back or drawing elsewhere.

@@ -87,9 +87,23 @@ pub fn adaptive(
     curve: &Curve,
     tolerance: crate::flatten::Tolerance,
 ) -> Result<impl Iterator<Item = RefVertex> + '_, CurveError> {
-    let counts = crate::flatten::counts(curve, tolerance)?;
+    at_counts(curve, crate::flatten::counts(curve, tolerance)?)
+}
+
+/// `curve` tessellated with `counts[i]` samples on segment `i`, numbered as [`adaptive`] numbers
+/// them: the reference for an attribute tessellated at another curve's counts
+/// ([`crate::Tessellator::upload_adaptive_with`]).
+///
+/// # Panics
+///
+/// If `counts` does not have one entry per segment.
+pub fn at_counts(
+    curve: &Curve,
+    counts: Vec<u32>,
+) -> Result<impl Iterator<Item = RefVertex> + '_, CurveError> {
     let points = curve.control_points()?;
     let n = counts.len();
+    assert_eq!(n, curve.segment_count()?, "one count per segment");
     let step = curve.basis.step();
     Ok(counts.into_iter().enumerate().flat_map(move |(i, s)| {
         let window = points[i * step..i * step + 4].to_vec();

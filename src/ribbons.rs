@@ -18,6 +18,7 @@
 //! exact: a renderer that wants no strand thinner than a pixel widens it in its vertex shader
 //! (as [`crate::hair_render`] does), so this buffer stays testable against the definition above.
 
+use crate::adaptive::GpuAdaptive;
 use crate::batch::Batch;
 use crate::tessellator::{GpuBatch, GpuError, read_mapped, scoped};
 use glam::Vec3;
@@ -146,9 +147,11 @@ impl Eye {
 pub enum Facing<'a> {
     /// The camera: `side = normalize(cross(tangent, view))`.
     Camera(Eye),
-    /// The normals, tessellated from one normal per knot by the same curves (same knot counts,
-    /// bases, ends and samples, normal in `x, y, z`): `side = normalize(cross(tangent, normal))`.
-    Normals(&'a GpuBatch),
+    /// The normals, tessellated from one normal per knot (in `x, y, z`) by curves of the same
+    /// shape, vertex for vertex: `side = normalize(cross(tangent, normal))`. For a uniform
+    /// batch, the [`GpuBatch::vertices`] of the normals' batch at the same samples; for an
+    /// adaptive one, the [`GpuAdaptive::attribute_vertices`] of the normals uploaded with it.
+    Normals(&'a wgpu::Buffer),
 }
 
 /// Why ribbons cannot be built.
@@ -159,7 +162,7 @@ pub enum RibbonError {
     Gpu(#[from] GpuError),
     /// The tessellated or normals' buffer does not hold the batch's vertices.
     #[error(
-        "the {what} buffer holds {found} vertices but the batch has {expected}; tessellate the same curves (one normal per knot) with the same samples"
+        "the {what} buffer holds {found} vertices but the strands have {expected}; tessellate the same curves (one normal per knot) with the same samples"
     )]
     Mismatch {
         /// `tessellated` or `normals'`.
@@ -341,39 +344,69 @@ impl Ribbons {
         tessellated: &GpuBatch,
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
-        let vertex_count = batch.vertex_count();
-        for (what, found) in [
-            ("tessellated", Some(tessellated.vertex_count())),
+        if tessellated.vertex_count() != batch.vertex_count() {
+            return Err(RibbonError::Mismatch {
+                what: "tessellated",
+                expected: batch.vertex_count(),
+                found: tessellated.vertex_count(),
+            });
+        }
+        let counts: Vec<u32> = batch
+            .curves()
+            .iter()
+            .map(|c| c.segments * c.samples + 1)
+            .collect();
+        self.upload_strands(device, tessellated.vertices(), &counts, facing)
+    }
+
+    /// Creates the ribbons of an adaptively tessellated groom after its
+    /// [`crate::Tessellator::run_adaptive`]: the strands' vertex counts are read back from it. Run
+    /// this again after a run that changes the counts (the ribbons' buffers depend on them).
+    pub fn upload_adaptive(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        tessellated: &GpuAdaptive,
+        facing: Facing<'_>,
+    ) -> Result<GpuRibbons, RibbonError> {
+        let counts = tessellated.read_curve_vertex_counts(device, queue)?;
+        self.upload_strands(device, tessellated.vertices(), &counts, facing)
+    }
+
+    /// Creates the ribbons of strands whose tessellated vertices ([`crate::Vertex`] records) lie
+    /// one strand after another from the start of `tessellated`: strand `s` has
+    /// `strand_vertices[s]` of them. [`Ribbons::upload`] and [`Ribbons::upload_adaptive`] are this
+    /// for a uniform and an adaptive batch.
+    pub fn upload_strands(
+        &self,
+        device: &wgpu::Device,
+        tessellated: &wgpu::Buffer,
+        strand_vertices: &[u32],
+        facing: Facing<'_>,
+    ) -> Result<GpuRibbons, RibbonError> {
+        let vertex_count: u64 = strand_vertices.iter().map(|&c| c as u64).sum();
+        let held = |b: &wgpu::Buffer| b.size() / crate::Vertex::SIZE as u64;
+        for (what, buffer) in [
+            ("tessellated", Some(tessellated)),
             (
                 "normals'",
                 match facing {
-                    Facing::Normals(n) => Some(n.vertex_count()),
+                    Facing::Normals(n) => Some(n),
                     Facing::Camera(_) => None,
                 },
             ),
         ] {
-            if let Some(found) = found
-                && found != vertex_count
+            if let Some(b) = buffer
+                && held(b) < vertex_count
             {
                 return Err(RibbonError::Mismatch {
                     what,
                     expected: vertex_count,
-                    found,
+                    found: held(b),
                 });
             }
         }
-        let strands: Vec<StrandRecord> = batch
-            .curves()
-            .iter()
-            .enumerate()
-            .map(|(s, c)| StrandRecord {
-                first_vertex: c.first_vertex,
-                vertex_count: c.segments * c.samples + 1,
-                first_index: 2 * c.first_vertex + s as u32,
-                _pad: 0,
-            })
-            .collect();
-        let index_count = 2 * vertex_count + strands.len() as u64;
+        let index_count = 2 * vertex_count + strand_vertices.len() as u64;
         let ribbon_bytes = 2 * vertex_count * RibbonVertex::SIZE as u64;
         let max = self.limits.max_buffer_size;
         for bytes in [ribbon_bytes, index_count * 4] {
@@ -388,6 +421,21 @@ impl Ribbons {
                 max: RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
             });
         }
+        let mut first_vertex = 0u32;
+        let strands: Vec<StrandRecord> = strand_vertices
+            .iter()
+            .enumerate()
+            .map(|(s, &count)| {
+                let r = StrandRecord {
+                    first_vertex,
+                    vertex_count: count,
+                    first_index: 2 * first_vertex + s as u32,
+                    _pad: 0,
+                };
+                first_vertex += count;
+                r
+            })
+            .collect();
         let binding = self
             .window_limit
             .min(self.limits.max_storage_buffer_binding_size);
@@ -477,9 +525,9 @@ impl Ribbons {
                 mapped_at_creation: false,
             });
             let normals = match facing {
-                Facing::Normals(n) => n.vertices(),
+                Facing::Normals(n) => n,
                 // Bound but never read: the layout wants a buffer there.
-                Facing::Camera(_) => tessellated.vertices(),
+                Facing::Camera(_) => tessellated,
             };
             let layout = self.pipeline.get_bind_group_layout(0);
             let dispatches = plan
@@ -491,7 +539,7 @@ impl Ribbons {
                         label: Some("matspline ribbons"),
                         layout: &layout,
                         entries: &[
-                            entry(0, window(tessellated.vertices(), w.tess, 32)),
+                            entry(0, window(tessellated, w.tess, 32)),
                             entry(1, window(normals, w.tess, 32)),
                             entry(2, strand_buffer.as_entire_binding()),
                             entry(3, view.as_entire_binding()),

@@ -74,6 +74,16 @@ pub enum GpuError {
         /// What was given.
         found: usize,
     },
+    /// An attribute's curves differ in shape from the curves they go with.
+    #[error(
+        "attribute {attribute}'s curve {curve} differs from the curves' own in knot count, basis or ends"
+    )]
+    AttributeShape {
+        /// Which attribute.
+        attribute: usize,
+        /// The first curve that differs (or is missing from one of the two).
+        curve: usize,
+    },
     /// The curves do not make a batch.
     #[error(transparent)]
     Batch(#[from] BatchError),

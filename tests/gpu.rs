@@ -27,12 +27,7 @@ fn check(curves: &[Curve], samples: u32, tess: Option<&matspline::Tessellator>) 
     let got = gpu_vertices(gpu, tess, &batch);
     assert_eq!(got.len() as u64, batch.vertex_count());
     for (n, c) in curves.iter().enumerate() {
-        let scale = c
-            .knots
-            .iter()
-            .map(|k| k.abs().max_element())
-            .fold(0.0, f64::max);
-        let tol = 1e-5 * (1.0 + scale);
+        let tol = common::gpu_tolerance(c);
         let range = batch.curve_vertices(n);
         let want: Vec<_> = reference::uniform(c, samples as usize).unwrap().collect();
         assert_eq!(want.len(), range.len(), "curve {n}: vertex count");
@@ -43,7 +38,7 @@ fn check(curves: &[Curve], samples: u32, tess: Option<&matspline::Tessellator>) 
             let ed = (d.truncate() - w.tangent).abs().max_element();
             let eu = (d.w - w.u).abs();
             assert!(
-                ep <= tol && ed <= tol && eu <= 1e-6,
+                ep <= tol && ed <= 3.0 * tol && eu <= 1e-6,
                 "curve {n} ({:?}, {}), vertex {k} (segment {}, t = {}): position error {ep:e}, tangent error {ed:e}, u error {eu:e}, tolerance {tol:e}\n  gpu {g:?}\n  cpu {w:?}",
                 c.ends,
                 c.basis,
@@ -241,12 +236,7 @@ fn ten_million_vertices_through_binding_windows() {
             .all(|v| v.position.iter().chain(&v.tangent).all(|x| x.is_finite())),
         "a vertex was not written"
     );
-    let scale = curve
-        .knots
-        .iter()
-        .map(|k| k.abs().max_element())
-        .fold(0.0, f64::max);
-    let tol = 1e-5 * (1.0 + scale);
+    let tol = common::gpu_tolerance(&curve);
     let points = curve.control_points().unwrap();
     let n = curve.segment_count().unwrap();
     for k in (0..got.len()).step_by(1009).chain([got.len() - 1]) {

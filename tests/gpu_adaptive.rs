@@ -11,12 +11,12 @@ use proptest::prelude::*;
 fn curve(which: usize, p: &[f64], ends: usize, m: usize, xs: &[f64]) -> Curve {
     let basis = common::family(which, p);
     let ends = [Ends::Open, Ends::Pinned, Ends::Closed][ends % 3];
+    // A valid count near m: 3n knots for a closed step-3 curve, 3n + 1 for an open or pinned one.
     let m = match (basis.step(), ends) {
-        (1, _) => m,
-        (_, Ends::Closed) => m / 3 * 3,
+        (1, _) => m.max(4),
+        (_, Ends::Closed) => (m / 3 * 3).max(3),
         _ => (m.max(4) - 4) / 3 * 3 + 4,
-    }
-    .max(4);
+    };
     let knots = (0..m)
         .map(|k| {
             DVec4::new(
@@ -30,56 +30,92 @@ fn curve(which: usize, p: &[f64], ends: usize, m: usize, xs: &[f64]) -> Curve {
     Curve::new(knots, basis, ends)
 }
 
-/// Runs the adaptive GPU path and checks it against the CPU reference: counts exactly, vertices
-/// in order within `1e-5 · (1 + max |K|)`.
+/// The curves' attribute for the tests: the same shape, other knots (a rotation, a shift and
+/// another `w`), as a groom's normals are.
+fn attribute_of(c: &Curve) -> Curve {
+    let knots = c
+        .knots
+        .iter()
+        .map(|k| DVec4::new(2.0 * k.y, -k.x, k.z + 1.0, 0.5 - k.w))
+        .collect();
+    Curve::new(knots, c.basis, c.ends)
+}
+
+/// Asserts that `got` is `want` vertex for vertex, within `1e-5 · (1 + max |K|)` of `c`'s knots.
+fn assert_matches(
+    what: &str,
+    c: &Curve,
+    got: &[matspline::Vertex],
+    want: impl Iterator<Item = reference::RefVertex>,
+) {
+    let tol = common::gpu_tolerance(c);
+    let mut k = 0;
+    for w in want {
+        let g = &got[k];
+        let p = Vec4::from(g.position).as_dvec4();
+        let d = Vec4::from(g.tangent).as_dvec4();
+        assert!(
+            (p - w.position).abs().max_element() <= tol
+                && (d.truncate() - w.tangent).abs().max_element() <= 3.0 * tol
+                && (d.w - w.u).abs() <= 1e-6,
+            "{what} ({}, {:?}), vertex {k} (segment {}, t {}): position error {:e}, tangent error {:e}, tolerance {tol:e}\n  gpu {g:?}\n  cpu {w:?}",
+            c.basis,
+            c.ends,
+            w.segment,
+            w.t,
+            (p - w.position).abs().max_element(),
+            (d.truncate() - w.tangent).abs().max_element(),
+        );
+        k += 1;
+    }
+    assert_eq!(k, got.len(), "{what}: the GPU wrote {} vertices, the reference {k}", got.len());
+}
+
+/// Runs the adaptive GPU path, with each curve's [`attribute_of`] as an attribute, and checks it
+/// against the CPU reference: counts exactly, vertices in order within `1e-5 · (1 + max |K|)`,
+/// and the attribute's vertices at the curves' counts.
 fn check(curves: &[Curve], tol: f64) {
     let Some(gpu) = common::gpu() else { return };
     let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
     let tolerance = Tolerance::World(tol);
+    let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
     let mut batch = gpu
         .tessellator
-        .upload_adaptive(device, curves, tolerance)
+        .upload_adaptive_with(device, curves, tolerance, &[&attributes])
         .unwrap();
     let total = gpu
         .tessellator
         .run_adaptive(device, queue, &mut batch)
         .unwrap();
     let got_counts = batch.read_counts(device, queue).unwrap();
-    let want_counts: Vec<u32> = curves
+    let per_curve: Vec<Vec<u32>> = curves
         .iter()
-        .flat_map(|c| flatten::counts(c, tolerance).unwrap())
+        .map(|c| flatten::counts(c, tolerance).unwrap())
         .collect();
-    assert_eq!(got_counts, want_counts, "GPU and CPU counts differ");
-    let got = batch.read_vertices(device, queue).unwrap();
-    assert_eq!(got.len() as u64, total);
-    let mut k = 0;
-    for (n, c) in curves.iter().enumerate() {
-        let scale = c
-            .knots
-            .iter()
-            .map(|k| k.abs().max_element())
-            .fold(0.0, f64::max);
-        let tol = 1e-5 * (1.0 + scale);
-        for w in reference::adaptive(c, tolerance).unwrap() {
-            let g = &got[k];
-            let p = Vec4::from(g.position).as_dvec4();
-            let d = Vec4::from(g.tangent).as_dvec4();
-            assert!(
-                (p - w.position).abs().max_element() <= tol
-                    && (d.truncate() - w.tangent).abs().max_element() <= tol
-                    && (d.w - w.u).abs() <= 1e-6,
-                "curve {n}, vertex {k} (segment {}, t {}): gpu {g:?} cpu {w:?}",
-                w.segment,
-                w.t
-            );
-            k += 1;
-        }
-    }
+    assert_eq!(got_counts, per_curve.concat(), "GPU and CPU counts differ");
+    let curve_vertices: Vec<u32> = per_curve
+        .iter()
+        .map(|c| c.iter().sum::<u32>() + 1)
+        .collect();
     assert_eq!(
-        k,
-        got.len(),
-        "the GPU wrote more vertices than the reference has"
+        batch.read_curve_vertex_counts(device, queue).unwrap(),
+        curve_vertices
     );
+    let got = batch.read_vertices(device, queue).unwrap();
+    let got_attribute = batch.read_attribute_vertices(device, queue, 0).unwrap();
+    assert_eq!(got.len() as u64, total);
+    assert_eq!(got_attribute.len() as u64, total);
+    let mut first = 0;
+    for (n, c) in curves.iter().enumerate() {
+        let range = first..first + curve_vertices[n] as usize;
+        first = range.end;
+        let want = reference::adaptive(c, tolerance).unwrap();
+        assert_matches(&format!("curve {n}"), c, &got[range.clone()], want);
+        let a = &attributes[n];
+        let want = reference::at_counts(a, per_curve[n].clone()).unwrap();
+        assert_matches(&format!("attribute of curve {n}"), a, &got_attribute[range], want);
+    }
+    assert_eq!(first, got.len());
 }
 
 proptest! {
@@ -141,6 +177,43 @@ fn prefix_sum_is_exact_at_every_length() {
         for (i, (&g, &v)) in got.iter().zip(&values).enumerate() {
             assert_eq!(g, sum, "length {len}, index {i}");
             sum += v;
+        }
+    }
+}
+
+/// An attribute must have the curves' shape: the first curve that differs is named.
+#[test]
+fn attributes_of_another_shape_are_refused() {
+    let Some(gpu) = common::gpu() else { return };
+    let device = &gpu.headless.device;
+    let xs: Vec<f64> = (0..60).map(|k| (k as f64 * 0.7).sin()).collect();
+    let curves: Vec<Curve> = (0..4)
+        .map(|n| curve(5, &[0.5; 5], 1, 6 + n, &xs))
+        .collect();
+    let tolerance = Tolerance::World(1e-3);
+    let mut fewer: Vec<Curve> = curves.iter().map(attribute_of).collect();
+    fewer[2].knots.pop();
+    let mut other_basis: Vec<Curve> = curves.iter().map(attribute_of).collect();
+    other_basis[1].basis = Basis::bspline();
+    let mut other_ends: Vec<Curve> = curves.iter().map(attribute_of).collect();
+    other_ends[3].ends = Ends::Open;
+    let missing: Vec<Curve> = curves[..3].iter().map(attribute_of).collect();
+    let same: Vec<Curve> = curves.iter().map(attribute_of).collect();
+    for (attributes, attribute, curve) in [
+        (vec![&fewer[..]], 0, 2),
+        (vec![&same[..], &other_basis[..]], 1, 1),
+        (vec![&other_ends[..]], 0, 3),
+        (vec![&missing[..]], 0, 3),
+    ] {
+        match gpu
+            .tessellator
+            .upload_adaptive_with(device, &curves, tolerance, &attributes)
+        {
+            Err(matspline::GpuError::AttributeShape {
+                attribute: a,
+                curve: c,
+            }) => assert_eq!((a, c), (attribute, curve)),
+            other => panic!("expected AttributeShape, got {other:?}"),
         }
     }
 }

@@ -50,7 +50,7 @@ fn expand(
         tess.upload(device, &b).expect("upload")
     });
     let facing = match &normal_batch {
-        Some(n) => Facing::Normals(n),
+        Some(n) => Facing::Normals(n.vertices()),
         None => Facing::Camera(eye),
     };
     let gpu_ribbons = ribbons

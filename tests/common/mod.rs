@@ -9,7 +9,7 @@
 #![allow(dead_code)]
 
 use matspline::headless::{self, Headless};
-use matspline::{Basis, MSplineParams, Tessellator};
+use matspline::{Basis, Curve, MSplineParams, Tessellator};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -155,4 +155,24 @@ pub fn scratch(group: &str, name: &str) -> PathBuf {
         .join(name);
     std::fs::create_dir_all(&d).unwrap();
     d
+}
+
+/// How far a GPU position of `c` may be from the f64 reference: `1e-5 · (1 + max |P|) · max(1, max |M|)`
+/// over its control points `P` (the knots, and a pinned curve's phantom knots); a derivative may be
+/// 3× that far.
+///
+/// The `f32` evaluation sums products of matrix entries and control points, so its rounding error
+/// grows with both; a basis with large entries (a Beta-spline of high tension, an M-spline with
+/// large `t`) amplifies it past what the knots alone would say, and so does a phantom knot far out
+/// (pinning divides by the basis's weight of the phantom, which can be small). A derivative's power row `[3t² 2t 1 0]`
+/// weighs the matrix up to 1.5× more than `[t³ t² t 1]`, and the `f32` rounding of `t` itself
+/// moves it by `|S''| · δt`.
+pub fn gpu_tolerance(c: &Curve) -> f64 {
+    let scale = c
+        .control_points()
+        .unwrap_or_else(|_| c.knots.clone())
+        .iter()
+        .map(|k| k.abs().max_element())
+        .fold(0.0, f64::max);
+    1e-5 * (1.0 + scale) * c.basis.magnitude().max(1.0)
 }

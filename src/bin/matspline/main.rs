@@ -76,6 +76,9 @@ enum Command {
         /// Samples per segment.
         #[arg(long, default_value_t = 4, value_parser = parse_hair_samples)]
         samples: u32,
+        /// Adaptive sampling instead: every strand within this many pixels of its curve on screen.
+        #[arg(long, value_name = "PIXELS", conflicts_with = "samples", value_parser = parse_tolerance)]
+        tolerance: Option<f64>,
         /// Width in pixels.
         #[arg(long, default_value_t = 1200, value_parser = parse_pixels)]
         width: u32,
@@ -271,6 +274,7 @@ fn main() -> ExitCode {
             basis,
             ends,
             samples,
+            tolerance,
             width,
             height,
         } => hair(HairArgs {
@@ -281,6 +285,7 @@ fn main() -> ExitCode {
             basis,
             ends,
             samples,
+            tolerance,
             width,
             height,
         }),
@@ -537,6 +542,7 @@ struct HairArgs {
     basis: String,
     ends: Ends,
     samples: u32,
+    tolerance: Option<f64>,
     width: u32,
     height: u32,
 }
@@ -569,8 +575,10 @@ fn hair(a: HairArgs) -> Outcome {
                 ends: a.ends,
                 ..Default::default()
             };
-            // Refuse before growing anything a groom whose picture could not fit in memory.
-            let per_strand = (options.knots as u128 + 2) * a.samples as u128 + 1;
+            // Refuse before growing anything a groom whose picture could not fit in memory (with a
+            // tolerance, at least one sample per segment).
+            let samples = if a.tolerance.is_some() { 1 } else { a.samples };
+            let per_strand = (options.knots as u128 + 2) * samples as u128 + 1;
             let bytes = a.strands as u128
                 * (per_strand * HAIR_BYTES_PER_VERTEX + options.knots as u128 * 96);
             if bytes > budget {
@@ -585,15 +593,31 @@ fn hair(a: HairArgs) -> Outcome {
             (groom, format!("{} strands, seed {}", a.strands, a.seed))
         }
     };
-    let mut vertices: u128 = 0;
-    for c in &groom.strands {
-        vertices += c.segment_count().map_err(bad)? as u128 * a.samples as u128 + 1;
-    }
+    let mut scene = HairScene::framing(&groom, a.width, a.height, a.samples);
+    scene.tolerance = a.tolerance.map(|t| t as f32);
+    // The CPU's adaptive counts are the GPU's, so the vertices are known before the GPU is asked.
+    let (vertices, sampling) = match scene.world_tolerance(&groom.strands).map_err(bad)? {
+        Some(t) => {
+            let mut vertices: u128 = 0;
+            for c in &groom.strands {
+                let counts = matspline::flatten::counts(c, t).map_err(bad)?;
+                vertices += counts.iter().map(|&n| n as u128).sum::<u128>() + 1;
+            }
+            let px = a.tolerance.unwrap_or_default();
+            (vertices, format!("--tolerance {px} ({:.3e} world units)", t.world()))
+        }
+        None => {
+            let mut vertices: u128 = 0;
+            for c in &groom.strands {
+                vertices += c.segment_count().map_err(bad)? as u128 * a.samples as u128 + 1;
+            }
+            (vertices, format!("--samples {}", a.samples))
+        }
+    };
     let bytes = vertices * HAIR_BYTES_PER_VERTEX;
     if bytes > budget {
         return Err(bad(format!(
-            "{vertices} vertices at --samples {} need {} of memory, more than the {} available",
-            a.samples,
+            "{vertices} vertices at {sampling} need {} of memory, more than the {} available",
             output::human_bytes(bytes),
             output::human_bytes(budget)
         )));
@@ -617,7 +641,6 @@ fn hair(a: HairArgs) -> Outcome {
     }
     let renderer =
         HairRenderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm).map_err(ribbon_failure)?;
-    let scene = HairScene::framing(&groom, a.width, a.height, a.samples);
     let image = renderer
         .render_image(&gpu.device, &gpu.queue, &groom, &scene)
         .map_err(ribbon_failure)?;
@@ -625,7 +648,7 @@ fn hair(a: HairArgs) -> Outcome {
         .save_with_format(&a.output, image::ImageFormat::Png)
         .map_err(|e| Failure::Other(format!("cannot write {}: {e}", a.output.display())))?;
     println!(
-        "wrote {} ({}×{}): {what}, {vertices} vertices, in {:.1} s",
+        "wrote {} ({}×{}): {what}, {vertices} vertices at {sampling}, in {:.1} s",
         a.output.display(),
         a.width,
         a.height,
