@@ -318,13 +318,10 @@ impl Tessellator {
         for (a, set) in attributes.iter().enumerate() {
             let b = Batch::uniform(set, 1)?;
             // Same records (knots, ends, segments) and the same basis, curve by curve.
-            let shape = |b: &Batch, c: usize| {
-                b.curves()
-                    .get(c)
-                    .map(|r| (*r, b.bases()[r.basis as usize]))
-            };
-            let curve = (0..curves.len().max(set.len()))
-                .find(|&c| shape(&batches[0], c) != shape(&b, c));
+            let shape =
+                |b: &Batch, c: usize| b.curves().get(c).map(|r| (*r, b.bases()[r.basis as usize]));
+            let curve =
+                (0..curves.len().max(set.len())).find(|&c| shape(&batches[0], c) != shape(&b, c));
             if let Some(curve) = curve {
                 return Err(GpuError::AttributeShape {
                     attribute: a,
@@ -336,8 +333,11 @@ impl Tessellator {
         let pipelines = self.adaptive_pipelines(device);
         let limits = device.limits();
         let n = batches[0].segment_count();
-        let mut curve_segments: Vec<u32> =
-            batches[0].curves().iter().map(|c| c.first_segment).collect();
+        let mut curve_segments: Vec<u32> = batches[0]
+            .curves()
+            .iter()
+            .map(|c| c.first_segment)
+            .collect();
         curve_segments.push(n as u32);
         scoped(device, || -> Result<GpuAdaptive, GpuError> {
             let targets = batches
@@ -423,7 +423,9 @@ impl Tessellator {
             {
                 let mut pass = encoder.begin_compute_pass(&Default::default());
                 for target in &batch.targets {
-                    target.inputs.encode_extend(&mut pass, self.extend_pipeline());
+                    target
+                        .inputs
+                        .encode_extend(&mut pass, self.extend_pipeline());
                 }
                 // Counts and spans, one invocation per segment.
                 pass.set_pipeline(&pipelines.count);
@@ -487,9 +489,7 @@ impl Tessellator {
                                         wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                                             buffer: &target.vertices,
                                             offset: d.window_vertex * size,
-                                            size: wgpu::BufferSize::new(
-                                                d.window_len.max(1) * size,
-                                            ),
+                                            size: wgpu::BufferSize::new(d.window_len.max(1) * size),
                                         }),
                                     ),
                                     // The curves' own points, or the attribute's.
@@ -688,7 +688,12 @@ impl GpuAdaptive {
         queue: &wgpu::Queue,
         t: usize,
     ) -> Result<Vec<Vertex>, GpuError> {
-        let words = read_u32s(device, queue, &self.targets[t].vertices, self.vertex_count * 8)?;
+        let words = read_u32s(
+            device,
+            queue,
+            &self.targets[t].vertices,
+            self.vertex_count * 8,
+        )?;
         Ok(bytemuck::cast_slice(&words).to_vec())
     }
 }

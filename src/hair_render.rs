@@ -513,9 +513,9 @@ impl HairRenderer {
             }
             Some(t) => {
                 let attributes: Vec<&[Curve]> = normals.iter().map(|n| n.as_slice()).collect();
-                let mut a = self
-                    .tessellator
-                    .upload_adaptive_with(device, &strands, t, &attributes)?;
+                let mut a =
+                    self.tessellator
+                        .upload_adaptive_with(device, &strands, t, &attributes)?;
                 let total = self.tessellator.run_adaptive(device, queue, &mut a)?;
                 let facing = match normals {
                     Some(_) => Facing::Normals(a.attribute_vertices(0)),
@@ -638,13 +638,22 @@ impl HairRenderer {
         scene: &HairScene,
     ) -> Result<image::RgbaImage, RibbonError> {
         let prepared = self.prepare(device, queue, groom, scene)?;
-        let size = (scene.width, scene.height);
+        self.image(device, queue, &prepared)
+    }
+
+    /// Renders a prepared groom into a texture of its own and reads it back as an RGBA image.
+    pub fn image(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &PreparedHair,
+    ) -> Result<image::RgbaImage, RibbonError> {
         Ok(crate::render::render_offscreen(
             device,
             queue,
             self.format,
-            size,
-            |encoder, view| self.encode(encoder, &prepared, view),
+            prepared.size(),
+            |encoder, view| self.encode(encoder, prepared, view),
         )?)
     }
 }
@@ -672,6 +681,19 @@ impl PreparedHair {
         match &self.strands_on_gpu {
             Strands::Uniform { batch, .. } => batch.vertices(),
             Strands::Adaptive(a) => a.vertices(),
+        }
+    }
+
+    /// Copies the tessellated strands back to host memory (waits for the GPU; uniform strands
+    /// are written by [`HairRenderer::encode`], so read them after a picture).
+    pub fn read_vertices(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<Vec<crate::Vertex>, GpuError> {
+        match &self.strands_on_gpu {
+            Strands::Uniform { batch, .. } => batch.read_vertices(device, queue),
+            Strands::Adaptive(a) => a.read_vertices(device, queue),
         }
     }
 

@@ -68,7 +68,12 @@ fn assert_matches(
         );
         k += 1;
     }
-    assert_eq!(k, got.len(), "{what}: the GPU wrote {} vertices, the reference {k}", got.len());
+    assert_eq!(
+        k,
+        got.len(),
+        "{what}: the GPU wrote {} vertices, the reference {k}",
+        got.len()
+    );
 }
 
 /// Runs the adaptive GPU path, with each curve's [`attribute_of`] as an attribute, and checks it
@@ -113,7 +118,12 @@ fn check(curves: &[Curve], tol: f64) {
         assert_matches(&format!("curve {n}"), c, &got[range.clone()], want);
         let a = &attributes[n];
         let want = reference::at_counts(a, per_curve[n].clone()).unwrap();
-        assert_matches(&format!("attribute of curve {n}"), a, &got_attribute[range], want);
+        assert_matches(
+            &format!("attribute of curve {n}"),
+            a,
+            &got_attribute[range],
+            want,
+        );
     }
     assert_eq!(first, got.len());
 }
@@ -187,9 +197,7 @@ fn attributes_of_another_shape_are_refused() {
     let Some(gpu) = common::gpu() else { return };
     let device = &gpu.headless.device;
     let xs: Vec<f64> = (0..60).map(|k| (k as f64 * 0.7).sin()).collect();
-    let curves: Vec<Curve> = (0..4)
-        .map(|n| curve(5, &[0.5; 5], 1, 6 + n, &xs))
-        .collect();
+    let curves: Vec<Curve> = (0..4).map(|n| curve(5, &[0.5; 5], 1, 6 + n, &xs)).collect();
     let tolerance = Tolerance::World(1e-3);
     let mut fewer: Vec<Curve> = curves.iter().map(attribute_of).collect();
     fewer[2].knots.pop();

@@ -5,10 +5,12 @@
 mod common;
 
 use glam::{DVec3, DVec4, Vec3};
+use matspline::flatten::{self, Tolerance};
 use matspline::hair::{self, Groom, GroomOptions};
-use matspline::hair_render::{HairRenderer, HairScene};
+use matspline::hair_render::{self, HairRenderer, HairScene};
 use matspline::ribbons::{Eye, Facing, RESTART, RibbonVertex, Ribbons};
 use matspline::{Basis, Batch, Curve, Ends, Vertex, reference};
+use std::ops::Range;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
@@ -24,7 +26,8 @@ fn ribbons() -> Option<(&'static common::Gpu, &'static Ribbons)> {
 /// What one expansion gave: the tessellated vertices, the normals' vertices (if any), the ribbon
 /// vertices and the indices.
 struct Expanded {
-    batch: Batch,
+    /// Each strand's tessellated vertices.
+    ranges: Vec<Range<usize>>,
     vertices: Vec<Vertex>,
     normals: Option<Vec<Vertex>>,
     ribbon: Vec<RibbonVertex>,
@@ -78,7 +81,68 @@ fn expand(
         normals: normal_batch.map(|n| n.read_vertices(device, queue).expect("read back")),
         ribbon: gpu_ribbons.read_vertices(device, queue).expect("read back"),
         indices: gpu_ribbons.read_indices(device, queue).expect("read back"),
-        batch,
+        ranges: (0..strands.len())
+            .map(|s| batch.curve_vertices(s))
+            .collect(),
+    }
+}
+
+/// [`expand`] with adaptive tessellation within `tolerance` (the normals, if given, an attribute
+/// at the strands' counts). Each strand's vertex range comes from the CPU's counts, which the GPU's
+/// must equal.
+fn expand_adaptive(
+    gpu: &common::Gpu,
+    ribbons: &Ribbons,
+    strands: &[Curve],
+    normals: Option<&[Curve]>,
+    eye: Eye,
+    tolerance: Tolerance,
+) -> Expanded {
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let tess = &gpu.tessellator;
+    let attributes: Vec<&[Curve]> = normals.into_iter().collect();
+    let mut up = tess
+        .upload_adaptive_with(device, strands, tolerance, &attributes)
+        .expect("upload");
+    tess.run_adaptive(device, queue, &mut up).expect("runs");
+    let facing = match normals {
+        Some(_) => Facing::Normals(up.attribute_vertices(0)),
+        None => Facing::Camera(eye),
+    };
+    let gpu_ribbons = ribbons
+        .upload_adaptive(device, queue, &up, facing)
+        .expect("ribbons upload");
+    queue.write_buffer(
+        gpu_ribbons.vertices(),
+        0,
+        &vec![0xFF; (gpu_ribbons.vertex_count() * RibbonVertex::SIZE as u64) as usize],
+    );
+    queue.write_buffer(
+        gpu_ribbons.indices(),
+        0,
+        &vec![0x7F; (gpu_ribbons.index_count() * 4) as usize],
+    );
+    let mut encoder = device.create_command_encoder(&Default::default());
+    ribbons.encode(&mut encoder, &gpu_ribbons);
+    queue.submit([encoder.finish()]);
+    let mut first = 0;
+    let ranges = strands
+        .iter()
+        .map(|c| {
+            let n = flatten::counts(c, tolerance).unwrap().iter().sum::<u32>() as usize + 1;
+            first += n;
+            first - n..first
+        })
+        .collect();
+    Expanded {
+        vertices: up.read_vertices(device, queue).expect("read back"),
+        normals: normals.map(|_| {
+            up.read_attribute_vertices(device, queue, 0)
+                .expect("read back")
+        }),
+        ribbon: gpu_ribbons.read_vertices(device, queue).expect("read back"),
+        indices: gpu_ribbons.read_indices(device, queue).expect("read back"),
+        ranges,
     }
 }
 
@@ -172,8 +236,7 @@ fn check(e: &Expanded, facing: impl Fn(usize, Vec3) -> Vec3) {
     }
     // One strip per strand: its vertices' pairs in order, then the restart index.
     let mut next = 0;
-    for (s, c) in e.batch.curves().iter().enumerate() {
-        let range = e.batch.curve_vertices(s);
+    for (s, range) in e.ranges.iter().enumerate() {
         for k in range.clone() {
             assert_eq!(e.ribbon[2 * k].strand, s as u32);
             assert_eq!(
@@ -183,7 +246,7 @@ fn check(e: &Expanded, facing: impl Fn(usize, Vec3) -> Vec3) {
             );
             next += 2;
         }
-        assert_eq!(e.indices[next], RESTART, "strand {s} ({c:?})");
+        assert_eq!(e.indices[next], RESTART, "strand {s}");
         next += 1;
     }
     assert_eq!(next, e.indices.len());
@@ -200,7 +263,7 @@ fn ribbon_vertices_lie_at_the_centre_plus_minus_half_the_width_across_tangent_an
     check(&e, |_, c| c - eye);
     // The ribbons' tangents are the analytic derivative's direction: the CPU reference's.
     for (n, c) in strands.iter().enumerate() {
-        let range = e.batch.curve_vertices(n);
+        let range = e.ranges[n].clone();
         for (r, k) in reference::uniform(c, 6).unwrap().zip(range) {
             let want = r.tangent;
             if want.length() > 1e-6 {
@@ -233,22 +296,19 @@ fn ribbons_split_across_bindings_match() {
     let b = expand(gpu, &small, &strands, None, eye, 5);
     assert_eq!(a.ribbon, b.ribbon);
     assert_eq!(a.indices, b.indices);
+    let batch = Batch::uniform(&strands, 5).unwrap();
     let up = gpu
         .tessellator
-        .upload(&gpu.headless.device, &a.batch)
+        .upload(&gpu.headless.device, &batch)
         .unwrap();
     let split = small
-        .upload(&gpu.headless.device, &a.batch, &up, Facing::Camera(eye))
+        .upload(&gpu.headless.device, &batch, &up, Facing::Camera(eye))
         .unwrap();
     assert!(split.dispatch_count() > 1);
 }
 
-#[test]
-fn oriented_ribbons_are_perpendicular_to_the_interpolated_normals() {
-    let Some((gpu, ribbons)) = ribbons() else {
-        return;
-    };
-    // Strands along a wave, with normals that turn about them.
+/// Strands along a wave, with normals that turn about them.
+fn waves() -> (Vec<Curve>, Vec<Curve>) {
     let strands: Vec<Curve> = (0..5)
         .map(|s| {
             let knots = (0..7)
@@ -272,6 +332,15 @@ fn oriented_ribbons_are_perpendicular_to_the_interpolated_normals() {
             Curve::new(knots, c.basis, c.ends)
         })
         .collect();
+    (strands, normals)
+}
+
+#[test]
+fn oriented_ribbons_are_perpendicular_to_the_interpolated_normals() {
+    let Some((gpu, ribbons)) = ribbons() else {
+        return;
+    };
+    let (strands, normals) = waves();
     let e = expand(
         gpu,
         ribbons,
@@ -284,10 +353,7 @@ fn oriented_ribbons_are_perpendicular_to_the_interpolated_normals() {
     check(&e, |k, _| Vec3::from_slice(&n[k].position[..3]));
     // The normal is the spline's: the same as the CPU reference of the normals' curves.
     for (s, c) in normals.iter().enumerate() {
-        for (r, k) in reference::uniform(c, 8)
-            .unwrap()
-            .zip(e.batch.curve_vertices(s))
-        {
+        for (r, k) in reference::uniform(c, 8).unwrap().zip(e.ranges[s].clone()) {
             let got = Vec3::from_slice(&n[k].position[..3]).as_dvec3();
             assert!((got - r.position.truncate()).length() < 1e-5);
         }
@@ -339,7 +405,7 @@ fn pinned_strands_start_at_their_root_width_and_end_at_their_tip_width() {
         4,
     );
     for (s, c) in strands.iter().enumerate() {
-        let range = e.batch.curve_vertices(s);
+        let range = e.ranges[s].clone();
         let (root, tip) = (c.knots[0].w as f32, c.knots.last().unwrap().w as f32);
         let first = e.vertices[range.start].position[3];
         let last = e.vertices[range.end - 1].position[3];
@@ -366,6 +432,125 @@ fn pinned_strands_start_at_their_root_width_and_end_at_their_tip_width() {
     }
 }
 
+/// Adaptive strands: the ribbons follow their definition at the GPU's counts (which the strips'
+/// layout checks against the CPU's), and the centres are the CPU reference's.
+#[test]
+fn adaptive_ribbons_follow_their_definition_at_the_cpu_counts() {
+    let Some((gpu, ribbons)) = ribbons() else {
+        return;
+    };
+    let strands = mixed_strands();
+    let eye = Vec3::new(3.0, 1.5, 4.0);
+    let tolerance = Tolerance::World(2e-4);
+    let e = expand_adaptive(gpu, ribbons, &strands, None, Eye::Point(eye), tolerance);
+    check(&e, |_, c| c - eye);
+    let uniform: usize = strands
+        .iter()
+        .map(|c| c.segment_count().unwrap() * 6 + 1)
+        .sum();
+    assert_ne!(e.vertices.len(), uniform, "the counts vary");
+    for (n, c) in strands.iter().enumerate() {
+        let tol = common::gpu_tolerance(c);
+        let want = reference::adaptive(c, tolerance).unwrap();
+        for (r, k) in want.zip(e.ranges[n].clone()) {
+            let got = Vec3::from_slice(&e.vertices[k].position[..3]).as_dvec3();
+            assert!(
+                (got - r.position.truncate()).abs().max_element() <= tol,
+                "strand {n}, vertex {k}"
+            );
+        }
+    }
+}
+
+/// Adaptive strands with normals: the normals are tessellated at the strands' counts, so the
+/// ribbons turn with the spline of the normals at exactly the strands' samples.
+#[test]
+fn adaptive_oriented_ribbons_take_their_normals_at_the_strands_counts() {
+    let Some((gpu, ribbons)) = ribbons() else {
+        return;
+    };
+    let (strands, normals) = waves();
+    let tolerance = Tolerance::World(1e-4);
+    let e = expand_adaptive(
+        gpu,
+        ribbons,
+        &strands,
+        Some(&normals),
+        Eye::Direction(Vec3::NEG_Z),
+        tolerance,
+    );
+    let n = e.normals.clone().unwrap();
+    check(&e, |k, _| Vec3::from_slice(&n[k].position[..3]));
+    for (s, c) in normals.iter().enumerate() {
+        let counts = flatten::counts(&strands[s], tolerance).unwrap();
+        // The normals' own curves would need other counts: they are not what is used.
+        assert_ne!(counts, flatten::counts(c, tolerance).unwrap());
+        for (r, k) in reference::at_counts(c, counts)
+            .unwrap()
+            .zip(e.ranges[s].clone())
+        {
+            let got = Vec3::from_slice(&n[k].position[..3]).as_dvec3();
+            assert!(
+                (got - r.position.truncate()).length() < 1e-5,
+                "strand {s}, vertex {k}"
+            );
+        }
+    }
+}
+
+/// With a pixel tolerance, every strand's centre line stays within it on screen: the exact
+/// curve, sampled densely and projected by the scene's camera, is never farther from the
+/// projected chord of its piece than the tolerance. The bound is not vacuous either: the worst
+/// piece comes within a factor of ten of it.
+#[test]
+fn a_pixel_tolerance_holds_on_screen() {
+    let groom = small_groom();
+    let (w, h) = (320u32, 240u32);
+    for pixels in [0.5f32, 0.1] {
+        let mut scene = HairScene::framing(&groom, w, h, 4);
+        scene.tolerance = Some(pixels);
+        let tolerance = scene.world_tolerance(&groom.strands).unwrap().unwrap();
+        let vp = scene.camera.view_proj(w as f64 / h as f64);
+        let pixel = |p: DVec4| {
+            let c = vp * p.truncate().extend(1.0);
+            glam::DVec2::new(
+                (c.x / c.w + 1.0) * 0.5 * w as f64,
+                (1.0 - c.y / c.w) * 0.5 * h as f64,
+            )
+        };
+        let mut worst: f64 = 0.0;
+        for c in groom.strands.iter().step_by(5) {
+            let points = c.control_points().unwrap();
+            let counts = flatten::counts(c, tolerance).unwrap();
+            let step = c.basis.step();
+            for (i, &n) in counts.iter().enumerate() {
+                let window = &points[i * step..i * step + 4];
+                for j in 0..n {
+                    let (t0, t1) = (j as f64 / n as f64, (j + 1) as f64 / n as f64);
+                    let a = pixel(reference::eval(&c.basis, window, t0));
+                    let b = pixel(reference::eval(&c.basis, window, t1));
+                    for q in 1..8 {
+                        let t = t0 + (t1 - t0) * q as f64 / 8.0;
+                        let p = pixel(reference::eval(&c.basis, window, t));
+                        let ab = b - a;
+                        let along =
+                            ((p - a).dot(ab) / ab.length_squared().max(1e-300)).clamp(0.0, 1.0);
+                        worst = worst.max((p - (a + along * ab)).length());
+                    }
+                }
+            }
+        }
+        assert!(
+            worst <= pixels as f64,
+            "{pixels} px: a strand is {worst} px from its polyline"
+        );
+        assert!(
+            worst >= 0.1 * pixels as f64,
+            "{pixels} px: the worst piece is only {worst} px off: the bound is far too loose"
+        );
+    }
+}
+
 fn small_groom() -> Groom {
     hair::procedural(&GroomOptions {
         strands: 2500,
@@ -374,17 +559,20 @@ fn small_groom() -> Groom {
 }
 
 fn render(groom: &Groom, width: u32, height: u32) -> Option<image::RgbaImage> {
+    render_scene(groom, &HairScene::framing(groom, width, height, 4)).map(|(img, _)| img)
+}
+
+/// The picture of `groom` in `scene`, and how many vertices its strands were tessellated into.
+fn render_scene(groom: &Groom, scene: &HairScene) -> Option<(image::RgbaImage, u64)> {
     static RENDERER: OnceLock<HairRenderer> = OnceLock::new();
     let gpu = common::gpu()?;
     let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
     let r = RENDERER.get_or_init(|| {
         HairRenderer::new(device, wgpu::TextureFormat::Rgba8Unorm).expect("pipelines")
     });
-    let scene = HairScene::framing(groom, width, height, 4);
-    Some(
-        r.render_image(device, queue, groom, &scene)
-            .expect("renders"),
-    )
+    let prepared = r.prepare(device, queue, groom, scene).expect("prepares");
+    let img = r.image(device, queue, &prepared).expect("renders");
+    Some((img, prepared.vertex_count()))
 }
 
 #[test]
@@ -407,6 +595,61 @@ fn small_groom_matches_its_golden_image() {
     .unwrap();
     let mean = common::flip_mean(&img, &other);
     assert!(mean > common::FLIP_MEAN, "another seed scored only {mean}");
+}
+
+/// A groom drawn within a tenth of a pixel is the picture of a densely sampled one (as close
+/// as the golden images must be), from far fewer vertices, and its tessellated strands are the
+/// CPU reference's. (At 0.25 px it scores about 0.006 against 64 samples: adaptive sampling takes
+/// every piece close to the bound, so its mean error is larger than uniform sampling's at the
+/// same worst case, and FLIP averages.)
+#[test]
+fn a_groom_drawn_to_a_tolerance_looks_like_a_dense_one() {
+    let groom = small_groom();
+    let mut scene = HairScene::framing(&groom, 320, 240, 32);
+    let Some((dense, dense_vertices)) = render_scene(&groom, &scene) else {
+        return;
+    };
+    scene.tolerance = Some(0.1);
+    let (adaptive, vertices) = render_scene(&groom, &scene).unwrap();
+    let mean = common::flip_mean(&dense, &adaptive);
+    assert!(
+        mean < common::FLIP_MEAN,
+        "0.1 px against 32 samples: FLIP mean {mean}"
+    );
+    assert!(
+        vertices < dense_vertices,
+        "{vertices} adaptive vertices, {dense_vertices} at 16 samples"
+    );
+    // And coarse sampling is visibly different, so the comparison can fail.
+    scene.tolerance = None;
+    scene.samples = 1;
+    let (coarse, _) = render_scene(&groom, &scene).unwrap();
+    let coarse_mean = common::flip_mean(&dense, &coarse);
+    assert!(
+        coarse_mean > mean,
+        "1 sample scored {coarse_mean}, 0.1 px {mean}"
+    );
+    // The vertices drawn are the CPU reference's, strand by strand in back-to-front order.
+    let gpu = common::gpu().unwrap();
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    scene.tolerance = Some(0.1);
+    let r = HairRenderer::new(device, wgpu::TextureFormat::Rgba8Unorm).unwrap();
+    let prepared = r.prepare(device, queue, &groom, &scene).unwrap();
+    let tolerance = scene.world_tolerance(&groom.strands).unwrap().unwrap();
+    let mut want = Vec::new();
+    for n in hair_render::back_to_front(&groom, scene.camera.eye) {
+        want.extend(reference::adaptive(&groom.strands[n], tolerance).unwrap());
+    }
+    assert_eq!(want.len() as u64, prepared.vertex_count());
+    let got = prepared.read_vertices(device, queue).unwrap();
+    let tol = 1e-5 * (1.0 + groom.bounds().1.abs().max_element());
+    for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+        let p = Vec3::from_slice(&g.position[..3]).as_dvec3();
+        assert!(
+            (p - w.position.truncate()).abs().max_element() <= tol,
+            "vertex {k}"
+        );
+    }
 }
 
 /// The picture has hair in front of the head and the head in front of the background: the head is
@@ -523,6 +766,48 @@ fn hair_command_writes_a_png_of_a_groom_or_a_strand_file() {
         image::open(&png).unwrap().to_rgba8().dimensions(),
         (160, 120)
     );
+    // The same groom within half a pixel: its own vertex count, and the tolerance in world units.
+    let adaptive = d.join("adaptive.png");
+    let out = run(&[
+        "hair",
+        "-o",
+        adaptive.to_str().unwrap(),
+        "--strands",
+        "400",
+        "--seed",
+        "3",
+        "--width",
+        "160",
+        "--height",
+        "120",
+        "--tolerance",
+        "0.5",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("at --tolerance 0.5 ("), "{stdout}");
+    let groom = hair::procedural(&GroomOptions {
+        strands: 400,
+        seed: 3,
+        ..Default::default()
+    });
+    let mut scene = HairScene::framing(&groom, 160, 120, 4);
+    scene.tolerance = Some(0.5);
+    let t = scene.world_tolerance(&groom.strands).unwrap().unwrap();
+    let vertices: u32 = groom
+        .strands
+        .iter()
+        .map(|c| flatten::counts(c, t).unwrap().iter().sum::<u32>() + 1)
+        .sum();
+    assert!(
+        stdout.contains(&format!(" {vertices} vertices at")),
+        "{stdout}"
+    );
+    assert!(image::open(&adaptive).is_ok());
     // A USD-like file with normals (oriented ribbons), and a knot file.
     let usd = d.join("strands.json");
     std::fs::write(
@@ -534,9 +819,9 @@ fn hair_command_writes_a_png_of_a_groom_or_a_strand_file() {
     .unwrap();
     let knots = d.join("knots.csv");
     std::fs::write(&knots, "0,0,0,0.05\n0,-1,0,0.03\n0.5,-2,0,0.01\n").unwrap();
-    for file in [&usd, &knots] {
+    for (file, tolerance) in [(&usd, None), (&knots, None), (&usd, Some("0.5"))] {
         let png = file.with_extension("png");
-        let out = run(&[
+        let mut args = vec![
             "hair",
             "--strands-file",
             file.to_str().unwrap(),
@@ -546,7 +831,11 @@ fn hair_command_writes_a_png_of_a_groom_or_a_strand_file() {
             "64",
             "--height",
             "48",
-        ]);
+        ];
+        if let Some(t) = tolerance {
+            args.extend(["--tolerance", t]);
+        }
+        let out = run(&args);
         assert!(
             out.status.success(),
             "{}: {}",
@@ -614,10 +903,16 @@ fn bad_strand_files_and_flags_exit_2_naming_the_fault() {
         assert!(err.contains(&format!("bad{n}.json")), "{err}");
         assert!(!err.contains("panicked"), "{err}");
     }
-    let flags: [(&[&str], &str); 7] = [
+    let flags: [(&[&str], &str); 10] = [
         (&["--strands", "0"], "--strands"),
         (&["--strands", "many"], "--strands"),
         (&["--samples", "0"], "--samples"),
+        (&["--tolerance", "0"], "--tolerance"),
+        (&["--tolerance=-1"], "--tolerance"),
+        (
+            &["--tolerance", "0.5", "--samples", "4"],
+            "cannot be used with",
+        ),
         (&["--basis", "nurbs"], "nurbs"),
         (&["--ends", "loop"], "loop"),
         (

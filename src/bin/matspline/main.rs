@@ -604,7 +604,10 @@ fn hair(a: HairArgs) -> Outcome {
                 vertices += counts.iter().map(|&n| n as u128).sum::<u128>() + 1;
             }
             let px = a.tolerance.unwrap_or_default();
-            (vertices, format!("--tolerance {px} ({:.3e} world units)", t.world()))
+            (
+                vertices,
+                format!("--tolerance {px} ({:.3e} world units)", t.world()),
+            )
         }
         None => {
             let mut vertices: u128 = 0;
