@@ -598,6 +598,11 @@ impl GpuAdaptive {
         self.vertex_count
     }
 
+    /// How many segments the curves have.
+    pub fn segment_count(&self) -> u64 {
+        self.segments
+    }
+
     /// How many attributes were uploaded with the curves.
     pub fn attribute_count(&self) -> usize {
         self.targets.len() - 1

@@ -21,6 +21,9 @@
 //!   `segments` are all the strands' segments, `strands` and `knots` say how many of each, and its
 //!   `bytes` are what it really writes: 32 bytes a vertex, two 48-byte ribbon vertices and two
 //!   4-byte indices, and a restart index a strand.
+//! - `hair-adaptive`: the same groom within [`HAIR_TOLERANCE_PX`] pixels of `matspline hair`'s
+//!   default picture (`tolerance` in world units, `samples: 0`), through the whole adaptive path
+//!   (counts, scan, the total read back, the writes) and the ribbons, by the wall clock.
 //!
 //! `memory_write_bytes_per_s` is a two-thread fill of a 512 MiB host buffer, the machine's limit
 //! for writing memory at all, measured in the same run.
@@ -41,6 +44,9 @@ pub const REFERENCE_MAX_SEGMENTS: u64 = 100_000;
 
 /// Samples per segment in every row but `hair`.
 pub const SAMPLES: u32 = 16;
+
+/// The `hair-adaptive` row's tolerance, pixels of `matspline hair`'s default 1200 × 900 picture.
+pub const HAIR_TOLERANCE_PX: f32 = 0.25;
 
 /// Samples per segment of the `hair` row, as `matspline hair` draws by default.
 pub const HAIR_SAMPLES: u32 = 4;
@@ -648,7 +654,67 @@ fn hair_rows(
     };
     let mut out: Vec<Row> = stamp.map(|s| row(s, "timestamp")).into_iter().collect();
     out.push(row(wall, "wall"));
+    out.push(hair_adaptive_row(gpu, tessellator, &ribbons, &groom, runs)?);
     Ok(out)
+}
+
+/// The `hair-adaptive` row: the same groom within [`HAIR_TOLERANCE_PX`] pixels of the picture
+/// `matspline hair` draws by default, through the whole adaptive path (counts, scan, the total
+/// read back, the writes) and the ribbon expansion, timed by the wall clock.
+fn hair_adaptive_row(
+    gpu: &Headless,
+    tessellator: &Tessellator,
+    ribbons: &Ribbons,
+    groom: &crate::hair::Groom,
+    runs: usize,
+) -> Result<Row, GpuError> {
+    let mut scene = crate::hair_render::HairScene::framing(groom, 1200, 900, HAIR_SAMPLES);
+    scene.tolerance = Some(HAIR_TOLERANCE_PX);
+    let tolerance = scene
+        .world_tolerance(&groom.strands)?
+        .expect("the scene has a tolerance");
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let mut resident = tessellator.upload_adaptive(device, &groom.strands, tolerance)?;
+    let vertices = tessellator.run_adaptive(device, queue, &mut resident)?;
+    let eye = Facing::Camera(Eye::Point(scene.camera.eye.as_vec3()));
+    // The knots do not move, so the counts and the ribbons' buffers stay as they are.
+    let built = ribbons
+        .upload_adaptive(device, queue, &resident, eye)
+        .map_err(gpu_error)?;
+    let mut failure = None;
+    let median_s = time(runs, || {
+        let frame = tessellator
+            .run_adaptive(device, queue, &mut resident)
+            .and_then(|_| {
+                let mut encoder = device.create_command_encoder(&Default::default());
+                ribbons.encode(&mut encoder, &built);
+                queue.submit([encoder.finish()]);
+                wait(device)
+            });
+        if let Err(e) = frame {
+            failure = Some(e);
+        }
+    });
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    let bytes =
+        vertices * (Vertex::SIZE as u64 + 2 * RibbonVertex::SIZE as u64) + built.index_count() * 4;
+    Ok(Row {
+        name: "hair-adaptive".into(),
+        basis: "catmull-rom",
+        segments: resident.segment_count(),
+        samples: 0,
+        vertices,
+        bytes,
+        median_s,
+        vertices_per_s: vertices as f64 / median_s,
+        bytes_per_s: bytes as f64 / median_s,
+        timing: "wall",
+        tolerance: Some(tolerance.world()),
+        strands: Some(groom.strands.len() as u64),
+        knots: Some(groom.knot_count() as u64),
+    })
 }
 
 #[cfg(test)]

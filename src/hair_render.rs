@@ -343,10 +343,10 @@ enum Strands {
     /// Retessellated by every [`HairRenderer::encode`].
     Uniform {
         batch: GpuBatch,
-        normals: Option<GpuBatch>,
+        normals: Option<Box<GpuBatch>>,
     },
     /// Tessellated once, by [`HairRenderer::prepare`]: the ribbons' buffers depend on the counts.
-    Adaptive(Box<GpuAdaptive>),
+    Adaptive(GpuAdaptive),
 }
 
 /// The strands' order from the farthest to the nearest (by the distance of their middle knot).
@@ -496,7 +496,7 @@ impl HairRenderer {
                 let normals = match &normals {
                     Some(ns) => {
                         let nb = Batch::uniform(ns, scene.samples).map_err(GpuError::from)?;
-                        Some(self.tessellator.upload(device, &nb)?)
+                        Some(Box::new(self.tessellator.upload(device, &nb)?))
                     }
                     None => None,
                 };
@@ -522,7 +522,7 @@ impl HairRenderer {
                     None => eye,
                 };
                 let ribbons = self.ribbons.upload_adaptive(device, queue, &a, facing)?;
-                (Strands::Adaptive(Box::new(a)), ribbons, total)
+                (Strands::Adaptive(a), ribbons, total)
             }
         };
         let frame = scene.frame(groom.head);

@@ -235,10 +235,10 @@ pub fn bench_table(report: &matspline::bench::Report) -> String {
     s
 }
 
-/// `, tolerance 0.01: 1 234 567 vertices` for adaptive rows.
+/// `, tolerance 1.000e-2: 1234567 vertices` for adaptive rows.
 fn tolerance_note(r: &matspline::bench::Row) -> String {
     r.tolerance
-        .map(|t| format!(", tolerance {t}: {} vertices", r.vertices))
+        .map(|t| format!(", tolerance {t:.3e}: {} vertices", r.vertices))
         .unwrap_or_default()
 }
 
