@@ -19,12 +19,7 @@ fn curve_strategy() -> impl Strategy<Value = Curve> {
         .prop_map(|(which, p, ends, m, xs)| {
             let basis = common::family(which, &p);
             let ends = [Ends::Open, Ends::Pinned, Ends::Closed][ends];
-            let m = match (basis.step(), ends) {
-                (1, _) => m,
-                (_, Ends::Closed) => m / 3 * 3,
-                _ => (m - 4) / 3 * 3 + 4,
-            }
-            .max(4);
+            let m = common::valid_count(m, &basis, ends);
             let knots = (0..m)
                 .map(|k| DVec4::new(xs[3 * k], xs[3 * k + 1], xs[3 * k + 2], 1.0))
                 .collect();

@@ -49,16 +49,6 @@ fn check(curves: &[Curve], samples: u32, tess: Option<&matspline::Tessellator>) 
     }
 }
 
-/// A valid knot count near `m` for the basis and ends.
-fn valid_count(m: usize, basis: &Basis, ends: Ends) -> usize {
-    let step = basis.step();
-    match (step, ends) {
-        (1, _) => m.max(4),
-        (_, Ends::Closed) => (m / step).max(1) * step,
-        _ => ((m.max(4) - 4) / step) * step + 4,
-    }
-}
-
 fn curve_strategy() -> impl Strategy<Value = Curve> {
     (
         0usize..16,
@@ -72,7 +62,7 @@ fn curve_strategy() -> impl Strategy<Value = Curve> {
         .prop_map(|(which, p, ends, m, three_d, xs, repeat)| {
             let basis = common::family(which, &p);
             let ends = [Ends::Open, Ends::Pinned, Ends::Closed][ends];
-            let m = valid_count(m, &basis, ends);
+            let m = common::valid_count(m, &basis, ends);
             let mut knots: Vec<DVec4> = (0..m)
                 .map(|k| {
                     let z = if three_d { xs[4 * k + 2] } else { 0.0 };
@@ -107,7 +97,7 @@ fn long_curves_of_every_family() {
         .flat_map(|f| {
             let basis = common::family(f, &p);
             [Ends::Open, Ends::Pinned, Ends::Closed].map(|ends| {
-                let m = valid_count(1000, &basis, ends);
+                let m = common::valid_count(1000, &basis, ends);
                 let knots = (0..m)
                     .map(|k| {
                         let a = k as f64 * 0.37;
@@ -128,7 +118,7 @@ fn ten_thousand_mixed_curves_in_one_batch() {
         .map(|n| {
             let basis = common::family(n, &p);
             let ends = [Ends::Open, Ends::Pinned, Ends::Closed][n % 3];
-            let m = valid_count(4 + n % 29, &basis, ends);
+            let m = common::valid_count(4 + n % 29, &basis, ends);
             let knots = (0..m)
                 .map(|k| {
                     let a = (n * 7 + k * 13) as f64;
@@ -164,7 +154,7 @@ fn batches_split_across_many_small_windows_match() {
     let curves: Vec<Curve> = (0..300)
         .map(|n| {
             let basis = common::family(n, &p);
-            let m = valid_count(4 + n % 40, &basis, Ends::Open);
+            let m = common::valid_count(4 + n % 40, &basis, Ends::Open);
             let knots = (0..m)
                 .map(|k| DVec4::new(k as f64, ((n + k) % 5) as f64, 0.0, 1.0))
                 .collect();

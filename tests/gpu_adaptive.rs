@@ -11,12 +11,7 @@ use proptest::prelude::*;
 fn curve(which: usize, p: &[f64], ends: usize, m: usize, xs: &[f64]) -> Curve {
     let basis = common::family(which, p);
     let ends = [Ends::Open, Ends::Pinned, Ends::Closed][ends % 3];
-    // A valid count near m: 3n knots for a closed step-3 curve, 3n + 1 for an open or pinned one.
-    let m = match (basis.step(), ends) {
-        (1, _) => m.max(4),
-        (_, Ends::Closed) => (m / 3 * 3).max(3),
-        _ => (m.max(4) - 4) / 3 * 3 + 4,
-    };
+    let m = common::valid_count(m, &basis, ends);
     let knots = (0..m)
         .map(|k| {
             DVec4::new(

@@ -9,7 +9,7 @@
 #![allow(dead_code)]
 
 use matspline::headless::{self, Headless};
-use matspline::{Basis, Curve, MSplineParams, Tessellator};
+use matspline::{Basis, Curve, Ends, MSplineParams, Tessellator};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -175,4 +175,15 @@ pub fn gpu_tolerance(c: &Curve) -> f64 {
         .map(|k| k.abs().max_element())
         .fold(0.0, f64::max);
     1e-5 * (1.0 + scale) * c.basis.magnitude().max(1.0)
+}
+
+/// A valid knot count near `m` (at least 4, or 3 for a closed step-3 curve) for `basis` and `ends`:
+/// `3n + 1` knots for an open or pinned step-3 basis, `3n` for a closed one, anything from 4 else.
+pub fn valid_count(m: usize, basis: &Basis, ends: Ends) -> usize {
+    let step = basis.step();
+    match (step, ends) {
+        (1, _) => m.max(4),
+        (_, Ends::Closed) => (m / step).max(1) * step,
+        _ => ((m.max(4) - 4) / step) * step + 4,
+    }
 }
