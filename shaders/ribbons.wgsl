@@ -65,16 +65,23 @@ struct RibbonDispatch {
 @group(0) @binding(4) var<uniform> params: RibbonDispatch;
 @group(0) @binding(5) var<storage, read_write> ribbons: array<RibbonVertex>;
 @group(0) @binding(6) var<storage, read_write> indices: array<u32>;
+// For each block of SEARCH_BLOCK batch vertices, the strand that holds its first vertex, and the
+// last strand after them (src/ribbons.rs builds it): a vertex's strand lies between its block's
+// entry and the next one's.
+@group(0) @binding(7) var<storage, read> blocks: array<u32>;
 
 const RESTART: u32 = 0xffffffffu;
+// Twin of `SEARCH_BLOCK` in src/ribbons.rs.
+const SEARCH_BLOCK: u32 = 256u;
 
 // The strand that owns batch vertex g: the last record whose first_vertex is at most g.
 fn find_strand(g: u32) -> u32 {
     if (view.uniform_count != 0u) {
         return g / view.uniform_count;
     }
-    var lo = 0u;
-    var hi = arrayLength(&strands);
+    let b = g / SEARCH_BLOCK;
+    var lo = blocks[b];
+    var hi = min(blocks[b + 1u] + 1u, arrayLength(&strands));
     while (hi - lo > 1u) {
         let mid = (lo + hi) / 2u;
         if (strands[mid].first_vertex <= g) {

@@ -1,10 +1,15 @@
 // Exclusive prefix sum of u32s, for any length: a block scan per workgroup, then the block sums
 // scanned the same way (recursively, on the CPU's schedule), then added back.
 //
-// `scan_blocks` scans each block of 512 values in place (256 invocations, two values each: an
-// up-sweep and a down-sweep in workgroup memory, Blelloch's work-efficient scan) and writes each
-// block's total to `sums`. `add_offsets` adds the scanned block totals back to every value of
-// their block. The adaptive tessellator scans its per-segment vertex counts with it.
+// `scan_blocks` scans each block of 256 · RUN values (8 192 by default) in place and writes the
+// block's total to `sums`: each of its 256 invocations sums its own run of RUN consecutive values, the 256 run totals are
+// scanned in workgroup memory (Hillis and Steele's scan, 8 steps), and each invocation then writes
+// its run's exclusive prefix sums from its run's offset. Most of the work is serial within an
+// invocation and a block costs 17 barriers: on lavapipe, where a barrier switches between every
+// invocation of the workgroup, that took a million values from about 80 ms (Blelloch's tree over
+// blocks of 512, 20 barriers each) to 12 (runs of 16: 18 ms; of 64: 10 ms, but real GPUs want
+// more workgroups and shorter strides). `add_offsets` adds the scanned block totals back to every
+// value of their block. The adaptive tessellator scans its per-segment vertex counts with it.
 
 // Twin of `ScanParams` in src/adaptive.rs.
 struct ScanParams {
@@ -14,59 +19,48 @@ struct ScanParams {
     _pad: u32,
 }
 
-const BLOCK: u32 = 512u;
+const THREADS: u32 = 256u;
+// Values each invocation sums and writes serially; a block is THREADS · RUN values. Twin of the
+// scan run of `Tessellator` (src/tessellator.rs), which sets it.
+override RUN: u32 = 32u;
 
 @group(0) @binding(0) var<storage, read_write> data: array<u32>;
 @group(0) @binding(1) var<storage, read_write> sums: array<u32>;
 @group(0) @binding(2) var<uniform> params: ScanParams;
 
-var<workgroup> tile: array<u32, 512>;
+var<workgroup> runs: array<u32, 256>;
 
 @compute @workgroup_size(256)
 fn scan_blocks(@builtin(local_invocation_index) l: u32, @builtin(workgroup_id) wg: vec3<u32>) {
     let block = wg.x + wg.y * params.groups_x;
-    let base = block * BLOCK;
+    let size = THREADS * RUN;
     // A 2D grid can overshoot the last block; those workgroups have nothing to do.
-    if (base >= params.length) {
+    if (block * size >= params.length) {
         return;
     }
-    let a = base + 2u * l;
-    tile[2u * l] = select(0u, data[a], a < params.length);
-    tile[2u * l + 1u] = select(0u, data[a + 1u], a + 1u < params.length);
-    // Up-sweep: partial sums in a binary tree.
-    var offset = 1u;
-    for (var d = BLOCK >> 1u; d > 0u; d >>= 1u) {
+    let first = block * size + l * RUN;
+    let end = min(first + RUN, params.length);
+    var total = 0u;
+    for (var i = first; i < end; i++) {
+        total += data[i];
+    }
+    runs[l] = total;
+    // Inclusive scan of the run totals: after step k, runs[l] sums the 2^k totals ending at l.
+    for (var offset = 1u; offset < THREADS; offset <<= 1u) {
         workgroupBarrier();
-        if (l < d) {
-            let i = offset * (2u * l + 1u) - 1u;
-            let j = offset * (2u * l + 2u) - 1u;
-            tile[j] += tile[i];
-        }
-        offset <<= 1u;
+        let before = select(0u, runs[l - offset], l >= offset);
+        workgroupBarrier();
+        runs[l] += before;
     }
     workgroupBarrier();
-    if (l == 0u) {
-        sums[block] = tile[BLOCK - 1u];
-        tile[BLOCK - 1u] = 0u;
+    if (l == THREADS - 1u) {
+        sums[block] = runs[l];
     }
-    // Down-sweep: turn the tree into exclusive prefix sums.
-    for (var d = 1u; d < BLOCK; d <<= 1u) {
-        offset >>= 1u;
-        workgroupBarrier();
-        if (l < d) {
-            let i = offset * (2u * l + 1u) - 1u;
-            let j = offset * (2u * l + 2u) - 1u;
-            let t = tile[i];
-            tile[i] = tile[j];
-            tile[j] += t;
-        }
-    }
-    workgroupBarrier();
-    if (a < params.length) {
-        data[a] = tile[2u * l];
-    }
-    if (a + 1u < params.length) {
-        data[a + 1u] = tile[2u * l + 1u];
+    var sum = runs[l] - total;
+    for (var i = first; i < end; i++) {
+        let v = data[i];
+        data[i] = sum;
+        sum += v;
     }
 }
 
@@ -74,6 +68,6 @@ fn scan_blocks(@builtin(local_invocation_index) l: u32, @builtin(workgroup_id) w
 fn add_offsets(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x + id.y * params.add_groups_x * 256u;
     if (i < params.length) {
-        data[i] += sums[i / BLOCK];
+        data[i] += sums[i / (THREADS * RUN)];
     }
 }

@@ -25,8 +25,11 @@ use wgpu::util::DeviceExt;
 /// Workgroup size of `count` and `write_adaptive`; twin of their `@workgroup_size`.
 const WORKGROUP: u32 = 256;
 
-/// Values one `scan_blocks` workgroup scans; twin of `BLOCK` in `shaders/scan.wgsl`.
-const SCAN_BLOCK: u64 = 512;
+/// Invocations of a `scan_blocks` workgroup; twin of `THREADS` in `shaders/scan.wgsl`.
+const SCAN_THREADS: u64 = 256;
+
+/// Values each scan invocation sums serially, by default; twin of `RUN` in `shaders/scan.wgsl`.
+pub(crate) const SCAN_RUN: u32 = 32;
 
 /// Twin of `struct AdaptiveParams` in `shaders/tessellate.wgsl`.
 #[repr(C)]
@@ -55,17 +58,27 @@ pub(crate) struct Pipelines {
     scan_blocks: wgpu::ComputePipeline,
     add_offsets: wgpu::ComputePipeline,
     scan_layout: wgpu::BindGroupLayout,
+    /// Values one `scan_blocks` workgroup scans.
+    scan_block: u64,
 }
 
 impl Pipelines {
-    pub(crate) fn new(device: &wgpu::Device, tessellate: &wgpu::ShaderModule) -> Pipelines {
-        let compute = |label, module: &wgpu::ShaderModule, entry_point, layout| {
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        tessellate: &wgpu::ShaderModule,
+        scan_run: u32,
+    ) -> Pipelines {
+        let run = [("RUN", scan_run as f64)];
+        let compute = |label, module: &wgpu::ShaderModule, entry_point, layout, scan: bool| {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(label),
                 layout,
                 module,
                 entry_point: Some(entry_point),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: if scan { &run } else { &[] },
+                    ..Default::default()
+                },
                 cache: None,
             })
         };
@@ -104,16 +117,30 @@ impl Pipelines {
         });
         let scan = device.create_shader_module(wgpu::include_wgsl!("../shaders/scan.wgsl"));
         Pipelines {
-            count: compute("matspline count", tessellate, "count", None),
+            count: compute("matspline count", tessellate, "count", None, false),
             write: compute(
                 "matspline write adaptive",
                 tessellate,
                 "write_adaptive",
                 None,
+                false,
             ),
-            scan_blocks: compute("matspline scan blocks", &scan, "scan_blocks", Some(&layout)),
-            add_offsets: compute("matspline add offsets", &scan, "add_offsets", Some(&layout)),
+            scan_blocks: compute(
+                "matspline scan blocks",
+                &scan,
+                "scan_blocks",
+                Some(&layout),
+                true,
+            ),
+            add_offsets: compute(
+                "matspline add offsets",
+                &scan,
+                "add_offsets",
+                Some(&layout),
+                true,
+            ),
             scan_layout,
+            scan_block: SCAN_THREADS * scan_run.max(1) as u64,
         }
     }
 }
@@ -131,8 +158,9 @@ impl Scan {
     fn new(device: &wgpu::Device, pipelines: &Pipelines, length: u64) -> Scan {
         let limits = device.limits();
         let mut lengths = vec![length.max(1)];
-        while *lengths.last().expect("one level") > SCAN_BLOCK {
-            lengths.push(lengths.last().expect("one level").div_ceil(SCAN_BLOCK));
+        let block = pipelines.scan_block;
+        while *lengths.last().expect("one level") > block {
+            lengths.push(lengths.last().expect("one level").div_ceil(block));
         }
         let per_row = limits.max_compute_workgroups_per_dimension.max(1);
         let grid = |invocations: u64, per_group: u64| {
@@ -154,7 +182,7 @@ impl Scan {
         let mut bytes = vec![0u8; stride * lengths.len()];
         let mut shapes = Vec::new();
         for (l, &len) in lengths.iter().enumerate() {
-            let (blocks, adds) = (grid(len, SCAN_BLOCK), grid(len, 256));
+            let (blocks, adds) = (grid(len, block), grid(len, 256));
             let p = ScanParams {
                 length: len as u32,
                 groups_x: blocks[0],

@@ -27,6 +27,10 @@ use wgpu::util::DeviceExt;
 /// Invocations per workgroup; twin of `@workgroup_size` in `shaders/ribbons.wgsl`.
 const WORKGROUP: u32 = 256;
 
+/// Batch vertices per entry of the strand search table; twin of `SEARCH_BLOCK` in
+/// `shaders/ribbons.wgsl`.
+const SEARCH_BLOCK: u64 = 256;
+
 /// The index that ends one strand's triangle strip (WebGPU's restart index for `Uint32`).
 pub const RESTART: u32 = u32::MAX;
 
@@ -289,6 +293,24 @@ fn plan(strands: &[StrandRecord], binding: u64, align: u64) -> Result<Vec<Window
     Ok(out)
 }
 
+/// The strand search table of `shaders/ribbons.wgsl`: for every block of [`SEARCH_BLOCK`] vertices
+/// the strand that holds the block's first vertex, then the last strand. With many short strands
+/// of different lengths (an adaptive groom) a vertex then searches a few strands, not all of them.
+fn search_blocks(strands: &[StrandRecord], vertices: u64) -> Vec<u32> {
+    let blocks = vertices.div_ceil(SEARCH_BLOCK);
+    let mut out = Vec::with_capacity(blocks as usize + 1);
+    let mut s = 0usize;
+    for b in 0..blocks {
+        let key = b * SEARCH_BLOCK;
+        while s + 1 < strands.len() && strands[s + 1].first_vertex as u64 <= key {
+            s += 1;
+        }
+        out.push(s as u32);
+    }
+    out.push(strands.len().saturating_sub(1) as u32);
+    out
+}
+
 fn entry(binding: u32, resource: wgpu::BindingResource<'_>) -> wgpu::BindGroupEntry<'_> {
     wgpu::BindGroupEntry { binding, resource }
 }
@@ -499,6 +521,11 @@ impl Ribbons {
                 bytemuck::cast_slice(&strands),
                 wgpu::BufferUsages::STORAGE,
             );
+            let search = init(
+                "matspline ribbon strand search",
+                bytemuck::cast_slice(&search_blocks(&strands, vertex_count)),
+                wgpu::BufferUsages::STORAGE,
+            );
             let view = init(
                 "matspline ribbon view",
                 bytemuck::bytes_of(&view_record),
@@ -553,6 +580,7 @@ impl Ribbons {
                             ),
                             entry(5, window(&vertices, w.ribbon, RibbonVertex::SIZE as u64)),
                             entry(6, window(&indices, w.index, 4)),
+                            entry(7, search.as_entire_binding()),
                         ],
                     });
                     (group, shape)
@@ -699,6 +727,22 @@ mod tests {
                 r
             })
             .collect()
+    }
+
+    #[test]
+    fn the_search_table_brackets_every_vertex_strand() {
+        let s = strands(&[5, 300, 1, 1, 1, 700, 2, 256, 256, 3]);
+        let total: u64 = s.iter().map(|r| r.vertex_count as u64).sum();
+        let table = search_blocks(&s, total);
+        assert_eq!(table.len() as u64, total.div_ceil(SEARCH_BLOCK) + 1);
+        for g in 0..total {
+            let owner = s.iter().rposition(|r| r.first_vertex as u64 <= g).unwrap();
+            let b = (g / SEARCH_BLOCK) as usize;
+            assert!(
+                table[b] as usize <= owner && owner <= table[b + 1] as usize,
+                "vertex {g}"
+            );
+        }
     }
 
     #[test]

@@ -118,6 +118,8 @@ pub struct Tessellator {
     window_limit: u64,
     /// The adaptive passes, made on first use.
     adaptive: std::sync::OnceLock<crate::adaptive::Pipelines>,
+    /// Values each invocation of the scan sums serially ([`Tessellator::with_scan_run`]).
+    scan_run: u32,
 }
 
 /// A batch's inputs on the GPU: knots, curve and basis records, and (unless every curve is open,
@@ -203,6 +205,7 @@ impl Tessellator {
                 limits: device.limits(),
                 window_limit: device.limits().max_storage_buffer_binding_size,
                 adaptive: std::sync::OnceLock::new(),
+                scan_run: crate::adaptive::SCAN_RUN,
             }
         })
     }
@@ -234,6 +237,15 @@ impl Tessellator {
             .clone()
     }
 
+    /// Sets how many values each invocation of the adaptive path's prefix sum adds up serially
+    /// (32 by default, at least 1): a workgroup scans 256 times that many, and longer inputs are
+    /// scanned in levels. Tests use 1 to exercise several levels on small inputs. Call it before
+    /// the first adaptive upload (the pipelines are made then).
+    pub fn with_scan_run(mut self, run: u32) -> Tessellator {
+        self.scan_run = run.max(1);
+        self
+    }
+
     /// Caps the output window bound per dispatch at `bytes` (never above the device's limit), so
     /// that tests can exercise the split of large batches on small ones.
     pub fn with_binding_limit(mut self, bytes: u64) -> Tessellator {
@@ -244,7 +256,7 @@ impl Tessellator {
     /// The adaptive passes (compiled on the first adaptive upload).
     pub(crate) fn adaptive_pipelines(&self, device: &wgpu::Device) -> &crate::adaptive::Pipelines {
         self.adaptive
-            .get_or_init(|| crate::adaptive::Pipelines::new(device, &self.module))
+            .get_or_init(|| crate::adaptive::Pipelines::new(device, &self.module, self.scan_run))
     }
 
     /// The extend pass's pipeline.

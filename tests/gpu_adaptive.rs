@@ -162,7 +162,9 @@ fn adaptive_output_beyond_one_binding() {
     check(&[curve], 2e-6);
 }
 
-/// The scan is exact at lengths around every power of two up to 2²² (4 M values) and beyond.
+/// The scan is exact at lengths around every power of two up to 2²² (4 M values) and beyond, with
+/// its blocks of 8 192 values (two levels past that) and with blocks of 256 and of 768 values (a
+/// run of 1 and of 3 a thread: three and four levels, and a block that is no power of two).
 #[test]
 fn prefix_sum_is_exact_at_every_length() {
     let Some(gpu) = common::gpu() else { return };
@@ -172,16 +174,28 @@ fn prefix_sum_is_exact_at_every_length() {
         let p = 1usize << k;
         lengths.extend([p - 1, p, p + 1]);
     }
-    lengths.push(5_000_003);
-    for len in lengths {
-        let values: Vec<u32> = (0..len as u32)
-            .map(|i| (i.wrapping_mul(2654435761) >> 28) + 1)
-            .collect();
-        let got = gpu.tessellator.prefix_sum(device, queue, &values).unwrap();
-        let mut sum = 0u32;
-        for (i, (&g, &v)) in got.iter().zip(&values).enumerate() {
-            assert_eq!(g, sum, "length {len}, index {i}");
-            sum += v;
+    lengths.extend([768 * 768 + 1, 5_000_003]);
+    let short_runs = [1, 3].map(|run| {
+        matspline::Tessellator::new(device)
+            .unwrap()
+            .with_scan_run(run)
+    });
+    for (n, tessellator) in std::iter::once(&gpu.tessellator)
+        .chain(&short_runs)
+        .enumerate()
+    {
+        // Short runs reach their deepest levels long before the default's largest lengths.
+        for &len in lengths.iter().filter(|&&len| n == 0 || len <= 1 << 20) {
+            let values: Vec<u32> = (0..len as u32)
+                .map(|i| (i.wrapping_mul(2654435761) >> 28) + 1)
+                .collect();
+            let got = tessellator.prefix_sum(device, queue, &values).unwrap();
+            assert_eq!(got.len(), len);
+            let mut sum = 0u32;
+            for (i, (&g, &v)) in got.iter().zip(&values).enumerate() {
+                assert_eq!(g, sum, "length {len}, index {i}");
+                sum += v;
+            }
         }
     }
 }
