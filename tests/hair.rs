@@ -498,56 +498,82 @@ fn adaptive_oriented_ribbons_take_their_normals_at_the_strands_counts() {
     }
 }
 
-/// With a pixel tolerance, every strand's centre line stays within it on screen: the exact
-/// curve, sampled densely and projected by the scene's camera, is never farther from the
-/// projected chord of its piece than the tolerance. The bound is not vacuous either: the worst
-/// piece comes within a factor of ten of it.
-#[test]
-fn a_pixel_tolerance_holds_on_screen() {
-    let groom = small_groom();
-    let (w, h) = (320u32, 240u32);
-    for pixels in [0.5f32, 0.1] {
-        let mut scene = HairScene::framing(&groom, w, h, 4);
-        scene.tolerance = Some(pixels);
-        let tolerance = scene.world_tolerance(&groom.strands).unwrap().unwrap();
-        let vp = scene.camera.view_proj(w as f64 / h as f64);
-        let pixel = |p: DVec4| {
-            let c = vp * p.truncate().extend(1.0);
-            glam::DVec2::new(
-                (c.x / c.w + 1.0) * 0.5 * w as f64,
-                (1.0 - c.y / c.w) * 0.5 * h as f64,
-            )
-        };
-        let mut worst: f64 = 0.0;
-        for c in groom.strands.iter().step_by(5) {
-            let points = c.control_points().unwrap();
-            let counts = flatten::counts(c, tolerance).unwrap();
-            let step = c.basis.step();
-            for (i, &n) in counts.iter().enumerate() {
-                let window = &points[i * step..i * step + 4];
-                for j in 0..n {
-                    let (t0, t1) = (j as f64 / n as f64, (j + 1) as f64 / n as f64);
-                    let a = pixel(reference::eval(&c.basis, window, t0));
-                    let b = pixel(reference::eval(&c.basis, window, t1));
-                    for q in 1..8 {
-                        let t = t0 + (t1 - t0) * q as f64 / 8.0;
-                        let p = pixel(reference::eval(&c.basis, window, t));
-                        let ab = b - a;
-                        let along =
-                            ((p - a).dot(ab) / ab.length_squared().max(1e-300)).clamp(0.0, 1.0);
-                        worst = worst.max((p - (a + along * ab)).length());
-                    }
+/// How far `strands`, sampled `counts(strand)` times a segment, are from their polylines on
+/// `scene`'s screen: the exact curve sampled densely and projected by the camera, against the
+/// projected chord of its piece. The worst and the mean distance in pixels, and the vertices.
+fn screen_error(
+    strands: &[Curve],
+    scene: &HairScene,
+    counts: impl Fn(&Curve) -> Vec<u32>,
+) -> (f64, f64, usize) {
+    let (w, h) = (scene.width as f64, scene.height as f64);
+    let vp = scene.camera.view_proj(w / h);
+    let pixel = |p: DVec4| {
+        let c = vp * p.truncate().extend(1.0);
+        glam::DVec2::new((c.x / c.w + 1.0) * 0.5 * w, (1.0 - c.y / c.w) * 0.5 * h)
+    };
+    let (mut worst, mut sum, mut samples, mut vertices) = (0.0f64, 0.0, 0usize, 0usize);
+    for c in strands {
+        let points = c.control_points().unwrap();
+        let counts = counts(c);
+        vertices += counts.iter().sum::<u32>() as usize + 1;
+        let step = c.basis.step();
+        for (i, &n) in counts.iter().enumerate() {
+            let window = &points[i * step..i * step + 4];
+            for j in 0..n {
+                let (t0, t1) = (j as f64 / n as f64, (j + 1) as f64 / n as f64);
+                let a = pixel(reference::eval(&c.basis, window, t0));
+                let b = pixel(reference::eval(&c.basis, window, t1));
+                for q in 1..8 {
+                    let t = t0 + (t1 - t0) * q as f64 / 8.0;
+                    let p = pixel(reference::eval(&c.basis, window, t));
+                    let ab = b - a;
+                    let along = ((p - a).dot(ab) / ab.length_squared().max(1e-300)).clamp(0.0, 1.0);
+                    let d = (p - (a + along * ab)).length();
+                    worst = worst.max(d);
+                    sum += d;
+                    samples += 1;
                 }
             }
         }
+    }
+    (worst, sum / samples as f64, vertices)
+}
+
+/// With a pixel tolerance, every strand's centre line stays within it on screen. The bound is not
+/// vacuous (the worst piece comes within a factor of ten of it), and it is worth its vertices: at
+/// 0.1 px the groom needs fewer than at 4 uniform samples, whose worst piece is farther off.
+/// (`--nocapture` prints the numbers.)
+#[test]
+fn a_pixel_tolerance_holds_on_screen() {
+    let groom = small_groom();
+    let mut scene = HairScene::framing(&groom, 320, 240, 4);
+    for pixels in [0.5f32, 0.25, 0.1] {
+        scene.tolerance = Some(pixels);
+        let tolerance = scene.world_tolerance(&groom.strands).unwrap().unwrap();
+        let (worst, mean, vertices) = screen_error(&groom.strands, &scene, |c| {
+            flatten::counts(c, tolerance).unwrap()
+        });
+        eprintln!("{pixels} px: {vertices} vertices, worst {worst:.3} px, mean {mean:.4} px");
+        let px = pixels as f64;
         assert!(
-            worst <= pixels as f64,
+            worst <= px,
             "{pixels} px: a strand is {worst} px from its polyline"
         );
         assert!(
-            worst >= 0.1 * pixels as f64,
+            worst >= 0.1 * px,
             "{pixels} px: the worst piece is only {worst} px off: the bound is far too loose"
         );
+        if pixels == 0.1 {
+            let (uniform_worst, uniform_mean, uniform_vertices) =
+                screen_error(&groom.strands, &scene, |c| {
+                    vec![4; c.segment_count().unwrap()]
+                });
+            eprintln!(
+                "4 samples: {uniform_vertices} vertices, worst {uniform_worst:.3} px, mean {uniform_mean:.4} px"
+            );
+            assert!(vertices < uniform_vertices && worst < uniform_worst);
+        }
     }
 }
 
