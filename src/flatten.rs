@@ -18,8 +18,8 @@
 //! The count must be the same on the CPU and the GPU, vertex for vertex. Both therefore compute it
 //! in `f32` from the same `f32` data in the same order of operations, and without a square root:
 //! `n` is the smallest integer with `|S''|² ≤ 64·tol²·n⁴` at both ends, found by stepping from an
-//! estimate with comparisons of exactly rounded products (`shaders/adaptive.wgsl` is the twin of
-//! [`segment_count`]).
+//! estimate with comparisons of exactly rounded products (`count` and `count_for` in
+//! `shaders/tessellate.wgsl` are the twins of [`segment_count`] and [`count_for`]).
 
 use crate::basis::Basis;
 use crate::curve::{Curve, CurveError};

@@ -1,7 +1,10 @@
 //! The perspective hair renderer: a [`Groom`] tessellated, built into ribbons and shaded on the GPU, and its PNG path.
 //!
 //! [`HairRenderer::new`] builds the pipelines once for a target format. [`HairRenderer::prepare`]
-//! orders the strands back to front for the camera, batches and uploads them;
+//! orders the strands back to front for the camera, batches and uploads them (or, with a pixel
+//! tolerance, [`HairScene::tolerance`], tessellates them adaptively at once, normals at the
+//! strands' counts: [`HairScene::world_tolerance`] turns the pixels into world units for the
+//! perspective camera);
 //! [`HairRenderer::encode`] records the tessellation ([`Tessellator`]), the ribbon expansion
 //! ([`Ribbons`], camera-facing, or oriented by the groom's normals) and one 4× multisampled pass
 //! with a `Depth32Float` depth buffer that resolves into the caller's view:
