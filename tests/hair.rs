@@ -8,7 +8,7 @@ use glam::{DVec3, DVec4, Vec3};
 use matspline::flatten::{self, Tolerance};
 use matspline::hair::{self, Groom, GroomOptions};
 use matspline::hair_render::{self, HairRenderer, HairScene};
-use matspline::ribbons::{Eye, Facing, RESTART, RibbonVertex, Ribbons};
+use matspline::ribbons::{Eye, Facing, GpuRibbons, RESTART, RibbonVertex, Ribbons};
 use matspline::{Basis, Batch, Curve, Ends, Vertex, reference};
 use std::ops::Range;
 use std::path::PathBuf;
@@ -32,6 +32,18 @@ struct Expanded {
     normals: Option<Vec<Vertex>>,
     ribbon: Vec<RibbonVertex>,
     indices: Vec<u32>,
+}
+
+/// Fills the ribbons' buffers with NaN and out-of-range indices, so that every record must be
+/// written by the expansion.
+fn poison(queue: &wgpu::Queue, ribbons: &GpuRibbons) {
+    let vertex_bytes = ribbons.vertex_count() * RibbonVertex::SIZE as u64;
+    queue.write_buffer(ribbons.vertices(), 0, &vec![0xFF; vertex_bytes as usize]);
+    queue.write_buffer(
+        ribbons.indices(),
+        0,
+        &vec![0x7F; (ribbons.index_count() * 4) as usize],
+    );
 }
 
 /// Tessellates `strands` (and `normals`, if given) and builds their ribbons, facing `eye` or the
@@ -59,16 +71,7 @@ fn expand(
     let gpu_ribbons = ribbons
         .upload(device, &batch, &up, facing)
         .expect("ribbons upload");
-    queue.write_buffer(
-        gpu_ribbons.vertices(),
-        0,
-        &vec![0xFF; (gpu_ribbons.vertex_count() * RibbonVertex::SIZE as u64) as usize],
-    );
-    queue.write_buffer(
-        gpu_ribbons.indices(),
-        0,
-        &vec![0x7F; (gpu_ribbons.index_count() * 4) as usize],
-    );
+    poison(queue, &gpu_ribbons);
     let mut encoder = device.create_command_encoder(&Default::default());
     tess.encode(&mut encoder, &up);
     if let Some(n) = &normal_batch {
@@ -112,16 +115,7 @@ fn expand_adaptive(
     let gpu_ribbons = ribbons
         .upload_adaptive(device, queue, &up, facing)
         .expect("ribbons upload");
-    queue.write_buffer(
-        gpu_ribbons.vertices(),
-        0,
-        &vec![0xFF; (gpu_ribbons.vertex_count() * RibbonVertex::SIZE as u64) as usize],
-    );
-    queue.write_buffer(
-        gpu_ribbons.indices(),
-        0,
-        &vec![0x7F; (gpu_ribbons.index_count() * 4) as usize],
-    );
+    poison(queue, &gpu_ribbons);
     let mut encoder = device.create_command_encoder(&Default::default());
     ribbons.encode(&mut encoder, &gpu_ribbons);
     queue.submit([encoder.finish()]);
