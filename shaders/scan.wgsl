@@ -30,6 +30,14 @@ override RUN: u32 = 32u;
 
 var<workgroup> runs: array<u32, 256>;
 
+// a + b, or the largest u32 where that overflows. Saturating adds of counts are associative, so
+// every prefix sum is min(its exact value, 0xffffffff): a total too large for u32 reads as the
+// largest u32 (which no buffer can hold), never as a small wrapped number.
+fn add(a: u32, b: u32) -> u32 {
+    let s = a + b;
+    return select(s, 0xffffffffu, s < a);
+}
+
 @compute @workgroup_size(256)
 fn scan_blocks(@builtin(local_invocation_index) l: u32, @builtin(workgroup_id) wg: vec3<u32>) {
     let block = wg.x + wg.y * params.groups_x;
@@ -42,7 +50,7 @@ fn scan_blocks(@builtin(local_invocation_index) l: u32, @builtin(workgroup_id) w
     let end = min(first + RUN, params.length);
     var total = 0u;
     for (var i = first; i < end; i++) {
-        total += data[i];
+        total = add(total, data[i]);
     }
     runs[l] = total;
     // Inclusive scan of the run totals: after step k, runs[l] sums the 2^k totals ending at l.
@@ -50,17 +58,18 @@ fn scan_blocks(@builtin(local_invocation_index) l: u32, @builtin(workgroup_id) w
         workgroupBarrier();
         let before = select(0u, runs[l - offset], l >= offset);
         workgroupBarrier();
-        runs[l] += before;
+        runs[l] = add(runs[l], before);
     }
     workgroupBarrier();
     if (l == THREADS - 1u) {
         sums[block] = runs[l];
     }
-    var sum = runs[l] - total;
+    // The run's offset is the inclusive sum before it (not runs[l] − total, which saturation breaks).
+    var sum = select(0u, runs[max(l, 1u) - 1u], l > 0u);
     for (var i = first; i < end; i++) {
         let v = data[i];
         data[i] = sum;
-        sum += v;
+        sum = add(sum, v);
     }
 }
 
@@ -68,6 +77,6 @@ fn scan_blocks(@builtin(local_invocation_index) l: u32, @builtin(workgroup_id) w
 fn add_offsets(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x + id.y * params.add_groups_x * 256u;
     if (i < params.length) {
-        data[i] += sums[i / (THREADS * RUN)];
+        data[i] = add(data[i], sums[i / (THREADS * RUN)]);
     }
 }

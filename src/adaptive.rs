@@ -468,9 +468,10 @@ impl Tessellator {
         let total: u64 = read_mapped(device, &batch.total, |b| {
             u32::from_le_bytes([b[0], b[1], b[2], b[3]])
         })? as u64;
+        // The scan saturates: u32::MAX means that many vertices or more, more than any buffer holds.
         let bytes = total * Vertex::SIZE as u64;
         let max = device.limits().max_buffer_size;
-        if bytes > max {
+        if bytes > max || total == u32::MAX as u64 {
             return Err(GpuError::TooLarge { bytes, max });
         }
         let (window, align) = self.window();
@@ -592,7 +593,8 @@ fn read_u32s(
 
 impl Tessellator {
     /// The exclusive prefix sum of `values` on the GPU: the scan the adaptive passes use, here on
-    /// its own (it is tested at lengths around every power of two up to several million).
+    /// its own (it is tested at lengths around every power of two up to several million). Sums
+    /// saturate: a prefix past `u32::MAX` is `u32::MAX`, never a wrapped small number.
     pub fn prefix_sum(
         &self,
         device: &wgpu::Device,

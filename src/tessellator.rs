@@ -58,7 +58,7 @@ pub enum GpuError {
     },
     /// The output does not fit in one buffer of this device.
     #[error(
-        "the output needs {bytes} bytes, more than this device's largest buffer ({max} bytes); split the batch"
+        "the output needs at least {bytes} bytes, more than this device's largest buffer ({max} bytes); split the batch"
     )]
     TooLarge {
         /// The output size.

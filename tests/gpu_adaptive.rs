@@ -200,6 +200,57 @@ fn prefix_sum_is_exact_at_every_length() {
     }
 }
 
+/// Sums past `u32::MAX` saturate there, in a block and across blocks, instead of wrapping to a
+/// small total that would look valid.
+#[test]
+fn prefix_sums_saturate_instead_of_wrapping() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let short_run = matspline::Tessellator::new(device)
+        .unwrap()
+        .with_scan_run(1);
+    for values in [
+        vec![3_000_000_000u32, 3_000_000_000, 1, 2],
+        (0..100_000u32).map(|i| 60_000 + i % 7).collect(),
+    ] {
+        for tessellator in [&gpu.tessellator, &short_run] {
+            let got = tessellator.prefix_sum(device, queue, &values).unwrap();
+            let mut exact = 0u64;
+            for (i, (&g, &v)) in got.iter().zip(&values).enumerate() {
+                assert_eq!(g as u64, exact.min(u32::MAX as u64), "index {i}");
+                exact += v as u64;
+            }
+            assert!(exact > u32::MAX as u64);
+        }
+    }
+}
+
+/// An adaptive batch of more than `u32::MAX` vertices is an error, not a wrapped total: 4.2 M
+/// zig-zag segments at a tolerance that gives each the most samples, 1 024.
+#[test]
+fn an_adaptive_total_past_u32_is_an_error() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let segments = 4_200_000;
+    let knots = (0..segments + 3)
+        .map(|k| DVec4::new(k as f64 * 1e-3, (k % 2) as f64, 0.0, 1.0))
+        .collect();
+    let curve = Curve::new(knots, Basis::bspline(), Ends::Open);
+    let tolerance = Tolerance::World(1e-8);
+    assert_eq!(
+        flatten::counts(&curve, tolerance).unwrap()[..3],
+        [flatten::MAX_SAMPLES; 3]
+    );
+    let mut batch = gpu
+        .tessellator
+        .upload_adaptive(device, &[curve], tolerance)
+        .unwrap();
+    match gpu.tessellator.run_adaptive(device, queue, &mut batch) {
+        Err(matspline::GpuError::TooLarge { .. }) => {}
+        other => panic!("expected TooLarge, got {other:?}"),
+    }
+}
+
 /// An attribute must have the curves' shape: the first curve that differs is named.
 #[test]
 fn attributes_of_another_shape_are_refused() {
