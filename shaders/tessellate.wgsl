@@ -290,5 +290,14 @@ fn write_adaptive(@builtin(global_invocation_id) id: vec3<u32>) {
     let g = params.first_segment + local;
     let seg = segment_of(g);
     let i = g - seg.c.first_segment;
-    write_segment(seg.c, seg.rows, seg.step, i, seg_counts[g], spans[g] - params.window_vertex);
+    let first = spans[g] - params.window_vertex;
+    let count = seg_counts[g];
+    // A run that writes optimistically, before the total is known, into the last run's buffer
+    // (src/adaptive.rs) skips the segments that would end past it; the total then says that the
+    // buffer must grow, and the writes are done again.
+    let room = arrayLength(&out);
+    if (first >= room || count + u32(i + 1u == seg.c.segments) > room - first) {
+        return;
+    }
+    write_segment(seg.c, seg.rows, seg.step, i, count, first);
 }

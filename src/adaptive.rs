@@ -259,6 +259,10 @@ pub struct GpuAdaptive {
     _count_params: wgpu::Buffer,
     total: wgpu::Buffer,
     vertex_count: u64,
+    /// Where the writes bind every target's buffer as one window from vertex 0: its length, so
+    /// that the next run can write in the same submission as the counts (0: no such writes yet,
+    /// or writes planned from the offsets).
+    bound: u64,
     _write_params: Option<wgpu::Buffer>,
 }
 
@@ -426,6 +430,7 @@ impl Tessellator {
                 _count_params: count_params,
                 total,
                 vertex_count: 0,
+                bound: 0,
                 _write_params: None,
             })
         })?
@@ -434,6 +439,12 @@ impl Tessellator {
     /// Tessellates `batch` now and returns how many vertices it wrote: counts, scan, the total
     /// read back (growing the vertex buffers if they are too small), then the vertices of the
     /// curves and of every attribute.
+    ///
+    /// After the first run, while the output fits the vertex buffers and one storage binding, the
+    /// writes go in the same submission as the counts and the scan, and each segment that would
+    /// end past the buffer writes nothing; only a total larger than the buffers (which then grow)
+    /// costs a second submission. So a batch whose counts change from run to run (animated knots)
+    /// usually costs one submission and one wait.
     pub fn run_adaptive(
         &self,
         device: &wgpu::Device,
@@ -461,6 +472,10 @@ impl Tessellator {
                 let [x, y, z] = batch.count_shape;
                 pass.dispatch_workgroups(x, y, z);
                 batch.scan.encode(&mut pass, pipelines);
+                if batch.bound > 0 {
+                    // Optimistically, the writes of the last run's binding (guarded in the shader).
+                    encode_writes(&mut pass, pipelines, &batch.targets);
+                }
             }
             encoder.copy_buffer_to_buffer(&batch.scan.levels[0], n * 4, &batch.total, 0, 4);
             queue.submit([encoder.finish()]);
@@ -472,87 +487,107 @@ impl Tessellator {
         let bytes = total * Vertex::SIZE as u64;
         let max = device.limits().max_buffer_size;
         if bytes > max || total == u32::MAX as u64 {
+            batch.bound = 0;
             return Err(GpuError::TooLarge { bytes, max });
         }
-        let (window, align) = self.window();
-        let grow = total > batch.targets[0].vertices.size() / Vertex::SIZE as u64;
-        if grow || batch.vertex_count != total || batch.targets[0].writes.is_empty() {
-            // The windows depend on every offset only when the output outgrows one binding.
-            let plan = if total <= window {
-                vec![Dispatch {
-                    first_segment: 0,
-                    segment_count: n,
-                    window_vertex: 0,
-                    window_len: total,
-                }]
-            } else {
-                let offsets = read_u32s(device, queue, &batch.scan.levels[0], n + 1)?;
-                plan_offsets(&offsets, window, align)?
-            };
-            scoped(device, || {
-                let (params, shapes) = Params::for_plan(&device.limits(), &plan, WORKGROUP);
-                let buffer = params.buffer(device, "matspline write params");
-                let size = Vertex::SIZE as u64;
-                let layout = pipelines.write.get_bind_group_layout(0);
-                for target in &mut batch.targets {
-                    if grow {
-                        // A quarter more than needed, so that a growing groom does not
-                        // reallocate every frame.
-                        target.vertices = vertex_buffer(device, total + total / 4);
-                    }
-                    let inputs = &target.inputs;
-                    target.writes = plan
-                        .iter()
-                        .zip(&shapes)
-                        .enumerate()
-                        .map(|(k, (d, shape))| {
-                            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                                label: Some("matspline write adaptive"),
-                                layout: &layout,
-                                entries: &[
-                                    entry(1, inputs.curves.as_entire_binding()),
-                                    entry(2, inputs.bases.as_entire_binding()),
-                                    entry(3, params.slot(&buffer, k)),
-                                    entry(
-                                        4,
-                                        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                                            buffer: &target.vertices,
-                                            offset: d.window_vertex * size,
-                                            size: wgpu::BufferSize::new(d.window_len.max(1) * size),
-                                        }),
-                                    ),
-                                    // The curves' own points, or the attribute's.
-                                    entry(6, inputs.points().as_entire_binding()),
-                                    // The counts and offsets are always the curves'.
-                                    entry(7, batch.counts.as_entire_binding()),
-                                    entry(8, batch.scan.levels[0].as_entire_binding()),
-                                    entry(10, inputs.blocks.as_entire_binding()),
-                                ],
-                            });
-                            (group, *shape)
-                        })
-                        .collect();
-                }
-                batch._write_params = Some(buffer);
-            })?;
+        // Mapping the total waited for the whole submission, the optimistic writes included.
+        if total <= batch.bound {
             batch.vertex_count = total;
+            return Ok(total);
         }
+        let (window, align) = self.window();
+        let capacity = |b: &wgpu::Buffer| b.size() / Vertex::SIZE as u64;
+        if total > capacity(&batch.targets[0].vertices) {
+            scoped(device, || {
+                for target in &mut batch.targets {
+                    // A quarter more than needed, so that a growing groom does not reallocate
+                    // every frame.
+                    target.vertices = vertex_buffer(device, total + total / 4);
+                }
+            })?;
+        }
+        // The windows depend on every offset only when the output outgrows one binding; else one
+        // window binds the whole buffer (up to a binding), and the next runs write into it
+        // optimistically.
+        let plan = if total <= window {
+            vec![Dispatch {
+                first_segment: 0,
+                segment_count: n,
+                window_vertex: 0,
+                window_len: capacity(&batch.targets[0].vertices).min(window),
+            }]
+        } else {
+            let offsets = read_u32s(device, queue, &batch.scan.levels[0], n + 1)?;
+            plan_offsets(&offsets, window, align)?
+        };
+        batch.bound = if total <= window {
+            plan[0].window_len
+        } else {
+            0
+        };
+        scoped(device, || {
+            let (params, shapes) = Params::for_plan(&device.limits(), &plan, WORKGROUP);
+            let buffer = params.buffer(device, "matspline write params");
+            let size = Vertex::SIZE as u64;
+            let layout = pipelines.write.get_bind_group_layout(0);
+            for target in &mut batch.targets {
+                let inputs = &target.inputs;
+                target.writes = plan
+                    .iter()
+                    .zip(&shapes)
+                    .enumerate()
+                    .map(|(k, (d, shape))| {
+                        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                            label: Some("matspline write adaptive"),
+                            layout: &layout,
+                            entries: &[
+                                entry(1, inputs.curves.as_entire_binding()),
+                                entry(2, inputs.bases.as_entire_binding()),
+                                entry(3, params.slot(&buffer, k)),
+                                entry(
+                                    4,
+                                    wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                                        buffer: &target.vertices,
+                                        offset: d.window_vertex * size,
+                                        size: wgpu::BufferSize::new(d.window_len.max(1) * size),
+                                    }),
+                                ),
+                                // The curves' own points, or the attribute's.
+                                entry(6, inputs.points().as_entire_binding()),
+                                // The counts and offsets are always the curves'.
+                                entry(7, batch.counts.as_entire_binding()),
+                                entry(8, batch.scan.levels[0].as_entire_binding()),
+                                entry(10, inputs.blocks.as_entire_binding()),
+                            ],
+                        });
+                        (group, *shape)
+                    })
+                    .collect();
+            }
+            batch._write_params = Some(buffer);
+        })?;
+        batch.vertex_count = total;
         scoped(device, || {
             let mut encoder = device.create_command_encoder(&Default::default());
             {
                 let mut pass = encoder.begin_compute_pass(&Default::default());
-                pass.set_pipeline(&pipelines.write);
-                for target in &batch.targets {
-                    for (group, [x, y, z]) in &target.writes {
-                        pass.set_bind_group(0, group, &[]);
-                        pass.dispatch_workgroups(*x, *y, *z);
-                    }
-                }
+                encode_writes(&mut pass, pipelines, &batch.targets);
             }
             queue.submit([encoder.finish()]);
         })?;
         wait(device)?;
         Ok(total)
+    }
+}
+
+/// Records the writing pass of every target.
+fn encode_writes(pass: &mut wgpu::ComputePass<'_>, pipelines: &Pipelines, targets: &[Target]) {
+    pass.set_pipeline(&pipelines.write);
+    for target in targets {
+        for (group, [x, y, z]) in &target.writes {
+            pass.set_bind_group(0, group, &[]);
+            pass.dispatch_workgroups(*x, *y, *z);
+        }
     }
 }
 

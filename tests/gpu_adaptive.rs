@@ -87,6 +87,20 @@ fn check(curves: &[Curve], tol: f64) {
         .tessellator
         .run_adaptive(device, queue, &mut batch)
         .unwrap();
+    compare(&batch, total, curves, &attributes, tolerance);
+}
+
+/// Compares a run of `batch` (which wrote `total` vertices) with the CPU reference of `curves` and
+/// their attribute 0.
+fn compare(
+    batch: &matspline::GpuAdaptive,
+    total: u64,
+    curves: &[Curve],
+    attributes: &[Curve],
+    tolerance: Tolerance,
+) {
+    let gpu = common::gpu().unwrap();
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
     let got_counts = batch.read_counts(device, queue).unwrap();
     let per_curve: Vec<Vec<u32>> = curves
         .iter()
@@ -121,6 +135,68 @@ fn check(curves: &[Curve], tol: f64) {
         );
     }
     assert_eq!(first, got.len());
+}
+
+/// Knots that move between runs (an animated groom): every run is the reference's for that
+/// run's knots, when the total grows past the buffers, shrinks, stays the same with the counts
+/// moved between segments, and when the output is split across bindings (whose windows depend
+/// on every offset).
+#[test]
+fn moving_knots_are_tessellated_afresh_each_run() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let wave = |amplitude: &[f64]| -> Vec<Curve> {
+        amplitude
+            .iter()
+            .enumerate()
+            .map(|(c, &a)| {
+                let knots = (0..24)
+                    .map(|k| {
+                        let x = k as f64 * 0.25;
+                        DVec4::new(x, a * (x * 1.7).sin(), 0.1 * c as f64, 1.0)
+                    })
+                    .collect();
+                Curve::new(knots, Basis::catmull_rom(), Ends::Pinned)
+            })
+            .collect()
+    };
+    let frames: [&[f64]; 6] = [
+        &[1.0, 1.0, 1.0],
+        &[4.0, 8.0, 4.0],
+        &[0.5, 0.25, 0.5],
+        &[0.25, 0.5, 0.5],
+        &[16.0, 1.0, 16.0],
+        &[1.0, 1.0, 1.0],
+    ];
+    let tolerance = Tolerance::World(1e-4);
+    let split = matspline::Tessellator::new(device)
+        .unwrap()
+        .with_binding_limit(4096);
+    for tessellator in [&gpu.tessellator, &split] {
+        let first = wave(frames[0]);
+        let attributes: Vec<Curve> = first.iter().map(attribute_of).collect();
+        let mut batch = tessellator
+            .upload_adaptive_with(device, &first, tolerance, &[&attributes])
+            .unwrap();
+        let mut totals = Vec::new();
+        for amplitude in frames {
+            let curves = wave(amplitude);
+            let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
+            let knots = |cs: &[Curve]| matspline::Batch::uniform(cs, 1).unwrap().knots().to_vec();
+            batch.write_knots(queue, &knots(&curves)).unwrap();
+            batch
+                .write_attribute_knots(queue, 0, &knots(&attributes))
+                .unwrap();
+            let total = tessellator.run_adaptive(device, queue, &mut batch).unwrap();
+            compare(&batch, total, &curves, &attributes, tolerance);
+            totals.push(total);
+        }
+        // The frames did what they are for: growth past the first buffer, shrinking, and a
+        // total repeated with its counts elsewhere (the curves differ only in amplitude).
+        assert!(totals[1] > totals[0] + totals[0] / 4 && totals[2] < totals[0]);
+        assert_eq!(totals[2], totals[3]);
+        assert_eq!(totals[0], totals[5]);
+    }
 }
 
 proptest! {
