@@ -7,8 +7,8 @@
 // its run's exclusive prefix sums from its run's offset. Most of the work is serial within an
 // invocation and a block costs 17 barriers: on lavapipe, where a barrier switches between every
 // invocation of the workgroup, that took a million values from about 80 ms (Blelloch's tree over
-// blocks of 512, 20 barriers each) to 12 (runs of 16: 18 ms; of 64: 10 ms, but real GPUs want
-// more workgroups and shorter strides). `add_offsets` adds the scanned block totals back to every
+// blocks of 512, 20 barriers each) to 12 (runs of 16: 18 ms; of 64: 10 ms). Runs of 32 are a
+// guess for real GPUs, unmeasured: longer runs mean fewer workgroups and strided loads. `add_offsets` adds the scanned block totals back to every
 // value of their block. The adaptive tessellator scans its per-segment vertex counts with it.
 
 // Twin of `ScanParams` in src/adaptive.rs.
@@ -56,7 +56,8 @@ fn scan_blocks(@builtin(local_invocation_index) l: u32, @builtin(workgroup_id) w
     // Inclusive scan of the run totals: after step k, runs[l] sums the 2^k totals ending at l.
     for (var offset = 1u; offset < THREADS; offset <<= 1u) {
         workgroupBarrier();
-        let before = select(0u, runs[l - offset], l >= offset);
+        // select() evaluates both sides: the index must stay in range for l < offset too.
+        let before = select(0u, runs[l - min(l, offset)], l >= offset);
         workgroupBarrier();
         runs[l] = add(runs[l], before);
     }

@@ -18,7 +18,9 @@
 use crate::batch::{Batch, Dispatch};
 use crate::curve::Curve;
 use crate::flatten::{MAX_SAMPLES, Tolerance};
-use crate::tessellator::{GpuError, Inputs, Params, Tessellator, read_mapped, scoped, wait};
+use crate::tessellator::{
+    GpuError, Inputs, Params, Tessellated, Tessellator, read_mapped, scoped, wait,
+};
 use crate::vertex::Vertex;
 use wgpu::util::DeviceExt;
 
@@ -322,8 +324,9 @@ pub fn plan_offsets(offsets: &[u32], window: u64, align: u64) -> Result<Vec<Disp
 }
 
 impl Tessellator {
-    /// Uploads `curves` for adaptive tessellation within `tolerance` (see [`crate::flatten`]).
-    /// Nothing is dispatched until [`Tessellator::run_adaptive`].
+    /// Uploads `curves` for adaptive tessellation within `tolerance` (see [`crate::flatten`]; a
+    /// tolerance must be positive and finite, also as an `f32`). Nothing is dispatched until
+    /// [`Tessellator::run_adaptive`].
     pub fn upload_adaptive(
         &self,
         device: &wgpu::Device,
@@ -345,6 +348,11 @@ impl Tessellator {
         tolerance: Tolerance,
         attributes: &[&[Curve]],
     ) -> Result<GpuAdaptive, GpuError> {
+        let world = tolerance.world();
+        // f32 on the GPU: a tolerance that rounds to 0 or infinity there is no tolerance.
+        if !(world > 0.0 && (world as f32).is_finite() && world as f32 > 0.0) {
+            return Err(crate::batch::BatchError::Tolerance(world).into());
+        }
         let batch = Batch::uniform(curves, 1)?;
         let mut batches = vec![batch];
         for (a, set) in attributes.iter().enumerate() {
@@ -663,6 +671,27 @@ impl GpuAdaptive {
         self.vertex_count
     }
 
+    /// The curves' vertices of the last run, with their count.
+    pub fn tessellated(&self) -> Tessellated<'_> {
+        self.target(0)
+    }
+
+    /// Attribute `a`'s vertices of the last run, with their count.
+    ///
+    /// # Panics
+    ///
+    /// If there is no attribute `a`.
+    pub fn attribute(&self, a: usize) -> Tessellated<'_> {
+        self.target(1 + a)
+    }
+
+    fn target(&self, t: usize) -> Tessellated<'_> {
+        Tessellated {
+            buffer: &self.targets[t].vertices,
+            vertex_count: self.vertex_count,
+        }
+    }
+
     /// How many segments the curves have.
     pub fn segment_count(&self) -> u64 {
         self.segments
@@ -712,7 +741,7 @@ impl GpuAdaptive {
     }
 
     /// The last run's vertex count of every curve, in batch order: curve `c`'s vertices follow
-    /// those of the curves before it.
+    /// those of the curves before it. [`GpuError::NotRun`] before the first run.
     pub fn read_curve_vertex_counts(
         &self,
         device: &wgpu::Device,
@@ -720,6 +749,9 @@ impl GpuAdaptive {
     ) -> Result<Vec<u32>, GpuError> {
         if self.segments == 0 {
             return Ok(vec![0; self.curve_segments.len() - 1]);
+        }
+        if self.targets[0].writes.is_empty() {
+            return Err(GpuError::NotRun);
         }
         let offsets = read_u32s(device, queue, &self.scan.levels[0], self.segments + 1)?;
         Ok(self

@@ -110,6 +110,9 @@ pub enum BatchError {
         /// How many.
         count: u64,
     },
+    /// A tolerance that is not a positive, finite number (in world units, or in pixels).
+    #[error("a tolerance must be a positive, finite number, not {0}")]
+    Tolerance(f64),
     /// One segment's vertices do not fit in one binding of the output.
     #[error("one segment of {samples} samples needs more than a whole binding ({window} vertices)")]
     SegmentTooLarge {

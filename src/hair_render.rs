@@ -259,11 +259,15 @@ impl HairScene {
     /// every polyline through its points), and is at least the near plane (nearer is clipped).
     /// Solving `f·d·k/(z − d) = tol` gives `d = tol·z / (f·k + tol)`. This bounds the centre
     /// lines; a ribbon's edges add the interpolated width, which is not a distance on the curve.
-    /// A strand without segments is an error that names it.
+    /// A strand without segments is an error that names it, and so is a tolerance that is not
+    /// positive and finite.
     pub fn world_tolerance(&self, strands: &[Curve]) -> Result<Option<Tolerance>, BatchError> {
         let Some(pixels) = self.tolerance else {
             return Ok(None);
         };
+        if !(pixels > 0.0 && pixels.is_finite()) {
+            return Err(BatchError::Tolerance(pixels as f64));
+        }
         let forward = (self.camera.target - self.camera.eye).normalize_or(-DVec3::Z);
         let mut nearest = f64::INFINITY;
         for (index, c) in strands.iter().enumerate() {
@@ -491,43 +495,56 @@ impl HairRenderer {
             .as_ref()
             .map(|ns| order.iter().map(|&n| ns[n].clone()).collect());
         let eye = Facing::Camera(Eye::Point(scene.camera.eye.as_vec3()));
-        let tolerance = scene.world_tolerance(&strands).map_err(GpuError::from)?;
-        let (strands_on_gpu, ribbons, vertices) = match tolerance {
-            None => {
-                let batch = Batch::uniform(&strands, scene.samples).map_err(GpuError::from)?;
-                let gpu_batch = self.tessellator.upload(device, &batch)?;
-                let normals = match &normals {
-                    Some(ns) => {
-                        let nb = Batch::uniform(ns, scene.samples).map_err(GpuError::from)?;
-                        Some(Box::new(self.tessellator.upload(device, &nb)?))
-                    }
-                    None => None,
-                };
-                let facing = match &normals {
-                    Some(n) => Facing::Normals(n.vertices()),
-                    None => eye,
-                };
-                let ribbons = self.ribbons.upload(device, &batch, &gpu_batch, facing)?;
-                let uniform = Strands::Uniform {
-                    batch: gpu_batch,
-                    normals,
-                };
-                (uniform, ribbons, batch.vertex_count())
+        // Errors name a strand by its place in the groom, not in the drawing order.
+        let in_groom = |e: RibbonError| match e {
+            RibbonError::Gpu(GpuError::Batch(BatchError::Curve { index, source })) => {
+                RibbonError::Gpu(GpuError::Batch(BatchError::Curve {
+                    index: order.get(index).copied().unwrap_or(index),
+                    source,
+                }))
             }
-            Some(t) => {
-                let attributes: Vec<&[Curve]> = normals.iter().map(|n| n.as_slice()).collect();
-                let mut a =
-                    self.tessellator
-                        .upload_adaptive_with(device, &strands, t, &attributes)?;
-                let total = self.tessellator.run_adaptive(device, queue, &mut a)?;
-                let facing = match normals {
-                    Some(_) => Facing::Normals(a.attribute_vertices(0)),
-                    None => eye,
-                };
-                let ribbons = self.ribbons.upload_adaptive(device, queue, &a, facing)?;
-                (Strands::Adaptive(a), ribbons, total)
-            }
+            other => other,
         };
+        let tessellated = || -> Result<(Strands, GpuRibbons, u64), RibbonError> {
+            let tolerance = scene.world_tolerance(&strands).map_err(GpuError::from)?;
+            Ok(match tolerance {
+                None => {
+                    let batch = Batch::uniform(&strands, scene.samples).map_err(GpuError::from)?;
+                    let gpu_batch = self.tessellator.upload(device, &batch)?;
+                    let normals = match &normals {
+                        Some(ns) => {
+                            let nb = Batch::uniform(ns, scene.samples).map_err(GpuError::from)?;
+                            Some(Box::new(self.tessellator.upload(device, &nb)?))
+                        }
+                        None => None,
+                    };
+                    let facing = match &normals {
+                        Some(n) => Facing::Normals(n.tessellated()),
+                        None => eye,
+                    };
+                    let ribbons = self.ribbons.upload(device, &batch, &gpu_batch, facing)?;
+                    let uniform = Strands::Uniform {
+                        batch: gpu_batch,
+                        normals,
+                    };
+                    (uniform, ribbons, batch.vertex_count())
+                }
+                Some(t) => {
+                    let attributes: Vec<&[Curve]> = normals.iter().map(|n| n.as_slice()).collect();
+                    let mut a =
+                        self.tessellator
+                            .upload_adaptive_with(device, &strands, t, &attributes)?;
+                    let total = self.tessellator.run_adaptive(device, queue, &mut a)?;
+                    let facing = match normals {
+                        Some(_) => Facing::Normals(a.attribute(0)),
+                        None => eye,
+                    };
+                    let ribbons = self.ribbons.upload_adaptive(device, queue, &a, facing)?;
+                    (Strands::Adaptive(a), ribbons, total)
+                }
+            })
+        };
+        let (strands_on_gpu, ribbons, vertices) = tessellated().map_err(in_groom)?;
         let frame = scene.frame(groom.head);
         let (w, h) = (scene.width, scene.height);
         let (frame_buffer, group, msaa, depth) = scoped(device, || {

@@ -64,7 +64,7 @@ pub use batch::{Batch, BatchError};
 pub use curve::{Curve, CurveError, Ends};
 pub use flatten::Tolerance;
 pub use spec::SpecError;
-pub use tessellator::{GpuBatch, GpuError, Tessellator};
+pub use tessellator::{GpuBatch, GpuError, Tessellated, Tessellator};
 pub use vertex::Vertex;
 
 /// README's library example, compiled and run as a doctest.

@@ -20,7 +20,7 @@
 
 use crate::adaptive::GpuAdaptive;
 use crate::batch::Batch;
-use crate::tessellator::{GpuBatch, GpuError, read_mapped, scoped};
+use crate::tessellator::{GpuBatch, GpuError, Tessellated, read_mapped, scoped};
 use glam::Vec3;
 use wgpu::util::DeviceExt;
 
@@ -83,7 +83,8 @@ pub struct StrandRecord {
     pub first_vertex: u32,
     /// Its tessellated vertices.
     pub vertex_count: u32,
-    /// Its strip's first index, `2·first_vertex + strand` (each strand before it ends in a restart).
+    /// Its strip's first index, `2·first_vertex` plus the strands with vertices before it (each
+    /// ends in a restart; a strand without vertices has no strip).
     pub first_index: u32,
     /// Padding to WGSL's 16-byte struct alignment.
     pub _pad: u32,
@@ -153,9 +154,10 @@ pub enum Facing<'a> {
     Camera(Eye),
     /// The normals, tessellated from one normal per knot (in `x, y, z`) by curves of the same
     /// shape, vertex for vertex: `side = normalize(cross(tangent, normal))`. For a uniform
-    /// batch, the [`GpuBatch::vertices`] of the normals' batch at the same samples; for an
-    /// adaptive one, the [`GpuAdaptive::attribute_vertices`] of the normals uploaded with it.
-    Normals(&'a wgpu::Buffer),
+    /// batch, the [`GpuBatch::tessellated`] normals' batch at the same samples; for an adaptive
+    /// one, the [`GpuAdaptive::attribute`] of the normals uploaded with it. Their vertex count
+    /// must be the strands'.
+    Normals(Tessellated<'a>),
 }
 
 /// Why ribbons cannot be built.
@@ -263,7 +265,11 @@ fn plan(strands: &[StrandRecord], binding: u64, align: u64) -> Result<Vec<Window
         };
         let end_of = |r: &StrandRecord| {
             let ev = r.first_vertex as u64 + r.vertex_count as u64;
-            (ev, r.first_index as u64 + 2 * r.vertex_count as u64 + 1)
+            let restart = u64::from(r.vertex_count > 0);
+            (
+                ev,
+                r.first_index as u64 + 2 * r.vertex_count as u64 + restart,
+            )
         };
         let mut e = s;
         while e < strands.len() {
@@ -366,19 +372,12 @@ impl Ribbons {
         tessellated: &GpuBatch,
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
-        if tessellated.vertex_count() != batch.vertex_count() {
-            return Err(RibbonError::Mismatch {
-                what: "tessellated",
-                expected: batch.vertex_count(),
-                found: tessellated.vertex_count(),
-            });
-        }
         let counts: Vec<u32> = batch
             .curves()
             .iter()
             .map(|c| c.segments * c.samples + 1)
             .collect();
-        self.upload_strands(device, tessellated.vertices(), &counts, facing)
+        self.upload_strands(device, tessellated.tessellated(), &counts, facing)
     }
 
     /// Creates the ribbons of an adaptively tessellated groom after its
@@ -392,43 +391,39 @@ impl Ribbons {
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
         let counts = tessellated.read_curve_vertex_counts(device, queue)?;
-        self.upload_strands(device, tessellated.vertices(), &counts, facing)
+        self.upload_strands(device, tessellated.tessellated(), &counts, facing)
     }
 
-    /// Creates the ribbons of strands whose tessellated vertices ([`crate::Vertex`] records) lie
-    /// one strand after another from the start of `tessellated`: strand `s` has
-    /// `strand_vertices[s]` of them. [`Ribbons::upload`] and [`Ribbons::upload_adaptive`] are this
-    /// for a uniform and an adaptive batch.
+    /// Creates the ribbons of strands whose tessellated vertices lie one strand after another in
+    /// `tessellated`: strand `s` has `strand_vertices[s]` of them, and together they are all of
+    /// its vertices. A strand without vertices draws nothing. [`Ribbons::upload`] and
+    /// [`Ribbons::upload_adaptive`] are this for a uniform and an adaptive batch.
     pub fn upload_strands(
         &self,
         device: &wgpu::Device,
-        tessellated: &wgpu::Buffer,
+        tessellated: Tessellated<'_>,
         strand_vertices: &[u32],
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
         let vertex_count: u64 = strand_vertices.iter().map(|&c| c as u64).sum();
-        let held = |b: &wgpu::Buffer| b.size() / crate::Vertex::SIZE as u64;
-        for (what, buffer) in [
-            ("tessellated", Some(tessellated)),
-            (
-                "normals'",
-                match facing {
-                    Facing::Normals(n) => Some(n),
-                    Facing::Camera(_) => None,
-                },
-            ),
-        ] {
-            if let Some(b) = buffer
-                && held(b) < vertex_count
-            {
+        let normals = match facing {
+            Facing::Normals(n) => Some(n),
+            Facing::Camera(_) => None,
+        };
+        for (what, t) in [("tessellated", Some(tessellated)), ("normals'", normals)] {
+            let Some(t) = t else { continue };
+            // The count must be the strands', and the buffer must hold it.
+            let held = t.buffer.size() / crate::Vertex::SIZE as u64;
+            if t.vertex_count != vertex_count || held < vertex_count {
                 return Err(RibbonError::Mismatch {
                     what,
                     expected: vertex_count,
-                    found: held(b),
+                    found: t.vertex_count.min(held),
                 });
             }
         }
-        let index_count = 2 * vertex_count + strand_vertices.len() as u64;
+        let drawn = strand_vertices.iter().filter(|&&c| c > 0).count() as u64;
+        let index_count = 2 * vertex_count + drawn;
         let ribbon_bytes = 2 * vertex_count * RibbonVertex::SIZE as u64;
         let max = self.limits.max_buffer_size;
         for bytes in [ribbon_bytes, index_count * 4] {
@@ -443,18 +438,18 @@ impl Ribbons {
                 max: RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
             });
         }
-        let mut first_vertex = 0u32;
+        let (mut first_vertex, mut restarts) = (0u32, 0u32);
         let strands: Vec<StrandRecord> = strand_vertices
             .iter()
-            .enumerate()
-            .map(|(s, &count)| {
+            .map(|&count| {
                 let r = StrandRecord {
                     first_vertex,
                     vertex_count: count,
-                    first_index: 2 * first_vertex + s as u32,
+                    first_index: 2 * first_vertex + restarts,
                     _pad: 0,
                 };
                 first_vertex += count;
+                restarts += u32::from(count > 0);
                 r
             })
             .collect();
@@ -552,9 +547,9 @@ impl Ribbons {
                 mapped_at_creation: false,
             });
             let normals = match facing {
-                Facing::Normals(n) => n,
+                Facing::Normals(n) => n.buffer,
                 // Bound but never read: the layout wants a buffer there.
-                Facing::Camera(_) => tessellated,
+                Facing::Camera(_) => tessellated.buffer,
             };
             let layout = self.pipeline.get_bind_group_layout(0);
             let dispatches = plan
@@ -566,7 +561,7 @@ impl Ribbons {
                         label: Some("matspline ribbons"),
                         layout: &layout,
                         entries: &[
-                            entry(0, window(tessellated, w.tess, 32)),
+                            entry(0, window(tessellated.buffer, w.tess, 32)),
                             entry(1, window(normals, w.tess, 32)),
                             entry(2, strand_buffer.as_entire_binding()),
                             entry(3, view.as_entire_binding()),
@@ -641,7 +636,7 @@ impl GpuRibbons {
         self.vertex_count
     }
 
-    /// How many indices: two per tessellated vertex and one restart per strand.
+    /// How many indices: two per tessellated vertex and one restart per strand with vertices.
     pub fn index_count(&self) -> u64 {
         self.index_count
     }

@@ -84,6 +84,11 @@ pub enum GpuError {
         /// The first curve that differs (or is missing from one of the two).
         curve: usize,
     },
+    /// An adaptive batch was asked for what its first run makes.
+    #[error(
+        "the adaptive batch has not been tessellated yet; call Tessellator::run_adaptive first"
+    )]
+    NotRun,
     /// The curves do not make a batch.
     #[error(transparent)]
     Batch(#[from] BatchError),
@@ -170,6 +175,17 @@ impl Inputs {
     }
 }
 
+/// Tessellated vertices on the GPU, as the passes that read them take them: [`Vertex`] records
+/// from the start of a buffer, and how many there are ([`GpuBatch::tessellated`],
+/// [`crate::GpuAdaptive::tessellated`] and [`crate::GpuAdaptive::attribute`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Tessellated<'a> {
+    /// The buffer, `STORAGE` (and `VERTEX`).
+    pub buffer: &'a wgpu::Buffer,
+    /// How many vertices it holds from its start.
+    pub vertex_count: u64,
+}
+
 /// A batch resident on the GPU: its input buffers, the output vertex buffer and one bind group per
 /// dispatch of its plan.
 #[derive(Debug)]
@@ -238,11 +254,14 @@ impl Tessellator {
     }
 
     /// Sets how many values each invocation of the adaptive path's prefix sum adds up serially
-    /// (32 by default, at least 1): a workgroup scans 256 times that many, and longer inputs are
-    /// scanned in levels. Tests use 1 to exercise several levels on small inputs. Call it before
-    /// the first adaptive upload (the pipelines are made then).
+    /// (32 by default, from 1 to 4 096): a workgroup scans 256 times that many, and longer inputs
+    /// are scanned in levels. Tests use 1 to exercise several levels on small inputs. Set it on a
+    /// new tessellator: adaptive batches uploaded before belong to the pipelines they were made
+    /// with, which this replaces.
     pub fn with_scan_run(mut self, run: u32) -> Tessellator {
-        self.scan_run = run.max(1);
+        self.scan_run = run.clamp(1, 4096);
+        // Pipelines made with another run would scan in blocks of another size.
+        self.adaptive = std::sync::OnceLock::new();
         self
     }
 
@@ -529,6 +548,14 @@ impl GpuBatch {
     /// How many vertices the output holds.
     pub fn vertex_count(&self) -> u64 {
         self.vertex_count
+    }
+
+    /// The output and its vertex count together.
+    pub fn tessellated(&self) -> Tessellated<'_> {
+        Tessellated {
+            buffer: &self.vertices,
+            vertex_count: self.vertex_count,
+        }
     }
 
     /// Replaces the knots (same curves, same counts: an animated groom) before the next tessellation.

@@ -240,7 +240,7 @@ fn adaptive_output_beyond_one_binding() {
 
 /// The scan is exact at lengths around every power of two up to 2²² (4 M values) and beyond, with
 /// its blocks of 8 192 values (two levels past that) and with blocks of 256 and of 768 values (a
-/// run of 1 and of 3 a thread: three and four levels, and a block that is no power of two).
+/// run of 1 and of 3 a thread: three levels, and a block that is no power of two).
 #[test]
 fn prefix_sum_is_exact_at_every_length() {
     let Some(gpu) = common::gpu() else { return };
@@ -327,7 +327,8 @@ fn an_adaptive_total_past_u32_is_an_error() {
     }
 }
 
-/// An attribute must have the curves' shape: the first curve that differs is named.
+/// An attribute must have the curves' shape: the first curve that differs is named. (And a
+/// tolerance must be one, also in `f32`.)
 #[test]
 fn attributes_of_another_shape_are_refused() {
     let Some(gpu) = common::gpu() else { return };
@@ -343,6 +344,18 @@ fn attributes_of_another_shape_are_refused() {
     other_ends[3].ends = Ends::Open;
     let missing: Vec<Curve> = curves[..3].iter().map(attribute_of).collect();
     let same: Vec<Curve> = curves.iter().map(attribute_of).collect();
+    for bad in [0.0, -1e-3, f64::NAN, f64::INFINITY, 1e-50, 1e39] {
+        assert!(
+            matches!(
+                gpu.tessellator
+                    .upload_adaptive(device, &curves, Tolerance::World(bad)),
+                Err(matspline::GpuError::Batch(
+                    matspline::BatchError::Tolerance(_)
+                ))
+            ),
+            "{bad}"
+        );
+    }
     for (attributes, attribute, curve) in [
         (vec![&fewer[..]], 0, 2),
         (vec![&same[..], &other_basis[..]], 1, 1),

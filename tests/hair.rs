@@ -8,7 +8,7 @@ use glam::{DVec3, DVec4, Vec3};
 use matspline::flatten::{self, Tolerance};
 use matspline::hair::{self, Groom, GroomOptions};
 use matspline::hair_render::{self, HairRenderer, HairScene};
-use matspline::ribbons::{Eye, Facing, GpuRibbons, RESTART, RibbonVertex, Ribbons};
+use matspline::ribbons::{Eye, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons};
 use matspline::{Basis, Batch, Curve, Ends, Vertex, reference};
 use std::ops::Range;
 use std::path::PathBuf;
@@ -65,7 +65,7 @@ fn expand(
         tess.upload(device, &b).expect("upload")
     });
     let facing = match &normal_batch {
-        Some(n) => Facing::Normals(n.vertices()),
+        Some(n) => Facing::Normals(n.tessellated()),
         None => Facing::Camera(eye),
     };
     let gpu_ribbons = ribbons
@@ -109,7 +109,7 @@ fn expand_adaptive(
         .expect("upload");
     tess.run_adaptive(device, queue, &mut up).expect("runs");
     let facing = match normals {
-        Some(_) => Facing::Normals(up.attribute_vertices(0)),
+        Some(_) => Facing::Normals(up.attribute(0)),
         None => Facing::Camera(eye),
     };
     let gpu_ribbons = ribbons
@@ -240,8 +240,11 @@ fn check(e: &Expanded, facing: impl Fn(usize, Vec3) -> Vec3) {
             );
             next += 2;
         }
-        assert_eq!(e.indices[next], RESTART, "strand {s}");
-        next += 1;
+        // A strand without vertices has no strip, so no restart either.
+        if !range.is_empty() {
+            assert_eq!(e.indices[next], RESTART, "strand {s}");
+            next += 1;
+        }
     }
     assert_eq!(next, e.indices.len());
 }
@@ -273,6 +276,105 @@ fn ribbon_vertices_lie_at_the_centre_plus_minus_half_the_width_across_tangent_an
     let dir = Vec3::new(-1.0, -0.2, -0.5);
     let e = expand(gpu, ribbons, &strands, None, Eye::Direction(dir), 3);
     check(&e, |_, _| dir);
+}
+
+/// Strands without vertices (allowed by `upload_strands`) draw nothing: no strip, no restart, and
+/// the strands around them are as they would be without them.
+#[test]
+fn strands_without_vertices_draw_nothing() {
+    let Some((gpu, ribbons)) = ribbons() else {
+        return;
+    };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let strands = &mixed_strands()[..6];
+    let batch = Batch::uniform(strands, 3).unwrap();
+    let up = gpu.tessellator.upload(device, &batch).unwrap();
+    let mut counts = vec![0];
+    let mut ranges = vec![0..0];
+    for s in 0..strands.len() {
+        let r = batch.curve_vertices(s);
+        counts.push(r.len() as u32);
+        ranges.push(r.clone());
+        if s % 2 == 1 {
+            counts.extend([0, 0]);
+            ranges.extend([r.end..r.end, r.end..r.end]);
+        }
+    }
+    let eye = Vec3::new(2.0, 3.0, 4.0);
+    let built = ribbons
+        .upload_strands(
+            device,
+            up.tessellated(),
+            &counts,
+            Facing::Camera(Eye::Point(eye)),
+        )
+        .unwrap();
+    assert_eq!(
+        built.index_count(),
+        2 * batch.vertex_count() + strands.len() as u64
+    );
+    poison(queue, &built);
+    let mut encoder = device.create_command_encoder(&Default::default());
+    gpu.tessellator.encode(&mut encoder, &up);
+    ribbons.encode(&mut encoder, &built);
+    queue.submit([encoder.finish()]);
+    let e = Expanded {
+        ranges,
+        vertices: up.read_vertices(device, queue).unwrap(),
+        normals: None,
+        ribbon: built.read_vertices(device, queue).unwrap(),
+        indices: built.read_indices(device, queue).unwrap(),
+    };
+    check(&e, |_, c| c - eye);
+}
+
+/// Ribbons refuse what does not go with the strands: normals at other samples than the strands',
+/// counts that do not add up to the tessellated vertices, and an adaptive batch not yet run.
+#[test]
+fn ribbons_refuse_what_does_not_match_the_strands() {
+    let Some((gpu, ribbons)) = ribbons() else {
+        return;
+    };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let (strands, normals) = waves();
+    let batch = Batch::uniform(&strands, 4).unwrap();
+    let up = gpu.tessellator.upload(device, &batch).unwrap();
+    let denser = gpu
+        .tessellator
+        .upload(device, &Batch::uniform(&normals, 5).unwrap())
+        .unwrap();
+    let refused = ribbons.upload(device, &batch, &up, Facing::Normals(denser.tessellated()));
+    assert!(
+        matches!(
+            refused,
+            Err(RibbonError::Mismatch {
+                what: "normals'",
+                ..
+            })
+        ),
+        "{refused:?}"
+    );
+    let eye = Facing::Camera(Eye::Direction(Vec3::Z));
+    let short = vec![3; strands.len()];
+    assert!(matches!(
+        ribbons.upload_strands(device, up.tessellated(), &short, eye),
+        Err(RibbonError::Mismatch {
+            what: "tessellated",
+            ..
+        })
+    ));
+    let adaptive = gpu
+        .tessellator
+        .upload_adaptive(device, &strands, Tolerance::World(1e-3))
+        .unwrap();
+    let before_run = ribbons.upload_adaptive(device, queue, &adaptive, eye);
+    assert!(
+        matches!(
+            before_run,
+            Err(RibbonError::Gpu(matspline::GpuError::NotRun))
+        ),
+        "{before_run:?}"
+    );
 }
 
 /// Batches split into windows of a small binding give the same ribbons as one window.
@@ -569,6 +671,17 @@ fn a_pixel_tolerance_holds_on_screen() {
             assert!(vertices < uniform_vertices && worst < uniform_worst);
         }
     }
+    // Not a tolerance at all: refused, not drawn at the densest sampling.
+    for bad in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+        scene.tolerance = Some(bad);
+        assert!(
+            matches!(
+                scene.world_tolerance(&groom.strands),
+                Err(matspline::BatchError::Tolerance(_))
+            ),
+            "{bad}"
+        );
+    }
 }
 
 fn small_groom() -> Groom {
@@ -619,7 +732,7 @@ fn small_groom_matches_its_golden_image() {
 
 /// A groom drawn within a tenth of a pixel is the picture of a densely sampled one (as close
 /// as the golden images must be), from far fewer vertices, and its tessellated strands are the
-/// CPU reference's. (At 0.25 px it scores about 0.006 against 64 samples: adaptive sampling takes
+/// CPU reference's. (At 0.25 px it scored about 0.006 against 64 samples: adaptive sampling takes
 /// every piece close to the bound, so its mean error is larger than uniform sampling's at the
 /// same worst case, and FLIP averages.)
 #[test]
@@ -638,7 +751,7 @@ fn a_groom_drawn_to_a_tolerance_looks_like_a_dense_one() {
     );
     assert!(
         vertices < dense_vertices,
-        "{vertices} adaptive vertices, {dense_vertices} at 16 samples"
+        "{vertices} adaptive vertices, {dense_vertices} at 32 samples"
     );
     // And coarse sampling is visibly different, so the comparison can fail.
     scene.tolerance = None;
@@ -923,12 +1036,13 @@ fn bad_strand_files_and_flags_exit_2_naming_the_fault() {
         assert!(err.contains(&format!("bad{n}.json")), "{err}");
         assert!(!err.contains("panicked"), "{err}");
     }
-    let flags: [(&[&str], &str); 10] = [
+    let flags: [(&[&str], &str); 11] = [
         (&["--strands", "0"], "--strands"),
         (&["--strands", "many"], "--strands"),
         (&["--samples", "0"], "--samples"),
         (&["--tolerance", "0"], "--tolerance"),
         (&["--tolerance=-1"], "--tolerance"),
+        (&["--tolerance", "1e39"], "--tolerance"),
         (
             &["--tolerance", "0.5", "--samples", "4"],
             "cannot be used with",

@@ -167,8 +167,9 @@ fn parse_pixels(s: &str) -> Result<u32, String> {
 }
 
 fn parse_tolerance(s: &str) -> Result<f64, String> {
+    // The GPU computes in f32: a tolerance must survive the conversion.
     match s.parse::<f64>() {
-        Ok(t) if t.is_finite() && t > 0.0 => Ok(t),
+        Ok(t) if t.is_finite() && t > 0.0 && (t as f32).is_finite() && t as f32 > 0.0 => Ok(t),
         _ => Err(format!("`{s}` is not a positive, finite tolerance")),
     }
 }
