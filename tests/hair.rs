@@ -290,7 +290,8 @@ fn strands_without_vertices_draw_nothing() {
     let batch = Batch::uniform(strands, 3).unwrap();
     let up = gpu.tessellator.upload(device, &batch).unwrap();
     let mut counts = vec![0];
-    let mut ranges: Vec<Range<usize>> = Vec::from([0..0]);
+    let mut ranges: Vec<Range<usize>> = Vec::new();
+    ranges.push(0..0);
     for s in 0..strands.len() {
         let r = batch.curve_vertices(s);
         counts.push(r.len() as u32);
