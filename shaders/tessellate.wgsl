@@ -30,8 +30,8 @@ struct CurveRecord {
     first_segment: u32, // index of the curve's segment 0 in the batch
     first_point: u32,   // index of the curve's first control point in the extended sequence
     point_count: u32,   // its control points: (n − 1)·step + 4
+    limit: f32,         // adaptive sampling's 64·tol² for this curve (0 for uniform batches)
     _pad0: u32,
-    _pad1: u32,
 }
 
 // Twin of `BasisRecord` in src/batch.rs.
@@ -216,10 +216,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 
 // Twin of `AdaptiveParams` in src/adaptive.rs.
 struct AdaptiveParams {
-    limit: f32,        // 64·tolerance², in f32 as on the CPU
-    max_samples: u32,
+    max_samples: u32,  // the limit on a segment's count (each curve's tolerance is in its record)
     _pad0: u32,
     _pad1: u32,
+    _pad2: u32,
 }
 
 @group(0) @binding(7) var<storage, read_write> seg_counts: array<u32>;
@@ -275,7 +275,7 @@ fn count(@builtin(global_invocation_id) id: vec3<u32>) {
     let a2 = ((p0 * r2.x + p1 * r2.y) + p2 * r2.z) + p3 * r2.w;
     let d0 = a2 * 2.0;  // S''(0)
     let d1 = a3 * 6.0 + d0;  // S''(1)
-    let n = count_for(max(length_squared(d0), length_squared(d1)), adaptive.limit);
+    let n = count_for(max(length_squared(d0), length_squared(d1)), seg.c.limit);
     seg_counts[g] = n;
     spans[g] = n + u32(i + 1u == seg.c.segments);
 }

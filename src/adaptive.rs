@@ -37,9 +37,8 @@ pub(crate) const SCAN_RUN: u32 = 32;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
 struct AdaptiveParams {
-    limit: f32,
     max_samples: u32,
-    _pad: [u32; 2],
+    _pad: [u32; 3],
 }
 
 /// Twin of `struct ScanParams` in `shaders/scan.wgsl`.
@@ -340,7 +339,7 @@ impl Tessellator {
     /// further sets of curves of the same shape (knot counts, bases and ends, curve by curve) whose
     /// knots carry something else, such as a groom's normals. Every attribute is tessellated at
     /// the counts of `curves`, so its vertex `k` lies at the same segment and `t` as the curves'
-    /// vertex `k` ([`GpuAdaptive::attribute_vertices`]); its own shape does not change the counts.
+    /// vertex `k` ([`GpuAdaptive::attribute`]); its own shape does not change the counts.
     pub fn upload_adaptive_with(
         &self,
         device: &wgpu::Device,
@@ -348,10 +347,31 @@ impl Tessellator {
         tolerance: Tolerance,
         attributes: &[&[Curve]],
     ) -> Result<GpuAdaptive, GpuError> {
-        let world = tolerance.world();
-        // f32 on the GPU: a tolerance that rounds to 0 or infinity there is no tolerance.
-        if !(world > 0.0 && (world as f32).is_finite() && world as f32 > 0.0) {
-            return Err(crate::batch::BatchError::Tolerance(world).into());
+        let tolerances = vec![tolerance; curves.len()];
+        self.upload_adaptive_per_curve(device, curves, &tolerances, attributes)
+    }
+
+    /// [`Tessellator::upload_adaptive_with`] with a tolerance of its own for each curve
+    /// (`tolerances[c]` for `curves[c]`; [`crate::flatten::counts`] with the same tolerance is the
+    /// CPU's count of that curve): a groom whose strands lie at different depths from the camera.
+    ///
+    /// # Panics
+    ///
+    /// If `tolerances` does not have one tolerance per curve.
+    pub fn upload_adaptive_per_curve(
+        &self,
+        device: &wgpu::Device,
+        curves: &[Curve],
+        tolerances: &[Tolerance],
+        attributes: &[&[Curve]],
+    ) -> Result<GpuAdaptive, GpuError> {
+        assert_eq!(tolerances.len(), curves.len(), "one tolerance per curve");
+        for t in tolerances {
+            let world = t.world();
+            // f32 on the GPU: a tolerance that rounds to 0 or infinity there is no tolerance.
+            if !(world > 0.0 && (world as f32).is_finite() && world as f32 > 0.0) {
+                return Err(crate::batch::BatchError::Tolerance(world).into());
+            }
         }
         let batch = Batch::uniform(curves, 1)?;
         let mut batches = vec![batch];
@@ -370,6 +390,8 @@ impl Tessellator {
             }
             batches.push(b);
         }
+        // Every target reads its curve records, but only the curves' own are counted.
+        batches[0].set_limits(tolerances.iter().map(|t| t.limit()));
         let pipelines = self.adaptive_pipelines(device);
         let limits = device.limits();
         let n = batches[0].segment_count();
@@ -397,9 +419,8 @@ impl Tessellator {
             let adaptive_params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("matspline tolerance"),
                 contents: bytemuck::bytes_of(&AdaptiveParams {
-                    limit: tolerance.limit(),
                     max_samples: MAX_SAMPLES,
-                    _pad: [0; 2],
+                    _pad: [0; 3],
                 }),
                 usage: wgpu::BufferUsages::UNIFORM,
             });

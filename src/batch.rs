@@ -13,7 +13,7 @@ use std::collections::HashMap;
 ///
 /// Twin of `struct CurveRecord` in `shaders/tessellate.wgsl`.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct CurveRecord {
     /// Index of the curve's first knot in the batch's knot buffer.
     pub first_knot: u32,
@@ -35,8 +35,11 @@ pub struct CurveRecord {
     pub first_point: u32,
     /// The curve's control points, `(n − 1)·step + 4` ([`Curve::control_points`]).
     pub point_count: u32,
+    /// Adaptive tessellation's `64·tol²` for this curve ([`crate::flatten::Tolerance::limit`]);
+    /// 0 in a batch for uniform sampling.
+    pub limit: f32,
     /// Padding to WGSL's 16-byte struct alignment.
-    pub _pad: [u32; 2],
+    pub _pad: u32,
 }
 
 /// One distinct basis on the GPU, 112 bytes.
@@ -205,7 +208,8 @@ impl Batch {
                 first_segment: u32_of("segments", batch.segments)?,
                 first_point: u32_of("control points", batch.points)?,
                 point_count: u32_of("control points", (n - 1) * c.basis.step() as u64 + 4)?,
-                _pad: [0; 2],
+                limit: 0.0,
+                _pad: 0,
             };
             batch.knots.extend(c.knots.iter().map(|k| k.as_vec4()));
             batch.curves.push(record);
@@ -286,6 +290,13 @@ impl Batch {
         table.extend(segments);
         table.extend(points);
         table
+    }
+
+    /// Gives curve `c` the adaptive limit `limits[c]` (see [`CurveRecord::limit`]).
+    pub(crate) fn set_limits(&mut self, limits: impl IntoIterator<Item = f32>) {
+        for (record, limit) in self.curves.iter_mut().zip(limits) {
+            record.limit = limit;
+        }
     }
 
     /// The vertex range of curve `c` in the output.

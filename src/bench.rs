@@ -670,11 +670,12 @@ fn hair_adaptive_row(
 ) -> Result<Row, GpuError> {
     let mut scene = crate::hair_render::HairScene::framing(groom, 1200, 900, HAIR_SAMPLES);
     scene.tolerance = Some(HAIR_TOLERANCE_PX);
-    let tolerance = scene
-        .world_tolerance(&groom.strands)?
+    let tolerances = scene
+        .world_tolerances(&groom.strands)?
         .expect("the scene has a tolerance");
     let (device, queue) = (&gpu.device, &gpu.queue);
-    let mut resident = tessellator.upload_adaptive(device, &groom.strands, tolerance)?;
+    let mut resident =
+        tessellator.upload_adaptive_per_curve(device, &groom.strands, &tolerances, &[])?;
     let vertices = tessellator.run_adaptive(device, queue, &mut resident)?;
     let eye = Facing::Camera(Eye::Point(scene.camera.eye.as_vec3()));
     // The knots do not move, so the counts and the ribbons' buffers stay as they are.
@@ -711,7 +712,13 @@ fn hair_adaptive_row(
         vertices_per_s: vertices as f64 / median_s,
         bytes_per_s: bytes as f64 / median_s,
         timing: "wall",
-        tolerance: Some(tolerance.world()),
+        // Each strand has its own; the row gives the nearest strand's (the finest).
+        tolerance: Some(
+            tolerances
+                .iter()
+                .map(|t| t.world())
+                .fold(f64::INFINITY, f64::min),
+        ),
         strands: Some(groom.strands.len() as u64),
         knots: Some(groom.knot_count() as u64),
     })

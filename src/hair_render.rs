@@ -3,7 +3,7 @@
 //! [`HairRenderer::new`] builds the pipelines once for a target format. [`HairRenderer::prepare`]
 //! orders the strands back to front for the camera, batches and uploads them (or, with a pixel
 //! tolerance, [`HairScene::tolerance`], tessellates them adaptively at once, normals at the
-//! strands' counts: [`HairScene::world_tolerance`] turns the pixels into world units for the
+//! strands' counts: [`HairScene::world_tolerances`] turns the pixels into world units for the
 //! perspective camera);
 //! [`HairRenderer::encode`] records the tessellation ([`Tessellator`]), the ribbon expansion
 //! ([`Ribbons`], camera-facing, or oriented by the groom's normals) and one 4× multisampled pass
@@ -204,7 +204,7 @@ pub struct HairScene {
     /// Samples per segment of every strand (unless `tolerance` is set).
     pub samples: u32,
     /// Adaptive tessellation instead: every strand's centre line within this many pixels of the
-    /// curve on screen ([`HairScene::world_tolerance`] says how that becomes world units).
+    /// curve on screen ([`HairScene::world_tolerances`] says how that becomes world units).
     pub tolerance: Option<f32>,
     /// The camera.
     pub camera: Camera,
@@ -247,21 +247,25 @@ impl HairScene {
         }
     }
 
-    /// The world tolerance that keeps `strands` within [`HairScene::tolerance`] pixels on screen
-    /// (`None` without one), for this camera.
+    /// The world tolerance of each of `strands` that keeps it within [`HairScene::tolerance`]
+    /// pixels on screen (`None` without one), for this camera.
     ///
     /// A point at view depth `z` and off-axis image position `p` (in units of the focal length)
     /// projects through `(x/z, y/z)`, whose Jacobian has norm `√(1 + |p|²) / z`; so within the
     /// picture, where `|p| ≤ tan(fov/2)·√(1 + aspect²)` (the corner), a world distance `d` at depth
     /// at least `z` spans at most `f·d·√(1 + |p|²)/(z − d)` pixels (`f` the focal length in
-    /// pixels, `z − d` the nearest the displaced point can be). The strands' nearest depth `z` is
-    /// taken over their exact Bézier control points, whose convex hull holds every curve (and
-    /// every polyline through its points), and is at least the near plane (nearer is clipped).
-    /// Solving `f·d·k/(z − d) = tol` gives `d = tol·z / (f·k + tol)`. This bounds the centre
-    /// lines; a ribbon's edges add the interpolated width, which is not a distance on the curve.
-    /// A strand without segments is an error that names it, and so is a tolerance that is not
-    /// positive and finite.
-    pub fn world_tolerance(&self, strands: &[Curve]) -> Result<Option<Tolerance>, BatchError> {
+    /// pixels, `z − d` the nearest the displaced point can be). A strand's nearest depth `z` is
+    /// taken over its exact Bézier control points, whose convex hull holds the curve (and every
+    /// polyline through its points), and is at least the near plane (nearer is clipped). Solving
+    /// `f·d·k/(z − d) = tol` gives `d = tol·z / (f·k + tol)`: far strands get coarser tolerances
+    /// than near ones, and a strand wholly outside the near and far planes, which is never drawn,
+    /// gets one sample a segment. This bounds the centre lines; a ribbon's edges add the
+    /// interpolated width, which is not a distance on the curve. A strand without segments is an
+    /// error that names it, and so is a tolerance that is not positive and finite.
+    pub fn world_tolerances(
+        &self,
+        strands: &[Curve],
+    ) -> Result<Option<Vec<Tolerance>>, BatchError> {
         let Some(pixels) = self.tolerance else {
             return Ok(None);
         };
@@ -269,25 +273,34 @@ impl HairScene {
             return Err(BatchError::Tolerance(pixels as f64));
         }
         let forward = (self.camera.target - self.camera.eye).normalize_or(-DVec3::Z);
-        let mut nearest = f64::INFINITY;
-        for (index, c) in strands.iter().enumerate() {
-            let beziers = crate::bezier::curve_to_beziers(c)
-                .map_err(|source| BatchError::Curve { index, source })?;
-            for bezier in beziers {
-                for p in bezier {
-                    nearest = nearest.min((p.truncate() - self.camera.eye).dot(forward));
-                }
-            }
-        }
-        let z = nearest.max(self.camera.near);
         let tan = (self.camera.fov_y.to_radians() / 2.0).tan();
         let focal = self.height.max(1) as f64 / (2.0 * tan);
         let aspect = self.width as f64 / self.height.max(1) as f64;
         let k = (1.0 + tan * tan * (1.0 + aspect * aspect)).sqrt();
-        Ok(Some(Tolerance::Pixels {
-            pixels: pixels as f64,
-            pixels_per_unit: (focal * k + pixels as f64) / z,
-        }))
+        let (near, far) = (self.camera.near, self.camera.far);
+        let mut out = Vec::with_capacity(strands.len());
+        for (index, c) in strands.iter().enumerate() {
+            let beziers = crate::bezier::curve_to_beziers(c)
+                .map_err(|source| BatchError::Curve { index, source })?;
+            let (nearest, farthest) =
+                beziers
+                    .iter()
+                    .flatten()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                        let z = (p.truncate() - self.camera.eye).dot(forward);
+                        (lo.min(z), hi.max(z))
+                    });
+            out.push(if farthest < near || nearest > far {
+                // Clipped whole: the coarsest tolerance f32 holds gives every segment one sample.
+                Tolerance::World(1e30)
+            } else {
+                Tolerance::Pixels {
+                    pixels: pixels as f64,
+                    pixels_per_unit: (focal * k + pixels as f64) / nearest.max(near),
+                }
+            });
+        }
+        Ok(Some(out))
     }
 
     fn frame(&self, head: Option<(DVec3, f64)>) -> Frame {
@@ -506,7 +519,7 @@ impl HairRenderer {
             other => other,
         };
         let tessellated = || -> Result<(Strands, GpuRibbons, u64), RibbonError> {
-            let tolerance = scene.world_tolerance(&strands).map_err(GpuError::from)?;
+            let tolerance = scene.world_tolerances(&strands).map_err(GpuError::from)?;
             Ok(match tolerance {
                 None => {
                     let batch = Batch::uniform(&strands, scene.samples).map_err(GpuError::from)?;
@@ -531,9 +544,12 @@ impl HairRenderer {
                 }
                 Some(t) => {
                     let attributes: Vec<&[Curve]> = normals.iter().map(|n| n.as_slice()).collect();
-                    let mut a =
-                        self.tessellator
-                            .upload_adaptive_with(device, &strands, t, &attributes)?;
+                    let mut a = self.tessellator.upload_adaptive_per_curve(
+                        device,
+                        &strands,
+                        &t,
+                        &attributes,
+                    )?;
                     let total = self.tessellator.run_adaptive(device, queue, &mut a)?;
                     let facing = match normals {
                         Some(_) => Facing::Normals(a.attribute(0)),

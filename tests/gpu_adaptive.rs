@@ -73,38 +73,42 @@ fn assert_matches(
 
 /// Runs the adaptive GPU path, with each curve's [`attribute_of`] as an attribute, and checks it
 /// against the CPU reference: counts exactly, vertices in order within `1e-5 · (1 + max |K|)`,
-/// and the attribute's vertices at the curves' counts.
+/// and the attribute's vertices at the curves' counts. Curve `c` has the tolerance
+/// `tol · (1 + c/2)`, so that every batch also checks tolerances per curve.
 fn check(curves: &[Curve], tol: f64) {
     let Some(gpu) = common::gpu() else { return };
     let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
-    let tolerance = Tolerance::World(tol);
+    let tolerances: Vec<Tolerance> = (0..curves.len())
+        .map(|c| Tolerance::World(tol * (1.0 + 0.5 * c as f64)))
+        .collect();
     let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
     let mut batch = gpu
         .tessellator
-        .upload_adaptive_with(device, curves, tolerance, &[&attributes])
+        .upload_adaptive_per_curve(device, curves, &tolerances, &[&attributes])
         .unwrap();
     let total = gpu
         .tessellator
         .run_adaptive(device, queue, &mut batch)
         .unwrap();
-    compare(&batch, total, curves, &attributes, tolerance);
+    compare(&batch, total, curves, &attributes, &tolerances);
 }
 
-/// Compares a run of `batch` (which wrote `total` vertices) with the CPU reference of `curves` and
-/// their attribute 0.
+/// Compares a run of `batch` (which wrote `total` vertices) with the CPU reference of `curves`
+/// (curve `c` within `tolerances[c]`) and their attribute 0.
 fn compare(
     batch: &matspline::GpuAdaptive,
     total: u64,
     curves: &[Curve],
     attributes: &[Curve],
-    tolerance: Tolerance,
+    tolerances: &[Tolerance],
 ) {
     let gpu = common::gpu().unwrap();
     let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
     let got_counts = batch.read_counts(device, queue).unwrap();
     let per_curve: Vec<Vec<u32>> = curves
         .iter()
-        .map(|c| flatten::counts(c, tolerance).unwrap())
+        .zip(tolerances)
+        .map(|(c, &t)| flatten::counts(c, t).unwrap())
         .collect();
     assert_eq!(got_counts, per_curve.concat(), "GPU and CPU counts differ");
     let curve_vertices: Vec<u32> = per_curve
@@ -123,7 +127,7 @@ fn compare(
     for (n, c) in curves.iter().enumerate() {
         let range = first..first + curve_vertices[n] as usize;
         first = range.end;
-        let want = reference::adaptive(c, tolerance).unwrap();
+        let want = reference::adaptive(c, tolerances[n]).unwrap();
         assert_matches(&format!("curve {n}"), c, &got[range.clone()], want);
         let a = &attributes[n];
         let want = reference::at_counts(a, per_curve[n].clone()).unwrap();
@@ -188,7 +192,7 @@ fn moving_knots_are_tessellated_afresh_each_run() {
                 .write_attribute_knots(queue, 0, &knots(&attributes))
                 .unwrap();
             let total = tessellator.run_adaptive(device, queue, &mut batch).unwrap();
-            compare(&batch, total, &curves, &attributes, tolerance);
+            compare(&batch, total, &curves, &attributes, &[tolerance; 3]);
             totals.push(total);
         }
         // The frames did what they are for: growth past the first buffer, shrinking, and a

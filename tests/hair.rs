@@ -601,7 +601,7 @@ fn adaptive_oriented_ribbons_take_their_normals_at_the_strands_counts() {
 fn screen_error(
     strands: &[Curve],
     scene: &HairScene,
-    counts: impl Fn(&Curve) -> Vec<u32>,
+    counts: impl Fn(usize, &Curve) -> Vec<u32>,
 ) -> (f64, f64, usize) {
     let (w, h) = (scene.width as f64, scene.height as f64);
     let vp = scene.camera.view_proj(w / h);
@@ -610,9 +610,9 @@ fn screen_error(
         glam::DVec2::new((c.x / c.w + 1.0) * 0.5 * w, (1.0 - c.y / c.w) * 0.5 * h)
     };
     let (mut worst, mut sum, mut samples, mut vertices) = (0.0f64, 0.0, 0usize, 0usize);
-    for c in strands {
+    for (s, c) in strands.iter().enumerate() {
         let points = c.control_points().unwrap();
-        let counts = counts(c);
+        let counts = counts(s, c);
         vertices += counts.iter().sum::<u32>() as usize + 1;
         let step = c.basis.step();
         for (i, &n) in counts.iter().enumerate() {
@@ -639,19 +639,31 @@ fn screen_error(
 
 /// With a pixel tolerance, every strand's centre line stays within it on screen. The bound is not
 /// vacuous (the worst piece comes within a factor of ten of it), and it is worth its vertices: at
-/// 0.1 px the groom needs fewer than at 4 uniform samples, whose worst piece is farther off.
-/// (`--nocapture` prints the numbers.)
+/// 0.1 px the groom needs fewer than at 4 uniform samples, whose worst piece is farther off, and
+/// each strand's own tolerance (from its own depth) needs fewer than one for the whole groom (the
+/// nearest strand's). (`--nocapture` prints the numbers.)
 #[test]
 fn a_pixel_tolerance_holds_on_screen() {
     let groom = small_groom();
     let mut scene = HairScene::framing(&groom, 320, 240, 4);
     for pixels in [0.5f32, 0.25, 0.1] {
         scene.tolerance = Some(pixels);
-        let tolerance = scene.world_tolerance(&groom.strands).unwrap().unwrap();
-        let (worst, mean, vertices) = screen_error(&groom.strands, &scene, |c| {
-            flatten::counts(c, tolerance).unwrap()
+        let tolerances = scene.world_tolerances(&groom.strands).unwrap().unwrap();
+        let (worst, mean, vertices) = screen_error(&groom.strands, &scene, |s, c| {
+            flatten::counts(c, tolerances[s]).unwrap()
         });
-        eprintln!("{pixels} px: {vertices} vertices, worst {worst:.3} px, mean {mean:.4} px");
+        let finest = tolerances
+            .iter()
+            .copied()
+            .min_by(|a, b| a.world().total_cmp(&b.world()))
+            .unwrap();
+        let (_, _, groom_wide) = screen_error(&groom.strands, &scene, |_, c| {
+            flatten::counts(c, finest).unwrap()
+        });
+        eprintln!(
+            "{pixels} px: {vertices} vertices ({groom_wide} at the nearest strand's tolerance), worst {worst:.3} px, mean {mean:.4} px"
+        );
+        assert!(vertices < groom_wide);
         let px = pixels as f64;
         assert!(
             worst <= px,
@@ -663,7 +675,7 @@ fn a_pixel_tolerance_holds_on_screen() {
         );
         if pixels == 0.1 {
             let (uniform_worst, uniform_mean, uniform_vertices) =
-                screen_error(&groom.strands, &scene, |c| {
+                screen_error(&groom.strands, &scene, |_, c| {
                     vec![4; c.segment_count().unwrap()]
                 });
             eprintln!(
@@ -677,7 +689,7 @@ fn a_pixel_tolerance_holds_on_screen() {
         scene.tolerance = Some(bad);
         assert!(
             matches!(
-                scene.world_tolerance(&groom.strands),
+                scene.world_tolerances(&groom.strands),
                 Err(matspline::BatchError::Tolerance(_))
             ),
             "{bad}"
@@ -769,10 +781,10 @@ fn a_groom_drawn_to_a_tolerance_looks_like_a_dense_one() {
     scene.tolerance = Some(0.1);
     let r = HairRenderer::new(device, wgpu::TextureFormat::Rgba8Unorm).unwrap();
     let prepared = r.prepare(device, queue, &groom, &scene).unwrap();
-    let tolerance = scene.world_tolerance(&groom.strands).unwrap().unwrap();
+    let tolerances = scene.world_tolerances(&groom.strands).unwrap().unwrap();
     let mut want = Vec::new();
     for n in hair_render::back_to_front(&groom, scene.camera.eye) {
-        want.extend(reference::adaptive(&groom.strands[n], tolerance).unwrap());
+        want.extend(reference::adaptive(&groom.strands[n], tolerances[n]).unwrap());
     }
     assert_eq!(want.len() as u64, prepared.vertex_count());
     let got = prepared.read_vertices(device, queue).unwrap();
@@ -931,11 +943,12 @@ fn hair_command_writes_a_png_of_a_groom_or_a_strand_file() {
     });
     let mut scene = HairScene::framing(&groom, 160, 120, 4);
     scene.tolerance = Some(0.5);
-    let t = scene.world_tolerance(&groom.strands).unwrap().unwrap();
+    let ts = scene.world_tolerances(&groom.strands).unwrap().unwrap();
     let vertices: u32 = groom
         .strands
         .iter()
-        .map(|c| flatten::counts(c, t).unwrap().iter().sum::<u32>() + 1)
+        .zip(ts)
+        .map(|(c, t)| flatten::counts(c, t).unwrap().iter().sum::<u32>() + 1)
         .sum();
     assert!(
         stdout.contains(&format!(" {vertices} vertices at")),

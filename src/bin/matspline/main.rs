@@ -597,17 +597,18 @@ fn hair(a: HairArgs) -> Outcome {
     let mut scene = HairScene::framing(&groom, a.width, a.height, a.samples);
     scene.tolerance = a.tolerance.map(|t| t as f32);
     // The CPU's adaptive counts are the GPU's, so the vertices are known before the GPU is asked.
-    let (vertices, sampling) = match scene.world_tolerance(&groom.strands).map_err(bad)? {
-        Some(t) => {
+    let (vertices, sampling) = match scene.world_tolerances(&groom.strands).map_err(bad)? {
+        Some(ts) => {
             let mut vertices: u128 = 0;
-            for c in &groom.strands {
+            for (c, &t) in groom.strands.iter().zip(&ts) {
                 let counts = matspline::flatten::counts(c, t).map_err(bad)?;
                 vertices += counts.iter().map(|&n| n as u128).sum::<u128>() + 1;
             }
             let px = a.tolerance.unwrap_or_default();
+            let nearest = ts.iter().map(|t| t.world()).fold(f64::INFINITY, f64::min);
             (
                 vertices,
-                format!("--tolerance {px} ({:.3e} world units)", t.world()),
+                format!("--tolerance {px} ({nearest:.3e} world units at the nearest strand)"),
             )
         }
         None => {
