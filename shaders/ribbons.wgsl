@@ -32,7 +32,7 @@ struct RibbonVertex {
 struct StrandRecord {
     first_vertex: u32,  // the strand's first tessellated vertex in the batch
     vertex_count: u32,
-    first_index: u32,   // its strip's first index: 2·first_vertex + strand (one restart per strand before it)
+    first_index: u32,   // its strip's first index: 2·first_vertex + the strands with vertices before it (one restart each)
     _pad: u32,
 }
 

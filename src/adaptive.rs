@@ -10,7 +10,10 @@
 //!    prefix sum, block by block and then over the block sums, for any length.
 //! 3. The total is read back. An output larger than the vertex buffer grows it (never truncates);
 //!    one larger than a storage binding reads back the offsets to split the writes into windows.
-//!    `write_adaptive` then writes each segment's vertices at its offset.
+//!    `write_adaptive` then writes each segment's vertices at its offset. After a first run, while
+//!    the output fits the buffer and one binding, the writes are recorded with the counts and the
+//!    scan, before the total is known: a segment that would end past the buffer writes nothing,
+//!    and a total larger than the buffer grows it and writes again.
 //!
 //! So the output is in order and identical from run to run, which golden images and the
 //! comparison with the CPU need.
@@ -150,6 +153,8 @@ impl Pipelines {
 /// then their prefix sums), each further level the block totals of the one below.
 #[derive(Debug)]
 struct Scan {
+    /// Values one workgroup scans: the pipelines' block when this was made.
+    block: u64,
     levels: Vec<wgpu::Buffer>,
     groups: Vec<(wgpu::BindGroup, [u32; 3], [u32; 3])>,
     _params: wgpu::Buffer,
@@ -222,6 +227,7 @@ impl Scan {
             })
             .collect();
         Scan {
+            block,
             levels,
             groups,
             _params: params,
@@ -324,7 +330,7 @@ pub fn plan_offsets(offsets: &[u32], window: u64, align: u64) -> Result<Vec<Disp
 
 impl Tessellator {
     /// Uploads `curves` for adaptive tessellation within `tolerance` (see [`crate::flatten`]; a
-    /// tolerance must be positive and finite, also as an `f32`). Nothing is dispatched until
+    /// tolerance must be [`Tolerance::is_valid`]). Nothing is dispatched until
     /// [`Tessellator::run_adaptive`].
     pub fn upload_adaptive(
         &self,
@@ -366,12 +372,8 @@ impl Tessellator {
         attributes: &[&[Curve]],
     ) -> Result<GpuAdaptive, GpuError> {
         assert_eq!(tolerances.len(), curves.len(), "one tolerance per curve");
-        for t in tolerances {
-            let world = t.world();
-            // f32 on the GPU: a tolerance that rounds to 0 or infinity there is no tolerance.
-            if !(world > 0.0 && (world as f32).is_finite() && world as f32 > 0.0) {
-                return Err(crate::batch::BatchError::Tolerance(world).into());
-            }
+        if let Some(t) = tolerances.iter().find(|t| !t.is_valid()) {
+            return Err(crate::batch::BatchError::Tolerance(t.world()).into());
         }
         let batch = Batch::uniform(curves, 1)?;
         let mut batches = vec![batch];
@@ -474,13 +476,40 @@ impl Tessellator {
     /// end past the buffer writes nothing; only a total larger than the buffers (which then grow)
     /// costs a second submission. So a batch whose counts change from run to run (animated knots)
     /// usually costs one submission and one wait.
+    ///
+    /// # Panics
+    ///
+    /// If `batch` was uploaded before [`Tessellator::with_scan_run`] changed the scan.
     pub fn run_adaptive(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         batch: &mut GpuAdaptive,
     ) -> Result<u64, GpuError> {
+        let result = self.run_adaptive_once(device, queue, batch);
+        if result.is_err() {
+            // A failed run leaves no tessellation, and bindings it may have half rebuilt: the
+            // next run starts afresh, as a first one.
+            batch.bound = 0;
+            batch.vertex_count = 0;
+            for target in &mut batch.targets {
+                target.writes.clear();
+            }
+        }
+        result
+    }
+
+    fn run_adaptive_once(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        batch: &mut GpuAdaptive,
+    ) -> Result<u64, GpuError> {
         let pipelines = self.adaptive_pipelines(device);
+        assert_eq!(
+            batch.scan.block, pipelines.scan_block,
+            "the batch was uploaded for another scan run (Tessellator::with_scan_run)"
+        );
         let n = batch.segments;
         if n == 0 {
             batch.vertex_count = 0;
@@ -516,11 +545,10 @@ impl Tessellator {
         let bytes = total * Vertex::SIZE as u64;
         let max = device.limits().max_buffer_size;
         if bytes > max || total == u32::MAX as u64 {
-            batch.bound = 0;
             return Err(GpuError::TooLarge { bytes, max });
         }
         // Mapping the total waited for the whole submission, the optimistic writes included.
-        if total <= batch.bound {
+        if batch.bound > 0 && total <= batch.bound {
             batch.vertex_count = total;
             return Ok(total);
         }
@@ -549,7 +577,9 @@ impl Tessellator {
             let offsets = read_u32s(device, queue, &batch.scan.levels[0], n + 1)?;
             plan_offsets(&offsets, window, align)?
         };
-        batch.bound = if total <= window {
+        // No optimistic writes until the new bindings exist.
+        batch.bound = 0;
+        let bound = if total <= window {
             plan[0].window_len
         } else {
             0
@@ -595,6 +625,7 @@ impl Tessellator {
             }
             batch._write_params = Some(buffer);
         })?;
+        batch.bound = bound;
         batch.vertex_count = total;
         scoped(device, || {
             let mut encoder = device.create_command_encoder(&Default::default());

@@ -113,8 +113,11 @@ pub enum BatchError {
         /// How many.
         count: u64,
     },
-    /// A tolerance that is not a positive, finite number (in world units, or in pixels).
-    #[error("a tolerance must be a positive, finite number, not {0}")]
+    /// A tolerance the GPU cannot count with ([`crate::Tolerance::is_valid`]), or a pixel
+    /// tolerance that is not a positive, finite number.
+    #[error(
+        "a tolerance must be a positive number from about 1.4e-20 to 2.2e12 (the GPU counts in f32), not {0}"
+    )]
     Tolerance(f64),
     /// One segment's vertices do not fit in one binding of the output.
     #[error("one segment of {samples} samples needs more than a whole binding ({window} vertices)")]

@@ -59,6 +59,17 @@ impl Tolerance {
         let t = self.world() as f32;
         64.0 * t * t
     }
+
+    /// Whether the GPU counts with this tolerance exactly as the CPU does: it is positive, its [`Tolerance::limit`]
+    /// is a normal `f32` (not 0, subnormal, infinite or NaN; a GPU may flush subnormals and
+    /// assume no infinities) and so is `limit · MAX_SAMPLES⁴`, the largest product a count
+    /// compares against. In world units: from about 1.4e-20 to 2.2e12.
+    pub fn is_valid(self) -> bool {
+        let limit = self.limit();
+        self.world() > 0.0
+            && limit.is_normal()
+            && (limit * (MAX_SAMPLES as f32).powi(4)).is_normal()
+    }
 }
 
 /// The window's four control points in `f32`, as the GPU sees them.

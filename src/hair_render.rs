@@ -291,8 +291,9 @@ impl HairScene {
                         (lo.min(z), hi.max(z))
                     });
             out.push(if farthest < near || nearest > far {
-                // Clipped whole: the coarsest tolerance f32 holds gives every segment one sample.
-                Tolerance::World(1e30)
+                // Clipped whole, never drawn: a tolerance far above any strand's size, one sample
+                // a segment (and still one the GPU counts with exactly, Tolerance::is_valid).
+                Tolerance::World(1e12)
             } else {
                 Tolerance::Pixels {
                     pixels: pixels as f64,
@@ -516,6 +517,15 @@ impl HairRenderer {
                     source,
                 }))
             }
+            RibbonError::StrandTooLong {
+                strand,
+                vertices,
+                max,
+            } => RibbonError::StrandTooLong {
+                strand: order.get(strand).copied().unwrap_or(strand),
+                vertices,
+                max,
+            },
             other => other,
         };
         let tessellated = || -> Result<(Strands, GpuRibbons, u64), RibbonError> {
@@ -739,7 +749,9 @@ impl PreparedHair {
     }
 
     /// Moves the camera (the next [`HairRenderer::encode`] uses it): the ribbons turn to the new
-    /// eye. The strands keep the back-to-front order of the camera they were prepared for.
+    /// eye. The strands keep the back-to-front order of the camera they were prepared for, and
+    /// adaptive strands its tolerances (a strand that camera did not see keeps one sample a
+    /// segment): prepare again for a camera that comes much nearer.
     pub fn set_scene(
         &mut self,
         queue: &wgpu::Queue,

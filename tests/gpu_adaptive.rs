@@ -280,6 +280,77 @@ fn prefix_sum_is_exact_at_every_length() {
     }
 }
 
+/// The extremes of the tolerances the GPU takes count as the CPU counts: the coarsest (one sample
+/// a segment) and the finest (the most samples), in one batch.
+#[test]
+fn the_coarsest_and_finest_tolerances_count_as_on_the_cpu() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let xs: Vec<f64> = (0..60).map(|k| (k as f64 * 0.9).sin() * 3.0).collect();
+    let curves: Vec<Curve> = (0..4).map(|n| curve(n, &[0.4; 5], n, 6, &xs)).collect();
+    let tolerances = [1e12, 2e-20, 1e12, 2e-20].map(Tolerance::World);
+    assert!(tolerances.iter().all(|t| t.is_valid()));
+    let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
+    let mut batch = gpu
+        .tessellator
+        .upload_adaptive_per_curve(device, &curves, &tolerances, &[&attributes])
+        .unwrap();
+    let total = gpu
+        .tessellator
+        .run_adaptive(device, queue, &mut batch)
+        .unwrap();
+    compare(&batch, total, &curves, &attributes, &tolerances);
+    let counts = batch.read_counts(device, queue).unwrap();
+    assert!(counts.contains(&1) && counts.contains(&flatten::MAX_SAMPLES));
+}
+
+/// A run that fails leaves no tessellation behind (no vertices, no offsets to read), and the next
+/// run starts afresh and is right: here a segment whose count outgrows a small binding.
+#[test]
+fn a_failed_run_is_forgotten_and_the_next_is_right() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    // 4 KiB bindings: 128 vertices a window.
+    let small = matspline::Tessellator::new(device)
+        .unwrap()
+        .with_binding_limit(4096);
+    let wave = |amplitude: f64| {
+        let knots = (0..8)
+            .map(|k| DVec4::new(k as f64, amplitude * (k % 2) as f64, 0.0, 1.0))
+            .collect();
+        vec![Curve::new(knots, Basis::bspline(), Ends::Open)]
+    };
+    let tolerance = Tolerance::World(1e-2);
+    let first = wave(0.1);
+    let attributes: Vec<Curve> = first.iter().map(attribute_of).collect();
+    let mut batch = small
+        .upload_adaptive_with(device, &first, tolerance, &[&attributes])
+        .unwrap();
+    let knots = |cs: &[Curve]| matspline::Batch::uniform(cs, 1).unwrap().knots().to_vec();
+    for (amplitude, fails) in [(0.1, false), (1e5, true), (0.2, false)] {
+        let curves = wave(amplitude);
+        let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
+        batch.write_knots(queue, &knots(&curves)).unwrap();
+        batch
+            .write_attribute_knots(queue, 0, &knots(&attributes))
+            .unwrap();
+        match small.run_adaptive(device, queue, &mut batch) {
+            Ok(total) => {
+                assert!(!fails, "amplitude {amplitude}: {total} vertices");
+                compare(&batch, total, &curves, &attributes, &[tolerance]);
+            }
+            Err(e) => {
+                assert!(fails, "amplitude {amplitude}: {e}");
+                assert_eq!(batch.vertex_count(), 0);
+                assert!(matches!(
+                    batch.read_curve_vertex_counts(device, queue),
+                    Err(matspline::GpuError::NotRun)
+                ));
+            }
+        }
+    }
+}
+
 /// Sums past `u32::MAX` saturate there, in a block and across blocks, instead of wrapping to a
 /// small total that would look valid.
 #[test]
@@ -348,7 +419,16 @@ fn attributes_of_another_shape_are_refused() {
     other_ends[3].ends = Ends::Open;
     let missing: Vec<Curve> = curves[..3].iter().map(attribute_of).collect();
     let same: Vec<Curve> = curves.iter().map(attribute_of).collect();
-    for bad in [0.0, -1e-3, f64::NAN, f64::INFINITY, 1e-50, 1e39] {
+    for bad in [
+        0.0,
+        -1e-3,
+        f64::NAN,
+        f64::INFINITY,
+        1e-50,
+        1e-21,
+        1e20,
+        1e39,
+    ] {
         assert!(
             matches!(
                 gpu.tessellator

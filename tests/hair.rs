@@ -1050,13 +1050,14 @@ fn bad_strand_files_and_flags_exit_2_naming_the_fault() {
         assert!(err.contains(&format!("bad{n}.json")), "{err}");
         assert!(!err.contains("panicked"), "{err}");
     }
-    let flags: [(&[&str], &str); 11] = [
+    let flags: [(&[&str], &str); 12] = [
         (&["--strands", "0"], "--strands"),
         (&["--strands", "many"], "--strands"),
         (&["--samples", "0"], "--samples"),
         (&["--tolerance", "0"], "--tolerance"),
         (&["--tolerance=-1"], "--tolerance"),
         (&["--tolerance", "1e39"], "--tolerance"),
+        (&["--tolerance", "1e20"], "--tolerance"),
         (
             &["--tolerance", "0.5", "--samples", "4"],
             "cannot be used with",

@@ -167,10 +167,12 @@ fn parse_pixels(s: &str) -> Result<u32, String> {
 }
 
 fn parse_tolerance(s: &str) -> Result<f64, String> {
-    // The GPU computes in f32: a tolerance must survive the conversion.
+    // The GPU counts in f32: a tolerance must be one it counts with as the CPU does.
     match s.parse::<f64>() {
-        Ok(t) if t.is_finite() && t > 0.0 && (t as f32).is_finite() && t as f32 > 0.0 => Ok(t),
-        _ => Err(format!("`{s}` is not a positive, finite tolerance")),
+        Ok(t) if t > 0.0 && matspline::Tolerance::World(t).is_valid() => Ok(t),
+        _ => Err(format!(
+            "`{s}` is not a tolerance from about 1.4e-20 to 2.2e12 (the GPU counts in f32)"
+        )),
     }
 }
 
