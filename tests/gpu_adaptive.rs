@@ -141,6 +141,16 @@ fn compare(
     assert_eq!(first, got.len());
 }
 
+/// Gives `batch` the knots of `curves` and of their attribute 0 (same shapes) for its next run.
+fn move_knots(batch: &matspline::GpuAdaptive, curves: &[Curve], attributes: &[Curve]) {
+    let queue = &common::gpu().unwrap().headless.queue;
+    let knots = |cs: &[Curve]| matspline::Batch::uniform(cs, 1).unwrap().knots().to_vec();
+    batch.write_knots(queue, &knots(curves)).unwrap();
+    batch
+        .write_attribute_knots(queue, 0, &knots(attributes))
+        .unwrap();
+}
+
 /// Knots that move between runs (an animated groom): every run is the reference's for that
 /// run's knots, when the total grows past the buffers, shrinks, stays the same with the counts
 /// moved between segments, and when the output is split across bindings (whose windows depend
@@ -186,11 +196,7 @@ fn moving_knots_are_tessellated_afresh_each_run() {
         for amplitude in frames {
             let curves = wave(amplitude);
             let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
-            let knots = |cs: &[Curve]| matspline::Batch::uniform(cs, 1).unwrap().knots().to_vec();
-            batch.write_knots(queue, &knots(&curves)).unwrap();
-            batch
-                .write_attribute_knots(queue, 0, &knots(&attributes))
-                .unwrap();
+            move_knots(&batch, &curves, &attributes);
             let total = tessellator.run_adaptive(device, queue, &mut batch).unwrap();
             compare(&batch, total, &curves, &attributes, &[tolerance; 3]);
             totals.push(total);
@@ -326,14 +332,10 @@ fn a_failed_run_is_forgotten_and_the_next_is_right() {
     let mut batch = small
         .upload_adaptive_with(device, &first, tolerance, &[&attributes])
         .unwrap();
-    let knots = |cs: &[Curve]| matspline::Batch::uniform(cs, 1).unwrap().knots().to_vec();
     for (amplitude, fails) in [(0.1, false), (1e5, true), (0.2, false)] {
         let curves = wave(amplitude);
         let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
-        batch.write_knots(queue, &knots(&curves)).unwrap();
-        batch
-            .write_attribute_knots(queue, 0, &knots(&attributes))
-            .unwrap();
+        move_knots(&batch, &curves, &attributes);
         match small.run_adaptive(device, queue, &mut batch) {
             Ok(total) => {
                 assert!(!fails, "amplitude {amplitude}: {total} vertices");

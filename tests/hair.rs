@@ -891,20 +891,15 @@ fn hair_command_writes_a_png_of_a_groom_or_a_strand_file() {
         return;
     }
     let d = dir("ok");
+    // A 400-strand groom at 160 × 120, into `png`, with `extra` flags.
+    let groom_png = |png: &std::path::Path, extra: &[&str]| {
+        let mut args = vec!["hair", "-o", png.to_str().unwrap(), "--strands", "400"];
+        args.extend(["--seed", "3", "--width", "160", "--height", "120"]);
+        args.extend_from_slice(extra);
+        run(&args)
+    };
     let png = d.join("groom.png");
-    let out = run(&[
-        "hair",
-        "-o",
-        png.to_str().unwrap(),
-        "--strands",
-        "400",
-        "--seed",
-        "3",
-        "--width",
-        "160",
-        "--height",
-        "120",
-    ]);
+    let out = groom_png(&png, &[]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert!(String::from_utf8_lossy(&out.stdout).contains("400 strands, seed 3"));
@@ -914,21 +909,7 @@ fn hair_command_writes_a_png_of_a_groom_or_a_strand_file() {
     );
     // The same groom within half a pixel: its own vertex count, and the tolerance in world units.
     let adaptive = d.join("adaptive.png");
-    let out = run(&[
-        "hair",
-        "-o",
-        adaptive.to_str().unwrap(),
-        "--strands",
-        "400",
-        "--seed",
-        "3",
-        "--width",
-        "160",
-        "--height",
-        "120",
-        "--tolerance",
-        "0.5",
-    ]);
+    let out = groom_png(&adaptive, &["--tolerance", "0.5"]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
