@@ -257,6 +257,8 @@ pub struct GpuAdaptive {
     segments: u64,
     /// Each curve's first segment, and the segment count after the last curve.
     curve_segments: Vec<u32>,
+    /// The curves' records as uploaded, for rewriting their tolerances.
+    records: Vec<crate::batch::CurveRecord>,
     counts: wgpu::Buffer,
     /// Its level 0 holds the spans, then the offsets (`segments + 1` values: the last is the total).
     scan: Scan,
@@ -453,6 +455,7 @@ impl Tessellator {
                 targets,
                 segments: n,
                 curve_segments,
+                records: batches[0].curves().to_vec(),
                 counts,
                 scan,
                 count_group,
@@ -767,6 +770,39 @@ impl GpuAdaptive {
     /// Replaces the knots (same counts) before the next run.
     pub fn write_knots(&self, queue: &wgpu::Queue, knots: &[glam::Vec4]) -> Result<(), GpuError> {
         self.targets[0].inputs.write_knots(queue, knots)
+    }
+
+    /// Replaces every curve's tolerance (`tolerances[c]` for curve `c`, each
+    /// [`Tolerance::is_valid`]) before the next run: a camera that moved, for a groom's
+    /// tolerances in pixels.
+    ///
+    /// # Panics
+    ///
+    /// If `tolerances` does not have one tolerance per curve.
+    pub fn write_tolerances(
+        &mut self,
+        queue: &wgpu::Queue,
+        tolerances: &[Tolerance],
+    ) -> Result<(), GpuError> {
+        assert_eq!(
+            tolerances.len(),
+            self.records.len(),
+            "one tolerance per curve"
+        );
+        if let Some(t) = tolerances.iter().find(|t| !t.is_valid()) {
+            return Err(crate::batch::BatchError::Tolerance(t.world()).into());
+        }
+        for (record, t) in self.records.iter_mut().zip(tolerances) {
+            record.limit = t.limit();
+        }
+        if !self.records.is_empty() {
+            queue.write_buffer(
+                &self.targets[0].inputs.curves,
+                0,
+                bytemuck::cast_slice(&self.records),
+            );
+        }
+        Ok(())
     }
 
     /// Replaces attribute `a`'s knots (same counts) before the next run.

@@ -396,10 +396,11 @@ impl Tessellator {
             bytemuck::cast_slice(batch.knots()),
             storage | wgpu::BufferUsages::COPY_DST,
         );
+        // COPY_DST: an adaptive batch rewrites its records' tolerances (GpuAdaptive::write_tolerances).
         let curves = init(
             "matspline curves",
             bytemuck::cast_slice(batch.curves()),
-            storage,
+            storage | wgpu::BufferUsages::COPY_DST,
         );
         let bases = init(
             "matspline bases",

@@ -310,6 +310,47 @@ fn the_coarsest_and_finest_tolerances_count_as_on_the_cpu() {
     assert!(counts.contains(&1) && counts.contains(&flatten::MAX_SAMPLES));
 }
 
+/// Tolerances rewritten between runs (a camera that moved) count as the CPU counts with them, and
+/// an invalid one is refused without touching the batch.
+#[test]
+fn tolerances_change_between_runs() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let xs: Vec<f64> = (0..90).map(|k| (k as f64 * 0.7).cos() * 2.0).collect();
+    let curves: Vec<Curve> = (0..3)
+        .map(|n| curve(n + 3, &[0.5; 5], n, 20, &xs))
+        .collect();
+    let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
+    let first = [1e-3, 1e-3, 1e-3].map(Tolerance::World);
+    let mut batch = gpu
+        .tessellator
+        .upload_adaptive_per_curve(device, &curves, &first, &[&attributes])
+        .unwrap();
+    let mut totals = Vec::new();
+    for tolerances in [first, [1e-5, 1e-2, 1e-4].map(Tolerance::World), first] {
+        batch.write_tolerances(queue, &tolerances).unwrap();
+        let total = gpu
+            .tessellator
+            .run_adaptive(device, queue, &mut batch)
+            .unwrap();
+        compare(&batch, total, &curves, &attributes, &tolerances);
+        totals.push(total);
+    }
+    assert!(totals[1] > totals[0] && totals[2] == totals[0]);
+    let bad = [1e-3, -1.0, 1e-3].map(Tolerance::World);
+    assert!(matches!(
+        batch.write_tolerances(queue, &bad),
+        Err(matspline::GpuError::Batch(
+            matspline::BatchError::Tolerance(_)
+        ))
+    ));
+    let total = gpu
+        .tessellator
+        .run_adaptive(device, queue, &mut batch)
+        .unwrap();
+    compare(&batch, total, &curves, &attributes, &first);
+}
+
 /// A run that fails leaves no tessellation behind (no vertices, no offsets to read), and the next
 /// run starts afresh and is right: here a segment whose count outgrows a small binding.
 #[test]
