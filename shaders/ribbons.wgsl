@@ -149,3 +149,34 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         indices[i + 2u] = RESTART;
     }
 }
+
+// Ribbons that follow an adaptive batch (src/ribbons/following.rs): each run, one invocation per
+// strand rebuilds its record and its entries of the search table from the scan's offsets, so
+// nothing is read back. Strand s is the batch's curve s: its vertices run from the offset of its
+// first segment to that of the next curve's (every curve has at least two vertices).
+@group(0) @binding(8) var<storage, read> offsets: array<u32>;          // the scan's: segments + 1
+@group(0) @binding(9) var<storage, read> first_segments: array<u32>;   // each curve's, then the count
+@group(0) @binding(10) var<storage, read_write> strands_out: array<StrandRecord>;
+@group(0) @binding(11) var<storage, read_write> blocks_out: array<u32>;
+
+@compute @workgroup_size(256)
+fn strands_from_offsets(
+    @builtin(global_invocation_id) id: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let s = id.x + id.y * groups.x * 256u;
+    let count = arrayLength(&first_segments) - 1u;
+    if (s >= count) {
+        return;
+    }
+    let first = offsets[first_segments[s]];
+    let end = offsets[first_segments[s + 1u]];
+    strands_out[s] = StrandRecord(first, end - first, 2u * first + s, 0u);
+    // The blocks that start inside this strand, and after the last strand the table's last entry.
+    for (var b = (first + SEARCH_BLOCK - 1u) / SEARCH_BLOCK; b * SEARCH_BLOCK < end; b++) {
+        blocks_out[b] = s;
+    }
+    if (s + 1u == count) {
+        blocks_out[(end + SEARCH_BLOCK - 1u) / SEARCH_BLOCK] = s;
+    }
+}

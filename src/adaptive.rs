@@ -752,6 +752,22 @@ impl GpuAdaptive {
         self.segments
     }
 
+    /// How many curves the batch has.
+    pub fn curve_count(&self) -> usize {
+        self.curve_segments.len() - 1
+    }
+
+    /// The scan's buffer: after a run, segment `g`'s first vertex at `g` and the total at the
+    /// segment count, for passes that follow the batch on the GPU ([`crate::ribbons`]).
+    pub(crate) fn offsets(&self) -> &wgpu::Buffer {
+        &self.scan.levels[0]
+    }
+
+    /// Each curve's first segment, then the segment count.
+    pub(crate) fn curve_first_segments(&self) -> &[u32] {
+        &self.curve_segments
+    }
+
     /// How many attributes were uploaded with the curves.
     pub fn attribute_count(&self) -> usize {
         self.targets.len() - 1

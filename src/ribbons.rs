@@ -188,6 +188,14 @@ pub enum RibbonError {
         /// `max_buffer_size`, or what 32-bit indices address.
         max: u64,
     },
+    /// The adaptive batch that ribbons follow has grown its vertex buffers since they were made.
+    #[error(
+        "the adaptive batch outgrew the ribbons that follow it ({capacity} vertices); upload them again"
+    )]
+    Outgrown {
+        /// The vertices the ribbons were made for.
+        capacity: u64,
+    },
     /// One strand's ribbon does not fit in one storage binding.
     #[error(
         "strand {strand} has {vertices} vertices, whose ribbon needs more than one storage binding of this device ({max} bytes); use fewer samples"
@@ -202,10 +210,14 @@ pub enum RibbonError {
     },
 }
 
+mod following;
+
 /// The ribbon pipeline; create it once per device.
 #[derive(Debug)]
 pub struct Ribbons {
     pipeline: wgpu::ComputePipeline,
+    /// `strands_from_offsets`, for ribbons that follow an adaptive batch.
+    strands_pipeline: wgpu::ComputePipeline,
     limits: wgpu::Limits,
     /// The largest window bound per dispatch, in bytes.
     window_limit: u64,
@@ -221,6 +233,8 @@ pub struct GpuRibbons {
     vertex_count: u64,
     index_count: u64,
     dispatches: Vec<(wgpu::BindGroup, [u32; 3])>,
+    /// For ribbons that follow an adaptive batch ([`Ribbons::upload_following`]).
+    following: Option<Box<following::Following>>,
 }
 
 /// A dispatch of the plan: whole strands, and the windows their vertices and indices lie in.
@@ -348,8 +362,18 @@ impl Ribbons {
                 compilation_options: Default::default(),
                 cache: None,
             });
+            let strands_pipeline =
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("matspline ribbon strands"),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("strands_from_offsets"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
             Ribbons {
                 pipeline,
+                strands_pipeline,
                 limits: device.limits(),
                 window_limit: device.limits().max_storage_buffer_binding_size,
             }
@@ -589,6 +613,7 @@ impl Ribbons {
                 vertex_count: 2 * vertex_count,
                 index_count,
                 dispatches,
+                following: None,
             }
         })?)
     }
@@ -606,6 +631,13 @@ impl Ribbons {
     /// Records the ribbon expansion into a compute pass the caller has begun (after the
     /// tessellation's dispatches: each dispatch sees the writes of those before it).
     pub fn encode_pass(&self, pass: &mut wgpu::ComputePass<'_>, ribbons: &GpuRibbons) {
+        if let Some(f) = &ribbons.following {
+            // The strand records and their search table, from this run's offsets.
+            pass.set_pipeline(&self.strands_pipeline);
+            let (group, [x, y, z]) = f.strand_pass();
+            pass.set_bind_group(0, group, &[]);
+            pass.dispatch_workgroups(x, y, z);
+        }
         pass.set_pipeline(&self.pipeline);
         for (group, [x, y, z]) in &ribbons.dispatches {
             pass.set_bind_group(0, group, &[]);

@@ -278,6 +278,115 @@ fn ribbon_vertices_lie_at_the_centre_plus_minus_half_the_width_across_tangent_an
     check(&e, |_, _| dir);
 }
 
+/// Camera-facing ribbons, or ribbons oriented by the adaptive batch's attribute 0.
+fn facing_of(a: &matspline::GpuAdaptive, oriented: bool, eye: Vec3) -> Facing<'_> {
+    match oriented {
+        true => Facing::Normals(a.attribute(0)),
+        false => Facing::Camera(Eye::Point(eye)),
+    }
+}
+
+/// Ribbons made once follow an adaptive groom whose strands move: each run's ribbons are those of
+/// that run's counts (strand records rebuilt on the GPU, nothing read back), camera-facing and
+/// oriented by normals, in one binding and split across small ones; a run that grows the batch's
+/// buffers is reported, and ribbons made again follow it.
+#[test]
+fn following_ribbons_track_moving_strands() {
+    let Some((gpu, whole)) = ribbons() else {
+        return;
+    };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let small = Ribbons::new(device).unwrap().with_binding_limit(16_384);
+    let (strands, normals) = waves();
+    let moved = |a: f64, cs: &[Curve]| -> Vec<Curve> {
+        cs.iter()
+            .map(|c| {
+                let knots = c
+                    .knots
+                    .iter()
+                    .map(|k| DVec4::new(k.x, k.y * a, k.z, k.w))
+                    .collect();
+                Curve::new(knots, c.basis, c.ends)
+            })
+            .collect()
+    };
+    let knots = |cs: &[Curve]| Batch::uniform(cs, 1).unwrap().knots().to_vec();
+    let tolerance = Tolerance::World(1e-4);
+    let eye = Vec3::new(1.0, 2.0, 5.0);
+    for ribbons in [whole, &small] {
+        for oriented in [false, true] {
+            let mut adaptive = gpu
+                .tessellator
+                .upload_adaptive_with(device, &strands, tolerance, &[&normals])
+                .unwrap();
+            gpu.tessellator
+                .run_adaptive(device, queue, &mut adaptive)
+                .unwrap();
+            let mut built = ribbons
+                .upload_following(device, &adaptive, facing_of(&adaptive, oriented, eye))
+                .unwrap();
+            // Amplitudes that shrink the counts, raise them within the buffers, then outgrow them.
+            for (a, outgrows) in [
+                (1.0, false),
+                (0.3, false),
+                (1.1, false),
+                (6.0, true),
+                (2.0, false),
+            ] {
+                let frame = moved(a, &strands);
+                adaptive.write_knots(queue, &knots(&frame)).unwrap();
+                gpu.tessellator
+                    .run_adaptive(device, queue, &mut adaptive)
+                    .unwrap();
+                match built.follow(queue, &adaptive) {
+                    Err(RibbonError::Outgrown { .. }) if outgrows => {
+                        built = ribbons
+                            .upload_following(
+                                device,
+                                &adaptive,
+                                facing_of(&adaptive, oriented, eye),
+                            )
+                            .unwrap();
+                        built.follow(queue, &adaptive).unwrap();
+                    }
+                    result => {
+                        assert!(!outgrows, "amplitude {a}: the buffers did not grow");
+                        result.unwrap();
+                    }
+                }
+                if std::ptr::eq(ribbons, &small) {
+                    assert!(built.dispatch_count() > 1, "amplitude {a}: one window");
+                }
+                poison(queue, &built);
+                let mut encoder = device.create_command_encoder(&Default::default());
+                ribbons.encode(&mut encoder, &built);
+                queue.submit([encoder.finish()]);
+                let mut first = 0;
+                let ranges = frame
+                    .iter()
+                    .map(|c| {
+                        let n = flatten::counts(c, tolerance).unwrap().iter().sum::<u32>();
+                        first += n as usize + 1;
+                        first - n as usize - 1..first
+                    })
+                    .collect();
+                let e = Expanded {
+                    ranges,
+                    vertices: adaptive.read_vertices(device, queue).unwrap(),
+                    normals: oriented
+                        .then(|| adaptive.read_attribute_vertices(device, queue, 0).unwrap()),
+                    ribbon: built.read_vertices(device, queue).unwrap(),
+                    indices: built.read_indices(device, queue).unwrap(),
+                };
+                match &e.normals {
+                    Some(n) => check(&e, |k, _| Vec3::from_slice(&n[k].position[..3])),
+                    None => check(&e, |_, c| c - eye),
+                }
+            }
+        }
+    }
+}
+
 /// Strands without vertices (allowed by `upload_strands`) draw nothing: no strip, no restart, and
 /// the strands around them are as they would be without them.
 #[test]
