@@ -22,8 +22,11 @@
 //!   `bytes` are what it really writes: 32 bytes a vertex, two 48-byte ribbon vertices and two
 //!   4-byte indices, and a restart index a strand.
 //! - `hair-adaptive`: the same groom within [`HAIR_TOLERANCE_PX`] pixels of `matspline hair`'s
-//!   default picture (`tolerance` in world units, `samples: 0`), through the whole adaptive path
-//!   (counts, scan, the total read back, the writes) and the ribbons, by the wall clock.
+//!   default picture (each strand at its own tolerance; `tolerance` is the finest, in world
+//!   units, `samples: 0`), through the whole adaptive path (counts, scan, the total read back,
+//!   the writes) and the ribbons, by the wall clock; `hair-adaptive-animated`, the same with the
+//!   knots swaying between two poses from run to run and ribbons that follow the batch (a frame
+//!   of an animated groom: knots uploaded, counts changed, nothing read back but the total).
 //!
 //! `memory_write_bytes_per_s` is a two-thread fill of a 512 MiB host buffer, the machine's limit
 //! for writing memory at all, measured in the same run.
@@ -654,20 +657,30 @@ fn hair_rows(
     };
     let mut out: Vec<Row> = stamp.map(|s| row(s, "timestamp")).into_iter().collect();
     out.push(row(wall, "wall"));
-    out.push(hair_adaptive_row(gpu, tessellator, &ribbons, &groom, runs)?);
+    out.extend(hair_adaptive_rows(
+        gpu,
+        tessellator,
+        &ribbons,
+        &groom,
+        runs,
+    )?);
     Ok(out)
 }
 
-/// The `hair-adaptive` row: the same groom within [`HAIR_TOLERANCE_PX`] pixels of the picture
-/// `matspline hair` draws by default, through the whole adaptive path (counts, scan, the total
-/// read back, the writes) and the ribbon expansion, timed by the wall clock.
-fn hair_adaptive_row(
+/// The `hair-adaptive` rows: the same groom within [`HAIR_TOLERANCE_PX`] pixels of the picture
+/// `matspline hair` draws by default, each strand at its own tolerance, through the whole adaptive
+/// path (counts, scan, the total read back, the writes) and the ribbon expansion, timed by the wall
+/// clock; and `hair-adaptive-animated`, the same with the knots swaying between two poses from run
+/// to run (so the counts change) and ribbons that follow the batch ([`Ribbons::upload_following`]):
+/// a frame of an animated groom, knots uploaded, nothing read back but the total. Its `vertices`
+/// are the larger pose's.
+fn hair_adaptive_rows(
     gpu: &Headless,
     tessellator: &Tessellator,
     ribbons: &Ribbons,
     groom: &crate::hair::Groom,
     runs: usize,
-) -> Result<Row, GpuError> {
+) -> Result<Vec<Row>, GpuError> {
     let mut scene = crate::hair_render::HairScene::framing(groom, 1200, 900, HAIR_SAMPLES);
     scene.tolerance = Some(HAIR_TOLERANCE_PX);
     let tolerances = scene
@@ -682,46 +695,87 @@ fn hair_adaptive_row(
     let built = ribbons
         .upload_adaptive(device, queue, &resident, eye)
         .map_err(gpu_error)?;
+    // The ribbons of a run, and the wait for them.
+    let expand = |built: &crate::ribbons::GpuRibbons| {
+        let mut encoder = device.create_command_encoder(&Default::default());
+        ribbons.encode(&mut encoder, built);
+        queue.submit([encoder.finish()]);
+        wait(device)
+    };
     let mut failure = None;
     let median_s = time(runs, || {
-        let frame = tessellator
+        let done = tessellator
             .run_adaptive(device, queue, &mut resident)
-            .and_then(|_| {
-                let mut encoder = device.create_command_encoder(&Default::default());
-                ribbons.encode(&mut encoder, &built);
-                queue.submit([encoder.finish()]);
-                wait(device)
+            .and_then(|_| expand(&built));
+        if let Err(e) = done {
+            failure = Some(e);
+        }
+    });
+    if let Some(e) = failure.take() {
+        return Err(e);
+    }
+    // Two poses: the groom, and the groom swayed along x by its height.
+    let rest = Batch::uniform(&groom.strands, 1)?.knots().to_vec();
+    let swayed: Vec<glam::Vec4> = rest
+        .iter()
+        .map(|k| *k + glam::Vec4::new(0.04 * (3.0 * k.y).sin(), 0.0, 0.0, 0.0))
+        .collect();
+    let mut animated =
+        tessellator.upload_adaptive_per_curve(device, &groom.strands, &tolerances, &[])?;
+    // Both poses once, so that the buffers have grown for either before the ribbons are made.
+    for pose in [&swayed, &rest] {
+        animated.write_knots(queue, pose)?;
+        tessellator.run_adaptive(device, queue, &mut animated)?;
+    }
+    let mut following = ribbons
+        .upload_following(device, &animated, eye)
+        .map_err(gpu_error)?;
+    let mut poses = [&swayed, &rest].into_iter().cycle();
+    let mut animated_vertices = 0;
+    let animated_s = time(runs, || {
+        let done = animated
+            .write_knots(queue, poses.next().expect("cycles"))
+            .and_then(|_| tessellator.run_adaptive(device, queue, &mut animated))
+            .and_then(|total| {
+                animated_vertices = animated_vertices.max(total);
+                following.follow(queue, &animated).map_err(gpu_error)?;
+                expand(&following)
             });
-        if let Err(e) = frame {
+        if let Err(e) = done {
             failure = Some(e);
         }
     });
     if let Some(e) = failure {
         return Err(e);
     }
-    let bytes =
-        vertices * (Vertex::SIZE as u64 + 2 * RibbonVertex::SIZE as u64) + built.index_count() * 4;
-    Ok(Row {
-        name: "hair-adaptive".into(),
-        basis: "catmull-rom",
-        segments: resident.segment_count(),
-        samples: 0,
-        vertices,
-        bytes,
-        median_s,
-        vertices_per_s: vertices as f64 / median_s,
-        bytes_per_s: bytes as f64 / median_s,
-        timing: "wall",
-        // Each strand has its own; the row gives the nearest strand's (the finest).
-        tolerance: Some(
-            tolerances
-                .iter()
-                .map(|t| t.world())
-                .fold(f64::INFINITY, f64::min),
-        ),
-        strands: Some(groom.strands.len() as u64),
-        knots: Some(groom.knot_count() as u64),
-    })
+    let finest = tolerances
+        .iter()
+        .map(|t| t.world())
+        .fold(f64::INFINITY, f64::min);
+    let row = |name: &str, vertices: u64, median_s: f64| {
+        let bytes = vertices * (Vertex::SIZE as u64 + 2 * RibbonVertex::SIZE as u64)
+            + (2 * vertices + groom.strands.len() as u64) * 4;
+        Row {
+            name: name.into(),
+            basis: "catmull-rom",
+            segments: resident.segment_count(),
+            samples: 0,
+            vertices,
+            bytes,
+            median_s,
+            vertices_per_s: vertices as f64 / median_s,
+            bytes_per_s: bytes as f64 / median_s,
+            timing: "wall",
+            // Each strand has its own; the rows give the nearest strand's (the finest).
+            tolerance: Some(finest),
+            strands: Some(groom.strands.len() as u64),
+            knots: Some(groom.knot_count() as u64),
+        }
+    };
+    Ok(vec![
+        row("hair-adaptive", vertices, median_s),
+        row("hair-adaptive-animated", animated_vertices, animated_s),
+    ])
 }
 
 #[cfg(test)]
