@@ -673,7 +673,7 @@ fn hair_rows(
 /// clock; and `hair-adaptive-animated`, the same with the knots swaying between two poses from run
 /// to run (so the counts change) and ribbons that follow the batch ([`Ribbons::upload_following`]):
 /// a frame of an animated groom, knots uploaded, nothing read back but the total. Its `vertices`
-/// are the larger pose's.
+/// are the mean of its runs'.
 fn hair_adaptive_rows(
     gpu: &Headless,
     tessellator: &Tessellator,
@@ -731,13 +731,14 @@ fn hair_adaptive_rows(
         .upload_following(device, &animated, eye)
         .map_err(gpu_error)?;
     let mut poses = [&swayed, &rest].into_iter().cycle();
-    let mut animated_vertices = 0;
+    let (mut produced, mut frames) = (0u64, 0u64);
     let animated_s = time(runs, || {
         let done = animated
             .write_knots(queue, poses.next().expect("cycles"))
             .and_then(|_| tessellator.run_adaptive(device, queue, &mut animated))
             .and_then(|total| {
-                animated_vertices = animated_vertices.max(total);
+                produced += total;
+                frames += 1;
                 following.follow(queue, &animated).map_err(gpu_error)?;
                 expand(&following)
             });
@@ -774,7 +775,11 @@ fn hair_adaptive_rows(
     };
     Ok(vec![
         row("hair-adaptive", vertices, median_s),
-        row("hair-adaptive-animated", animated_vertices, animated_s),
+        row(
+            "hair-adaptive-animated",
+            produced / frames.max(1),
+            animated_s,
+        ),
     ])
 }
 

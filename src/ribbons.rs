@@ -196,6 +196,11 @@ pub enum RibbonError {
         /// The vertices the ribbons were made for.
         capacity: u64,
     },
+    /// Ribbons that follow an adaptive batch were given normals that are not its attribute.
+    #[error(
+        "the normals of ribbons that follow an adaptive batch must be one of its attributes (GpuAdaptive::attribute)"
+    )]
+    ForeignNormals,
     /// One strand's ribbon does not fit in one storage binding.
     #[error(
         "strand {strand} has {vertices} vertices, whose ribbon needs more than one storage binding of this device ({max} bytes); use fewer samples"

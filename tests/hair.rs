@@ -325,6 +325,15 @@ fn following_ribbons_track_moving_strands() {
             let mut built = ribbons
                 .upload_following(device, &adaptive, facing_of(&adaptive, oriented, eye))
                 .unwrap();
+            // Normals that do not grow with the batch are refused.
+            let foreign = gpu
+                .tessellator
+                .upload(device, &Batch::uniform(&normals, 4).unwrap())
+                .unwrap();
+            assert!(matches!(
+                ribbons.upload_following(device, &adaptive, Facing::Normals(foreign.tessellated())),
+                Err(RibbonError::ForeignNormals)
+            ));
             // Amplitudes that shrink the counts, raise them within the buffers, then outgrow them.
             for (a, outgrows) in [
                 (1.0, false),
@@ -340,6 +349,8 @@ fn following_ribbons_track_moving_strands() {
                     .unwrap();
                 match built.follow(queue, &adaptive) {
                     Err(RibbonError::Outgrown { .. }) if outgrows => {
+                        // Nothing stale is drawn meanwhile.
+                        assert_eq!((built.dispatch_count(), built.index_count()), (0, 0));
                         built = ribbons
                             .upload_following(
                                 device,

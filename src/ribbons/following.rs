@@ -94,8 +94,8 @@ impl Ribbons {
     /// [`Ribbons::encode`], and the ribbons are those of that run's counts, with nothing read back
     /// and nothing made anew. They are sized for the batch's vertex buffers as they are: a run that
     /// grows them makes `follow` return [`RibbonError::Outgrown`], and the ribbons must be made
-    /// again. Normals, for [`Facing::Normals`], are the batch's attribute
-    /// ([`GpuAdaptive::attribute`]).
+    /// again. Normals, for [`Facing::Normals`], must be one of the batch's attributes
+    /// ([`GpuAdaptive::attribute`]), which grow with it ([`RibbonError::ForeignNormals`] else).
     pub fn upload_following(
         &self,
         device: &wgpu::Device,
@@ -105,14 +105,12 @@ impl Ribbons {
         let source = tessellated.vertices();
         let capacity = source.size() / Vertex::SIZE as u64;
         let strands = tessellated.curve_count() as u64;
+        // Normals must grow with the batch: they are one of its attributes.
         if let Facing::Normals(n) = facing
-            && n.buffer.size() < source.size()
+            && !(0..tessellated.attribute_count())
+                .any(|a| tessellated.attribute_vertices(a) == n.buffer)
         {
-            return Err(RibbonError::Mismatch {
-                what: "normals'",
-                expected: capacity,
-                found: n.buffer.size() / Vertex::SIZE as u64,
-            });
+            return Err(RibbonError::ForeignNormals);
         }
         let (ribbon_bytes, index_bytes) = (
             2 * capacity * RibbonVertex::SIZE as u64,
@@ -123,6 +121,13 @@ impl Ribbons {
             if bytes > max {
                 return Err(RibbonError::TooLarge { bytes, max });
             }
+        }
+        // Indices are u32 and the largest one is the restart index.
+        if 2 * capacity + strands >= super::RESTART as u64 {
+            return Err(RibbonError::TooLarge {
+                bytes: ribbon_bytes,
+                max: super::RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
+            });
         }
         let binding = self
             .window_limit
@@ -272,8 +277,9 @@ impl Following {
 impl GpuRibbons {
     /// Sets ribbons made by [`Ribbons::upload_following`] to the last run of `tessellated`, the
     /// batch they follow, for the next [`Ribbons::encode`]: its total, known on the CPU, decides
-    /// the dispatches and the counts to draw. [`RibbonError::Outgrown`] where the run grew the
-    /// batch's buffers; [`crate::GpuError::NotRun`] before its first run.
+    /// the dispatches and the counts to draw. Call it after every run. [`RibbonError::Outgrown`]
+    /// where the run grew the batch's buffers; [`crate::GpuError::NotRun`] before its first run;
+    /// after an error the ribbons draw nothing until a `follow` succeeds.
     ///
     /// # Panics
     ///
@@ -283,6 +289,10 @@ impl GpuRibbons {
         queue: &wgpu::Queue,
         tessellated: &GpuAdaptive,
     ) -> Result<(), RibbonError> {
+        // Until this run is followed, nothing is drawn: not the previous run's ribbons either.
+        self.dispatches.clear();
+        self.vertex_count = 0;
+        self.index_count = 0;
         let f = self
             .following
             .as_ref()
