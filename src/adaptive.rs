@@ -168,14 +168,9 @@ impl Scan {
         while *lengths.last().expect("one level") > block {
             lengths.push(lengths.last().expect("one level").div_ceil(block));
         }
-        let per_row = limits.max_compute_workgroups_per_dimension.max(1);
+        let per_row = limits.max_compute_workgroups_per_dimension;
         let grid = |invocations: u64, per_group: u64| {
-            let groups = invocations.div_ceil(per_group) as u32;
-            if groups <= per_row {
-                [groups, 1, 1]
-            } else {
-                [per_row, groups.div_ceil(per_row), 1]
-            }
+            crate::tessellator::grid(invocations, per_group as u32, per_row)
         };
         let rw = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
         let mut levels: Vec<wgpu::Buffer> = lengths

@@ -413,12 +413,7 @@ impl StoreCeiling {
         let mut groups = vec![];
         let per_row = limits.max_compute_workgroups_per_dimension;
         for d in &plan {
-            let blocks = d.segment_count.div_ceil(256) as u32;
-            let (x, y) = if blocks <= per_row {
-                (blocks, 1)
-            } else {
-                (per_row, blocks.div_ceil(per_row))
-            };
+            let [x, y, _] = crate::tessellator::grid(d.segment_count, 256, per_row);
             let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: None,
                 contents: bytemuck::bytes_of(&DispatchParams {

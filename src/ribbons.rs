@@ -20,7 +20,7 @@
 
 use crate::adaptive::GpuAdaptive;
 use crate::batch::Batch;
-use crate::tessellator::{GpuBatch, GpuError, Tessellated, read_mapped, scoped};
+use crate::tessellator::{GpuBatch, GpuError, Tessellated, grid, read_mapped, scoped};
 use glam::Vec3;
 use wgpu::util::DeviceExt;
 
@@ -336,6 +336,57 @@ fn search_blocks(strands: &[StrandRecord], vertices: u64) -> Vec<u32> {
     out
 }
 
+/// The buffers that every dispatch of one set of ribbons binds, whole or by window.
+struct Bound<'a> {
+    tessellated: &'a wgpu::Buffer,
+    normals: &'a wgpu::Buffer,
+    strands: &'a wgpu::Buffer,
+    view: &'a wgpu::Buffer,
+    /// One [`RibbonDispatch`] per dispatch, `stride` bytes apart.
+    params: &'a wgpu::Buffer,
+    stride: usize,
+    vertices: &'a wgpu::Buffer,
+    indices: &'a wgpu::Buffer,
+    search: &'a wgpu::Buffer,
+}
+
+impl Bound<'_> {
+    /// The bind group of dispatch `n`, over the given windows (start and length, in elements) of
+    /// the tessellated (and normals'), ribbon and index buffers.
+    fn group(
+        &self,
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        n: usize,
+        tess: (u64, u64),
+        ribbon: (u64, u64),
+        index: (u64, u64),
+    ) -> wgpu::BindGroup {
+        let vertex = crate::Vertex::SIZE as u64;
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("matspline ribbons"),
+            layout,
+            entries: &[
+                entry(0, window(self.tessellated, tess, vertex)),
+                entry(1, window(self.normals, tess, vertex)),
+                entry(2, self.strands.as_entire_binding()),
+                entry(3, self.view.as_entire_binding()),
+                entry(
+                    4,
+                    wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: self.params,
+                        offset: (n * self.stride) as u64,
+                        size: wgpu::BufferSize::new(size_of::<RibbonDispatch>() as u64),
+                    }),
+                ),
+                entry(5, window(self.vertices, ribbon, RibbonVertex::SIZE as u64)),
+                entry(6, window(self.indices, index, 4)),
+                entry(7, self.search.as_entire_binding()),
+            ],
+        })
+    }
+}
+
 fn entry(binding: u32, resource: wgpu::BindingResource<'_>) -> wgpu::BindGroupEntry<'_> {
     wgpu::BindGroupEntry { binding, resource }
 }
@@ -508,12 +559,7 @@ impl Ribbons {
             .iter()
             .enumerate()
             .map(|(n, w)| {
-                let groups = w.vertex_count.div_ceil(WORKGROUP as u64) as u32;
-                let (x, y) = if groups <= per_row {
-                    (groups, 1)
-                } else {
-                    (per_row, groups.div_ceil(per_row))
-                };
+                let [x, y, _] = grid(w.vertex_count, WORKGROUP, per_row);
                 let p = RibbonDispatch {
                     first_vertex: w.first_vertex as u32,
                     vertex_count: w.vertex_count as u32,
@@ -581,32 +627,23 @@ impl Ribbons {
                 Facing::Camera(_) => tessellated.buffer,
             };
             let layout = self.pipeline.get_bind_group_layout(0);
+            let bound = Bound {
+                tessellated: tessellated.buffer,
+                normals,
+                strands: &strand_buffer,
+                view: &view,
+                params: &params,
+                stride,
+                vertices: &vertices,
+                indices: &indices,
+                search: &search,
+            };
             let dispatches = plan
                 .iter()
                 .zip(shapes)
                 .enumerate()
                 .map(|(n, (w, shape))| {
-                    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("matspline ribbons"),
-                        layout: &layout,
-                        entries: &[
-                            entry(0, window(tessellated.buffer, w.tess, 32)),
-                            entry(1, window(normals, w.tess, 32)),
-                            entry(2, strand_buffer.as_entire_binding()),
-                            entry(3, view.as_entire_binding()),
-                            entry(
-                                4,
-                                wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                                    buffer: &params,
-                                    offset: (n * stride) as u64,
-                                    size: wgpu::BufferSize::new(size_of::<RibbonDispatch>() as u64),
-                                }),
-                            ),
-                            entry(5, window(&vertices, w.ribbon, RibbonVertex::SIZE as u64)),
-                            entry(6, window(&indices, w.index, 4)),
-                            entry(7, search.as_entire_binding()),
-                        ],
-                    });
+                    let group = bound.group(device, &layout, n, w.tess, w.ribbon, w.index);
                     (group, shape)
                 })
                 .collect();

@@ -21,6 +21,19 @@ const EXTEND_WORKGROUP: u32 = 64;
 /// Sample counts up to this get a pipeline of their own, whose loop the shader compiler unrolls.
 const SPECIALISE_UP_TO: u32 = 64;
 
+/// The workgroup grid for `invocations` invocations in workgroups of `workgroup`: one row, or
+/// several of `per_row` workgroups where one dimension cannot hold them all (a shader finds its
+/// invocation as `id.x + id.y · per_row · workgroup`).
+pub(crate) fn grid(invocations: u64, workgroup: u32, per_row: u32) -> [u32; 3] {
+    let groups = invocations.div_ceil(workgroup as u64) as u32;
+    let per_row = per_row.max(1);
+    if groups <= per_row {
+        [groups, 1, 1]
+    } else {
+        [per_row, groups.div_ceil(per_row), 1]
+    }
+}
+
 /// A GPU failure.
 #[derive(Debug, thiserror::Error)]
 pub enum GpuError {
@@ -621,21 +634,16 @@ impl Params {
         window_vertex: u64,
         workgroup: u32,
     ) -> [u32; 3] {
-        let groups = count.div_ceil(workgroup as u64) as u32;
-        let (x, y) = if groups <= self.per_row {
-            (groups, 1)
-        } else {
-            (self.per_row, groups.div_ceil(self.per_row))
-        };
+        let shape = grid(count, workgroup, self.per_row);
         let p = DispatchParams {
             first_segment: first as u32,
             segment_count: count as u32,
             window_vertex: window_vertex as u32,
-            row_pitch: x * workgroup,
+            row_pitch: shape[0] * workgroup,
         };
         self.bytes[n * self.stride..][..size_of::<DispatchParams>()]
             .copy_from_slice(bytemuck::bytes_of(&p));
-        [x, y, 1]
+        shape
     }
 
     /// One slot per dispatch of `plan`, and each dispatch's workgroup grid.

@@ -10,11 +10,11 @@
 //! which the CPU knows from [`crate::Tessellator::run_adaptive`].
 
 use super::{
-    Facing, GpuRibbons, RibbonDispatch, RibbonError, RibbonVertex, RibbonView, Ribbons,
-    SEARCH_BLOCK, StrandRecord, WORKGROUP, entry, window,
+    Bound, Facing, GpuRibbons, RibbonDispatch, RibbonError, RibbonVertex, RibbonView, Ribbons,
+    SEARCH_BLOCK, StrandRecord, WORKGROUP, entry,
 };
 use crate::adaptive::GpuAdaptive;
-use crate::tessellator::scoped;
+use crate::tessellator::{grid, scoped};
 use crate::vertex::Vertex;
 use wgpu::util::DeviceExt;
 
@@ -146,12 +146,7 @@ impl Ribbons {
         let stride = (self.limits.min_uniform_buffer_offset_alignment as usize)
             .max(size_of::<RibbonDispatch>());
         let per_row = self.limits.max_compute_workgroups_per_dimension.max(1);
-        let strand_groups = strands.div_ceil(WORKGROUP as u64) as u32;
-        let strand_shape = if strand_groups <= per_row {
-            [strand_groups, 1, 1]
-        } else {
-            [per_row, strand_groups.div_ceil(per_row), 1]
-        };
+        let strand_shape = grid(strands, WORKGROUP, per_row);
         Ok(scoped(device, || {
             let storage = |label, size: u64, usage| {
                 device.create_buffer(&wgpu::BufferDescriptor {
@@ -215,32 +210,21 @@ impl Ribbons {
                 Facing::Camera(_) => source,
             };
             let layout = self.pipeline.get_bind_group_layout(0);
+            let bound = Bound {
+                tessellated: source,
+                normals,
+                strands: &strand_buffer,
+                view: &view,
+                params: &params,
+                stride,
+                vertices: &vertices,
+                indices: &indices,
+                search: &search,
+            };
             let groups = windows
                 .iter()
                 .enumerate()
-                .map(|(n, w)| {
-                    device.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("matspline following ribbons"),
-                        layout: &layout,
-                        entries: &[
-                            entry(0, window(source, w.tess, Vertex::SIZE as u64)),
-                            entry(1, window(normals, w.tess, Vertex::SIZE as u64)),
-                            entry(2, strand_buffer.as_entire_binding()),
-                            entry(3, view.as_entire_binding()),
-                            entry(
-                                4,
-                                wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                                    buffer: &params,
-                                    offset: (n * stride) as u64,
-                                    size: wgpu::BufferSize::new(size_of::<RibbonDispatch>() as u64),
-                                }),
-                            ),
-                            entry(5, window(&vertices, w.ribbon, RibbonVertex::SIZE as u64)),
-                            entry(6, window(&indices, w.index, 4)),
-                            entry(7, search.as_entire_binding()),
-                        ],
-                    })
-                })
+                .map(|(n, w)| bound.group(device, &layout, n, w.tess, w.ribbon, w.index))
                 .collect();
             GpuRibbons {
                 vertices,
@@ -310,12 +294,7 @@ impl GpuRibbons {
         let mut dispatches = Vec::new();
         for (n, (w, group)) in f.windows.iter().zip(&f.groups).enumerate() {
             let count = total.saturating_sub(w.start).min(w.len);
-            let groups = count.div_ceil(WORKGROUP as u64) as u32;
-            let (x, y) = if groups <= f.per_row {
-                (groups, 1)
-            } else {
-                (f.per_row, groups.div_ceil(f.per_row))
-            };
+            let [x, y, _] = grid(count, WORKGROUP, f.per_row);
             let p = RibbonDispatch {
                 first_vertex: w.start as u32,
                 vertex_count: count as u32,
