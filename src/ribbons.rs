@@ -242,7 +242,8 @@ pub struct GpuRibbons {
     following: Option<Box<following::Following>>,
 }
 
-/// A dispatch of the plan: whole strands, and the windows their vertices and indices lie in.
+/// A dispatch's vertices, and the windows of the buffers they touch: whole strands for
+/// [`plan`], a range of the capacity for ribbons that follow an adaptive batch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Window {
     first_vertex: u64,

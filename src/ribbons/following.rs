@@ -11,7 +11,7 @@
 
 use super::{
     Bound, Facing, GpuRibbons, RibbonDispatch, RibbonError, RibbonVertex, RibbonView, Ribbons,
-    SEARCH_BLOCK, StrandRecord, WORKGROUP, entry,
+    SEARCH_BLOCK, StrandRecord, WORKGROUP, Window, entry,
 };
 use crate::adaptive::GpuAdaptive;
 use crate::tessellator::{grid, scoped};
@@ -30,28 +30,14 @@ pub(super) struct Following {
     params: wgpu::Buffer,
     stride: usize,
     per_row: u32,
-    windows: Vec<VertexWindow>,
+    windows: Vec<Window>,
     groups: Vec<wgpu::BindGroup>,
 }
 
-/// Vertices `start..start + len` of the capacity, and the windows of the buffers they touch.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct VertexWindow {
-    start: u64,
-    len: u64,
-    tess: (u64, u64),
-    ribbon: (u64, u64),
-    index: (u64, u64),
-}
-
-/// Windows over `capacity` vertices of `strands` strands, each binding at most `binding` bytes from
+/// Windows over `capacity` vertices of `strands` strands, by vertex range (not whole strands, as
+/// [`super::plan`] makes them), each binding at most `binding` bytes from
 /// an offset aligned to `align` bytes.
-fn plan(
-    capacity: u64,
-    strands: u64,
-    binding: u64,
-    align: u64,
-) -> Result<Vec<VertexWindow>, RibbonError> {
+fn plan(capacity: u64, strands: u64, binding: u64, align: u64) -> Result<Vec<Window>, RibbonError> {
     let (ts, rs) = (Vertex::SIZE as u64, RibbonVertex::SIZE as u64);
     let index_capacity = 2 * capacity + strands;
     // Window starts at multiples of `step` vertices keep every buffer's offset aligned.
@@ -73,9 +59,9 @@ fn plan(
     while start < capacity.max(1) {
         let n = len.min(capacity.max(1) - start);
         let first_index = super::align_down(2 * start, 4, align);
-        out.push(VertexWindow {
-            start,
-            len: n,
+        out.push(Window {
+            first_vertex: start,
+            vertex_count: n,
             tess: (start, n),
             ribbon: (2 * start, 2 * n),
             index: (
@@ -293,10 +279,10 @@ impl GpuRibbons {
         let mut bytes = vec![0u8; f.stride * f.windows.len()];
         let mut dispatches = Vec::new();
         for (n, (w, group)) in f.windows.iter().zip(&f.groups).enumerate() {
-            let count = total.saturating_sub(w.start).min(w.len);
+            let count = total.saturating_sub(w.first_vertex).min(w.vertex_count);
             let [x, y, _] = grid(count, WORKGROUP, f.per_row);
             let p = RibbonDispatch {
-                first_vertex: w.start as u32,
+                first_vertex: w.first_vertex as u32,
                 vertex_count: count as u32,
                 tess_base: w.tess.0 as u32,
                 ribbon_base: w.ribbon.0 as u32,
@@ -333,15 +319,15 @@ mod tests {
             let windows = plan(capacity, strands, binding, align).unwrap();
             let mut next = 0;
             for w in &windows {
-                assert_eq!(w.start, next);
-                next += w.len;
+                assert_eq!(w.first_vertex, next);
+                next += w.vertex_count;
                 for ((start, len), size) in [(w.tess, 32), (w.ribbon, 48), (w.index, 4)] {
                     assert_eq!(start * size % align, 0, "{w:?}");
                     assert!(len * size <= binding, "{w:?}");
                 }
                 // Vertex g of the window writes indices 2g + s .. 2g + s + 2, s < strands.
-                assert!(w.index.0 <= 2 * w.start);
-                let last = 2 * (w.start + w.len - 1) + strands + 2;
+                assert!(w.index.0 <= 2 * w.first_vertex);
+                let last = 2 * (w.first_vertex + w.vertex_count - 1) + strands + 2;
                 assert!(w.index.0 + w.index.1 >= last.min(2 * capacity + strands));
             }
             assert_eq!(next, capacity);
