@@ -4,8 +4,15 @@
 //! `--features peers`, the peers, in one table); this harness gives the same measurements divan's
 //! statistics and lets `cargo bench --features peers` compare the peers one by one.
 
-use matspline::bench::{SAMPLES, workload};
-use matspline::{Basis, Batch, Tessellator, Vertex, reference};
+/// The benchmark's curve, from the binary's own source.
+#[path = "../src/bin/matspline/bench/workload.rs"]
+mod workload;
+use workload::workload;
+
+/// Samples per segment, as `matspline bench` takes them.
+const SAMPLES: u32 = 16;
+use matspline::spline::reference;
+use matspline::{Basis, Batch, Tessellator, Vertex};
 use std::sync::OnceLock;
 
 const SEGMENTS: u64 = 100_000;
@@ -15,14 +22,14 @@ fn main() {
 }
 
 struct Gpu {
-    headless: matspline::headless::Headless,
+    headless: matspline::gpu::headless::Headless,
     tessellator: Tessellator,
 }
 
 fn gpu() -> &'static Gpu {
     static GPU: OnceLock<Gpu> = OnceLock::new();
     GPU.get_or_init(|| {
-        let headless = matspline::headless::device()
+        let headless = matspline::gpu::headless::device()
             .expect("a GPU adapter (apt-get install mesa-vulkan-drivers)");
         let tessellator = Tessellator::new(&headless.device).expect("the pipeline builds");
         Gpu {
@@ -87,22 +94,4 @@ fn cpu_reference(bencher: divan::Bencher, name: &str) {
                     .map(|v| Vertex::from(&v)),
             );
         });
-}
-
-/// Every peer row of `matspline bench` at this size (each already a median of its own runs).
-#[cfg(feature = "peers")]
-#[divan::bench(args = ["bspline", "catmull-rom"], sample_count = 1, sample_size = 1)]
-fn peers(name: &str) -> Vec<matspline::bench::Row> {
-    matspline::bench_peers::rows(
-        &gpu().headless,
-        if name == "bspline" {
-            "bspline"
-        } else {
-            "catmull-rom"
-        },
-        &basis(name),
-        SEGMENTS,
-        3,
-    )
-    .unwrap()
 }

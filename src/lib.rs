@@ -4,16 +4,34 @@
 //! window of four knots, `S_i(t) = [t³ t² t 1] · M · [K_i … K_{i+3}]ᵀ`, so that a family of splines
 //! is a family of matrices and every continuity proof is a linear identity between matrix rows
 //! ("Families of Local Matrix Splines", Lucasfilm Technical Memo 104). This crate builds every
-//! family of the memo from its definition ([`Basis`]), proves their properties from the matrix
-//! ([`analysis`]), evaluates curves exactly in `f64` ([`reference`](mod@reference)) and converts them exactly to
-//! cubic Béziers ([`bezier`]).
+//! family of the memo from its definition, proves their properties from the matrix, evaluates
+//! curves exactly in `f64`, and tessellates millions of segments in a wgpu compute shader.
 //!
-//! The data path runs one way: a specification string or constructor gives a [`Basis`]; a basis,
-//! knots and an end mode make a [`Curve`]; curves are sampled into vertices in DESIGN.md's 32-byte
-//! [`Vertex`] layout.
+//! # Module map
+//!
+//! The data path runs one way, and the modules are its layers, each building on the one before:
+//!
+//! | module | cargo feature | holds |
+//! | --- | --- | --- |
+//! | [`spline`] | (always) | the mathematics: [`Basis`] and every family of the memo, spec strings, [`Curve`]s and end modes, [`spline::analysis`] (properties proved from the matrix), the `f64` [`spline::reference`], exact [`spline::bezier`] conversion and SVG, adaptive sample counts ([`spline::flatten`]), the 32-byte [`Vertex`] |
+//! | [`formats`] | (always) | knot files, JSON and CSV |
+//! | `gpu` | `gpu` | the tessellator on your `wgpu::Device`: batches, uniform and adaptive tessellation, ribbons, a headless device for tools |
+//! | `render` | `render` | pictures of curves (panels, styles, text) drawn into your render pass or to PNG, and scene files |
+//! | `hair` | `hair` | grooms (procedural, or strand files) and the perspective hair renderer |
+//!
+//! With `default-features = false` the crate is the CPU core alone (no wgpu, no image or text
+//! stack). `gpu` adds the tessellator, `render` (which implies `gpu`) pictures and PNG, `hair`
+//! (which implies `render`) hair; `cli` is what only the `matspline` binary needs. The default
+//! features are `cli`'s, so that `cargo run` and `cargo test` work on a fresh clone. With `gpu`
+//! the crate re-exports the `wgpu` it is built with (`matspline::wgpu`), so that an app uses the
+//! same version; `glam` likewise, always.
+//!
+//! The conventions (row order, end modes, which vertices exist, the vertex layout) are in the
+//! repository's `docs/conventions.md`; file formats in `docs/file-formats.md`; the library's GPU
+//! side, features and device limits in `docs/library.md`.
 //!
 //! ```
-//! use matspline::{analysis, reference, Basis, Curve, Ends};
+//! use matspline::{Basis, Curve, Ends, spline::{analysis, reference}};
 //! use glam::DVec4;
 //!
 //! // Catmull-Rom is the Cardinal spline with c = 0.5, and the memo's lerp of SkewLeft and SkewRight.
@@ -33,41 +51,33 @@
 //! ```
 #![deny(missing_docs)]
 
-pub mod adaptive;
-pub mod analysis;
-pub mod basis;
-pub mod batch;
-pub mod bench;
-#[cfg(feature = "peers")]
-pub mod bench_peers;
-pub mod bezier;
-pub mod curve;
-pub mod figure1;
-pub mod flatten;
-pub mod hair;
-pub mod hair_render;
-pub mod headless;
-pub mod knot_file;
-pub mod picture;
-pub mod reference;
+pub mod formats;
+pub mod spline;
+
+#[cfg(feature = "gpu")]
+pub mod gpu;
+
+#[cfg(feature = "render")]
 pub mod render;
-pub mod ribbons;
-pub mod scene;
-pub mod spec;
-pub mod tessellator;
-pub mod text;
-pub mod vertex;
 
-pub use adaptive::GpuAdaptive;
-pub use basis::{Basis, BasisError, MSplineParams, lerp};
-pub use batch::{Batch, BatchError};
-pub use curve::{Curve, CurveError, Ends};
-pub use flatten::Tolerance;
-pub use spec::SpecError;
-pub use tessellator::{GpuBatch, GpuError, Tessellated, Tessellator};
-pub use vertex::Vertex;
+#[cfg(feature = "hair")]
+pub mod hair;
 
-/// README's library example, compiled and run as a doctest.
+#[cfg(feature = "gpu")]
+pub(crate) mod shaders;
+
+pub use glam;
+#[cfg(feature = "gpu")]
+pub use wgpu;
+
+pub use spline::{
+    Basis, BasisError, Curve, CurveError, Ends, MSplineParams, SpecError, Tolerance, Vertex, lerp,
+};
+
+#[cfg(feature = "gpu")]
+pub use gpu::{Batch, BatchError, GpuAdaptive, GpuBatch, GpuError, Tessellated, Tessellator};
+
+/// README's library examples, compiled and run as doctests.
 #[doc = include_str!("../README.md")]
-#[cfg(doctest)]
+#[cfg(all(doctest, feature = "hair"))]
 pub struct ReadmeDoctests;

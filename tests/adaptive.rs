@@ -4,8 +4,9 @@
 mod common;
 
 use glam::DVec4;
-use matspline::flatten::{self, MAX_SAMPLES, Tolerance};
-use matspline::{Basis, Curve, Ends, reference};
+use matspline::spline::flatten::{self, MAX_SAMPLES, Tolerance};
+use matspline::spline::reference;
+use matspline::{Basis, Curve, Ends};
 use proptest::prelude::*;
 
 fn curve_strategy() -> impl Strategy<Value = Curve> {
@@ -97,7 +98,7 @@ fn vertex_counts_against_lyon() {
                 .map(|&c| c as u64)
                 .sum();
             let mut lyon = 0u64;
-            for b in matspline::bezier::curve_to_beziers(&curve).unwrap() {
+            for b in matspline::spline::bezier::curve_to_beziers(&curve).unwrap() {
                 let p = |k: usize| lyon_geom::point(b[k].x, b[k].y);
                 let seg = lyon_geom::CubicBezierSegment {
                     from: p(0),

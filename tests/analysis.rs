@@ -10,8 +10,8 @@
 //! - The family table (`family_table_*`) is worked out entry by entry in the comments of
 //!   `expectations`.
 
-use matspline::analysis::{Analysis, NotMSpline, analyze, m_spline};
-use matspline::basis::{Matrix4, Weights};
+use matspline::spline::analysis::{Analysis, NotMSpline, analyze, m_spline};
+use matspline::spline::{Matrix4, Weights};
 use matspline::{Basis, MSplineParams};
 use proptest::prelude::*;
 

@@ -3,11 +3,12 @@
 //!
 //! Only the commands that exist without a GPU are covered: `matrix`, `analyze`, `tessellate --cpu`
 //! and `svg`. Numbers written by the binary are parsed back and compared with the library's f64
-//! reference ([`matspline::reference::uniform`]) bit for bit, since DESIGN.md asks for shortest
+//! reference ([`matspline::spline::reference::uniform`]) bit for bit, since DESIGN.md asks for shortest
 //! round-trip output.
 
 use glam::DVec4;
-use matspline::{Basis, Curve, Ends, reference};
+use matspline::spline::reference;
+use matspline::{Basis, Curve, Ends};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;

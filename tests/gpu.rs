@@ -6,7 +6,8 @@
 mod common;
 
 use glam::{DVec4, Vec4};
-use matspline::{Basis, Batch, Curve, Ends, Vertex, reference};
+use matspline::spline::reference;
+use matspline::{Basis, Batch, Curve, Ends, Vertex};
 use proptest::prelude::*;
 
 /// Tessellates on the GPU after poisoning the output with NaN.
@@ -216,7 +217,7 @@ fn write_knots_retessellates_in_place() {
 fn ten_million_vertices_through_binding_windows() {
     let Some(gpu) = common::gpu() else { return };
     let segments = 625_000;
-    let curve = matspline::bench::workload(&Basis::catmull_rom(), segments);
+    let curve = common::workload(&Basis::catmull_rom(), segments);
     let batch = Batch::uniform(std::slice::from_ref(&curve), 16).unwrap();
     assert!(batch.vertex_count() >= 10_000_000);
     let got = gpu_vertices(gpu, &gpu.tessellator, &batch);

@@ -4,8 +4,9 @@
 mod common;
 
 use glam::{DVec4, Vec4};
-use matspline::flatten::{self, Tolerance};
-use matspline::{Basis, Curve, Ends, reference};
+use matspline::spline::flatten::{self, Tolerance};
+use matspline::spline::reference;
+use matspline::{Basis, Curve, Ends};
 use proptest::prelude::*;
 
 fn curve(which: usize, p: &[f64], ends: usize, m: usize, xs: &[f64]) -> Curve {
@@ -238,7 +239,7 @@ fn many_curves_and_a_tight_tolerance() {
 /// read-back offsets: 300 000 segments at a tolerance that needs 16 samples or so each.
 #[test]
 fn adaptive_output_beyond_one_binding() {
-    let curve = matspline::bench::workload(&Basis::bspline(), 300_000);
+    let curve = common::workload(&Basis::bspline(), 300_000);
     let counts = flatten::counts(&curve, Tolerance::World(2e-6)).unwrap();
     let total: u64 = counts.iter().map(|&c| c as u64).sum::<u64>() + 1;
     assert!(

@@ -5,11 +5,14 @@
 mod common;
 
 use glam::{DVec3, DVec4, Vec3};
-use matspline::flatten::{self, Tolerance};
+use matspline::gpu::ribbons::{
+    Eye, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons,
+};
 use matspline::hair::{self, Groom, GroomOptions};
-use matspline::hair_render::{self, HairRenderer, HairScene};
-use matspline::ribbons::{Eye, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons};
-use matspline::{Basis, Batch, Curve, Ends, Vertex, reference};
+use matspline::hair::{HairRenderer, HairScene};
+use matspline::spline::flatten::{self, Tolerance};
+use matspline::spline::reference;
+use matspline::{Basis, Batch, Curve, Ends, Vertex};
 use std::ops::Range;
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -903,7 +906,7 @@ fn a_groom_drawn_to_a_tolerance_looks_like_a_dense_one() {
     let prepared = r.prepare(device, queue, &groom, &scene).unwrap();
     let tolerances = scene.world_tolerances(&groom.strands).unwrap().unwrap();
     let mut want = Vec::new();
-    for n in hair_render::back_to_front(&groom, scene.camera.eye) {
+    for n in hair::back_to_front(&groom, scene.camera.eye) {
         want.extend(reference::adaptive(&groom.strands[n], tolerances[n]).unwrap());
     }
     assert_eq!(want.len() as u64, prepared.vertex_count());

@@ -11,9 +11,9 @@
 //! `matspline::reference`.
 
 use glam::DVec4;
-use matspline::analysis::{analyze, m_spline};
-use matspline::basis::{Matrix4, Weights};
-use matspline::reference::{eval, eval_d1, eval_d2};
+use matspline::spline::analysis::{analyze, m_spline};
+use matspline::spline::reference::{eval, eval_d1, eval_d2};
+use matspline::spline::{Matrix4, Weights};
 use matspline::{Basis, Curve, Ends, MSplineParams, lerp};
 
 // ---------------------------------------------------------------------------------------------

@@ -7,10 +7,15 @@
 
 mod common;
 
+/// The memo's Figure 1, from the binary's own source.
+#[path = "../src/bin/matspline/figure1.rs"]
+mod figure1;
+
 use glam::{DVec2, DVec4};
-use matspline::picture::{LineStyle, Panel, Picture, PlotCurve};
 use matspline::render::Renderer;
-use matspline::{Basis, Curve, Ends, reference};
+use matspline::render::{LineStyle, Panel, Picture, PlotCurve};
+use matspline::spline::reference;
+use matspline::{Basis, Curve, Ends};
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -33,7 +38,7 @@ fn render(picture: &Picture) -> Option<image::RgbaImage> {
 
 #[test]
 fn figure1_matches_its_golden_image() {
-    if let Some(img) = render(&matspline::figure1::picture(600, 450)) {
+    if let Some(img) = render(&figure1::picture(600, 450)) {
         common::golden("figure1-600x450", &img);
     }
 }
@@ -44,7 +49,7 @@ fn example_scenes_match_their_golden_images() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("assets/scenes")
             .join(format!("{name}.json"));
-        let picture = matspline::scene::load(&path).expect("the example scenes load");
+        let picture = matspline::render::scene::load(&path).expect("the example scenes load");
         if let Some(img) = render(&picture) {
             common::golden(name, &img);
         }
@@ -260,7 +265,7 @@ fn bad_scene_files_exit_2_naming_the_field() {
 /// image: the tolerance, in pixels through each panel's view, is tight enough to be invisible.
 #[test]
 fn adaptive_figure1_matches_the_uniform_golden_image() {
-    let mut picture = matspline::figure1::picture(600, 450);
+    let mut picture = figure1::picture(600, 450);
     picture.tolerance = Some(0.1);
     if let Some(img) = render(&picture) {
         common::golden("figure1-600x450", &img);

@@ -8,16 +8,28 @@
 //! references.
 #![allow(dead_code)]
 
-use matspline::headless::{self, Headless};
-use matspline::{Basis, Curve, Ends, MSplineParams, Tessellator};
+#[cfg(feature = "gpu")]
+use matspline::Tessellator;
+#[cfg(feature = "gpu")]
+use matspline::gpu::headless::{self, Headless};
+use matspline::{Basis, Curve, Ends, MSplineParams};
 use std::path::{Path, PathBuf};
+#[cfg(feature = "gpu")]
 use std::sync::OnceLock;
+
+/// The benchmark's curve (a helix), from the binary's own source.
+#[path = "../../src/bin/matspline/bench/workload.rs"]
+mod workload;
+#[allow(unused_imports)]
+pub use workload::workload;
 
 /// Mean FLIP error allowed against a golden image. A picture whose curves moved by one pixel scores
 /// about 0.02 here; lavapipe run to run scores 0.
+#[cfg(feature = "render")]
 pub const FLIP_MEAN: f32 = 0.005;
 
 /// A device and the pipelines built on it.
+#[cfg(feature = "gpu")]
 pub struct Gpu {
     /// The headless device.
     pub headless: Headless,
@@ -27,6 +39,7 @@ pub struct Gpu {
 
 /// The shared GPU, or `None` when `MATSPLINE_SKIP_GPU_TESTS=1`. Without that variable a missing
 /// adapter fails the test: CI must never pass by skipping the GPU.
+#[cfg(feature = "gpu")]
 pub fn gpu() -> Option<&'static Gpu> {
     static GPU: OnceLock<Gpu> = OnceLock::new();
     if std::env::var("MATSPLINE_SKIP_GPU_TESTS").as_deref() == Ok("1") {
@@ -74,6 +87,7 @@ pub fn family(which: usize, p: &[f64]) -> Basis {
         _ => Basis::cardinal_one(),
     }
 }
+#[cfg(feature = "render")]
 /// `target/tmp/golden/`, where failed comparisons leave their pictures.
 pub fn out_dir() -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("golden");
@@ -81,11 +95,13 @@ pub fn out_dir() -> PathBuf {
     d
 }
 
+#[cfg(feature = "render")]
 fn rgb(img: &image::RgbaImage) -> nv_flip::FlipImageRgb8 {
     let rgb = image::DynamicImage::ImageRgba8(img.clone()).to_rgb8();
     nv_flip::FlipImageRgb8::with_data(img.width(), img.height(), rgb.as_raw())
 }
 
+#[cfg(feature = "render")]
 /// Compares `actual` with `assets/golden/NAME.png` (or, with `MATSPLINE_BLESS=1`, replaces it).
 pub fn golden(name: &str, actual: &image::RgbaImage) {
     let reference = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -131,15 +147,18 @@ pub fn golden(name: &str, actual: &image::RgbaImage) {
     }
 }
 
+#[cfg(feature = "render")]
 fn flip(a: &image::RgbaImage, b: &image::RgbaImage) -> nv_flip::FlipImageFloat {
     nv_flip::flip(rgb(a), rgb(b), nv_flip::DEFAULT_PIXELS_PER_DEGREE)
 }
 
+#[cfg(feature = "render")]
 /// The mean FLIP error between two pictures of the same size.
 pub fn flip_mean(a: &image::RgbaImage, b: &image::RgbaImage) -> f32 {
     nv_flip::FlipPool::from_image(&flip(a, b)).mean()
 }
 
+#[cfg(feature = "cli")]
 /// Runs the `matspline` binary with `args`.
 pub fn matspline(args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_matspline"))

@@ -1,17 +1,19 @@
 //! The `matspline` command line: DESIGN.md's commands, exit status 2 for bad input and 1 for other failures.
 
+mod bench;
+mod figure1;
 mod output;
 
 use clap::{Parser, Subcommand};
-use matspline::analysis::{self, Analysis};
-use matspline::hair_render::{HairRenderer, HairScene};
-use matspline::knot_file;
+use matspline::formats::knot_file;
+use matspline::gpu::headless;
+use matspline::gpu::ribbons::RibbonError;
+use matspline::hair::{self, HairRenderer, HairScene};
 use matspline::render::Renderer;
-use matspline::ribbons::RibbonError;
-use matspline::tessellator::GpuError;
-use matspline::{
-    Basis, Batch, Curve, Ends, Tessellator, Vertex, bezier, hair, headless, reference,
-};
+use matspline::spline::analysis::{self, Analysis};
+use matspline::spline::{bezier, reference};
+use matspline::wgpu;
+use matspline::{Basis, Batch, Curve, Ends, GpuError, Tessellator, Vertex};
 use output::Format;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -233,7 +235,7 @@ fn usage_error(e: clap::Error) -> ExitCode {
 
 fn parse_ends(s: &str) -> Result<Ends, String> {
     s.parse()
-        .map_err(|e: matspline::curve::UnknownEnds| e.to_string())
+        .map_err(|e: matspline::spline::UnknownEnds| e.to_string())
 }
 
 /// A failure, classified by DESIGN.md's exit statuses.
@@ -408,7 +410,7 @@ fn plan_counts(curves: &[Curve], sampling: Sampling) -> Result<Vec<Vec<u32>>, Fa
         Sampling::Tolerance(t) => {
             let counts: Vec<Vec<u32>> = curves
                 .iter()
-                .map(|c| matspline::flatten::counts(c, t).map_err(bad))
+                .map(|c| matspline::spline::flatten::counts(c, t).map_err(bad))
                 .collect::<Result<_, _>>()?;
             let total: u128 = counts
                 .iter()
@@ -526,7 +528,7 @@ fn gpu_failure(e: GpuError) -> Failure {
 }
 
 fn figure1(path: &Path, width: u32, height: u32, tolerance: Option<f64>) -> Outcome {
-    let mut picture = matspline::figure1::picture(width, height);
+    let mut picture = figure1::picture(width, height);
     picture.tolerance = tolerance.map(|t| t as f32);
     save_png(&picture, path)?;
     println!(
@@ -603,7 +605,7 @@ fn hair(a: HairArgs) -> Outcome {
         Some(ts) => {
             let mut vertices: u128 = 0;
             for (c, &t) in groom.strands.iter().zip(&ts) {
-                let counts = matspline::flatten::counts(c, t).map_err(bad)?;
+                let counts = matspline::spline::flatten::counts(c, t).map_err(bad)?;
                 vertices += counts.iter().map(|&n| n as u128).sum::<u128>() + 1;
             }
             let px = a.tolerance.unwrap_or_default();
@@ -631,7 +633,7 @@ fn hair(a: HairArgs) -> Outcome {
     }
     let gpu = headless::device().map_err(gpu_failure)?;
     let limits = gpu.device.limits();
-    let ribbon_bytes = vertices * 2 * matspline::ribbons::RibbonVertex::SIZE as u128;
+    let ribbon_bytes = vertices * 2 * matspline::gpu::ribbons::RibbonVertex::SIZE as u128;
     if ribbon_bytes > limits.max_buffer_size as u128 {
         return Err(bad(format!(
             "{vertices} vertices make {} of ribbons, more than this GPU's largest buffer ({}); use fewer strands or samples",
@@ -677,9 +679,9 @@ fn ribbon_failure(e: RibbonError) -> Failure {
 fn bench(json: bool, quick: bool) -> Outcome {
     let gpu = headless::device().map_err(gpu_failure)?;
     let options = if quick {
-        matspline::bench::Options::quick()
+        bench::Options::quick()
     } else {
-        matspline::bench::Options::full()
+        bench::Options::full()
     };
     if !cfg!(feature = "peers") {
         eprintln!(
@@ -687,7 +689,7 @@ fn bench(json: bool, quick: bool) -> Outcome {
         );
     }
     eprintln!("{} ({}): measuring…", gpu.info.name, gpu.info.driver_info);
-    let report = matspline::bench::run(&gpu, &options, |r| {
+    let report = bench::run(&gpu, &options, |r| {
         if !json {
             eprintln!("  {}", output::bench_line(r));
         }
@@ -702,7 +704,7 @@ fn bench(json: bool, quick: bool) -> Outcome {
 }
 
 fn render(scene: &Path, output: Option<PathBuf>) -> Outcome {
-    let picture = matspline::scene::load(scene).map_err(bad)?;
+    let picture = matspline::render::scene::load(scene).map_err(bad)?;
     let path = output.unwrap_or_else(|| {
         PathBuf::from(scene.file_stem().unwrap_or_default()).with_extension("png")
     });
@@ -718,7 +720,7 @@ fn render(scene: &Path, output: Option<PathBuf>) -> Outcome {
 }
 
 /// Renders on the headless device and writes the PNG.
-fn save_png(picture: &matspline::picture::Picture, path: &Path) -> Outcome {
+fn save_png(picture: &matspline::render::Picture, path: &Path) -> Outcome {
     let gpu = headless::device().map_err(gpu_failure)?;
     let max = gpu.device.limits().max_texture_dimension_2d;
     if picture.width > max || picture.height > max {

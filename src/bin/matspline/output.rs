@@ -1,7 +1,7 @@
 //! What the command line writes: vertex records in CSV, JSON or binary, and its text tables.
 
-use matspline::analysis::Analysis;
-use matspline::reference::RefVertex;
+use matspline::spline::analysis::Analysis;
+use matspline::spline::reference::RefVertex;
 use matspline::{Basis, Vertex};
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -193,7 +193,7 @@ pub fn analysis_table(a: &Analysis) -> String {
 }
 
 /// One benchmark row as a line of text.
-pub fn bench_line(r: &matspline::bench::Row) -> String {
+pub fn bench_line(r: &crate::bench::Row) -> String {
     format!(
         "{:<22} {:<12} {:>10} segments {:>9.1} M vertices/s {:>6.2} GB/s ({}){}",
         r.name,
@@ -207,7 +207,7 @@ pub fn bench_line(r: &matspline::bench::Row) -> String {
 }
 
 /// The benchmark as a table, each row's bandwidth also as a fraction of the memory bound.
-pub fn bench_table(report: &matspline::bench::Report) -> String {
+pub fn bench_table(report: &crate::bench::Report) -> String {
     let mut s = format!(
         "adapter: {} ({})\nmemory write bandwidth: {:.2} GB/s (2 threads), {:.2} GB/s (1 thread)\n\n",
         report.adapter,
@@ -236,7 +236,7 @@ pub fn bench_table(report: &matspline::bench::Report) -> String {
 }
 
 /// `, tolerance 1.000e-2: 1234567 vertices` for adaptive rows.
-fn tolerance_note(r: &matspline::bench::Row) -> String {
+fn tolerance_note(r: &crate::bench::Row) -> String {
     r.tolerance
         .map(|t| format!(", tolerance {t:.3e}: {} vertices", r.vertices))
         .unwrap_or_default()

@@ -30,9 +30,9 @@
 //! error names the field at fault, such as `panels[0].curves[2].colour`.
 
 use crate::Basis;
-use crate::curve::{Curve, Ends};
-use crate::knot_file::{self, FileCurve, KnotFileError, Problem, field, json_number};
-use crate::picture::{LineStyle, Panel, Picture, PlotCurve};
+use crate::formats::knot_file::{self, FileCurve, KnotFileError, Problem, field, json_number};
+use crate::render::picture::{LineStyle, Panel, Picture, PlotCurve};
+use crate::spline::{Curve, Ends};
 use serde_json::{Map, Value};
 use std::path::Path;
 

@@ -5,9 +5,9 @@
 //! `B⁻¹·M·K`, where `B` is the Bézier basis matrix, so the conversion is a change of basis
 //! computed once per basis, not a fit.
 
-use crate::basis::{Basis, Matrix4};
-use crate::curve::{Curve, CurveError};
-use crate::reference::apply;
+use crate::spline::reference::apply;
+use crate::spline::{Basis, Matrix4};
+use crate::spline::{Curve, CurveError};
 use glam::DVec4;
 use std::fmt::Write;
 
@@ -96,7 +96,7 @@ pub fn to_svg(curves: &[Curve]) -> Result<String, CurveError> {
             );
             pen = Some(b[3]);
         }
-        if curve.ends == crate::curve::Ends::Closed && !d.is_empty() {
+        if curve.ends == crate::spline::Ends::Closed && !d.is_empty() {
             d.push('Z');
         }
         let _ = writeln!(s, r#"<path d="{}"/>"#, d.trim_end());
@@ -108,7 +108,7 @@ pub fn to_svg(curves: &[Curve]) -> Result<String, CurveError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reference::eval;
+    use crate::spline::reference::eval;
 
     #[test]
     fn bezier_of_bezier_is_identity() {

@@ -31,16 +31,20 @@
 //! `memory_write_bytes_per_s` is a two-thread fill of a 512 MiB host buffer, the machine's limit
 //! for writing memory at all, measured in the same run.
 
-use crate::batch::{Batch, DispatchParams};
-use crate::hair::{GroomOptions, procedural};
-use crate::headless::Headless;
-use crate::ribbons::{Eye, Facing, RibbonError, RibbonVertex, Ribbons};
-use crate::tessellator::{GpuError, Tessellator, read_mapped, wait};
-use crate::vertex::Vertex;
-use crate::{Basis, Curve, Ends, reference};
-use glam::DVec4;
+use matspline::gpu::headless::Headless;
+use matspline::gpu::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex, Ribbons};
+use matspline::hair::{GroomOptions, HairScene, procedural};
+use matspline::spline::reference;
+use matspline::wgpu;
+use matspline::{Basis, Batch, GpuError, Tessellator, Vertex};
 use std::time::Instant;
 use wgpu::util::DeviceExt;
+
+#[cfg(feature = "peers")]
+mod peers;
+mod workload;
+
+pub use workload::workload;
 
 /// The largest size at which `cpu-reference` is measured.
 pub const REFERENCE_MAX_SEGMENTS: u64 = 100_000;
@@ -151,22 +155,6 @@ impl Options {
     }
 }
 
-/// The benchmark's curve: `segments` open segments through a deterministic helix.
-pub fn workload(basis: &Basis, segments: u64) -> Curve {
-    let knots = (0..segments + 3)
-        .map(|k| {
-            let a = k as f64 * 0.05;
-            DVec4::new(
-                a.cos() * (2.0 + (a * 0.1).sin()),
-                a.sin() * 2.0,
-                a * 0.1,
-                1.0,
-            )
-        })
-        .collect();
-    Curve::new(knots, *basis, Ends::Open)
-}
-
 /// The two bases measured, by name.
 pub fn bases() -> [(&'static str, Basis); 2] {
     [
@@ -274,6 +262,36 @@ fn chunking(segments: u64, max_output: u64) -> (u64, u64) {
     (segments / passes, passes)
 }
 
+/// Blocks until the device has finished all submitted work.
+fn wait(device: &wgpu::Device) -> Result<(), GpuError> {
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map(|_| ())
+        .map_err(|e| GpuError::Poll(e.to_string()))
+}
+
+/// Maps a `MAP_READ` buffer (after its copy was submitted) and hands its bytes to `f`.
+fn read_mapped<T>(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+    f: impl FnOnce(&[u8]) -> T,
+) -> Result<T, GpuError> {
+    let slice = buffer.slice(..);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    wait(device)?;
+    rx.recv()
+        .map_err(|e| GpuError::Map(e.to_string()))?
+        .map_err(|e| GpuError::Map(e.to_string()))?;
+    let out = f(&slice
+        .get_mapped_range()
+        .map_err(|e| GpuError::Map(e.to_string()))?);
+    buffer.unmap();
+    Ok(out)
+}
+
 /// GPU timestamps around one compute pass, where the adapter has them.
 struct Timestamps {
     set: wgpu::QuerySet,
@@ -376,6 +394,60 @@ struct StoreShape {
     _pad: [u32; 2],
 }
 
+/// Twin of `struct DispatchParams` in `store_ceiling.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+struct StoreParams {
+    first_segment: u32,
+    segment_count: u32,
+    window_vertex: u32,
+    row_pitch: u32,
+}
+
+/// One store-ceiling dispatch: a run of segments of the benchmark's one open curve and the window
+/// of the output they write, as the tessellator plans them (each window within one binding, its
+/// start aligned).
+struct StoreWindow {
+    first_segment: u64,
+    segment_count: u64,
+    window_vertex: u64,
+    window_len: u64,
+}
+
+/// The windows over `segments` segments of [`SAMPLES`] vertices (and the curve's last one).
+fn store_windows(segments: u64, binding: u64, align: u64) -> Vec<StoreWindow> {
+    let s = SAMPLES as u64;
+    let per_segment = s * Vertex::SIZE as u64;
+    // Segments per window: the binding less the final vertex, in whole segments whose starts stay
+    // aligned.
+    let step = (align / per_segment.min(align).max(1)).max(1);
+    let per = ((binding / Vertex::SIZE as u64).saturating_sub(1) / s / step * step).max(1);
+    let mut out = Vec::new();
+    let mut first = 0;
+    while first < segments {
+        let count = per.min(segments - first);
+        let last = u64::from(first + count == segments);
+        out.push(StoreWindow {
+            first_segment: first,
+            segment_count: count,
+            window_vertex: first * s,
+            window_len: count * s + last,
+        });
+        first += count;
+    }
+    out
+}
+
+/// The workgroup grid for `invocations` invocations: one row, or rows of `per_row` workgroups.
+fn grid(invocations: u64, workgroup: u32, per_row: u32) -> [u32; 3] {
+    let groups = invocations.div_ceil(workgroup as u64) as u32;
+    if groups <= per_row {
+        [groups, 1, 1]
+    } else {
+        [per_row, groups.div_ceil(per_row), 1]
+    }
+}
+
 /// The store-ceiling kernel over the same windows as the tessellator's plan for `batch`.
 struct StoreCeiling {
     groups: Vec<(wgpu::BindGroup, [u32; 3])>,
@@ -387,8 +459,7 @@ impl StoreCeiling {
     fn new(gpu: &Headless, batch: &Batch, output: &wgpu::Buffer) -> Result<StoreCeiling, GpuError> {
         let device = &gpu.device;
         let limits = device.limits();
-        let module =
-            device.create_shader_module(wgpu::include_wgsl!("../shaders/store_ceiling.wgsl"));
+        let module = device.create_shader_module(wgpu::include_wgsl!("store_ceiling.wgsl"));
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("matspline store ceiling"),
             layout: None,
@@ -398,8 +469,11 @@ impl StoreCeiling {
             cache: None,
         });
         let size = Vertex::SIZE as u64;
-        let align = (limits.min_storage_buffer_offset_alignment as u64 / size).max(1);
-        let plan = batch.plan(limits.max_storage_buffer_binding_size / size, align)?;
+        let plan = store_windows(
+            batch.segment_count(),
+            limits.max_storage_buffer_binding_size,
+            limits.min_storage_buffer_offset_alignment as u64,
+        );
         let shape = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: None,
             contents: bytemuck::bytes_of(&StoreShape {
@@ -413,10 +487,10 @@ impl StoreCeiling {
         let mut groups = vec![];
         let per_row = limits.max_compute_workgroups_per_dimension;
         for d in &plan {
-            let [x, y, _] = crate::tessellator::grid(d.segment_count, 256, per_row);
+            let [x, y, _] = grid(d.segment_count, 256, per_row);
             let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: None,
-                contents: bytemuck::bytes_of(&DispatchParams {
+                contents: bytemuck::bytes_of(&StoreParams {
                     first_segment: d.first_segment as u32,
                     segment_count: d.segment_count as u32,
                     window_vertex: d.window_vertex as u32,
@@ -528,7 +602,7 @@ pub fn run(
         for &(n, tol) in &options.adaptive {
             // Count, scan, read the total back, write: the whole adaptive path, each run.
             let curve = workload(&basis, n);
-            let tolerance = crate::Tolerance::World(tol);
+            let tolerance = matspline::Tolerance::World(tol);
             let mut resident = tessellator.upload_adaptive(
                 &gpu.device,
                 std::slice::from_ref(&curve),
@@ -558,7 +632,7 @@ pub fn run(
                 &mut rows,
             );
             #[cfg(feature = "peers")]
-            for r in crate::bench_peers::flatten_rows(name, &curve, tol, options.runs) {
+            for r in peers::flatten_rows(name, &curve, tol, options.runs) {
                 push(r, &mut rows);
             }
         }
@@ -580,7 +654,7 @@ pub fn run(
                 push(row("cpu-reference", name, n, t, "wall"), &mut rows);
             }
             #[cfg(feature = "peers")]
-            for r in crate::bench_peers::rows(gpu, name, &basis, n, options.runs)? {
+            for r in peers::rows(gpu, name, &basis, n, options.runs)? {
                 push(r, &mut rows);
             }
         }
@@ -673,10 +747,10 @@ fn hair_adaptive_rows(
     gpu: &Headless,
     tessellator: &Tessellator,
     ribbons: &Ribbons,
-    groom: &crate::hair::Groom,
+    groom: &matspline::hair::Groom,
     runs: usize,
 ) -> Result<Vec<Row>, GpuError> {
-    let mut scene = crate::hair_render::HairScene::framing(groom, 1200, 900, HAIR_SAMPLES);
+    let mut scene = HairScene::framing(groom, 1200, 900, HAIR_SAMPLES);
     scene.tolerance = Some(HAIR_TOLERANCE_PX);
     let tolerances = scene
         .world_tolerances(&groom.strands)?
@@ -691,7 +765,7 @@ fn hair_adaptive_rows(
         .upload_adaptive(device, queue, &resident, eye)
         .map_err(gpu_error)?;
     // The ribbons of a run, and the wait for them.
-    let expand = |built: &crate::ribbons::GpuRibbons| {
+    let expand = |built: &GpuRibbons| {
         let mut encoder = device.create_command_encoder(&Default::default());
         ribbons.encode(&mut encoder, built);
         queue.submit([encoder.finish()]);

@@ -13,9 +13,9 @@ use super::{
     Bound, Facing, GpuRibbons, RibbonDispatch, RibbonError, RibbonVertex, RibbonView, Ribbons,
     SEARCH_BLOCK, StrandRecord, WORKGROUP, Window, entry,
 };
-use crate::adaptive::GpuAdaptive;
-use crate::tessellator::{grid, scoped};
-use crate::vertex::Vertex;
+use crate::gpu::adaptive::GpuAdaptive;
+use crate::gpu::tessellator::{grid, scoped};
+use crate::spline::Vertex;
 use wgpu::util::DeviceExt;
 
 /// What following ribbons keep between runs.

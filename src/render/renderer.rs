@@ -7,10 +7,11 @@
 //! multisampled render pass that resolves into the caller's view. [`Renderer::render_image`]
 //! does all of it into a texture of its own and reads the pixels back.
 
-use crate::batch::Batch;
-use crate::picture::{Dot, LineVertex, Picture, StyleRecord};
-use crate::tessellator::{GpuBatch, GpuError, Tessellator, read_mapped, scoped};
-use crate::text;
+use crate::gpu::batch::Batch;
+use crate::gpu::tessellator::{GpuBatch, GpuError, Tessellator};
+use crate::render::offscreen::render_offscreen;
+use crate::render::picture::{Dot, LineVertex, Picture, StyleRecord};
+use crate::render::text;
 use wgpu::util::DeviceExt;
 
 /// MSAA samples: WebGPU guarantees 4× for every renderable format we use.
@@ -53,7 +54,7 @@ pub struct Renderer {
 #[derive(Debug)]
 enum Tessellated {
     Uniform(Box<GpuBatch>),
-    Adaptive(Box<crate::adaptive::GpuAdaptive>),
+    Adaptive(Box<crate::gpu::adaptive::GpuAdaptive>),
 }
 
 impl Tessellated {
@@ -94,9 +95,9 @@ impl Renderer {
         let scoped = device.push_error_scope(wgpu::ErrorFilter::Validation);
         // The two shader files, validated by naga in this crate's tests.
         let lines_module =
-            device.create_shader_module(wgpu::include_wgsl!("../shaders/lines.wgsl"));
+            device.create_shader_module(wgpu::include_wgsl!("../../shaders/lines.wgsl"));
         let marks_module =
-            device.create_shader_module(wgpu::include_wgsl!("../shaders/marks.wgsl"));
+            device.create_shader_module(wgpu::include_wgsl!("../../shaders/marks.wgsl"));
         let prep = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("matspline line prep"),
             layout: None,
@@ -167,7 +168,7 @@ impl Renderer {
         picture: &Picture,
     ) -> Result<Prepared, GpuError> {
         let layout = picture.layout().map_err(|source| {
-            GpuError::Batch(crate::batch::BatchError::Curve { index: 0, source })
+            GpuError::Batch(crate::gpu::batch::BatchError::Curve { index: 0, source })
         })?;
         let vertex_count: u64 = layout.prep.iter().map(|p| p.count as u64).sum();
         let tessellated = match (layout.curves.is_empty(), layout.world_tolerance) {
@@ -407,66 +408,6 @@ impl Renderer {
             |encoder, view| self.encode(encoder, &prepared, view),
         )
     }
-}
-
-/// Renders with `encode` into a texture of its own (`format`, `size`) and reads the pixels back,
-/// rows unpadded from wgpu's 256-byte copy alignment: the PNG path of both renderers.
-pub(crate) fn render_offscreen(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    format: wgpu::TextureFormat,
-    (w, h): (u32, u32),
-    encode: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::TextureView),
-) -> Result<image::RgbaImage, GpuError> {
-    let row = w * 4;
-    let padded =
-        row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let readback = scoped(device, || {
-        let target = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("matspline picture"),
-            size: wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("matspline picture read-back"),
-            size: padded as u64 * h as u64,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut encoder = device.create_command_encoder(&Default::default());
-        encode(&mut encoder, &target.create_view(&Default::default()));
-        encoder.copy_texture_to_buffer(
-            target.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded),
-                    rows_per_image: None,
-                },
-            },
-            target.size(),
-        );
-        queue.submit([encoder.finish()]);
-        readback
-    })?;
-    let pixels = read_mapped(device, &readback, |data| {
-        let mut pixels = Vec::with_capacity((row * h) as usize);
-        for line in data.chunks(padded as usize) {
-            pixels.extend_from_slice(&line[..row as usize]);
-        }
-        pixels
-    })?;
-    Ok(image::RgbaImage::from_raw(w, h, pixels).expect("w·h·4 bytes"))
 }
 
 impl Prepared {

@@ -16,11 +16,11 @@
 //! Each frame, [`GpuRibbons::set_eye`] moves the eye and [`Ribbons::encode`] (after the
 //! tessellation, in the same or a later command buffer) rebuilds the ribbons. The geometry is
 //! exact: a renderer that wants no strand thinner than a pixel widens it in its vertex shader
-//! (as [`crate::hair_render`] does), so this buffer stays testable against the definition above.
+//! (as [`crate::hair::renderer`] does), so this buffer stays testable against the definition above.
 
-use crate::adaptive::GpuAdaptive;
-use crate::batch::Batch;
-use crate::tessellator::{GpuBatch, GpuError, Tessellated, grid, read_mapped, scoped};
+use crate::gpu::adaptive::GpuAdaptive;
+use crate::gpu::batch::Batch;
+use crate::gpu::tessellator::{GpuBatch, GpuError, Tessellated, grid, read_mapped, scoped};
 use glam::Vec3;
 use wgpu::util::DeviceExt;
 
@@ -410,7 +410,7 @@ impl Ribbons {
         Ok(scoped(device, || {
             // The shader, validated by naga in this crate's tests.
             let module =
-                device.create_shader_module(wgpu::include_wgsl!("../shaders/ribbons.wgsl"));
+                device.create_shader_module(wgpu::include_wgsl!("../../shaders/ribbons.wgsl"));
             let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some("matspline ribbons"),
                 layout: None,

@@ -7,9 +7,9 @@
 //! curves to tessellate with their pixel transforms and styles, and the overlays that are cheap on
 //! the CPU (polygons, frames, legend samples, knot dots and text).
 
-use crate::bezier::curve_to_beziers;
-use crate::curve::{Curve, CurveError};
-use crate::text::{Anchor, Label};
+use crate::render::text::{Anchor, Label};
+use crate::spline::bezier::curve_to_beziers;
+use crate::spline::{Curve, CurveError};
 use glam::{DVec2, DVec4};
 
 /// How a curve is stroked.
@@ -75,7 +75,7 @@ pub struct Picture {
     /// Samples per segment for every curve, unless `tolerance` is given.
     pub samples: u32,
     /// Instead of `samples`: adaptive sampling that keeps every curve within this many pixels of
-    /// its polyline ([`crate::flatten`]), in every panel.
+    /// its polyline ([`crate::spline::flatten`]), in every panel.
     pub tolerance: Option<f32>,
     /// The panels.
     pub panels: Vec<Panel>,
@@ -193,7 +193,7 @@ pub struct Layout {
     pub views: Vec<View>,
     /// With [`Picture::tolerance`]: the tolerance in world units that keeps every panel within
     /// its pixel tolerance (the pixel tolerance over the largest panel scale).
-    pub world_tolerance: Option<crate::flatten::Tolerance>,
+    pub world_tolerance: Option<crate::spline::flatten::Tolerance>,
 }
 
 const TITLE_SIZE: f32 = 18.0;
@@ -297,7 +297,7 @@ impl Panel {
                 let t = pc.label.as_ref()?;
                 Some((
                     n,
-                    sample + 6.0 + crate::text::measure(t, size)[0] + 18.0 * self.ui_scale,
+                    sample + 6.0 + crate::render::text::measure(t, size)[0] + 18.0 * self.ui_scale,
                 ))
             })
             .collect();
@@ -391,7 +391,7 @@ impl Picture {
                 if panel.show_polygon {
                     let s = style_of(&mut l, &thin(GREY));
                     let pts: Vec<DVec2> = pc.curve.knots.iter().map(px).collect();
-                    let closed = pc.curve.ends == crate::curve::Ends::Closed;
+                    let closed = pc.curve.ends == crate::spline::Ends::Closed;
                     push_polyline(&mut l.overlay, &pts, s, closed);
                 }
                 let style = style_of(&mut l, &pc.style);
@@ -438,7 +438,7 @@ impl Picture {
                 .iter()
                 .map(|v| v.scale)
                 .fold(f64::MIN_POSITIVE, f64::max);
-            crate::flatten::Tolerance::Pixels {
+            crate::spline::flatten::Tolerance::Pixels {
                 pixels: px as f64,
                 pixels_per_unit: scale,
             }
@@ -448,7 +448,12 @@ impl Picture {
         for (curve, style, view) in tessellated {
             // The GPU's adaptive counts are the CPU's, so each curve's vertex range is known here.
             let count = match l.world_tolerance {
-                Some(t) => crate::flatten::counts(&curve, t)?.iter().sum::<u32>() + 1,
+                Some(t) => {
+                    crate::spline::flatten::counts(&curve, t)?
+                        .iter()
+                        .sum::<u32>()
+                        + 1
+                }
                 None => (curve.segment_count()? as u32) * self.samples + 1,
             };
             l.prep.push(PrepCurve {

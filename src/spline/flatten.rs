@@ -21,8 +21,8 @@
 //! estimate with comparisons of exactly rounded products (`count` and `count_for` in
 //! `shaders/tessellate.wgsl` are the twins of [`segment_count`] and [`count_for`]).
 
-use crate::basis::Basis;
-use crate::curve::{Curve, CurveError};
+use crate::spline::Basis;
+use crate::spline::{Curve, CurveError};
 use glam::Vec4;
 
 /// The most samples a segment gets, however tight the tolerance.
@@ -137,7 +137,7 @@ pub fn counts(curve: &Curve, tolerance: Tolerance) -> Result<Vec<u32>, CurveErro
 /// The deviation bound of a segment sampled `n` times: `max |S''| / (8 n²)`, in `f64`.
 pub fn deviation_bound(basis: &Basis, window: &[glam::DVec4], n: u32) -> f64 {
     let d = |t| {
-        crate::reference::eval_d2(basis, window, t)
+        crate::spline::reference::eval_d2(basis, window, t)
             .truncate()
             .length()
     };

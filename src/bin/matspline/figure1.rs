@@ -7,11 +7,12 @@
 //! t-splines, `t1 = 0(.25)1`, `t2 = .5`; lower right: d-splines, `d1 = 0(.25)1`, `d2 = .5`.
 //! The curves are pinned, so that each runs through all six knots.
 
-use crate::picture::{LineStyle, Panel, Picture, PlotCurve};
-use crate::{Basis, Curve, Ends, knot_file};
+use matspline::formats::knot_file;
+use matspline::render::{LineStyle, Panel, Picture, PlotCurve};
+use matspline::{Basis, Curve, Ends};
 
 /// The six knots, `assets/six-knots.json`, built into the binary so the figure needs no files.
-pub const SIX_KNOTS: &str = include_str!("../assets/six-knots.json");
+pub const SIX_KNOTS: &str = include_str!("../../../assets/six-knots.json");
 
 /// The parameter values of every panel.
 pub const VALUES: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];

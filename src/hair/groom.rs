@@ -3,12 +3,12 @@
 //! A [`Groom`] is a batch's worth of strands: curves whose knots carry the strand's width in `w`
 //! (interpolated by the spline like the position, DESIGN.md's convention), each with its own basis
 //! and ends (`pinned`, the usual choice for hair, so that a strand starts exactly at its root), and
-//! optionally one normal per knot for ribbons oriented by them ([`crate::ribbons`]).
+//! optionally one normal per knot for ribbons oriented by them ([`crate::gpu::ribbons`]).
 //!
 //! [`procedural`] grows one from a seed. [`load`] reads a strand file in either of two layouts:
 //!
 //! - DESIGN.md's JSON or CSV knot files, `{"curves": [{"knots": …, "widths": …, "basis": …,
-//!   "ends": …}]}` ([`crate::knot_file`]).
+//!   "ends": …}]}` ([`crate::formats::knot_file`]).
 //! - A USD-like layout (the arrays of USD's `BasisCurves` schema, as JSON):
 //!   `{"curveVertexCounts": [n₀, n₁, …], "points": [[x, y, z], …], "widths": …}` with the optional
 //!   keys `normals` (one `[x, y, z]` per point), `basis` (a spec string, or USD's `bspline`,
@@ -17,9 +17,11 @@
 //!   one number per curve (`uniform`) or one per point (`vertex`); without it every width is 1, as in
 //!   knot files. Points are consumed curve after curve, so the counts must add up to the points.
 
-use crate::basis::Basis;
-use crate::curve::{Curve, Ends};
-use crate::knot_file::{self, FileCurve, Format, KnotFileError, Problem, field, json_number};
+use crate::formats::knot_file::{
+    self, FileCurve, Format, KnotFileError, Problem, field, json_number,
+};
+use crate::spline::Basis;
+use crate::spline::{Curve, Ends};
 use glam::DVec3;
 use serde_json::{Map, Value};
 use std::path::Path;

@@ -11,7 +11,7 @@
 //!   ends exactly at the last ([`Pins`]). For the B-spline and Catmull-Rom this is USD's rule,
 //!   the reflection `P = 2K₀ − K₁`.
 
-use crate::basis::Basis;
+use crate::spline::Basis;
 use glam::DVec4;
 use std::fmt;
 use std::str::FromStr;

@@ -1,14 +1,14 @@
 //! The GPU tessellator: a compute pipeline that evaluates a [`Batch`] into a vertex buffer the host can draw.
 //!
 //! The library borrows the host's `wgpu::Device` and `Queue` and creates no instance or adapter of
-//! its own (see [`crate::headless`] for a device of our own). The long-lived [`Tessellator`] holds
+//! its own (see [`crate::gpu::headless`] for a device of our own). The long-lived [`Tessellator`] holds
 //! the pipeline; [`Tessellator::upload`] turns a batch into a [`GpuBatch`] whose buffers are
 //! created once and can be re-tessellated every frame after [`GpuBatch::write_knots`], by recording
 //! into the caller's encoder ([`Tessellator::encode`]) or with [`Tessellator::run`]. Validation and
 //! out-of-memory errors are caught with error scopes and returned as [`GpuError`], never as a panic.
 
-use crate::batch::{Batch, BatchError, DispatchParams};
-use crate::vertex::Vertex;
+use crate::gpu::batch::{Batch, BatchError, DispatchParams};
+use crate::spline::Vertex;
 use glam::Vec4;
 use wgpu::util::DeviceExt;
 
@@ -135,7 +135,7 @@ pub struct Tessellator {
     /// The largest output window bound per dispatch, in bytes.
     window_limit: u64,
     /// The adaptive passes, made on first use.
-    adaptive: std::sync::OnceLock<crate::adaptive::Pipelines>,
+    adaptive: std::sync::OnceLock<crate::gpu::adaptive::Pipelines>,
     /// Values each invocation of the scan sums serially ([`Tessellator::with_scan_run`]).
     scan_run: u32,
 }
@@ -218,7 +218,7 @@ impl Tessellator {
         scoped(device, || {
             // The shader, validated by naga in this crate's tests.
             let module =
-                device.create_shader_module(wgpu::include_wgsl!("../shaders/tessellate.wgsl"));
+                device.create_shader_module(wgpu::include_wgsl!("../../shaders/tessellate.wgsl"));
             let extend = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some("matspline extend"),
                 layout: None,
@@ -234,7 +234,7 @@ impl Tessellator {
                 limits: device.limits(),
                 window_limit: device.limits().max_storage_buffer_binding_size,
                 adaptive: std::sync::OnceLock::new(),
-                scan_run: crate::adaptive::SCAN_RUN,
+                scan_run: crate::gpu::adaptive::SCAN_RUN,
             }
         })
     }
@@ -286,9 +286,13 @@ impl Tessellator {
     }
 
     /// The adaptive passes (compiled on the first adaptive upload).
-    pub(crate) fn adaptive_pipelines(&self, device: &wgpu::Device) -> &crate::adaptive::Pipelines {
-        self.adaptive
-            .get_or_init(|| crate::adaptive::Pipelines::new(device, &self.module, self.scan_run))
+    pub(crate) fn adaptive_pipelines(
+        &self,
+        device: &wgpu::Device,
+    ) -> &crate::gpu::adaptive::Pipelines {
+        self.adaptive.get_or_init(|| {
+            crate::gpu::adaptive::Pipelines::new(device, &self.module, self.scan_run)
+        })
     }
 
     /// The extend pass's pipeline.
@@ -649,7 +653,7 @@ impl Params {
     /// One slot per dispatch of `plan`, and each dispatch's workgroup grid.
     pub(crate) fn for_plan(
         limits: &wgpu::Limits,
-        plan: &[crate::batch::Dispatch],
+        plan: &[crate::gpu::batch::Dispatch],
         workgroup: u32,
     ) -> (Params, Vec<[u32; 3]>) {
         let mut params = Params::new(limits, plan.len());

@@ -7,7 +7,7 @@
 //! of segment `i` must equal the row `[0 0 0 1]·M` applied to the window `step` knots later, knot by
 //! knot. Every check below is such an identity, tested entry by entry within [`TOLERANCE`].
 
-use crate::basis::{Basis, MSplineParams, Weights};
+use crate::spline::{Basis, MSplineParams, Weights};
 
 /// Identities are checked to within `TOLERANCE · (1 + max |M_jk|)` in every entry. Matrices built from
 /// the memo's closed forms are exact to a few ulps, so `1e-9` separates "holds" from "fails" with

@@ -8,8 +8,8 @@
 //! CSV has one knot a line, `x,y` or `x,y,z` or `x,y,z,w`; a blank line starts a new curve and `#`
 //! starts a comment (a line holding only a comment is skipped, it does not end a curve).
 
-use crate::basis::Basis;
-use crate::curve::Ends;
+use crate::spline::Basis;
+use crate::spline::Ends;
 use glam::DVec4;
 use serde_json::Value;
 use std::path::Path;

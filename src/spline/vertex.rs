@@ -1,6 +1,6 @@
 //! The 32-byte vertex record that the GPU writes and `tessellate --format bin` stores.
 
-use crate::reference::RefVertex;
+use crate::spline::reference::RefVertex;
 
 /// One tessellated vertex, DESIGN.md's layout: 32 bytes, little-endian `f32`.
 ///

@@ -1,6 +1,6 @@
 //! A device of our own, for the command line and tests: a real GPU where there is one, else lavapipe.
 
-use crate::tessellator::GpuError;
+use crate::gpu::tessellator::GpuError;
 
 /// A device and queue created without a window, with the adapter that made them.
 #[derive(Debug)]

@@ -3,7 +3,7 @@
 //! The names, keys and defaults are DESIGN.md's table; every parameter has a default that gives the
 //! family's best-known member, so `cardinal` is Catmull-Rom and `beta` the B-spline.
 
-use crate::basis::{Basis, BasisError, MSplineParams};
+use crate::spline::{Basis, BasisError, MSplineParams};
 use std::str::FromStr;
 
 /// Why a specification string is not a basis.

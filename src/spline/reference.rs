@@ -4,8 +4,8 @@
 //! than fast: each vertex is the basis's weight rows applied to the segment's window of control
 //! points (see [`Curve::control_points`]), in `f64`.
 
-use crate::basis::{Basis, Weights};
-use crate::curve::{Curve, CurveError};
+use crate::spline::{Basis, Weights};
+use crate::spline::{Curve, CurveError};
 use glam::{DVec3, DVec4};
 
 /// `Σ w_k · K_k` over a window.
@@ -81,13 +81,13 @@ pub fn uniform(
 }
 
 /// The adaptive tessellation of `curve`: segment `i` gets its own count `S_i` from
-/// [`crate::flatten::counts`] (the same counts as the GPU's), sampled at `t = j / S_i`, and the
+/// [`crate::spline::flatten::counts`] (the same counts as the GPU's), sampled at `t = j / S_i`, and the
 /// last vertex is `t = 1` of the last segment (DESIGN.md).
 pub fn adaptive(
     curve: &Curve,
-    tolerance: crate::flatten::Tolerance,
+    tolerance: crate::spline::flatten::Tolerance,
 ) -> Result<impl Iterator<Item = RefVertex> + '_, CurveError> {
-    at_counts(curve, crate::flatten::counts(curve, tolerance)?)
+    at_counts(curve, crate::spline::flatten::counts(curve, tolerance)?)
 }
 
 /// `curve` tessellated with `counts[i]` samples on segment `i`, numbered as [`adaptive`] numbers
@@ -124,7 +124,7 @@ pub fn at_counts(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curve::Ends;
+    use crate::spline::Ends;
 
     #[test]
     fn bspline_by_hand() {

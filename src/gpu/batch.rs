@@ -2,10 +2,10 @@
 //!
 //! A batch is built on the CPU from [`Curve`]s and needs no device: it converts knots and matrices
 //! to `f32`, numbers every curve's segments and vertices within the batch, and plans the
-//! dispatches that cover the output within the device's limits. [`crate::tessellator`] uploads it.
+//! dispatches that cover the output within the device's limits. [`crate::gpu::tessellator`] uploads it.
 
-use crate::basis::Basis;
-use crate::curve::{Curve, CurveError, Ends, Pins};
+use crate::spline::Basis;
+use crate::spline::{Curve, CurveError, Ends, Pins};
 use glam::Vec4;
 use std::collections::HashMap;
 
@@ -35,7 +35,7 @@ pub struct CurveRecord {
     pub first_point: u32,
     /// The curve's control points, `(n − 1)·step + 4` ([`Curve::control_points`]).
     pub point_count: u32,
-    /// Adaptive tessellation's `64·tol²` for this curve ([`crate::flatten::Tolerance::limit`]);
+    /// Adaptive tessellation's `64·tol²` for this curve ([`crate::spline::flatten::Tolerance::limit`]);
     /// 0 in a batch for uniform sampling.
     pub limit: f32,
     /// Padding to WGSL's 16-byte struct alignment.

@@ -4,7 +4,7 @@
 //! Three steps on the device, after the extend pass that uniform tessellation also runs:
 //!
 //! 1. `count` (`shaders/tessellate.wgsl`) gives every segment its count from
-//!    [`crate::flatten`]'s bound, computed in `f32` exactly as the CPU reference does, and its vertex
+//!    [`crate::spline::flatten`]'s bound, computed in `f32` exactly as the CPU reference does, and its vertex
 //!    span (the count, plus one for a curve's last segment, whose `t = 1` closes the curve).
 //! 2. `shaders/scan.wgsl` turns the spans into each segment's first output vertex: an exclusive
 //!    prefix sum, block by block and then over the block sums, for any length.
@@ -18,13 +18,13 @@
 //! So the output is in order and identical from run to run, which golden images and the
 //! comparison with the CPU need.
 
-use crate::batch::{Batch, Dispatch};
-use crate::curve::Curve;
-use crate::flatten::{MAX_SAMPLES, Tolerance};
-use crate::tessellator::{
+use crate::gpu::batch::{Batch, Dispatch};
+use crate::gpu::tessellator::{
     GpuError, Inputs, Params, Tessellated, Tessellator, read_mapped, scoped, wait,
 };
-use crate::vertex::Vertex;
+use crate::spline::Curve;
+use crate::spline::Vertex;
+use crate::spline::flatten::{MAX_SAMPLES, Tolerance};
 use wgpu::util::DeviceExt;
 
 /// Workgroup size of `count` and `write_adaptive`; twin of their `@workgroup_size`.
@@ -119,7 +119,7 @@ impl Pipelines {
             bind_group_layouts: &[Some(&scan_layout)],
             immediate_size: 0,
         });
-        let scan = device.create_shader_module(wgpu::include_wgsl!("../shaders/scan.wgsl"));
+        let scan = device.create_shader_module(wgpu::include_wgsl!("../../shaders/scan.wgsl"));
         Pipelines {
             count: compute("matspline count", tessellate, "count", None, false),
             write: compute(
@@ -170,7 +170,7 @@ impl Scan {
         }
         let per_row = limits.max_compute_workgroups_per_dimension;
         let grid = |invocations: u64, per_group: u64| {
-            crate::tessellator::grid(invocations, per_group as u32, per_row)
+            crate::gpu::tessellator::grid(invocations, per_group as u32, per_row)
         };
         let rw = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
         let mut levels: Vec<wgpu::Buffer> = lengths
@@ -253,7 +253,7 @@ pub struct GpuAdaptive {
     /// Each curve's first segment, and the segment count after the last curve.
     curve_segments: Vec<u32>,
     /// The curves' records as uploaded, for rewriting their tolerances.
-    records: Vec<crate::batch::CurveRecord>,
+    records: Vec<crate::gpu::batch::CurveRecord>,
     counts: wgpu::Buffer,
     /// Its level 0 holds the spans, then the offsets (`segments + 1` values: the last is the total).
     scan: Scan,
@@ -301,10 +301,12 @@ pub fn plan_offsets(offsets: &[u32], window: u64, align: u64) -> Result<Vec<Disp
     for g in 0..offsets.len().saturating_sub(1) {
         let (start, end) = (offsets[g] as u64, offsets[g + 1] as u64);
         if end - start > window.saturating_sub(align) {
-            return Err(GpuError::Batch(crate::batch::BatchError::SegmentTooLarge {
-                samples: (end - start) as u32,
-                window,
-            }));
+            return Err(GpuError::Batch(
+                crate::gpu::batch::BatchError::SegmentTooLarge {
+                    samples: (end - start) as u32,
+                    window,
+                },
+            ));
         }
         match plan.last_mut() {
             Some(d) if end - d.window_vertex <= window => {
@@ -326,7 +328,7 @@ pub fn plan_offsets(offsets: &[u32], window: u64, align: u64) -> Result<Vec<Disp
 }
 
 impl Tessellator {
-    /// Uploads `curves` for adaptive tessellation within `tolerance` (see [`crate::flatten`]; a
+    /// Uploads `curves` for adaptive tessellation within `tolerance` (see [`crate::spline::flatten`]; a
     /// tolerance must be [`Tolerance::is_valid`]). Nothing is dispatched until
     /// [`Tessellator::run_adaptive`].
     pub fn upload_adaptive(
@@ -355,7 +357,7 @@ impl Tessellator {
     }
 
     /// [`Tessellator::upload_adaptive_with`] with a tolerance of its own for each curve
-    /// (`tolerances[c]` for `curves[c]`; [`crate::flatten::counts`] with the same tolerance is the
+    /// (`tolerances[c]` for `curves[c]`; [`crate::spline::flatten::counts`] with the same tolerance is the
     /// CPU's count of that curve): a groom whose strands lie at different depths from the camera.
     ///
     /// # Panics
@@ -370,7 +372,7 @@ impl Tessellator {
     ) -> Result<GpuAdaptive, GpuError> {
         assert_eq!(tolerances.len(), curves.len(), "one tolerance per curve");
         if let Some(t) = tolerances.iter().find(|t| !t.is_valid()) {
-            return Err(crate::batch::BatchError::Tolerance(t.world()).into());
+            return Err(crate::gpu::batch::BatchError::Tolerance(t.world()).into());
         }
         let batch = Batch::uniform(curves, 1)?;
         let mut batches = vec![batch];
@@ -753,7 +755,7 @@ impl GpuAdaptive {
     }
 
     /// The scan's buffer: after a run, segment `g`'s first vertex at `g` and the total at the
-    /// segment count, for passes that follow the batch on the GPU ([`crate::ribbons`]).
+    /// segment count, for passes that follow the batch on the GPU ([`crate::gpu::ribbons`]).
     pub(crate) fn offsets(&self) -> &wgpu::Buffer {
         &self.scan.levels[0]
     }
@@ -801,7 +803,7 @@ impl GpuAdaptive {
             "one tolerance per curve"
         );
         if let Some(t) = tolerances.iter().find(|t| !t.is_valid()) {
-            return Err(crate::batch::BatchError::Tolerance(t.world()).into());
+            return Err(crate::gpu::batch::BatchError::Tolerance(t.world()).into());
         }
         for (record, t) in self.records.iter_mut().zip(tolerances) {
             record.limit = t.limit();

@@ -19,13 +19,13 @@
 //! Kajiya–Kay from the tangent (see `shaders/hair.wgsl`): diffuse `sin(T, L)`, two specular lobes
 //! `sqrt(1 − (T'·H)²)^p`, colour from root to tip by the curve parameter `u`.
 
-use crate::adaptive::GpuAdaptive;
-use crate::batch::{Batch, BatchError};
-use crate::curve::Curve;
-use crate::flatten::Tolerance;
+use crate::gpu::adaptive::GpuAdaptive;
+use crate::gpu::batch::{Batch, BatchError};
+use crate::gpu::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex, Ribbons};
+use crate::gpu::tessellator::{GpuBatch, GpuError, Tessellator, scoped};
 use crate::hair::Groom;
-use crate::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex, Ribbons};
-use crate::tessellator::{GpuBatch, GpuError, Tessellator, scoped};
+use crate::spline::Curve;
+use crate::spline::flatten::Tolerance;
 use glam::{DMat4, DVec3, DVec4};
 
 /// MSAA samples: WebGPU guarantees 4× for `Rgba8Unorm` and `Depth32Float`.
@@ -280,7 +280,7 @@ impl HairScene {
         let (near, far) = (self.camera.near, self.camera.far);
         let mut out = Vec::with_capacity(strands.len());
         for (index, c) in strands.iter().enumerate() {
-            let beziers = crate::bezier::curve_to_beziers(c)
+            let beziers = crate::spline::bezier::curve_to_beziers(c)
                 .map_err(|source| BatchError::Curve { index, source })?;
             let (nearest, farthest) =
                 beziers
@@ -396,7 +396,8 @@ impl HairRenderer {
         let ribbons = Ribbons::new(device)?;
         let (backdrop, hair) = scoped(device, || {
             // The shader, validated by naga in this crate's tests.
-            let module = device.create_shader_module(wgpu::include_wgsl!("../shaders/hair.wgsl"));
+            let module =
+                device.create_shader_module(wgpu::include_wgsl!("../../shaders/hair.wgsl"));
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("matspline hair frame"),
                 entries: &[wgpu::BindGroupLayoutEntry {
@@ -694,7 +695,7 @@ impl HairRenderer {
         queue: &wgpu::Queue,
         prepared: &PreparedHair,
     ) -> Result<image::RgbaImage, RibbonError> {
-        Ok(crate::render::render_offscreen(
+        Ok(crate::render::offscreen::render_offscreen(
             device,
             queue,
             self.format,

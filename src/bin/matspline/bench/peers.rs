@@ -5,7 +5,7 @@
 //!   `position` and `velocity` of each of `CubicCurve::segments()`, 3D. Its Catmull-Rom mirrors the
 //!   end points, so it is given the knots that make the same number of segments.
 //! - `lyon_geom`: `CubicBezierSegment<f32>::sample` and `derivative`, 2D, on our exact Bézier
-//!   conversion of the curve ([`crate::bezier`]).
+//!   conversion of the curve (matspline's `bezier`).
 //! - `kurbo`: `CubicBez` (`f64`) `eval` and `deriv().eval`, 2D, on the same Béziers.
 //! - `splines`: a Catmull-Rom `Spline<f32, Vec3>` sampled at each parameter (positions only: the
 //!   crate has no derivatives); run for Catmull-Rom only, at sizes up to 100 000 segments, since its
@@ -15,14 +15,13 @@
 //! wgpu buffer (`Queue::write_buffer`, submit, wait), which is what a wgpu app would do instead of us.
 //! All run on one thread.
 
-use crate::Basis;
-use crate::bench::{Row, SAMPLES, row, time, workload};
-use crate::bezier::curve_to_beziers;
-use crate::headless::Headless;
-use crate::tessellator::GpuError;
-use crate::vertex::Vertex;
+use super::{Row, SAMPLES, row, time, workload};
 use bevy_math::cubic_splines::{CubicBSpline, CubicCardinalSpline, CubicGenerator};
 use kurbo::{ParamCurve, ParamCurveDeriv};
+use matspline::gpu::headless::Headless;
+use matspline::spline::bezier::curve_to_beziers;
+use matspline::wgpu;
+use matspline::{Basis, GpuError, Vertex};
 
 fn vertex(p: [f32; 3], d: [f32; 3], u: f32) -> Vertex {
     Vertex {

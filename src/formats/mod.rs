@@ -1,0 +1,3 @@
+//! Input files: knot files in JSON and CSV, read into curves with errors that name the place at fault.
+
+pub mod knot_file;
