@@ -89,7 +89,7 @@ fn cpu_reference(bencher: divan::Bencher, name: &str) {
         .bench_local(|| {
             out.clear();
             out.extend(
-                reference::uniform(&curve, SAMPLES as usize)
+                reference::uniform(&curve, SAMPLES)
                     .unwrap()
                     .map(|v| Vertex::from(&v)),
             );

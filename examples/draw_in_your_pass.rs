@@ -50,7 +50,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let bases = [
         Basis::bspline(),
         Basis::catmull_rom(),
-        Basis::tspline(0.2, 1.0),
+        Basis::tspline(0.2, 1.0).unwrap(),
     ];
     let curves: Vec<Curve> = bases
         .iter()

@@ -80,8 +80,8 @@ fn vertex_counts_against_lyon() {
     let bases = [
         ("bspline", Basis::bspline()),
         ("catmull-rom", Basis::catmull_rom()),
-        ("tspline(t1=0.3, t2=0.8)", Basis::tspline(0.3, 0.8)),
-        ("tense-bspline(g2=0.5)", Basis::tense_bspline(0.5)),
+        ("tspline(t1=0.3, t2=0.8)", Basis::tspline(0.3, 0.8).unwrap()),
+        ("tense-bspline(g2=0.5)", Basis::tense_bspline(0.5).unwrap()),
     ];
     for (n, (name, basis)) in bases.iter().enumerate() {
         let knots = (0..40)

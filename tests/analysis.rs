@@ -70,12 +70,12 @@ proptest! {
     /// its matrix (compared as matrices: `s` does not matter when `i = 0`).
     #[test]
     fn msplines_are_c0_invariant_and_recovered(p in m_params()) {
-        let b = Basis::mspline(p);
+        let b = Basis::mspline(p).unwrap();
         let a = analyze(&b);
         prop_assert!(a.translation_invariant, "{:?}", a);
         prop_assert!(a.c0, "{:?}", a);
         let q = m_spline(&b).map_err(|e| TestCaseError::fail(format!("{p:?}: {e}")))?;
-        prop_assert!(same(&Basis::mspline(q).matrix(), &b.matrix()), "{:?} rebuilt from {:?}", p, q);
+        prop_assert!(same(&Basis::mspline(q).unwrap().matrix(), &b.matrix()), "{:?} rebuilt from {:?}", p, q);
         prop_assert_eq!(a.m_spline, Some(q));
         // Where a parameter matters, it is the one we started from.
         prop_assert!(rel_close(q.i, p.i, 1e-9) && rel_close(q.t, p.t, 1e-9), "{:?} vs {:?}", q, p);
@@ -88,7 +88,7 @@ proptest! {
     /// G1 iff `0 < g < 1`, with `b1 = (1 − g)/g`; C1 iff `g = 1/2`; interpolating iff `i = 0`.
     #[test]
     fn mspline_continuity_follows_g(p in m_params()) {
-        let a = analyze(&Basis::mspline(p));
+        let a = analyze(&Basis::mspline(p).unwrap());
         let inside = p.g > 0.0 && p.g < 1.0;
         prop_assert_eq!(a.g1, inside, "{:?}: {:?}", p, a);
         if inside {
@@ -173,7 +173,7 @@ proptest! {
     /// not C2; a convex combination of Ease and B-spline weights, both non-negative, so convex.
     #[test]
     fn tense_bsplines(g2 in 0.05..0.95f64) {
-        let a = analyze(&Basis::tense_bspline(g2));
+        let a = analyze(&Basis::tense_bspline(g2).unwrap());
         let want = Expect { beta: Some([1.0, 12.0 * (1.0 - g2) / g2]), ..TENSE };
         check(&format!("tense_bspline({g2})"), &a, &want);
     }
@@ -182,7 +182,7 @@ proptest! {
     /// has a `K_i` component `−2c`), outside the hull (`K_i` weighs `−c·t(1 − t)²`).
     #[test]
     fn cardinal_splines(c in 0.05..2.0f64) {
-        check(&format!("cardinal({c})"), &analyze(&Basis::cardinal(c)), &CARDINAL);
+        check(&format!("cardinal({c})"), &analyze(&Basis::cardinal(c).unwrap()), &CARDINAL);
     }
 
     /// t-splines `0 < t1 < 1`, `t2 > 0`: G1 with ratio `t1/(1 − t1)`, C1 iff `t1 = 1/2`, never G2 (the
@@ -190,7 +190,7 @@ proptest! {
     /// `−t1·t2·t(1 − t)²`).
     #[test]
     fn tsplines(t1 in prop_oneof![Just(0.5), 0.05..0.95f64], t2 in 0.05..1.0f64) {
-        let a = analyze(&Basis::tspline(t1, t2));
+        let a = analyze(&Basis::tspline(t1, t2).unwrap());
         let want = Expect { c1: t1 == 0.5, g1_ratio: Some(t1 / (1.0 - t1)), ..TSPLINE };
         check(&format!("tspline({t1}, {t2})"), &a, &want);
     }
@@ -200,7 +200,7 @@ proptest! {
     /// `(d1 − 1)d2·t(1 − t)²`, `K_{i+3}` weighs `d1d2·t²(t − 1)`).
     #[test]
     fn dsplines(d1 in 0.0..1.0f64, d2 in 0.05..1.0f64) {
-        check(&format!("dspline({d1}, {d2})"), &analyze(&Basis::dspline(d1, d2)), &DSPLINE);
+        check(&format!("dspline({d1}, {d2})"), &analyze(&Basis::dspline(d1, d2).unwrap()), &DSPLINE);
     }
 }
 
@@ -423,7 +423,7 @@ fn expectations() -> Vec<(String, Basis, Expect)> {
         ),
         (
             "tense_bspline(0.5)".into(),
-            Basis::tense_bspline(0.5),
+            Basis::tense_bspline(0.5).unwrap(),
             Expect {
                 beta: Some([1.0, 12.0]),
                 ..TENSE
@@ -431,13 +431,21 @@ fn expectations() -> Vec<(String, Basis, Expect)> {
         ),
         (
             "tense_bspline(1)".into(),
-            Basis::tense_bspline(1.0),
+            Basis::tense_bspline(1.0).unwrap(),
             BSPLINE,
         ),
-        ("tense_bspline(0)".into(), Basis::tense_bspline(0.0), EASE),
-        ("cardinal(0.8)".into(), Basis::cardinal(0.8), CARDINAL),
+        (
+            "tense_bspline(0)".into(),
+            Basis::tense_bspline(0.0).unwrap(),
+            EASE,
+        ),
+        (
+            "cardinal(0.8)".into(),
+            Basis::cardinal(0.8).unwrap(),
+            CARDINAL,
+        ),
         ("cardinal(1)".into(), Basis::cardinal_one(), CARDINAL),
-        ("cardinal(0)".into(), Basis::cardinal(0.0), EASE),
+        ("cardinal(0)".into(), Basis::cardinal(0.0).unwrap(), EASE),
         ("catmull_rom".into(), Basis::catmull_rom(), CARDINAL),
         ("ease".into(), Basis::ease(), EASE),
         ("skew_left".into(), Basis::skew_left(), SKEW),
@@ -446,19 +454,27 @@ fn expectations() -> Vec<(String, Basis, Expect)> {
         ("right".into(), Basis::right(), DSPLINE),
         (
             "tspline(0.3, 0.8)".into(),
-            Basis::tspline(0.3, 0.8),
+            Basis::tspline(0.3, 0.8).unwrap(),
             Expect {
                 g1_ratio: Some(0.3 / 0.7),
                 ..TSPLINE
             },
         ),
-        ("tspline(0.5, 1)".into(), Basis::tspline(0.5, 1.0), CARDINAL),
+        (
+            "tspline(0.5, 1)".into(),
+            Basis::tspline(0.5, 1.0).unwrap(),
+            CARDINAL,
+        ),
         (
             "dspline(0.3, 0.8)".into(),
-            Basis::dspline(0.3, 0.8),
+            Basis::dspline(0.3, 0.8).unwrap(),
             DSPLINE,
         ),
-        ("dspline(0.5, 1)".into(), Basis::dspline(0.5, 1.0), CARDINAL),
+        (
+            "dspline(0.5, 1)".into(),
+            Basis::dspline(0.5, 1.0).unwrap(),
+            CARDINAL,
+        ),
         ("bezier".into(), Basis::bezier(), BEZIER),
     ]
 }
@@ -496,7 +512,7 @@ fn m_spline_reasons() {
 /// when `t = 0`), as the `Analysis::m_spline` documentation says.
 #[test]
 fn m_spline_irrelevant_parameters_are_catmull_rom_values() {
-    let p = m_spline(&Basis::cardinal(0.7)).unwrap();
+    let p = m_spline(&Basis::cardinal(0.7).unwrap()).unwrap();
     assert!(p.i.abs() < 1e-12 && p.s == 0.5 && (p.t - 2.8).abs() < 1e-12);
     let p = m_spline(&Basis::ease()).unwrap();
     assert!(p.t.abs() < 1e-12 && p.g == 0.5 && p.d == 0.5 && p.s == 0.5);

@@ -279,7 +279,7 @@ fn json_points(k: &[DVec4], dims: usize) -> String {
 fn reference_rows(curves: &[Curve], samples: usize) -> Vec<Row> {
     let mut rows = Vec::new();
     for (n, c) in curves.iter().enumerate() {
-        for v in reference::uniform(c, samples).expect("reference curve") {
+        for v in reference::uniform(c, samples as u32).expect("reference curve") {
             let (p, d) = (v.position, v.tangent);
             rows.push(Row {
                 curve: n,

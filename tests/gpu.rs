@@ -30,7 +30,7 @@ fn check(curves: &[Curve], samples: u32, tess: Option<&matspline::Tessellator>) 
     for (n, c) in curves.iter().enumerate() {
         let tol = common::gpu_tolerance(c);
         let range = batch.curve_vertices(n);
-        let want: Vec<_> = reference::uniform(c, samples as usize).unwrap().collect();
+        let want: Vec<_> = reference::uniform(c, samples).unwrap().collect();
         assert_eq!(want.len(), range.len(), "curve {n}: vertex count");
         for (k, (w, g)) in want.iter().zip(&got[range]).enumerate() {
             let p = Vec4::from(g.position).as_dvec4();
@@ -138,9 +138,13 @@ fn all_knots_equal_and_minimal_curves() {
     let curves = vec![
         Curve::new(vec![k; 4], Basis::catmull_rom(), Ends::Open),
         Curve::new(vec![k; 2], Basis::bspline(), Ends::Pinned),
-        Curve::new(vec![k; 3], Basis::tspline(0.2, 0.7), Ends::Closed),
+        Curve::new(vec![k; 3], Basis::tspline(0.2, 0.7).unwrap(), Ends::Closed),
         Curve::new(vec![k; 4], Basis::bezier(), Ends::Open),
-        Curve::new(vec![k, k, k * 2.0], Basis::cardinal(0.3), Ends::Pinned),
+        Curve::new(
+            vec![k, k, k * 2.0],
+            Basis::cardinal(0.3).unwrap(),
+            Ends::Pinned,
+        ),
     ];
     check(&curves, 1, None);
     check(&curves, 5, None);

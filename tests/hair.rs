@@ -180,7 +180,7 @@ fn mixed_strands() -> Vec<Curve> {
             k(-1.2, -0.5, 0.2, 0.0),
             k(-1.1, -1.0, 0.1, 0.0),
         ],
-        Basis::tspline(0.3, 0.8),
+        Basis::tspline(0.3, 0.8).unwrap(),
         Ends::Pinned,
     ));
     strands
@@ -599,10 +599,10 @@ fn pinned_strands_start_at_their_root_width_and_end_at_their_tip_width() {
         Basis::bspline(),
         Basis::catmull_rom(),
         Basis::beta(1.5, 4.0).unwrap(),
-        Basis::tense_bspline(0.3),
-        Basis::cardinal(0.2),
-        Basis::tspline(0.2, 0.7),
-        Basis::dspline(0.4, 0.6),
+        Basis::tense_bspline(0.3).unwrap(),
+        Basis::cardinal(0.2).unwrap(),
+        Basis::tspline(0.2, 0.7).unwrap(),
+        Basis::dspline(0.4, 0.6).unwrap(),
         Basis::ease(),
         Basis::bezier(),
     ]

@@ -484,7 +484,7 @@ fn random_params(rng: &mut Rng) -> MSplineParams {
 fn matrix_spline_is_the_double_sum_over_its_window() {
     let mut rng = Rng::new(1);
     let knots = rng.knots(9);
-    let b = Basis::tspline(0.3, 0.7);
+    let b = Basis::tspline(0.3, 0.7).unwrap();
     let m = mat(&b);
     let curve = Curve::new(knots.clone(), b, Ends::Open);
     // 0 ≤ i < m − 3 segments.
@@ -527,7 +527,7 @@ fn lerp_of_matrices_is_lerp_of_points_and_derivatives() {
         }));
         let n = Basis::beta(rng.range(0.2, 3.0), rng.range(0.0, 10.0)).unwrap();
         let a = rng.range(-0.5, 1.5);
-        let l = lerp(&m, &n, a);
+        let l = lerp(&m, &n, a).unwrap();
         assert_same(&mat(&l), &mlerp(mat(&m), mat(&n), a), "lerp");
         let w = rng.knots(4);
         let t = rng.unit();
@@ -730,7 +730,7 @@ fn cardinal_matrix_solves_its_constraints() {
     let mut rng = Rng::new(9);
     for n in 0..CASES {
         let c = if n == 0 { 0.5 } else { rng.range(-1.0, 3.0) };
-        let m = mat(&Basis::cardinal(c));
+        let m = mat(&Basis::cardinal(c).unwrap());
         assert_same(&m, &printed_cardinal(c), "Cardinal");
         assert_weights(value(&m, 0.0), k(1), "S(0)");
         assert_weights(value(&m, 1.0), k(2), "S(1)");
@@ -752,10 +752,10 @@ fn cardinal_is_lerp_of_ease_and_c_one() {
     assert_weights(slope(&PRINTED_EASE, 0.0), [0.0; 4], "Ease S'(0)");
     assert_weights(slope(&PRINTED_EASE, 1.0), [0.0; 4], "Ease S'(1)");
     for c in [-0.5, 0.0, 0.1, 0.25, 0.5, 0.75, 1.0, 1.7] {
-        let want = mat(&Basis::cardinal(c));
+        let want = mat(&Basis::cardinal(c).unwrap());
         assert_same(&mlerp(PRINTED_EASE, PRINTED_C1, c), &want, "lerp");
         assert_same(
-            &mat(&lerp(&Basis::ease(), &Basis::cardinal_one(), c)),
+            &mat(&lerp(&Basis::ease(), &Basis::cardinal_one(), c).unwrap()),
             &want,
             "crate lerp",
         );
@@ -769,7 +769,7 @@ fn cardinal_splines_are_interpolating_and_c1() {
     let mut rng = Rng::new(10);
     for _ in 0..CASES {
         let c = rng.range(0.05, 2.0);
-        let b = Basis::cardinal(c);
+        let b = Basis::cardinal(c).unwrap();
         let knots = rng.knots(5);
         assert_near(eval(&b, &knots[0..4], 0.0), knots[1], 10.0, "S(0) = K1");
         assert_near(eval(&b, &knots[0..4], 1.0), knots[2], 10.0, "S(1) = K2");
@@ -835,12 +835,12 @@ fn tense_bspline_is_the_printed_matrix_2() {
             1 => 1.0,
             _ => rng.range(-0.5, 1.5),
         };
-        let m = mat(&Basis::tense_bspline(g2));
+        let m = mat(&Basis::tense_bspline(g2).unwrap());
         assert_same(&m, &printed_tense(g2), "equation (2)");
         assert_same(
             &m,
             &mlerp(PRINTED_EASE, printed_bspline(), g2),
-            "lerp(Ease, B, g2)",
+            "lerp(Ease, B, g2).unwrap()",
         );
     }
 }
@@ -855,7 +855,7 @@ fn tense_bspline_is_beta_with_b1_one() {
         let b2 = 12.0 * (1.0 - g2) / g2;
         assert!(b2 >= 0.0);
         assert_same(
-            &mat(&Basis::tense_bspline(g2)),
+            &mat(&Basis::tense_bspline(g2).unwrap()),
             &mat(&Basis::beta(1.0, b2).unwrap()),
             "Beta(1, 12(1−g2)/g2)",
         );
@@ -877,7 +877,11 @@ fn tense_bspline_is_beta_with_b1_one() {
 /// vanishes, while Ease has `S_i(0) = K_{i+1}`.
 #[test]
 fn tense_bspline_g2_zero_is_ease_and_not_a_beta_spline() {
-    assert_same(&mat(&Basis::tense_bspline(0.0)), &PRINTED_EASE, "g2 = 0");
+    assert_same(
+        &mat(&Basis::tense_bspline(0.0).unwrap()),
+        &PRINTED_EASE,
+        "g2 = 0",
+    );
     let mut rng = Rng::new(14);
     for _ in 0..CASES {
         let (b1, b2) = (rng.range(-5.0, 5.0), rng.range(0.0, 1e6));
@@ -897,7 +901,7 @@ fn tense_bspline_g2_zero_is_ease_and_not_a_beta_spline() {
 fn ease_is_the_only_interpolating_tense_bspline() {
     for n in 0..=100 {
         let g2 = n as f64 / 100.0;
-        let b = Basis::tense_bspline(g2);
+        let b = Basis::tense_bspline(g2).unwrap();
         let w = value(&mat(&b), 0.0);
         assert_weights(w, [g2 / 6.0, 1.0 - g2 / 3.0, g2 / 6.0, 0.0], "S(0)");
         assert_eq!(analyze(&b).interpolating, n == 0, "g2 = {g2}");
@@ -920,7 +924,7 @@ fn beta_gamma_is_the_beta_spline_through_the_substitution() {
         assert_same(
             &bg,
             &mlerp(PRINTED_EASE, mat(&Basis::beta(b1, 0.0).unwrap()), g2),
-            "lerp(Ease, Beta(b1, 0), g2)",
+            "lerp(Ease, Beta(b1, 0), g2).unwrap()",
         );
         assert_same(
             &bg,
@@ -1028,10 +1032,10 @@ fn catmull_rom_is_lerp_of_skews() {
     assert_same(
         &mlerp(PRINTED_SKEW_LEFT, PRINTED_SKEW_RIGHT, 0.5),
         &mat(&Basis::catmull_rom()),
-        "lerp(SkewLeft, SkewRight, .5)",
+        "lerp(SkewLeft, SkewRight, .5).unwrap()",
     );
     assert_same(
-        &mat(&Basis::tspline(0.5, 1.0)),
+        &mat(&Basis::tspline(0.5, 1.0).unwrap()),
         &mat(&Basis::catmull_rom()),
         "tspline(.5, 1)",
     );
@@ -1045,7 +1049,7 @@ fn skew_lerp_is_a_g1_interpolating_family() {
     let mut rng = Rng::new(18);
     for _ in 0..CASES {
         let t1 = rng.range(0.02, 0.98);
-        let b = lerp(&Basis::skew_left(), &Basis::skew_right(), t1);
+        let b = lerp(&Basis::skew_left(), &Basis::skew_right(), t1).unwrap();
         let ratio = t1 / (1.0 - t1);
         let knots = rng.knots(5);
         let (w0, w1) = (&knots[0..4], &knots[1..5]);
@@ -1072,7 +1076,7 @@ fn tspline_is_the_printed_matrix_4() {
     let mut rng = Rng::new(19);
     for _ in 0..CASES {
         let (t1, t2) = (rng.range(-0.5, 1.5), rng.range(-0.5, 1.5));
-        let m = mat(&Basis::tspline(t1, t2));
+        let m = mat(&Basis::tspline(t1, t2).unwrap());
         assert_same(&m, &printed_tspline(t1, t2), "equation (4)");
         assert_same(
             &m,
@@ -1093,7 +1097,7 @@ fn tsplines_are_g1_interpolating() {
     let mut rng = Rng::new(20);
     for _ in 0..CASES {
         let (t1, t2) = (rng.range(0.02, 0.98), rng.range(0.02, 1.0));
-        let a = analyze(&Basis::tspline(t1, t2));
+        let a = analyze(&Basis::tspline(t1, t2).unwrap());
         assert!(a.interpolating && a.g1 && a.translation_invariant, "{a:?}");
         let ratio = t1 / (1.0 - t1);
         assert!((a.g1_ratio.unwrap() - ratio).abs() < 1e-8 * (1.0 + ratio));
@@ -1170,11 +1174,15 @@ fn bias_of_5_is_c1() {
 #[test]
 fn erratum_bias_of_5_is_d1_of_6() {
     for x in [0.0, 0.25, 0.5, 0.8, 1.0] {
-        assert_same(&eq5(x), &mat(&Basis::dspline(x, 1.0)), "dspline(bias, 1)");
+        assert_same(
+            &eq5(x),
+            &mat(&Basis::dspline(x, 1.0).unwrap()),
+            "dspline(bias, 1)",
+        );
         // Reading (5)'s d2 as (6)'s d2 fails: every solution of (5) has S_i'(0)₂ − S_i'(0)₀ = 1
         // (the weights of lerp(K_{i+1} − K_i, K_{i+2} − K_{i+1}, bias)), but dspline(·, x) has x.
         for d1 in [0.0, 0.5, 1.0] {
-            let v0 = slope(&mat(&Basis::dspline(d1, x)), 0.0);
+            let v0 = slope(&mat(&Basis::dspline(d1, x).unwrap()), 0.0);
             assert!((v0[2] - v0[0] - x).abs() < 1e-12);
             assert_eq!(x == 1.0, (v0[2] - v0[0] - 1.0).abs() < 1e-12);
         }
@@ -1228,7 +1236,7 @@ fn dspline_is_the_printed_matrix_6() {
     let mut rng = Rng::new(23);
     for _ in 0..CASES {
         let (d1, d2) = (rng.range(-0.5, 1.5), rng.range(-0.5, 1.5));
-        let m = mat(&Basis::dspline(d1, d2));
+        let m = mat(&Basis::dspline(d1, d2).unwrap());
         assert_same(&m, &printed_dspline(d1, d2), "equation (6)");
         assert_same(
             &m,
@@ -1247,7 +1255,7 @@ fn dsplines_are_c1_interpolating() {
     let mut rng = Rng::new(24);
     for _ in 0..CASES {
         let (d1, d2) = (rng.range(0.0, 1.0), rng.range(0.02, 1.0));
-        let b = Basis::dspline(d1, d2);
+        let b = Basis::dspline(d1, d2).unwrap();
         let knots = rng.knots(5);
         assert_near(eval(&b, &knots[0..4], 0.0), knots[1], 10.0, "S(0)");
         assert_near(eval(&b, &knots[0..4], 1.0), knots[2], 10.0, "S(1)");
@@ -1280,7 +1288,7 @@ fn mspline_is_the_printed_matrix() {
             rng.range(-4.0, 4.0),
             rng.range(-1.0, 2.0),
         );
-        let m = mat(&Basis::mspline(p));
+        let m = mat(&Basis::mspline(p).unwrap());
         assert_same(&m, &printed_mspline(p), "printed M");
         assert_same(&m, &eq7(p), "equation (7)");
     }
@@ -1297,7 +1305,7 @@ fn mspline_satisfies_7() {
     for _ in 0..CASES {
         let p = random_params(&mut rng);
         let MSplineParams { i, s, g, t, d } = p;
-        let b = Basis::mspline(p);
+        let b = Basis::mspline(p).unwrap();
         let m = mat(&b);
         assert_weights(value(&m, 0.0), [i * (1.0 - s), 1.0 - i, i * s, 0.0], "S(0)");
         assert_weights(value(&m, 1.0), [0.0, i * (1.0 - s), 1.0 - i, i * s], "S(1)");
@@ -1375,7 +1383,11 @@ fn erratum_substitution_list_b_and_c_swapped() {
             &eq7(p),
             "and (7)",
         );
-        assert_same(&mat(&Basis::mspline(p)), &printed_m, "Basis::mspline");
+        assert_same(
+            &mat(&Basis::mspline(p).unwrap()),
+            &printed_m,
+            "Basis::mspline",
+        );
         assert!(!same(
             &hermite(as_printed, shift(as_printed), v0, v1),
             &printed_m
@@ -1386,7 +1398,7 @@ fn erratum_substitution_list_b_and_c_swapped() {
     let s = 0.3;
     let as_printed = [i * (1.0 - s), i * s, 1.0 - i, 0.0];
     assert_weights(as_printed, k(2), "as printed, i = 0");
-    let m = mat(&Basis::mspline(params(0.0, s, 0.5, 2.0, 0.5)));
+    let m = mat(&Basis::mspline(params(0.0, s, 0.5, 2.0, 0.5)).unwrap());
     assert_weights(value(&m, 0.0), k(1), "ours, i = 0");
     // The d, e, f part of the list is consistent with (7): d + e + f = 0 and f − d = t.
     let (t, d) = (1.7f64, 0.3f64);
@@ -1403,12 +1415,12 @@ fn mspline_i_controls_interpolation() {
     for _ in 0..CASES {
         let mut p = random_params(&mut rng);
         p.i = 0.0;
-        let m = mat(&Basis::mspline(p));
+        let m = mat(&Basis::mspline(p).unwrap());
         assert_weights(value(&m, 0.0), k(1), "i = 0: S(0)");
         assert_weights(value(&m, 1.0), k(2), "i = 0: S(1)");
-        assert!(analyze(&Basis::mspline(p)).interpolating);
+        assert!(analyze(&Basis::mspline(p).unwrap()).interpolating);
         p.i = 1.0;
-        let m = mat(&Basis::mspline(p));
+        let m = mat(&Basis::mspline(p).unwrap());
         assert!(
             value(&m, 0.0)[1].abs() < 1e-12,
             "i = 1: S(0) ignores K_{{i+1}}"
@@ -1430,13 +1442,14 @@ fn mspline_s_slews_along_the_diagonals() {
     for _ in 0..CASES {
         let mut p = random_params(&mut rng);
         p.s = 0.5;
-        let m = mat(&Basis::mspline(p));
+        let m = mat(&Basis::mspline(p).unwrap());
         let (w0, w1) = (value(&m, 0.0), value(&m, 1.0));
         assert!((w0[0] - w0[2]).abs() < 1e-12 && (w1[1] - w1[3]).abs() < 1e-12);
         let w = rng.knots(4);
         let ds = rng.range(-1.0, 1.0);
         let q = MSplineParams { s: 0.5 + ds, ..p };
-        let moved = eval(&Basis::mspline(q), &w, 0.0) - eval(&Basis::mspline(p), &w, 0.0);
+        let moved =
+            eval(&Basis::mspline(q).unwrap(), &w, 0.0) - eval(&Basis::mspline(p).unwrap(), &w, 0.0);
         assert_near(
             moved,
             p.i * ds * (w[2] - w[0]),
@@ -1455,9 +1468,9 @@ fn mspline_g_is_the_geometricity() {
     for _ in 0..CASES {
         let mut p = random_params(&mut rng);
         p.g = 0.5;
-        assert!(analyze(&Basis::mspline(p)).c1);
+        assert!(analyze(&Basis::mspline(p).unwrap()).c1);
         p.g = rng.range(0.05, 0.45);
-        let b = Basis::mspline(p);
+        let b = Basis::mspline(p).unwrap();
         let a = analyze(&b);
         let ratio = (1.0 - p.g) / p.g;
         assert!(!a.c1 && a.g1, "{a:?}");
@@ -1483,9 +1496,10 @@ fn mspline_t_is_the_speed_at_the_joints() {
         let mut p = random_params(&mut rng);
         let w = rng.knots(4);
         p.t = 0.0;
-        let b = Basis::mspline(p);
+        let b = Basis::mspline(p).unwrap();
         assert!(eval_d1(&b, &w, 0.0).length() < 1e-12 && eval_d1(&b, &w, 1.0).length() < 1e-12);
-        let speed = |t: f64| eval_d1(&Basis::mspline(MSplineParams { t, ..p }), &w, 0.0).length();
+        let speed =
+            |t: f64| eval_d1(&Basis::mspline(MSplineParams { t, ..p }).unwrap(), &w, 0.0).length();
         assert!(speed(0.5) < speed(1.0) && speed(1.0) < speed(3.0));
     }
 }
@@ -1500,10 +1514,10 @@ fn mspline_d_is_the_direction() {
         let mut p = random_params(&mut rng);
         let scale = (1.0 - p.g) * p.t;
         p.d = 0.0;
-        let m = mat(&Basis::mspline(p));
+        let m = mat(&Basis::mspline(p).unwrap());
         assert_weights(slope(&m, 0.0), wscale(wsub(k(1), k(0)), scale), "d = 0");
         p.d = 1.0;
-        let m = mat(&Basis::mspline(p));
+        let m = mat(&Basis::mspline(p).unwrap());
         assert_weights(slope(&m, 0.0), wscale(wsub(k(2), k(1)), scale), "d = 1");
     }
 }
@@ -1537,7 +1551,7 @@ fn generic_c0_g1_translation_invariant_splines_are_msplines() {
         let an = analyze(&basis);
         assert!(an.translation_invariant && an.c0 && an.g1, "{an:?}");
         let p = m_spline(&basis).expect("an M-spline");
-        assert_same(&mat(&Basis::mspline(p)), &m, "rebuilt");
+        assert_same(&mat(&Basis::mspline(p).unwrap()), &m, "rebuilt");
         assert!((p.g - beta / (alpha + beta)).abs() < 1e-9);
     }
 }
@@ -1581,13 +1595,13 @@ fn erratum_m_splines_do_not_include_every_g1_spline() {
         params(0.2, 0.5, 1.0, 2.0, 0.5),
         params(0.2, 0.5, 0.5, 0.0, 0.5),
     ] {
-        let a = analyze(&Basis::mspline(p));
+        let a = analyze(&Basis::mspline(p).unwrap());
         assert!(a.c0 && !a.g1, "{p:?}: {a:?}");
     }
     // Both are limits of M-splines.
-    let near_odd = Basis::mspline(params(1e-6, -1e6, 0.5, 2.0, 0.5));
+    let near_odd = Basis::mspline(params(1e-6, -1e6, 0.5, 2.0, 0.5)).unwrap();
     assert!(max_diff(&mat(&near_odd), &odd_value) < 1e-5);
-    let near_second = Basis::mspline(params(0.0, 0.5, 0.5, 2e-6, 1e6));
+    let near_second = Basis::mspline(params(0.0, 0.5, 0.5, 2e-6, 1e6)).unwrap();
     assert!(max_diff(&mat(&near_second), &second_difference) < 1e-5);
 }
 
@@ -1598,8 +1612,8 @@ fn tense_bspline_m_parameters() {
     for n in 0..=20 {
         let g2 = n as f64 / 20.0;
         assert_same(
-            &mat(&Basis::mspline(params(g2 / 3.0, 0.5, 0.5, 2.0 * g2, 0.5))),
-            &mat(&Basis::tense_bspline(g2)),
+            &mat(&Basis::mspline(params(g2 / 3.0, 0.5, 0.5, 2.0 * g2, 0.5)).unwrap()),
+            &mat(&Basis::tense_bspline(g2).unwrap()),
             "tense B-spline",
         );
     }
@@ -1613,8 +1627,8 @@ fn cardinal_m_parameters() {
     for _ in 0..CASES {
         let (c, s) = (rng.range(-1.0, 2.0), rng.range(-3.0, 3.0));
         assert_same(
-            &mat(&Basis::mspline(params(0.0, s, 0.5, 4.0 * c, 0.5))),
-            &mat(&Basis::cardinal(c)),
+            &mat(&Basis::mspline(params(0.0, s, 0.5, 4.0 * c, 0.5)).unwrap()),
+            &mat(&Basis::cardinal(c).unwrap()),
             "Cardinal",
         );
     }
@@ -1629,24 +1643,25 @@ fn erratum_tspline_m_parameters_d_not_g() {
     let mut rng = Rng::new(35);
     for _ in 0..CASES {
         let (t1, t2) = (rng.range(0.05, 0.95), rng.range(0.05, 1.0));
-        let ts = mat(&Basis::tspline(t1, t2));
+        let ts = mat(&Basis::tspline(t1, t2).unwrap());
         assert_same(
-            &mat(&Basis::mspline(params(0.0, 0.5, 1.0 - t1, 2.0 * t2, 0.5))),
+            &mat(&Basis::mspline(params(0.0, 0.5, 1.0 - t1, 2.0 * t2, 0.5)).unwrap()),
             &ts,
             "i = 0, g = 1 − t1, d = .5, t = 2t2",
         );
         for n in 0..=40 {
             let d = -1.0 + n as f64 / 10.0;
             if (t1 - 0.5).abs() > 0.01 {
-                let g_half = mat(&Basis::mspline(params(0.0, 0.5, 0.5, 2.0 * t2, d)));
+                let g_half = mat(&Basis::mspline(params(0.0, 0.5, 0.5, 2.0 * t2, d)).unwrap());
                 assert!(!same(&g_half, &ts), "g = .5, d = {d}");
             }
             if (d - 0.5).abs() > 1e-9 {
-                let other_d = mat(&Basis::mspline(params(0.0, 0.5, 1.0 - t1, 2.0 * t2, d)));
+                let other_d =
+                    mat(&Basis::mspline(params(0.0, 0.5, 1.0 - t1, 2.0 * t2, d)).unwrap());
                 assert!(!same(&other_d, &ts), "g = 1 − t1, d = {d}");
             }
         }
-        let p = m_spline(&Basis::tspline(t1, t2)).unwrap();
+        let p = m_spline(&Basis::tspline(t1, t2).unwrap()).unwrap();
         assert!(
             (p.d - 0.5).abs() < 1e-9 && (p.g - (1.0 - t1)).abs() < 1e-9,
             "{p:?}"
@@ -1662,8 +1677,8 @@ fn dspline_m_parameters() {
     for _ in 0..CASES {
         let (d1, d2) = (rng.range(-0.5, 1.5), rng.range(-0.5, 1.5));
         assert_same(
-            &mat(&Basis::mspline(params(0.0, 0.5, 0.5, 2.0 * d2, d1))),
-            &mat(&Basis::dspline(d1, d2)),
+            &mat(&Basis::mspline(params(0.0, 0.5, 0.5, 2.0 * d2, d1)).unwrap()),
+            &mat(&Basis::dspline(d1, d2).unwrap()),
             "d-spline",
         );
     }
@@ -1697,7 +1712,11 @@ fn beta_spline_m_parameters() {
         ] {
             assert!((got - want).abs() < 1e-9, "{p:?} vs {want:?}");
         }
-        assert_same(&mat(&Basis::mspline(want)), &mat(&beta), "rebuilt Beta");
+        assert_same(
+            &mat(&Basis::mspline(want).unwrap()),
+            &mat(&beta),
+            "rebuilt Beta",
+        );
     }
 }
 
@@ -1711,8 +1730,8 @@ fn every_family_of_the_memo_is_an_mspline() {
         Basis::bspline(),
         Basis::beta(0.4, 7.0).unwrap(),
         Basis::beta_gamma(-0.3, 0.6).unwrap(),
-        Basis::tense_bspline(0.35),
-        Basis::cardinal(0.8),
+        Basis::tense_bspline(0.35).unwrap(),
+        Basis::cardinal(0.8).unwrap(),
         Basis::catmull_rom(),
         Basis::ease(),
         Basis::cardinal_one(),
@@ -1720,12 +1739,12 @@ fn every_family_of_the_memo_is_an_mspline() {
         Basis::skew_right(),
         Basis::left(),
         Basis::right(),
-        Basis::tspline(0.2, 0.7),
-        Basis::dspline(0.9, 0.4),
+        Basis::tspline(0.2, 0.7).unwrap(),
+        Basis::dspline(0.9, 0.4).unwrap(),
     ];
     for b in members {
         let p = m_spline(&b).unwrap_or_else(|e| panic!("{b}: {e}"));
-        assert_same(&mat(&Basis::mspline(p)), &mat(&b), &b.to_string());
+        assert_same(&mat(&Basis::mspline(p).unwrap()), &mat(&b), &b.to_string());
     }
 }
 
@@ -1740,14 +1759,15 @@ fn every_family_of_the_memo_is_an_mspline() {
 fn tension_to_zero_approaches_the_polygon() {
     let mut rng = Rng::new(38);
     let w = rng.knots(4);
-    let families: [fn(f64) -> Basis; 2] = [Basis::tense_bspline, Basis::cardinal];
+    let families: [fn(f64) -> Result<Basis, matspline::BasisError>; 2] =
+        [Basis::tense_bspline, Basis::cardinal];
     for family in families {
         for p in [0.0, 0.25, 0.5, 0.75, 1.0] {
             for j in 0..=8 {
                 let t = j as f64 / 8.0;
                 let ease = eval(&Basis::ease(), &w, t);
-                let off = eval(&family(p), &w, t) - ease;
-                let full = eval(&family(1.0), &w, t) - ease;
+                let off = eval(&family(p).unwrap(), &w, t) - ease;
+                let full = eval(&family(1.0).unwrap(), &w, t) - ease;
                 assert_near(off, p * full, 10.0, "p of the way");
             }
         }
@@ -1763,21 +1783,21 @@ fn tension_to_zero_approaches_the_polygon() {
 fn erratum_slew_parameters_are_t1_and_d1() {
     for (bias, end) in [(0.0, Basis::left()), (1.0, Basis::right())] {
         assert_same(
-            &mat(&Basis::dspline(bias, 0.5)),
-            &mat(&lerp(&Basis::ease(), &end, 0.5)),
+            &mat(&Basis::dspline(bias, 0.5).unwrap()),
+            &mat(&lerp(&Basis::ease(), &end, 0.5).unwrap()),
             "d-spline ends",
         );
     }
     for (bias, end) in [(0.0, Basis::skew_left()), (1.0, Basis::skew_right())] {
         assert_same(
-            &mat(&Basis::tspline(bias, 0.5)),
-            &mat(&lerp(&Basis::ease(), &end, 0.5)),
+            &mat(&Basis::tspline(bias, 0.5).unwrap()),
+            &mat(&lerp(&Basis::ease(), &end, 0.5).unwrap()),
             "t-spline ends",
         );
     }
     // The direction of S_i'(0) turns from K_{i+1} − K_i (left) to K_{i+2} − K_{i+1} (right) with d1.
-    let m0 = mat(&Basis::dspline(0.0, 0.5));
-    let m1 = mat(&Basis::dspline(1.0, 0.5));
+    let m0 = mat(&Basis::dspline(0.0, 0.5).unwrap());
+    let m1 = mat(&Basis::dspline(1.0, 0.5).unwrap());
     assert_weights(slope(&m0, 0.0), wscale(wsub(k(1), k(0)), 0.5), "d1 = 0");
     assert_weights(slope(&m1, 0.0), wscale(wsub(k(2), k(1)), 0.5), "d1 = 1");
     for g1 in [0.0, 0.25, 0.5, 0.75, 1.0] {

@@ -131,7 +131,7 @@ fn ink_lies_on_the_reference_curve() {
     for basis in [
         Basis::catmull_rom(),
         Basis::bspline(),
-        Basis::tspline(0.2, 0.8),
+        Basis::tspline(0.2, 0.8).unwrap(),
     ] {
         let width = 3.0;
         let picture = one_curve_picture(basis, width);

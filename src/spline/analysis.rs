@@ -201,17 +201,56 @@ pub fn m_spline(basis: &Basis) -> Result<MSplineParams, NotMSpline> {
         (v / t, v1[3] / v)
     };
     let p = MSplineParams { i, s, g, t, d };
-    let rebuilt = Basis::mspline(p).matrix();
-    let same = rebuilt
-        .iter()
-        .flatten()
-        .zip(basis.matrix().iter().flatten())
-        .all(|(x, y)| (x - y).abs() <= tol);
-    if same {
-        Ok(p)
-    } else {
-        Err(NotMSpline::NoParameters)
+    let m = basis.matrix();
+    // How far the matrix rebuilt from `p` is from the basis's, entry by entry.
+    let error = |p: MSplineParams| {
+        Basis::mspline(p).map_or(f64::INFINITY, |b| {
+            b.matrix()
+                .iter()
+                .flatten()
+                .zip(m.iter().flatten())
+                .fold(0.0, |e: f64, (x, y)| e.max((x - y).abs()))
+        })
+    };
+    if !(error(p) <= tol) {
+        return Err(NotMSpline::NoParameters);
     }
+    Ok(shortest(p, basis.magnitude(), error))
+}
+
+/// `p` with each parameter replaced by the shortest decimal (fewest significant digits) that
+/// rebuilds the matrix as closely as the recovered value does, to a few units in the last place:
+/// the recovery's arithmetic leaves residues such as `s = 0.4999999999999998` where the family's
+/// own parameter is `0.5`.
+fn shortest(
+    mut p: MSplineParams,
+    magnitude: f64,
+    error: impl Fn(MSplineParams) -> f64,
+) -> MSplineParams {
+    let bound = error(p) + f64::EPSILON * (1.0 + magnitude);
+    let fields: [fn(&mut MSplineParams) -> &mut f64; 5] = [
+        |p| &mut p.i,
+        |p| &mut p.s,
+        |p| &mut p.g,
+        |p| &mut p.t,
+        |p| &mut p.d,
+    ];
+    for field in fields {
+        let x = *field(&mut p);
+        for digits in 1..=17 {
+            // `{:.*e}` rounds to `digits` significant digits; parsing it back is exact.
+            let rounded: f64 = format!("{:.*e}", digits - 1, x)
+                .parse()
+                .expect("a formatted number parses");
+            let mut q = p;
+            *field(&mut q) = rounded;
+            if error(q) <= bound {
+                p = q;
+                break;
+            }
+        }
+    }
+    p
 }
 
 /// Translation invariance and C0, shared by [`analyze`] and [`m_spline`].

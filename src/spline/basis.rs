@@ -25,14 +25,24 @@ pub type Weights = [f64; 4];
 /// A 4×4 matrix whose rows multiply `[t³ t² t 1]` and whose columns weigh the window's four knots.
 pub type Matrix4 = [[f64; 4]; 4];
 
-/// Errors of the constructors whose family has a pole.
+/// Why a constructor cannot make a basis: a parameter that is not a finite number, a pole of the
+/// family, or a matrix that overflows `f64`.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum BasisError {
-    /// A parameter or matrix entry is NaN or infinite.
+    /// A parameter, weight or matrix entry is NaN or infinite.
     #[error("{what} is not a finite number")]
     NotFinite {
         /// Which parameter or entry.
         what: &'static str,
+    },
+    /// The parameters are finite but the matrix they make is not: an entry overflows `f64`.
+    #[error(
+        "{family}'s matrix overflows for these parameters (an entry is not a finite f64); use smaller values"
+    )]
+    Overflow {
+        /// The family, such as `cardinal`.
+        family: &'static str,
     },
     /// The Beta-spline normaliser `b2 + 2b1³ + 4b1² + 4b1 + 2` vanishes.
     #[error(
@@ -44,16 +54,23 @@ pub enum BasisError {
         /// The tension.
         b2: f64,
     },
-    /// The substitution `b1 = −g1/(g1 + 1)` has a zero denominator.
+    /// The substitution `b1 = −g1/(g1 + 1)` has a zero denominator (or rounds onto the pole
+    /// `b1 = −1`, as it does for `|g1|` near 1e17 and beyond).
     #[error(
-        "beta-gamma is undefined for g1 = -1: the substitution b1 = -g1/(g1+1) divides by zero"
+        "beta-gamma is undefined for g1 = {g1}: the substitution b1 = -g1/(g1+1) divides by zero or rounds to the pole b1 = -1"
     )]
-    GammaPole,
+    GammaPole {
+        /// The parameter.
+        g1: f64,
+    },
     /// The step of an arbitrary matrix is outside `1..=4`.
     #[error(
         "step must be 1, 2, 3 or 4 (consecutive windows of 4 knots must overlap or touch), got {0}"
     )]
     Step(f64),
+    /// [`lerp`] of two bases whose steps differ: their windows would not line up.
+    #[error("lerp of bases with different steps ({0} and {1}): their windows would not line up")]
+    StepMismatch(usize, usize),
 }
 
 /// The five parameters of Duff's M-splines, equation (7) of the memo.
@@ -120,10 +137,18 @@ fn scale(a: Weights, s: f64) -> Weights {
 /// `lerp(M, N, a) = (1 − a)·M + a·N`, the memo's linear interpolant of two matrices (and so of the
 /// curves, and of their derivatives: footnote 2).
 ///
-/// # Panics
-/// If the two bases have different steps: their windows would not line up.
-pub fn lerp(m: &Basis, n: &Basis, a: f64) -> Basis {
-    assert_eq!(m.step, n.step, "lerp of bases with different steps");
+/// An error where the two bases have different steps (their windows would not line up), `a` is
+/// not finite, or the result overflows.
+pub fn lerp(m: &Basis, n: &Basis, a: f64) -> Result<Basis, BasisError> {
+    if m.step != n.step {
+        return Err(BasisError::StepMismatch(m.step, n.step));
+    }
+    finite(a, "the lerp parameter")?;
+    lerp_unchecked(m, n, a).checked("lerp")
+}
+
+/// [`lerp`] of two bases known to share their step.
+fn lerp_unchecked(m: &Basis, n: &Basis, a: f64) -> Basis {
     let mut out = [[0.0; 4]; 4];
     for (j, row) in out.iter_mut().enumerate() {
         for (k, x) in row.iter_mut().enumerate() {
@@ -142,8 +167,22 @@ impl Basis {
     /// A cubic is fixed by its end values and end derivatives; writing `S(t) = h(t)·[S(0) S(1) S'(0) S'(1)]`
     /// with the Hermite polynomials `h` gives `M = H·G`, where `G`'s rows are the four weight rows.
     /// This is how the memo's defining conditions ("solving these equations for the spline
-    /// coefficients") become a matrix. The step is 1.
-    pub fn hermite(p0: Weights, p1: Weights, v0: Weights, v1: Weights) -> Basis {
+    /// coefficients") become a matrix. The step is 1. An error where a weight is not finite or
+    /// the matrix overflows.
+    pub fn hermite(
+        p0: Weights,
+        p1: Weights,
+        v0: Weights,
+        v1: Weights,
+    ) -> Result<Basis, BasisError> {
+        if [p0, p1, v0, v1].iter().flatten().any(|x| !x.is_finite()) {
+            return Err(BasisError::NotFinite { what: "a weight" });
+        }
+        Self::hermite_unchecked(p0, p1, v0, v1).checked("hermite")
+    }
+
+    /// [`Basis::hermite`] of weights known to be finite.
+    fn hermite_unchecked(p0: Weights, p1: Weights, v0: Weights, v1: Weights) -> Basis {
         let g = [p0, p1, v0, v1];
         let mut m = [[0.0; 4]; 4];
         for (j, row) in m.iter_mut().enumerate() {
@@ -205,10 +244,10 @@ impl Basis {
         finite(b1, "b1")?;
         finite(b2, "b2")?;
         let delta = beta_normaliser(b1, b2);
-        if delta.abs() <= 1e-12 * (1.0 + b2.abs() + 2.0 * b1.abs().powi(3)) {
+        if !(delta.abs() > 1e-12 * (1.0 + b2.abs() + 2.0 * b1.abs().powi(3))) {
             return Err(BasisError::BetaNormaliser { b1, b2 });
         }
-        Ok(Self::beta_unchecked(b1, b2))
+        Self::beta_unchecked(b1, b2).checked("beta")
     }
 
     fn beta_unchecked(b1: f64, b2: f64) -> Basis {
@@ -224,7 +263,7 @@ impl Basis {
             6.0 * (b1 * b1 - 1.0) / delta,
             6.0 / delta,
         );
-        Self::hermite(
+        Self::hermite_unchecked(
             [a, b, c, 0.0],
             [0.0, a, b, c],
             [b1 * e, b1 * f, b1 * h, 0.0],
@@ -242,26 +281,33 @@ impl Basis {
     pub fn beta_gamma(g1: f64, g2: f64) -> Result<Basis, BasisError> {
         finite(g1, "g1")?;
         finite(g2, "g2")?;
-        if g1 + 1.0 == 0.0 {
-            return Err(BasisError::GammaPole);
-        }
         let b1 = -g1 / (g1 + 1.0);
-        if !b1.is_finite() {
-            return Err(BasisError::GammaPole);
+        // Near the pole b1 = −1 the normaliser 2(b1 + 1)(b1² + b1 + 1) of Beta(b1, 0) vanishes: for
+        // |g1| ≥ 1e17 or so, −g1/(g1 + 1) rounds to exactly −1.
+        if !(b1.is_finite()
+            && beta_normaliser(b1, 0.0).abs() > 1e-12 * (1.0 + 2.0 * b1.abs().powi(3)))
+        {
+            return Err(BasisError::GammaPole { g1 });
         }
-        Ok(lerp(&Self::ease(), &Self::beta_unchecked(b1, 0.0), g2))
+        lerp_unchecked(&Self::ease(), &Self::beta_unchecked(b1, 0.0), g2).checked("beta-gamma")
     }
 
     /// Duff's tensed B-spline, equation (2): `lerp(Ease, B-spline, g2)`. `g2 = 1` is the B-spline,
     /// `g2 = 0` the Ease spline; for `g2 > 0` it is the Beta-spline with `b1 = 1, b2 = 12(1 − g2)/g2`.
-    pub fn tense_bspline(g2: f64) -> Basis {
-        lerp(&Self::ease(), &Self::bspline(), g2)
+    pub fn tense_bspline(g2: f64) -> Result<Basis, BasisError> {
+        finite(g2, "g2")?;
+        lerp_unchecked(&Self::ease(), &Self::bspline(), g2).checked("tense-bspline")
     }
 
     /// Clark's Cardinal spline with tension `c`: interpolating, with
     /// `S_i'(0) = c(K_{i+2} − K_i)` and `S_i'(1) = c(K_{i+3} − K_{i+1})`.
-    pub fn cardinal(c: f64) -> Basis {
-        Self::hermite(
+    pub fn cardinal(c: f64) -> Result<Basis, BasisError> {
+        finite(c, "c")?;
+        Self::cardinal_unchecked(c).checked("cardinal")
+    }
+
+    fn cardinal_unchecked(c: f64) -> Basis {
+        Self::hermite_unchecked(
             unit(1),
             unit(2),
             scale(sub(unit(2), unit(0)), c),
@@ -271,33 +317,33 @@ impl Basis {
 
     /// The Catmull-Rom spline: the Cardinal spline with `c = 0.5`.
     pub fn catmull_rom() -> Basis {
-        Self::cardinal(0.5)
+        Self::cardinal_unchecked(0.5)
     }
 
     /// The Ease spline: interpolating with zero derivative at every knot (`c = 0`), so the curve is
     /// the knot polygon traversed with easing in and out (footnote 3).
     pub fn ease() -> Basis {
-        Self::cardinal(0.0)
+        Self::cardinal_unchecked(0.0)
     }
 
     /// The memo's `M_{c=1}`: the Cardinal spline with `c = 1`, `S'(0) = K_{i+2} − K_i`.
     pub fn cardinal_one() -> Basis {
-        Self::cardinal(1.0)
+        Self::cardinal_unchecked(1.0)
     }
 
     /// `M_SkewLeft`: interpolating, zero derivative at `t = 0`, the `c = 1` derivative at `t = 1`.
     pub fn skew_left() -> Basis {
-        Self::hermite(unit(1), unit(2), [0.0; 4], sub(unit(3), unit(1)))
+        Self::hermite_unchecked(unit(1), unit(2), [0.0; 4], sub(unit(3), unit(1)))
     }
 
     /// `M_SkewRight`: interpolating, the `c = 1` derivative at `t = 0`, zero derivative at `t = 1`.
     pub fn skew_right() -> Basis {
-        Self::hermite(unit(1), unit(2), sub(unit(2), unit(0)), [0.0; 4])
+        Self::hermite_unchecked(unit(1), unit(2), sub(unit(2), unit(0)), [0.0; 4])
     }
 
     /// `M_Left`: equation (5) with bias 0, `S_i'(0) = K_{i+1} − K_i`, `S_i'(1) = K_{i+2} − K_{i+1}`.
     pub fn left() -> Basis {
-        Self::hermite(
+        Self::hermite_unchecked(
             unit(1),
             unit(2),
             sub(unit(1), unit(0)),
@@ -307,7 +353,7 @@ impl Basis {
 
     /// `M_Right`: equation (5) with bias 1, `S_i'(0) = K_{i+2} − K_{i+1}`, `S_i'(1) = K_{i+3} − K_{i+2}`.
     pub fn right() -> Basis {
-        Self::hermite(
+        Self::hermite_unchecked(
             unit(1),
             unit(2),
             sub(unit(2), unit(1)),
@@ -317,16 +363,20 @@ impl Basis {
 
     /// Duff's t-splines, equation (4): `lerp(Ease, lerp(SkewLeft, SkewRight, t1), t2)`, G1 interpolating
     /// splines with bias `t1` (G1 ratio `t1/(1 − t1)`) and tension `t2`. `t1 = 0.5, t2 = 1` is Catmull-Rom.
-    pub fn tspline(t1: f64, t2: f64) -> Basis {
-        let biased = lerp(&Self::skew_left(), &Self::skew_right(), t1);
-        lerp(&Self::ease(), &biased, t2)
+    pub fn tspline(t1: f64, t2: f64) -> Result<Basis, BasisError> {
+        finite(t1, "t1")?;
+        finite(t2, "t2")?;
+        let biased = lerp_unchecked(&Self::skew_left(), &Self::skew_right(), t1);
+        lerp_unchecked(&Self::ease(), &biased, t2).checked("tspline")
     }
 
     /// Duff's d-splines, equation (6): `lerp(Ease, lerp(Left, Right, d1), d2)`, C1 interpolating
     /// splines with bias `d1` and tension `d2`. `d1 = 0.5, d2 = 1` is Catmull-Rom.
-    pub fn dspline(d1: f64, d2: f64) -> Basis {
-        let biased = lerp(&Self::left(), &Self::right(), d1);
-        lerp(&Self::ease(), &biased, d2)
+    pub fn dspline(d1: f64, d2: f64) -> Result<Basis, BasisError> {
+        finite(d1, "d1")?;
+        finite(d2, "d2")?;
+        let biased = lerp_unchecked(&Self::left(), &Self::right(), d1);
+        lerp_unchecked(&Self::ease(), &biased, d2).checked("dspline")
     }
 
     /// Duff's M-splines, equation (7): every C0, G1, translation-invariant cubic matrix spline.
@@ -337,21 +387,25 @@ impl Basis {
     /// S_i'(0) = (1 − g)·lerp(0, lerp(K_{i+1} − K_i, K_{i+2} − K_{i+1}, d), t)
     /// S_i'(1) = g·lerp(0, lerp(K_{i+2} − K_{i+1}, K_{i+3} − K_{i+2}, d), t)
     /// ```
-    pub fn mspline(p: MSplineParams) -> Basis {
+    pub fn mspline(p: MSplineParams) -> Result<Basis, BasisError> {
         let MSplineParams { i, s, g, t, d } = p;
+        for (x, what) in [(i, "i"), (s, "s"), (g, "g"), (t, "t"), (d, "d")] {
+            finite(x, what)?;
+        }
         let value = [i * (1.0 - s), 1.0 - i, i * s, 0.0];
         let slope = [d - 1.0, 1.0 - 2.0 * d, d, 0.0]; // lerp(K1 − K0, K2 − K1, d)
-        Self::hermite(
+        Self::hermite_unchecked(
             value,
             shift(value),
             scale(slope, (1.0 - g) * t),
             scale(shift(slope), g * t),
         )
+        .checked("mspline")
     }
 
     /// Cubic Bézier with step 3: `S(0) = K_0`, `S(1) = K_3`, `S'(0) = 3(K_1 − K_0)`, `S'(1) = 3(K_3 − K_2)`.
     pub fn bezier() -> Basis {
-        let mut b = Self::hermite(
+        let mut b = Self::hermite_unchecked(
             unit(0),
             unit(3),
             scale(sub(unit(1), unit(0)), 3.0),
@@ -385,6 +439,15 @@ impl Basis {
             }
         }
         w
+    }
+
+    /// `self` where every entry is finite, else [`BasisError::Overflow`] naming `family`.
+    fn checked(self, family: &'static str) -> Result<Basis, BasisError> {
+        if self.m.iter().flatten().all(|x| x.is_finite()) {
+            Ok(self)
+        } else {
+            Err(BasisError::Overflow { family })
+        }
     }
 
     /// The largest absolute entry of `M`: the scale that the exact checks' tolerances are relative to.
@@ -463,8 +526,63 @@ mod tests {
             Basis::beta(1.0, -12.0),
             Err(BasisError::BetaNormaliser { .. })
         ));
-        assert_eq!(Basis::beta_gamma(-1.0, 1.0), Err(BasisError::GammaPole));
+        assert!(matches!(
+            Basis::beta_gamma(-1.0, 1.0),
+            Err(BasisError::GammaPole { .. })
+        ));
         assert!(Basis::beta(f64::NAN, 0.0).is_err());
+    }
+
+    /// Parameters that are finite but make a matrix that is not: errors, never inf or NaN entries.
+    #[test]
+    fn overflowing_parameters_are_errors() {
+        use BasisError::*;
+        assert!(matches!(
+            Basis::cardinal(1e308),
+            Err(Overflow { family: "cardinal" })
+        ));
+        assert!(matches!(Basis::tspline(1e308, 1e308), Err(Overflow { .. })));
+        assert!(matches!(Basis::dspline(1e308, 1e308), Err(Overflow { .. })));
+        assert!(matches!(Basis::tense_bspline(1e308), Err(Overflow { .. })));
+        // b1 = −1e17/(1e17 + 1) rounds to exactly −1, the pole.
+        assert!(matches!(
+            Basis::beta_gamma(1e17, 1.0),
+            Err(GammaPole { .. })
+        ));
+        assert!(matches!(
+            Basis::beta_gamma(-1e17, 1.0),
+            Err(GammaPole { .. })
+        ));
+        assert!(matches!(
+            Basis::beta(1e103, 0.0),
+            Err(Overflow { .. }) | Err(BetaNormaliser { .. })
+        ));
+        let p = MSplineParams {
+            t: 1e308,
+            g: -1e308,
+            ..Default::default()
+        };
+        assert!(matches!(Basis::mspline(p), Err(Overflow { .. })));
+        for f in [Basis::cardinal, Basis::tense_bspline] {
+            assert!(matches!(f(f64::NAN), Err(NotFinite { .. })));
+            assert!(matches!(f(f64::INFINITY), Err(NotFinite { .. })));
+        }
+        assert!(matches!(
+            Basis::tspline(0.5, f64::NAN),
+            Err(NotFinite { what: "t2" })
+        ));
+        assert!(matches!(
+            Basis::hermite([f64::NAN; 4], [0.0; 4], [0.0; 4], [0.0; 4]),
+            Err(NotFinite { .. })
+        ));
+        assert!(matches!(
+            lerp(&Basis::bspline(), &Basis::bezier(), 0.5),
+            Err(StepMismatch(1, 3))
+        ));
+        assert!(matches!(
+            lerp(&Basis::bspline(), &Basis::ease(), f64::NAN),
+            Err(NotFinite { .. })
+        ));
     }
 
     #[test]

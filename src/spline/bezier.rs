@@ -122,7 +122,7 @@ mod tests {
 
     #[test]
     fn controls_reproduce_the_segment() {
-        let b = Basis::tspline(0.3, 0.8);
+        let b = Basis::tspline(0.3, 0.8).unwrap();
         let w = [1.0, -2.0, 4.0, 0.5].map(|x| DVec4::new(x, x * x, -x, 1.0 + x));
         let c = to_bezier_matrix(&b).map(|row| apply(row, &w));
         let bez = Basis::bezier();

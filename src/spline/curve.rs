@@ -62,9 +62,38 @@ impl FromStr for Ends {
     }
 }
 
-/// Why a curve has no segments.
+/// Why a curve has no segments, or no vertices.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum CurveError {
+    /// A knot has a NaN or infinite coordinate.
+    #[error("knot {knot} is not finite: {value}")]
+    NotFinite {
+        /// The knot's index in the curve.
+        knot: usize,
+        /// The knot, as given.
+        value: DVec4,
+    },
+    /// The knots are finite but a pinned end's phantom knot, a combination of them, is not: the
+    /// knots are too large (near the limits of `f64`) for this basis.
+    #[error(
+        "the {end} phantom knot is not finite: the knots near that end are too large for this basis's pinned end"
+    )]
+    PhantomNotFinite {
+        /// `start` or `end`.
+        end: &'static str,
+    },
+    /// Zero samples per segment (or more vertices than a `u64` counts).
+    #[error("a curve needs at least one sample per segment")]
+    NoSamples,
+    /// Per-segment sample counts that are not one per segment.
+    #[error("{counts} sample counts for {segments} segments; give one per segment")]
+    CountMismatch {
+        /// How many counts were given.
+        counts: usize,
+        /// How many segments the curve has.
+        segments: usize,
+    },
     /// Not enough knots for one segment.
     #[error("{ends} curves need at least {need} knots for this basis, found {found}")]
     TooFewKnots {
@@ -183,8 +212,42 @@ impl Curve {
         Ok((len - 4) / self.basis.step() + 1)
     }
 
-    /// The length of the open knot sequence the end mode amounts to, and the pins it uses.
+    /// The length of the open knot sequence the end mode amounts to, and the pins it uses; an
+    /// error where a knot, or a pinned end's phantom, is not finite.
     fn extended(&self) -> Result<(usize, Option<Pins>), CurveError> {
+        if let Some(knot) = self.knots.iter().position(|k| !k.is_finite()) {
+            return Err(CurveError::NotFinite {
+                knot,
+                value: self.knots[knot],
+            });
+        }
+        let (len, pins) = self.shape()?;
+        if let Some(p) = &pins {
+            let [start, end] = self.phantoms(p);
+            for (phantom, which) in [(start, "start"), (end, "end")] {
+                if phantom.is_some_and(|k| !k.is_finite()) {
+                    return Err(CurveError::PhantomNotFinite { end: which });
+                }
+            }
+        }
+        Ok((len, pins))
+    }
+
+    /// The phantom knots of pinned ends (for a curve with enough knots).
+    fn phantoms(&self, pins: &Pins) -> [Option<DVec4>; 2] {
+        let k = &self.knots;
+        let m = k.len();
+        let third = |a: usize| k.get(a).copied().unwrap_or(DVec4::ZERO);
+        [
+            pins.start
+                .map(|w| w[0] * k[0] + w[1] * k[1] + w[2] * third(2)),
+            pins.end
+                .map(|w| w[0] * k[m - 1] + w[1] * k[m - 2] + w[2] * third(m.wrapping_sub(3))),
+        ]
+    }
+
+    /// [`Curve::extended`] without the finite checks.
+    fn shape(&self) -> Result<(usize, Option<Pins>), CurveError> {
         let (m, step, ends) = (self.knots.len(), self.basis.step(), self.ends);
         let too_few = |need| CurveError::TooFewKnots {
             ends,
@@ -246,15 +309,13 @@ impl Curve {
                 out.extend((0..len - m).map(|j| k[j % m]));
             }
             Ends::Pinned => {
-                let pins = pins.expect("pinned curves have pins");
-                let third = |a: usize| k.get(a).copied().unwrap_or(DVec4::ZERO);
-                if let Some(w) = pins.start {
-                    out.push(w[0] * k[0] + w[1] * k[1] + w[2] * third(2));
-                }
+                let [start, end] = match &pins {
+                    Some(p) => self.phantoms(p),
+                    None => [None, None],
+                };
+                out.extend(start);
                 out.extend_from_slice(k);
-                if let Some(w) = pins.end {
-                    out.push(w[0] * k[m - 1] + w[1] * k[m - 2] + w[2] * third(m.wrapping_sub(3)));
-                }
+                out.extend(end);
             }
         }
         debug_assert_eq!(out.len(), len);
@@ -333,6 +394,29 @@ mod tests {
         let c = Curve::new(k.clone(), Basis::bspline(), Ends::Closed);
         let p = c.control_points().unwrap();
         assert_eq!(&p[4..], &[k[0], k[1], k[2]]);
+    }
+
+    #[test]
+    fn non_finite_knots_and_phantoms_are_errors() {
+        let mut k = knots(5);
+        k[3].y = f64::NAN;
+        let c = Curve::new(k, Basis::catmull_rom(), Ends::Open);
+        assert!(matches!(
+            c.segment_count(),
+            Err(CurveError::NotFinite { knot: 3, .. })
+        ));
+        // Finite knots whose reflection 2K₀ − K₁ overflows.
+        let k = vec![
+            DVec4::new(1.5e308, 0.0, 0.0, 1.0),
+            DVec4::new(-1.5e308, 0.0, 0.0, 1.0),
+            DVec4::new(0.0, 0.0, 0.0, 1.0),
+        ];
+        let c = Curve::new(k, Basis::bspline(), Ends::Pinned);
+        assert!(matches!(
+            c.control_points(),
+            Err(CurveError::PhantomNotFinite { end: "start" })
+        ));
+        assert!(c.segment_count().is_err());
     }
 
     #[test]

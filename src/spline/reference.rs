@@ -44,31 +44,38 @@ pub struct RefVertex {
 }
 
 /// The number of vertices of `segments` segments sampled `samples` times each: `n·S + 1`, or `None`
-/// where that overflows `usize`.
-pub fn vertex_count(segments: usize, samples: usize) -> Option<usize> {
-    segments.checked_mul(samples)?.checked_add(1)
+/// where that overflows `u64`.
+pub fn vertex_count(segments: u64, samples: u32) -> Option<u64> {
+    segments.checked_mul(samples as u64)?.checked_add(1)
 }
 
-/// Where vertex `k` of a uniform tessellation lies: DESIGN.md's segment `i = min(⌊k/S⌋, n − 1)`
-/// and `t = (k − i·S)/S`, so the last vertex is `t = 1` of the last segment.
-pub fn uniform_site(k: usize, segments: usize, samples: usize) -> (usize, f64) {
-    let i = (k / samples).min(segments - 1);
-    (i, (k - i * samples) as f64 / samples as f64)
+/// Where vertex `k` of a uniform tessellation lies: segment `i = min(⌊k/S⌋, n − 1)` and
+/// `t = (k − i·S)/S`, so the last vertex is `t = 1` of the last segment (`docs/conventions.md`).
+/// `segments` and `samples` are at least 1.
+pub fn uniform_site(k: usize, segments: usize, samples: u32) -> (usize, f64) {
+    let s = (samples as usize).max(1);
+    let i = (k / s).min(segments.max(1) - 1);
+    (i, (k - i * s) as f64 / s as f64)
 }
 
 /// The uniform tessellation of `curve` with `samples ≥ 1` vertices per segment, vertex by vertex
-/// (nothing is allocated per vertex, so it streams outputs of any size).
+/// (nothing is allocated per vertex, so it streams outputs of any size). An error where the curve
+/// has no segments, or `samples` is 0.
 pub fn uniform(
     curve: &Curve,
-    samples: usize,
+    samples: u32,
 ) -> Result<impl Iterator<Item = RefVertex> + '_, CurveError> {
-    assert!(samples >= 1, "at least one sample per segment");
+    if samples == 0 {
+        return Err(CurveError::NoSamples);
+    }
     let points = curve.control_points()?;
     let n = curve.segment_count()?;
     let step = curve.basis.step();
-    let count = vertex_count(n, samples).expect("vertex count overflows usize");
+    // The control points are in memory, so n·S + 1 vertices are addressable unless S is absurd:
+    // the iterator counts in u64 and yields them one by one.
+    let count = vertex_count(n as u64, samples).ok_or(CurveError::NoSamples)?;
     Ok((0..count).map(move |k| {
-        let (i, t) = uniform_site(k, n, samples);
+        let (i, t) = uniform_site(k as usize, n, samples);
         let window = &points[i * step..i * step + 4];
         RefVertex {
             segment: i,
@@ -91,19 +98,25 @@ pub fn adaptive(
 }
 
 /// `curve` tessellated with `counts[i]` samples on segment `i`, numbered as [`adaptive`] numbers
-/// them: the reference for an attribute tessellated at another curve's counts
-/// ([`crate::Tessellator::upload_adaptive_with`]).
-///
-/// # Panics
-///
-/// If `counts` does not have one entry per segment.
+/// them: the reference for an attribute tessellated at another curve's counts (the GPU's
+/// adaptive attributes). An error where `counts` does not have one entry per segment, or an entry
+/// is 0.
 pub fn at_counts(
     curve: &Curve,
     counts: Vec<u32>,
 ) -> Result<impl Iterator<Item = RefVertex> + '_, CurveError> {
     let points = curve.control_points()?;
     let n = counts.len();
-    assert_eq!(n, curve.segment_count()?, "one count per segment");
+    let segments = curve.segment_count()?;
+    if n != segments {
+        return Err(CurveError::CountMismatch {
+            counts: n,
+            segments,
+        });
+    }
+    if counts.contains(&0) {
+        return Err(CurveError::NoSamples);
+    }
     let step = curve.basis.step();
     Ok(counts.into_iter().enumerate().flat_map(move |(i, s)| {
         let window = points[i * step..i * step + 4].to_vec();

@@ -114,12 +114,12 @@ const FAMILIES: &[Family] = &[
     Family {
         name: "tense-bspline",
         keys: &[("g2", 1.0)],
-        build: |p| Ok(Basis::tense_bspline(p[0])),
+        build: |p| Basis::tense_bspline(p[0]),
     },
     Family {
         name: "cardinal",
         keys: &[("c", 0.5)],
-        build: |p| Ok(Basis::cardinal(p[0])),
+        build: |p| Basis::cardinal(p[0]),
     },
     Family {
         name: "catmull-rom",
@@ -154,24 +154,24 @@ const FAMILIES: &[Family] = &[
     Family {
         name: "tspline",
         keys: &[("t1", 0.5), ("t2", 1.0)],
-        build: |p| Ok(Basis::tspline(p[0], p[1])),
+        build: |p| Basis::tspline(p[0], p[1]),
     },
     Family {
         name: "dspline",
         keys: &[("d1", 0.5), ("d2", 1.0)],
-        build: |p| Ok(Basis::dspline(p[0], p[1])),
+        build: |p| Basis::dspline(p[0], p[1]),
     },
     Family {
         name: "mspline",
         keys: &[("i", 0.0), ("s", 0.5), ("g", 0.5), ("t", 2.0), ("d", 0.5)],
         build: |p| {
-            Ok(Basis::mspline(MSplineParams {
+            Basis::mspline(MSplineParams {
                 i: p[0],
                 s: p[1],
                 g: p[2],
                 t: p[3],
                 d: p[4],
-            }))
+            })
         },
     },
     Family {
@@ -503,6 +503,6 @@ mod tests {
             t: 0.4,
             d: 0.5,
         };
-        assert_eq!(parse(&p.to_spec()).unwrap(), Basis::mspline(p));
+        assert_eq!(parse(&p.to_spec()).unwrap(), Basis::mspline(p).unwrap());
     }
 }

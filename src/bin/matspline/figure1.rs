@@ -30,7 +30,11 @@ pub const COLOURS: [[f32; 4]; 5] = [
 ];
 
 /// A panel of the figure: its title, the swept parameter's name, and the family as a function of it.
-type Sweep = (&'static str, &'static str, fn(f64) -> Basis);
+type Sweep = (
+    &'static str,
+    &'static str,
+    fn(f64) -> Result<Basis, matspline::BasisError>,
+);
 
 /// The four panels.
 fn families() -> [Sweep; 4] {
@@ -64,7 +68,11 @@ pub fn picture(width: u32, height: u32) -> Picture {
                 .iter()
                 .enumerate()
                 .map(|(k, &v)| PlotCurve {
-                    curve: Curve::new(knots.clone(), family(v), Ends::Pinned),
+                    curve: Curve::new(
+                        knots.clone(),
+                        family(v).expect("every family is defined on 0..=1"),
+                        Ends::Pinned,
+                    ),
                     style: LineStyle {
                         colour: COLOURS[k],
                         width: line,

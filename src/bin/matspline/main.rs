@@ -122,7 +122,7 @@ enum Command {
         input: Input,
         /// Samples per segment.
         #[arg(long, default_value_t = 16, value_parser = parse_samples)]
-        samples: u64,
+        samples: u32,
         /// Instead of --samples: as many samples per segment as keep the polyline within TOL of
         /// the curve (world units).
         #[arg(long, value_name = "TOL", conflicts_with = "samples", value_parser = parse_tolerance)]
@@ -195,11 +195,13 @@ fn parse_hair_samples(s: &str) -> Result<u32, String> {
     }
 }
 
-fn parse_samples(s: &str) -> Result<u64, String> {
-    match s.parse::<u64>() {
+fn parse_samples(s: &str) -> Result<u32, String> {
+    match s.parse::<u32>() {
         Ok(0) => Err("samples per segment must be at least 1".into()),
         Ok(n) => Ok(n),
-        Err(_) => Err(format!("`{s}` is not a whole number of samples")),
+        Err(_) => Err(format!(
+            "`{s}` is not a whole number of samples from 1 to 4294967295"
+        )),
     }
 }
 
@@ -387,7 +389,7 @@ fn curves(input: &Input) -> Result<Vec<Curve>, Failure> {
 /// How `tessellate` samples: DESIGN.md's uniform `S`, or a tolerance.
 #[derive(Clone, Copy)]
 enum Sampling {
-    Uniform(u64),
+    Uniform(u32),
     Tolerance(matspline::Tolerance),
 }
 
@@ -395,8 +397,8 @@ enum Sampling {
 /// allocated against the memory this machine has free.
 fn plan_counts(curves: &[Curve], sampling: Sampling) -> Result<Vec<Vec<u32>>, Failure> {
     let counts: Vec<Vec<u32>> = match sampling {
-        Sampling::Uniform(samples) => {
-            let s = u32::try_from(samples).map_err(|_| bad("--samples is too large"))?;
+        Sampling::Uniform(s) => {
+            let samples = s;
             let mut total: u128 = 0;
             for c in curves {
                 total += c.segment_count().map_err(bad)? as u128 * s as u128 + 1;
@@ -472,7 +474,7 @@ fn tessellate(
                 }
                 None => match sampling {
                     Sampling::Uniform(s) => {
-                        for v in reference::uniform(c, s as usize).expect("checked by curves()") {
+                        for v in reference::uniform(c, s).expect("checked by curves()") {
                             writer.write_ref(&mut out, n, &v)?;
                         }
                     }
@@ -497,8 +499,6 @@ fn gpu_tessellate(curves: &[Curve], sampling: Sampling) -> Result<Vec<Vertex>, F
     let (device, queue) = (&gpu.device, &gpu.queue);
     match sampling {
         Sampling::Uniform(samples) => {
-            let samples =
-                u32::try_from(samples).map_err(|_| bad("--samples is too large for the GPU"))?;
             let batch = Batch::uniform(curves, samples).map_err(bad)?;
             tessellator
                 .tessellate(device, queue, &batch)

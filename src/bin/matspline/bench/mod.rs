@@ -645,7 +645,7 @@ pub fn run(
                 let t = time(options.runs, || {
                     out.clear();
                     out.extend(
-                        reference::uniform(&curve, SAMPLES as usize)
+                        reference::uniform(&curve, SAMPLES)
                             .expect("the workload is valid")
                             .map(|v| Vertex::from(&v)),
                     );
