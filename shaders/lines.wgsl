@@ -10,12 +10,6 @@
 // capsules never blend twice where they overlap, and joins come out round. Coverage is the exact
 // distance to the segment: 1 inside the line, falling to 0 over one pixel at its edge.
 
-// Twin of `Vertex` in src/vertex.rs.
-struct Vertex {
-    position: vec4<f32>,
-    tangent: vec4<f32>,
-}
-
 // Twin of `LineVertex` in src/render.rs.
 struct LineVertex {
     pos: vec2<f32>,  // pixels, origin at the top left, y down
@@ -44,12 +38,6 @@ struct Style {
     _pad0: f32,
     _pad1: f32,
     _pad2: f32,
-}
-
-// Twin of `Canvas` in src/render.rs.
-struct Canvas {
-    size: vec2<f32>,
-    _pad: vec2<f32>,
 }
 
 const NONE: u32 = 0xffffffffu;

@@ -3,12 +3,6 @@
 // A dot is a disc whose coverage falls from 1 to 0 over one pixel at its rim; a label is a
 // rectangle of the coverage atlas that src/text.rs rasterised on the CPU, tinted with its colour.
 
-// Twin of `Canvas` in src/render.rs.
-struct Canvas {
-    size: vec2<f32>,
-    _pad: vec2<f32>,
-}
-
 // Twin of `Dot` in src/render.rs.
 struct Dot {
     centre: vec2<f32>,

@@ -14,13 +14,7 @@
 // or lies along the view, the side falls back to any vector perpendicular to what is known, so no
 // vertex is ever NaN.
 
-// Twin of `Vertex` in src/vertex.rs.
-struct Vertex {
-    position: vec4<f32>,  // S(t): x, y, z, width
-    tangent: vec4<f32>,   // S'(t) in x, y, z; w = u
-}
-
-// Twin of `RibbonVertex` in src/ribbons.rs.
+// Twin of `RibbonVertex` in src/gpu/ribbons/mod.rs.
 struct RibbonVertex {
     position: vec4<f32>,  // xyz: the edge, centre ∓ ½·w·side; w: u, the curve parameter
     tangent: vec4<f32>,   // xyz: the unit tangent; w: the signed half width, −½·w first, +½·w second
@@ -28,7 +22,7 @@ struct RibbonVertex {
     strand: u32,          // the strand's index in the batch
 }
 
-// Twin of `StrandRecord` in src/ribbons.rs.
+// Twin of `StrandRecord` in src/gpu/records.rs.
 struct StrandRecord {
     first_vertex: u32,  // the strand's first tessellated vertex in the batch
     vertex_count: u32,
@@ -36,16 +30,16 @@ struct StrandRecord {
     _pad: u32,
 }
 
-// Twin of `RibbonView` in src/ribbons.rs.
+// Twin of `RibbonView` in src/gpu/records.rs.
 struct RibbonView {
     eye: vec4<f32>,       // w = 1: the eye point; w = 0: the direction the eye looks along
     oriented: u32,        // 1: sides from the normals' batch; 0: camera-facing
     uniform_count: u32,   // every strand's vertex count where they are all the same, else 0
+    capacity: u32,        // the tessellated vertices the ribbons are sized for
     _pad0: u32,
-    _pad1: u32,
 }
 
-// Twin of `RibbonDispatch` in src/ribbons.rs: a run of vertices and the windows of the buffers
+// Twin of `RibbonDispatch` in src/gpu/records.rs: a run of vertices and the windows of the buffers
 // bound for it (each window starts at an offset the device can bind).
 struct RibbonDispatch {
     first_vertex: u32,  // batch vertex of invocation 0
@@ -66,22 +60,21 @@ struct RibbonDispatch {
 @group(0) @binding(5) var<storage, read_write> ribbons: array<RibbonVertex>;
 @group(0) @binding(6) var<storage, read_write> indices: array<u32>;
 // For each block of SEARCH_BLOCK batch vertices, the strand that holds its first vertex, and the
-// last strand after them (src/ribbons.rs builds it): a vertex's strand lies between its block's
-// entry and the next one's.
+// last strand after them (src/gpu/ribbons/plan.rs builds it, or `strands_from_offsets`): a
+// vertex's strand lies between its block's entry and the next one's.
 @group(0) @binding(7) var<storage, read> blocks: array<u32>;
 
-const RESTART: u32 = 0xffffffffu;
-// Twin of `SEARCH_BLOCK` in src/ribbons.rs.
-const SEARCH_BLOCK: u32 = 256u;
 
 // The strand that owns batch vertex g: the last record whose first_vertex is at most g.
 fn find_strand(g: u32) -> u32 {
     if (view.uniform_count != 0u) {
-        return g / view.uniform_count;
+        return min(g / view.uniform_count, arrayLength(&strands) - 1u);
     }
     let b = g / SEARCH_BLOCK;
-    var lo = blocks[b];
-    var hi = min(blocks[b + 1u] + 1u, arrayLength(&strands));
+    // Entries past a run's last strand may be an earlier run's: keep the bounds in order, so the
+    // search ends; the caller checks that the strand found holds the vertex.
+    var lo = min(blocks[b], arrayLength(&strands) - 1u);
+    var hi = max(min(blocks[b + 1u] + 1u, arrayLength(&strands)), lo + 1u);
     while (hi - lo > 1u) {
         let mid = (lo + hi) / 2u;
         if (strands[mid].first_vertex <= g) {
@@ -116,6 +109,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let g = params.first_vertex + local;
+    let s = find_strand(g);
+    let strand = strands[s];
+    // Ribbons that follow an adaptive batch are dispatched over its capacity: a vertex that no
+    // strand drawn this run holds writes nothing.
+    if (g < strand.first_vertex || g - strand.first_vertex >= strand.vertex_count) {
+        return;
+    }
     let v = tessellated[g - params.tess_base];
     let centre = v.position.xyz;
     let d = v.tangent.xyz;
@@ -136,11 +136,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let side = side_of(t, facing);
     let h = 0.5 * v.position.w;
     let u = v.tangent.w;
-    let s = find_strand(g);
     let r = 2u * g - params.ribbon_base;
     ribbons[r] = RibbonVertex(vec4<f32>(centre - h * side, u), vec4<f32>(t, -h), side, s);
     ribbons[r + 1u] = RibbonVertex(vec4<f32>(centre + h * side, u), vec4<f32>(t, h), side, s);
-    let strand = strands[s];
     let j = g - strand.first_vertex;
     let i = strand.first_index + 2u * j - params.index_base;
     indices[i] = 2u * g;
@@ -150,14 +148,21 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
 }
 
-// Ribbons that follow an adaptive batch (src/ribbons/following.rs): each run, one invocation per
-// strand rebuilds its record and its entries of the search table from the scan's offsets, so
-// nothing is read back. Strand s is the batch's curve s: its vertices run from the offset of its
-// first segment to that of the next curve's (every curve has at least two vertices).
+// Ribbons that follow an adaptive batch (src/gpu/ribbons/following.rs): each run, one invocation
+// per strand rebuilds its record, its entries of the search table and the indexed draw from the
+// scan's offsets, so nothing is read back. Strand s is the batch's curve s: its vertices run from
+// the offset of its first segment to that of the next curve's (every curve has at least two
+// vertices). A strand that ends past the capacity was not tessellated (the adaptive status says
+// so): it gets no vertices, and the strands that fit, a prefix, are drawn.
 @group(0) @binding(8) var<storage, read> offsets: array<u32>;          // the scan's: segments + 1
 @group(0) @binding(9) var<storage, read> first_segments: array<u32>;   // each curve's, then the count
 @group(0) @binding(10) var<storage, read_write> strands_out: array<StrandRecord>;
 @group(0) @binding(11) var<storage, read_write> blocks_out: array<u32>;
+@group(0) @binding(12) var<storage, read_write> draw: DrawIndexedArgs;
+
+fn strand_end(s: u32) -> u32 {
+    return offsets[first_segments[s + 1u]];
+}
 
 @compute @workgroup_size(256)
 fn strands_from_offsets(
@@ -169,14 +174,23 @@ fn strands_from_offsets(
     if (s >= count) {
         return;
     }
+    let capacity = view.capacity;
     let first = offsets[first_segments[s]];
-    let end = offsets[first_segments[s + 1u]];
-    strands_out[s] = StrandRecord(first, end - first, 2u * first + s, 0u);
-    // The blocks that start inside this strand, and after the last strand the table's last entry.
-    for (var b = (first + SEARCH_BLOCK - 1u) / SEARCH_BLOCK; b * SEARCH_BLOCK < end; b++) {
+    let end = strand_end(s);
+    let fit = end <= capacity;
+    strands_out[s] = StrandRecord(min(first, capacity), select(0u, end - first, fit), 2u * first + s, 0u);
+    // The blocks that start inside this strand (within the capacity), and after the last strand
+    // the table's last entry.
+    let stop = min(end, capacity);
+    for (var b = (first + SEARCH_BLOCK - 1u) / SEARCH_BLOCK; b * SEARCH_BLOCK < stop; b++) {
         blocks_out[b] = s;
     }
-    if (s + 1u == count) {
+    if (s + 1u == count && fit) {
         blocks_out[(end + SEARCH_BLOCK - 1u) / SEARCH_BLOCK] = s;
+    }
+    // The last strand that fits (or strand 0 where none does) writes the draw.
+    let next_fits = s + 1u < count && strand_end(s + 1u) <= capacity;
+    if ((fit && !next_fits) || (s == 0u && !fit)) {
+        draw = DrawIndexedArgs(select(0u, 2u * end + s + 1u, fit), 1u, 0u, 0, 0u);
     }
 }

@@ -12,12 +12,6 @@
 // Measured on lavapipe (BENCHMARKS.md): resolving the ends inside `main` cost it 8%, and loading
 // the basis with a per-invocation index where one constant index would do cost 18%.
 
-// Twin of `Vertex` in src/vertex.rs.
-struct Vertex {
-    position: vec4<f32>,  // S(t): x, y, z, width
-    tangent: vec4<f32>,   // S'(t) in x, y, z; w = (i + t) / n
-}
-
 // Twin of `CurveRecord` in src/batch.rs.
 struct CurveRecord {
     first_knot: u32,
@@ -45,15 +39,6 @@ struct BasisRecord {
     _pad2: u32,
 }
 
-// Twin of `DispatchParams` in src/batch.rs: one dispatch covers a run of segments whose vertices lie
-// in the window of the output that is bound.
-struct DispatchParams {
-    first_segment: u32,  // batch segment of invocation 0
-    segment_count: u32,
-    window_vertex: u32,  // output vertex index of the bound window's element 0
-    row_pitch: u32,      // invocations per row of a 2D dispatch
-}
-
 @group(0) @binding(0) var<storage, read> knots: array<vec4<f32>>;
 @group(0) @binding(1) var<storage, read> curves: array<CurveRecord>;
 @group(0) @binding(2) var<storage, read> bases: array<BasisRecord>;
@@ -67,7 +52,6 @@ struct DispatchParams {
 // past the last block.
 @group(0) @binding(10) var<storage, read> blocks: array<u32>;
 
-const SEARCH_BLOCK: u32 = 256u;
 
 // The samples per segment of every curve, set when the pipeline is made (0: read each curve's).
 override SAMPLES: u32 = 0u;
@@ -147,6 +131,7 @@ fn extend(@builtin(global_invocation_id) id: vec3<u32>) {
 // instead of once per invocation (a groom, a plot and a benchmark are one basis).
 struct Segment {
     c: CurveRecord,
+    index: u32,  // the curve's index in the batch
     rows: mat4x4<f32>,
     step: u32,
 }
@@ -154,10 +139,11 @@ struct Segment {
 fn segment_of(g: u32) -> Segment {
     var out: Segment;
     if (arrayLength(&curves) == 1u) {
-        out.c = curves[0];
+        out.index = 0u;
     } else {
-        out.c = curves[find_curve(g, false)];
+        out.index = find_curve(g, false);
     }
+    out.c = curves[out.index];
     if (arrayLength(&bases) == 1u) {
         out.rows = bases[0].rows;
         out.step = bases[0].step;
@@ -210,21 +196,45 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     write_segment(seg.c, seg.rows, seg.step, i, s, seg.c.first_vertex + i * s - params.window_vertex);
 }
 
-// Adaptive sampling (src/flatten.rs, whose `segment_count` is the CPU twin of `count_for` and of
-// the arithmetic in `count`): a count per segment, their exclusive prefix sum (shaders/scan.wgsl),
-// then the vertices at those offsets.
+// Adaptive sampling (src/spline/flatten.rs, whose `segment_count` is the CPU twin of `count_for`
+// and of the arithmetic in `count`): a count per segment, their exclusive prefix sum
+// (shaders/scan.wgsl), the vertices at those offsets, and then what an app needs to draw them
+// without reading anything back: indirect draw arguments, strip indices and a status record.
+//
+// Every target buffer has a fixed capacity. A curve whose vertices would end past it is not
+// written at all (nor drawn): the curves that fit are a prefix of the batch, since the offsets
+// grow, and the status says how many vertices the whole batch needed, so that an app can grow the
+// buffers and run again. Nothing is ever truncated silently.
 
-// Twin of `AdaptiveParams` in src/adaptive.rs.
+// Twin of `AdaptiveParams` in src/gpu/records.rs.
 struct AdaptiveParams {
-    max_samples: u32,  // the limit on a segment's count (each curve's tolerance is in its record)
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
+    max_samples: u32,    // the limit on a segment's count (each curve's tolerance is in its record)
+    capacity: u32,       // vertices every target buffer holds
+    window_stride: u32,  // a segment is written by the window whose start is the last multiple of this at or before it
+    flags: u32,          // bit 0: write the strip indices
+}
+
+// What a run made, for the app to read (asynchronously) and act on. Twin of `AdaptiveStatus` in
+// src/gpu/adaptive.rs.
+struct AdaptiveStatus {
+    needed: u32,          // vertices the whole batch needs (saturating: 0xffffffff means at least that)
+    capacity: u32,        // vertices the buffers hold
+    overflow: u32,        // 1 where needed > capacity: the curves from drawn_curves on were not written
+    drawn_curves: u32,    // the curves written and drawn, a prefix of the batch
+    drawn_vertices: u32,  // their vertices
+    curves: u32,          // the batch's curves
+    generation: u32,      // runs so far (wraps)
+    _pad: u32,
 }
 
 @group(0) @binding(7) var<storage, read_write> seg_counts: array<u32>;
 @group(0) @binding(8) var<storage, read_write> spans: array<u32>;  // vertex spans, then their offsets
 @group(0) @binding(9) var<uniform> adaptive: AdaptiveParams;
+@group(0) @binding(11) var<storage, read_write> strip_indices: array<u32>;
+@group(0) @binding(12) var<storage, read_write> curve_draws: array<DrawArgs>;
+@group(0) @binding(13) var<storage, read_write> batch_draw: DrawArgs;
+@group(0) @binding(14) var<storage, read_write> batch_strips: DrawIndexedArgs;
+@group(0) @binding(15) var<storage, read_write> status: AdaptiveStatus;
 
 fn fits(q: f32, limit: f32, n: u32) -> bool {
     let m = f32(n);
@@ -268,7 +278,7 @@ fn count(@builtin(global_invocation_id) id: vec3<u32>) {
     let p1 = points[e + 1u];
     let p2 = points[e + 2u];
     let p3 = points[e + 3u];
-    // Written out in the order src/flatten.rs uses, so that both round alike.
+    // Written out in the order src/spline/flatten.rs uses, so that both round alike.
     let r3 = seg.rows[0];
     let r2 = seg.rows[1];
     let a3 = ((p0 * r3.x + p1 * r3.y) + p2 * r3.z) + p3 * r3.w;
@@ -280,7 +290,15 @@ fn count(@builtin(global_invocation_id) id: vec3<u32>) {
     spans[g] = n + u32(i + 1u == seg.c.segments);
 }
 
-// Adaptive pass 3: the vertices, at the scanned offsets.
+// The offset after the last vertex of curve `c`: where the next curve's vertices begin.
+fn curve_end(c: CurveRecord) -> u32 {
+    return spans[c.first_segment + c.segments];
+}
+
+// Adaptive pass 3: the vertices, at the scanned offsets. One dispatch per write window, each over
+// every segment: a segment is written by the window it starts in (window_vertex ≤ offset <
+// window_vertex + window_stride), which binds at least the longest segment past the stride, so
+// that the windows need no offsets from the CPU.
 @compute @workgroup_size(256)
 fn write_adaptive(@builtin(global_invocation_id) id: vec3<u32>) {
     let local = id.x + id.y * params.row_pitch;
@@ -288,16 +306,62 @@ fn write_adaptive(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let g = params.first_segment + local;
-    let seg = segment_of(g);
-    let i = g - seg.c.first_segment;
-    let first = spans[g] - params.window_vertex;
-    let count = seg_counts[g];
-    // A run that writes optimistically, before the total is known, into the last run's buffer
-    // (src/adaptive.rs) skips the segments that would end past it; the total then says that the
-    // buffer must grow, and the writes are done again.
-    let room = arrayLength(&out);
-    if (first >= room || count + u32(i + 1u == seg.c.segments) > room - first) {
+    let offset = spans[g];
+    if (offset < params.window_vertex || offset - params.window_vertex >= adaptive.window_stride) {
         return;
     }
-    write_segment(seg.c, seg.rows, seg.step, i, count, first);
+    let seg = segment_of(g);
+    // A curve that would end past the buffers is not written at all (the status reports it).
+    let end = curve_end(seg.c);
+    if (end > adaptive.capacity) {
+        return;
+    }
+    let i = g - seg.c.first_segment;
+    let count = seg_counts[g];
+    let last = i + 1u == seg.c.segments;
+    write_segment(seg.c, seg.rows, seg.step, i, count, offset - params.window_vertex);
+    if ((adaptive.flags & 1u) != 0u) {
+        // Curve c's vertex v is index v + c: the c restarts of the curves before it come first.
+        let span = count + u32(last);
+        for (var j = 0u; j < span; j++) {
+            strip_indices[offset + j + seg.index] = offset + j;
+        }
+        if (last) {
+            strip_indices[end + seg.index] = RESTART;
+        }
+    }
+}
+
+// Adaptive pass 4, one invocation per curve: its indirect draw, and for the last curve that fits
+// (or curve 0 where none does) the whole batch's draws and the status.
+@compute @workgroup_size(256)
+fn finish_adaptive(@builtin(global_invocation_id) id: vec3<u32>) {
+    let c = id.x + id.y * params.row_pitch;
+    let curve_count = arrayLength(&curves);
+    if (c >= params.segment_count || c >= curve_count) {
+        return;
+    }
+    let record = curves[c];
+    let first = spans[record.first_segment];
+    let end = curve_end(record);
+    let capacity = adaptive.capacity;
+    let fit = end <= capacity;
+    curve_draws[c] = DrawArgs(select(0u, end - first, fit), 1u, first, 0u);
+    let next_fits = c + 1u < curve_count && curve_end(curves[c + 1u]) <= capacity;
+    // Exactly one invocation writes the batch's records: the last curve that fits, or curve 0
+    // where none does.
+    if ((fit && !next_fits) || (c == 0u && !fit)) {
+        let drawn = select(0u, c + 1u, fit);
+        let vertices = select(0u, end, fit);
+        let total = curve_end(curves[curve_count - 1u]);
+        batch_draw = DrawArgs(vertices, 1u, 0u, 0u);
+        batch_strips = DrawIndexedArgs(select(0u, vertices + drawn, fit), 1u, 0u, 0, 0u);
+        status.needed = total;
+        status.capacity = capacity;
+        status.overflow = u32(total > capacity);
+        status.drawn_curves = drawn;
+        status.drawn_vertices = vertices;
+        status.curves = curve_count;
+        status.generation = status.generation + 1u;
+    }
 }

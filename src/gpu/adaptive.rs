@@ -1,75 +1,149 @@
-//! Adaptive tessellation on the GPU: a sample count per segment, a parallel prefix sum, then the
-//! vertices in curve and segment order.
+//! Adaptive tessellation on the GPU: a sample count per segment, a parallel prefix sum, the vertices in curve and segment order, and the draws, all recorded with no CPU wait.
 //!
-//! Three steps on the device, after the extend pass that uniform tessellation also runs:
+//! Five steps on the device, in one compute pass ([`Tessellator::encode_adaptive`]):
 //!
-//! 1. `count` (`shaders/tessellate.wgsl`) gives every segment its count from
-//!    [`crate::spline::flatten`]'s bound, computed in `f32` exactly as the CPU reference does, and its vertex
-//!    span (the count, plus one for a curve's last segment, whose `t = 1` closes the curve).
-//! 2. `shaders/scan.wgsl` turns the spans into each segment's first output vertex: an exclusive
-//!    prefix sum, block by block and then over the block sums, for any length.
-//! 3. The total is read back. An output larger than the vertex buffer grows it (never truncates);
-//!    one larger than a storage binding reads back the offsets to split the writes into windows.
-//!    `write_adaptive` then writes each segment's vertices at its offset. After a first run, while
-//!    the output fits the buffer and one binding, the writes are recorded with the counts and the
-//!    scan, before the total is known: a segment that would end past the buffer writes nothing,
-//!    and a total larger than the buffer grows it and writes again.
+//! 1. `extend` (as for uniform tessellation) writes every curve's control points;
+//! 2. `count` (`shaders/tessellate.wgsl`) gives every segment its count from
+//!    [`crate::spline::flatten`]'s bound, computed in `f32` exactly as the CPU does, and its
+//!    vertex span (the count, plus one for a curve's last segment, whose `t = 1` ends the curve);
+//! 3. `shaders/scan.wgsl` turns the spans into each segment's first output vertex: an exclusive
+//!    prefix sum, block by block and then over the block sums, for any length;
+//! 4. `write_adaptive` writes each segment's vertices at its offset (and the strip indices), one
+//!    dispatch per write window of the output, each window taking the segments that start in it;
+//! 5. `finish_adaptive` writes every curve's indirect draw, the whole batch's draws and an
+//!    [`AdaptiveStatus`].
+//!
+//! The output buffers have a capacity fixed when they are made. A curve whose vertices would end
+//! past it is neither written nor drawn, and the status says so (`overflow`) with the vertices the
+//! batch needs: an app reads the status when it arrives (a few frames later, [`StatusReadback`])
+//! and grows the buffers ([`Tessellator::grow_adaptive`]). Nothing is dropped silently.
+//! [`Tessellator::run_adaptive`] is the blocking convenience: it records, waits for the status,
+//! and grows and writes again where the output did not fit.
 //!
 //! So the output is in order and identical from run to run, which golden images and the
 //! comparison with the CPU need.
 
-use crate::gpu::batch::{Batch, Dispatch};
-use crate::gpu::tessellator::{
-    GpuError, Inputs, Params, Tessellated, Tessellator, read_mapped, scoped, wait,
-};
-use crate::spline::Curve;
+use super::dispatch::{Params, entry, init, storage};
+use super::knots::Knot;
+use super::readback::{read_chunks, read_mapped, read_u32s};
+use super::records::{AdaptiveParams, CurveRecord, SCAN_THREADS, WORKGROUP};
+use super::scan::Scan;
+use super::scope::{Deferred, scoped};
+use super::tessellator::Inputs;
+use super::{Batch, BatchError, GpuError, Tessellated, Tessellator};
 use crate::spline::Vertex;
 use crate::spline::flatten::{MAX_SAMPLES, Tolerance};
-use wgpu::util::DeviceExt;
-
-/// Workgroup size of `count` and `write_adaptive`; twin of their `@workgroup_size`.
-const WORKGROUP: u32 = 256;
-
-/// Invocations of a `scan_blocks` workgroup; twin of `THREADS` in `shaders/scan.wgsl`.
-const SCAN_THREADS: u64 = 256;
+use crate::spline::{Curve, CurveError};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, Ordering};
 
 /// Values each scan invocation sums serially, by default; twin of `RUN` in `shaders/scan.wgsl`.
 pub(crate) const SCAN_RUN: u32 = 32;
 
-/// Twin of `struct AdaptiveParams` in `shaders/tessellate.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
-struct AdaptiveParams {
-    max_samples: u32,
-    _pad: [u32; 3],
-}
+/// The most vertices one segment writes: its samples and a curve's final vertex.
+const MAX_SPAN: u64 = MAX_SAMPLES as u64 + 1;
 
-/// Twin of `struct ScanParams` in `shaders/scan.wgsl`.
+/// What an adaptive run made, written by the GPU at the end of every run, 32 bytes.
+///
+/// Read it with [`StatusReadback`] (asynchronously, as a frame loop does), or
+/// [`GpuAdaptive::read_status`] (blocking). Twin of `struct AdaptiveStatus` in
+/// `shaders/tessellate.wgsl`.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
-struct ScanParams {
-    length: u32,
-    groups_x: u32,
-    add_groups_x: u32,
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct AdaptiveStatus {
+    /// The vertices the whole batch needed this run (`u32::MAX`: at least that many).
+    pub needed: u32,
+    /// The vertices the output buffers hold.
+    pub capacity: u32,
+    /// 1 where `needed > capacity`: the curves from `drawn_curves` on were not written.
+    pub overflow: u32,
+    /// The curves written and drawn: the first `drawn_curves` of the batch.
+    pub drawn_curves: u32,
+    /// Their vertices.
+    pub drawn_vertices: u32,
+    /// The curves of the batch.
+    pub curves: u32,
+    /// Runs so far, counting this one (wrapping), so that a read-back can tell a new status from
+    /// an old one.
+    pub generation: u32,
     _pad: u32,
 }
 
+impl AdaptiveStatus {
+    /// The record's size in bytes.
+    pub const SIZE: u64 = size_of::<AdaptiveStatus>() as u64;
+
+    /// Whether the run needed more vertices than the buffers hold (and drew only a prefix of
+    /// its curves).
+    pub fn overflowed(&self) -> bool {
+        self.overflow != 0
+    }
+
+    /// The record from its bytes, as copied from [`GpuAdaptive::status`].
+    pub fn from_bytes(bytes: &[u8]) -> Option<AdaptiveStatus> {
+        bytemuck::try_pod_read_unaligned(bytes.get(..Self::SIZE as usize)?).ok()
+    }
+}
+
+/// How an adaptive batch is made.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct AdaptiveOptions {
+    /// The vertices every output buffer holds. `None`: as few as one segment needs, for
+    /// [`Tessellator::run_adaptive`] to grow on its first run. An app that records runs into its
+    /// own frames gives one ([`adaptive_vertex_count`] is the CPU's exact count), since a
+    /// recorded run cannot grow the buffers it is writing.
+    pub capacity: Option<u64>,
+    /// Also write an index buffer that draws every curve as one line strip, ended by
+    /// [`crate::gpu::RESTART`] ([`AdaptiveDraws::strip_indices`]).
+    pub strip_indices: bool,
+}
+
+impl AdaptiveOptions {
+    /// These options with buffers of `vertices` vertices.
+    pub fn with_capacity(mut self, vertices: u64) -> AdaptiveOptions {
+        self.capacity = Some(vertices);
+        self
+    }
+
+    /// These options with strip indices.
+    pub fn with_strip_indices(mut self) -> AdaptiveOptions {
+        self.strip_indices = true;
+        self
+    }
+}
+
+/// The vertices adaptive tessellation of `curves` within `tolerances` (one per curve) makes,
+/// counted on the CPU exactly as the GPU counts them ([`crate::spline::flatten::counts`]): the
+/// capacity that fits a batch whose knots do not move.
+pub fn adaptive_vertex_count(curves: &[Curve], tolerances: &[Tolerance]) -> Result<u64, CurveError> {
+    let mut total = 0u64;
+    for (c, t) in curves.iter().zip(tolerances) {
+        let counts = crate::spline::flatten::counts(c, *t)?;
+        total += counts.iter().map(|&n| n as u64).sum::<u64>() + 1;
+    }
+    Ok(total)
+}
+
 /// The adaptive pipelines, made on the first adaptive upload of a [`Tessellator`].
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub(crate) struct Pipelines {
+    pub(crate) extend: wgpu::ComputePipeline,
     count: wgpu::ComputePipeline,
     write: wgpu::ComputePipeline,
-    scan_blocks: wgpu::ComputePipeline,
-    add_offsets: wgpu::ComputePipeline,
-    scan_layout: wgpu::BindGroupLayout,
+    finish: wgpu::ComputePipeline,
+    pub(crate) scan_blocks: wgpu::ComputePipeline,
+    pub(crate) add_offsets: wgpu::ComputePipeline,
+    pub(crate) scan_layout: wgpu::BindGroupLayout,
     /// Values one `scan_blocks` workgroup scans.
-    scan_block: u64,
+    pub(crate) scan_block: u64,
 }
 
 impl Pipelines {
     pub(crate) fn new(
         device: &wgpu::Device,
         tessellate: &wgpu::ShaderModule,
+        extend: &wgpu::ComputePipeline,
         scan_run: u32,
     ) -> Pipelines {
         let run = [("RUN", scan_run as f64)];
@@ -87,31 +161,23 @@ impl Pipelines {
             })
         };
         // The two scan entry points share one explicit layout, so one bind group serves both.
-        let storage = |binding| wgpu::BindGroupLayoutEntry {
+        let buffer = |binding, ty| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: false },
+                ty,
                 has_dynamic_offset: false,
                 min_binding_size: None,
             },
             count: None,
         };
+        let rw = wgpu::BufferBindingType::Storage { read_only: false };
         let scan_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("matspline scan"),
             entries: &[
-                storage(0),
-                storage(1),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
+                buffer(0, rw),
+                buffer(1, rw),
+                buffer(2, wgpu::BufferBindingType::Uniform),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -119,13 +185,21 @@ impl Pipelines {
             bind_group_layouts: &[Some(&scan_layout)],
             immediate_size: 0,
         });
-        let scan = device.create_shader_module(wgpu::include_wgsl!("../../shaders/scan.wgsl"));
+        let scan = crate::shaders::module(device, "matspline scan", crate::shaders::SCAN);
         Pipelines {
+            extend: extend.clone(),
             count: compute("matspline count", tessellate, "count", None, false),
             write: compute(
                 "matspline write adaptive",
                 tessellate,
                 "write_adaptive",
+                None,
+                false,
+            ),
+            finish: compute(
+                "matspline finish adaptive",
+                tessellate,
+                "finish_adaptive",
                 None,
                 false,
             ),
@@ -144,102 +218,7 @@ impl Pipelines {
                 true,
             ),
             scan_layout,
-            scan_block: SCAN_THREADS * scan_run.max(1) as u64,
-        }
-    }
-}
-
-/// An exclusive prefix sum of `u32`s on the GPU, for any length: level 0 holds the values (and
-/// then their prefix sums), each further level the block totals of the one below.
-#[derive(Debug)]
-struct Scan {
-    /// Values one workgroup scans: the pipelines' block when this was made.
-    block: u64,
-    levels: Vec<wgpu::Buffer>,
-    groups: Vec<(wgpu::BindGroup, [u32; 3], [u32; 3])>,
-    _params: wgpu::Buffer,
-}
-
-impl Scan {
-    fn new(device: &wgpu::Device, pipelines: &Pipelines, length: u64) -> Scan {
-        let limits = device.limits();
-        let mut lengths = vec![length.max(1)];
-        let block = pipelines.scan_block;
-        while *lengths.last().expect("one level") > block {
-            lengths.push(lengths.last().expect("one level").div_ceil(block));
-        }
-        let per_row = limits.max_compute_workgroups_per_dimension;
-        let grid = |invocations: u64, per_group: u64| {
-            crate::gpu::tessellator::grid(invocations, per_group as u32, per_row)
-        };
-        let rw = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
-        let mut levels: Vec<wgpu::Buffer> = lengths
-            .iter()
-            .map(|&len| storage_buffer(device, "matspline scan level", len, rw))
-            .collect();
-        levels.push(storage_buffer(device, "matspline scan total", 1, rw));
-        // One parameter slot per level, at the uniform offset alignment.
-        let stride = (limits.min_uniform_buffer_offset_alignment as usize).max(16);
-        let mut bytes = vec![0u8; stride * lengths.len()];
-        let mut shapes = Vec::new();
-        for (l, &len) in lengths.iter().enumerate() {
-            let (blocks, adds) = (grid(len, block), grid(len, 256));
-            let p = ScanParams {
-                length: len as u32,
-                groups_x: blocks[0],
-                add_groups_x: adds[0],
-                _pad: 0,
-            };
-            bytes[l * stride..][..16].copy_from_slice(bytemuck::bytes_of(&p));
-            shapes.push((blocks, adds));
-        }
-        let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("matspline scan params"),
-            contents: &bytes,
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let groups = shapes
-            .into_iter()
-            .enumerate()
-            .map(|(l, (blocks, adds))| {
-                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("matspline scan level"),
-                    layout: &pipelines.scan_layout,
-                    entries: &[
-                        entry(0, levels[l].as_entire_binding()),
-                        entry(1, levels[l + 1].as_entire_binding()),
-                        entry(
-                            2,
-                            wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                                buffer: &params,
-                                offset: (l * stride) as u64,
-                                size: wgpu::BufferSize::new(16),
-                            }),
-                        ),
-                    ],
-                });
-                (group, blocks, adds)
-            })
-            .collect();
-        Scan {
-            block,
-            levels,
-            groups,
-            _params: params,
-        }
-    }
-
-    /// Records the scan: blocks at every level, then block offsets added back from the top down.
-    fn encode(&self, pass: &mut wgpu::ComputePass<'_>, pipelines: &Pipelines) {
-        pass.set_pipeline(&pipelines.scan_blocks);
-        for (group, [x, y, z], _) in &self.groups {
-            pass.set_bind_group(0, group, &[]);
-            pass.dispatch_workgroups(*x, *y, *z);
-        }
-        pass.set_pipeline(&pipelines.add_offsets);
-        for (group, _, [x, y, z]) in self.groups.iter().rev().skip(1) {
-            pass.set_bind_group(0, group, &[]);
-            pass.dispatch_workgroups(*x, *y, *z);
+            scan_block: SCAN_THREADS as u64 * scan_run.max(1) as u64,
         }
     }
 }
@@ -247,27 +226,38 @@ impl Scan {
 /// An adaptively tessellated batch resident on the GPU.
 #[derive(Debug)]
 pub struct GpuAdaptive {
+    pipelines: Pipelines,
+    errors: Deferred,
     /// The curves' own output first, then each attribute's ([`Tessellator::upload_adaptive_with`]).
     targets: Vec<Target>,
     segments: u64,
     /// Each curve's first segment, and the segment count after the last curve.
     curve_segments: Vec<u32>,
     /// The curves' records as uploaded, for rewriting their tolerances.
-    records: Vec<crate::gpu::batch::CurveRecord>,
+    records: Vec<CurveRecord>,
     counts: wgpu::Buffer,
     /// Its level 0 holds the spans, then the offsets (`segments + 1` values: the last is the total).
     scan: Scan,
     count_group: wgpu::BindGroup,
     count_shape: [u32; 3],
-    _adaptive_params: wgpu::Buffer,
     _count_params: wgpu::Buffer,
-    total: wgpu::Buffer,
-    vertex_count: u64,
-    /// Where the writes bind every target's buffer as one window from vertex 0: its length, so
-    /// that the next run can write in the same submission as the counts (0: no such writes yet,
-    /// or writes planned from the offsets).
-    bound: u64,
-    _write_params: Option<wgpu::Buffer>,
+    /// One `DrawIndirectArgs` per curve.
+    curve_draws: wgpu::Buffer,
+    /// One `DrawIndirectArgs` for every drawn vertex.
+    batch_draw: wgpu::Buffer,
+    /// One `DrawIndexedIndirectArgs` for the strip indices.
+    batch_strips: wgpu::Buffer,
+    status: wgpu::Buffer,
+    /// Where [`Tessellator::run_adaptive`] reads the status.
+    status_staging: wgpu::Buffer,
+    strip_indices: Option<wgpu::Buffer>,
+    capacity: u64,
+    /// The bindings of the write and finish passes for the current buffers.
+    bound: Option<Bound>,
+    /// The drawn vertices of the last run whose status the CPU has seen (0 before).
+    vertex_count: AtomicU64,
+    /// Whether a run was recorded since the buffers were made.
+    ran: AtomicBool,
 }
 
 /// Control points tessellated at the batch's counts into a vertex buffer of their own: the curves'
@@ -276,61 +266,71 @@ pub struct GpuAdaptive {
 struct Target {
     inputs: Inputs,
     vertices: wgpu::Buffer,
-    writes: Vec<(wgpu::BindGroup, [u32; 3])>,
 }
 
-fn storage_buffer(
-    device: &wgpu::Device,
-    label: &str,
-    values: u64,
-    extra: wgpu::BufferUsages,
-) -> wgpu::Buffer {
+/// The bind groups of the write and finish passes, for one capacity.
+#[derive(Debug)]
+struct Bound {
+    /// Per target, one bind group per write window.
+    writes: Vec<Vec<(wgpu::BindGroup, [u32; 3])>>,
+    finish: (wgpu::BindGroup, [u32; 3]),
+    _params: Vec<wgpu::Buffer>,
+}
+
+/// Buffers an app draws an adaptive batch with: all `INDIRECT` (and `STORAGE`), written by the GPU
+/// at the end of every run.
+#[derive(Clone, Copy, Debug)]
+pub struct AdaptiveDraws<'a> {
+    /// One `wgpu::util::DrawIndirectArgs` per curve, 16 bytes apart: `draw_indirect(curves, 16·c)`
+    /// draws curve `c` (nothing where it did not fit).
+    pub curves: &'a wgpu::Buffer,
+    /// One `DrawIndirectArgs` for every vertex drawn (points, or a custom pipeline's own strips).
+    pub all: &'a wgpu::Buffer,
+    /// One `wgpu::util::DrawIndexedIndirectArgs` for [`AdaptiveDraws::strip_indices`]: every
+    /// drawn curve as a line strip.
+    pub strips: &'a wgpu::Buffer,
+    /// The strip indices, where the batch was made with them ([`AdaptiveOptions::strip_indices`]).
+    pub strip_indices: Option<&'a wgpu::Buffer>,
+}
+
+fn vertex_buffer(device: &wgpu::Device, vertices: u64) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(label),
-        size: (values * 4).max(16),
-        usage: wgpu::BufferUsages::STORAGE | extra,
+        label: Some("matspline adaptive vertices"),
+        size: (vertices.max(1) * Vertex::SIZE as u64).next_multiple_of(256),
+        usage: wgpu::BufferUsages::VERTEX
+            | wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_SRC
+            | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     })
 }
 
-/// The dispatches that cover every segment when segment `g`'s vertices are
-/// `offsets[g]..offsets[g + 1]`, each writing a window of at most `window` vertices starting at a
-/// multiple of `align`.
-pub fn plan_offsets(offsets: &[u32], window: u64, align: u64) -> Result<Vec<Dispatch>, GpuError> {
-    let mut plan: Vec<Dispatch> = Vec::new();
-    for g in 0..offsets.len().saturating_sub(1) {
-        let (start, end) = (offsets[g] as u64, offsets[g + 1] as u64);
-        if end - start > window.saturating_sub(align) {
-            return Err(GpuError::Batch(
-                crate::gpu::batch::BatchError::SegmentTooLarge {
-                    samples: (end - start) as u32,
-                    window,
-                },
-            ));
-        }
-        match plan.last_mut() {
-            Some(d) if end - d.window_vertex <= window => {
-                d.segment_count += 1;
-                d.window_len = end - d.window_vertex;
-            }
-            _ => {
-                let window_vertex = start / align * align;
-                plan.push(Dispatch {
-                    first_segment: g as u64,
-                    segment_count: 1,
-                    window_vertex,
-                    window_len: end - window_vertex,
-                });
-            }
-        }
+/// The write windows over `capacity` vertices for windows of at most `window` vertices aligned to
+/// `align`: `(start, length)` of each, and the stride between their starts. A segment is written by
+/// the window it starts in, which must then hold the longest segment past the stride.
+fn write_windows(capacity: u64, window: u64, align: u64) -> Result<(Vec<(u64, u64)>, u64), GpuError> {
+    let capacity = capacity.max(1);
+    if capacity <= window {
+        return Ok((vec![(0, capacity)], u32::MAX as u64));
     }
-    Ok(plan)
+    let needed = MAX_SPAN + 2 * align;
+    if window < needed {
+        return Err(GpuError::BindingTooSmall {
+            bytes: window * Vertex::SIZE as u64,
+            needed: needed * Vertex::SIZE as u64,
+        });
+    }
+    let stride = (window - MAX_SPAN) / align * align;
+    let windows = (0..capacity.div_ceil(stride))
+        .map(|k| (k * stride, window.min(capacity - k * stride)))
+        .collect();
+    Ok((windows, stride))
 }
 
 impl Tessellator {
-    /// Uploads `curves` for adaptive tessellation within `tolerance` (see [`crate::spline::flatten`]; a
-    /// tolerance must be [`Tolerance::is_valid`]). Nothing is dispatched until
-    /// [`Tessellator::run_adaptive`].
+    /// Uploads `curves` for adaptive tessellation within `tolerance` (see
+    /// [`crate::spline::flatten`]; a tolerance must be [`Tolerance::is_valid`]). Nothing is
+    /// dispatched until [`Tessellator::run_adaptive`] or [`Tessellator::encode_adaptive`].
     pub fn upload_adaptive(
         &self,
         device: &wgpu::Device,
@@ -357,12 +357,9 @@ impl Tessellator {
     }
 
     /// [`Tessellator::upload_adaptive_with`] with a tolerance of its own for each curve
-    /// (`tolerances[c]` for `curves[c]`; [`crate::spline::flatten::counts`] with the same tolerance is the
-    /// CPU's count of that curve): a groom whose strands lie at different depths from the camera.
-    ///
-    /// # Panics
-    ///
-    /// If `tolerances` does not have one tolerance per curve.
+    /// (`tolerances[c]` for `curves[c]`; [`crate::spline::flatten::counts`] with the same
+    /// tolerance is the CPU's count of that curve): a groom whose strands lie at different depths
+    /// from the camera.
     pub fn upload_adaptive_per_curve(
         &self,
         device: &wgpu::Device,
@@ -370,19 +367,45 @@ impl Tessellator {
         tolerances: &[Tolerance],
         attributes: &[&[Curve]],
     ) -> Result<GpuAdaptive, GpuError> {
-        assert_eq!(tolerances.len(), curves.len(), "one tolerance per curve");
-        if let Some(t) = tolerances.iter().find(|t| !t.is_valid()) {
-            return Err(crate::gpu::batch::BatchError::Tolerance(t.world()).into());
+        self.upload_adaptive_with_options(
+            device,
+            curves,
+            tolerances,
+            attributes,
+            AdaptiveOptions::default(),
+        )
+    }
+
+    /// [`Tessellator::upload_adaptive_per_curve`] with options: the output's capacity (an app
+    /// that records every run gives one) and strip indices.
+    pub fn upload_adaptive_with_options(
+        &self,
+        device: &wgpu::Device,
+        curves: &[Curve],
+        tolerances: &[Tolerance],
+        attributes: &[&[Curve]],
+        options: AdaptiveOptions,
+    ) -> Result<GpuAdaptive, GpuError> {
+        self.errors().check()?;
+        if tolerances.len() != curves.len() {
+            return Err(GpuError::PerCurve {
+                what: "tolerances",
+                expected: curves.len(),
+                found: tolerances.len(),
+            });
         }
-        let batch = Batch::uniform(curves, 1)?;
-        let mut batches = vec![batch];
+        if let Some(t) = tolerances.iter().find(|t| !t.is_valid()) {
+            return Err(BatchError::Tolerance(t.world()).into());
+        }
+        let mut batch = Batch::uniform(curves, 1)?;
+        let mut batches = Vec::with_capacity(1 + attributes.len());
         for (a, set) in attributes.iter().enumerate() {
             let b = Batch::uniform(set, 1)?;
             // Same records (knots, ends, segments) and the same basis, curve by curve.
             let shape =
                 |b: &Batch, c: usize| b.curves().get(c).map(|r| (*r, b.bases()[r.basis as usize]));
             let curve =
-                (0..curves.len().max(set.len())).find(|&c| shape(&batches[0], c) != shape(&b, c));
+                (0..curves.len().max(set.len())).find(|&c| shape(&batch, c) != shape(&b, c));
             if let Some(curve) = curve {
                 return Err(GpuError::AttributeShape {
                     attribute: a,
@@ -392,9 +415,21 @@ impl Tessellator {
             batches.push(b);
         }
         // Every target reads its curve records, but only the curves' own are counted.
-        batches[0].set_limits(tolerances.iter().map(|t| t.limit()));
-        let pipelines = self.adaptive_pipelines(device);
-        let limits = device.limits();
+        batch.set_limits(tolerances.iter().map(|t| t.limit()));
+        batches.insert(0, batch);
+        let capacity = options.capacity.unwrap_or(MAX_SPAN).max(1);
+        let max_vertices = self.limits().max_buffer_size / Vertex::SIZE as u64;
+        if capacity > max_vertices.min(u32::MAX as u64) {
+            return Err(GpuError::TooLarge {
+                bytes: capacity * Vertex::SIZE as u64,
+                max: self.limits().max_buffer_size,
+            });
+        }
+        let curve_count = curves.len() as u64;
+        if options.strip_indices {
+            self.check_strip_indices(capacity, curve_count)?;
+        }
+        let pipelines = self.adaptive_pipelines(device).clone();
         let n = batches[0].segment_count();
         let mut curve_segments: Vec<u32> = batches[0]
             .curves()
@@ -402,32 +437,30 @@ impl Tessellator {
             .map(|c| c.first_segment)
             .collect();
         curve_segments.push(n as u32);
-        scoped(device, || -> Result<GpuAdaptive, GpuError> {
-            let targets = batches
-                .iter()
-                .map(|b| {
-                    Ok(Target {
-                        inputs: self.upload_inputs(device, b)?,
-                        vertices: vertex_buffer(device, 1),
-                        writes: Vec::new(),
-                    })
+        let targets = batches
+            .iter()
+            .map(|b| {
+                Ok(Target {
+                    inputs: self.upload_inputs(device, b)?,
+                    vertices: vertex_buffer(device, capacity),
                 })
-                .collect::<Result<Vec<_>, GpuError>>()?;
+            })
+            .collect::<Result<Vec<_>, GpuError>>()?;
+        let mut params = Params::new(self.limits(), 1);
+        let count_shape = params.put(0, 0, n, 0, WORKGROUP);
+        let records = batches[0].curves().to_vec();
+        let mut batch = scoped(device, self.errors(), || {
             let inputs = &targets[0].inputs;
-            let counts =
-                storage_buffer(device, "matspline counts", n, wgpu::BufferUsages::COPY_SRC);
-            let scan = Scan::new(device, pipelines, n + 1);
-            let adaptive_params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("matspline tolerance"),
-                contents: bytemuck::bytes_of(&AdaptiveParams {
-                    max_samples: MAX_SAMPLES,
-                    _pad: [0; 3],
-                }),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let mut params = Params::new(&limits, 1);
-            let count_shape = params.put(0, 0, n, 0, WORKGROUP);
+            let counts = storage(
+                device,
+                "matspline counts",
+                n * 4,
+                wgpu::BufferUsages::COPY_SRC,
+            );
+            let scan = Scan::new(device, &pipelines, n + 1);
             let count_params = params.buffer(device, "matspline count params");
+            // The counts read only the tolerance limit from the adaptive parameters.
+            let count_adaptive = adaptive_params(device, capacity, u32::MAX as u64, 0);
             let count_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("matspline count"),
                 layout: &pipelines.count.get_bind_group_layout(0),
@@ -437,49 +470,245 @@ impl Tessellator {
                     entry(3, params.slot(&count_params, 0)),
                     entry(6, inputs.points().as_entire_binding()),
                     entry(7, counts.as_entire_binding()),
-                    entry(8, scan.levels[0].as_entire_binding()),
-                    entry(9, adaptive_params.as_entire_binding()),
+                    entry(8, scan.values().as_entire_binding()),
+                    entry(9, count_adaptive.as_entire_binding()),
                     entry(10, inputs.blocks.as_entire_binding()),
                 ],
             });
-            let total = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("matspline total"),
-                size: 16,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            Ok(GpuAdaptive {
+            let indirect = wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_SRC;
+            let copy = wgpu::BufferUsages::COPY_SRC;
+            GpuAdaptive {
+                pipelines: pipelines.clone(),
+                errors: self.errors().clone(),
                 targets,
                 segments: n,
                 curve_segments,
-                records: batches[0].curves().to_vec(),
+                records,
                 counts,
                 scan,
                 count_group,
                 count_shape,
-                _adaptive_params: adaptive_params,
                 _count_params: count_params,
-                total,
-                vertex_count: 0,
-                bound: 0,
-                _write_params: None,
-            })
-        })?
+                curve_draws: storage(
+                    device,
+                    "matspline curve draws",
+                    curve_count * 16,
+                    indirect,
+                ),
+                batch_draw: storage(device, "matspline batch draw", 16, indirect),
+                batch_strips: storage(device, "matspline batch strips", 20, indirect),
+                status: storage(device, "matspline adaptive status", AdaptiveStatus::SIZE, copy),
+                status_staging: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("matspline status read-back"),
+                    size: AdaptiveStatus::SIZE,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+                strip_indices: options.strip_indices.then(|| {
+                    storage(
+                        device,
+                        "matspline adaptive strip indices",
+                        (capacity + curve_count) * 4,
+                        wgpu::BufferUsages::INDEX,
+                    )
+                }),
+                capacity,
+                bound: None,
+                vertex_count: AtomicU64::new(0),
+                ran: AtomicBool::new(false),
+            }
+        })?;
+        // Keep the curves' count bindings alive with the batch.
+        self.bind(device, &mut batch)?;
+        Ok(batch)
     }
 
-    /// Tessellates `batch` now and returns how many vertices it wrote: counts, scan, the total
-    /// read back (growing the vertex buffers if they are too small), then the vertices of the
-    /// curves and of every attribute.
-    ///
-    /// After the first run, while the output fits the vertex buffers and one storage binding, the
-    /// writes go in the same submission as the counts and the scan, and each segment that would
-    /// end past the buffer writes nothing; only a total larger than the buffers (which then grow)
-    /// costs a second submission. So a batch whose counts change from run to run (animated knots)
-    /// usually costs one submission and one wait.
-    ///
-    /// # Panics
-    ///
-    /// If `batch` was uploaded before [`Tessellator::with_scan_run`] changed the scan.
+    /// Strip indices must fit in one storage binding.
+    fn check_strip_indices(&self, capacity: u64, curves: u64) -> Result<(), GpuError> {
+        let bytes = (capacity + curves) * 4;
+        let max = self.binding();
+        if bytes > max || capacity + curves >= u32::MAX as u64 {
+            return Err(GpuError::InputTooLarge {
+                what: "strip indices",
+                bytes,
+                max,
+            });
+        }
+        Ok(())
+    }
+
+    /// Makes the write and finish passes' bind groups for the batch's current buffers.
+    fn bind(&self, device: &wgpu::Device, batch: &mut GpuAdaptive) -> Result<(), GpuError> {
+        batch.bound = None;
+        let n = batch.segments;
+        let (window, align) = self.window();
+        let (windows, stride) = write_windows(batch.capacity, window, align)?;
+        let limits = self.limits();
+        let mut params = Params::new(limits, windows.len() + 1);
+        let shapes: Vec<[u32; 3]> = windows
+            .iter()
+            .enumerate()
+            .map(|(k, &(start, _))| params.put(k, 0, n, start, WORKGROUP))
+            .collect();
+        let curves = batch.records.len() as u64;
+        let finish_shape = params.put(windows.len(), 0, curves, 0, WORKGROUP);
+        let p = &batch.pipelines;
+        let bound = scoped(device, &batch.errors, || {
+            let buffer = params.buffer(device, "matspline write params");
+            let size = Vertex::SIZE as u64;
+            let layout = p.write.get_bind_group_layout(0);
+            // Indices go with the curves' own writes; attributes write their vertices only.
+            let dummy_indices = storage(device, "matspline no strip indices", 16, wgpu::BufferUsages::empty());
+            let mut kept = vec![];
+            let writes = batch
+                .targets
+                .iter()
+                .enumerate()
+                .map(|(t, target)| {
+                    let flags = u32::from(t == 0 && batch.strip_indices.is_some());
+                    let adaptive = adaptive_params(device, batch.capacity, stride, flags);
+                    let indices = match (&batch.strip_indices, t) {
+                        (Some(b), 0) => b,
+                        _ => &dummy_indices,
+                    };
+                    let inputs = &target.inputs;
+                    let groups = windows
+                        .iter()
+                        .zip(&shapes)
+                        .enumerate()
+                        .map(|(k, (&(start, len), shape))| {
+                            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                                label: Some("matspline write adaptive"),
+                                layout: &layout,
+                                entries: &[
+                                    entry(1, inputs.curves.as_entire_binding()),
+                                    entry(2, inputs.bases.as_entire_binding()),
+                                    entry(3, params.slot(&buffer, k)),
+                                    entry(
+                                        4,
+                                        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                                            buffer: &target.vertices,
+                                            offset: start * size,
+                                            size: wgpu::BufferSize::new(len.max(1) * size),
+                                        }),
+                                    ),
+                                    // The curves' own points, or the attribute's.
+                                    entry(6, inputs.points().as_entire_binding()),
+                                    // The counts and offsets are always the curves'.
+                                    entry(7, batch.counts.as_entire_binding()),
+                                    entry(8, batch.scan.values().as_entire_binding()),
+                                    entry(9, adaptive.as_entire_binding()),
+                                    entry(10, inputs.blocks.as_entire_binding()),
+                                    entry(11, indices.as_entire_binding()),
+                                ],
+                            });
+                            (group, *shape)
+                        })
+                        .collect();
+                    kept.push(adaptive);
+                    groups
+                })
+                .collect();
+            let inputs = &batch.targets[0].inputs;
+            let finish_adaptive = adaptive_params(device, batch.capacity, stride, 0);
+            let finish = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("matspline finish adaptive"),
+                layout: &p.finish.get_bind_group_layout(0),
+                entries: &[
+                    entry(1, inputs.curves.as_entire_binding()),
+                    entry(3, params.slot(&buffer, windows.len())),
+                    entry(8, batch.scan.values().as_entire_binding()),
+                    entry(9, finish_adaptive.as_entire_binding()),
+                    entry(12, batch.curve_draws.as_entire_binding()),
+                    entry(13, batch.batch_draw.as_entire_binding()),
+                    entry(14, batch.batch_strips.as_entire_binding()),
+                    entry(15, batch.status.as_entire_binding()),
+                ],
+            });
+            kept.extend([buffer, finish_adaptive, dummy_indices]);
+            Bound {
+                writes,
+                finish: (finish, finish_shape),
+                _params: kept,
+            }
+        })?;
+        batch.bound = Some(bound);
+        Ok(())
+    }
+
+    /// Makes `batch`'s output buffers hold `capacity` vertices (new buffers, zeroed: record a
+    /// run before drawing them), and its strip indices as many. For an app whose
+    /// [`AdaptiveStatus`] reported an overflow: `needed` and some room to spare.
+    pub fn grow_adaptive(
+        &self,
+        device: &wgpu::Device,
+        batch: &mut GpuAdaptive,
+        capacity: u64,
+    ) -> Result<(), GpuError> {
+        batch.errors.check()?;
+        let capacity = capacity.max(1);
+        let max = self.limits().max_buffer_size;
+        if capacity > (max / Vertex::SIZE as u64).min(u32::MAX as u64) {
+            return Err(GpuError::TooLarge {
+                bytes: capacity.saturating_mul(Vertex::SIZE as u64),
+                max,
+            });
+        }
+        let curves = batch.records.len() as u64;
+        if batch.strip_indices.is_some() {
+            self.check_strip_indices(capacity, curves)?;
+        }
+        // Until the new buffers are bound and written there is nothing to draw.
+        batch.bound = None;
+        batch.vertex_count.store(0, Ordering::Relaxed);
+        batch.ran.store(false, Ordering::Relaxed);
+        let (targets, indices) = scoped(device, &batch.errors, || {
+            let targets: Vec<wgpu::Buffer> = batch
+                .targets
+                .iter()
+                .map(|_| vertex_buffer(device, capacity))
+                .collect();
+            let indices = batch.strip_indices.as_ref().map(|_| {
+                storage(
+                    device,
+                    "matspline adaptive strip indices",
+                    (capacity + curves) * 4,
+                    wgpu::BufferUsages::INDEX,
+                )
+            });
+            (targets, indices)
+        })?;
+        for (t, v) in batch.targets.iter_mut().zip(targets) {
+            t.vertices = v;
+        }
+        batch.strip_indices = indices;
+        batch.capacity = capacity;
+        self.bind(device, batch)
+    }
+
+    /// Records a whole adaptive run of `batch` into the caller's encoder, as one compute pass:
+    /// control points, counts, scan, the writes of the curves and every attribute, the draws and
+    /// the status. No CPU wait and no read-back: draw with [`GpuAdaptive::draws`], and read
+    /// [`GpuAdaptive::status`] later to learn whether the output fitted.
+    pub fn encode_adaptive(&self, encoder: &mut wgpu::CommandEncoder, batch: &GpuAdaptive) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("matspline adaptive"),
+            timestamp_writes: None,
+        });
+        self.encode_adaptive_pass(&mut pass, batch);
+    }
+
+    /// [`Tessellator::encode_adaptive`] into a compute pass the caller has begun.
+    pub fn encode_adaptive_pass(&self, pass: &mut wgpu::ComputePass<'_>, batch: &GpuAdaptive) {
+        batch.encode_counts(pass);
+        batch.encode_writes(pass);
+        batch.ran.store(true, Ordering::Relaxed);
+    }
+
+    /// Tessellates `batch` now and returns how many vertices it wrote: one recorded run, the
+    /// status read back, and where the output did not fit, the buffers grown (a quarter more
+    /// than needed, so that a growing groom does not reallocate every frame) and the writes done
+    /// again. Blocks: a convenience for tools and tests.
     pub fn run_adaptive(
         &self,
         device: &wgpu::Device,
@@ -488,13 +717,9 @@ impl Tessellator {
     ) -> Result<u64, GpuError> {
         let result = self.run_adaptive_once(device, queue, batch);
         if result.is_err() {
-            // A failed run leaves no tessellation, and bindings it may have half rebuilt: the
-            // next run starts afresh, as a first one.
-            batch.bound = 0;
-            batch.vertex_count = 0;
-            for target in &mut batch.targets {
-                target.writes.clear();
-            }
+            // A failed run leaves no tessellation: nothing is drawn until a run succeeds.
+            batch.vertex_count.store(0, Ordering::Relaxed);
+            batch.ran.store(false, Ordering::Relaxed);
         }
         result
     }
@@ -505,243 +730,170 @@ impl Tessellator {
         queue: &wgpu::Queue,
         batch: &mut GpuAdaptive,
     ) -> Result<u64, GpuError> {
-        let pipelines = self.adaptive_pipelines(device);
-        assert_eq!(
-            batch.scan.block, pipelines.scan_block,
-            "the batch was uploaded for another scan run (Tessellator::with_scan_run)"
-        );
-        let n = batch.segments;
-        if n == 0 {
-            batch.vertex_count = 0;
-            return Ok(0);
+        batch.errors.check()?;
+        if batch.bound.is_none() {
+            self.bind(device, batch)?;
         }
-        scoped(device, || {
-            let mut encoder = device.create_command_encoder(&Default::default());
-            {
-                let mut pass = encoder.begin_compute_pass(&Default::default());
-                for target in &batch.targets {
-                    target
-                        .inputs
-                        .encode_extend(&mut pass, self.extend_pipeline());
+        let submit = |batch: &mut GpuAdaptive, counts: bool| {
+            scoped(device, &batch.errors, || {
+                let mut encoder = device.create_command_encoder(&Default::default());
+                {
+                    let mut pass = encoder.begin_compute_pass(&Default::default());
+                    if counts {
+                        batch.encode_counts(&mut pass);
+                    }
+                    batch.encode_writes(&mut pass);
                 }
-                // Counts and spans, one invocation per segment.
-                pass.set_pipeline(&pipelines.count);
-                pass.set_bind_group(0, &batch.count_group, &[]);
-                let [x, y, z] = batch.count_shape;
-                pass.dispatch_workgroups(x, y, z);
-                batch.scan.encode(&mut pass, pipelines);
-                if batch.bound > 0 {
-                    // Optimistically, the writes of the last run's binding (guarded in the shader).
-                    encode_writes(&mut pass, pipelines, &batch.targets);
-                }
-            }
-            encoder.copy_buffer_to_buffer(&batch.scan.levels[0], n * 4, &batch.total, 0, 4);
-            queue.submit([encoder.finish()]);
-        })?;
-        let total: u64 = read_mapped(device, &batch.total, |b| {
-            u32::from_le_bytes([b[0], b[1], b[2], b[3]])
-        })? as u64;
-        // The scan saturates: u32::MAX means that many vertices or more, more than any buffer holds.
-        let bytes = total * Vertex::SIZE as u64;
-        let max = device.limits().max_buffer_size;
-        if bytes > max || total == u32::MAX as u64 {
-            return Err(GpuError::TooLarge { bytes, max });
-        }
-        // Mapping the total waited for the whole submission, the optimistic writes included.
-        if batch.bound > 0 && total <= batch.bound {
-            batch.vertex_count = total;
-            return Ok(total);
-        }
-        let (window, align) = self.window();
-        let capacity = |b: &wgpu::Buffer| b.size() / Vertex::SIZE as u64;
-        if total > capacity(&batch.targets[0].vertices) {
-            scoped(device, || {
-                for target in &mut batch.targets {
-                    // A quarter more than needed, so that a growing groom does not reallocate
-                    // every frame.
-                    target.vertices = vertex_buffer(device, total + total / 4);
-                }
+                encoder.copy_buffer_to_buffer(
+                    &batch.status,
+                    0,
+                    &batch.status_staging,
+                    0,
+                    AdaptiveStatus::SIZE,
+                );
+                queue.submit([encoder.finish()]);
             })?;
-        }
-        // The windows depend on every offset only when the output outgrows one binding; else one
-        // window binds the whole buffer (up to a binding), and the next runs write into it
-        // optimistically.
-        let plan = if total <= window {
-            vec![Dispatch {
-                first_segment: 0,
-                segment_count: n,
-                window_vertex: 0,
-                window_len: capacity(&batch.targets[0].vertices).min(window),
-            }]
-        } else {
-            let offsets = read_u32s(device, queue, &batch.scan.levels[0], n + 1)?;
-            plan_offsets(&offsets, window, align)?
+            batch.ran.store(true, Ordering::Relaxed);
+            read_mapped(device, &batch.status_staging, 0..AdaptiveStatus::SIZE, |b| {
+                AdaptiveStatus::from_bytes(b).unwrap_or_default()
+            })
         };
-        // No optimistic writes until the new bindings exist.
-        batch.bound = 0;
-        let bound = if total <= window {
-            plan[0].window_len
-        } else {
-            0
-        };
-        scoped(device, || {
-            let (params, shapes) = Params::for_plan(&device.limits(), &plan, WORKGROUP);
-            let buffer = params.buffer(device, "matspline write params");
-            let size = Vertex::SIZE as u64;
-            let layout = pipelines.write.get_bind_group_layout(0);
-            for target in &mut batch.targets {
-                let inputs = &target.inputs;
-                target.writes = plan
-                    .iter()
-                    .zip(&shapes)
-                    .enumerate()
-                    .map(|(k, (d, shape))| {
-                        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                            label: Some("matspline write adaptive"),
-                            layout: &layout,
-                            entries: &[
-                                entry(1, inputs.curves.as_entire_binding()),
-                                entry(2, inputs.bases.as_entire_binding()),
-                                entry(3, params.slot(&buffer, k)),
-                                entry(
-                                    4,
-                                    wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                                        buffer: &target.vertices,
-                                        offset: d.window_vertex * size,
-                                        size: wgpu::BufferSize::new(d.window_len.max(1) * size),
-                                    }),
-                                ),
-                                // The curves' own points, or the attribute's.
-                                entry(6, inputs.points().as_entire_binding()),
-                                // The counts and offsets are always the curves'.
-                                entry(7, batch.counts.as_entire_binding()),
-                                entry(8, batch.scan.levels[0].as_entire_binding()),
-                                entry(10, inputs.blocks.as_entire_binding()),
-                            ],
-                        });
-                        (group, *shape)
-                    })
-                    .collect();
-            }
-            batch._write_params = Some(buffer);
-        })?;
-        batch.bound = bound;
-        batch.vertex_count = total;
-        scoped(device, || {
-            let mut encoder = device.create_command_encoder(&Default::default());
-            {
-                let mut pass = encoder.begin_compute_pass(&Default::default());
-                encode_writes(&mut pass, pipelines, &batch.targets);
-            }
-            queue.submit([encoder.finish()]);
-        })?;
-        wait(device)?;
-        Ok(total)
-    }
-}
-
-/// Records the writing pass of every target.
-fn encode_writes(pass: &mut wgpu::ComputePass<'_>, pipelines: &Pipelines, targets: &[Target]) {
-    pass.set_pipeline(&pipelines.write);
-    for target in targets {
-        for (group, [x, y, z]) in &target.writes {
-            pass.set_bind_group(0, group, &[]);
-            pass.dispatch_workgroups(*x, *y, *z);
+        let mut status = submit(batch, true)?;
+        let max = self.limits().max_buffer_size;
+        let needed = status.needed as u64;
+        // The scan saturates: u32::MAX means that many vertices or more, more than any buffer holds.
+        if status.needed == u32::MAX || needed * Vertex::SIZE as u64 > max {
+            return Err(GpuError::TooLarge {
+                bytes: needed * Vertex::SIZE as u64,
+                max,
+            });
         }
+        if status.overflowed() {
+            let room = (needed + needed / 4)
+                .min(max / Vertex::SIZE as u64)
+                .min(u32::MAX as u64 - 1);
+            self.grow_adaptive(device, batch, room)?;
+            // The counts and offsets of the first submission stand: only the writes again.
+            status = submit(batch, false)?;
+            debug_assert!(!status.overflowed());
+        }
+        let drawn = status.drawn_vertices as u64;
+        batch.vertex_count.store(drawn, Ordering::Relaxed);
+        Ok(drawn)
     }
-}
 
-fn entry(binding: u32, resource: wgpu::BindingResource<'_>) -> wgpu::BindGroupEntry<'_> {
-    wgpu::BindGroupEntry { binding, resource }
-}
-
-fn vertex_buffer(device: &wgpu::Device, vertices: u64) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("matspline adaptive vertices"),
-        size: (vertices.max(1) * Vertex::SIZE as u64).next_multiple_of(256),
-        usage: wgpu::BufferUsages::VERTEX
-            | wgpu::BufferUsages::STORAGE
-            | wgpu::BufferUsages::COPY_SRC
-            | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    })
-}
-
-/// Copies `count` u32s from the start of `buffer` to the host.
-fn read_u32s(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    buffer: &wgpu::Buffer,
-    count: u64,
-) -> Result<Vec<u32>, GpuError> {
-    let staging = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("matspline read-back"),
-        size: (count * 4).max(4),
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut encoder = device.create_command_encoder(&Default::default());
-    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, count * 4);
-    queue.submit([encoder.finish()]);
-    read_mapped(device, &staging, bytemuck::pod_collect_to_vec)
-}
-
-impl Tessellator {
     /// The exclusive prefix sum of `values` on the GPU: the scan the adaptive passes use, here on
     /// its own (it is tested at lengths around every power of two up to several million). Sums
-    /// saturate: a prefix past `u32::MAX` is `u32::MAX`, never a wrapped small number.
+    /// saturate: a prefix past `u32::MAX` is `u32::MAX`, never a wrapped small number. Blocks.
     pub fn prefix_sum(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         values: &[u32],
     ) -> Result<Vec<u32>, GpuError> {
-        let pipelines = self.adaptive_pipelines(device);
-        let scan = scoped(device, || {
-            let scan = Scan::new(device, pipelines, values.len() as u64);
-            queue.write_buffer(&scan.levels[0], 0, bytemuck::cast_slice(values));
+        let pipelines = self.adaptive_pipelines(device).clone();
+        let scan = scoped(device, self.errors(), || {
+            let scan = Scan::new(device, &pipelines, values.len() as u64);
+            queue.write_buffer(scan.values(), 0, bytemuck::cast_slice(values));
             let mut encoder = device.create_command_encoder(&Default::default());
             {
                 let mut pass = encoder.begin_compute_pass(&Default::default());
-                scan.encode(&mut pass, pipelines);
+                scan.encode(&mut pass, &pipelines);
             }
             queue.submit([encoder.finish()]);
             scan
         })?;
-        read_u32s(device, queue, &scan.levels[0], values.len() as u64)
+        read_u32s(device, queue, scan.values(), values.len() as u64)
     }
 }
 
+/// A uniform buffer of adaptive parameters.
+fn adaptive_params(device: &wgpu::Device, capacity: u64, stride: u64, flags: u32) -> wgpu::Buffer {
+    init(
+        device,
+        "matspline adaptive params",
+        bytemuck::bytes_of(&AdaptiveParams {
+            max_samples: MAX_SAMPLES,
+            capacity: capacity.min(u32::MAX as u64) as u32,
+            window_stride: stride.min(u32::MAX as u64) as u32,
+            flags,
+        }),
+        wgpu::BufferUsages::UNIFORM,
+    )
+}
+
 impl GpuAdaptive {
-    /// The output vertex buffer (its first [`GpuAdaptive::vertex_count`] records are this run's).
+    /// Records control points, counts and the scan.
+    fn encode_counts(&self, pass: &mut wgpu::ComputePass<'_>) {
+        if self.segments == 0 {
+            return;
+        }
+        for target in &self.targets {
+            target.inputs.encode_extend(pass, &self.pipelines.extend);
+        }
+        // Counts and spans, one invocation per segment.
+        pass.set_pipeline(&self.pipelines.count);
+        pass.set_bind_group(0, &self.count_group, &[]);
+        let [x, y, z] = self.count_shape;
+        pass.dispatch_workgroups(x, y, z);
+        self.scan.encode(pass, &self.pipelines);
+    }
+
+    /// Records the writes of every target and the finish pass.
+    fn encode_writes(&self, pass: &mut wgpu::ComputePass<'_>) {
+        let Some(bound) = &self.bound else {
+            return;
+        };
+        if self.segments == 0 {
+            return;
+        }
+        pass.set_pipeline(&self.pipelines.write);
+        for groups in &bound.writes {
+            for (group, [x, y, z]) in groups {
+                pass.set_bind_group(0, group, &[]);
+                pass.dispatch_workgroups(*x, *y, *z);
+            }
+        }
+        pass.set_pipeline(&self.pipelines.finish);
+        let (group, [x, y, z]) = &bound.finish;
+        pass.set_bind_group(0, group, &[]);
+        pass.dispatch_workgroups(*x, *y, *z);
+    }
+
+    /// The output vertex buffer: its first [`AdaptiveStatus::drawn_vertices`] records are the
+    /// last run's.
     pub fn vertices(&self) -> &wgpu::Buffer {
         &self.targets[0].vertices
     }
 
-    /// How many vertices the last run wrote (for the curves, and for every attribute).
+    /// The vertices the output buffers hold.
+    pub fn capacity(&self) -> u64 {
+        self.capacity
+    }
+
+    /// How many vertices the last run wrote, as far as the CPU knows: from
+    /// [`Tessellator::run_adaptive`] or [`GpuAdaptive::read_status`]; 0 before either, and after
+    /// runs recorded since (the GPU's own count is in [`GpuAdaptive::status`]).
     pub fn vertex_count(&self) -> u64 {
-        self.vertex_count
+        self.vertex_count.load(Ordering::Relaxed)
     }
 
-    /// The curves' vertices of the last run, with their count.
+    /// The curves' vertices of the last run, with their count ([`GpuAdaptive::vertex_count`]).
     pub fn tessellated(&self) -> Tessellated<'_> {
-        self.target(0)
-    }
-
-    /// Attribute `a`'s vertices of the last run, with their count.
-    ///
-    /// # Panics
-    ///
-    /// If there is no attribute `a`.
-    pub fn attribute(&self, a: usize) -> Tessellated<'_> {
-        self.target(1 + a)
-    }
-
-    fn target(&self, t: usize) -> Tessellated<'_> {
         Tessellated {
-            buffer: &self.targets[t].vertices,
-            vertex_count: self.vertex_count,
+            buffer: &self.targets[0].vertices,
+            vertex_count: self.vertex_count(),
         }
+    }
+
+    /// Attribute `a`'s vertices of the last run, with their count; `None` where there is no
+    /// attribute `a`.
+    pub fn attribute(&self, a: usize) -> Option<Tessellated<'_>> {
+        let t = self.targets.get(1 + a)?;
+        Some(Tessellated {
+            buffer: &t.vertices,
+            vertex_count: self.vertex_count(),
+        })
     }
 
     /// How many segments the curves have.
@@ -754,17 +906,6 @@ impl GpuAdaptive {
         self.curve_segments.len() - 1
     }
 
-    /// The scan's buffer: after a run, segment `g`'s first vertex at `g` and the total at the
-    /// segment count, for passes that follow the batch on the GPU ([`crate::gpu::ribbons`]).
-    pub(crate) fn offsets(&self) -> &wgpu::Buffer {
-        &self.scan.levels[0]
-    }
-
-    /// Each curve's first segment, then the segment count.
-    pub(crate) fn curve_first_segments(&self) -> &[u32] {
-        &self.curve_segments
-    }
-
     /// How many attributes were uploaded with the curves.
     pub fn attribute_count(&self) -> usize {
         self.targets.len() - 1
@@ -772,38 +913,100 @@ impl GpuAdaptive {
 
     /// Attribute `a`'s vertex buffer, laid out like [`GpuAdaptive::vertices`]: vertex `k` is the
     /// attribute's curve (value and derivative) at the segment and `t` of the curves' vertex `k`.
-    ///
-    /// # Panics
-    ///
-    /// If there is no attribute `a`.
-    pub fn attribute_vertices(&self, a: usize) -> &wgpu::Buffer {
-        &self.targets[1 + a].vertices
+    pub fn attribute_vertices(&self, a: usize) -> Option<&wgpu::Buffer> {
+        self.targets.get(1 + a).map(|t| &t.vertices)
+    }
+
+    /// The buffers to draw the last run with, written by the GPU.
+    pub fn draws(&self) -> AdaptiveDraws<'_> {
+        AdaptiveDraws {
+            curves: &self.curve_draws,
+            all: &self.batch_draw,
+            strips: &self.batch_strips,
+            strip_indices: self.strip_indices.as_ref(),
+        }
+    }
+
+    /// The [`AdaptiveStatus`] of the last run (`STORAGE | COPY_SRC`, 32 bytes): copy it into a
+    /// mappable buffer of your own, or use [`StatusReadback`].
+    pub fn status(&self) -> &wgpu::Buffer {
+        &self.status
+    }
+
+    /// Whether a run has been recorded since the buffers were made.
+    pub fn has_run(&self) -> bool {
+        self.ran.load(Ordering::Relaxed)
+    }
+
+    /// The scan's buffer: after a run, segment `g`'s first vertex at `g` and the total at the
+    /// segment count, for passes that follow the batch on the GPU ([`crate::gpu::ribbons`]).
+    pub(crate) fn offsets(&self) -> &wgpu::Buffer {
+        self.scan.values()
+    }
+
+    /// Each curve's first segment, then the segment count.
+    pub(crate) fn curve_first_segments(&self) -> &[u32] {
+        &self.curve_segments
+    }
+
+    /// The buffer's identity, for ribbons that follow it.
+    pub(crate) fn same_vertices(&self, buffer: &wgpu::Buffer) -> bool {
+        self.targets[0].vertices == *buffer
     }
 
     /// Replaces the knots (same counts) before the next run.
-    pub fn write_knots(&self, queue: &wgpu::Queue, knots: &[glam::Vec4]) -> Result<(), GpuError> {
-        self.targets[0].inputs.write_knots(queue, knots)
+    pub fn write_knots<K: Knot>(&self, queue: &wgpu::Queue, knots: &[K]) -> Result<(), GpuError> {
+        self.targets[0].inputs.write_all(queue, knots)
+    }
+
+    /// Replaces curve `curve`'s knots (its own count) before the next run.
+    pub fn write_curve_knots<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        curve: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        self.targets[0].inputs.write_curve(queue, curve, knots)
+    }
+
+    /// Replaces `knots.len()` knots from knot `first` (numbered curve after curve).
+    pub fn write_knot_range<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        self.targets[0].inputs.write_range(queue, first, knots)
+    }
+
+    /// Records the same write into the caller's encoder through its staging belt.
+    pub fn encode_knot_range<K: Knot>(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        belt: &mut wgpu::util::StagingBelt,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        self.targets[0].inputs.encode_range(encoder, belt, first, knots)
     }
 
     /// Replaces every curve's tolerance (`tolerances[c]` for curve `c`, each
     /// [`Tolerance::is_valid`]) before the next run: a camera that moved, for a groom's
     /// tolerances in pixels.
-    ///
-    /// # Panics
-    ///
-    /// If `tolerances` does not have one tolerance per curve.
     pub fn write_tolerances(
         &mut self,
         queue: &wgpu::Queue,
         tolerances: &[Tolerance],
     ) -> Result<(), GpuError> {
-        assert_eq!(
-            tolerances.len(),
-            self.records.len(),
-            "one tolerance per curve"
-        );
+        if tolerances.len() != self.records.len() {
+            return Err(GpuError::PerCurve {
+                what: "tolerances",
+                expected: self.records.len(),
+                found: tolerances.len(),
+            });
+        }
         if let Some(t) = tolerances.iter().find(|t| !t.is_valid()) {
-            return Err(crate::gpu::batch::BatchError::Tolerance(t.world()).into());
+            return Err(BatchError::Tolerance(t.world()).into());
         }
         for (record, t) in self.records.iter_mut().zip(tolerances) {
             record.limit = t.limit();
@@ -819,20 +1022,40 @@ impl GpuAdaptive {
     }
 
     /// Replaces attribute `a`'s knots (same counts) before the next run.
-    ///
-    /// # Panics
-    ///
-    /// If there is no attribute `a`.
-    pub fn write_attribute_knots(
+    pub fn write_attribute_knots<K: Knot>(
         &self,
         queue: &wgpu::Queue,
         a: usize,
-        knots: &[glam::Vec4],
+        knots: &[K],
     ) -> Result<(), GpuError> {
-        self.targets[1 + a].inputs.write_knots(queue, knots)
+        self.target(1 + a)?.inputs.write_all(queue, knots)
     }
 
-    /// The last run's sample count of every segment, in batch order.
+    fn target(&self, t: usize) -> Result<&Target, GpuError> {
+        self.targets.get(t).ok_or(GpuError::NoAttribute {
+            attribute: t.wrapping_sub(1),
+            attributes: self.targets.len() - 1,
+        })
+    }
+
+    /// The last run's status. Blocks; sets [`GpuAdaptive::vertex_count`].
+    pub fn read_status(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<AdaptiveStatus, GpuError> {
+        let mut status = AdaptiveStatus::default();
+        read_chunks(device, queue, &self.status, 0, AdaptiveStatus::SIZE, |b| {
+            status = AdaptiveStatus::from_bytes(b).unwrap_or_default();
+        })?;
+        if self.has_run() {
+            self.vertex_count
+                .store(status.drawn_vertices as u64, Ordering::Relaxed);
+        }
+        Ok(status)
+    }
+
+    /// The last run's sample count of every segment, in batch order. Blocks.
     pub fn read_counts(
         &self,
         device: &wgpu::Device,
@@ -842,27 +1065,28 @@ impl GpuAdaptive {
     }
 
     /// The last run's vertex count of every curve, in batch order: curve `c`'s vertices follow
-    /// those of the curves before it. [`GpuError::NotRun`] before the first run.
+    /// those of the curves before it. [`GpuError::NotRun`] before the first run. Blocks.
     pub fn read_curve_vertex_counts(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
     ) -> Result<Vec<u32>, GpuError> {
         if self.segments == 0 {
-            return Ok(vec![0; self.curve_segments.len() - 1]);
+            return Ok(vec![0; self.curve_count()]);
         }
-        if self.targets[0].writes.is_empty() {
+        if !self.has_run() {
             return Err(GpuError::NotRun);
         }
-        let offsets = read_u32s(device, queue, &self.scan.levels[0], self.segments + 1)?;
+        let offsets = read_u32s(device, queue, self.scan.values(), self.segments + 1)?;
         Ok(self
             .curve_segments
             .windows(2)
-            .map(|w| offsets[w[1] as usize] - offsets[w[0] as usize])
+            .map(|w| offsets[w[1] as usize].saturating_sub(offsets[w[0] as usize]))
             .collect())
     }
 
-    /// The last run's vertices, copied to the host.
+    /// The last run's vertices (the first [`GpuAdaptive::vertex_count`]), copied to the host.
+    /// Blocks.
     pub fn read_vertices(
         &self,
         device: &wgpu::Device,
@@ -871,17 +1095,14 @@ impl GpuAdaptive {
         self.read_target(device, queue, 0)
     }
 
-    /// The last run's vertices of attribute `a`, copied to the host.
-    ///
-    /// # Panics
-    ///
-    /// If there is no attribute `a`.
+    /// The last run's vertices of attribute `a`, copied to the host. Blocks.
     pub fn read_attribute_vertices(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         a: usize,
     ) -> Result<Vec<Vertex>, GpuError> {
+        self.target(1 + a)?;
         self.read_target(device, queue, 1 + a)
     }
 
@@ -891,12 +1112,164 @@ impl GpuAdaptive {
         queue: &wgpu::Queue,
         t: usize,
     ) -> Result<Vec<Vertex>, GpuError> {
-        let words = read_u32s(
+        let n = self.vertex_count();
+        let mut out = Vec::with_capacity(n as usize);
+        read_chunks(
             device,
             queue,
             &self.targets[t].vertices,
-            self.vertex_count * 8,
+            0,
+            n * Vertex::SIZE as u64,
+            |b| out.extend_from_slice(bytemuck::cast_slice(b)),
         )?;
-        Ok(bytemuck::cast_slice(&words).to_vec())
+        Ok(out)
+    }
+}
+
+/// Reads [`AdaptiveStatus`]es back without blocking, for a frame loop: a few small mappable
+/// buffers used in turn.
+///
+/// Each frame: [`StatusReadback::encode`] after the adaptive run (in the same encoder), submit,
+/// [`StatusReadback::map`]; then, whenever the app polls its device (`PollType::Poll` does not
+/// block), [`StatusReadback::latest`] gives the newest status that has arrived. A frame whose
+/// buffers are all still in flight records no copy; later frames catch up.
+#[derive(Debug)]
+pub struct StatusReadback {
+    slots: Vec<Slot>,
+    /// The newest generation handed out, so that an older status is never returned after a newer.
+    newest: Option<u32>,
+}
+
+#[derive(Debug)]
+struct Slot {
+    buffer: wgpu::Buffer,
+    /// [`FREE`], [`COPIED`], [`MAPPING`], [`READY`] or [`FAILED`].
+    state: Arc<AtomicU8>,
+    /// The order in which slots were copied, to hand out the newest.
+    sequence: u64,
+}
+
+const FREE: u8 = 0;
+const COPIED: u8 = 1;
+const MAPPING: u8 = 2;
+const READY: u8 = 3;
+const FAILED: u8 = 4;
+
+impl StatusReadback {
+    /// Three slots: enough for a status a frame with two frames in flight.
+    pub fn new(device: &wgpu::Device) -> StatusReadback {
+        let slots = (0..3)
+            .map(|_| Slot {
+                buffer: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("matspline status read-back"),
+                    size: AdaptiveStatus::SIZE,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+                state: Arc::new(AtomicU8::new(FREE)),
+                sequence: 0,
+            })
+            .collect();
+        StatusReadback {
+            slots,
+            newest: None,
+        }
+    }
+
+    /// Records a copy of `batch`'s status into a free slot; `false` where every slot is still in
+    /// flight (nothing is recorded).
+    pub fn encode(&mut self, encoder: &mut wgpu::CommandEncoder, batch: &GpuAdaptive) -> bool {
+        let next = self.slots.iter().map(|s| s.sequence).max().unwrap_or(0) + 1;
+        let Some(slot) = self
+            .slots
+            .iter_mut()
+            .find(|s| s.state.load(Ordering::Acquire) == FREE)
+        else {
+            return false;
+        };
+        encoder.copy_buffer_to_buffer(batch.status(), 0, &slot.buffer, 0, AdaptiveStatus::SIZE);
+        slot.state.store(COPIED, Ordering::Release);
+        slot.sequence = next;
+        true
+    }
+
+    /// Starts mapping the slots copied into since the last call; call it after submitting the
+    /// encoder [`StatusReadback::encode`] recorded into.
+    pub fn map(&mut self) {
+        for slot in &self.slots {
+            if slot.state.load(Ordering::Acquire) != COPIED {
+                continue;
+            }
+            slot.state.store(MAPPING, Ordering::Release);
+            let state = slot.state.clone();
+            slot.buffer
+                .slice(..)
+                .map_async(wgpu::MapMode::Read, move |r| {
+                    state.store(if r.is_ok() { READY } else { FAILED }, Ordering::Release);
+                });
+        }
+    }
+
+    /// The newest status that has arrived since the last call, if any (never older than one
+    /// returned before). Does not block; the device must be polled for mappings to complete.
+    pub fn latest(&mut self) -> Option<AdaptiveStatus> {
+        let mut best: Option<(u64, AdaptiveStatus)> = None;
+        for slot in &mut self.slots {
+            match slot.state.load(Ordering::Acquire) {
+                READY => {
+                    let status = slot
+                        .buffer
+                        .slice(..)
+                        .get_mapped_range()
+                        .ok()
+                        .and_then(|v| AdaptiveStatus::from_bytes(&v));
+                    slot.buffer.unmap();
+                    slot.state.store(FREE, Ordering::Release);
+                    if let Some(s) = status
+                        && best.is_none_or(|(q, _)| slot.sequence > q)
+                    {
+                        best = Some((slot.sequence, s));
+                    }
+                }
+                FAILED => slot.state.store(FREE, Ordering::Release),
+                _ => {}
+            }
+        }
+        let (_, status) = best?;
+        // Generations wrap; an older one than already returned is dropped.
+        if let Some(n) = self.newest
+            && status.generation.wrapping_sub(n) as i32 <= 0
+        {
+            return None;
+        }
+        self.newest = Some(status.generation);
+        Some(status)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn windows_cover_the_capacity_and_hold_any_segment() {
+        let (w, s) = write_windows(100, 4096, 8).unwrap();
+        assert_eq!((w, s), (vec![(0, 100)], u32::MAX as u64));
+        let (window, align) = (4096, 8);
+        let (w, stride) = write_windows(20_000, window, align).unwrap();
+        assert_eq!(stride % align, 0);
+        assert!(stride + MAX_SPAN <= window);
+        for (k, &(start, len)) in w.iter().enumerate() {
+            assert_eq!(start, k as u64 * stride);
+            assert!(len <= window);
+            // A segment starting anywhere in the window's stride ends inside the window, or at
+            // the buffer's end.
+            assert!(start + len >= (start + stride + MAX_SPAN).min(20_000));
+        }
+        assert!(w.last().unwrap().0 + w.last().unwrap().1 == 20_000);
+        assert!(matches!(
+            write_windows(20_000, 1000, 8),
+            Err(GpuError::BindingTooSmall { .. })
+        ));
     }
 }

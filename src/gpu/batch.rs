@@ -1,84 +1,20 @@
 //! A batch of curves laid out for the GPU: knots and curve records as offsets (CSR), distinct bases, and dispatch windows.
 //!
 //! A batch is built on the CPU from [`Curve`]s and needs no device: it converts knots and matrices
-//! to `f32`, numbers every curve's segments and vertices within the batch, and plans the
-//! dispatches that cover the output within the device's limits. [`crate::gpu::tessellator`] uploads it.
+//! to `f32` (refusing what `f32` cannot carry), numbers every curve's segments and vertices within
+//! the batch, and plans the dispatches that cover the output within the device's limits.
+//! [`Batch::split`] cuts curves that a device cannot take at once into batches it can;
+//! [`crate::Tessellator::upload`] uploads one.
 
-use crate::spline::Basis;
-use crate::spline::{Curve, CurveError, Ends, Pins};
+use super::records::{BasisRecord, CurveRecord, SEARCH_BLOCK};
+use crate::spline::{Basis, Curve, CurveError, Ends, Pins};
 use glam::Vec4;
 use std::collections::HashMap;
-
-/// One curve on the GPU, 48 bytes.
-///
-/// Twin of `struct CurveRecord` in `shaders/tessellate.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct CurveRecord {
-    /// Index of the curve's first knot in the batch's knot buffer.
-    pub first_knot: u32,
-    /// The curve's knot count `m`.
-    pub knot_count: u32,
-    /// Index into the batch's bases.
-    pub basis: u32,
-    /// 0 open, 1 pinned, 2 closed.
-    pub ends: u32,
-    /// Index of the curve's vertex 0 in the output.
-    pub first_vertex: u32,
-    /// Samples per segment `S`.
-    pub samples: u32,
-    /// Segments `n`.
-    pub segments: u32,
-    /// Index of the curve's segment 0 in the batch.
-    pub first_segment: u32,
-    /// Index of the curve's first control point in the batch's extended knot sequence.
-    pub first_point: u32,
-    /// The curve's control points, `(n − 1)·step + 4` ([`Curve::control_points`]).
-    pub point_count: u32,
-    /// Adaptive tessellation's `64·tol²` for this curve ([`crate::spline::flatten::Tolerance::limit`]);
-    /// 0 in a batch for uniform sampling.
-    pub limit: f32,
-    /// Padding to WGSL's 16-byte struct alignment.
-    pub _pad: u32,
-}
-
-/// One distinct basis on the GPU, 112 bytes.
-///
-/// Twin of `struct BasisRecord` in `shaders/tessellate.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct BasisRecord {
-    /// `rows[j]` is row `j` of `M` (the knot weights of `t^(3−j)`), stored as WGSL matrix column `j`.
-    pub rows: [[f32; 4]; 4],
-    /// The start phantom's weights of `K₀, K₁, K₂`, and `w = 1` where the basis has one ([`Pins`]).
-    pub pin_start: [f32; 4],
-    /// The end phantom's weights of `K_{m−1}, K_{m−2}, K_{m−3}`, and `w = 1` where it exists.
-    pub pin_end: [f32; 4],
-    /// The basis's step.
-    pub step: u32,
-    /// Padding to WGSL's 16-byte struct alignment.
-    pub _pad: [u32; 3],
-}
-
-/// The uniform parameters of one dispatch, 16 bytes.
-///
-/// Twin of `struct DispatchParams` in `shaders/tessellate.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct DispatchParams {
-    /// Batch segment of invocation 0.
-    pub first_segment: u32,
-    /// How many segments (invocations) the dispatch covers.
-    pub segment_count: u32,
-    /// Output vertex index of the bound window's element 0.
-    pub window_vertex: u32,
-    /// Invocations per row of a 2D dispatch.
-    pub row_pitch: u32,
-}
+use std::ops::Range;
 
 /// One dispatch of a plan: a run of consecutive segments and the window of the output they write.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Dispatch {
+pub(crate) struct Dispatch {
     /// The first batch segment.
     pub first_segment: u64,
     /// How many segments.
@@ -91,6 +27,7 @@ pub struct Dispatch {
 
 /// Why curves cannot make a batch.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum BatchError {
     /// A curve has no segments.
     #[error("curve {index}: {source}")]
@@ -119,6 +56,31 @@ pub enum BatchError {
         "a tolerance must be a positive number from about 1.4e-20 to 2.2e12 (the GPU counts in f32), not {0}"
     )]
     Tolerance(f64),
+    /// A curve that is fine in `f64` but that the GPU's `f32` cannot carry: a knot, a phantom or
+    /// wrapped knot, a matrix entry, or a vertex that would overflow `f32`.
+    #[error(
+        "curve {index}: {what} is beyond what the GPU's f32 can carry (about ±3.4e38); the CPU reference computes it in f64"
+    )]
+    OutOfF32 {
+        /// The curve's position in the batch.
+        index: usize,
+        /// What overflows, such as `knot 3` or `the basis matrix`.
+        what: String,
+    },
+    /// One curve alone is larger than the device can take in one batch.
+    #[error(
+        "curve {index} alone needs {bytes} bytes of {what}, more than the device takes at once ({max} bytes)"
+    )]
+    CurveTooLarge {
+        /// The curve's position in the input.
+        index: usize,
+        /// `knots`, `control points` or `output`.
+        what: &'static str,
+        /// What it needs.
+        bytes: u64,
+        /// The limit.
+        max: u64,
+    },
     /// One segment's vertices do not fit in one binding of the output.
     #[error("one segment of {samples} samples needs more than a whole binding ({window} vertices)")]
     SegmentTooLarge {
@@ -139,6 +101,58 @@ pub struct Batch {
     vertices: u64,
     points: u64,
     samples: u32,
+    /// The input index of the batch's first curve ([`Batch::split`]; 0 otherwise).
+    first_curve: usize,
+}
+
+/// What a device takes in one batch: every input in one storage binding, the output in one buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BatchLimits {
+    /// The largest storage binding, bytes (`max_storage_buffer_binding_size`).
+    pub binding: u64,
+    /// The largest buffer, bytes (`max_buffer_size`).
+    pub buffer: u64,
+}
+
+impl BatchLimits {
+    /// The limits of a device with these `wgpu::Limits`.
+    pub fn of(limits: &wgpu::Limits) -> BatchLimits {
+        BatchLimits {
+            binding: limits.max_storage_buffer_binding_size,
+            buffer: limits.max_buffer_size,
+        }
+    }
+}
+
+/// The largest `f32`'s magnitude that a sum of a few products can still reach safely.
+const F32_SAFE: f64 = f32::MAX as f64 / 16.0;
+
+/// Checks that the GPU's `f32` evaluation of `c` stays finite: its knots and control points are
+/// finite in `f32`, so is its matrix, and no vertex or derivative can overflow (`|S(t)| ≤
+/// Σ|M|·max|P|` on `[0, 1]`, and `|S'(t)|` at most 3× that).
+fn check_f32(index: usize, c: &Curve, points: &[glam::DVec4]) -> Result<(), BatchError> {
+    let out = |what: String| BatchError::OutOfF32 { index, what };
+    if let Some(k) = c.knots.iter().position(|k| !k.as_vec4().is_finite()) {
+        return Err(out(format!("knot {k} ({})", c.knots[k])));
+    }
+    if points.iter().any(|p| !p.as_vec4().is_finite()) {
+        return Err(out("a phantom knot of its pinned ends".into()));
+    }
+    let m = c.basis.matrix();
+    if m.iter().flatten().any(|x| !(*x as f32).is_finite()) {
+        return Err(out(format!("the basis matrix ({})", c.basis)));
+    }
+    let sum: f64 = m.iter().flatten().map(|x| x.abs()).sum();
+    let reach = points
+        .iter()
+        .map(|p| p.abs().max_element())
+        .fold(0.0, f64::max);
+    if 3.0 * sum * reach > F32_SAFE {
+        return Err(out(format!(
+            "a vertex (knots up to {reach:e} through a matrix of total weight {sum:e})"
+        )));
+    }
+    Ok(())
 }
 
 fn basis_record(b: &Basis) -> BasisRecord {
@@ -186,12 +200,13 @@ impl Batch {
             vertices: 0,
             points: 0,
             samples,
+            first_curve: 0,
         };
         let mut seen: HashMap<([u64; 16], usize), u32> = HashMap::new();
         for (index, c) in curves.iter().enumerate() {
-            let n = c
-                .segment_count()
-                .map_err(|source| BatchError::Curve { index, source })? as u64;
+            let curve_error = |source| BatchError::Curve { index, source };
+            let n = c.segment_count().map_err(curve_error)? as u64;
+            check_f32(index, c, &c.control_points().map_err(curve_error)?)?;
             let basis = *seen.entry(basis_key(&c.basis)).or_insert_with(|| {
                 batch.bases.push(basis_record(&c.basis));
                 (batch.bases.len() - 1) as u32
@@ -217,7 +232,12 @@ impl Batch {
             batch.knots.extend(c.knots.iter().map(|k| k.as_vec4()));
             batch.curves.push(record);
             batch.segments += n;
-            batch.vertices += n * samples as u64 + 1;
+            batch.vertices = (n * samples as u64 + 1)
+                .checked_add(batch.vertices)
+                .ok_or(BatchError::TooMany {
+                    what: "vertices",
+                    count: u64::MAX,
+                })?;
             batch.points += record.point_count as u64;
         }
         u32_of("knots", batch.knots.len() as u64)?;
@@ -227,18 +247,123 @@ impl Batch {
         Ok(batch)
     }
 
+    /// Lays out `curves` in as many batches as a device with `limits` needs to take them: each
+    /// batch's knots, control points, curve records and search table fit in one storage binding
+    /// and its output in one buffer, curves in order and never split ([`Batch::first_curve`] says
+    /// where each batch begins in `curves`). One batch where one suffices.
+    pub fn split(
+        curves: &[Curve],
+        samples: u32,
+        limits: BatchLimits,
+    ) -> Result<Vec<Batch>, BatchError> {
+        if samples == 0 {
+            return Err(BatchError::NoSamples);
+        }
+        // Each curve's bytes of each input and of the output.
+        let sizes = |index: usize, c: &Curve| -> Result<[u64; 4], BatchError> {
+            let n = c
+                .segment_count()
+                .map_err(|source| BatchError::Curve { index, source })? as u64;
+            let points = (n - 1) * c.basis.step() as u64 + 4;
+            let vertices = n * samples as u64 + 1;
+            Ok([
+                c.knots.len() as u64 * 16,
+                points * 16,
+                size_of::<CurveRecord>() as u64 + 4 * (n + points).div_ceil(SEARCH_BLOCK),
+                vertices * crate::Vertex::SIZE as u64,
+            ])
+        };
+        const WHAT: [&str; 4] = ["knots", "control points", "curve records", "output"];
+        // The search table's fixed entries and rounding, and the output's, leave some room.
+        let max = [
+            limits.binding,
+            limits.binding,
+            limits.binding.saturating_sub(64),
+            limits.buffer,
+        ];
+        let mut parts = Vec::new();
+        let (mut start, mut used) = (0, [0u64; 4]);
+        for (index, c) in curves.iter().enumerate() {
+            let need = sizes(index, c)?;
+            if let Some(k) = (0..4).find(|&k| need[k] > max[k]) {
+                return Err(BatchError::CurveTooLarge {
+                    index,
+                    what: WHAT[k],
+                    bytes: need[k],
+                    max: max[k],
+                });
+            }
+            if (0..4).any(|k| used[k] + need[k] > max[k]) {
+                parts.push(start..index);
+                (start, used) = (index, [0; 4]);
+            }
+            for k in 0..4 {
+                used[k] += need[k];
+            }
+        }
+        parts.push(start..curves.len());
+        parts
+            .into_iter()
+            .map(|r| {
+                let mut b = Batch::uniform(&curves[r.clone()], samples).map_err(|e| match e {
+                    BatchError::Curve { index, source } => BatchError::Curve {
+                        index: index + r.start,
+                        source,
+                    },
+                    BatchError::OutOfF32 { index, what } => BatchError::OutOfF32 {
+                        index: index + r.start,
+                        what,
+                    },
+                    other => other,
+                })?;
+                b.first_curve = r.start;
+                Ok(b)
+            })
+            .collect()
+    }
+
     /// The knots of all curves, curve after curve, as `f32`.
     pub fn knots(&self) -> &[Vec4] {
         &self.knots
     }
 
+    /// How many curves the batch has.
+    pub fn curve_count(&self) -> usize {
+        self.curves.len()
+    }
+
+    /// Where the batch's first curve is in the curves it was made from: 0, or for a batch of
+    /// [`Batch::split`] the index of its first curve.
+    pub fn first_curve(&self) -> usize {
+        self.first_curve
+    }
+
+    /// Curve `c`'s knots in [`Batch::knots`] (and on the GPU), `None` past the last curve.
+    pub fn curve_knots(&self, c: usize) -> Option<Range<u32>> {
+        let r = self.curves.get(c)?;
+        Some(r.first_knot..r.first_knot + r.knot_count)
+    }
+
+    /// Curve `c`'s vertices in the output, `None` past the last curve.
+    pub fn curve_vertices(&self, c: usize) -> Option<Range<u32>> {
+        let r = self.curves.get(c)?;
+        Some(r.first_vertex..r.first_vertex + r.segments * r.samples + 1)
+    }
+
+    /// Every curve's vertices in the output, in order.
+    pub fn curve_ranges(&self) -> Vec<Range<u32>> {
+        (0..self.curves.len())
+            .filter_map(|c| self.curve_vertices(c))
+            .collect()
+    }
+
     /// The curve records.
-    pub fn curves(&self) -> &[CurveRecord] {
+    pub(crate) fn curves(&self) -> &[CurveRecord] {
         &self.curves
     }
 
     /// The distinct bases.
-    pub fn bases(&self) -> &[BasisRecord] {
+    pub(crate) fn bases(&self) -> &[BasisRecord] {
         &self.bases
     }
 
@@ -270,8 +395,8 @@ impl Batch {
     /// The curve search table of `shaders/tessellate.wgsl`: entry 0 is where the points' part
     /// begins; then, for every block of 256 segments and then of 256 control points, the curve
     /// that holds the block's first one, and one more entry (the last curve) past each part.
-    pub fn search_blocks(&self) -> Vec<u32> {
-        const BLOCK: u64 = 256;
+    pub(crate) fn search_blocks(&self) -> Vec<u32> {
+        const BLOCK: u64 = SEARCH_BLOCK;
         let part = |total: u64, first: fn(&CurveRecord) -> u32| {
             let blocks = total.div_ceil(BLOCK);
             let mut out = Vec::with_capacity(blocks as usize + 1);
@@ -302,16 +427,9 @@ impl Batch {
         }
     }
 
-    /// The vertex range of curve `c` in the output.
-    pub fn curve_vertices(&self, c: usize) -> std::ops::Range<usize> {
-        let r = &self.curves[c];
-        let first = r.first_vertex as usize;
-        first..first + (r.segments * r.samples) as usize + 1
-    }
-
     /// The dispatches that cover every segment, each writing a window of at most `window` vertices
     /// that starts at a multiple of `align` vertices (the binding-size and offset-alignment limits).
-    pub fn plan(&self, window: u64, align: u64) -> Result<Vec<Dispatch>, BatchError> {
+    pub(crate) fn plan(&self, window: u64, align: u64) -> Result<Vec<Dispatch>, BatchError> {
         let align = align.max(1);
         let window = window / align * align;
         let mut plan = Vec::new();
@@ -368,11 +486,67 @@ mod tests {
             .collect()
     }
 
+    /// `split` cuts where a limit would be passed, never inside a curve, and numbers the parts.
     #[test]
-    fn records_are_the_wgsl_sizes() {
-        assert_eq!(size_of::<CurveRecord>(), 48);
-        assert_eq!(size_of::<BasisRecord>(), 112);
-        assert_eq!(size_of::<DispatchParams>(), 16);
+    fn split_keeps_every_part_within_the_limits() {
+        let curves: Vec<Curve> = (0..100)
+            .map(|n| Curve::new(line(4 + n % 9), Basis::bspline(), Ends::Pinned))
+            .collect();
+        let whole = Batch::uniform(&curves, 4).unwrap();
+        let limits = BatchLimits {
+            binding: 2048,
+            buffer: 4096,
+        };
+        let parts = Batch::split(&curves, 4, limits).unwrap();
+        assert!(parts.len() > 1);
+        let mut next = 0;
+        for p in &parts {
+            assert_eq!(p.first_curve(), next);
+            assert!(p.knots().len() as u64 * 16 <= limits.binding);
+            assert!(p.point_count() * 16 <= limits.binding);
+            assert!(p.output_bytes() <= limits.buffer);
+            next += p.curve_count();
+        }
+        assert_eq!(next, curves.len());
+        let total: u64 = parts.iter().map(|p| p.vertex_count()).sum();
+        assert_eq!(total, whole.vertex_count());
+        let one = Batch::split(
+            &curves,
+            4,
+            BatchLimits {
+                binding: 1 << 30,
+                buffer: 1 << 30,
+            },
+        )
+        .unwrap();
+        assert_eq!(one, vec![whole]);
+        assert!(matches!(
+            Batch::split(&curves, 4, BatchLimits { binding: 100, buffer: 1 << 20 }),
+            Err(BatchError::CurveTooLarge { index: 0, .. })
+        ));
+    }
+
+    /// What `f32` cannot carry is refused, naming the curve, where `f64` is fine.
+    #[test]
+    fn values_beyond_f32_are_errors() {
+        let mut k = line(5);
+        k[2].x = 1e39;
+        let far = Curve::new(k, Basis::catmull_rom(), Ends::Open);
+        let ok = Curve::new(line(5), Basis::catmull_rom(), Ends::Open);
+        assert!(matches!(
+            Batch::uniform(&[ok.clone(), far], 4),
+            Err(BatchError::OutOfF32 { index: 1, .. })
+        ));
+        let steep = Curve::new(line(5), Basis::cardinal(1e39).unwrap(), Ends::Open);
+        assert!(matches!(
+            Batch::uniform(&[steep], 4),
+            Err(BatchError::OutOfF32 { index: 0, .. })
+        ));
+        let mut k = line(5);
+        k[0].x = 3e37;
+        let overflowing = Curve::new(k, Basis::catmull_rom(), Ends::Open);
+        assert!(Batch::uniform(&[overflowing], 4).is_err());
+        assert!(Batch::uniform(&[ok], 4).is_ok());
     }
 
     #[test]

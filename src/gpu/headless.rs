@@ -1,6 +1,6 @@
 //! A device of our own, for the command line and tests: a real GPU where there is one, else lavapipe.
 
-use crate::gpu::tessellator::GpuError;
+use super::GpuError;
 
 /// A device and queue created without a window, with the adapter that made them.
 #[derive(Debug)]
@@ -14,10 +14,12 @@ pub struct Headless {
 }
 
 /// Creates a device on the best adapter: a high-performance GPU first, then any fallback (CPU)
-/// adapter. `WGPU_BACKEND` and `WGPU_ADAPTER_NAME` select others, as in wgpu's examples.
+/// adapter. `WGPU_BACKEND` selects the backends, as in wgpu's examples. Blocks (a tool's
+/// convenience: an app makes its own device).
 ///
-/// The device asks for the adapter's full limits, and for `TIMESTAMP_QUERY` where the adapter has
-/// it (the benchmark times dispatches with it).
+/// The device asks for the adapter's full limits (at least [`crate::Tessellator::required_limits`]
+/// where the adapter has them), and for `TIMESTAMP_QUERY` where the adapter has it (the benchmark
+/// times dispatches with it).
 pub fn device() -> Result<Headless, GpuError> {
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
         backends: wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY),

@@ -1,143 +1,69 @@
-//! The GPU tessellator: a compute pipeline that evaluates a [`Batch`] into a vertex buffer the host can draw.
+//! The GPU tessellator: compute pipelines that evaluate a [`Batch`] into a vertex buffer an app can draw.
 //!
-//! The library borrows the host's `wgpu::Device` and `Queue` and creates no instance or adapter of
-//! its own (see [`crate::gpu::headless`] for a device of our own). The long-lived [`Tessellator`] holds
-//! the pipeline; [`Tessellator::upload`] turns a batch into a [`GpuBatch`] whose buffers are
-//! created once and can be re-tessellated every frame after [`GpuBatch::write_knots`], by recording
-//! into the caller's encoder ([`Tessellator::encode`]) or with [`Tessellator::run`]. Validation and
-//! out-of-memory errors are caught with error scopes and returned as [`GpuError`], never as a panic.
+//! [`Tessellator::new`] checks the device against [`Tessellator::required_limits`] and compiles
+//! the pipelines once (a clone shares them: an app and the crate's renderers can hold one each).
+//! [`Tessellator::upload`] turns a batch into a [`GpuBatch`], whose buffers are made once and can
+//! be tessellated again every frame after new knots ([`GpuBatch::write_knots`], per curve or per
+//! range too), by recording into the app's encoder ([`Tessellator::encode`]). Nothing here
+//! blocks but the conveniences that say so ([`Tessellator::run`], [`GpuBatch::read_vertices`]):
+//! wgpu's validation and out-of-memory errors are caught with error scopes that are never waited
+//! on, and reported as [`GpuError`]s at once, or by the next call where the backend reports late.
 
-use crate::gpu::batch::{Batch, BatchError, DispatchParams};
+use super::batch::{Batch, BatchLimits};
+use super::dispatch::{Params, entry, init, storage};
+use super::knots::{Knot, checked};
+use super::readback::{read_chunks, wait};
+use super::records::{EXTEND_WORKGROUP, RESTART, WORKGROUP};
+use super::scope::{Deferred, scoped};
+use super::{GpuError, adaptive};
 use crate::spline::Vertex;
 use glam::Vec4;
-use wgpu::util::DeviceExt;
-
-/// Invocations per workgroup of `main`; twin of its `@workgroup_size` in `shaders/tessellate.wgsl`.
-const WORKGROUP: u32 = 256;
-
-/// Invocations per workgroup of `extend`; twin of its `@workgroup_size`.
-const EXTEND_WORKGROUP: u32 = 64;
+use std::ops::Range;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// Sample counts up to this get a pipeline of their own, whose loop the shader compiler unrolls.
 const SPECIALISE_UP_TO: u32 = 64;
 
-/// The workgroup grid for `invocations` invocations in workgroups of `workgroup`: one row, or
-/// several of `per_row` workgroups where one dimension cannot hold them all (a shader finds its
-/// invocation as `id.x + id.y · per_row · workgroup`).
-pub(crate) fn grid(invocations: u64, workgroup: u32, per_row: u32) -> [u32; 3] {
-    let groups = invocations.div_ceil(workgroup as u64) as u32;
-    let per_row = per_row.max(1);
-    if groups <= per_row {
-        [groups, 1, 1]
-    } else {
-        [per_row, groups.div_ceil(per_row), 1]
+/// How a [`Tessellator`] plans its work.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct TessellatorOptions {
+    /// The largest window of an output bound per dispatch, bytes; `None` for the device's
+    /// `max_storage_buffer_binding_size`. Smaller values split outputs into more windows (tests
+    /// use it to exercise the split on small batches).
+    pub binding_limit: Option<u64>,
+    /// Values each invocation of the adaptive path's prefix sum adds up serially, from 1 to
+    /// 4 096 (32 by default): a workgroup scans 256 times that many, longer inputs in levels.
+    pub scan_run: u32,
+}
+
+impl Default for TessellatorOptions {
+    fn default() -> Self {
+        TessellatorOptions {
+            binding_limit: None,
+            scan_run: adaptive::SCAN_RUN,
+        }
     }
 }
 
-/// A GPU failure.
-#[derive(Debug, thiserror::Error)]
-pub enum GpuError {
-    /// No adapter at all.
-    #[error(
-        "no GPU adapter found; on Debian or Ubuntu install the software Vulkan driver with `apt-get install -y mesa-vulkan-drivers`"
-    )]
-    NoAdapter,
-    /// The adapter refused to create a device.
-    #[error("the GPU adapter could not create a device: {0}")]
-    RequestDevice(String),
-    /// wgpu reported a validation error.
-    #[error("wgpu validation error: {0}")]
-    Validation(String),
-    /// The device ran out of memory.
-    #[error("the GPU ran out of memory: {0}")]
-    OutOfMemory(String),
-    /// Waiting for the device failed (device lost, timeout).
-    #[error("waiting for the GPU failed: {0}")]
-    Poll(String),
-    /// Mapping the read-back buffer failed.
-    #[error("reading vertices back from the GPU failed: {0}")]
-    Map(String),
-    /// The knots do not fit in one storage binding of this device.
-    #[error(
-        "the batch's {what} need {bytes} bytes, more than one storage binding of this device ({max} bytes); split the batch"
-    )]
-    InputTooLarge {
-        /// `knots` or `control points`.
-        what: &'static str,
-        /// Their size.
-        bytes: u64,
-        /// `max_storage_buffer_binding_size`.
-        max: u64,
-    },
-    /// The output does not fit in one buffer of this device.
-    #[error(
-        "the output needs at least {bytes} bytes, more than this device's largest buffer ({max} bytes); split the batch"
-    )]
-    TooLarge {
-        /// The output size.
-        bytes: u64,
-        /// `max_buffer_size`.
-        max: u64,
-    },
-    /// `write_knots` was given a different number of knots than the batch has.
-    #[error("the batch has {expected} knots, {found} were written")]
-    KnotCount {
-        /// The batch's knot count.
-        expected: usize,
-        /// What was given.
-        found: usize,
-    },
-    /// An attribute's curves differ in shape from the curves they go with.
-    #[error(
-        "attribute {attribute}'s curve {curve} differs from the curves' own in knot count, basis or ends"
-    )]
-    AttributeShape {
-        /// Which attribute.
-        attribute: usize,
-        /// The first curve that differs (or is missing from one of the two).
-        curve: usize,
-    },
-    /// An adaptive batch was asked for what its first run makes.
-    #[error(
-        "the adaptive batch has not been tessellated yet; call Tessellator::run_adaptive first"
-    )]
-    NotRun,
-    /// The curves do not make a batch.
-    #[error(transparent)]
-    Batch(#[from] BatchError),
-}
-
-/// Runs `f` inside validation and out-of-memory error scopes and returns what they caught.
-pub(crate) fn scoped<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, GpuError> {
-    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let value = f();
-    let v = pollster::block_on(validation.pop());
-    let o = pollster::block_on(oom.pop());
-    if let Some(e) = v {
-        return Err(GpuError::Validation(e.to_string()));
-    }
-    if let Some(e) = o {
-        return Err(GpuError::OutOfMemory(e.to_string()));
-    }
-    Ok(value)
-}
-
-/// The compute pipeline for uniform tessellation; create it once per device.
-#[derive(Debug)]
+/// The compute pipelines for tessellation on one device; cheap to clone (clones share them).
+#[derive(Clone, Debug)]
 pub struct Tessellator {
+    inner: Arc<Inner>,
+}
+
+#[derive(Debug)]
+struct Inner {
     module: wgpu::ShaderModule,
     extend: wgpu::ComputePipeline,
     /// `main` specialised for each sample count met so far (`SAMPLES` in the shader): a constant
     /// loop count lets the shader compiler unroll, worth 5% on lavapipe.
-    specialised: std::sync::Mutex<std::collections::HashMap<u32, wgpu::ComputePipeline>>,
-    limits: wgpu::Limits,
-    /// The largest output window bound per dispatch, in bytes.
-    window_limit: u64,
+    specialised: Mutex<std::collections::HashMap<u32, wgpu::ComputePipeline>>,
     /// The adaptive passes, made on first use.
-    adaptive: std::sync::OnceLock<crate::gpu::adaptive::Pipelines>,
-    /// Values each invocation of the scan sums serially ([`Tessellator::with_scan_run`]).
-    scan_run: u32,
+    adaptive: OnceLock<adaptive::Pipelines>,
+    limits: wgpu::Limits,
+    options: TessellatorOptions,
+    errors: Deferred,
 }
 
 /// A batch's inputs on the GPU: knots, curve and basis records, and (unless every curve is open,
@@ -151,20 +77,93 @@ pub(crate) struct Inputs {
     pub(crate) bases: wgpu::Buffer,
     extended: Option<wgpu::Buffer>,
     extend: Option<(wgpu::BindGroup, [u32; 3])>,
+    /// Each curve's knots.
+    pub(crate) curve_knots: Vec<Range<u32>>,
     knot_count: usize,
     _extend_params: wgpu::Buffer,
 }
 
 impl Inputs {
-    /// Replaces the knots (same counts) before the next tessellation.
-    pub(crate) fn write_knots(&self, queue: &wgpu::Queue, knots: &[Vec4]) -> Result<(), GpuError> {
+    /// The byte offset of knot `first` after checking that `count` knots from it are in the batch.
+    fn knot_offset(&self, first: usize, count: usize) -> Result<u64, GpuError> {
+        match first.checked_add(count) {
+            Some(end) if end <= self.knot_count => Ok(first as u64 * 16),
+            _ => Err(GpuError::KnotRange {
+                first,
+                end: first.saturating_add(count),
+                knots: self.knot_count,
+            }),
+        }
+    }
+
+    /// Replaces `knots.len()` knots from knot `first` before the next tessellation.
+    pub(crate) fn write_range<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        let offset = self.knot_offset(first, knots.len())?;
+        let f = checked(knots, first)?;
+        if !f.is_empty() {
+            queue.write_buffer(&self.knots, offset, bytemuck::cast_slice(&f));
+        }
+        Ok(())
+    }
+
+    /// Replaces every knot (same count) before the next tessellation.
+    pub(crate) fn write_all<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
         if knots.len() != self.knot_count {
             return Err(GpuError::KnotCount {
                 expected: self.knot_count,
                 found: knots.len(),
             });
         }
-        queue.write_buffer(&self.knots, 0, bytemuck::cast_slice(knots));
+        self.write_range(queue, 0, knots)
+    }
+
+    /// Replaces curve `curve`'s knots (its own count).
+    pub(crate) fn write_curve<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        curve: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        let r = self.curve(curve)?;
+        if knots.len() != r.len() {
+            return Err(GpuError::KnotCount {
+                expected: r.len(),
+                found: knots.len(),
+            });
+        }
+        self.write_range(queue, r.start as usize, knots)
+    }
+
+    fn curve(&self, curve: usize) -> Result<Range<u32>, GpuError> {
+        self.curve_knots.get(curve).cloned().ok_or(GpuError::NoCurve {
+            curve,
+            curves: self.curve_knots.len(),
+        })
+    }
+
+    /// Records a copy of `knots` into knots `first..` through `belt`, in the caller's encoder.
+    pub(crate) fn encode_range<K: Knot>(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        belt: &mut wgpu::util::StagingBelt,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        let offset = self.knot_offset(first, knots.len())?;
+        let f = checked(knots, first)?;
+        if let Some(size) = wgpu::BufferSize::new(f.len() as u64 * 16) {
+            belt.write_buffer(encoder, &self.knots, offset, size)
+                .copy_from_slice(bytemuck::cast_slice(&f));
+        }
         Ok(())
     }
 
@@ -199,6 +198,17 @@ pub struct Tessellated<'a> {
     pub vertex_count: u64,
 }
 
+/// An index buffer that draws every curve of a batch as one line strip in one draw: each curve's
+/// vertices, then [`RESTART`] (use `PrimitiveTopology::LineStrip` with
+/// `strip_index_format: Some(IndexFormat::Uint32)`).
+#[derive(Debug)]
+pub struct StripIndices {
+    /// The `INDEX` buffer of `u32`s.
+    pub buffer: wgpu::Buffer,
+    /// How many indices it holds: every vertex and one restart a curve.
+    pub count: u32,
+}
+
 /// A batch resident on the GPU: its input buffers, the output vertex buffer and one bind group per
 /// dispatch of its plan.
 #[derive(Debug)]
@@ -206,19 +216,70 @@ pub struct GpuBatch {
     inputs: Inputs,
     vertices: wgpu::Buffer,
     vertex_count: u64,
+    ranges: Vec<Range<u32>>,
     pipeline: wgpu::ComputePipeline,
     dispatches: Vec<(wgpu::BindGroup, [u32; 3])>,
-    /// The mappable copy of the output, made on the first read-back and reused.
-    staging: std::sync::OnceLock<wgpu::Buffer>,
+    errors: Deferred,
+}
+
+/// Checks `have` against `needed`, limit by limit: the first that falls short, by name.
+fn check_limits(have: &wgpu::Limits, needed: &wgpu::Limits) -> Result<(), GpuError> {
+    let mut short = None;
+    needed.check_limits_with_fail_fn(have, true, |limit, needed, have| {
+        short = Some(GpuError::Limit {
+            limit,
+            needed,
+            have,
+        });
+    });
+    short.map_or(Ok(()), Err)
 }
 
 impl Tessellator {
-    /// Compiles the pipeline on `device`, reading its limits for splitting large batches.
+    /// The limits a device must have for every pipeline of the crate (the tessellator, adaptive
+    /// tessellation, ribbons and the renderers): WebGPU's downlevel defaults, with 8 storage
+    /// buffers a shader stage (the adaptive writes bind 8). Larger limits (the adapter's own)
+    /// let larger batches go in one piece; any device whose limits are at least these works.
+    pub fn required_limits() -> wgpu::Limits {
+        wgpu::Limits {
+            max_storage_buffers_per_shader_stage: 8,
+            ..wgpu::Limits::downlevel_defaults()
+        }
+    }
+
+    /// The device features the crate needs: none.
+    pub fn required_features() -> wgpu::Features {
+        wgpu::Features::empty()
+    }
+
+    /// The downlevel capabilities the crate needs: compute shaders. Drawing from the indirect
+    /// arguments it writes ([`crate::GpuAdaptive::draws`]) also needs `INDIRECT_EXECUTION`, which
+    /// every native adapter has.
+    pub fn required_downlevel_flags() -> wgpu::DownlevelFlags {
+        wgpu::DownlevelFlags::COMPUTE_SHADERS
+    }
+
+    /// Checks `device` against [`Tessellator::required_limits`] and compiles the pipelines, with
+    /// the default options. Creates no instance, adapter or device, and does not block.
     pub fn new(device: &wgpu::Device) -> Result<Tessellator, GpuError> {
-        scoped(device, || {
-            // The shader, validated by naga in this crate's tests.
+        Self::with_options(device, TessellatorOptions::default())
+    }
+
+    /// [`Tessellator::new`] with options.
+    pub fn with_options(
+        device: &wgpu::Device,
+        options: TessellatorOptions,
+    ) -> Result<Tessellator, GpuError> {
+        let limits = device.limits();
+        check_limits(&limits, &Self::required_limits())?;
+        let options = TessellatorOptions {
+            scan_run: options.scan_run.clamp(1, 4096),
+            ..options
+        };
+        let errors = Deferred::default();
+        let (module, extend) = scoped(device, &errors, || {
             let module =
-                device.create_shader_module(wgpu::include_wgsl!("../../shaders/tessellate.wgsl"));
+                crate::shaders::module(device, "matspline tessellate", crate::shaders::TESSELLATE);
             let extend = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some("matspline extend"),
                 layout: None,
@@ -227,16 +288,93 @@ impl Tessellator {
                 compilation_options: Default::default(),
                 cache: None,
             });
-            Tessellator {
+            (module, extend)
+        })?;
+        Ok(Tessellator {
+            inner: Arc::new(Inner {
                 module,
                 extend,
                 specialised: Default::default(),
-                limits: device.limits(),
-                window_limit: device.limits().max_storage_buffer_binding_size,
-                adaptive: std::sync::OnceLock::new(),
-                scan_run: crate::gpu::adaptive::SCAN_RUN,
-            }
+                adaptive: OnceLock::new(),
+                limits,
+                options,
+                errors,
+            }),
         })
+    }
+
+    /// This tessellator with other options: a new one (its clones keep the old), sharing the
+    /// compiled shader. Batches uploaded before keep the options they were made with.
+    fn with(&self, options: TessellatorOptions) -> Tessellator {
+        let i = &self.inner;
+        Tessellator {
+            inner: Arc::new(Inner {
+                module: i.module.clone(),
+                extend: i.extend.clone(),
+                specialised: Default::default(),
+                adaptive: OnceLock::new(),
+                limits: i.limits.clone(),
+                options: TessellatorOptions {
+                    scan_run: options.scan_run.clamp(1, 4096),
+                    ..options
+                },
+                errors: Deferred::default(),
+            }),
+        }
+    }
+
+    /// This tessellator with the adaptive prefix sum's run set to `run` (see
+    /// [`TessellatorOptions::scan_run`]).
+    pub fn with_scan_run(self, run: u32) -> Tessellator {
+        let options = TessellatorOptions {
+            scan_run: run,
+            ..self.inner.options
+        };
+        self.with(options)
+    }
+
+    /// This tessellator with every output window capped at `bytes` (never above the device's
+    /// limit), so that tests can exercise the split of large batches on small ones.
+    pub fn with_binding_limit(self, bytes: u64) -> Tessellator {
+        let options = TessellatorOptions {
+            binding_limit: Some(bytes),
+            ..self.inner.options
+        };
+        self.with(options)
+    }
+
+    /// Its options.
+    pub fn options(&self) -> TessellatorOptions {
+        self.inner.options
+    }
+
+    /// The device limits it plans with (read from the device by [`Tessellator::new`]).
+    pub fn limits(&self) -> &wgpu::Limits {
+        &self.inner.limits
+    }
+
+    /// What one batch may hold on this device ([`Batch::split`] cuts larger sets of curves).
+    pub fn batch_limits(&self) -> BatchLimits {
+        BatchLimits {
+            binding: self.binding(),
+            ..BatchLimits::of(&self.inner.limits)
+        }
+    }
+
+    /// The largest storage binding it uses, bytes.
+    pub(crate) fn binding(&self) -> u64 {
+        let device = self.inner.limits.max_storage_buffer_binding_size;
+        self.inner.options.binding_limit.map_or(device, |b| b.min(device))
+    }
+
+    /// Errors of earlier calls whose error scopes had not yet reported (never, on native
+    /// backends): checked at the start of every call, and here on demand.
+    pub fn check_errors(&self) -> Result<(), GpuError> {
+        self.inner.errors.check()
+    }
+
+    pub(crate) fn errors(&self) -> &Deferred {
+        &self.inner.errors
     }
 
     /// `main` for `samples` samples per segment, compiled on first use (about 40 ms on lavapipe).
@@ -247,14 +385,18 @@ impl Tessellator {
         } else {
             0
         };
-        let mut cache = self.specialised.lock().unwrap_or_else(|e| e.into_inner());
+        let mut cache = self
+            .inner
+            .specialised
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
         cache
             .entry(samples)
             .or_insert_with(|| {
                 device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some("matspline tessellate"),
                     layout: None,
-                    module: &self.module,
+                    module: &self.inner.module,
                     entry_point: Some("main"),
                     compilation_options: wgpu::PipelineCompilationOptions {
                         constants: &[("SAMPLES", samples as f64)],
@@ -266,63 +408,41 @@ impl Tessellator {
             .clone()
     }
 
-    /// Sets how many values each invocation of the adaptive path's prefix sum adds up serially
-    /// (32 by default, from 1 to 4 096): a workgroup scans 256 times that many, and longer inputs
-    /// are scanned in levels. Tests use 1 to exercise several levels on small inputs. Set it on a
-    /// new tessellator: adaptive batches uploaded before belong to the pipelines they were made
-    /// with, which this replaces.
-    pub fn with_scan_run(mut self, run: u32) -> Tessellator {
-        self.scan_run = run.clamp(1, 4096);
-        // Pipelines made with another run would scan in blocks of another size.
-        self.adaptive = std::sync::OnceLock::new();
-        self
-    }
-
-    /// Caps the output window bound per dispatch at `bytes` (never above the device's limit), so
-    /// that tests can exercise the split of large batches on small ones.
-    pub fn with_binding_limit(mut self, bytes: u64) -> Tessellator {
-        self.window_limit = self.window_limit.min(bytes);
-        self
-    }
-
     /// The adaptive passes (compiled on the first adaptive upload).
-    pub(crate) fn adaptive_pipelines(
-        &self,
-        device: &wgpu::Device,
-    ) -> &crate::gpu::adaptive::Pipelines {
-        self.adaptive.get_or_init(|| {
-            crate::gpu::adaptive::Pipelines::new(device, &self.module, self.scan_run)
+    pub(crate) fn adaptive_pipelines(&self, device: &wgpu::Device) -> &adaptive::Pipelines {
+        self.inner.adaptive.get_or_init(|| {
+            adaptive::Pipelines::new(
+                device,
+                &self.inner.module,
+                &self.inner.extend,
+                self.inner.options.scan_run,
+            )
         })
-    }
-
-    /// The extend pass's pipeline.
-    pub(crate) fn extend_pipeline(&self) -> &wgpu::ComputePipeline {
-        &self.extend
     }
 
     /// The dispatch-window limits: vertices per binding and the offset alignment in vertices.
     pub(crate) fn window(&self) -> (u64, u64) {
         let size = Vertex::SIZE as u64;
-        let align = (self.limits.min_storage_buffer_offset_alignment as u64 / size).max(1);
-        let binding = self.window_limit.min(self.limits.max_buffer_size);
+        let limits = &self.inner.limits;
+        let align = (limits.min_storage_buffer_offset_alignment as u64 / size).max(1);
+        let binding = self.binding().min(limits.max_buffer_size);
         (binding / size, align)
     }
 
     /// Uploads `batch`: creates its buffers (the output with usage `VERTEX | STORAGE | COPY_SRC |
-    /// COPY_DST`) and the bind groups of its dispatch plan. Nothing is dispatched yet.
+    /// COPY_DST`) and the bind groups of its dispatch plan. Nothing is dispatched yet, and nothing
+    /// waits.
     pub fn upload(&self, device: &wgpu::Device, batch: &Batch) -> Result<GpuBatch, GpuError> {
         let bytes = batch.output_bytes();
-        if bytes > self.limits.max_buffer_size {
-            return Err(GpuError::TooLarge {
-                bytes,
-                max: self.limits.max_buffer_size,
-            });
+        let max = self.inner.limits.max_buffer_size;
+        if bytes > max {
+            return Err(GpuError::TooLarge { bytes, max });
         }
         let (window, align) = self.window();
         let plan = batch.plan(window, align)?;
-        let (params, shapes) = Params::for_plan(&self.limits, &plan, WORKGROUP);
-        scoped(device, || -> Result<GpuBatch, GpuError> {
-            let inputs = self.upload_inputs(device, batch)?;
+        let (params, shapes) = Params::for_plan(&self.inner.limits, &plan, WORKGROUP);
+        let inputs = self.upload_inputs(device, batch)?;
+        scoped(device, self.errors(), || {
             let params_buf = params.buffer(device, "matspline dispatch params");
             let vertices = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("matspline vertices"),
@@ -363,30 +483,33 @@ impl Tessellator {
                     (group, shape)
                 })
                 .collect();
-            Ok(GpuBatch {
-                inputs,
-                vertices,
-                vertex_count: batch.vertex_count(),
-                pipeline,
-                dispatches,
-                staging: std::sync::OnceLock::new(),
-            })
-        })?
+            (vertices, pipeline, dispatches)
+        })
+        .map(|(vertices, pipeline, dispatches)| GpuBatch {
+            inputs,
+            vertices,
+            vertex_count: batch.vertex_count(),
+            ranges: batch.curve_ranges(),
+            pipeline,
+            dispatches,
+            errors: self.errors().clone(),
+        })
     }
 
     /// Uploads a batch's inputs and prepares its extend pass: shared by uniform and adaptive
-    /// tessellation. Inputs larger than one storage binding are an error.
+    /// tessellation. Inputs larger than one storage binding are an error ([`Batch::split`]
+    /// makes batches that are not).
     pub(crate) fn upload_inputs(
         &self,
         device: &wgpu::Device,
         batch: &Batch,
     ) -> Result<Inputs, GpuError> {
-        let binding = self.limits.max_storage_buffer_binding_size;
-        for (what, count) in [
-            ("knots", batch.knots().len() as u64),
-            ("control points", batch.point_count()),
+        let binding = self.inner.limits.max_storage_buffer_binding_size;
+        for (what, bytes) in [
+            ("knots", batch.knots().len() as u64 * 16),
+            ("control points", batch.point_count() * 16),
+            ("curve records", std::mem::size_of_val(batch.curves()) as u64),
         ] {
-            let bytes = count * size_of::<Vec4>() as u64;
             if bytes > binding {
                 return Err(GpuError::InputTooLarge {
                     what,
@@ -395,80 +518,77 @@ impl Tessellator {
                 });
             }
         }
-        // Storage buffers may not be empty: give empty inputs one element.
-        let init = |label, contents: &[u8], usage| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: if contents.is_empty() {
-                    &[0; 48]
-                } else {
-                    contents
-                },
-                usage,
-            })
-        };
-        let storage = wgpu::BufferUsages::STORAGE;
-        let knots = init(
-            "matspline knots",
-            bytemuck::cast_slice(batch.knots()),
-            storage | wgpu::BufferUsages::COPY_DST,
-        );
-        // COPY_DST: an adaptive batch rewrites its records' tolerances (GpuAdaptive::write_tolerances).
-        let curves = init(
-            "matspline curves",
-            bytemuck::cast_slice(batch.curves()),
-            storage | wgpu::BufferUsages::COPY_DST,
-        );
-        let bases = init(
-            "matspline bases",
-            bytemuck::cast_slice(batch.bases()),
-            storage,
-        );
-        let blocks = init(
-            "matspline curve search",
-            bytemuck::cast_slice(&batch.search_blocks()),
-            storage,
-        );
-        // A batch of open curves has its control points already: its knots.
-        let all_open = batch.curves().iter().all(|c| c.ends == 0);
-        let extended = (!all_open).then(|| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("matspline control points"),
-                size: (batch.point_count() * size_of::<Vec4>() as u64).max(16),
-                usage: storage,
-                mapped_at_creation: false,
-            })
-        });
-        let mut params = Params::new(&self.limits, 1);
+        let mut params = Params::new(&self.inner.limits, 1);
         let shape = params.put(0, 0, batch.point_count(), 0, EXTEND_WORKGROUP);
-        let params_buf = params.buffer(device, "matspline extend params");
-        let extend = extended
-            .as_ref()
-            .filter(|_| batch.point_count() > 0)
-            .map(|points| {
-                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("matspline extend"),
-                    layout: &self.extend.get_bind_group_layout(0),
-                    entries: &[
-                        entry(0, knots.as_entire_binding()),
-                        entry(1, curves.as_entire_binding()),
-                        entry(2, bases.as_entire_binding()),
-                        entry(3, params.slot(&params_buf, 0)),
-                        entry(5, points.as_entire_binding()),
-                        entry(10, blocks.as_entire_binding()),
-                    ],
-                });
-                (group, shape)
+        scoped(device, self.errors(), || {
+            let storage_usage = wgpu::BufferUsages::STORAGE;
+            let knots = init(
+                device,
+                "matspline knots",
+                bytemuck::cast_slice(batch.knots()),
+                storage_usage | wgpu::BufferUsages::COPY_DST,
+            );
+            // COPY_DST: an adaptive batch rewrites its records' tolerances.
+            let curves = init(
+                device,
+                "matspline curves",
+                bytemuck::cast_slice(batch.curves()),
+                storage_usage | wgpu::BufferUsages::COPY_DST,
+            );
+            let bases = init(
+                device,
+                "matspline bases",
+                bytemuck::cast_slice(batch.bases()),
+                storage_usage,
+            );
+            let blocks = init(
+                device,
+                "matspline curve search",
+                bytemuck::cast_slice(&batch.search_blocks()),
+                storage_usage,
+            );
+            // A batch of open curves has its control points already: its knots.
+            let all_open = batch.curves().iter().all(|c| c.ends == 0);
+            let extended = (!all_open).then(|| {
+                storage(
+                    device,
+                    "matspline control points",
+                    batch.point_count() * size_of::<Vec4>() as u64,
+                    wgpu::BufferUsages::empty(),
+                )
             });
-        Ok(Inputs {
-            knots,
-            curves,
-            blocks,
-            bases,
-            extended,
-            extend,
-            knot_count: batch.knots().len(),
-            _extend_params: params_buf,
+            let params_buf = params.buffer(device, "matspline extend params");
+            let extend = extended
+                .as_ref()
+                .filter(|_| batch.point_count() > 0)
+                .map(|points| {
+                    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("matspline extend"),
+                        layout: &self.inner.extend.get_bind_group_layout(0),
+                        entries: &[
+                            entry(0, knots.as_entire_binding()),
+                            entry(1, curves.as_entire_binding()),
+                            entry(2, bases.as_entire_binding()),
+                            entry(3, params.slot(&params_buf, 0)),
+                            entry(5, points.as_entire_binding()),
+                            entry(10, blocks.as_entire_binding()),
+                        ],
+                    });
+                    (group, shape)
+                });
+            Inputs {
+                knots,
+                curves,
+                blocks,
+                bases,
+                extended,
+                extend,
+                curve_knots: (0..batch.curve_count())
+                    .filter_map(|c| batch.curve_knots(c))
+                    .collect(),
+                knot_count: batch.knots().len(),
+                _extend_params: params_buf,
+            }
         })
     }
 
@@ -482,9 +602,10 @@ impl Tessellator {
         self.encode_pass(&mut pass, batch);
     }
 
-    /// Records the tessellation into a compute pass the caller has begun (to time it, say).
+    /// Records the tessellation into a compute pass the caller has begun (to time it, or to put
+    /// other dispatches of its own after it).
     pub fn encode_pass(&self, pass: &mut wgpu::ComputePass<'_>, batch: &GpuBatch) {
-        batch.inputs.encode_extend(pass, &self.extend);
+        batch.inputs.encode_extend(pass, &self.inner.extend);
         pass.set_pipeline(&batch.pipeline);
         for (group, [x, y, z]) in &batch.dispatches {
             // One dispatch per output window; the shader offsets its writes by the window's start.
@@ -494,13 +615,14 @@ impl Tessellator {
     }
 
     /// Tessellates `batch` now: encodes, submits and waits until the vertices are written.
+    /// Blocks: a convenience for tools and tests.
     pub fn run(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         batch: &GpuBatch,
     ) -> Result<(), GpuError> {
-        scoped(device, || {
+        scoped(device, self.errors(), || {
             let mut encoder = device.create_command_encoder(&Default::default());
             self.encode(&mut encoder, batch);
             queue.submit([encoder.finish()]);
@@ -508,7 +630,7 @@ impl Tessellator {
         wait(device)
     }
 
-    /// Uploads, tessellates and reads back in one call: the convenience path of the command line.
+    /// Uploads, tessellates and reads back in one call. Blocks.
     pub fn tessellate(
         &self,
         device: &wgpu::Device,
@@ -521,44 +643,9 @@ impl Tessellator {
     }
 }
 
-fn entry(binding: u32, resource: wgpu::BindingResource<'_>) -> wgpu::BindGroupEntry<'_> {
-    wgpu::BindGroupEntry { binding, resource }
-}
-
-/// Blocks until the device has finished all submitted work.
-pub(crate) fn wait(device: &wgpu::Device) -> Result<(), GpuError> {
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map(|_| ())
-        .map_err(|e| GpuError::Poll(e.to_string()))
-}
-
-/// Maps a `MAP_READ` buffer (after its copy was submitted), hands its bytes to `f`, and unmaps it.
-pub(crate) fn read_mapped<T>(
-    device: &wgpu::Device,
-    buffer: &wgpu::Buffer,
-    f: impl FnOnce(&[u8]) -> T,
-) -> Result<T, GpuError> {
-    let slice = buffer.slice(..);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    wait(device)?;
-    rx.recv()
-        .map_err(|e| GpuError::Map(e.to_string()))?
-        .map_err(|e| GpuError::Map(e.to_string()))?;
-    let view = slice
-        .get_mapped_range()
-        .map_err(|e| GpuError::Map(e.to_string()))?;
-    let out = f(&view);
-    drop(view);
-    buffer.unmap();
-    Ok(out)
-}
-
 impl GpuBatch {
-    /// The output: `vertex_count()` records of DESIGN.md's 32-byte layout, usable as a vertex buffer.
+    /// The output: [`GpuBatch::vertex_count`] records of the 32-byte [`Vertex`] layout, usable as
+    /// a vertex buffer ([`Vertex::LAYOUT`]).
     pub fn vertices(&self) -> &wgpu::Buffer {
         &self.vertices
     }
@@ -576,116 +663,156 @@ impl GpuBatch {
         }
     }
 
-    /// Replaces the knots (same curves, same counts: an animated groom) before the next tessellation.
-    pub fn write_knots(&self, queue: &wgpu::Queue, knots: &[Vec4]) -> Result<(), GpuError> {
-        self.inputs.write_knots(queue, knots)
+    /// How many curves the batch has.
+    pub fn curve_count(&self) -> usize {
+        self.ranges.len()
     }
 
-    /// Copies the output back to host memory (waits for the GPU).
+    /// Every curve's vertices in the output, in order: `draw(range, 0..1)` draws curve `c` as
+    /// a line strip.
+    pub fn curve_ranges(&self) -> &[Range<u32>] {
+        &self.ranges
+    }
+
+    /// The knot buffer (`STORAGE | COPY_DST`, `f32` 4-vectors, curve after curve), for apps that
+    /// copy knots into it themselves ([`crate::Batch::curve_knots`] says where each curve's are).
+    pub fn knots(&self) -> &wgpu::Buffer {
+        &self.inputs.knots
+    }
+
+    /// Replaces every knot (the same count: an animated groom) before the next tessellation.
+    /// Takes [`Vec4`], `[f32; 4]` or [`glam::DVec4`]; each must be a finite `f32`.
+    pub fn write_knots<K: Knot>(&self, queue: &wgpu::Queue, knots: &[K]) -> Result<(), GpuError> {
+        self.inputs.write_all(queue, knots)
+    }
+
+    /// Replaces curve `curve`'s knots (its own count).
+    pub fn write_curve_knots<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        curve: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        self.inputs.write_curve(queue, curve, knots)
+    }
+
+    /// Replaces `knots.len()` knots of the batch from knot `first` (knots are numbered curve
+    /// after curve, [`crate::Batch::curve_knots`]).
+    pub fn write_knot_range<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        self.inputs.write_range(queue, first, knots)
+    }
+
+    /// Records the same write into the caller's encoder, through its staging belt, so that it is
+    /// ordered with the caller's other commands (finish the belt before submitting, as wgpu's
+    /// `StagingBelt` asks).
+    pub fn encode_knot_range<K: Knot>(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        belt: &mut wgpu::util::StagingBelt,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        self.inputs.encode_range(encoder, belt, first, knots)
+    }
+
+    /// An index buffer that draws every curve as a line strip in one `draw_indexed` (made now;
+    /// the batch does not keep it).
+    pub fn strip_indices(&self, device: &wgpu::Device) -> Result<StripIndices, GpuError> {
+        let mut indices = Vec::with_capacity(self.vertex_count as usize + self.ranges.len());
+        for r in &self.ranges {
+            indices.extend(r.clone());
+            indices.push(RESTART);
+        }
+        let count = u32::try_from(indices.len()).map_err(|_| GpuError::TooLarge {
+            bytes: indices.len() as u64 * 4,
+            max: u32::MAX as u64 * 4,
+        })?;
+        scoped(device, &self.errors, || StripIndices {
+            buffer: init(
+                device,
+                "matspline strip indices",
+                bytemuck::cast_slice(&indices),
+                wgpu::BufferUsages::INDEX,
+            ),
+            count,
+        })
+    }
+
+    /// One `wgpu::util::DrawIndirectArgs` per curve (its vertices as one draw), in an `INDIRECT`
+    /// buffer made now: `draw_indirect(&buffer, 16·c)` draws curve `c`, and
+    /// `multi_draw_indirect` all of them where the device has it.
+    pub fn draw_args(&self, device: &wgpu::Device) -> Result<wgpu::Buffer, GpuError> {
+        let args: Vec<wgpu::util::DrawIndirectArgs> = self
+            .ranges
+            .iter()
+            .map(|r| wgpu::util::DrawIndirectArgs {
+                vertex_count: r.len() as u32,
+                instance_count: 1,
+                first_vertex: r.start,
+                first_instance: 0,
+            })
+            .collect();
+        scoped(device, &self.errors, || {
+            init(
+                device,
+                "matspline draw args",
+                bytemuck::cast_slice(&args),
+                wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::STORAGE,
+            )
+        })
+    }
+
+    /// Copies the output back to host memory. Blocks (waits for the GPU); the staging buffer is
+    /// made for the copy (at most 64 MiB at a time) and dropped after.
     pub fn read_vertices(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
     ) -> Result<Vec<Vertex>, GpuError> {
-        let bytes = self.vertex_count * Vertex::SIZE as u64;
-        if bytes == 0 {
-            return Ok(Vec::new());
+        let mut out = vec![Vertex::default(); self.vertex_count as usize];
+        self.read_vertices_into(device, queue, &mut out)?;
+        Ok(out)
+    }
+
+    /// Copies the output into `out`, which must hold [`GpuBatch::vertex_count`] vertices (an
+    /// app's reused buffer). Blocks.
+    pub fn read_vertices_into(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        out: &mut [Vertex],
+    ) -> Result<(), GpuError> {
+        if out.len() as u64 != self.vertex_count {
+            return Err(GpuError::Map(format!(
+                "the output holds {} vertices, the slice {}",
+                self.vertex_count,
+                out.len()
+            )));
         }
-        let staging = scoped(device, || {
-            // A mappable copy of the output, kept for the next read-back.
-            let staging = self.staging.get_or_init(|| {
-                device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("matspline read-back"),
-                    size: bytes,
-                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                })
-            });
-            let mut encoder = device.create_command_encoder(&Default::default());
-            encoder.copy_buffer_to_buffer(&self.vertices, 0, staging, 0, bytes);
-            queue.submit([encoder.finish()]);
-            staging
-        })?;
-        read_mapped(device, staging, bytemuck::pod_collect_to_vec)
-    }
-}
-
-/// Dispatch parameters, one 256-byte-aligned uniform slot per dispatch, and the 2D shape of each.
-pub(crate) struct Params {
-    bytes: Vec<u8>,
-    stride: usize,
-    per_row: u32,
-}
-
-impl Params {
-    pub(crate) fn new(limits: &wgpu::Limits, slots: usize) -> Params {
-        let stride =
-            (limits.min_uniform_buffer_offset_alignment as usize).max(size_of::<DispatchParams>());
-        Params {
-            bytes: vec![0; stride * slots.max(1)],
-            stride,
-            per_row: limits.max_compute_workgroups_per_dimension.max(1),
-        }
-    }
-
-    /// Fills slot `n` for `count` invocations from `first`, returning the workgroup grid: more
-    /// workgroups than one dimension holds become a second dimension.
-    pub(crate) fn put(
-        &mut self,
-        n: usize,
-        first: u64,
-        count: u64,
-        window_vertex: u64,
-        workgroup: u32,
-    ) -> [u32; 3] {
-        let shape = grid(count, workgroup, self.per_row);
-        let p = DispatchParams {
-            first_segment: first as u32,
-            segment_count: count as u32,
-            window_vertex: window_vertex as u32,
-            row_pitch: shape[0] * workgroup,
-        };
-        self.bytes[n * self.stride..][..size_of::<DispatchParams>()]
-            .copy_from_slice(bytemuck::bytes_of(&p));
-        shape
-    }
-
-    /// One slot per dispatch of `plan`, and each dispatch's workgroup grid.
-    pub(crate) fn for_plan(
-        limits: &wgpu::Limits,
-        plan: &[crate::gpu::batch::Dispatch],
-        workgroup: u32,
-    ) -> (Params, Vec<[u32; 3]>) {
-        let mut params = Params::new(limits, plan.len());
-        let shapes = plan
-            .iter()
-            .enumerate()
-            .map(|(n, d)| {
-                params.put(
-                    n,
-                    d.first_segment,
-                    d.segment_count,
-                    d.window_vertex,
-                    workgroup,
-                )
-            })
-            .collect();
-        (params, shapes)
-    }
-
-    pub(crate) fn buffer(&self, device: &wgpu::Device, label: &str) -> wgpu::Buffer {
-        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(label),
-            contents: &self.bytes,
-            usage: wgpu::BufferUsages::UNIFORM,
+        let bytes: &mut [u8] = bytemuck::cast_slice_mut(out);
+        let mut at = 0;
+        read_chunks(device, queue, &self.vertices, 0, bytes.len() as u64, |b| {
+            bytes[at..at + b.len()].copy_from_slice(b);
+            at += b.len();
         })
     }
 
-    pub(crate) fn slot<'a>(&self, buffer: &'a wgpu::Buffer, n: usize) -> wgpu::BindingResource<'a> {
-        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-            buffer,
-            offset: (n * self.stride) as u64,
-            size: wgpu::BufferSize::new(size_of::<DispatchParams>() as u64),
+    /// Hands the output to `f` in order, a piece at a time (whole vertices, at most 64 MiB at
+    /// once), so that an output larger than host memory can stream to a file. Blocks.
+    pub fn read_vertices_with(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        mut f: impl FnMut(&[Vertex]),
+    ) -> Result<(), GpuError> {
+        let bytes = self.vertex_count * Vertex::SIZE as u64;
+        read_chunks(device, queue, &self.vertices, 0, bytes, |b| {
+            f(bytemuck::cast_slice(b))
         })
     }
 }

@@ -1,9 +1,14 @@
 //! Hair: grooms (procedural, or read from strand files) and the perspective hair renderer.
+//!
+//! A [`Groom`] is strands ready to batch: [`procedural`] grows one from a seed, [`load`] reads a
+//! strand file. A [`HairScene`] frames it (camera, light, colours, an optional pixel tolerance);
+//! a [`HairRenderer`] draws it into the app's render pass, or to PNG.
 
 mod groom;
+pub(crate) mod records;
 mod renderer;
+mod scene;
 
 pub use groom::{Groom, GroomOptions, StrandFile, load, parse, procedural};
-pub use renderer::{
-    Camera, DEPTH_FORMAT, HairRenderer, HairScene, HairStyle, PreparedHair, back_to_front,
-};
+pub use renderer::{DEPTH_FORMAT, HairRenderer, PreparedHair, back_to_front};
+pub use scene::{Camera, HairScene, HairStyle};

@@ -1,10 +1,17 @@
 //! Pictures of curves: panels of styled curves, knots, polygons and text, tessellated on the GPU and drawn into your render pass or to PNG.
+//!
+//! A [`Picture`] says what to draw (panels, [`PlotCurve`]s with a [`LineStyle`], titles and
+//! legends), in pixels; [`scene`] reads one from a JSON scene file. A [`Renderer`] draws it:
+//! `prepare` uploads, `encode` records the compute work into the app's encoder, `render` the draws
+//! into the app's render pass; `render_image` is the PNG path.
 
-pub(crate) mod offscreen;
-pub mod picture;
-pub(crate) mod renderer;
+mod offscreen;
+mod picture;
+pub(crate) mod records;
+mod renderer;
 pub mod scene;
-pub(crate) mod text;
+mod text;
 
-pub use picture::{LineStyle, Panel, Picture, PlotCurve};
-pub use renderer::{Prepared, Renderer};
+pub(crate) use offscreen::{Target, render_offscreen};
+pub use picture::{LineStyle, Panel, Picture, PlotCurve, View};
+pub use renderer::{Prepared, Renderer, RendererOptions};

@@ -1,21 +1,97 @@
 //! The PNG path of both renderers: a texture of our own, rendered into and read back.
 
-use crate::gpu::tessellator::{GpuError, read_mapped, scoped};
+use super::RendererOptions;
+use crate::gpu::GpuError;
+use crate::gpu::readback::read_mapped;
+use crate::gpu::scope::{Deferred, scoped};
 
-/// Renders with `encode` into a texture of its own (`format`, `size`) and reads the pixels back,
-/// rows unpadded from wgpu's 256-byte copy alignment: the PNG path of both renderers.
+/// What an offscreen picture needs on the device, checked against its limits before anything is
+/// made: the size, the pass it is drawn with, and the bytes its textures take.
+pub(crate) struct Target {
+    options: RendererOptions,
+    size: (u32, u32),
+}
+
+impl Target {
+    /// A `width × height` target for passes of `options`; an error where the device cannot make
+    /// its textures (larger than its largest texture, or than its largest buffer for the read-back).
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        options: RendererOptions,
+        (w, h): (u32, u32),
+    ) -> Result<Target, GpuError> {
+        let limits = device.limits();
+        let max = limits.max_texture_dimension_2d;
+        if w == 0 || h == 0 || w > max || h > max {
+            return Err(GpuError::TooLarge {
+                bytes: w as u64 * h as u64 * 4,
+                max: max as u64 * max as u64 * 4,
+            });
+        }
+        let readback = padded_row(w) as u64 * h as u64;
+        if readback > limits.max_buffer_size {
+            return Err(GpuError::TooLarge {
+                bytes: readback,
+                max: limits.max_buffer_size,
+            });
+        }
+        Ok(Target {
+            options,
+            size: (w, h),
+        })
+    }
+}
+
+/// Bytes a row of `w` RGBA8 pixels takes in a texture-to-buffer copy.
+fn padded_row(w: u32) -> u32 {
+    (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
+}
+
+fn texture(
+    device: &wgpu::Device,
+    label: &str,
+    (w, h): (u32, u32),
+    format: wgpu::TextureFormat,
+    samples: u32,
+    usage: wgpu::TextureUsages,
+) -> wgpu::TextureView {
+    device
+        .create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: samples,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        })
+        .create_view(&Default::default())
+}
+
+/// Renders into a texture of its own and reads the pixels back, rows unpadded from wgpu's 256-byte
+/// copy alignment: `compute` records into the encoder before the pass, `draw` into the pass, which
+/// is cleared to `clear` (and its depth to 1). Blocks.
 pub(crate) fn render_offscreen(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
-    format: wgpu::TextureFormat,
-    (w, h): (u32, u32),
-    encode: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::TextureView),
+    errors: &Deferred,
+    target: &Target,
+    clear: wgpu::Color,
+    compute: impl FnOnce(&mut wgpu::CommandEncoder),
+    draw: impl FnOnce(&mut wgpu::RenderPass<'_>),
 ) -> Result<image::RgbaImage, GpuError> {
+    let (w, h) = target.size;
+    let o = target.options;
     let row = w * 4;
-    let padded =
-        row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let readback = scoped(device, || {
-        let target = device.create_texture(&wgpu::TextureDescriptor {
+    let padded = padded_row(w);
+    let readback = scoped(device, errors, || {
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let resolved = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("matspline picture"),
             size: wgpu::Extent3d {
                 width: w,
@@ -25,9 +101,16 @@ pub(crate) fn render_offscreen(
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            format: o.format,
+            usage: attachment | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
+        });
+        let resolved_view = resolved.create_view(&Default::default());
+        let msaa = (o.sample_count > 1).then(|| {
+            texture(device, "matspline msaa", (w, h), o.format, o.sample_count, attachment)
+        });
+        let depth = o.depth_stencil.map(|format| {
+            texture(device, "matspline depth", (w, h), format, o.sample_count, attachment)
         });
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("matspline picture read-back"),
@@ -36,9 +119,39 @@ pub(crate) fn render_offscreen(
             mapped_at_creation: false,
         });
         let mut encoder = device.create_command_encoder(&Default::default());
-        encode(&mut encoder, &target.create_view(&Default::default()));
+        compute(&mut encoder);
+        {
+            let (view, resolve_target, store) = match &msaa {
+                Some(m) => (m, Some(&resolved_view), wgpu::StoreOp::Discard),
+                None => (&resolved_view, None, wgpu::StoreOp::Store),
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("matspline picture"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(clear),
+                        store,
+                    },
+                })],
+                depth_stencil_attachment: depth.as_ref().map(|view| {
+                    wgpu::RenderPassDepthStencilAttachment {
+                        view,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Discard,
+                        }),
+                        stencil_ops: None,
+                    }
+                }),
+                ..Default::default()
+            });
+            draw(&mut pass);
+        }
         encoder.copy_texture_to_buffer(
-            target.as_image_copy(),
+            resolved.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
                 buffer: &readback,
                 layout: wgpu::TexelCopyBufferLayout {
@@ -47,17 +160,18 @@ pub(crate) fn render_offscreen(
                     rows_per_image: None,
                 },
             },
-            target.size(),
+            resolved.size(),
         );
         queue.submit([encoder.finish()]);
         readback
     })?;
-    let pixels = read_mapped(device, &readback, |data| {
+    let pixels = read_mapped(device, &readback, 0..padded as u64 * h as u64, |data| {
         let mut pixels = Vec::with_capacity((row * h) as usize);
         for line in data.chunks(padded as usize) {
             pixels.extend_from_slice(&line[..row as usize]);
         }
         pixels
     })?;
-    Ok(image::RgbaImage::from_raw(w, h, pixels).expect("w·h·4 bytes"))
+    image::RgbaImage::from_raw(w, h, pixels)
+        .ok_or_else(|| GpuError::Map("the picture's pixels are not w·h·4 bytes".into()))
 }

@@ -3,11 +3,12 @@
 //!
 //! A [`Picture`] is a canvas of [`Panel`]s. Each panel fits a 2D view to its content (the knots and
 //! the curves' exact Bézier control points, which contain the curves) with a margin, keeping the
-//! aspect ratio, and `y` pointing up. [`Picture::layout`] turns the description into GPU records:
+//! aspect ratio, and `y` pointing up. The renderer lays it out, turning the description into GPU records:
 //! curves to tessellate with their pixel transforms and styles, and the overlays that are cheap on
 //! the CPU (polygons, frames, legend samples, knot dots and text).
 
-use crate::render::text::{Anchor, Label};
+use super::records::{Dot, LineVertex, NONE, PrepCurve, StyleRecord};
+use super::text::{Anchor, Label};
 use crate::spline::bezier::curve_to_beziers;
 use crate::spline::{Curve, CurveError};
 use glam::{DVec2, DVec4};
@@ -101,82 +102,9 @@ impl View {
     }
 }
 
-/// One vertex of the renderer's line list, 32 bytes.
-///
-/// Twin of `struct LineVertex` in `shaders/lines.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct LineVertex {
-    /// Pixels.
-    pub pos: [f32; 2],
-    /// Arc length from the start of the line, pixels.
-    pub s: f32,
-    /// Index into the styles.
-    pub style: u32,
-    /// Previous kept vertex or [`NONE`].
-    pub prev: u32,
-    /// Next kept vertex or [`NONE`].
-    pub next: u32,
-    /// Padding.
-    pub _pad: [u32; 2],
-}
-
-/// The "no vertex" index of [`LineVertex::prev`] and [`LineVertex::next`].
-pub const NONE: u32 = u32::MAX;
-
-/// The pixel transform and style of one tessellated curve, 32 bytes.
-///
-/// Twin of `struct PrepCurve` in `shaders/lines.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct PrepCurve {
-    /// First vertex in the tessellated buffer.
-    pub first_vertex: u32,
-    /// Vertex count.
-    pub count: u32,
-    /// Style index.
-    pub style: u32,
-    /// First vertex in the line buffer.
-    pub out_first: u32,
-    /// `(scale_x, scale_y, offset_x, offset_y)`.
-    pub transform: [f32; 4],
-}
-
-/// A stroke style on the GPU, 48 bytes.
-///
-/// Twin of `struct Style` in `shaders/lines.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct StyleRecord {
-    /// Straight RGBA.
-    pub colour: [f32; 4],
-    /// `on, off, on, off`; `on = 0` is solid.
-    pub dash: [f32; 4],
-    /// Width in pixels.
-    pub width: f32,
-    /// Padding.
-    pub _pad: [f32; 3],
-}
-
-/// A knot dot, 32 bytes.
-///
-/// Twin of `struct Dot` in `shaders/marks.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct Dot {
-    /// Pixels.
-    pub centre: [f32; 2],
-    /// Pixels.
-    pub radius: f32,
-    /// Padding.
-    pub _pad: f32,
-    /// Straight RGBA.
-    pub colour: [f32; 4],
-}
-
 /// Everything the renderer draws, as records.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Layout {
+pub(crate) struct Layout {
     /// The curves to tessellate, in order.
     pub curves: Vec<Curve>,
     /// One per curve, in the same order; `out_first` is after the overlays.
@@ -349,7 +277,7 @@ impl Panel {
 
 impl Picture {
     /// Lays the picture out into GPU records; an error where a curve has no segments.
-    pub fn layout(&self) -> Result<Layout, CurveError> {
+    pub(crate) fn layout(&self) -> Result<Layout, CurveError> {
         let mut l = Layout::default();
         let style_of = |l: &mut Layout, s: &LineStyle| {
             let r = style_record(s);

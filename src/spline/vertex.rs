@@ -1,10 +1,10 @@
-//! The 32-byte vertex record that the GPU writes and `tessellate --format bin` stores.
+//! The 32-byte vertex record that the CPU reference and the GPU write, and `tessellate --format bin` stores.
 
 use crate::spline::reference::RefVertex;
 
-/// One tessellated vertex, DESIGN.md's layout: 32 bytes, little-endian `f32`.
+/// One tessellated vertex: 32 bytes, little-endian `f32` (`docs/conventions.md`).
 ///
-/// Twin of `struct Vertex` in `shaders/tessellate.wgsl`; keep the two in step.
+/// Twin of `struct Vertex` in `shaders/shared.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct Vertex {
@@ -17,6 +17,21 @@ pub struct Vertex {
 impl Vertex {
     /// The size of one record in bytes.
     pub const SIZE: usize = std::mem::size_of::<Vertex>();
+
+    /// The vertex attributes of a render pipeline that reads tessellated vertices: location 0
+    /// `position` and location 1 `tangent`, both `Float32x4`.
+    #[cfg(feature = "gpu")]
+    pub const ATTRIBUTES: [wgpu::VertexAttribute; 2] =
+        wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4];
+
+    /// The layout of a tessellated vertex buffer for a render pipeline (`GpuBatch::vertices`,
+    /// `GpuAdaptive::vertices`).
+    #[cfg(feature = "gpu")]
+    pub const LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+        array_stride: Vertex::SIZE as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &Vertex::ATTRIBUTES,
+    };
 }
 
 impl From<&RefVertex> for Vertex {

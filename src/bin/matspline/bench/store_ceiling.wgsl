@@ -4,20 +4,6 @@
 // lavapipe, this loop shape stored faster than one invocation per vertex and than interleaving
 // neighbouring invocations' vertices (BENCHMARKS.md).
 
-// Twin of `Vertex` in src/vertex.rs.
-struct Vertex {
-    position: vec4<f32>,
-    tangent: vec4<f32>,
-}
-
-// Twin of `DispatchParams` in src/batch.rs.
-struct DispatchParams {
-    first_segment: u32,
-    segment_count: u32,
-    window_vertex: u32,
-    row_pitch: u32,
-}
-
 // Twin of `StoreShape` in src/bench.rs.
 struct StoreShape {
     samples: u32,

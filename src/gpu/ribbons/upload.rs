@@ -1,0 +1,220 @@
+//! Ribbons of strands whose vertex counts the CPU knows: a uniform batch, or an adaptive one after a blocking run.
+
+use super::plan::{plan, search_blocks};
+use super::{Bound, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons, WORKGROUP};
+use crate::gpu::dispatch::{grid, init};
+use crate::gpu::records::{RibbonDispatch, StrandRecord};
+use crate::gpu::scope::scoped;
+use crate::gpu::{Batch, GpuAdaptive, GpuBatch, Tessellated};
+
+impl Ribbons {
+    /// Creates the ribbon and index buffers for `batch`, tessellated into `tessellated`, and the
+    /// bind groups of its dispatches. Nothing is dispatched yet.
+    pub fn upload(
+        &self,
+        device: &wgpu::Device,
+        batch: &Batch,
+        tessellated: &GpuBatch,
+        facing: Facing<'_>,
+    ) -> Result<GpuRibbons, RibbonError> {
+        let counts: Vec<u32> = batch.curve_ranges().iter().map(|r| r.len() as u32).collect();
+        self.upload_strands(device, tessellated.tessellated(), &counts, facing)
+    }
+
+    /// Creates the ribbons of an adaptively tessellated groom after a run
+    /// ([`crate::Tessellator::run_adaptive`]): the strands' vertex counts are read back from it
+    /// (this blocks). Run it again after a run that changes the counts (the ribbons' buffers
+    /// depend on them), or use [`Ribbons::upload_following`], which reads nothing back.
+    pub fn upload_adaptive(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        tessellated: &GpuAdaptive,
+        facing: Facing<'_>,
+    ) -> Result<GpuRibbons, RibbonError> {
+        let counts = tessellated.read_curve_vertex_counts(device, queue)?;
+        self.upload_strands(device, tessellated.tessellated(), &counts, facing)
+    }
+
+    /// Creates the ribbons of strands whose tessellated vertices lie one strand after another in
+    /// `tessellated`: strand `s` has `strand_vertices[s]` of them, and together they are all of
+    /// its vertices. A strand without vertices draws nothing. [`Ribbons::upload`] and
+    /// [`Ribbons::upload_adaptive`] are this for a uniform and an adaptive batch.
+    pub fn upload_strands(
+        &self,
+        device: &wgpu::Device,
+        tessellated: Tessellated<'_>,
+        strand_vertices: &[u32],
+        facing: Facing<'_>,
+    ) -> Result<GpuRibbons, RibbonError> {
+        self.errors.check()?;
+        let vertex_count: u64 = strand_vertices.iter().map(|&c| c as u64).sum();
+        let normals = match facing {
+            Facing::Normals(n) => Some(n),
+            Facing::Camera(_) => None,
+        };
+        for (what, t) in [("tessellated", Some(tessellated)), ("normals'", normals)] {
+            let Some(t) = t else { continue };
+            // The count must be the strands', and the buffer must hold it.
+            let held = t.buffer.size() / crate::Vertex::SIZE as u64;
+            if t.vertex_count != vertex_count || held < vertex_count {
+                return Err(RibbonError::Mismatch {
+                    what,
+                    expected: vertex_count,
+                    found: t.vertex_count.min(held),
+                });
+            }
+        }
+        let drawn = strand_vertices.iter().filter(|&&c| c > 0).count() as u64;
+        let index_count = 2 * vertex_count + drawn;
+        let ribbon_bytes = 2 * vertex_count * RibbonVertex::SIZE as u64;
+        let max = self.limits.max_buffer_size;
+        for bytes in [ribbon_bytes, index_count * 4] {
+            if bytes > max {
+                return Err(RibbonError::TooLarge { bytes, max });
+            }
+        }
+        // Indices are u32 and the largest one is the restart index.
+        if index_count >= RESTART as u64 {
+            return Err(RibbonError::TooLarge {
+                bytes: ribbon_bytes,
+                max: RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
+            });
+        }
+        let (mut first_vertex, mut restarts) = (0u32, 0u32);
+        let strands: Vec<StrandRecord> = strand_vertices
+            .iter()
+            .map(|&count| {
+                let r = StrandRecord {
+                    first_vertex,
+                    vertex_count: count,
+                    first_index: 2 * first_vertex + restarts,
+                    _pad: 0,
+                };
+                first_vertex += count;
+                restarts += u32::from(count > 0);
+                r
+            })
+            .collect();
+        let (binding, align) = self.binding();
+        let plan = plan(&strands, binding, align)?;
+        let uniform_count = match strands.first() {
+            Some(f) if strands.iter().all(|s| s.vertex_count == f.vertex_count) => f.vertex_count,
+            _ => 0,
+        };
+        let view_record = facing.view(uniform_count, vertex_count);
+        let stride = self.params_stride();
+        let mut params = vec![0u8; stride * plan.len().max(1)];
+        let per_row = self.limits.max_compute_workgroups_per_dimension.max(1);
+        let shapes: Vec<[u32; 3]> = plan
+            .iter()
+            .enumerate()
+            .map(|(n, w)| {
+                let [x, y, _] = grid(w.vertex_count, WORKGROUP, per_row);
+                let p = RibbonDispatch {
+                    first_vertex: w.first_vertex as u32,
+                    vertex_count: w.vertex_count as u32,
+                    tess_base: w.tess.0 as u32,
+                    ribbon_base: w.ribbon.0 as u32,
+                    index_base: w.index.0 as u32,
+                    row_pitch: x * WORKGROUP,
+                    _pad: [0; 2],
+                };
+                params[n * stride..][..size_of::<RibbonDispatch>()]
+                    .copy_from_slice(bytemuck::bytes_of(&p));
+                [x, y, 1]
+            })
+            .collect();
+        let draw_args = wgpu::util::DrawIndexedIndirectArgs {
+            index_count: index_count as u32,
+            instance_count: 1,
+            first_index: 0,
+            base_vertex: 0,
+            first_instance: 0,
+        };
+        Ok(scoped(device, &self.errors, || {
+            let strand_buffer = init(
+                device,
+                "matspline ribbon strands",
+                bytemuck::cast_slice(&strands),
+                wgpu::BufferUsages::STORAGE,
+            );
+            let search = init(
+                device,
+                "matspline ribbon strand search",
+                bytemuck::cast_slice(&search_blocks(&strands, vertex_count)),
+                wgpu::BufferUsages::STORAGE,
+            );
+            let view = init(
+                device,
+                "matspline ribbon view",
+                bytemuck::bytes_of(&view_record),
+                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            );
+            let params = init(
+                device,
+                "matspline ribbon dispatches",
+                &params,
+                wgpu::BufferUsages::UNIFORM,
+            );
+            let copy = wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST;
+            let vertices = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("matspline ribbon vertices"),
+                size: ribbon_bytes.max(RibbonVertex::SIZE as u64),
+                usage: wgpu::BufferUsages::VERTEX | copy,
+                mapped_at_creation: false,
+            });
+            let indices = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("matspline ribbon indices"),
+                size: (index_count * 4).max(4).next_multiple_of(4),
+                usage: wgpu::BufferUsages::INDEX | copy,
+                mapped_at_creation: false,
+            });
+            let draw = init(
+                device,
+                "matspline ribbon draw",
+                bytemuck::bytes_of(&draw_args),
+                wgpu::BufferUsages::INDIRECT | copy,
+            );
+            let normals = match facing {
+                Facing::Normals(n) => n.buffer,
+                // Bound but never read: the layout wants a buffer there.
+                Facing::Camera(_) => tessellated.buffer,
+            };
+            let layout = self.pipeline.get_bind_group_layout(0);
+            let bound = Bound {
+                tessellated: tessellated.buffer,
+                normals,
+                strands: &strand_buffer,
+                view: &view,
+                params: &params,
+                stride,
+                vertices: &vertices,
+                indices: &indices,
+                search: &search,
+            };
+            let dispatches = plan
+                .iter()
+                .zip(shapes)
+                .enumerate()
+                .map(|(n, (w, shape))| {
+                    let group = bound.group(device, &layout, n, w.tess, w.ribbon, w.index);
+                    (group, shape)
+                })
+                .collect();
+            GpuRibbons {
+                vertices,
+                indices,
+                draw,
+                view,
+                view_record,
+                vertex_count: 2 * vertex_count,
+                index_count,
+                dispatches,
+                following: None,
+            }
+        })?)
+    }
+}

@@ -1,0 +1,32 @@
+//! The hair renderer's uniforms, the twin of `struct Frame` in `shaders/hair.wgsl` (checked by naga in `src/shaders.rs`).
+
+/// The per-picture uniforms, 272 bytes.
+///
+/// Twin of `struct Frame` in `shaders/hair.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct Frame {
+    /// World to clip space.
+    pub view_proj: [[f32; 4]; 4],
+    /// Clip to world space, for the backdrop's view rays.
+    pub inv_view_proj: [[f32; 4]; 4],
+    /// `x, y, z`: the eye; `w`: the world size of a pixel at view depth 1.
+    pub eye: [f32; 4],
+    /// `x, y, z`: the unit direction towards the light; `w`: the narrowest ribbon drawn, pixels.
+    pub light: [f32; 4],
+    /// `r, g, b`: the colour at the root; `a`: the primary highlight's strength.
+    pub root: [f32; 4],
+    /// `r, g, b`: the colour at the tip; `a`: the secondary highlight's strength.
+    pub tip: [f32; 4],
+    /// The background at the top.
+    pub sky_top: [f32; 4],
+    /// The background at the bottom.
+    pub sky_bottom: [f32; 4],
+    /// `x, y, z`: the head's centre; `w`: its radius, 0 for none.
+    pub head: [f32; 4],
+    /// The head's colour.
+    pub skin: [f32; 4],
+    /// `x, y`: the target's size in pixels.
+    pub viewport: [f32; 4],
+}
+
