@@ -170,10 +170,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         });
         pass.set_pipeline(&pipeline);
         pass.set_vertex_buffer(0, gpu_batch.vertices().slice(..));
-        for (n, group) in groups.iter().enumerate() {
-            let range = batch.curve_vertices(n);
+        for (range, group) in gpu_batch.curve_ranges().iter().zip(&groups) {
             pass.set_bind_group(0, group, &[]);
-            pass.draw(range.start as u32..range.end as u32, 0..1);
+            pass.draw(range.clone(), 0..1);
         }
     }
 

@@ -39,7 +39,11 @@ pub(crate) const MARKS: &str = wgsl!("marks.wgsl");
 pub(crate) const HAIR: &str = wgsl!("hair.wgsl");
 
 /// A shader module from one of the sources above.
-pub(crate) fn module(device: &wgpu::Device, label: &str, source: &'static str) -> wgpu::ShaderModule {
+pub(crate) fn module(
+    device: &wgpu::Device,
+    label: &str,
+    source: &'static str,
+) -> wgpu::ShaderModule {
     device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(source.into()),
@@ -84,20 +88,26 @@ mod twins {
         }
     }
 
-    /// Size, alignment and member offsets of WGSL struct `wgsl` in `module`, as naga lays it out.
-    fn layout(module: &naga::Module, wgsl: &str) -> Option<(u32, u32, Vec<(String, u32)>)> {
+    /// A WGSL struct as naga lays it out: size, alignment, and each member's name and offset.
+    type Layout = (u32, u32, Vec<(String, u32)>);
+
+    /// The layout of WGSL struct `wgsl` in `module`.
+    fn layout(module: &naga::Module, wgsl: &str) -> Option<Layout> {
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).expect("layouts");
-        module.types.iter().find_map(|(handle, ty)| match &ty.inner {
-            naga::TypeInner::Struct { members, span } if ty.name.as_deref() == Some(wgsl) => {
-                let members = members
-                    .iter()
-                    .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
-                    .collect();
-                Some((*span, layouter[handle].alignment * 1, members))
-            }
-            _ => None,
-        })
+        module
+            .types
+            .iter()
+            .find_map(|(handle, ty)| match &ty.inner {
+                naga::TypeInner::Struct { members, span } if ty.name.as_deref() == Some(wgsl) => {
+                    let members = members
+                        .iter()
+                        .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+                        .collect();
+                    Some((*span, layouter[handle].alignment * 1, members))
+                }
+                _ => None,
+            })
     }
 
     /// Checks the Rust record `T` against WGSL struct `wgsl` in every source that declares it:
@@ -129,8 +139,10 @@ mod twins {
                 "{name}: struct {wgsl} aligns to {align}, its Rust twin to {}",
                 align_of::<T>()
             );
-            let named: Vec<&(String, u32)> =
-                members.iter().filter(|(m, _)| !m.starts_with('_')).collect();
+            let named: Vec<&(String, u32)> = members
+                .iter()
+                .filter(|(m, _)| !m.starts_with('_'))
+                .collect();
             assert_eq!(
                 named.len(),
                 fields.len(),
@@ -196,7 +208,14 @@ mod twins {
             1
         );
         assert_eq!(
-            twin!(AdaptiveParams, "AdaptiveParams", max_samples, capacity, window_stride, flags),
+            twin!(
+                AdaptiveParams,
+                "AdaptiveParams",
+                max_samples,
+                capacity,
+                window_stride,
+                flags
+            ),
             1
         );
         assert_eq!(
@@ -366,7 +385,10 @@ mod twins {
                     .iter()
                     .position(|(f, e, _)| *f == name && *e == ep.name)
                 else {
-                    panic!("{name}: compute entry point `{}` has no Rust twin here", ep.name);
+                    panic!(
+                        "{name}: compute entry point `{}` has no Rust twin here",
+                        ep.name
+                    );
                 };
                 let (_, _, size) = expected.remove(at);
                 assert_eq!(

@@ -29,7 +29,7 @@ fn check(curves: &[Curve], samples: u32, tess: Option<&matspline::Tessellator>) 
     assert_eq!(got.len() as u64, batch.vertex_count());
     for (n, c) in curves.iter().enumerate() {
         let tol = common::gpu_tolerance(c);
-        let range = batch.curve_vertices(n);
+        let range = common::range(batch.curve_vertices(n));
         let want: Vec<_> = reference::uniform(c, samples).unwrap().collect();
         assert_eq!(want.len(), range.len(), "curve {n}: vertex count");
         for (k, (w, g)) in want.iter().zip(&got[range]).enumerate() {

@@ -184,9 +184,11 @@ fn moving_knots_are_tessellated_afresh_each_run() {
         &[1.0, 1.0, 1.0],
     ];
     let tolerance = Tolerance::World(1e-4);
+    // 40 000-byte bindings: 1 250 vertices a window, the least that holds the longest segment
+    // (1 025 vertices) past a stride of 224.
     let split = matspline::Tessellator::new(device)
         .unwrap()
-        .with_binding_limit(4096);
+        .with_binding_limit(40_000);
     for tessellator in [&gpu.tessellator, &split] {
         let first = wave(frames[0]);
         let attributes: Vec<Curve> = first.iter().map(attribute_of).collect();
@@ -353,7 +355,9 @@ fn tolerances_change_between_runs() {
 }
 
 /// A run that fails leaves no tessellation behind (no vertices, no offsets to read), and the next
-/// run starts afresh and is right: here a segment whose count outgrows a small binding.
+/// run starts afresh and is right: here an output that outgrows a binding too small to hold the
+/// longest segment past a window's stride (adaptive outputs larger than one binding need
+/// bindings of at least 1 041 vertices).
 #[test]
 fn a_failed_run_is_forgotten_and_the_next_is_right() {
     let Some(gpu) = common::gpu() else { return };

@@ -88,7 +88,7 @@ fn expand(
         ribbon: gpu_ribbons.read_vertices(device, queue).expect("read back"),
         indices: gpu_ribbons.read_indices(device, queue).expect("read back"),
         ranges: (0..strands.len())
-            .map(|s| batch.curve_vertices(s))
+            .map(|s| common::range(batch.curve_vertices(s)))
             .collect(),
     }
 }
@@ -112,7 +112,7 @@ fn expand_adaptive(
         .expect("upload");
     tess.run_adaptive(device, queue, &mut up).expect("runs");
     let facing = match normals {
-        Some(_) => Facing::Normals(up.attribute(0)),
+        Some(_) => Facing::Normals(up.attribute(0).unwrap()),
         None => Facing::Camera(eye),
     };
     let gpu_ribbons = ribbons
@@ -284,7 +284,7 @@ fn ribbon_vertices_lie_at_the_centre_plus_minus_half_the_width_across_tangent_an
 /// Camera-facing ribbons, or ribbons oriented by the adaptive batch's attribute 0.
 fn facing_of(a: &matspline::GpuAdaptive, oriented: bool, eye: Vec3) -> Facing<'_> {
     match oriented {
-        true => Facing::Normals(a.attribute(0)),
+        true => Facing::Normals(a.attribute(0).unwrap()),
         false => Facing::Camera(Eye::Point(eye)),
     }
 }
@@ -416,7 +416,7 @@ fn strands_without_vertices_draw_nothing() {
     let mut ranges: Vec<Range<usize>> = Vec::new();
     ranges.push(0..0);
     for s in 0..strands.len() {
-        let r = batch.curve_vertices(s);
+        let r = common::range(batch.curve_vertices(s));
         counts.push(r.len() as u32);
         ranges.push(r.clone());
         if s % 2 == 1 {
@@ -837,7 +837,7 @@ fn render_scene(groom: &Groom, scene: &HairScene) -> Option<(image::RgbaImage, u
     let gpu = common::gpu()?;
     let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
     let r = RENDERER.get_or_init(|| {
-        HairRenderer::new(device, wgpu::TextureFormat::Rgba8Unorm).expect("pipelines")
+        HairRenderer::new(device, &gpu.tessellator, HairRenderer::png_options()).expect("pipelines")
     });
     let prepared = r.prepare(device, queue, groom, scene).expect("prepares");
     let img = r.image(device, queue, &prepared).expect("renders");
@@ -902,7 +902,7 @@ fn a_groom_drawn_to_a_tolerance_looks_like_a_dense_one() {
     let gpu = common::gpu().unwrap();
     let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
     scene.tolerance = Some(0.1);
-    let r = HairRenderer::new(device, wgpu::TextureFormat::Rgba8Unorm).unwrap();
+    let r = HairRenderer::new(device, &gpu.tessellator, HairRenderer::png_options()).unwrap();
     let prepared = r.prepare(device, queue, &groom, &scene).unwrap();
     let tolerances = scene.world_tolerances(&groom.strands).unwrap().unwrap();
     let mut want = Vec::new();
@@ -940,7 +940,12 @@ fn the_head_hides_the_hair_behind_it() {
         Ends::Pinned,
     )];
     let Some(gpu) = common::gpu() else { return };
-    let r = HairRenderer::new(&gpu.headless.device, wgpu::TextureFormat::Rgba8Unorm).unwrap();
+    let r = HairRenderer::new(
+        &gpu.headless.device,
+        &gpu.tessellator,
+        HairRenderer::png_options(),
+    )
+    .unwrap();
     let img = r
         .render_image(&gpu.headless.device, &gpu.headless.queue, &groom, &scene)
         .unwrap();

@@ -12,8 +12,8 @@ mod common;
 mod figure1;
 
 use glam::{DVec2, DVec4};
-use matspline::render::Renderer;
 use matspline::render::{LineStyle, Panel, Picture, PlotCurve};
+use matspline::render::{Renderer, RendererOptions};
 use matspline::spline::reference;
 use matspline::{Basis, Curve, Ends};
 use std::path::Path;
@@ -23,7 +23,12 @@ fn renderer() -> Option<(&'static common::Gpu, &'static Renderer)> {
     static RENDERER: OnceLock<Renderer> = OnceLock::new();
     let gpu = common::gpu()?;
     let r = RENDERER.get_or_init(|| {
-        Renderer::new(&gpu.headless.device, wgpu::TextureFormat::Rgba8Unorm).expect("pipelines")
+        Renderer::new(
+            &gpu.headless.device,
+            &gpu.tessellator,
+            RendererOptions::png(),
+        )
+        .expect("pipelines")
     });
     Some((gpu, r))
 }

@@ -89,8 +89,8 @@ impl AdaptiveStatus {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[non_exhaustive]
 pub struct AdaptiveOptions {
-    /// The vertices every output buffer holds. `None`: as few as one segment needs, for
-    /// [`Tessellator::run_adaptive`] to grow on its first run. An app that records runs into its
+    /// The vertices every output buffer holds. `None`: one, for [`Tessellator::run_adaptive`]
+    /// to grow on its first run. An app that records runs into its
     /// own frames gives one ([`adaptive_vertex_count`] is the CPU's exact count), since a
     /// recorded run cannot grow the buffers it is writing.
     pub capacity: Option<u64>,
@@ -116,7 +116,10 @@ impl AdaptiveOptions {
 /// The vertices adaptive tessellation of `curves` within `tolerances` (one per curve) makes,
 /// counted on the CPU exactly as the GPU counts them ([`crate::spline::flatten::counts`]): the
 /// capacity that fits a batch whose knots do not move.
-pub fn adaptive_vertex_count(curves: &[Curve], tolerances: &[Tolerance]) -> Result<u64, CurveError> {
+pub fn adaptive_vertex_count(
+    curves: &[Curve],
+    tolerances: &[Tolerance],
+) -> Result<u64, CurveError> {
     let mut total = 0u64;
     for (c, t) in curves.iter().zip(tolerances) {
         let counts = crate::spline::flatten::counts(c, *t)?;
@@ -308,7 +311,11 @@ fn vertex_buffer(device: &wgpu::Device, vertices: u64) -> wgpu::Buffer {
 /// The write windows over `capacity` vertices for windows of at most `window` vertices aligned to
 /// `align`: `(start, length)` of each, and the stride between their starts. A segment is written by
 /// the window it starts in, which must then hold the longest segment past the stride.
-fn write_windows(capacity: u64, window: u64, align: u64) -> Result<(Vec<(u64, u64)>, u64), GpuError> {
+fn write_windows(
+    capacity: u64,
+    window: u64,
+    align: u64,
+) -> Result<(Vec<(u64, u64)>, u64), GpuError> {
     let capacity = capacity.max(1);
     if capacity <= window {
         return Ok((vec![(0, capacity)], u32::MAX as u64));
@@ -417,7 +424,8 @@ impl Tessellator {
         // Every target reads its curve records, but only the curves' own are counted.
         batch.set_limits(tolerances.iter().map(|t| t.limit()));
         batches.insert(0, batch);
-        let capacity = options.capacity.unwrap_or(MAX_SPAN).max(1);
+        // Without a capacity, one vertex: the first blocking run grows the buffers to the total.
+        let capacity = options.capacity.unwrap_or(1).max(1);
         let max_vertices = self.limits().max_buffer_size / Vertex::SIZE as u64;
         if capacity > max_vertices.min(u32::MAX as u64) {
             return Err(GpuError::TooLarge {
@@ -489,15 +497,15 @@ impl Tessellator {
                 count_group,
                 count_shape,
                 _count_params: count_params,
-                curve_draws: storage(
-                    device,
-                    "matspline curve draws",
-                    curve_count * 16,
-                    indirect,
-                ),
+                curve_draws: storage(device, "matspline curve draws", curve_count * 16, indirect),
                 batch_draw: storage(device, "matspline batch draw", 16, indirect),
                 batch_strips: storage(device, "matspline batch strips", 20, indirect),
-                status: storage(device, "matspline adaptive status", AdaptiveStatus::SIZE, copy),
+                status: storage(
+                    device,
+                    "matspline adaptive status",
+                    AdaptiveStatus::SIZE,
+                    copy,
+                ),
                 status_staging: device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("matspline status read-back"),
                     size: AdaptiveStatus::SIZE,
@@ -558,7 +566,12 @@ impl Tessellator {
             let size = Vertex::SIZE as u64;
             let layout = p.write.get_bind_group_layout(0);
             // Indices go with the curves' own writes; attributes write their vertices only.
-            let dummy_indices = storage(device, "matspline no strip indices", 16, wgpu::BufferUsages::empty());
+            let dummy_indices = storage(
+                device,
+                "matspline no strip indices",
+                16,
+                wgpu::BufferUsages::empty(),
+            );
             let mut kept = vec![];
             let writes = batch
                 .targets
@@ -658,6 +671,9 @@ impl Tessellator {
         if batch.strip_indices.is_some() {
             self.check_strip_indices(capacity, curves)?;
         }
+        // Refused before anything changes: the batch stays as it was.
+        let (window, align) = self.window();
+        write_windows(capacity, window, align)?;
         // Until the new buffers are bound and written there is nothing to draw.
         batch.bound = None;
         batch.vertex_count.store(0, Ordering::Relaxed);
@@ -754,9 +770,12 @@ impl Tessellator {
                 queue.submit([encoder.finish()]);
             })?;
             batch.ran.store(true, Ordering::Relaxed);
-            read_mapped(device, &batch.status_staging, 0..AdaptiveStatus::SIZE, |b| {
-                AdaptiveStatus::from_bytes(b).unwrap_or_default()
-            })
+            read_mapped(
+                device,
+                &batch.status_staging,
+                0..AdaptiveStatus::SIZE,
+                |b| AdaptiveStatus::from_bytes(b).unwrap_or_default(),
+            )
         };
         let mut status = submit(batch, true)?;
         let max = self.limits().max_buffer_size;
@@ -987,7 +1006,9 @@ impl GpuAdaptive {
         first: usize,
         knots: &[K],
     ) -> Result<(), GpuError> {
-        self.targets[0].inputs.encode_range(encoder, belt, first, knots)
+        self.targets[0]
+            .inputs
+            .encode_range(encoder, belt, first, knots)
     }
 
     /// Replaces every curve's tolerance (`tolerances[c]` for curve `c`, each

@@ -232,12 +232,12 @@ impl Batch {
             batch.knots.extend(c.knots.iter().map(|k| k.as_vec4()));
             batch.curves.push(record);
             batch.segments += n;
-            batch.vertices = (n * samples as u64 + 1)
-                .checked_add(batch.vertices)
-                .ok_or(BatchError::TooMany {
+            batch.vertices = (n * samples as u64 + 1).checked_add(batch.vertices).ok_or(
+                BatchError::TooMany {
                     what: "vertices",
                     count: u64::MAX,
-                })?;
+                },
+            )?;
             batch.points += record.point_count as u64;
         }
         u32_of("knots", batch.knots.len() as u64)?;
@@ -521,7 +521,14 @@ mod tests {
         .unwrap();
         assert_eq!(one, vec![whole]);
         assert!(matches!(
-            Batch::split(&curves, 4, BatchLimits { binding: 100, buffer: 1 << 20 }),
+            Batch::split(
+                &curves,
+                4,
+                BatchLimits {
+                    binding: 100,
+                    buffer: 1 << 20
+                }
+            ),
             Err(BatchError::CurveTooLarge { index: 0, .. })
         ));
     }

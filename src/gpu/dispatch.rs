@@ -36,7 +36,11 @@ pub(crate) fn window(
     })
 }
 
-/// A storage buffer of `bytes` bytes (at least 16: storage bindings may not be empty).
+/// The least a buffer holds: bindings may be neither empty nor smaller than their largest
+/// record (`BasisRecord`, 112 bytes).
+const MIN_BYTES: u64 = 256;
+
+/// A storage buffer of `bytes` bytes (at least [`MIN_BYTES`]).
 pub(crate) fn storage(
     device: &wgpu::Device,
     label: &str,
@@ -45,13 +49,15 @@ pub(crate) fn storage(
 ) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
-        size: bytes.max(16).next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT),
+        size: bytes
+            .max(MIN_BYTES)
+            .next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT),
         usage: wgpu::BufferUsages::STORAGE | extra,
         mapped_at_creation: false,
     })
 }
 
-/// A buffer holding `contents` (or 16 zero bytes where it is empty: storage bindings may not be).
+/// A buffer holding `contents` (or [`MIN_BYTES`] zero bytes where it is empty).
 pub(crate) fn init(
     device: &wgpu::Device,
     label: &str,
@@ -60,7 +66,11 @@ pub(crate) fn init(
 ) -> wgpu::Buffer {
     device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some(label),
-        contents: if contents.is_empty() { &[0; 16] } else { contents },
+        contents: if contents.is_empty() {
+            &[0; MIN_BYTES as usize]
+        } else {
+            contents
+        },
         usage,
     })
 }

@@ -142,7 +142,9 @@ pub enum GpuError {
     #[error("the adaptive batch has not been tessellated yet; run or encode it first")]
     NotRun,
     /// An object used with a tessellator other than the one that made it.
-    #[error("{0} was made by another tessellator (or one with other options); use the one that made it")]
+    #[error(
+        "{0} was made by another tessellator (or one with other options); use the one that made it"
+    )]
     Foreign(&'static str),
     /// The curves do not make a batch.
     #[error(transparent)]

@@ -54,7 +54,9 @@ pub(crate) fn read_chunks(
     if bytes == 0 {
         return Ok(());
     }
-    let chunk = bytes.min(STAGING_CHUNK).next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
+    let chunk = bytes
+        .min(STAGING_CHUNK)
+        .next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
     let staging = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("matspline read-back"),
         size: chunk,
@@ -83,7 +85,10 @@ pub(crate) fn read_u32s(
 ) -> Result<Vec<u32>, GpuError> {
     let mut out = Vec::with_capacity(count as usize);
     read_chunks(device, queue, buffer, 0, count * 4, |b| {
-        out.extend(b.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])));
+        out.extend(
+            b.chunks_exact(4)
+                .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])),
+        );
     })?;
     Ok(out)
 }

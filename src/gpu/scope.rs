@@ -23,7 +23,9 @@ pub(crate) struct Deferred(Arc<Mutex<Vec<PopFuture>>>);
 impl std::fmt::Debug for Deferred {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let pending = self.0.lock().map_or(0, |v| v.len());
-        f.debug_struct("Deferred").field("pending", &pending).finish()
+        f.debug_struct("Deferred")
+            .field("pending", &pending)
+            .finish()
     }
 }
 

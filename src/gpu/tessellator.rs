@@ -144,10 +144,13 @@ impl Inputs {
     }
 
     fn curve(&self, curve: usize) -> Result<Range<u32>, GpuError> {
-        self.curve_knots.get(curve).cloned().ok_or(GpuError::NoCurve {
-            curve,
-            curves: self.curve_knots.len(),
-        })
+        self.curve_knots
+            .get(curve)
+            .cloned()
+            .ok_or(GpuError::NoCurve {
+                curve,
+                curves: self.curve_knots.len(),
+            })
     }
 
     /// Records a copy of `knots` into knots `first..` through `belt`, in the caller's encoder.
@@ -364,7 +367,10 @@ impl Tessellator {
     /// The largest storage binding it uses, bytes.
     pub(crate) fn binding(&self) -> u64 {
         let device = self.inner.limits.max_storage_buffer_binding_size;
-        self.inner.options.binding_limit.map_or(device, |b| b.min(device))
+        self.inner
+            .options
+            .binding_limit
+            .map_or(device, |b| b.min(device))
     }
 
     /// Errors of earlier calls whose error scopes had not yet reported (never, on native
@@ -508,7 +514,10 @@ impl Tessellator {
         for (what, bytes) in [
             ("knots", batch.knots().len() as u64 * 16),
             ("control points", batch.point_count() * 16),
-            ("curve records", std::mem::size_of_val(batch.curves()) as u64),
+            (
+                "curve records",
+                std::mem::size_of_val(batch.curves()) as u64,
+            ),
         ] {
             if bytes > binding {
                 return Err(GpuError::InputTooLarge {

@@ -29,4 +29,3 @@ pub(crate) struct Frame {
     /// `x, y`: the target's size in pixels.
     pub viewport: [f32; 4],
 }
-

@@ -64,7 +64,7 @@ pub struct PreparedHair {
 enum Strands {
     /// Retessellated by every [`HairRenderer::encode`].
     Uniform {
-        batch: GpuBatch,
+        batch: Box<GpuBatch>,
         normals: Option<Box<GpuBatch>>,
     },
     /// Also retessellated by every [`HairRenderer::encode`], at counts the CPU knows: the buffers
@@ -270,7 +270,7 @@ impl HairRenderer {
                     };
                     let ribbons = self.ribbons.upload(device, &batch, &gpu_batch, facing)?;
                     let uniform = Strands::Uniform {
-                        batch: gpu_batch,
+                        batch: Box::new(gpu_batch),
                         normals,
                     };
                     (uniform, ribbons, batch.vertex_count())
@@ -289,10 +289,12 @@ impl HairRenderer {
                         AdaptiveOptions::default().with_capacity(vertices),
                     )?;
                     let facing = match normals {
-                        Some(_) => Facing::Normals(a.attribute(0).ok_or(GpuError::NoAttribute {
-                            attribute: 0,
-                            attributes: 0,
-                        })?),
+                        Some(_) => {
+                            Facing::Normals(a.attribute(0).ok_or(GpuError::NoAttribute {
+                                attribute: 0,
+                                attributes: 0,
+                            })?)
+                        }
                         None => eye,
                     };
                     let ribbons = self.ribbons.upload_following(device, &a, facing)?;

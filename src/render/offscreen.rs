@@ -107,10 +107,24 @@ pub(crate) fn render_offscreen(
         });
         let resolved_view = resolved.create_view(&Default::default());
         let msaa = (o.sample_count > 1).then(|| {
-            texture(device, "matspline msaa", (w, h), o.format, o.sample_count, attachment)
+            texture(
+                device,
+                "matspline msaa",
+                (w, h),
+                o.format,
+                o.sample_count,
+                attachment,
+            )
         });
         let depth = o.depth_stencil.map(|format| {
-            texture(device, "matspline depth", (w, h), format, o.sample_count, attachment)
+            texture(
+                device,
+                "matspline depth",
+                (w, h),
+                format,
+                o.sample_count,
+                attachment,
+            )
         });
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("matspline picture read-back"),

@@ -97,4 +97,3 @@ pub(crate) struct Dot {
     /// Straight RGBA.
     pub colour: [f32; 4],
 }
-

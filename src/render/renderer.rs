@@ -18,7 +18,9 @@ use super::records::{Canvas, Dot, Glyphs, LineVertex, PREP_WORKGROUP, StyleRecor
 use super::text;
 use crate::gpu::dispatch::{entry, init};
 use crate::gpu::scope::{Deferred, scoped};
-use crate::gpu::{AdaptiveOptions, Batch, BatchError, GpuAdaptive, GpuBatch, GpuError, Tessellator};
+use crate::gpu::{
+    AdaptiveOptions, Batch, BatchError, GpuAdaptive, GpuBatch, GpuError, Tessellator,
+};
 
 /// The render pass a renderer draws into.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -250,7 +252,8 @@ impl Renderer {
             a,
         };
         scoped(device, &self.errors, || {
-            let storage = |label, bytes: &[u8]| init(device, label, bytes, wgpu::BufferUsages::STORAGE);
+            let storage =
+                |label, bytes: &[u8]| init(device, label, bytes, wgpu::BufferUsages::STORAGE);
             // The line buffer: the CPU's overlays first, then room for every tessellated vertex.
             let line_buffer = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("matspline line vertices"),
@@ -293,7 +296,10 @@ impl Renderer {
                     entry(5, canvas.as_entire_binding()),
                 ],
             });
-            let dots = storage("matspline dots", bytemuck::cast_slice::<Dot, u8>(&layout.dots));
+            let dots = storage(
+                "matspline dots",
+                bytemuck::cast_slice::<Dot, u8>(&layout.dots),
+            );
             let labels = storage("matspline labels", bytemuck::cast_slice(&glyphs));
             let atlas_texture = wgpu::util::DeviceExt::create_texture_with_data(
                 device,
@@ -336,20 +342,22 @@ impl Renderer {
             });
             (prep_group, line_group, text_group, dots_group)
         })
-        .map(|(prep_group, line_group, text_group, dots_group)| Prepared {
-            curves,
-            prep_group,
-            prep_curves: layout.prep.len() as u32,
-            line_group,
-            line_count: line_count as u32,
-            text_group,
-            dots_group,
-            dot_count: layout.dots.len() as u32,
-            label_count: glyphs.len() as u32,
-            width: picture.width,
-            height: picture.height,
-            background,
-        })
+        .map(
+            |(prep_group, line_group, text_group, dots_group)| Prepared {
+                curves,
+                prep_group,
+                prep_curves: layout.prep.len() as u32,
+                line_group,
+                line_count: line_count as u32,
+                text_group,
+                dots_group,
+                dot_count: layout.dots.len() as u32,
+                label_count: glyphs.len() as u32,
+                width: picture.width,
+                height: picture.height,
+                background,
+            },
+        )
     }
 
     /// Records the picture's compute work into `encoder`, before the render pass that draws it:

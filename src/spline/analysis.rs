@@ -212,7 +212,8 @@ pub fn m_spline(basis: &Basis) -> Result<MSplineParams, NotMSpline> {
                 .fold(0.0, |e: f64, (x, y)| e.max((x - y).abs()))
         })
     };
-    if !(error(p) <= tol) {
+    let e = error(p);
+    if e.is_nan() || e > tol {
         return Err(NotMSpline::NoParameters);
     }
     Ok(shortest(p, basis.magnitude(), error))

@@ -244,7 +244,8 @@ impl Basis {
         finite(b1, "b1")?;
         finite(b2, "b2")?;
         let delta = beta_normaliser(b1, b2);
-        if !(delta.abs() > 1e-12 * (1.0 + b2.abs() + 2.0 * b1.abs().powi(3))) {
+        let small = delta.abs() <= 1e-12 * (1.0 + b2.abs() + 2.0 * b1.abs().powi(3));
+        if small || delta.is_nan() {
             return Err(BasisError::BetaNormaliser { b1, b2 });
         }
         Self::beta_unchecked(b1, b2).checked("beta")
@@ -284,9 +285,8 @@ impl Basis {
         let b1 = -g1 / (g1 + 1.0);
         // Near the pole b1 = −1 the normaliser 2(b1 + 1)(b1² + b1 + 1) of Beta(b1, 0) vanishes: for
         // |g1| ≥ 1e17 or so, −g1/(g1 + 1) rounds to exactly −1.
-        if !(b1.is_finite()
-            && beta_normaliser(b1, 0.0).abs() > 1e-12 * (1.0 + 2.0 * b1.abs().powi(3)))
-        {
+        let pole = beta_normaliser(b1, 0.0).abs() <= 1e-12 * (1.0 + 2.0 * b1.abs().powi(3));
+        if !b1.is_finite() || pole {
             return Err(BasisError::GammaPole { g1 });
         }
         lerp_unchecked(&Self::ease(), &Self::beta_unchecked(b1, 0.0), g2).checked("beta-gamma")

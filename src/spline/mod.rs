@@ -2,7 +2,7 @@
 //!
 //! This layer needs no GPU and no feature. A [`Basis`] is a 4×4 matrix and a step, built by a
 //! family's constructor from its definition or parsed from a spec string ([`spec`]); a [`Curve`]
-//! is knots, a basis and an end mode ([`Ends`]); [`reference`] evaluates it exactly, [`analysis`]
+//! is knots, a basis and an end mode ([`Ends`]); [`reference`](mod@reference) evaluates it exactly, [`analysis`]
 //! proves the basis's continuity and interpolation from its matrix, [`bezier`] converts it exactly
 //! to cubic Bézier segments (and SVG), and [`flatten`] chooses adaptive sample counts that the GPU
 //! reproduces exactly. [`Vertex`] is the 32-byte record both the reference and the GPU write.

@@ -197,6 +197,12 @@ pub fn gpu_tolerance(c: &Curve) -> f64 {
     1e-5 * (1.0 + scale) * c.basis.magnitude().max(1.0)
 }
 
+/// A curve's vertex range as the `usize` range that indexes a `Vec` of its vertices.
+pub fn range(r: Option<std::ops::Range<u32>>) -> std::ops::Range<usize> {
+    let r = r.expect("the curve is in the batch");
+    r.start as usize..r.end as usize
+}
+
 /// A valid knot count near `m` (at least 4, or 3 for a closed step-3 curve) for `basis` and `ends`:
 /// `3n + 1` knots for an open or pinned step-3 basis, `3n` for a closed one, anything from 4 else.
 pub fn valid_count(m: usize, basis: &Basis, ends: Ends) -> usize {

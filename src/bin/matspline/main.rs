@@ -9,10 +9,9 @@ use matspline::formats::knot_file;
 use matspline::gpu::headless;
 use matspline::gpu::ribbons::RibbonError;
 use matspline::hair::{self, HairRenderer, HairScene};
-use matspline::render::Renderer;
+use matspline::render::{Renderer, RendererOptions};
 use matspline::spline::analysis::{self, Analysis};
 use matspline::spline::{bezier, reference};
-use matspline::wgpu;
 use matspline::{Basis, Batch, Curve, Ends, GpuError, Tessellator, Vertex};
 use output::Format;
 use std::io::Write;
@@ -648,8 +647,9 @@ fn hair(a: HairArgs) -> Outcome {
             a.width, a.height
         )));
     }
-    let renderer =
-        HairRenderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm).map_err(ribbon_failure)?;
+    let tessellator = Tessellator::new(&gpu.device).map_err(gpu_failure)?;
+    let renderer = HairRenderer::new(&gpu.device, &tessellator, HairRenderer::png_options())
+        .map_err(ribbon_failure)?;
     let image = renderer
         .render_image(&gpu.device, &gpu.queue, &groom, &scene)
         .map_err(ribbon_failure)?;
@@ -729,8 +729,9 @@ fn save_png(picture: &matspline::render::Picture, path: &Path) -> Outcome {
             picture.width, picture.height
         )));
     }
+    let tessellator = Tessellator::new(&gpu.device).map_err(gpu_failure)?;
     let renderer =
-        Renderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm).map_err(gpu_failure)?;
+        Renderer::new(&gpu.device, &tessellator, RendererOptions::png()).map_err(gpu_failure)?;
     let image = renderer
         .render_image(&gpu.device, &gpu.queue, picture)
         .map_err(gpu_failure)?;

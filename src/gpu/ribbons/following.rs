@@ -258,18 +258,29 @@ impl Following {
 
 impl GpuRibbons {
     /// For ribbons made by [`Ribbons::upload_following`]: checks that they still fit `tessellated`,
-    /// the batch they follow ([`RibbonError::Outgrown`] after it grew: make them again), and
-    /// takes its last run's total as the CPU knows it ([`GpuAdaptive::vertex_count`]) for
-    /// [`GpuRibbons::vertex_count`] and [`GpuRibbons::index_count`]. Drawing needs none of this:
-    /// the GPU writes [`GpuRibbons::draw`] itself.
-    pub fn follow(&mut self, tessellated: &GpuAdaptive) -> Result<(), RibbonError> {
+    /// the batch they follow, and takes its last run's total as the CPU knows it
+    /// ([`GpuAdaptive::vertex_count`]) for [`GpuRibbons::vertex_count`] and
+    /// [`GpuRibbons::index_count`]. Drawing needs none of this: the GPU writes
+    /// [`GpuRibbons::draw`] itself. After the batch grew, [`RibbonError::Outgrown`]: the ribbons
+    /// stop (no dispatches, an empty draw, so nothing stale is drawn) and must be made again.
+    pub fn follow(
+        &mut self,
+        queue: &wgpu::Queue,
+        tessellated: &GpuAdaptive,
+    ) -> Result<(), RibbonError> {
         let f = self.following.as_ref().ok_or(RibbonError::NotFollowing)?;
         self.vertex_count = 0;
         self.index_count = 0;
         if !tessellated.same_vertices(&f.source) {
-            return Err(RibbonError::Outgrown {
-                capacity: f.capacity,
-            });
+            let capacity = f.capacity;
+            self.dispatches.clear();
+            self.following = None;
+            queue.write_buffer(
+                &self.draw,
+                0,
+                bytemuck::bytes_of(&wgpu::util::DrawIndexedIndirectArgs::default()),
+            );
+            return Err(RibbonError::Outgrown { capacity });
         }
         if !tessellated.has_run() && tessellated.segment_count() > 0 {
             return Err(crate::GpuError::NotRun.into());
@@ -287,9 +298,11 @@ mod tests {
 
     #[test]
     fn windows_cover_the_capacity_with_aligned_bindings() {
-        for (capacity, strands, binding, align) in
-            [(1000, 7, 1 << 20, 256), (1000, 7, 8192, 256), (5000, 300, 16384, 64)]
-        {
+        for (capacity, strands, binding, align) in [
+            (1000, 7, 1 << 20, 256),
+            (1000, 7, 8192, 256),
+            (5000, 300, 16384, 64),
+        ] {
             let w = plan(capacity, strands, binding, align).unwrap();
             let mut next = 0;
             for win in &w {

@@ -1,7 +1,7 @@
 //! Ribbons: strips built on the GPU around tessellated strands, camera-facing or oriented by normals, ready to draw.
 //!
 //! [`Ribbons`] holds the compute pipelines of `shaders/ribbons.wgsl`; [`Ribbons::upload`] binds
-//! them to a tessellated batch ([`GpuBatch`]) and makes the outputs once, a [`GpuRibbons`]:
+//! them to a tessellated batch ([`crate::GpuBatch`]) and makes the outputs once, a [`GpuRibbons`]:
 //!
 //! - a vertex buffer (`VERTEX | STORAGE | COPY_SRC | COPY_DST`) of two [`RibbonVertex`] records per
 //!   tessellated vertex `k`: record `2k` is the centre − ½·w·side, record `2k + 1` the centre +
@@ -97,7 +97,7 @@ pub enum Facing<'a> {
     Camera(Eye),
     /// The normals, tessellated from one normal per knot (in `x, y, z`) by curves of the same
     /// shape, vertex for vertex: `side = normalize(cross(tangent, normal))`. For a uniform
-    /// batch, the [`GpuBatch::tessellated`] normals' batch at the same samples; for an adaptive
+    /// batch, the [`crate::GpuBatch::tessellated`] normals' batch at the same samples; for an adaptive
     /// one, the [`crate::GpuAdaptive::attribute`] of the normals uploaded with it. Their vertex
     /// count must be the strands'.
     Normals(Tessellated<'a>),
@@ -161,7 +161,9 @@ pub enum RibbonError {
     )]
     ForeignNormals,
     /// [`GpuRibbons::follow`] on ribbons that do not follow a batch.
-    #[error("these ribbons do not follow an adaptive batch (Ribbons::upload_following makes those)")]
+    #[error(
+        "these ribbons do not follow an adaptive batch (Ribbons::upload_following makes those)"
+    )]
     NotFollowing,
     /// One strand's ribbon does not fit in one storage binding.
     #[error(

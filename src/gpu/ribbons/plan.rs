@@ -27,7 +27,11 @@ pub(super) fn align_down(e: u64, size: u64, align: u64) -> u64 {
 
 /// Splits the strands into runs whose tessellated vertices, ribbon vertices and indices each fit
 /// in `binding` bytes from an aligned start.
-pub(super) fn plan(strands: &[StrandRecord], binding: u64, align: u64) -> Result<Vec<Window>, RibbonError> {
+pub(super) fn plan(
+    strands: &[StrandRecord],
+    binding: u64,
+    align: u64,
+) -> Result<Vec<Window>, RibbonError> {
     let (ts, rs, is) = (32u64, RibbonVertex::SIZE as u64, 4u64);
     let mut out = Vec::new();
     let mut s = 0;

@@ -17,7 +17,11 @@ impl Ribbons {
         tessellated: &GpuBatch,
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
-        let counts: Vec<u32> = batch.curve_ranges().iter().map(|r| r.len() as u32).collect();
+        let counts: Vec<u32> = batch
+            .curve_ranges()
+            .iter()
+            .map(|r| r.len() as u32)
+            .collect();
         self.upload_strands(device, tessellated.tessellated(), &counts, facing)
     }
 

@@ -394,7 +394,14 @@ struct StoreShape {
     _pad: [u32; 2],
 }
 
-/// Twin of `struct DispatchParams` in `store_ceiling.wgsl`.
+/// The store-ceiling kernel, after the crate's shared records (`shaders/shared.wgsl`).
+const STORE_CEILING: &str = concat!(
+    include_str!("../../../../shaders/shared.wgsl"),
+    "\n",
+    include_str!("store_ceiling.wgsl")
+);
+
+/// Twin of `struct DispatchParams` in `shaders/shared.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
 struct StoreParams {
@@ -459,7 +466,10 @@ impl StoreCeiling {
     fn new(gpu: &Headless, batch: &Batch, output: &wgpu::Buffer) -> Result<StoreCeiling, GpuError> {
         let device = &gpu.device;
         let limits = device.limits();
-        let module = device.create_shader_module(wgpu::include_wgsl!("store_ceiling.wgsl"));
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("store_ceiling.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(STORE_CEILING.into()),
+        });
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("matspline store ceiling"),
             layout: None,
@@ -862,6 +872,29 @@ mod tests {
         let (chunk, passes) = chunking(10_000_000, 1 << 30);
         assert_eq!(chunk * passes, 10_000_000);
         assert!(chunk * 16 * 32 <= 1 << 30);
+    }
+
+    /// The kernel validates with naga, and its records are the Rust twins' size.
+    #[test]
+    fn the_store_ceiling_validates() {
+        let module = naga::front::wgsl::parse_str(STORE_CEILING)
+            .unwrap_or_else(|e| panic!("{}", e.emit_to_string(STORE_CEILING)));
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::default(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(STORE_CEILING)));
+        let size = |name: &str| {
+            module.types.iter().find_map(|(_, t)| match &t.inner {
+                naga::TypeInner::Struct { span, .. } if t.name.as_deref() == Some(name) => {
+                    Some(*span as usize)
+                }
+                _ => None,
+            })
+        };
+        assert_eq!(size("DispatchParams"), Some(size_of::<StoreParams>()));
+        assert_eq!(size("StoreShape"), Some(size_of::<StoreShape>()));
     }
 
     #[test]
