@@ -11,7 +11,7 @@ use matspline::{Basis, Batch, Curve, Ends, Tessellator, Vertex};
 
 const SIZE: u32 = 512;
 
-// The app's own shader: DESIGN.md's 32-byte vertex (position, tangent) in, a colour per curve out.
+// The app's own shader: matspline's 32-byte vertex (position, tangent) in, a colour per curve out.
 const SHADER: &str = r#"
 struct View { scale: vec2<f32>, offset: vec2<f32>, colour: vec4<f32> }
 @group(0) @binding(0) var<uniform> view: View;

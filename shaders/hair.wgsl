@@ -5,7 +5,7 @@
 // gradient, and the head, a sphere ray-traced where the view ray meets it, writing its depth so
 // that the hair behind it is hidden and the hair in front of it is not.
 //
-// `vs_hair`/`fs_hair` draw the ribbons of src/ribbons.rs (their vertex buffer and strip indices).
+// `vs_hair`/`fs_hair` draw the ribbons of src/gpu/ribbons/ (their vertex buffer and strip indices).
 // Hair is far thinner than a pixel, and a ribbon that thin would break into dots under the samples.
 // The vertex shader widens every ribbon to at least `light.w` pixels about its centre and passes
 // coverage = true width / drawn width, which the fragment shader multiplies into alpha: the standard
@@ -20,7 +20,7 @@
 // shadows the light; roots and strands near the scalp are darker, as the hair around them hides
 // them from the light.
 
-// Twin of `Frame` in src/hair_render.rs.
+// Twin of `Frame` in src/hair/records.rs.
 struct Frame {
     view_proj: mat4x4<f32>,
     inv_view_proj: mat4x4<f32>,
@@ -92,7 +92,7 @@ fn fs_backdrop(@builtin(position) pos: vec4<f32>, @builtin(sample_index) sample:
 // The hair
 // ---------------------------------------------------------------------------------------------
 
-// The attributes of `RibbonVertex` in src/ribbons.rs (its `LAYOUT`).
+// The attributes of `RibbonVertex` in src/gpu/ribbons/mod.rs (its `LAYOUT`).
 struct RibbonIn {
     @location(0) position: vec4<f32>,  // the edge; w = u
     @location(1) tangent: vec4<f32>,   // the unit tangent; w = the signed half width

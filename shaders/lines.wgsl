@@ -10,7 +10,7 @@
 // capsules never blend twice where they overlap, and joins come out round. Coverage is the exact
 // distance to the segment: 1 inside the line, falling to 0 over one pixel at its edge.
 
-// Twin of `LineVertex` in src/render.rs.
+// Twin of `LineVertex` in src/render/records.rs.
 struct LineVertex {
     pos: vec2<f32>,  // pixels, origin at the top left, y down
     s: f32,          // arc length from the start of the curve, pixels
@@ -21,7 +21,7 @@ struct LineVertex {
     _pad1: u32,
 }
 
-// Twin of `PrepCurve` in src/render.rs.
+// Twin of `PrepCurve` in src/render/records.rs.
 struct PrepCurve {
     first_vertex: u32,  // in the tessellated vertex buffer
     count: u32,
@@ -30,7 +30,7 @@ struct PrepCurve {
     transform: vec4<f32>, // pixel = (x·t.x + t.z, y·t.y + t.w)
 }
 
-// Twin of `Style` in src/render.rs.
+// Twin of `StyleRecord` in src/render/records.rs.
 struct Style {
     colour: vec4<f32>,  // straight (not premultiplied) RGBA
     dash: vec4<f32>,    // on, off, on, off lengths in pixels; dash.x = 0 is solid

@@ -1,9 +1,9 @@
 // Knot dots and text labels: instanced quads in pixel space, anti-aliased.
 //
 // A dot is a disc whose coverage falls from 1 to 0 over one pixel at its rim; a label is a
-// rectangle of the coverage atlas that src/text.rs rasterised on the CPU, tinted with its colour.
+// rectangle of the coverage atlas that src/render/text.rs rasterised on the CPU, tinted with its colour.
 
-// Twin of `Dot` in src/render.rs.
+// Twin of `Dot` in src/render/records.rs.
 struct Dot {
     centre: vec2<f32>,
     radius: f32,
@@ -11,7 +11,7 @@ struct Dot {
     colour: vec4<f32>,
 }
 
-// Twin of `Glyphs` in src/render.rs: one label's rectangle on the canvas and in the atlas.
+// Twin of `Glyphs` in src/render/records.rs: one label's rectangle on the canvas and in the atlas.
 struct Glyphs {
     rect: vec4<f32>,  // x0, y0, x1, y1 in pixels
     uv: vec4<f32>,    // u0, v0, u1, v1 in the atlas

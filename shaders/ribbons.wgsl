@@ -1,7 +1,7 @@
 // Ribbons from tessellated strands: two vertices per tessellated vertex and a triangle-strip index
 // list, ready to draw.
 //
-// One invocation per tessellated vertex (DESIGN.md's 32-byte layout: centre, width, analytic
+// One invocation per tessellated vertex (the crate's 32-byte layout: centre, width, analytic
 // derivative, u). It writes the ribbon's two edges, centre ∓ ½·w·side, where side is
 // normalize(cross(tangent, view)) for camera-facing ribbons (view runs from the eye to the vertex,
 // or is the eye's direction for an orthographic view), or normalize(cross(tangent, normal)) for

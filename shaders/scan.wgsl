@@ -11,7 +11,7 @@
 // guess for real GPUs, unmeasured: longer runs mean fewer workgroups and strided loads. `add_offsets` adds the scanned block totals back to every
 // value of their block. The adaptive tessellator scans its per-segment vertex counts with it.
 
-// Twin of `ScanParams` in src/adaptive.rs.
+// Twin of `ScanParams` in src/gpu/records.rs.
 struct ScanParams {
     length: u32,        // values in `data`
     groups_x: u32,      // scan_blocks: workgroups per row of its 2D grid (65 535 at most a dimension)
@@ -21,7 +21,7 @@ struct ScanParams {
 
 const THREADS: u32 = 256u;
 // Values each invocation sums and writes serially; a block is THREADS · RUN values. Twin of the
-// scan run of `Tessellator` (src/tessellator.rs), which sets it.
+// scan run of `Tessellator` (`TessellatorOptions::scan_run`, src/gpu/tessellator.rs), which sets it.
 override RUN: u32 = 32u;
 
 @group(0) @binding(0) var<storage, read_write> data: array<u32>;

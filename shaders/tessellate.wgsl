@@ -2,17 +2,17 @@
 //
 // `extend` (one invocation per control point) writes every curve's extended knot sequence: its
 // knots, plus the phantom knots of pinned ends and the wrapped-around knots of closed ones, exactly
-// as src/curve.rs builds them on the CPU. `main` (one invocation per segment) then reads each
+// as src/spline/curve.rs builds them on the CPU. `main` (one invocation per segment) then reads each
 // segment's window straight from that sequence: segment i of a curve is
 // S_i(t) = [t³ t² t 1] · M · [P_(i·step) … P_(i·step+3)]ᵀ. It forms the four coefficient vectors
 // once and evaluates position and derivative by Horner's rule at its samples. Vertex numbering is
-// DESIGN.md's: vertex k of a curve lies on segment min(k / S, n − 1) at t = (k − i·S) / S, and the
+// the crate's (docs/conventions.md): vertex k of a curve lies on segment min(k / S, n − 1) at t = (k − i·S) / S, and the
 // last segment also writes t = 1.
 //
 // Measured on lavapipe (BENCHMARKS.md): resolving the ends inside `main` cost it 8%, and loading
 // the basis with a per-invocation index where one constant index would do cost 18%.
 
-// Twin of `CurveRecord` in src/batch.rs.
+// Twin of `CurveRecord` in src/gpu/records.rs.
 struct CurveRecord {
     first_knot: u32,
     knot_count: u32,
@@ -28,7 +28,7 @@ struct CurveRecord {
     _pad0: u32,
 }
 
-// Twin of `BasisRecord` in src/batch.rs.
+// Twin of `BasisRecord` in src/gpu/records.rs.
 struct BasisRecord {
     rows: mat4x4<f32>,     // column j is row j of the memo's M (the weights of t^(3−j))
     pin_start: vec4<f32>,  // phantom before K_0 = x·K_0 + y·K_1 + z·K_2; w = 1 where it exists
@@ -46,7 +46,7 @@ struct BasisRecord {
 @group(0) @binding(4) var<storage, read_write> out: array<Vertex>;
 @group(0) @binding(5) var<storage, read_write> points_out: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read> points: array<vec4<f32>>;
-// Twin of `Batch::search_blocks` in src/batch.rs: where a curve search may start and stop. Entry 0
+// Twin of `Batch::search_blocks` in src/gpu/batch.rs: where a curve search may start and stop. Entry 0
 // is where the points' table begins; segment block b (segments b·256 …) is at 1 + b, point block b
 // at entry[0] + b, and each holds the curve of its block's first segment (point), with one entry
 // past the last block.

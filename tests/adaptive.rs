@@ -61,7 +61,7 @@ proptest! {
                 }
             }
         }
-        // The vertices follow DESIGN.md's adaptive numbering.
+        // The vertices follow the documented adaptive numbering.
         let v: Vec<_> = reference::adaptive(&curve, Tolerance::World(tol)).unwrap().collect();
         prop_assert_eq!(v.len() as u32, counts.iter().sum::<u32>() + 1);
         prop_assert_eq!((v[v.len() - 1].segment, v[v.len() - 1].t), (counts.len() - 1, 1.0));

@@ -1,9 +1,9 @@
-//! The command-line contract of DESIGN.md ("Command line", "Knot files", "Basis specification
+//! The command-line contract of `docs/cli.md` (commands, knot files, basis specification
 //! strings", "Uniform sampling"), checked by running the built `matspline` binary.
 //!
 //! Only the commands that exist without a GPU are covered: `matrix`, `analyze`, `tessellate --cpu`
 //! and `svg`. Numbers written by the binary are parsed back and compared with the library's f64
-//! reference ([`matspline::spline::reference::uniform`]) bit for bit, since DESIGN.md asks for shortest
+//! reference ([`matspline::spline::reference::uniform`]) bit for bit, since `docs/cli.md` promises shortest
 //! round-trip output.
 
 use glam::DVec4;
@@ -95,7 +95,7 @@ fn s(p: &Path) -> &str {
     p.to_str().expect("UTF-8 temp path")
 }
 
-/// DESIGN.md's input error: exit status 2, nothing on stdout, no panic, a message on stderr that
+/// An input error, as `docs/cli.md` defines it: exit status 2, nothing on stdout, no panic, a message on stderr that
 /// names each of `mentions`, in one paragraph.
 #[track_caller]
 fn assert_input_error(r: &Run, mentions: &[&str]) {
@@ -314,7 +314,7 @@ fn assert_rows_exact(got: &[Row], want: &[Row], what: &str) {
     }
 }
 
-/// DESIGN.md's uniform numbering for each curve of `rows`: `n_c·S + 1` vertices, vertex `k` on
+/// The uniform numbering of `docs/conventions.md` for each curve of `rows`: `n_c·S + 1` vertices, vertex `k` on
 /// segment `min(⌊k/S⌋, n − 1)` at `t = (k − i·S)/S`, `u = (i + t)/n` from 0 to 1.
 #[track_caller]
 fn assert_numbering(rows: &[Row], segments: &[usize], samples: usize) {
@@ -491,7 +491,7 @@ fn matrix_as_m() {
     assert!(near(b, [1.0 / 3.0, 0.5, 0.5, 2.0, 0.5]), "{b:?}");
     let m = as_m_json("mspline(i=0.2, s=0.3, g=0.4, t=1.5, d=0.6)");
     assert!(near(m, [0.2, 0.3, 0.4, 1.5, 0.6]), "{m:?}");
-    // The text form gives the same parameters; as DESIGN.md names them `i s g t d`.
+    // The text form gives the same parameters, named `i s g t d` as in the memo.
     for spec in ["catmull-rom", "bspline", "cardinal(c=0.3)"] {
         let text = run(&["matrix", spec, "--as-m"]).ok();
         let text = text.trim();
@@ -544,7 +544,7 @@ const ANALYSIS_KEYS: [&str; 11] = [
     "m_spline",
 ];
 
-/// The analysis of `spec`, checked for DESIGN.md's keys and their JSON types.
+/// The analysis of `spec`, checked for the documented keys and their JSON types.
 fn analysis(spec: &str) -> serde_json::Map<String, Value> {
     let out = run(&["analyze", spec, "--json"]).ok();
     let v: Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{spec}: {e}: {out}"));
@@ -1308,7 +1308,7 @@ fn samples_zero() {
 #[test]
 fn other_command_line_faults_exit_2() {
     // Other faults clap finds: status 2, the flag named, nothing on stdout. Their layout is
-    // clap's (several paragraphs), which the three tests above already hold against DESIGN.md, so
+    // clap's (several paragraphs), which the three tests above already hold against `docs/cli.md`, so
     // only the first paragraph is checked here.
     let dir = tmpdir("other_command_line_faults_exit_2");
     let f = write(&dir, "k.json", "[[0,0],[1,2],[3,2],[4,0]]");

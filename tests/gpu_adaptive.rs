@@ -1,5 +1,5 @@
 //! Adaptive tessellation on the GPU: exactly the CPU reference's counts, in order, positions within
-//! DESIGN.md's tolerance, and a prefix sum that is right at every length.
+//! the documented tolerance, and a prefix sum that is right at every length.
 
 mod common;
 

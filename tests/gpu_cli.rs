@@ -110,7 +110,7 @@ fn gpu_and_cpu_agree_beyond_one_binding() {
     agree(&f, &["--basis", "bspline"], 30.0);
 }
 
-/// `matspline bench --quick --json` prints DESIGN.md's shape: `adapter`, the memory bound of the same
+/// `matspline bench --quick --json` prints the documented shape: `adapter`, the memory bound of the same
 /// run and rows with `name`, `segments`, `samples`, `vertices_per_s` and `bytes_per_s`, including
 /// the GPU, store-ceiling, read-back, CPU-reference and hair rows. (It times nothing the test checks.)
 #[test]
@@ -171,7 +171,7 @@ fn bench_prints_designs_json() {
 }
 
 /// `tessellate --tolerance` on the GPU and with `--cpu`: the same vertices in the same order (the
-/// same per-segment counts), values within DESIGN.md's tolerance, and bad tolerances refused.
+/// same per-segment counts), values within the documented tolerance, and bad tolerances refused.
 #[test]
 fn tolerance_on_gpu_and_cpu_agree() {
     if common::gpu().is_none() {

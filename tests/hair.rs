@@ -1,5 +1,5 @@
 //! Hair on lavapipe: ribbons read back and checked against their definition, widths of pinned
-//! strands, a golden image of a small groom, and bad strand files refused with DESIGN.md's exit
+//! strands, a golden image of a small groom, and bad strand files refused with the documented exit
 //! status.
 
 mod common;

@@ -1,4 +1,4 @@
-//! Knot files in DESIGN.md's two formats, JSON and CSV, read into curves with precise error locations.
+//! Knot files in the crate's two formats (`docs/file-formats.md`), JSON and CSV, read into curves with precise error locations.
 //!
 //! JSON is either an array of points (one curve), `[[x, y], [x, y, z], …]`, or an object
 //! `{"curves": [{"knots": […], "widths": […], "basis": "SPEC", "ends": "open"}, …]}` where `widths`,
@@ -77,9 +77,9 @@ pub enum Problem {
 /// The two formats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
-    /// DESIGN.md's JSON.
+    /// The JSON knot file.
     Json,
-    /// DESIGN.md's CSV.
+    /// The CSV knot file.
     Csv,
 }
 

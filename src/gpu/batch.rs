@@ -187,7 +187,7 @@ fn u32_of(what: &'static str, count: u64) -> Result<u32, BatchError> {
 }
 
 impl Batch {
-    /// Lays out `curves`, each sampled `samples` times per segment (DESIGN.md's uniform sampling).
+    /// Lays out `curves`, each sampled `samples` times per segment (uniform sampling, `docs/conventions.md`).
     pub fn uniform(curves: &[Curve], samples: u32) -> Result<Batch, BatchError> {
         if samples == 0 {
             return Err(BatchError::NoSamples);

@@ -1,13 +1,13 @@
-//! Hair strands: a procedural groom grown from a scalp, and strand files (DESIGN.md's knot files or a USD-like layout).
+//! Hair strands: a procedural groom grown from a scalp, and strand files (the crate's knot files or a USD-like layout).
 //!
 //! A [`Groom`] is a batch's worth of strands: curves whose knots carry the strand's width in `w`
-//! (interpolated by the spline like the position, DESIGN.md's convention), each with its own basis
+//! (interpolated by the spline like the position: `docs/conventions.md`), each with its own basis
 //! and ends (`pinned`, the usual choice for hair, so that a strand starts exactly at its root), and
 //! optionally one normal per knot for ribbons oriented by them ([`crate::gpu::ribbons`]).
 //!
 //! [`procedural`] grows one from a seed. [`load`] reads a strand file in either of two layouts:
 //!
-//! - DESIGN.md's JSON or CSV knot files, `{"curves": [{"knots": …, "widths": …, "basis": …,
+//! - The crate's JSON or CSV knot files, `{"curves": [{"knots": …, "widths": …, "basis": …,
 //!   "ends": …}]}` ([`crate::formats::knot_file`]).
 //! - A USD-like layout (the arrays of USD's `BasisCurves` schema, as JSON):
 //!   `{"curveVertexCounts": [n₀, n₁, …], "points": [[x, y, z], …], "widths": …}` with the optional

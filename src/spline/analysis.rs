@@ -14,7 +14,7 @@ use crate::spline::{Basis, MSplineParams, Weights};
 /// seven orders of magnitude to spare either way.
 pub const TOLERANCE: f64 = 1e-9;
 
-/// Everything DESIGN.md's `analyze` reports, computed from the matrix.
+/// Everything `matspline analyze` reports, computed from the matrix.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Analysis {
     /// Adding a constant to every knot adds it to the curve: the weights sum to 1 for every `t`,

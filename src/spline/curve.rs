@@ -1,6 +1,6 @@
 //! Curves (knots, a basis and an end mode) and the open knot sequence each end mode amounts to.
 //!
-//! Every end mode is reduced to DESIGN.md's open definition, `S_i` acting on the window that starts
+//! Every end mode is reduced to the memo's open definition, `S_i` acting on the window that starts
 //! at knot `i·step`, by adding knots:
 //!
 //! - `open`: the knots as they are; `m` knots give `(m − 4)/step + 1` segments.

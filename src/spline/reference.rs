@@ -28,7 +28,7 @@ pub fn eval_d2(basis: &Basis, window: &[DVec4], t: f64) -> DVec4 {
     apply(basis.d2_weights(t), window)
 }
 
-/// One vertex of a tessellation, in `f64`, with the fields of DESIGN.md's CSV output.
+/// One vertex of a tessellation, in `f64`, with the fields of `tessellate --format csv`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RefVertex {
     /// The segment `i`.
@@ -89,7 +89,7 @@ pub fn uniform(
 
 /// The adaptive tessellation of `curve`: segment `i` gets its own count `S_i` from
 /// [`crate::spline::flatten::counts`] (the same counts as the GPU's), sampled at `t = j / S_i`, and the
-/// last vertex is `t = 1` of the last segment (DESIGN.md).
+/// last vertex is `t = 1` of the last segment (`docs/conventions.md`).
 pub fn adaptive(
     curve: &Curve,
     tolerance: crate::spline::flatten::Tolerance,

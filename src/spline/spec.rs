@@ -1,6 +1,6 @@
 //! Basis specification strings, `name` or `name(key=value, …)`, parsed into a [`Basis`].
 //!
-//! The names, keys and defaults are DESIGN.md's table; every parameter has a default that gives the
+//! The names, keys and defaults are those of `docs/conventions.md`; every parameter has a default that gives the
 //! family's best-known member, so `cardinal` is Catmull-Rom and `beta` the B-spline.
 
 use crate::spline::{Basis, BasisError, MSplineParams};
@@ -181,7 +181,7 @@ const FAMILIES: &[Family] = &[
     },
 ];
 
-/// Every basis name the parser knows, in DESIGN.md's order.
+/// Every basis name the parser knows, in the order of `docs/conventions.md`.
 pub const NAMES: &[&str] = &[
     "bspline",
     "beta",

@@ -1,4 +1,4 @@
-//! The `matspline` command line: DESIGN.md's commands, exit status 2 for bad input and 1 for other failures.
+//! The `matspline` command line (`docs/cli.md`): exit status 2 for bad input and 1 for other failures.
 
 mod bench;
 mod figure1;
@@ -239,7 +239,7 @@ fn parse_ends(s: &str) -> Result<Ends, String> {
         .map_err(|e: matspline::spline::UnknownEnds| e.to_string())
 }
 
-/// A failure, classified by DESIGN.md's exit statuses.
+/// A failure, classified by the exit statuses of `docs/cli.md`.
 enum Failure {
     /// Bad input: exit status 2.
     Input(String),
@@ -385,7 +385,7 @@ fn curves(input: &Input) -> Result<Vec<Curve>, Failure> {
         .collect()
 }
 
-/// How `tessellate` samples: DESIGN.md's uniform `S`, or a tolerance.
+/// How `tessellate` samples: a uniform `S`, or a tolerance.
 #[derive(Clone, Copy)]
 enum Sampling {
     Uniform(u32),
@@ -460,7 +460,7 @@ fn tessellate(
         for (n, (c, counts)) in curves.iter().zip(&counts).enumerate() {
             match &gpu {
                 Some(vertices) => {
-                    // Vertex k of the curve, numbered as DESIGN.md says, from the per-segment counts.
+                    // Vertex k of the curve, numbered as docs/conventions.md says, from the per-segment counts.
                     let sites = counts.iter().enumerate().flat_map(|(i, &s)| {
                         let last = usize::from(i + 1 == counts.len());
                         (0..s as usize + last).map(move |j| (i, j as f64 / s as f64))

@@ -167,7 +167,7 @@ pub fn matrix_table(spec: &str, b: &Basis) -> String {
     s
 }
 
-/// The analysis as `key value` lines, in DESIGN.md's order.
+/// The analysis as `key value` lines, in the order of `docs/cli.md`.
 pub fn analysis_table(a: &Analysis) -> String {
     let opt = |x: Option<String>| x.unwrap_or_else(|| "null".into());
     let rows = [

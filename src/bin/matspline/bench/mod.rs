@@ -2,7 +2,7 @@
 //! machine's memory write bandwidth, on the same curves, in one run.
 //!
 //! Every row tessellates one open curve of `segments` segments (uniform B-spline or Catmull-Rom
-//! through a deterministic 3D helix) at 16 samples per segment into DESIGN.md's 32-byte vertices
+//! through a deterministic 3D helix) at 16 samples per segment into the crate's 32-byte vertices
 //! (position and tangent), so every row writes the same `(n·16 + 1)·32` bytes. Times are medians
 //! of several runs after a warm-up; pipelines and buffers are created once per size and reused.
 //! Rows:

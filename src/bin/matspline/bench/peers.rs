@@ -30,7 +30,7 @@ fn vertex(p: [f32; 3], d: [f32; 3], u: f32) -> Vertex {
     }
 }
 
-/// Samples `n` segments at [`SAMPLES`] each, DESIGN.md's numbering, with `f(segment, t)`.
+/// Samples `n` segments at [`SAMPLES`] each, numbered as the crate numbers them, with `f(segment, t)`.
 fn sample(out: &mut Vec<Vertex>, n: usize, mut f: impl FnMut(usize, f32) -> ([f32; 3], [f32; 3])) {
     out.clear();
     let s = SAMPLES as usize;
