@@ -6,8 +6,8 @@
 //!
 //! Run with `cargo run --example draw_in_your_pass`.
 
-use glam::DVec4;
-use matspline::{Basis, Batch, Curve, Ends, Tessellator, Vertex};
+use matspline::glam::DVec4;
+use matspline::{Basis, Batch, Curve, Ends, Tessellator, Vertex, wgpu};
 
 const SIZE: u32 = 512;
 
@@ -50,7 +50,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let bases = [
         Basis::bspline(),
         Basis::catmull_rom(),
-        Basis::tspline(0.2, 1.0).unwrap(),
+        Basis::tspline(0.2, 1.0)?,
     ];
     let curves: Vec<Curve> = bases
         .iter()
@@ -77,11 +77,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             module: &module,
             entry_point: Some("vs"),
             compilation_options: Default::default(),
-            buffers: &[Some(wgpu::VertexBufferLayout {
-                array_stride: Vertex::SIZE as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4],
-            })],
+            // matspline's 32-byte vertices: position (with the width) and tangent (with u).
+            buffers: &[Some(Vertex::LAYOUT)],
         },
         primitive: wgpu::PrimitiveState {
             topology: wgpu::PrimitiveTopology::LineStrip,
@@ -154,7 +151,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     });
     let view = target.create_view(&Default::default());
     {
-        // The app's own pass: one line strip per curve, over that curve's vertex range.
+        // The app's own pass: one line strip per curve, over that curve's vertex range
+        // (`GpuBatch::strip_indices` would draw them all in one indexed draw instead).
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("app pass"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {

@@ -244,3 +244,239 @@ fn ten_million_vertices_through_binding_windows() {
         );
     }
 }
+
+/// The device contract: a device below `Tessellator::required_limits` is refused with the limit's
+/// name, what is needed and what it has; one with exactly those limits works.
+#[test]
+fn device_limits_are_checked_by_name() {
+    let Some(_) = common::gpu() else { return };
+    use matspline::wgpu;
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+        backends: wgpu::Backends::PRIMARY,
+        ..wgpu::InstanceDescriptor::new_without_display_handle_from_env()
+    });
+    let adapter = pollster::block_on(instance.request_adapter(&Default::default()))
+        .expect("the adapter the shared device came from");
+    let device = |limits: wgpu::Limits| {
+        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            required_limits: limits,
+            ..Default::default()
+        }))
+        .expect("a device")
+        .0
+    };
+    let low = device(wgpu::Limits::downlevel_defaults());
+    match matspline::Tessellator::new(&low) {
+        Err(matspline::GpuError::Limit {
+            limit,
+            needed,
+            have,
+        }) => {
+            assert_eq!(limit, "max_storage_buffers_per_shader_stage");
+            assert_eq!((needed, have), (8, 4));
+        }
+        other => panic!("{other:?}"),
+    }
+    // A device with exactly the required limits runs the whole path: a pinned curve tessellated
+    // as the reference says.
+    let (enough, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        required_limits: matspline::Tessellator::required_limits(),
+        ..Default::default()
+    }))
+    .expect("a device");
+    let t = matspline::Tessellator::new(&enough).expect("the required limits suffice");
+    let curve = Curve::new(
+        (0..7)
+            .map(|k| DVec4::new(k as f64, (k % 3) as f64, 0.0, 1.0))
+            .collect(),
+        Basis::catmull_rom(),
+        Ends::Pinned,
+    );
+    let batch = Batch::uniform(std::slice::from_ref(&curve), 5).unwrap();
+    let got = t.tessellate(&enough, &queue, &batch).unwrap();
+    let want: Vec<_> = reference::uniform(&curve, 5).unwrap().collect();
+    assert_eq!(got.len(), want.len());
+    for (g, w) in got.iter().zip(&want) {
+        let p = Vec4::from(g.position).as_dvec4();
+        assert!((p - w.position).abs().max_element() <= common::gpu_tolerance(&curve));
+    }
+}
+
+/// Knots written per curve and per range (`Vec4`, `[f32; 4]` or `DVec4`, and recorded through a
+/// staging belt) tessellate like a batch made from the new knots; knots the GPU's `f32` cannot
+/// carry, ranges outside the batch and curves that are not in it are errors, not panics.
+#[test]
+fn knots_are_written_per_curve_and_per_range() {
+    let Some(gpu) = common::gpu() else { return };
+    use matspline::wgpu;
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let line = |n: usize, y: f64| -> Vec<DVec4> {
+        (0..n)
+            .map(|k| DVec4::new(k as f64, y + (k % 2) as f64, 0.0, 1.0))
+            .collect()
+    };
+    let curves = vec![
+        Curve::new(line(6, 0.0), Basis::bspline(), Ends::Open),
+        Curve::new(line(5, 3.0), Basis::catmull_rom(), Ends::Pinned),
+        Curve::new(line(7, 6.0), Basis::bspline(), Ends::Closed),
+    ];
+    let batch = Batch::uniform(&curves, 6).unwrap();
+    let up = gpu.tessellator.upload(device, &batch).unwrap();
+    // Curve 1 moved up (DVec4, per curve); curve 2's first three knots moved right (Vec4, per
+    // range); curve 0's last two knots moved down, recorded through a staging belt.
+    let mut moved = curves.clone();
+    for k in &mut moved[1].knots {
+        k.y += 0.5;
+    }
+    up.write_curve_knots(queue, 1, &moved[1].knots).unwrap();
+    let r2 = batch.curve_knots(2).unwrap();
+    let shifted: Vec<Vec4> = moved[2].knots[..3]
+        .iter()
+        .map(|k| (*k + DVec4::new(0.25, 0.0, 0.0, 0.0)).as_vec4())
+        .collect();
+    for (k, s) in moved[2].knots.iter_mut().zip(&shifted) {
+        *k = s.as_dvec4();
+    }
+    up.write_knot_range(queue, r2.start as usize, &shifted)
+        .unwrap();
+    let tail: Vec<[f32; 4]> = moved[0].knots[4..]
+        .iter()
+        .map(|k| (*k - DVec4::new(0.0, 1.0, 0.0, 0.0)).as_vec4().to_array())
+        .collect();
+    for (k, t) in moved[0].knots[4..].iter_mut().zip(&tail) {
+        *k = Vec4::from(*t).as_dvec4();
+    }
+    let mut belt = wgpu::util::StagingBelt::new(device.clone(), 1024);
+    let mut encoder = device.create_command_encoder(&Default::default());
+    up.encode_knot_range(&mut encoder, &mut belt, 4, &tail)
+        .unwrap();
+    belt.finish();
+    gpu.tessellator.encode(&mut encoder, &up);
+    queue.submit([encoder.finish()]);
+    let got = up.read_vertices(device, queue).unwrap();
+    let fresh = Batch::uniform(&moved, 6).unwrap();
+    let want = gpu.tessellator.tessellate(device, queue, &fresh).unwrap();
+    assert_eq!(got, want);
+    // Refusals.
+    let far = vec![DVec4::new(1e39, 0.0, 0.0, 1.0); 5];
+    assert!(matches!(
+        up.write_curve_knots(queue, 1, &far),
+        Err(matspline::GpuError::KnotNotFinite { knot: 6, .. })
+    ));
+    assert!(matches!(
+        up.write_curve_knots(queue, 1, &far[..4]),
+        Err(matspline::GpuError::KnotCount {
+            expected: 5,
+            found: 4
+        })
+    ));
+    assert!(matches!(
+        up.write_curve_knots(queue, 3, &far),
+        Err(matspline::GpuError::NoCurve {
+            curve: 3,
+            curves: 3
+        })
+    ));
+    assert!(matches!(
+        up.write_knot_range(queue, 16, &[Vec4::ZERO; 3]),
+        Err(matspline::GpuError::KnotRange {
+            first: 16,
+            end: 19,
+            knots: 18
+        })
+    ));
+    assert!(matches!(
+        up.write_knots(queue, &[Vec4::NAN; 18]),
+        Err(matspline::GpuError::KnotNotFinite { knot: 0, .. })
+    ));
+}
+
+/// The draw glue: per-curve ranges, an index buffer of line strips ended by restarts, and one
+/// indirect draw per curve, all describing the curves' vertices exactly.
+#[test]
+fn strip_indices_and_draw_args_describe_the_curves() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let curves: Vec<Curve> = (4..9)
+        .map(|m| {
+            Curve::new(
+                (0..m)
+                    .map(|k| DVec4::new(k as f64, 0.0, 0.0, 1.0))
+                    .collect(),
+                Basis::bspline(),
+                [Ends::Open, Ends::Pinned, Ends::Closed][m % 3],
+            )
+        })
+        .collect();
+    let batch = Batch::uniform(&curves, 3).unwrap();
+    let up = gpu.tessellator.upload(device, &batch).unwrap();
+    assert_eq!(up.curve_ranges(), batch.curve_ranges().as_slice());
+    let mut first = 0;
+    for (c, r) in up.curve_ranges().iter().enumerate() {
+        let n = curves[c].segment_count().unwrap() as u32;
+        assert_eq!(r.clone(), first..first + 3 * n + 1);
+        first = r.end;
+    }
+    let strips = up.strip_indices(device).unwrap();
+    let got: Vec<u32> = bytemuck::pod_collect_to_vec(&common::read_buffer(
+        device,
+        queue,
+        &strips.buffer,
+        strips.count as u64 * 4,
+    ));
+    let want: Vec<u32> = up
+        .curve_ranges()
+        .iter()
+        .flat_map(|r| r.clone().chain([matspline::gpu::RESTART]))
+        .collect();
+    assert_eq!(got, want);
+    assert_eq!(strips.count as usize, want.len());
+    let args = up.draw_args(device).unwrap();
+    let got: Vec<matspline::wgpu::util::DrawIndirectArgs> = bytemuck::pod_collect_to_vec(
+        &common::read_buffer(device, queue, &args, 16 * curves.len() as u64),
+    );
+    for (a, r) in got.iter().zip(up.curve_ranges()) {
+        assert_eq!(
+            (a.first_vertex, a.vertex_count, a.instance_count),
+            (r.start, r.len() as u32, 1)
+        );
+    }
+}
+
+/// Curves a device could not take in one batch, split for its limits: every part is a batch the
+/// device takes, and together they tessellate exactly as one batch does.
+#[test]
+fn split_batches_tessellate_like_one() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let curves: Vec<Curve> = (0..60)
+        .map(|n| {
+            Curve::new(
+                (0..4 + n % 11)
+                    .map(|k| DVec4::new(k as f64, ((k * n) % 5) as f64, n as f64, 1.0))
+                    .collect(),
+                common::family(n, &[0.3, 0.6, 0.2, 0.5, 0.4]),
+                [Ends::Open, Ends::Pinned, Ends::Closed][n % 3],
+            )
+        })
+        .map(|c| {
+            let m = common::valid_count(c.knots.len(), &c.basis, c.ends);
+            Curve::new(c.knots[..m.min(c.knots.len())].to_vec(), c.basis, c.ends)
+        })
+        .filter(|c| c.segment_count().is_ok())
+        .collect();
+    let whole = Batch::uniform(&curves, 4).unwrap();
+    let want = gpu.tessellator.tessellate(device, queue, &whole).unwrap();
+    let limits = matspline::gpu::BatchLimits {
+        binding: 1024,
+        buffer: 8192,
+    };
+    let parts = Batch::split(&curves, 4, limits).unwrap();
+    assert!(parts.len() > 3, "{} parts", parts.len());
+    let mut got = Vec::new();
+    for p in &parts {
+        assert!(p.output_bytes() <= limits.buffer);
+        got.extend(gpu.tessellator.tessellate(device, queue, p).unwrap());
+    }
+    assert_eq!(got, want);
+}

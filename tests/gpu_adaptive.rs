@@ -506,3 +506,253 @@ fn attributes_of_another_shape_are_refused() {
         }
     }
 }
+
+/// Records one adaptive run of `batch` into an encoder of its own, submits it and waits: the
+/// recorded path, as an app's frame runs it (the wait is the test's, to read what it wrote).
+fn record(batch: &matspline::GpuAdaptive) {
+    let gpu = common::gpu().unwrap();
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let mut encoder = device.create_command_encoder(&Default::default());
+    gpu.tessellator.encode_adaptive(&mut encoder, batch);
+    queue.submit([encoder.finish()]);
+    device
+        .poll(matspline::wgpu::PollType::wait_indefinitely())
+        .unwrap();
+}
+
+/// The draws a recorded run writes for `batch`: per curve, for the whole batch, for its strips.
+fn draws(
+    batch: &matspline::GpuAdaptive,
+) -> (
+    Vec<matspline::wgpu::util::DrawIndirectArgs>,
+    matspline::wgpu::util::DrawIndirectArgs,
+    matspline::wgpu::util::DrawIndexedIndirectArgs,
+) {
+    let gpu = common::gpu().unwrap();
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let d = batch.draws();
+    let curves = bytemuck::pod_collect_to_vec(&common::read_buffer(
+        device,
+        queue,
+        d.curves,
+        16 * batch.curve_count() as u64,
+    ));
+    let all = bytemuck::pod_read_unaligned(&common::read_buffer(device, queue, d.all, 16));
+    let strips = bytemuck::pod_read_unaligned(&common::read_buffer(device, queue, d.strips, 20));
+    (curves, all, strips)
+}
+
+/// Curves of every family and end mode, and their CPU counts at `tolerance`.
+fn mixed(tolerance: Tolerance) -> (Vec<Curve>, Vec<u32>) {
+    let xs: Vec<f64> = (0..300)
+        .map(|k| ((k * 29 % 83) as f64 - 40.0) * 0.1)
+        .collect();
+    let curves: Vec<Curve> = (0..24)
+        .map(|n| curve(n, &[0.3, 0.7, 0.4, 0.6, 0.2], n, 5 + n % 9, &xs[n..]))
+        .collect();
+    let counts = curves
+        .iter()
+        .map(|c| flatten::counts(c, tolerance).unwrap().iter().sum::<u32>() + 1)
+        .collect();
+    (curves, counts)
+}
+
+/// A run recorded into the caller's encoder, with buffers of exactly the CPU's count: the
+/// reference's vertices, one indirect draw per curve over its vertices, the batch's draws, strip
+/// indices ending every curve with a restart, and a status that says everything fitted.
+#[test]
+fn a_recorded_run_writes_its_draws_indices_and_status() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let tolerance = Tolerance::World(2e-3);
+    let (curves, counts) = mixed(tolerance);
+    let tolerances = vec![tolerance; curves.len()];
+    let total = matspline::gpu::adaptive_vertex_count(&curves, &tolerances).unwrap();
+    assert_eq!(total, counts.iter().map(|&c| c as u64).sum::<u64>());
+    let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
+    let batch = gpu
+        .tessellator
+        .upload_adaptive_with_options(
+            device,
+            &curves,
+            &tolerances,
+            &[&attributes],
+            matspline::gpu::AdaptiveOptions::default()
+                .with_capacity(total)
+                .with_strip_indices(),
+        )
+        .unwrap();
+    assert!(!batch.has_run());
+    record(&batch);
+    let status = batch.read_status(device, queue).unwrap();
+    assert!(!status.overflowed(), "{status:?}");
+    assert_eq!(
+        (
+            status.needed as u64,
+            status.capacity as u64,
+            status.drawn_vertices as u64
+        ),
+        (total, total, total)
+    );
+    assert_eq!(status.drawn_curves as usize, curves.len());
+    assert_eq!(status.curves as usize, curves.len());
+    assert_eq!(status.generation, 1);
+    assert_eq!(batch.vertex_count(), total);
+    compare(&batch, total, &curves, &attributes, &tolerances);
+    let (per_curve, all, strips) = draws(&batch);
+    let mut first = 0;
+    for (c, d) in per_curve.iter().enumerate() {
+        assert_eq!(
+            (d.first_vertex, d.vertex_count, d.instance_count),
+            (first, counts[c], 1),
+            "curve {c}"
+        );
+        first += counts[c];
+    }
+    assert_eq!((all.vertex_count, all.instance_count), (total as u32, 1));
+    assert_eq!(
+        (strips.index_count, strips.first_index),
+        (total as u32 + curves.len() as u32, 0)
+    );
+    let indices: Vec<u32> = bytemuck::pod_collect_to_vec(&common::read_buffer(
+        device,
+        queue,
+        batch.draws().strip_indices.unwrap(),
+        strips.index_count as u64 * 4,
+    ));
+    let want: Vec<u32> = per_curve
+        .iter()
+        .flat_map(|d| (d.first_vertex..d.first_vertex + d.vertex_count).chain([u32::MAX]))
+        .collect();
+    assert_eq!(indices, want);
+    // A second recording is the second run.
+    record(&batch);
+    assert_eq!(batch.read_status(device, queue).unwrap().generation, 2);
+}
+
+/// Buffers too small for the batch: a recorded run writes and draws only the curves that fit
+/// (a prefix), leaves the rest of the buffer untouched, and reports the overflow with the size
+/// it needed, never silently; grown to that size, the next run is whole.
+#[test]
+fn an_overflowing_recorded_run_is_reported_and_grows() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let tolerance = Tolerance::World(2e-3);
+    let (curves, counts) = mixed(tolerance);
+    let tolerances = vec![tolerance; curves.len()];
+    let total: u64 = counts.iter().map(|&c| c as u64).sum();
+    // Room for a little more than half of the curves.
+    let fitting = curves.len() / 2;
+    let prefix: u64 = counts[..fitting].iter().map(|&c| c as u64).sum();
+    let capacity = prefix + counts[fitting] as u64 / 2;
+    let mut batch = gpu
+        .tessellator
+        .upload_adaptive_with_options(
+            device,
+            &curves,
+            &tolerances,
+            &[],
+            matspline::gpu::AdaptiveOptions::default()
+                .with_capacity(capacity)
+                .with_strip_indices(),
+        )
+        .unwrap();
+    let poison = vec![0xFFu8; (capacity * 32) as usize];
+    queue.write_buffer(batch.vertices(), 0, &poison);
+    record(&batch);
+    let status = batch.read_status(device, queue).unwrap();
+    assert!(status.overflowed());
+    assert_eq!(
+        (status.needed as u64, status.capacity as u64),
+        (total, capacity)
+    );
+    assert_eq!(
+        (status.drawn_curves as usize, status.drawn_vertices as u64),
+        (fitting, prefix)
+    );
+    let (per_curve, all, strips) = draws(&batch);
+    assert_eq!(all.vertex_count as u64, prefix);
+    assert_eq!(strips.index_count as u64, prefix + fitting as u64);
+    assert!(per_curve[fitting..].iter().all(|d| d.vertex_count == 0));
+    // The curves that fit are the reference's; the rest of the buffer was not written.
+    let written = common::read_buffer(device, queue, batch.vertices(), capacity * 32);
+    let got: Vec<matspline::Vertex> = bytemuck::pod_collect_to_vec(&written);
+    let mut first = 0;
+    for (n, c) in curves[..fitting].iter().enumerate() {
+        let range = first..first + counts[n] as usize;
+        first = range.end;
+        assert_matches(
+            &format!("curve {n}"),
+            c,
+            &got[range],
+            reference::adaptive(c, tolerance).unwrap(),
+        );
+    }
+    assert!(written[(prefix * 32) as usize..].iter().all(|&b| b == 0xFF));
+    // The app acts on the status: buffers of the size needed, and the next run is whole.
+    gpu.tessellator
+        .grow_adaptive(device, &mut batch, status.needed as u64)
+        .unwrap();
+    assert_eq!(batch.capacity(), total);
+    record(&batch);
+    let status = batch.read_status(device, queue).unwrap();
+    assert!(!status.overflowed() && status.drawn_curves as usize == curves.len());
+    let got = batch.read_vertices(device, queue).unwrap();
+    assert_eq!(got.len() as u64, total);
+    // Growing past the device is refused and leaves the batch as it was.
+    assert!(matches!(
+        gpu.tessellator
+            .grow_adaptive(device, &mut batch, u64::MAX / 64),
+        Err(matspline::GpuError::TooLarge { .. })
+    ));
+    assert_eq!(batch.capacity(), total);
+}
+
+/// Statuses copied each frame and read without waiting arrive in order, newest last, never an
+/// older one after a newer.
+#[test]
+fn statuses_arrive_without_waiting_and_in_order() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let tolerance = Tolerance::World(2e-3);
+    let (curves, _) = mixed(tolerance);
+    let batch = gpu
+        .tessellator
+        .upload_adaptive_with_options(
+            device,
+            &curves,
+            &vec![tolerance; curves.len()],
+            &[],
+            matspline::gpu::AdaptiveOptions::default().with_capacity(1 << 16),
+        )
+        .unwrap();
+    let mut readback = matspline::gpu::StatusReadback::new(device);
+    let mut seen = Vec::new();
+    for _ in 0..20 {
+        let mut encoder = device.create_command_encoder(&Default::default());
+        gpu.tessellator.encode_adaptive(&mut encoder, &batch);
+        readback.encode(&mut encoder, &batch);
+        queue.submit([encoder.finish()]);
+        readback.map();
+        device.poll(matspline::wgpu::PollType::Poll).unwrap();
+        seen.extend(readback.latest());
+    }
+    // Once everything in flight has arrived, every slot is free again: one more copy reads the
+    // last run's status.
+    let wait = || {
+        device
+            .poll(matspline::wgpu::PollType::wait_indefinitely())
+            .unwrap()
+    };
+    wait();
+    seen.extend(readback.latest());
+    let mut encoder = device.create_command_encoder(&Default::default());
+    assert!(readback.encode(&mut encoder, &batch));
+    queue.submit([encoder.finish()]);
+    readback.map();
+    wait();
+    seen.extend(readback.latest());
+    assert!(seen.len() >= 2);
+    assert!(seen.windows(2).all(|w| w[1].generation > w[0].generation));
+    assert_eq!(seen.last().unwrap().generation, 20);
+}

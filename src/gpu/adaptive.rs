@@ -517,7 +517,7 @@ impl Tessellator {
                         device,
                         "matspline adaptive strip indices",
                         (capacity + curve_count) * 4,
-                        wgpu::BufferUsages::INDEX,
+                        wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_SRC,
                     )
                 }),
                 capacity,
@@ -689,7 +689,7 @@ impl Tessellator {
                     device,
                     "matspline adaptive strip indices",
                     (capacity + curves) * 4,
-                    wgpu::BufferUsages::INDEX,
+                    wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_SRC,
                 )
             });
             (targets, indices)

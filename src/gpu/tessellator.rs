@@ -729,8 +729,8 @@ impl GpuBatch {
         self.inputs.encode_range(encoder, belt, first, knots)
     }
 
-    /// An index buffer that draws every curve as a line strip in one `draw_indexed` (made now;
-    /// the batch does not keep it).
+    /// An index buffer (`INDEX | COPY_SRC`) that draws every curve as a line strip in one
+    /// `draw_indexed` (made now; the batch does not keep it).
     pub fn strip_indices(&self, device: &wgpu::Device) -> Result<StripIndices, GpuError> {
         let mut indices = Vec::with_capacity(self.vertex_count as usize + self.ranges.len());
         for r in &self.ranges {
@@ -746,14 +746,14 @@ impl GpuBatch {
                 device,
                 "matspline strip indices",
                 bytemuck::cast_slice(&indices),
-                wgpu::BufferUsages::INDEX,
+                wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_SRC,
             ),
             count,
         })
     }
 
-    /// One `wgpu::util::DrawIndirectArgs` per curve (its vertices as one draw), in an `INDIRECT`
-    /// buffer made now: `draw_indirect(&buffer, 16·c)` draws curve `c`, and
+    /// One `wgpu::util::DrawIndirectArgs` per curve (its vertices as one draw), in an
+    /// `INDIRECT | STORAGE | COPY_SRC` buffer made now: `draw_indirect(&buffer, 16·c)` draws curve `c`, and
     /// `multi_draw_indirect` all of them where the device has it.
     pub fn draw_args(&self, device: &wgpu::Device) -> Result<wgpu::Buffer, GpuError> {
         let args: Vec<wgpu::util::DrawIndirectArgs> = self
@@ -771,7 +771,9 @@ impl GpuBatch {
                 device,
                 "matspline draw args",
                 bytemuck::cast_slice(&args),
-                wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::STORAGE,
+                wgpu::BufferUsages::INDIRECT
+                    | wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC,
             )
         })
     }

@@ -213,3 +213,31 @@ pub fn valid_count(m: usize, basis: &Basis, ends: Ends) -> usize {
         _ => ((m.max(4) - 4) / step) * step + 4,
     }
 }
+
+/// The first `bytes` bytes of `buffer` (a `COPY_SRC` buffer), copied back. Blocks.
+#[cfg(feature = "gpu")]
+pub fn read_buffer(
+    device: &matspline::wgpu::Device,
+    queue: &matspline::wgpu::Queue,
+    buffer: &matspline::wgpu::Buffer,
+    bytes: u64,
+) -> Vec<u8> {
+    use matspline::wgpu;
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("test read-back"),
+        size: bytes.max(4).next_multiple_of(4),
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, bytes.max(4).next_multiple_of(4));
+    queue.submit([encoder.finish()]);
+    let slice = staging.slice(..);
+    slice.map_async(wgpu::MapMode::Read, |r| r.expect("maps"));
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .expect("the device finishes");
+    let out = slice.get_mapped_range().expect("mapped")[..bytes as usize].to_vec();
+    staging.unmap();
+    out
+}
