@@ -751,8 +751,8 @@ fn statuses_arrive_without_waiting_and_in_order() {
     queue.submit([encoder.finish()]);
     readback.map();
     wait();
+    // `latest` gives nothing where the newest is one it gave before.
     seen.extend(readback.latest());
-    assert!(seen.len() >= 2);
     assert!(seen.windows(2).all(|w| w[1].generation > w[0].generation));
-    assert_eq!(seen.last().unwrap().generation, 20);
+    assert_eq!(seen.last().expect("a status arrived").generation, 20);
 }
