@@ -42,7 +42,7 @@ proptest! {
         let step = curve.basis.step();
         for (i, &n) in counts.iter().enumerate() {
             let w = &points[i * step..i * step + 4];
-            let d2 = |t| reference::eval_d2(&curve.basis, w, t).truncate().length();
+            let d2 = |t| reference::eval_d2(&curve.basis, common::win(w), t).truncate().length();
             let max_d2 = d2(0.0).max(d2(1.0));
             // f32 rounding of |S''|² moves a threshold by a few parts in a million.
             let bound = (max_d2 * (1.0 + 1e-5) / (8.0 * tol)).sqrt().ceil().max(1.0) as u32;
@@ -50,7 +50,7 @@ proptest! {
             if n == MAX_SAMPLES {
                 continue;
             }
-            let at = |t: f64| reference::eval(&curve.basis, w, t).truncate();
+            let at = |t: f64| reference::eval(&curve.basis, common::win(w), t).truncate();
             for j in 0..n {
                 let (t0, t1) = (j as f64 / n as f64, (j + 1) as f64 / n as f64);
                 let (a, b) = (at(t0), at(t1));

@@ -236,7 +236,7 @@ fn ten_million_vertices_through_binding_windows() {
     let n = curve.segment_count().unwrap();
     for k in (0..got.len()).step_by(1009).chain([got.len() - 1]) {
         let (i, t) = reference::uniform_site(k, n, 16);
-        let want = reference::eval(&curve.basis, &points[i..i + 4], t);
+        let want = reference::eval(&curve.basis, common::win(&points[i..i + 4]), t);
         let p = Vec4::from(got[k].position).as_dvec4();
         assert!(
             (p - want).abs().max_element() <= tol,

@@ -742,11 +742,11 @@ fn screen_error(
             let window = &points[i * step..i * step + 4];
             for j in 0..n {
                 let (t0, t1) = (j as f64 / n as f64, (j + 1) as f64 / n as f64);
-                let a = pixel(reference::eval(&c.basis, window, t0));
-                let b = pixel(reference::eval(&c.basis, window, t1));
+                let a = pixel(reference::eval(&c.basis, common::win(window), t0));
+                let b = pixel(reference::eval(&c.basis, common::win(window), t1));
                 for q in 1..8 {
                     let t = t0 + (t1 - t0) * q as f64 / 8.0;
-                    let p = pixel(reference::eval(&c.basis, window, t));
+                    let p = pixel(reference::eval(&c.basis, common::win(window), t));
                     let ab = b - a;
                     let along = ((p - a).dot(ab) / ab.length_squared().max(1e-300)).clamp(0.0, 1.0);
                     let d = (p - (a + along * ab)).length();

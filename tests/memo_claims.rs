@@ -16,6 +16,11 @@ use matspline::spline::reference::{eval, eval_d1, eval_d2};
 use matspline::spline::{Matrix4, Weights};
 use matspline::{Basis, Curve, Ends, MSplineParams, lerp};
 
+/// The first four of `points` as a segment's window.
+fn win(points: &[DVec4]) -> &[DVec4; 4] {
+    points.first_chunk().expect("a window of four knots")
+}
+
 // ---------------------------------------------------------------------------------------------
 // Helpers
 // ---------------------------------------------------------------------------------------------
@@ -497,7 +502,7 @@ fn matrix_spline_is_the_double_sum_over_its_window() {
                     sum += t.powi(3 - j as i32) * mjk * knots[i + kk];
                 }
             }
-            assert_near(eval(&b, &knots[i..i + 4], t), sum, 10.0, "S_i(t)");
+            assert_near(eval(&b, win(&knots[i..i + 4]), t), sum, 10.0, "S_i(t)");
         }
     }
 }
@@ -531,11 +536,17 @@ fn lerp_of_matrices_is_lerp_of_points_and_derivatives() {
         assert_same(&mat(&l), &mlerp(mat(&m), mat(&n), a), "lerp");
         let w = rng.knots(4);
         let t = rng.unit();
-        let lp =
-            |f: fn(&Basis, &[DVec4], f64) -> DVec4| (1.0 - a) * f(&m, &w, t) + a * f(&n, &w, t);
-        assert_near(eval(&l, &w, t), lp(eval), 100.0, "point");
-        assert_near(eval_d1(&l, &w, t), lp(eval_d1), 100.0, "derivative");
-        assert_near(eval_d2(&l, &w, t), lp(eval_d2), 100.0, "second derivative");
+        let lp = |f: fn(&Basis, &[DVec4; 4], f64) -> DVec4| {
+            (1.0 - a) * f(&m, win(&w), t) + a * f(&n, win(&w), t)
+        };
+        assert_near(eval(&l, win(&w), t), lp(eval), 100.0, "point");
+        assert_near(eval_d1(&l, win(&w), t), lp(eval_d1), 100.0, "derivative");
+        assert_near(
+            eval_d2(&l, win(&w), t),
+            lp(eval_d2),
+            100.0,
+            "second derivative",
+        );
     }
 }
 
@@ -561,7 +572,7 @@ fn every_matrix_spline_commutes_with_scales_and_rotations() {
         let w = rng.knots(4);
         let mapped: Vec<DVec4> = w.iter().copied().map(map).collect();
         let t = rng.unit();
-        let (a, b2) = (map(eval(&b, &w, t)), eval(&b, &mapped, t));
+        let (a, b2) = (map(eval(&b, win(&w), t)), eval(&b, win(&mapped), t));
         assert!(
             (a - b2).truncate().abs().max_element() < 1e-9 * (1.0 + a.abs().max_element()),
             "{a} vs {b2}"
@@ -622,11 +633,16 @@ fn beta_spline_is_c0_g1_g2() {
         let knots = rng.knots(5);
         let (w0, w1) = (&knots[0..4], &knots[1..5]);
         let scale = 10.0 * (1.0 + b1 * b1 + b2);
-        assert_near(eval(&b, w0, 1.0), eval(&b, w1, 0.0), scale, "C0");
-        assert_near(b1 * eval_d1(&b, w0, 1.0), eval_d1(&b, w1, 0.0), scale, "G1");
+        assert_near(eval(&b, win(w0), 1.0), eval(&b, win(w1), 0.0), scale, "C0");
         assert_near(
-            b1 * b1 * eval_d2(&b, w0, 1.0) + b2 * eval_d1(&b, w0, 1.0),
-            eval_d2(&b, w1, 0.0),
+            b1 * eval_d1(&b, win(w0), 1.0),
+            eval_d1(&b, win(w1), 0.0),
+            scale,
+            "G1",
+        );
+        assert_near(
+            b1 * b1 * eval_d2(&b, win(w0), 1.0) + b2 * eval_d1(&b, win(w0), 1.0),
+            eval_d2(&b, win(w1), 0.0),
             scale,
             "G2",
         );
@@ -667,7 +683,7 @@ fn beta_spline_has_continuous_unit_tangent_and_curvature_vector() {
             .map(|p| DVec4::new(p.x, p.y, p.z, 0.0))
             .collect();
         let side = |w: &[DVec4], t: f64| {
-            let (d1, d2) = (eval_d1(&b, w, t), eval_d2(&b, w, t));
+            let (d1, d2) = (eval_d1(&b, win(w), t), eval_d2(&b, win(w), t));
             let tangent = d1 / d1.length();
             let kappa = (d2 - d2.dot(tangent) * tangent) / d1.length_squared();
             (tangent, kappa)
@@ -710,7 +726,7 @@ fn beta_tension_pulls_the_curve_to_its_knots() {
         let knots = rng.knots(4);
         let mut last = f64::INFINITY;
         for b2 in [0.0, 0.5, 2.0, 10.0, 100.0, 1e4, 1e8] {
-            let dist = (eval(&Basis::beta(b1, b2).unwrap(), &knots, 0.0) - knots[1]).length();
+            let dist = (eval(&Basis::beta(b1, b2).unwrap(), win(&knots), 0.0) - knots[1]).length();
             assert!(dist < last, "b2 = {b2}: {dist} ≥ {last}");
             last = dist;
         }
@@ -771,11 +787,21 @@ fn cardinal_splines_are_interpolating_and_c1() {
         let c = rng.range(0.05, 2.0);
         let b = Basis::cardinal(c).unwrap();
         let knots = rng.knots(5);
-        assert_near(eval(&b, &knots[0..4], 0.0), knots[1], 10.0, "S(0) = K1");
-        assert_near(eval(&b, &knots[0..4], 1.0), knots[2], 10.0, "S(1) = K2");
         assert_near(
-            eval_d1(&b, &knots[0..4], 1.0),
-            eval_d1(&b, &knots[1..5], 0.0),
+            eval(&b, win(&knots[0..4]), 0.0),
+            knots[1],
+            10.0,
+            "S(0) = K1",
+        );
+        assert_near(
+            eval(&b, win(&knots[0..4]), 1.0),
+            knots[2],
+            10.0,
+            "S(1) = K2",
+        );
+        assert_near(
+            eval_d1(&b, win(&knots[0..4]), 1.0),
+            eval_d1(&b, win(&knots[1..5]), 0.0),
             10.0,
             "C1",
         );
@@ -793,14 +819,14 @@ fn ease_is_the_knot_polygon() {
     let b = Basis::ease();
     for _ in 0..CASES {
         let w = rng.knots(4);
-        assert!(eval_d1(&b, &w, 0.0).length() < 1e-12);
-        assert!(eval_d1(&b, &w, 1.0).length() < 1e-12);
+        assert!(eval_d1(&b, win(&w), 0.0).length() < 1e-12);
+        assert!(eval_d1(&b, win(&w), 1.0).length() < 1e-12);
         for j in 0..=10 {
             let t = j as f64 / 10.0;
             let h = 3.0 * t * t - 2.0 * t * t * t; // ∈ [0, 1]
             assert!((0.0..=1.0).contains(&h));
             assert_near(
-                eval(&b, &w, t),
+                eval(&b, win(&w), t),
                 w[1] + h * (w[2] - w[1]),
                 10.0,
                 "on the edge",
@@ -1053,11 +1079,11 @@ fn skew_lerp_is_a_g1_interpolating_family() {
         let ratio = t1 / (1.0 - t1);
         let knots = rng.knots(5);
         let (w0, w1) = (&knots[0..4], &knots[1..5]);
-        assert_near(eval(&b, w0, 0.0), knots[1], 10.0, "interpolating");
-        assert_near(eval(&b, w0, 1.0), eval(&b, w1, 0.0), 10.0, "C0");
+        assert_near(eval(&b, win(w0), 0.0), knots[1], 10.0, "interpolating");
+        assert_near(eval(&b, win(w0), 1.0), eval(&b, win(w1), 0.0), 10.0, "C0");
         assert_near(
-            ratio * eval_d1(&b, w0, 1.0),
-            eval_d1(&b, w1, 0.0),
+            ratio * eval_d1(&b, win(w0), 1.0),
+            eval_d1(&b, win(w1), 0.0),
             10.0 * (1.0 + ratio),
             "G1",
         );
@@ -1156,8 +1182,8 @@ fn bias_of_5_is_c1() {
         let b = basis(eq5(bias));
         let knots = rng.knots(5);
         assert_near(
-            eval_d1(&b, &knots[0..4], 1.0),
-            eval_d1(&b, &knots[1..5], 0.0),
+            eval_d1(&b, win(&knots[0..4]), 1.0),
+            eval_d1(&b, win(&knots[1..5]), 0.0),
             10.0,
             "C1",
         );
@@ -1202,7 +1228,7 @@ fn erratum_derivative_at_k_i_plus_1() {
         let b = basis(eq5(bias));
         // Segment i starts at K_{i+1}, with the derivative the text describes.
         assert_near(
-            eval(&b, &knots[i..i + 4], 0.0),
+            eval(&b, win(&knots[i..i + 4]), 0.0),
             knots[i + 1],
             10.0,
             "S_i(0)",
@@ -1212,15 +1238,20 @@ fn erratum_derivative_at_k_i_plus_1() {
         } else {
             knots[i + 2] - knots[i + 1]
         };
-        assert_near(eval_d1(&b, &knots[i..i + 4], 0.0), want, 10.0, "S_i'(0)");
+        assert_near(
+            eval_d1(&b, win(&knots[i..i + 4]), 0.0),
+            want,
+            10.0,
+            "S_i'(0)",
+        );
         // At K_i (the start of segment i − 1) the derivative is one knot earlier.
         assert_near(
-            eval(&b, &knots[i - 1..i + 3], 0.0),
+            eval(&b, win(&knots[i - 1..i + 3]), 0.0),
             knots[i],
             10.0,
             "S_{i−1}(0)",
         );
-        let at_ki = eval_d1(&b, &knots[i - 1..i + 3], 0.0);
+        let at_ki = eval_d1(&b, win(&knots[i - 1..i + 3]), 0.0);
         assert!(
             !near(at_ki, want, 10.0),
             "the derivative at K_i is not {want}"
@@ -1257,11 +1288,11 @@ fn dsplines_are_c1_interpolating() {
         let (d1, d2) = (rng.range(0.0, 1.0), rng.range(0.02, 1.0));
         let b = Basis::dspline(d1, d2).unwrap();
         let knots = rng.knots(5);
-        assert_near(eval(&b, &knots[0..4], 0.0), knots[1], 10.0, "S(0)");
-        assert_near(eval(&b, &knots[0..4], 1.0), knots[2], 10.0, "S(1)");
+        assert_near(eval(&b, win(&knots[0..4]), 0.0), knots[1], 10.0, "S(0)");
+        assert_near(eval(&b, win(&knots[0..4]), 1.0), knots[2], 10.0, "S(1)");
         assert_near(
-            eval_d1(&b, &knots[0..4], 1.0),
-            eval_d1(&b, &knots[1..5], 0.0),
+            eval_d1(&b, win(&knots[0..4]), 1.0),
+            eval_d1(&b, win(&knots[1..5]), 0.0),
             10.0,
             "C1",
         );
@@ -1323,25 +1354,25 @@ fn mspline_satisfies_7() {
         let w = rng.knots(4);
         let lp = |a: DVec4, b: DVec4, x: f64| (1.0 - x) * a + x * b;
         assert_near(
-            eval(&b, &w, 0.0),
+            eval(&b, win(&w), 0.0),
             lp(w[1], lp(w[0], w[2], s), i),
             10.0,
             "S(0)",
         );
         assert_near(
-            eval(&b, &w, 1.0),
+            eval(&b, win(&w), 1.0),
             lp(w[2], lp(w[1], w[3], s), i),
             10.0,
             "S(1)",
         );
         assert_near(
-            eval_d1(&b, &w, 0.0),
+            eval_d1(&b, win(&w), 0.0),
             (1.0 - g) * lp(DVec4::ZERO, lp(w[1] - w[0], w[2] - w[1], d), t),
             40.0,
             "S'(0)",
         );
         assert_near(
-            eval_d1(&b, &w, 1.0),
+            eval_d1(&b, win(&w), 1.0),
             g * lp(DVec4::ZERO, lp(w[2] - w[1], w[3] - w[2], d), t),
             40.0,
             "S'(1)",
@@ -1448,8 +1479,8 @@ fn mspline_s_slews_along_the_diagonals() {
         let w = rng.knots(4);
         let ds = rng.range(-1.0, 1.0);
         let q = MSplineParams { s: 0.5 + ds, ..p };
-        let moved =
-            eval(&Basis::mspline(q).unwrap(), &w, 0.0) - eval(&Basis::mspline(p).unwrap(), &w, 0.0);
+        let moved = eval(&Basis::mspline(q).unwrap(), win(&w), 0.0)
+            - eval(&Basis::mspline(p).unwrap(), win(&w), 0.0);
         assert_near(
             moved,
             p.i * ds * (w[2] - w[0]),
@@ -1478,8 +1509,8 @@ fn mspline_g_is_the_geometricity() {
         let knots = rng.knots(5);
         // The kick: the two one-sided tangents are parallel, of different lengths.
         assert_near(
-            ratio * eval_d1(&b, &knots[0..4], 1.0),
-            eval_d1(&b, &knots[1..5], 0.0),
+            ratio * eval_d1(&b, win(&knots[0..4]), 1.0),
+            eval_d1(&b, win(&knots[1..5]), 0.0),
             100.0,
             "kick along the tangent",
         );
@@ -1497,9 +1528,18 @@ fn mspline_t_is_the_speed_at_the_joints() {
         let w = rng.knots(4);
         p.t = 0.0;
         let b = Basis::mspline(p).unwrap();
-        assert!(eval_d1(&b, &w, 0.0).length() < 1e-12 && eval_d1(&b, &w, 1.0).length() < 1e-12);
-        let speed =
-            |t: f64| eval_d1(&Basis::mspline(MSplineParams { t, ..p }).unwrap(), &w, 0.0).length();
+        assert!(
+            eval_d1(&b, win(&w), 0.0).length() < 1e-12
+                && eval_d1(&b, win(&w), 1.0).length() < 1e-12
+        );
+        let speed = |t: f64| {
+            eval_d1(
+                &Basis::mspline(MSplineParams { t, ..p }).unwrap(),
+                win(&w),
+                0.0,
+            )
+            .length()
+        };
         assert!(speed(0.5) < speed(1.0) && speed(1.0) < speed(3.0));
     }
 }
@@ -1765,9 +1805,9 @@ fn tension_to_zero_approaches_the_polygon() {
         for p in [0.0, 0.25, 0.5, 0.75, 1.0] {
             for j in 0..=8 {
                 let t = j as f64 / 8.0;
-                let ease = eval(&Basis::ease(), &w, t);
-                let off = eval(&family(p).unwrap(), &w, t) - ease;
-                let full = eval(&family(1.0).unwrap(), &w, t) - ease;
+                let ease = eval(&Basis::ease(), win(&w), t);
+                let off = eval(&family(p).unwrap(), win(&w), t) - ease;
+                let full = eval(&family(1.0).unwrap(), win(&w), t) - ease;
                 assert_near(off, p * full, 10.0, "p of the way");
             }
         }

@@ -39,6 +39,7 @@ pub struct KnotFileError {
 
 /// What is wrong with a knot file.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Problem {
     /// The file cannot be read.
     #[error("cannot read it: {0}")]

@@ -47,6 +47,7 @@ pub struct Analysis {
 
 /// Why a basis has no M-spline parameters, for `matrix --as-m`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
 pub enum NotMSpline {
     /// Bézier-like bases whose windows do not move by one knot.
     #[error("its step is {0}: M-splines move their window by one knot")]

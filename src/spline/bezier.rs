@@ -39,7 +39,8 @@ pub fn curve_to_beziers(curve: &Curve) -> Result<Vec<[DVec4; 4]>, CurveError> {
     let step = curve.basis.step();
     Ok((0..curve.segment_count()?)
         .map(|i| {
-            let w = &points[i * step..i * step + 4];
+            let w = crate::spline::reference::window(&points, i * step)
+                .expect("the control points cover every segment");
             c.map(|row| apply(row, w))
         })
         .collect())

@@ -135,7 +135,7 @@ pub fn counts(curve: &Curve, tolerance: Tolerance) -> Result<Vec<u32>, CurveErro
 }
 
 /// The deviation bound of a segment sampled `n` times: `max |S''| / (8 n²)`, in `f64`.
-pub fn deviation_bound(basis: &Basis, window: &[glam::DVec4], n: u32) -> f64 {
+pub fn deviation_bound(basis: &Basis, window: &crate::spline::reference::Window, n: u32) -> f64 {
     let d = |t| {
         crate::spline::reference::eval_d2(basis, window, t)
             .truncate()

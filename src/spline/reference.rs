@@ -8,23 +8,32 @@ use crate::spline::{Basis, Weights};
 use crate::spline::{Curve, CurveError};
 use glam::{DVec3, DVec4};
 
+/// A segment's window: the four control points its weights apply to.
+pub type Window = [DVec4; 4];
+
+/// The window of four control points from `first`, `None` where `points` ends before it does:
+/// segment `i` of a curve is `window(&curve.control_points()?, i · step)`.
+pub fn window(points: &[DVec4], first: usize) -> Option<&Window> {
+    points.get(first..)?.first_chunk()
+}
+
 /// `Σ w_k · K_k` over a window.
-pub fn apply(w: Weights, window: &[DVec4]) -> DVec4 {
+pub fn apply(w: Weights, window: &Window) -> DVec4 {
     w[0] * window[0] + w[1] * window[1] + w[2] * window[2] + w[3] * window[3]
 }
 
 /// `S(t)` of one segment.
-pub fn eval(basis: &Basis, window: &[DVec4], t: f64) -> DVec4 {
+pub fn eval(basis: &Basis, window: &Window, t: f64) -> DVec4 {
     apply(basis.weights(t), window)
 }
 
 /// `S'(t)` of one segment, the analytic derivative.
-pub fn eval_d1(basis: &Basis, window: &[DVec4], t: f64) -> DVec4 {
+pub fn eval_d1(basis: &Basis, window: &Window, t: f64) -> DVec4 {
     apply(basis.d1_weights(t), window)
 }
 
 /// `S''(t)` of one segment.
-pub fn eval_d2(basis: &Basis, window: &[DVec4], t: f64) -> DVec4 {
+pub fn eval_d2(basis: &Basis, window: &Window, t: f64) -> DVec4 {
     apply(basis.d2_weights(t), window)
 }
 
@@ -76,7 +85,7 @@ pub fn uniform(
     let count = vertex_count(n as u64, samples).ok_or(CurveError::NoSamples)?;
     Ok((0..count).map(move |k| {
         let (i, t) = uniform_site(k as usize, n, samples);
-        let window = &points[i * step..i * step + 4];
+        let window = window(&points, i * step).expect("the control points cover every segment");
         RefVertex {
             segment: i,
             t,
@@ -119,7 +128,7 @@ pub fn at_counts(
     }
     let step = curve.basis.step();
     Ok(counts.into_iter().enumerate().flat_map(move |(i, s)| {
-        let window = points[i * step..i * step + 4].to_vec();
+        let window = *window(&points, i * step).expect("the control points cover every segment");
         let last = usize::from(i + 1 == n);
         (0..s as usize + last).map(move |j| {
             let t = j as f64 / s as f64;

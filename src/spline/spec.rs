@@ -8,6 +8,7 @@ use std::str::FromStr;
 
 /// Why a specification string is not a basis.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum SpecError {
     /// Nothing but white space.
     #[error("empty basis specification (try `bspline` or `cardinal(c=0.5)`)")]

@@ -197,6 +197,13 @@ pub fn gpu_tolerance(c: &Curve) -> f64 {
     1e-5 * (1.0 + scale) * c.basis.magnitude().max(1.0)
 }
 
+/// The first four of `points` as a segment's window (the reference's evaluators take exactly four).
+pub fn win(points: &[glam::DVec4]) -> &[glam::DVec4; 4] {
+    points
+        .first_chunk()
+        .expect("a window of four control points")
+}
+
 /// A curve's vertex range as the `usize` range that indexes a `Vec` of its vertices.
 pub fn range(r: Option<std::ops::Range<u32>>) -> std::ops::Range<usize> {
     let r = r.expect("the curve is in the batch");
