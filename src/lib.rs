@@ -28,7 +28,8 @@
 //!
 //! The conventions (row order, end modes, which vertices exist, the vertex layout) are in the
 //! repository's `docs/conventions.md`; file formats in `docs/file-formats.md`; the library's GPU
-//! side, features and device limits in `docs/library.md`.
+//! side (features, the device contract, recording into an app's frame) in `docs/library.md`; the
+//! layers and files in `docs/architecture.md`.
 //!
 //! ```
 //! use matspline::{Basis, Curve, Ends, spline::{analysis, reference}};
@@ -77,7 +78,17 @@ pub use spline::{
 #[cfg(feature = "gpu")]
 pub use gpu::{Batch, BatchError, GpuAdaptive, GpuBatch, GpuError, Tessellated, Tessellator};
 
-/// README's library examples, compiled and run as doctests.
+/// README's library example, compiled and run as a doctest.
 #[doc = include_str!("../README.md")]
-#[cfg(all(doctest, feature = "hair"))]
+#[cfg(all(doctest, feature = "gpu"))]
 pub struct ReadmeDoctests;
+
+/// `docs/library.md`'s runnable examples.
+#[doc = include_str!("../docs/library.md")]
+#[cfg(all(doctest, feature = "gpu"))]
+pub struct LibraryDoctests;
+
+/// `docs/hair.md`'s runnable examples.
+#[doc = include_str!("../docs/hair.md")]
+#[cfg(all(doctest, feature = "hair"))]
+pub struct HairDoctests;

@@ -480,3 +480,16 @@ fn split_batches_tessellate_like_one() {
     }
     assert_eq!(got, want);
 }
+
+/// What an app shares between threads: the tessellator, batches, ribbons and renderers are
+/// `Send + Sync` (checked at compile time).
+#[test]
+fn the_gpu_types_are_send_and_sync() {
+    fn check<T: Send + Sync>() {}
+    check::<matspline::Tessellator>();
+    check::<matspline::GpuBatch>();
+    check::<matspline::GpuAdaptive>();
+    check::<matspline::gpu::StatusReadback>();
+    check::<matspline::gpu::ribbons::Ribbons>();
+    check::<matspline::gpu::ribbons::GpuRibbons>();
+}

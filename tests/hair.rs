@@ -1208,3 +1208,11 @@ fn bad_strand_files_and_flags_exit_2_naming_the_fault() {
     assert!(started.elapsed().as_secs_f64() < 5.0);
     assert!(!never.exists());
 }
+
+/// The hair renderer and its prepared grooms are `Send + Sync` (checked at compile time).
+#[test]
+fn the_hair_renderer_is_send_and_sync() {
+    fn check<T: Send + Sync>() {}
+    check::<HairRenderer>();
+    check::<matspline::hair::PreparedHair>();
+}

@@ -276,3 +276,11 @@ fn adaptive_figure1_matches_the_uniform_golden_image() {
         common::golden("figure1-600x450", &img);
     }
 }
+
+/// The renderer and its prepared pictures are `Send + Sync` (checked at compile time).
+#[test]
+fn the_renderer_is_send_and_sync() {
+    fn check<T: Send + Sync>() {}
+    check::<matspline::render::Renderer>();
+    check::<matspline::render::Prepared>();
+}
