@@ -25,8 +25,10 @@
 //!   default picture (each strand at its own tolerance; `tolerance` is the finest, in world
 //!   units, `samples: 0`), through the whole adaptive path (counts, scan, the total read back,
 //!   the writes) and the ribbons, by the wall clock; `hair-adaptive-animated`, the same with the
-//!   knots swaying between two poses from run to run and ribbons that follow the batch (a frame
-//!   of an animated groom: knots uploaded, counts changed, nothing read back but the total).
+//!   knots swaying between two poses from run to run and ribbons that follow the batch, a frame
+//!   of an animated groom recorded as an app records it: knots uploaded, the adaptive run and the
+//!   ribbons in one submission, nothing read back (the buffers hold the larger pose, counted on
+//!   the CPU).
 //!
 //! `memory_write_bytes_per_s` is a two-thread fill of a 512 MiB host buffer, the machine's limit
 //! for writing memory at all, measured in the same run.
@@ -751,8 +753,8 @@ fn hair_rows(
 /// path (counts, scan, the total read back, the writes) and the ribbon expansion, timed by the wall
 /// clock; and `hair-adaptive-animated`, the same with the knots swaying between two poses from run
 /// to run (so the counts change) and ribbons that follow the batch ([`Ribbons::upload_following`]):
-/// a frame of an animated groom, knots uploaded, nothing read back but the total. Its `vertices`
-/// are the mean of its runs'.
+/// a frame of an animated groom recorded in one submission, knots uploaded, nothing read back. Its
+/// `vertices` are the mean of its runs'.
 fn hair_adaptive_rows(
     gpu: &Headless,
     tessellator: &Tessellator,
@@ -793,40 +795,65 @@ fn hair_adaptive_rows(
     if let Some(e) = failure.take() {
         return Err(e);
     }
-    // Two poses: the groom, and the groom swayed along x by its height.
-    let rest = Batch::uniform(&groom.strands, 1)?.knots().to_vec();
-    let swayed: Vec<glam::Vec4> = rest
+    // Two poses: the groom, and the groom swayed along x by its height. The CPU's counts of
+    // both are the GPU's: the buffers hold the larger, and every frame is recorded whole, with
+    // nothing read back (the wait is the timing's).
+    let swayed: Vec<matspline::Curve> = groom
+        .strands
         .iter()
-        .map(|k| *k + glam::Vec4::new(0.04 * (3.0 * k.y).sin(), 0.0, 0.0, 0.0))
+        .map(|c| {
+            let knots = c
+                .knots
+                .iter()
+                .map(|k| *k + matspline::glam::DVec4::new(0.04 * (3.0 * k.y).sin(), 0.0, 0.0, 0.0))
+                .collect();
+            matspline::Curve::new(knots, c.basis, c.ends)
+        })
         .collect();
-    let mut animated =
-        tessellator.upload_adaptive_per_curve(device, &groom.strands, &tolerances, &[])?;
-    // Both poses once, so that the buffers have grown for either before the ribbons are made.
-    for pose in [&swayed, &rest] {
-        animated.write_knots(queue, pose)?;
-        tessellator.run_adaptive(device, queue, &mut animated)?;
-    }
-    let mut following = ribbons
+    let counts = |cs: &[matspline::Curve]| {
+        matspline::gpu::adaptive_vertex_count(cs, &tolerances)
+            .map_err(|e| GpuError::Validation(e.to_string()))
+    };
+    let poses = [
+        (Batch::uniform(&swayed, 1)?.knots().to_vec(), counts(&swayed)?),
+        (Batch::uniform(&groom.strands, 1)?.knots().to_vec(), counts(&groom.strands)?),
+    ];
+    let animated = tessellator.upload_adaptive_with_options(
+        device,
+        &groom.strands,
+        &tolerances,
+        &[],
+        matspline::gpu::AdaptiveOptions::default().with_capacity(poses[0].1.max(poses[1].1)),
+    )?;
+    let following = ribbons
         .upload_following(device, &animated, eye)
         .map_err(gpu_error)?;
-    let mut poses = [&swayed, &rest].into_iter().cycle();
+    let mut cycle = poses.iter().cycle();
     let (mut produced, mut frames) = (0u64, 0u64);
     let animated_s = time(runs, || {
-        let done = animated
-            .write_knots(queue, poses.next().expect("cycles"))
-            .and_then(|_| tessellator.run_adaptive(device, queue, &mut animated))
-            .and_then(|total| {
-                produced += total;
-                frames += 1;
-                following.follow(queue, &animated).map_err(gpu_error)?;
-                expand(&following)
-            });
+        let (knots, vertices) = cycle.next().expect("cycles");
+        let done = animated.write_knots(queue, knots).and_then(|()| {
+            let mut encoder = device.create_command_encoder(&Default::default());
+            tessellator.encode_adaptive(&mut encoder, &animated);
+            ribbons.encode(&mut encoder, &following);
+            queue.submit([encoder.finish()]);
+            produced += vertices;
+            frames += 1;
+            wait(device)
+        });
         if let Err(e) = done {
             failure = Some(e);
         }
     });
     if let Some(e) = failure {
         return Err(e);
+    }
+    // The capacity held every frame (the GPU's counts are the CPU's): nothing was left out.
+    let status = animated.read_status(device, queue)?;
+    if status.overflowed() || status.drawn_vertices as u64 != poses[(frames as usize + 1) % 2].1 {
+        return Err(GpuError::Validation(format!(
+            "the animated groom's last frame does not match the CPU's counts: {status:?}"
+        )));
     }
     let finest = tolerances
         .iter()
