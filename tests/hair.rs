@@ -1204,7 +1204,12 @@ fn bad_strand_files_and_flags_exit_2_naming_the_fault() {
     ]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("of memory"), "{err}");
+    // Refused on the device's largest buffer (checked before anything is grown), or the memory.
+    assert!(
+        err.contains("--strands 10000000")
+            && (err.contains("largest buffer") || err.contains("of memory")),
+        "{err}"
+    );
     assert!(started.elapsed().as_secs_f64() < 5.0);
     assert!(!never.exists());
 }

@@ -73,6 +73,12 @@ pub enum Problem {
     /// No knots at all.
     #[error("it holds no knots")]
     Empty,
+    /// The file is larger than the loader may read.
+    #[error("it is larger than the {limit} bytes it may be (is it a knot file?)")]
+    TooLarge {
+        /// The most that was read.
+        limit: u64,
+    },
 }
 
 /// The two formats.
@@ -96,21 +102,25 @@ impl Format {
     }
 }
 
-/// Reads and parses a knot file, guessing its format with [`Format::guess`].
+/// Reads and parses a knot file, guessing its format with [`Format::guess`], reading at most
+/// [`super::READ_LIMIT`] bytes.
 pub fn load(path: &Path) -> Result<Vec<FileCurve>, KnotFileError> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| KnotFileError {
-        path: name.clone(),
-        problem: Problem::Io(e),
-    })?;
-    parse(&text, Format::guess(path, &text)).map_err(|problem| KnotFileError {
-        path: name,
-        problem,
-    })
+    load_limited(path, super::READ_LIMIT)
 }
 
-/// Parses the text of a knot file.
+/// [`load`], reading at most `limit` bytes.
+pub fn load_limited(path: &Path, limit: u64) -> Result<Vec<FileCurve>, KnotFileError> {
+    let fail = |problem| KnotFileError {
+        path: path.display().to_string(),
+        problem,
+    };
+    let text = super::read_text(path, limit).map_err(fail)?;
+    parse(&text, Format::guess(path, &text)).map_err(fail)
+}
+
+/// Parses the text of a knot file (a leading byte order mark is skipped).
 pub fn parse(text: &str, format: Format) -> Result<Vec<FileCurve>, Problem> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let curves = match format {
         Format::Json => parse_json(text)?,
         Format::Csv => parse_csv(text)?,
@@ -321,7 +331,13 @@ pub(crate) fn json_number(v: &Value, at: &str) -> Result<f64, Problem> {
     match v.as_f64() {
         Some(x) if x.is_finite() => Ok(x),
         Some(_) => Err(field(at, "not a finite number")),
-        None => Err(field(at, format!("expected a number, found {v}"))),
+        None => Err(field(
+            at,
+            format!(
+                "expected a number, found {}",
+                super::excerpt(&v.to_string())
+            ),
+        )),
     }
 }
 
@@ -386,8 +402,8 @@ fn parse_csv(text: &str) -> Result<Vec<FileCurve>, Problem> {
                 let f = f.trim();
                 match f.parse::<f64>() {
                     Ok(x) if x.is_finite() => Ok(x),
-                    Ok(_) => Err(format!("`{f}` is not a finite number")),
-                    Err(_) => Err(format!("`{f}` is not a number")),
+                    Ok(_) => Err(format!("`{}` is not a finite number", super::excerpt(f))),
+                    Err(_) => Err(format!("`{}` is not a number", super::excerpt(f))),
                 }
             })
             .collect::<Result<Vec<f64>, String>>()

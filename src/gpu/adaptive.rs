@@ -1116,6 +1116,20 @@ impl GpuAdaptive {
         self.read_target(device, queue, 0)
     }
 
+    /// Hands the last run's vertices (the first [`GpuAdaptive::vertex_count`]) to `f` in order,
+    /// a piece at a time (whole vertices, at most 64 MiB at once). Blocks.
+    pub fn read_vertices_with(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        mut f: impl FnMut(&[Vertex]),
+    ) -> Result<(), GpuError> {
+        let bytes = self.vertex_count() * Vertex::SIZE as u64;
+        read_chunks(device, queue, &self.targets[0].vertices, 0, bytes, |b| {
+            f(bytemuck::cast_slice(b))
+        })
+    }
+
     /// The last run's vertices of attribute `a`, copied to the host. Blocks.
     pub fn read_attribute_vertices(
         &self,

@@ -282,21 +282,24 @@ pub struct StrandFile {
 }
 
 /// Reads a strand file: the USD-like layout where the JSON object has `curveVertexCounts`, else a
-/// knot file ([`knot_file::parse`]).
+/// knot file ([`knot_file::parse`]); at most [`crate::formats::READ_LIMIT`] bytes.
 pub fn load(path: &Path) -> Result<StrandFile, KnotFileError> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| KnotFileError {
-        path: name.clone(),
-        problem: Problem::Io(e),
-    })?;
-    parse(&text, Format::guess(path, &text)).map_err(|problem| KnotFileError {
-        path: name,
+    load_limited(path, crate::formats::READ_LIMIT)
+}
+
+/// [`load`], reading at most `limit` bytes.
+pub fn load_limited(path: &Path, limit: u64) -> Result<StrandFile, KnotFileError> {
+    let fail = |problem| KnotFileError {
+        path: path.display().to_string(),
         problem,
-    })
+    };
+    let text = crate::formats::read_text(path, limit).map_err(fail)?;
+    parse(&text, Format::guess(path, &text)).map_err(fail)
 }
 
 /// Parses the text of a strand file (see [`load`]).
 pub fn parse(text: &str, format: Format) -> Result<StrandFile, Problem> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     if format == Format::Json
         && let Value::Object(top) = knot_file::strict_json(text)?
         && top.contains_key("curveVertexCounts")
@@ -384,12 +387,15 @@ fn parse_usd(top: &Map<String, Value>) -> Result<StrandFile, Problem> {
         .enumerate()
         .map(|(n, p)| vec3(p, &format!("points[{n}]")))
         .collect::<Result<Vec<DVec3>, _>>()?;
-    let total: u64 = counts.iter().sum();
-    if total != points.len() as u64 {
+    // Counts come from the file: summed with checks, so that a count near u64::MAX is an error
+    // that says so, not a wrapped sum.
+    let total = counts.iter().try_fold(0u64, |sum, &c| sum.checked_add(c));
+    if total != Some(points.len() as u64) {
+        let said = total.map_or("more than 18446744073709551615".into(), |t| t.to_string());
         return Err(field(
             "curveVertexCounts",
             format!(
-                "the counts add up to {total} points, but `points` has {}",
+                "the counts add up to {said} points, but `points` has {}",
                 points.len()
             ),
         ));

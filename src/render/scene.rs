@@ -46,15 +46,20 @@ pub const PALETTE: [[f32; 4]; 6] = [
     [0.10, 0.10, 0.10, 1.0],
 ];
 
-/// Reads a scene file into a picture. Referenced knot files are read relative to its folder.
+/// Reads a scene file into a picture. Referenced knot files are read relative to its folder. The
+/// scene and each knot file are read up to [`crate::formats::READ_LIMIT`] bytes.
 pub fn load(path: &Path) -> Result<Picture, KnotFileError> {
-    let name = path.display().to_string();
+    load_limited(path, crate::formats::READ_LIMIT)
+}
+
+/// [`load`], reading the scene and each knot file it names up to `limit` bytes.
+pub fn load_limited(path: &Path, limit: u64) -> Result<Picture, KnotFileError> {
     let fail = |problem| KnotFileError {
-        path: name.clone(),
+        path: path.display().to_string(),
         problem,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| fail(Problem::Io(e)))?;
-    parse(&text, path.parent().unwrap_or(Path::new("."))).map_err(fail)
+    let text = crate::formats::read_text(path, limit).map_err(fail)?;
+    parse_limited(&text, path.parent().unwrap_or(Path::new(".")), limit).map_err(fail)
 }
 
 fn object<'a>(v: &'a Value, at: &str) -> Result<&'a Map<String, Value>, Problem> {
@@ -156,6 +161,8 @@ fn colour(v: &Value, at: &str) -> Result<[f32; 4], Problem> {
 struct Defaults {
     basis: Option<Basis>,
     ends: Ends,
+    /// The most a referenced knot file is read.
+    limit: u64,
 }
 
 const CURVE_STYLE_KEYS: [&str; 5] = ["colour", "line_width", "dash", "label", "knot_file"];
@@ -261,7 +268,7 @@ fn curves(
                     &at,
                     &[],
                 )?;
-                let mut loaded = knot_file::load(&dir.join(file))
+                let mut loaded = knot_file::load_limited(&dir.join(file), defaults.limit)
                     .map_err(|e| field(join(&at, "knot_file"), e.to_string()))?;
                 for c in &mut loaded {
                     c.basis = c.basis.or(own.basis);
@@ -279,9 +286,11 @@ fn curves(
                 )
             })?;
             let curve = Curve::new(fc.knots, basis, fc.ends.unwrap_or(defaults.ends));
-            curve
-                .segment_count()
-                .map_err(|e| field(&at, format!("{}: {e}", fc.origin)))?;
+            // A curve of the scene's own is named by its place; one of a knot file by its place there.
+            curve.segment_count().map_err(|e| match fc.origin == at {
+                true => field(&at, e.to_string()),
+                false => field(&at, format!("{}: {e}", fc.origin)),
+            })?;
             out.push(PlotCurve {
                 curve,
                 style: style.clone(),
@@ -338,13 +347,20 @@ fn panel(
 
 /// Parses the text of a scene file; `dir` is where its `knot_file`s are looked for.
 pub fn parse(text: &str, dir: &Path) -> Result<Picture, Problem> {
+    parse_limited(text, dir, crate::formats::READ_LIMIT)
+}
+
+/// [`parse`], reading each knot file it names up to `limit` bytes.
+pub fn parse_limited(text: &str, dir: &Path, limit: u64) -> Result<Picture, Problem> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let value = knot_file::strict_json(text)?;
     let top = object(&value, "the top level")?;
-    const SCENE: [&str; 8] = [
+    const SCENE: [&str; 9] = [
         "width",
         "height",
         "background",
         "samples",
+        "tolerance",
         "basis",
         "ends",
         "columns",
@@ -392,6 +408,7 @@ pub fn parse(text: &str, dir: &Path) -> Result<Picture, Problem> {
             .map(|s| s.parse::<Ends>().map_err(|e| field("ends", e.to_string())))
             .transpose()?
             .unwrap_or_default(),
+        limit,
     };
     let mut count = 0;
     let mut panels = if single {

@@ -83,6 +83,17 @@ pub enum CurveError {
         /// `start` or `end`.
         end: &'static str,
     },
+    /// The knots and phantoms are finite, but a point or derivative of the curve could overflow
+    /// `f64`: the knots are within a few orders of magnitude of its limit (about ±1.8e308).
+    #[error(
+        "its values would overflow f64: knots up to {reach:e} through a matrix of total weight {weight:e}"
+    )]
+    Overflow {
+        /// The largest coordinate of a control point.
+        reach: f64,
+        /// The sum of the matrix's absolute entries.
+        weight: f64,
+    },
     /// Zero samples per segment (or more vertices than a `u64` counts).
     #[error("a curve needs at least one sample per segment")]
     NoSamples,
@@ -222,13 +233,27 @@ impl Curve {
             });
         }
         let (len, pins) = self.shape()?;
+        let mut reach = self
+            .knots
+            .iter()
+            .map(|k| k.abs().max_element())
+            .fold(0.0, f64::max);
         if let Some(p) = &pins {
             let [start, end] = self.phantoms(p);
             for (phantom, which) in [(start, "start"), (end, "end")] {
-                if phantom.is_some_and(|k| !k.is_finite()) {
-                    return Err(CurveError::PhantomNotFinite { end: which });
+                if let Some(k) = phantom {
+                    if !k.is_finite() {
+                        return Err(CurveError::PhantomNotFinite { end: which });
+                    }
+                    reach = reach.max(k.abs().max_element());
                 }
             }
+        }
+        // |S(t)| ≤ Σ|M|·max|P| on [0, 1], |S'(t)| ≤ 3× that, |S''(t)| ≤ 6×: every value the
+        // evaluators write stays finite with room to spare.
+        let weight: f64 = self.basis.matrix().iter().flatten().map(|x| x.abs()).sum();
+        if 6.0 * weight * reach > f64::MAX / 16.0 {
+            return Err(CurveError::Overflow { reach, weight });
         }
         Ok((len, pins))
     }
@@ -417,6 +442,18 @@ mod tests {
             Err(CurveError::PhantomNotFinite { end: "start" })
         ));
         assert!(c.segment_count().is_err());
+        // Finite phantoms, but values that would overflow f64.
+        let k = vec![
+            DVec4::new(1.0e307, 0.0, 0.0, 1.0),
+            DVec4::new(-1.0e307, 0.0, 0.0, 1.0),
+            DVec4::new(1.0e307, 0.0, 0.0, 1.0),
+            DVec4::new(-1.0e307, 0.0, 0.0, 1.0),
+        ];
+        let c = Curve::new(k, Basis::bspline(), Ends::Open);
+        assert!(matches!(
+            c.segment_count(),
+            Err(CurveError::Overflow { .. })
+        ));
     }
 
     #[test]

@@ -3,9 +3,7 @@
 use matspline::spline::analysis::Analysis;
 use matspline::spline::reference::RefVertex;
 use matspline::{Basis, Vertex};
-use std::fs::File;
-use std::io::{self, BufWriter, Write};
-use std::path::Path;
+use std::io::{self, Write};
 
 /// The vertex output formats of `tessellate --format`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -16,31 +14,6 @@ pub enum Format {
     Json,
     /// The 32-byte GPU records, nothing else.
     Bin,
-}
-
-/// A failure to write the output, with the message to print.
-pub struct WriteFailure(pub String);
-
-/// The output file, or standard output, buffered.
-pub fn open(path: Option<&Path>) -> Result<Box<dyn Write>, String> {
-    Ok(match path {
-        Some(p) => Box::new(BufWriter::new(
-            File::create(p).map_err(|e| format!("cannot create {}: {e}", p.display()))?,
-        )),
-        None => Box::new(BufWriter::new(io::stdout().lock())),
-    })
-}
-
-/// Ends a write: a reader that closed the pipe early (`| head`) is not a failure.
-pub fn finish(run: io::Result<()>, path: Option<&Path>) -> Result<(), WriteFailure> {
-    match run {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(()),
-        Err(e) => Err(WriteFailure(match path {
-            Some(p) => format!("cannot write {}: {e}", p.display()),
-            None => format!("cannot write the output: {e}"),
-        })),
-    }
 }
 
 /// Writes vertices one at a time in one of the three formats.
@@ -240,32 +213,4 @@ fn tolerance_note(r: &crate::bench::Row) -> String {
     r.tolerance
         .map(|t| format!(", tolerance {t:.3e}: {} vertices", r.vertices))
         .unwrap_or_default()
-}
-
-/// The memory this machine has free (`MemAvailable`), or 4 GiB where that cannot be read.
-pub fn memory_available() -> u64 {
-    std::fs::read_to_string("/proc/meminfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("MemAvailable:"))
-                .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
-        })
-        .map_or(4 << 30, |kib| kib * 1024)
-}
-
-/// `12.3 GB`-style sizes for messages.
-pub fn human_bytes(b: u128) -> String {
-    let units = ["bytes", "KB", "MB", "GB", "TB", "PB", "EB"];
-    let mut x = b as f64;
-    let mut u = 0;
-    while x >= 1000.0 && u + 1 < units.len() {
-        x /= 1000.0;
-        u += 1;
-    }
-    if u == 0 {
-        format!("{b} bytes")
-    } else {
-        format!("{x:.1} {}", units[u])
-    }
 }

@@ -815,8 +815,14 @@ fn hair_adaptive_rows(
             .map_err(|e| GpuError::Validation(e.to_string()))
     };
     let poses = [
-        (Batch::uniform(&swayed, 1)?.knots().to_vec(), counts(&swayed)?),
-        (Batch::uniform(&groom.strands, 1)?.knots().to_vec(), counts(&groom.strands)?),
+        (
+            Batch::uniform(&swayed, 1)?.knots().to_vec(),
+            counts(&swayed)?,
+        ),
+        (
+            Batch::uniform(&groom.strands, 1)?.knots().to_vec(),
+            counts(&groom.strands)?,
+        ),
     ];
     let animated = tessellator.upload_adaptive_with_options(
         device,

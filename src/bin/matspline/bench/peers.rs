@@ -202,7 +202,7 @@ pub fn rows(
 /// 8 bytes a point for lyon's `f32`, 16 for kurbo's `f64`). One thread, host memory.
 pub fn flatten_rows(
     name: &'static str,
-    curve: &crate::Curve,
+    curve: &matspline::Curve,
     tolerance: f64,
     runs: usize,
 ) -> Vec<Row> {

@@ -1,0 +1,166 @@
+//! Everything the command line writes, written so that nothing panics and no file is half-written.
+//!
+//! - Standard output and error are written with `write!`, never `println!`: a reader that closed
+//!   the pipe early (`| head`) ends the command quietly, and a full or failing stream is an error
+//!   (status 1), never a panic.
+//! - A file given with `-o` is written to a temporary file in the same folder and renamed over the
+//!   path only once it is complete, flushed and synced ([`Output`]): a failed run leaves an old file
+//!   untouched and no temporary behind, and two runs writing the same path leave one of their
+//!   outputs whole. A path that cannot be written at all (a missing folder, a read-only place) is
+//!   the user's input: status 2, naming the path.
+
+use crate::Failure;
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+/// Whether `e` is a reader closing the pipe early: not a failure.
+pub fn closed_pipe(e: &io::Error) -> bool {
+    e.kind() == io::ErrorKind::BrokenPipe
+}
+
+/// Writes `text` and a newline to standard output.
+pub fn say(text: &str) -> Result<(), Failure> {
+    let mut out = io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        Err(e) if !closed_pipe(&e) => Err(Failure::Other(format!(
+            "cannot write to standard output: {e}"
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// Writes `text` and a newline to standard error; `false` where that failed (a closed pipe
+/// included: whoever reads the errors should see them).
+pub fn warn(text: &str) -> bool {
+    let mut err = io::stderr().lock();
+    writeln!(err, "{text}").and_then(|()| err.flush()).is_ok()
+}
+
+/// A temporary file's name beside `path`: unique to this process and call.
+fn temporary(path: &Path) -> PathBuf {
+    static COUNTER: AtomicU32 = AtomicU32::new(0);
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "output".into());
+    path.with_file_name(format!(".{name}.{}.{n}.tmp", std::process::id()))
+}
+
+/// A temporary file that is removed when dropped, unless it was renamed into place.
+pub struct Temporary(Option<PathBuf>);
+
+impl Drop for Temporary {
+    fn drop(&mut self) {
+        if let Some(p) = self.0.take() {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+}
+
+/// Where a command's output goes: a file written atomically, or standard output.
+pub enum Output {
+    /// The temporary file (removed if the output is dropped unfinished), and the path it becomes.
+    File {
+        writer: BufWriter<File>,
+        temporary: Temporary,
+        path: PathBuf,
+    },
+    /// Standard output.
+    Stdout(BufWriter<io::StdoutLock<'static>>),
+}
+
+impl Output {
+    /// Opens `path` for writing (through a temporary beside it), or standard output.
+    pub fn open(path: Option<&Path>) -> Result<Output, Failure> {
+        let Some(path) = path else {
+            return Ok(Output::Stdout(BufWriter::new(io::stdout().lock())));
+        };
+        if path.is_dir() {
+            return Err(Failure::Input(format!(
+                "-o {}: is a folder; name a file to write",
+                path.display()
+            )));
+        }
+        let temporary = temporary(path);
+        let file = File::create(&temporary).map_err(|e| {
+            Failure::Input(format!("-o {}: cannot write there: {e}", path.display()))
+        })?;
+        Ok(Output::File {
+            writer: BufWriter::with_capacity(1 << 20, file),
+            temporary: Temporary(Some(temporary)),
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// The stream to write to.
+    pub fn writer(&mut self) -> &mut dyn Write {
+        match self {
+            Output::File { writer, .. } => writer,
+            Output::Stdout(w) => w,
+        }
+    }
+
+    /// Ends the output with the result of writing it: on success the file is flushed, synced and
+    /// renamed into place; on any failure the temporary is removed and the old file, if any, is
+    /// as it was. A closed pipe on standard output is a quiet success.
+    pub fn finish(self, written: io::Result<()>) -> Result<(), Failure> {
+        match self {
+            Output::Stdout(mut w) => match written.and_then(|()| w.flush()) {
+                Err(e) if !closed_pipe(&e) => {
+                    Err(Failure::Other(format!("cannot write the output: {e}")))
+                }
+                _ => Ok(()),
+            },
+            Output::File {
+                writer,
+                mut temporary,
+                path,
+            } => {
+                let done = written.and_then(|()| {
+                    let file = writer.into_inner().map_err(|e| e.into_error())?;
+                    file.sync_all()?;
+                    drop(file);
+                    let from = temporary.0.as_deref().expect("not yet renamed");
+                    std::fs::rename(from, &path)?;
+                    temporary.0 = None;
+                    Ok(())
+                });
+                // On failure `temporary` goes with its file.
+                done.map_err(|e| {
+                    Failure::Other(format!(
+                        "cannot write {}: {e}; it is left as it was",
+                        path.display()
+                    ))
+                })
+            }
+        }
+    }
+}
+
+/// Writes a whole file at `path` atomically, with `write` producing its bytes.
+pub fn write_file(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> Result<(), Failure> {
+    let mut out = Output::open(Some(path))?;
+    let written = write(out.writer());
+    out.finish(written)
+}
+
+/// Writes `image` as a PNG at `path`, atomically.
+pub fn write_png(path: &Path, image: &image::RgbaImage) -> Result<(), Failure> {
+    use image::ImageEncoder;
+    write_file(path, |w| {
+        image::codecs::png::PngEncoder::new(w)
+            .write_image(
+                image.as_raw(),
+                image.width(),
+                image.height(),
+                image::ExtendedColorType::Rgba8,
+            )
+            .map_err(io::Error::other)
+    })
+}

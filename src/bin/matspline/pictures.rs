@@ -1,0 +1,203 @@
+//! The commands that render PNGs: `figure1`, `render` and `hair`.
+//!
+//! Every size is checked before work starts: the canvas against the device's largest texture and
+//! buffer, and what the textures, the read-back and the picture will hold against the memory the
+//! run may take; what cannot be done is an input error naming the flag or key. The PNG is written
+//! atomically ([`io::write_png`]).
+
+use crate::{Outcome, bad, basis, budget, gpu_failure, io, ribbon_failure};
+use matspline::formats::knot_file;
+use matspline::gpu::headless::{self, Headless};
+use matspline::gpu::ribbons::RibbonVertex;
+use matspline::hair::{self, HairRenderer, HairScene};
+use matspline::render::{Picture, Renderer, RendererOptions};
+use matspline::{Ends, Tessellator};
+use std::path::{Path, PathBuf};
+
+/// Bytes a `w × h` picture takes on its way to a PNG: the resolved texture, its multisampled
+/// twin (4×) and, with depth, a 4× depth buffer, the read-back, the image, and the PNG itself.
+fn picture_bytes(w: u32, h: u32, depth: bool) -> u128 {
+    let pixels = w as u128 * h as u128;
+    let bytes = 4 * pixels;
+    bytes * (1 + 4 + 1 + 1 + 1) + if depth { 4 * bytes } else { 0 }
+}
+
+/// Refuses a canvas the device cannot make or the run cannot hold, naming `--width/--height`
+/// (`what`).
+fn check_canvas(gpu: &Headless, w: u32, h: u32, depth: bool, what: &str) -> Outcome {
+    let max = gpu.device.limits().max_texture_dimension_2d;
+    if w > max || h > max {
+        return Err(bad(format!(
+            "{what} {w}×{h} is larger than this GPU's largest texture, {max}×{max}"
+        )));
+    }
+    budget::check(
+        picture_bytes(w, h, depth),
+        &format!("a picture of {w}×{h} pixels ({what})"),
+    )
+}
+
+/// Renders `picture` on the headless device and writes the PNG.
+fn save_png(picture: &Picture, path: &Path, what: &str) -> Outcome {
+    let gpu = headless::device().map_err(|e| gpu_failure(e, false))?;
+    check_canvas(&gpu, picture.width, picture.height, false, what)?;
+    let tessellator = Tessellator::new(&gpu.device).map_err(|e| gpu_failure(e, false))?;
+    let renderer = Renderer::new(&gpu.device, &tessellator, RendererOptions::png())
+        .map_err(|e| gpu_failure(e, false))?;
+    let image = renderer
+        .render_image(&gpu.device, &gpu.queue, picture)
+        .map_err(|e| gpu_failure(e, false))?;
+    io::write_png(path, &image)
+}
+
+/// `matspline figure1`.
+pub fn figure1(path: &Path, width: u32, height: u32, tolerance: Option<f64>) -> Outcome {
+    let mut picture = crate::figure1::picture(width, height);
+    picture.tolerance = tolerance.map(|t| t as f32);
+    save_png(&picture, path, "--width/--height")?;
+    io::say(&format!(
+        "wrote {} ({width}×{height}): Duff's Figure 1",
+        path.display()
+    ))
+}
+
+/// `matspline render`.
+pub fn render(scene: &Path, output: Option<PathBuf>) -> Outcome {
+    let limit = (budget::available() / 4).min(matspline::formats::READ_LIMIT);
+    let picture = matspline::render::scene::load_limited(scene, limit).map_err(bad)?;
+    let path = output.unwrap_or_else(|| {
+        PathBuf::from(scene.file_stem().unwrap_or_default()).with_extension("png")
+    });
+    save_png(
+        &picture,
+        &path,
+        &format!("{}: width/height", scene.display()),
+    )?;
+    io::say(&format!(
+        "wrote {} ({}×{}) from {}",
+        path.display(),
+        picture.width,
+        picture.height,
+        scene.display()
+    ))
+}
+
+/// `matspline hair`'s arguments.
+pub struct HairArgs {
+    pub output: PathBuf,
+    pub strands: usize,
+    pub seed: u64,
+    pub strands_file: Option<PathBuf>,
+    pub basis: String,
+    pub ends: Ends,
+    pub samples: u32,
+    pub tolerance: Option<f64>,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// Bytes a tessellated strand vertex costs on the way to the picture: its 32-byte record, two
+/// 48-byte ribbon vertices and two 4-byte indices.
+const HAIR_BYTES_PER_VERTEX: u128 = 32 + 2 * 48 + 2 * 4;
+
+/// Refuses `vertices` strand vertices where their ribbons cannot fit the device's largest buffer
+/// or the run's memory; `what` says where they come from.
+fn check_strand_vertices(gpu: &Headless, vertices: u128, what: &str) -> Outcome {
+    let max = gpu.device.limits().max_buffer_size as u128;
+    let ribbon_bytes = vertices * 2 * RibbonVertex::SIZE as u128;
+    if ribbon_bytes > max {
+        return Err(bad(format!(
+            "{what}: {vertices} vertices make {} of ribbons, more than this GPU's largest buffer ({}); use fewer strands or samples",
+            budget::human_bytes(ribbon_bytes),
+            budget::human_bytes(max)
+        )));
+    }
+    budget::check(
+        vertices * HAIR_BYTES_PER_VERTEX,
+        &format!("{what} ({vertices} vertices)"),
+    )
+}
+
+/// `matspline hair`.
+pub fn hair(a: HairArgs) -> Outcome {
+    let started = std::time::Instant::now();
+    let b = basis(&a.basis)?;
+    // The device first: its limits decide what a groom may be before anything is grown.
+    let gpu = headless::device().map_err(|e| gpu_failure(e, false))?;
+    check_canvas(&gpu, a.width, a.height, true, "--width/--height")?;
+    let (groom, what) = match &a.strands_file {
+        Some(path) => {
+            let limit = (budget::available() / 4).min(matspline::formats::READ_LIMIT);
+            let file = hair::load_limited(path, limit).map_err(bad)?;
+            let groom = file.into_groom(b, a.ends).map_err(|problem| {
+                bad(knot_file::KnotFileError {
+                    path: path.display().to_string(),
+                    problem,
+                })
+            })?;
+            let what = format!("{} strands from {}", groom.strands.len(), path.display());
+            (groom, what)
+        }
+        None => {
+            let options = hair::GroomOptions {
+                strands: a.strands,
+                seed: a.seed,
+                basis: b,
+                ends: a.ends,
+                ..Default::default()
+            };
+            // Refuse before growing anything a groom whose picture could not be made (with a
+            // tolerance, at least one sample per segment), and count the groom itself.
+            let samples = if a.tolerance.is_some() { 1 } else { a.samples };
+            let per_strand = (options.knots as u128 + 2) * samples as u128 + 1;
+            let flag = format!("--strands {}", a.strands);
+            check_strand_vertices(&gpu, a.strands as u128 * per_strand, &flag)?;
+            budget::check(
+                a.strands as u128 * options.knots as u128 * 96,
+                &format!("{flag} (the groom itself)"),
+            )?;
+            let groom = hair::procedural(&options);
+            (groom, format!("{} strands, seed {}", a.strands, a.seed))
+        }
+    };
+    let mut scene = HairScene::framing(&groom, a.width, a.height, a.samples);
+    scene.tolerance = a.tolerance.map(|t| t as f32);
+    // The CPU's adaptive counts are the GPU's, so the vertices are known before the GPU is asked.
+    let (vertices, sampling) = match scene.world_tolerances(&groom.strands).map_err(bad)? {
+        Some(ts) => {
+            let mut vertices: u128 = 0;
+            for (c, &t) in groom.strands.iter().zip(&ts) {
+                let counts = matspline::spline::flatten::counts(c, t).map_err(bad)?;
+                vertices += counts.iter().map(|&n| n as u128).sum::<u128>() + 1;
+            }
+            let px = a.tolerance.unwrap_or_default();
+            let nearest = ts.iter().map(|t| t.world()).fold(f64::INFINITY, f64::min);
+            (
+                vertices,
+                format!("--tolerance {px} ({nearest:.3e} world units at the nearest strand)"),
+            )
+        }
+        None => {
+            let mut vertices: u128 = 0;
+            for c in &groom.strands {
+                vertices += c.segment_count().map_err(bad)? as u128 * a.samples as u128 + 1;
+            }
+            (vertices, format!("--samples {}", a.samples))
+        }
+    };
+    check_strand_vertices(&gpu, vertices, &sampling)?;
+    let tessellator = Tessellator::new(&gpu.device).map_err(|e| gpu_failure(e, false))?;
+    let renderer = HairRenderer::new(&gpu.device, &tessellator, HairRenderer::png_options())
+        .map_err(ribbon_failure)?;
+    let image = renderer
+        .render_image(&gpu.device, &gpu.queue, &groom, &scene)
+        .map_err(ribbon_failure)?;
+    io::write_png(&a.output, &image)?;
+    io::say(&format!(
+        "wrote {} ({}×{}): {what}, {vertices} vertices at {sampling}, in {:.1} s",
+        a.output.display(),
+        a.width,
+        a.height,
+        started.elapsed().as_secs_f64()
+    ))
+}

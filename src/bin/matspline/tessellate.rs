@@ -1,0 +1,259 @@
+//! `matspline tessellate` and `matspline svg`: curves from a knot file, written as vertices or SVG.
+//!
+//! The GPU path streams: curves are cut into batches the device takes whole ([`Batch::split`]),
+//! and each batch's vertices go to the output a piece at a time as they come back, so the run
+//! holds one batch's output on the device and a 64 MiB piece on the host, never the whole output
+//! twice. The CPU path writes the `f64` reference's vertices one by one.
+
+use crate::output::{Format, VertexWriter};
+use crate::{Failure, Input, Outcome, bad, basis, budget, gpu_failure, io};
+use matspline::formats::knot_file;
+use matspline::gpu::{AdaptiveOptions, headless};
+use matspline::spline::{Tolerance, bezier, flatten, reference};
+use matspline::{Batch, Curve, Tessellator, Vertex};
+use std::path::Path;
+
+/// How `tessellate` samples: a uniform `S`, or a tolerance.
+#[derive(Clone, Copy)]
+pub enum Sampling {
+    Uniform(u32),
+    Tolerance(Tolerance),
+}
+
+impl Sampling {
+    /// The flag that chose it, for messages.
+    fn flag(self) -> String {
+        match self {
+            Sampling::Uniform(s) => format!("--samples {s}"),
+            Sampling::Tolerance(t) => format!("--tolerance {}", t.world()),
+        }
+    }
+}
+
+/// The most of a knot file a run reads: a quarter of the memory it may take (its JSON parses into
+/// several times its size), at most 1 GiB.
+fn read_limit() -> u64 {
+    (budget::available() / 4).min(matspline::formats::READ_LIMIT)
+}
+
+/// Loads the knot file and gives every curve its basis and ends, checking that each has segments.
+pub fn curves(input: &Input) -> Result<Vec<Curve>, Failure> {
+    let file = knot_file::load_limited(&input.knots, read_limit()).map_err(bad)?;
+    let default_basis = input.basis.as_deref().map(basis).transpose()?;
+    let name = input.knots.display();
+    file.into_iter()
+        .map(|fc| {
+            let b = match (fc.basis, default_basis) {
+                (Some(b), _) | (None, Some(b)) => b,
+                (None, None) => {
+                    return Err(bad(format!(
+                        "{name}: {} names no basis and --basis is not given",
+                        fc.origin
+                    )));
+                }
+            };
+            let curve = Curve::new(fc.knots, b, fc.ends.unwrap_or(input.ends));
+            curve
+                .segment_count()
+                .map_err(|e| bad(format!("{name}: {}: {e}", fc.origin)))?;
+            Ok(curve)
+        })
+        .collect()
+}
+
+/// Each curve's sample count per segment, counted on the CPU (for a tolerance, exactly as the
+/// GPU counts), and the total vertices.
+fn plan_counts(curves: &[Curve], sampling: Sampling) -> Result<(Vec<Vec<u32>>, u128), Failure> {
+    let counts: Vec<Vec<u32>> = match sampling {
+        Sampling::Uniform(s) => curves
+            .iter()
+            .map(|c| c.segment_count().map(|n| vec![s; n]).map_err(bad))
+            .collect::<Result<_, _>>()?,
+        Sampling::Tolerance(t) => curves
+            .iter()
+            .map(|c| flatten::counts(c, t).map_err(bad))
+            .collect::<Result<_, _>>()?,
+    };
+    let total = counts
+        .iter()
+        .map(|c| c.iter().map(|&n| n as u128).sum::<u128>() + 1)
+        .sum();
+    Ok((counts, total))
+}
+
+/// `matspline tessellate`.
+pub fn tessellate(
+    input: &Input,
+    sampling: Sampling,
+    cpu: bool,
+    format: Format,
+    path: Option<&Path>,
+) -> Outcome {
+    let curves = curves(input)?;
+    let (counts, total) = plan_counts(&curves, sampling)?;
+    let output_bytes = total * Vertex::SIZE as u128;
+    // An output larger than the memory the run may take is refused before anything is made
+    // (the command line's contract), with the size it would have needed.
+    budget::check(
+        output_bytes,
+        &format!("{} ({total} vertices of output)", sampling.flag()),
+    )?;
+    let mut out = io::Output::open(path)?;
+    let mut writer = VertexWriter::new(format);
+    let written = if cpu {
+        write_cpu(&mut writer, out.writer(), &curves, sampling)
+    } else {
+        let gpu = headless::device().map_err(|e| gpu_failure(e, true))?;
+        let tessellator = Tessellator::new(&gpu.device).map_err(|e| gpu_failure(e, true))?;
+        let limits = tessellator.batch_limits();
+        // The device holds one batch's output at a time, the host a 64 MiB piece of it.
+        let held = output_bytes.min(limits.buffer as u128) + (64 << 20);
+        budget::check(
+            held + curves
+                .iter()
+                .map(|c| c.knots.len() as u128 * 96)
+                .sum::<u128>(),
+            &format!("{} ({total} vertices)", sampling.flag()),
+        )?;
+        write_gpu(
+            &mut writer,
+            &mut out,
+            &curves,
+            &counts,
+            sampling,
+            (&gpu.device, &gpu.queue, &tessellator),
+        )?
+    };
+    out.finish(written)
+}
+
+/// The reference's vertices, curve by curve.
+fn write_cpu(
+    writer: &mut VertexWriter,
+    out: &mut dyn std::io::Write,
+    curves: &[Curve],
+    sampling: Sampling,
+) -> std::io::Result<()> {
+    writer.begin(out)?;
+    for (n, c) in curves.iter().enumerate() {
+        match sampling {
+            Sampling::Uniform(s) => {
+                for v in reference::uniform(c, s).map_err(std::io::Error::other)? {
+                    writer.write_ref(out, n, &v)?;
+                }
+            }
+            Sampling::Tolerance(t) => {
+                for v in reference::adaptive(c, t).map_err(std::io::Error::other)? {
+                    writer.write_ref(out, n, &v)?;
+                }
+            }
+        }
+    }
+    writer.end(out)
+}
+
+/// Where vertex `k` of every curve lies: `(curve, segment, t)`, curve after curve, from the
+/// per-segment counts (the numbering of `docs/conventions.md`).
+fn sites(
+    counts: &[Vec<u32>],
+    first_curve: usize,
+) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+    counts.iter().enumerate().flat_map(move |(n, c)| {
+        c.iter().enumerate().flat_map(move |(i, &s)| {
+            let last = usize::from(i + 1 == c.len());
+            (0..s as usize + last).map(move |j| (first_curve + n, i, j as f64 / s as f64))
+        })
+    })
+}
+
+/// The GPU's vertices, batch by batch, streamed into the output as they come back. The outer
+/// `Result` is the run's (a GPU failure), the inner the output's (a write failure).
+fn write_gpu(
+    writer: &mut VertexWriter,
+    out: &mut io::Output,
+    curves: &[Curve],
+    counts: &[Vec<u32>],
+    sampling: Sampling,
+    (device, queue, tessellator): (&wgpu::Device, &wgpu::Queue, &Tessellator),
+) -> Result<std::io::Result<()>, Failure> {
+    let samples = match sampling {
+        Sampling::Uniform(s) => s,
+        // The parts of an adaptive run are cut like a uniform batch of one sample a segment:
+        // the inputs are the same; each part's output is sized from the CPU's counts below.
+        Sampling::Tolerance(_) => 1,
+    };
+    let parts = Batch::split(curves, samples, tessellator.batch_limits()).map_err(bad)?;
+    let sink = out.writer();
+    if let Err(e) = writer.begin(sink) {
+        return Ok(Err(e));
+    }
+    for part in &parts {
+        let range = part.first_curve()..part.first_curve() + part.curve_count();
+        let mut at = sites(&counts[range.clone()], range.start);
+        let mut failed: Option<std::io::Error> = None;
+        let mut consume = |chunk: &[Vertex]| {
+            if failed.is_some() {
+                return;
+            }
+            for v in chunk {
+                let (curve, segment, t) = at.next().expect("one site a vertex");
+                if let Err(e) = writer.write_gpu(sink, curve, (segment, t), v) {
+                    failed = Some(e);
+                    return;
+                }
+            }
+        };
+        match sampling {
+            Sampling::Uniform(_) => {
+                let gpu = tessellator
+                    .upload(device, part)
+                    .map_err(|e| gpu_failure(e, true))?;
+                tessellator
+                    .run(device, queue, &gpu)
+                    .map_err(|e| gpu_failure(e, true))?;
+                gpu.read_vertices_with(device, queue, &mut consume)
+                    .map_err(|e| gpu_failure(e, true))?;
+            }
+            Sampling::Tolerance(t) => {
+                let part_curves = &curves[range.clone()];
+                let vertices: u64 = counts[range.clone()]
+                    .iter()
+                    .map(|c| c.iter().map(|&n| n as u64).sum::<u64>() + 1)
+                    .sum();
+                let tolerances = vec![t; part_curves.len()];
+                let mut gpu = tessellator
+                    .upload_adaptive_with_options(
+                        device,
+                        part_curves,
+                        &tolerances,
+                        &[],
+                        AdaptiveOptions::default().with_capacity(vertices),
+                    )
+                    .map_err(|e| gpu_failure(e, true))?;
+                let total = tessellator
+                    .run_adaptive(device, queue, &mut gpu)
+                    .map_err(|e| gpu_failure(e, true))?;
+                if total != vertices {
+                    return Err(Failure::Other(format!(
+                        "the GPU counted {total} vertices where the CPU counts {vertices}; this is a bug"
+                    )));
+                }
+                gpu.read_vertices_with(device, queue, &mut consume)
+                    .map_err(|e| gpu_failure(e, true))?;
+            }
+        }
+        if let Some(e) = failed {
+            return Ok(Err(e));
+        }
+    }
+    Ok(writer.end(sink))
+}
+
+/// `matspline svg`.
+pub fn svg(input: &Input, path: Option<&Path>) -> Outcome {
+    let curves = curves(input)?;
+    let text = bezier::to_svg(&curves).map_err(bad)?;
+    let mut out = io::Output::open(path)?;
+    let written = out.writer().write_all(text.as_bytes());
+    out.finish(written)
+}
