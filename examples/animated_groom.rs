@@ -93,7 +93,7 @@ pub fn run(
     let ribbons = Ribbons::new(device)?;
     let facing = Facing::Camera(Eye::Point(scene.camera.eye.as_vec3()));
     let mut built = ribbons.upload_following(device, &batch, facing)?;
-    let mut statuses = StatusReadback::new(device);
+    let mut statuses = StatusReadback::new(device)?;
 
     // The app's pipeline, drawing matspline's ribbon vertices.
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {

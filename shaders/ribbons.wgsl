@@ -159,6 +159,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 @group(0) @binding(10) var<storage, read_write> strands_out: array<StrandRecord>;
 @group(0) @binding(11) var<storage, read_write> blocks_out: array<u32>;
 @group(0) @binding(12) var<storage, read_write> draw: DrawIndexedArgs;
+// The batch's status: its capacity, which differs from the ribbons' once the batch has grown (the
+// ribbons were made for buffers it no longer writes, and then draw nothing).
+@group(0) @binding(13) var<storage, read> batch_status: AdaptiveStatus;
 
 fn strand_end(s: u32) -> u32 {
     return offsets[first_segments[s + 1u]];
@@ -175,9 +178,10 @@ fn strands_from_offsets(
         return;
     }
     let capacity = view.capacity;
+    let current = batch_status.capacity == capacity;
     let first = offsets[first_segments[s]];
     let end = strand_end(s);
-    let fit = end <= capacity;
+    let fit = current && end <= capacity;
     strands_out[s] = StrandRecord(min(first, capacity), select(0u, end - first, fit), 2u * first + s, 0u);
     // The blocks that start inside this strand (within the capacity), and after the last strand
     // the table's last entry.
@@ -189,7 +193,7 @@ fn strands_from_offsets(
         blocks_out[(end + SEARCH_BLOCK - 1u) / SEARCH_BLOCK] = s;
     }
     // The last strand that fits (or strand 0 where none does) writes the draw.
-    let next_fits = s + 1u < count && strand_end(s + 1u) <= capacity;
+    let next_fits = current && s + 1u < count && strand_end(s + 1u) <= capacity;
     if ((fit && !next_fits) || (s == 0u && !fit)) {
         draw = DrawIndexedArgs(select(0u, 2u * end + s + 1u, fit), 1u, 0u, 0, 0u);
     }

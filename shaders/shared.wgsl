@@ -50,3 +50,16 @@ struct DrawIndexedArgs {
     base_vertex: i32,
     first_instance: u32,
 }
+
+// What an adaptive run made, written by its last pass, for the app to read (asynchronously) and
+// act on, and for ribbons that follow the batch. Twin of `AdaptiveStatus` in src/gpu/adaptive.rs.
+struct AdaptiveStatus {
+    needed: u32,          // vertices the whole batch needs (saturating: 0xffffffff means at least that)
+    capacity: u32,        // vertices the buffers hold
+    overflow: u32,        // 1 where needed > capacity: the curves from drawn_curves on were not written
+    drawn_curves: u32,    // the curves written and drawn, a prefix of the batch
+    drawn_vertices: u32,  // their vertices
+    curves: u32,          // the batch's curves
+    generation: u32,      // runs so far (wraps)
+    _pad: u32,
+}

@@ -214,19 +214,6 @@ struct AdaptiveParams {
     flags: u32,          // bit 0: write the strip indices
 }
 
-// What a run made, for the app to read (asynchronously) and act on. Twin of `AdaptiveStatus` in
-// src/gpu/adaptive.rs.
-struct AdaptiveStatus {
-    needed: u32,          // vertices the whole batch needs (saturating: 0xffffffff means at least that)
-    capacity: u32,        // vertices the buffers hold
-    overflow: u32,        // 1 where needed > capacity: the curves from drawn_curves on were not written
-    drawn_curves: u32,    // the curves written and drawn, a prefix of the batch
-    drawn_vertices: u32,  // their vertices
-    curves: u32,          // the batch's curves
-    generation: u32,      // runs so far (wraps)
-    _pad: u32,
-}
-
 @group(0) @binding(7) var<storage, read_write> seg_counts: array<u32>;
 @group(0) @binding(8) var<storage, read_write> spans: array<u32>;  // vertex spans, then their offsets
 @group(0) @binding(9) var<uniform> adaptive: AdaptiveParams;

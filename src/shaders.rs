@@ -230,7 +230,7 @@ mod twins {
                 curves,
                 generation,
             ),
-            1
+            sources().len()
         );
         assert_eq!(
             twin!(ScanParams, "ScanParams", length, groups_x, add_groups_x),

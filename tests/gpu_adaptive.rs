@@ -726,7 +726,7 @@ fn statuses_arrive_without_waiting_and_in_order() {
             matspline::gpu::AdaptiveOptions::default().with_capacity(1 << 16),
         )
         .unwrap();
-    let mut readback = matspline::gpu::StatusReadback::new(device);
+    let mut readback = matspline::gpu::StatusReadback::new(device).unwrap();
     let mut seen = Vec::new();
     for _ in 0..20 {
         let mut encoder = device.create_command_encoder(&Default::default());

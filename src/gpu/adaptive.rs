@@ -31,9 +31,9 @@ use super::scan::Scan;
 use super::scope::{Deferred, scoped};
 use super::tessellator::Inputs;
 use super::{Batch, BatchError, GpuError, Tessellated, Tessellator};
+use crate::spline::Curve;
 use crate::spline::Vertex;
 use crate::spline::flatten::{MAX_SAMPLES, Tolerance};
-use crate::spline::{Curve, CurveError};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, Ordering};
 
@@ -113,16 +113,25 @@ impl AdaptiveOptions {
     }
 }
 
-/// The vertices adaptive tessellation of `curves` within `tolerances` (one per curve) makes,
-/// counted on the CPU exactly as the GPU counts them ([`crate::spline::flatten::counts`]): the
-/// capacity that fits a batch whose knots do not move.
-pub fn adaptive_vertex_count(
-    curves: &[Curve],
-    tolerances: &[Tolerance],
-) -> Result<u64, CurveError> {
+/// The vertices adaptive tessellation of `curves` within `tolerances` (one per curve, each
+/// [`Tolerance::is_valid`]) makes, counted on the CPU exactly as the GPU counts them
+/// ([`crate::spline::flatten::counts`]): the capacity that fits a batch whose knots do not move.
+/// Errors name the curve.
+pub fn adaptive_vertex_count(curves: &[Curve], tolerances: &[Tolerance]) -> Result<u64, GpuError> {
+    if tolerances.len() != curves.len() {
+        return Err(GpuError::PerCurve {
+            what: "tolerances",
+            expected: curves.len(),
+            found: tolerances.len(),
+        });
+    }
     let mut total = 0u64;
-    for (c, t) in curves.iter().zip(tolerances) {
-        let counts = crate::spline::flatten::counts(c, *t)?;
+    for (index, (c, t)) in curves.iter().zip(tolerances).enumerate() {
+        if !t.is_valid() {
+            return Err(BatchError::Tolerance(t.world()).into());
+        }
+        let counts = crate::spline::flatten::counts(c, *t)
+            .map_err(|source| BatchError::Curve { index, source })?;
         total += counts.iter().map(|&n| n as u64).sum::<u64>() + 1;
     }
     Ok(total)
@@ -251,8 +260,6 @@ pub struct GpuAdaptive {
     /// One `DrawIndexedIndirectArgs` for the strip indices.
     batch_strips: wgpu::Buffer,
     status: wgpu::Buffer,
-    /// Where [`Tessellator::run_adaptive`] reads the status.
-    status_staging: wgpu::Buffer,
     strip_indices: Option<wgpu::Buffer>,
     capacity: u64,
     /// The bindings of the write and finish passes for the current buffers.
@@ -437,8 +444,17 @@ impl Tessellator {
         if options.strip_indices {
             self.check_strip_indices(capacity, curve_count)?;
         }
-        let pipelines = self.adaptive_pipelines(device).clone();
+        let pipelines = self.adaptive_pipelines(device)?.clone();
         let n = batches[0].segment_count();
+        // The counts and the scan's first level are one u32 a segment, each in one binding.
+        let binding = self.limits().max_storage_buffer_binding_size;
+        if (n + 1) * 4 > binding {
+            return Err(GpuError::InputTooLarge {
+                what: "segment counts",
+                bytes: (n + 1) * 4,
+                max: binding,
+            });
+        }
         let mut curve_segments: Vec<u32> = batches[0]
             .curves()
             .iter()
@@ -450,7 +466,7 @@ impl Tessellator {
             .map(|b| {
                 Ok(Target {
                     inputs: self.upload_inputs(device, b)?,
-                    vertices: vertex_buffer(device, capacity),
+                    vertices: scoped(device, self.errors(), || vertex_buffer(device, capacity))?,
                 })
             })
             .collect::<Result<Vec<_>, GpuError>>()?;
@@ -506,12 +522,6 @@ impl Tessellator {
                     AdaptiveStatus::SIZE,
                     copy,
                 ),
-                status_staging: device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("matspline status read-back"),
-                    size: AdaptiveStatus::SIZE,
-                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                }),
                 strip_indices: options.strip_indices.then(|| {
                     storage(
                         device,
@@ -660,6 +670,9 @@ impl Tessellator {
     ) -> Result<(), GpuError> {
         batch.errors.check()?;
         let capacity = capacity.max(1);
+        if capacity == batch.capacity {
+            return Ok(());
+        }
         let max = self.limits().max_buffer_size;
         if capacity > (max / Vertex::SIZE as u64).min(u32::MAX as u64) {
             return Err(GpuError::TooLarge {
@@ -751,7 +764,14 @@ impl Tessellator {
             self.bind(device, batch)?;
         }
         let submit = |batch: &mut GpuAdaptive, counts: bool| {
-            scoped(device, &batch.errors, || {
+            // A 32-byte staging buffer for the status, made for the run.
+            let staging = scoped(device, &batch.errors, || {
+                let staging = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("matspline status read-back"),
+                    size: AdaptiveStatus::SIZE,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
                 let mut encoder = device.create_command_encoder(&Default::default());
                 {
                     let mut pass = encoder.begin_compute_pass(&Default::default());
@@ -760,22 +780,14 @@ impl Tessellator {
                     }
                     batch.encode_writes(&mut pass);
                 }
-                encoder.copy_buffer_to_buffer(
-                    &batch.status,
-                    0,
-                    &batch.status_staging,
-                    0,
-                    AdaptiveStatus::SIZE,
-                );
+                encoder.copy_buffer_to_buffer(&batch.status, 0, &staging, 0, AdaptiveStatus::SIZE);
                 queue.submit([encoder.finish()]);
+                staging
             })?;
             batch.ran.store(true, Ordering::Relaxed);
-            read_mapped(
-                device,
-                &batch.status_staging,
-                0..AdaptiveStatus::SIZE,
-                |b| AdaptiveStatus::from_bytes(b).unwrap_or_default(),
-            )
+            read_mapped(device, &staging, 0..AdaptiveStatus::SIZE, |b| {
+                AdaptiveStatus::from_bytes(b).unwrap_or_default()
+            })
         };
         let mut status = submit(batch, true)?;
         let max = self.limits().max_buffer_size;
@@ -810,7 +822,7 @@ impl Tessellator {
         queue: &wgpu::Queue,
         values: &[u32],
     ) -> Result<Vec<u32>, GpuError> {
-        let pipelines = self.adaptive_pipelines(device).clone();
+        let pipelines = self.adaptive_pipelines(device)?.clone();
         let scan = scoped(device, self.errors(), || {
             let scan = Scan::new(device, &pipelines, values.len() as u64);
             queue.write_buffer(scan.values(), 0, bytemuck::cast_slice(values));
@@ -1066,9 +1078,17 @@ impl GpuAdaptive {
         queue: &wgpu::Queue,
     ) -> Result<AdaptiveStatus, GpuError> {
         let mut status = AdaptiveStatus::default();
-        read_chunks(device, queue, &self.status, 0, AdaptiveStatus::SIZE, |b| {
-            status = AdaptiveStatus::from_bytes(b).unwrap_or_default();
-        })?;
+        read_chunks(
+            device,
+            queue,
+            &self.status,
+            0,
+            AdaptiveStatus::SIZE,
+            4,
+            |b| {
+                status = AdaptiveStatus::from_bytes(b).unwrap_or_default();
+            },
+        )?;
         if self.has_run() {
             self.vertex_count
                 .store(status.drawn_vertices as u64, Ordering::Relaxed);
@@ -1125,9 +1145,15 @@ impl GpuAdaptive {
         mut f: impl FnMut(&[Vertex]),
     ) -> Result<(), GpuError> {
         let bytes = self.vertex_count() * Vertex::SIZE as u64;
-        read_chunks(device, queue, &self.targets[0].vertices, 0, bytes, |b| {
-            f(bytemuck::cast_slice(b))
-        })
+        read_chunks(
+            device,
+            queue,
+            &self.targets[0].vertices,
+            0,
+            bytes,
+            Vertex::SIZE as u64,
+            |b| f(bytemuck::cast_slice(b)),
+        )
     }
 
     /// The last run's vertices of attribute `a`, copied to the host. Blocks.
@@ -1155,6 +1181,7 @@ impl GpuAdaptive {
             &self.targets[t].vertices,
             0,
             n * Vertex::SIZE as u64,
+            Vertex::SIZE as u64,
             |b| out.extend_from_slice(bytemuck::cast_slice(b)),
         )?;
         Ok(out)
@@ -1192,23 +1219,25 @@ const FAILED: u8 = 4;
 
 impl StatusReadback {
     /// Three slots: enough for a status a frame with two frames in flight.
-    pub fn new(device: &wgpu::Device) -> StatusReadback {
-        let slots = (0..3)
-            .map(|_| Slot {
-                buffer: device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("matspline status read-back"),
-                    size: AdaptiveStatus::SIZE,
-                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                }),
-                state: Arc::new(AtomicU8::new(FREE)),
-                sequence: 0,
-            })
-            .collect();
-        StatusReadback {
+    pub fn new(device: &wgpu::Device) -> Result<StatusReadback, GpuError> {
+        let slots = scoped(device, &Deferred::default(), || {
+            (0..3)
+                .map(|_| Slot {
+                    buffer: device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("matspline status read-back"),
+                        size: AdaptiveStatus::SIZE,
+                        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    }),
+                    state: Arc::new(AtomicU8::new(FREE)),
+                    sequence: 0,
+                })
+                .collect()
+        })?;
+        Ok(StatusReadback {
             slots,
             newest: None,
-        }
+        })
     }
 
     /// Records a copy of `batch`'s status into a free slot; `false` where every slot is still in

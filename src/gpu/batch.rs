@@ -67,6 +67,9 @@ pub enum BatchError {
         /// What overflows, such as `knot 3` or `the basis matrix`.
         what: String,
     },
+    /// A picture that cannot be laid out (a count past what the GPU's 32-bit indices address).
+    #[error("the picture cannot be laid out: {0}")]
+    Picture(String),
     /// One curve alone is larger than the device can take in one batch.
     #[error(
         "curve {index} alone needs {bytes} bytes of {what}, more than the device takes at once ({max} bytes)"
@@ -355,6 +358,22 @@ impl Batch {
         (0..self.curves.len())
             .filter_map(|c| self.curve_vertices(c))
             .collect()
+    }
+
+    /// The largest coordinate a knot of this batch may have on the GPU: through the batch's
+    /// bases (and their pinned phantoms), every vertex and derivative of knots within it stays
+    /// well inside `f32` (the bound [`Batch::uniform`] checks its own knots against).
+    pub(crate) fn knot_bound(&self) -> f32 {
+        let worst = self
+            .bases
+            .iter()
+            .map(|b| {
+                let weight: f32 = b.rows.iter().flatten().map(|x| x.abs()).sum();
+                let pin = |p: [f32; 4]| p[..3].iter().map(|x| x.abs()).sum::<f32>();
+                weight * pin(b.pin_start).max(pin(b.pin_end)).max(1.0)
+            })
+            .fold(1.0f32, f32::max);
+        (F32_SAFE / (3.0 * worst as f64)) as f32
     }
 
     /// The curve records.

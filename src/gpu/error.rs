@@ -26,7 +26,7 @@ pub enum GpuError {
         /// What the device has.
         have: u64,
     },
-    /// The device lacks a capability the crate needs ([`crate::Tessellator::required_downlevel_flags`]).
+    /// The adapter lacks a capability the crate needs ([`crate::Tessellator::check_adapter`]).
     #[error("this device cannot {0}, which matspline needs")]
     Capability(&'static str),
     /// wgpu reported a validation error.
@@ -92,6 +92,18 @@ pub enum GpuError {
         /// The batch's knot count.
         knots: usize,
     },
+    /// A knot whose vertices this batch's bases would carry past what the GPU's `f32` holds.
+    #[error(
+        "knot {knot} ({value}) is too large for the GPU: through this batch's bases its vertices could pass {max:e}, beyond f32; the CPU reference computes in f64"
+    )]
+    KnotOutOfRange {
+        /// Its index among the batch's knots.
+        knot: usize,
+        /// The knot as given, in f64.
+        value: glam::DVec4,
+        /// The largest coordinate this batch's knots may have.
+        max: f32,
+    },
     /// A knot that the GPU's `f32` cannot carry (NaN, infinite, or beyond ±3.4e38).
     #[error(
         "knot {knot} is not a finite f32 ({value}); the GPU computes in f32 (the CPU reference in f64)"
@@ -141,11 +153,6 @@ pub enum GpuError {
     /// An adaptive batch was asked for what its first run makes.
     #[error("the adaptive batch has not been tessellated yet; run or encode it first")]
     NotRun,
-    /// An object used with a tessellator other than the one that made it.
-    #[error(
-        "{0} was made by another tessellator (or one with other options); use the one that made it"
-    )]
-    Foreign(&'static str),
     /// The curves do not make a batch.
     #[error(transparent)]
     Batch(#[from] BatchError),

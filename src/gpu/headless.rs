@@ -17,9 +17,8 @@ pub struct Headless {
 /// adapter. `WGPU_BACKEND` selects the backends, as in wgpu's examples. Blocks (a tool's
 /// convenience: an app makes its own device).
 ///
-/// The device asks for the adapter's full limits (at least [`crate::Tessellator::required_limits`]
-/// where the adapter has them), and for `TIMESTAMP_QUERY` where the adapter has it (the benchmark
-/// times dispatches with it).
+/// The adapter must pass [`crate::Tessellator::check_adapter`]. The device asks for the adapter's
+/// full limits, and for `TIMESTAMP_QUERY` where the adapter has it (for tools that time passes).
 pub fn device() -> Result<Headless, GpuError> {
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
         backends: wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY),
@@ -36,6 +35,8 @@ pub fn device() -> Result<Headless, GpuError> {
     let adapter = request(false)
         .or_else(|_| request(true))
         .map_err(|_| GpuError::NoAdapter)?;
+    crate::Tessellator::check_adapter(&adapter)?;
+    // Timestamps where the adapter has them, for tools that time their passes.
     let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("matspline"),

@@ -36,7 +36,12 @@ impl Knot for Vec4 {
 
 impl Knot for [f32; 4] {
     fn to_f32(knots: &[Self]) -> Cow<'_, [Vec4]> {
-        Cow::Borrowed(bytemuck::cast_slice(knots))
+        // `Vec4` is 16-byte aligned, `[f32; 4]` only 4: borrow where the slice happens to be
+        // aligned, copy where it is not.
+        match bytemuck::try_cast_slice(knots) {
+            Ok(v) => Cow::Borrowed(v),
+            Err(_) => Cow::Owned(knots.iter().map(|&k| Vec4::from(k)).collect()),
+        }
     }
     fn to_f64(self) -> DVec4 {
         Vec4::from(self).as_dvec4()
@@ -52,13 +57,25 @@ impl Knot for DVec4 {
     }
 }
 
-/// `knots` as `f32`, each checked finite; errors name the knot by `first + its index`.
-pub(crate) fn checked<K: Knot>(knots: &[K], first: usize) -> Result<Cow<'_, [Vec4]>, GpuError> {
+/// `knots` as `f32`, each checked finite and within `bound` (the largest coordinate the batch's
+/// bases carry without overflow); errors name the knot by `first + its index`.
+pub(crate) fn checked<K: Knot>(
+    knots: &[K],
+    first: usize,
+    bound: f32,
+) -> Result<Cow<'_, [Vec4]>, GpuError> {
     let f = K::to_f32(knots);
     if let Some(k) = f.iter().position(|k| !k.is_finite()) {
         return Err(GpuError::KnotNotFinite {
             knot: first + k,
             value: knots[k].to_f64(),
+        });
+    }
+    if let Some(k) = f.iter().position(|k| k.abs().max_element() > bound) {
+        return Err(GpuError::KnotOutOfRange {
+            knot: first + k,
+            value: knots[k].to_f64(),
+            max: bound,
         });
     }
     Ok(f)

@@ -29,7 +29,7 @@ pub(crate) mod records;
 pub mod ribbons;
 mod scan;
 pub(crate) mod scope;
-mod tessellator;
+pub(crate) mod tessellator;
 
 pub use adaptive::{
     AdaptiveDraws, AdaptiveOptions, AdaptiveStatus, GpuAdaptive, StatusReadback,

@@ -2,6 +2,7 @@
 //! host memory through staging buffers made on demand and dropped after.
 
 use super::GpuError;
+use super::scope::{Deferred, scoped};
 
 /// The largest staging buffer a read-back makes at once: reads of more are done in pieces of
 /// this size through one reused buffer, so host memory holds the output once, not twice.
@@ -42,34 +43,43 @@ pub(crate) fn read_mapped<T>(
 }
 
 /// Copies `bytes` bytes of `source` from `offset` back to the host, handing them to `f` in order,
-/// in pieces of at most [`STAGING_CHUNK`] bytes (each a multiple of 4). Blocks.
+/// in pieces of at most [`STAGING_CHUNK`] bytes, each a whole number of `record`-byte records
+/// (`record` a multiple of 4). Blocks.
 pub(crate) fn read_chunks(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     source: &wgpu::Buffer,
     offset: u64,
     bytes: u64,
+    record: u64,
     mut f: impl FnMut(&[u8]),
 ) -> Result<(), GpuError> {
     if bytes == 0 {
         return Ok(());
     }
+    let record = record.max(4);
+    let whole = (STAGING_CHUNK / record).max(1) * record;
     let chunk = bytes
-        .min(STAGING_CHUNK)
+        .min(whole)
         .next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
-    let staging = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("matspline read-back"),
-        size: chunk,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
+    let errors = Deferred::default();
+    let staging = scoped(device, &errors, || {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("matspline read-back"),
+            size: chunk,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    })?;
     let mut done = 0;
     while done < bytes {
         let n = (bytes - done).min(chunk);
         let copied = n.next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
-        let mut encoder = device.create_command_encoder(&Default::default());
-        encoder.copy_buffer_to_buffer(source, offset + done, &staging, 0, copied);
-        queue.submit([encoder.finish()]);
+        scoped(device, &errors, || {
+            let mut encoder = device.create_command_encoder(&Default::default());
+            encoder.copy_buffer_to_buffer(source, offset + done, &staging, 0, copied);
+            queue.submit([encoder.finish()]);
+        })?;
         read_mapped(device, &staging, 0..copied, |b| f(&b[..n as usize]))?;
         done += n;
     }
@@ -84,7 +94,7 @@ pub(crate) fn read_u32s(
     count: u64,
 ) -> Result<Vec<u32>, GpuError> {
     let mut out = Vec::with_capacity(count as usize);
-    read_chunks(device, queue, buffer, 0, count * 4, |b| {
+    read_chunks(device, queue, buffer, 0, count * 4, 4, |b| {
         out.extend(
             b.chunks_exact(4)
                 .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])),

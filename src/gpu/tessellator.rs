@@ -80,6 +80,8 @@ pub(crate) struct Inputs {
     /// Each curve's knots.
     pub(crate) curve_knots: Vec<Range<u32>>,
     knot_count: usize,
+    /// The largest coordinate a written knot may have ([`Batch::knot_bound`]).
+    knot_bound: f32,
     _extend_params: wgpu::Buffer,
 }
 
@@ -104,7 +106,7 @@ impl Inputs {
         knots: &[K],
     ) -> Result<(), GpuError> {
         let offset = self.knot_offset(first, knots.len())?;
-        let f = checked(knots, first)?;
+        let f = checked(knots, first, self.knot_bound)?;
         if !f.is_empty() {
             queue.write_buffer(&self.knots, offset, bytemuck::cast_slice(&f));
         }
@@ -162,7 +164,7 @@ impl Inputs {
         knots: &[K],
     ) -> Result<(), GpuError> {
         let offset = self.knot_offset(first, knots.len())?;
-        let f = checked(knots, first)?;
+        let f = checked(knots, first, self.knot_bound)?;
         if let Some(size) = wgpu::BufferSize::new(f.len() as u64 * 16) {
             belt.write_buffer(encoder, &self.knots, offset, size)
                 .copy_from_slice(bytemuck::cast_slice(&f));
@@ -226,7 +228,7 @@ pub struct GpuBatch {
 }
 
 /// Checks `have` against `needed`, limit by limit: the first that falls short, by name.
-fn check_limits(have: &wgpu::Limits, needed: &wgpu::Limits) -> Result<(), GpuError> {
+pub(crate) fn check_limits(have: &wgpu::Limits, needed: &wgpu::Limits) -> Result<(), GpuError> {
     let mut short = None;
     needed.check_limits_with_fail_fn(have, true, |limit, needed, have| {
         short = Some(GpuError::Limit {
@@ -255,11 +257,35 @@ impl Tessellator {
         wgpu::Features::empty()
     }
 
-    /// The downlevel capabilities the crate needs: compute shaders. Drawing from the indirect
-    /// arguments it writes ([`crate::GpuAdaptive::draws`]) also needs `INDIRECT_EXECUTION`, which
-    /// every native adapter has.
+    /// The downlevel capabilities the crate needs: compute shaders; storage buffers read in
+    /// vertex shaders (the curve renderer's lines and dots); indirect draws (the ribbons' and
+    /// adaptive batches' draws, which the hair renderer uses). A `wgpu::Device` does not say what
+    /// its adapter can do, so [`Tessellator::new`] cannot check these:
+    /// [`Tessellator::check_adapter`] does, before the device is made.
     pub fn required_downlevel_flags() -> wgpu::DownlevelFlags {
         wgpu::DownlevelFlags::COMPUTE_SHADERS
+            | wgpu::DownlevelFlags::VERTEX_STORAGE
+            | wgpu::DownlevelFlags::INDIRECT_EXECUTION
+    }
+
+    /// Checks that `adapter` can make a device the crate works on: its limits are at least
+    /// [`Tessellator::required_limits`] ([`GpuError::Limit`]), and it has
+    /// [`Tessellator::required_downlevel_flags`] ([`GpuError::Capability`]).
+    pub fn check_adapter(adapter: &wgpu::Adapter) -> Result<(), GpuError> {
+        check_limits(&adapter.limits(), &Self::required_limits())?;
+        let have = adapter.get_downlevel_capabilities().flags;
+        let needed = [
+            (wgpu::DownlevelFlags::COMPUTE_SHADERS, "run compute shaders"),
+            (
+                wgpu::DownlevelFlags::VERTEX_STORAGE,
+                "read storage buffers in vertex shaders",
+            ),
+            (wgpu::DownlevelFlags::INDIRECT_EXECUTION, "draw indirectly"),
+        ];
+        match needed.iter().find(|(flag, _)| !have.contains(*flag)) {
+            Some((_, what)) => Err(GpuError::Capability(what)),
+            None => Ok(()),
+        }
     }
 
     /// Checks `device` against [`Tessellator::required_limits`] and compiles the pipelines, with
@@ -415,15 +441,25 @@ impl Tessellator {
     }
 
     /// The adaptive passes (compiled on the first adaptive upload).
-    pub(crate) fn adaptive_pipelines(&self, device: &wgpu::Device) -> &adaptive::Pipelines {
-        self.inner.adaptive.get_or_init(|| {
+    /// Pipelines that failed to build are not kept: the error is returned, and the next call
+    /// tries again.
+    pub(crate) fn adaptive_pipelines(
+        &self,
+        device: &wgpu::Device,
+    ) -> Result<&adaptive::Pipelines, GpuError> {
+        if let Some(p) = self.inner.adaptive.get() {
+            return Ok(p);
+        }
+        let made = scoped(device, self.errors(), || {
             adaptive::Pipelines::new(
                 device,
                 &self.inner.module,
                 &self.inner.extend,
                 self.inner.options.scan_run,
             )
-        })
+        })?;
+        // Another thread may have made them meanwhile: either set is as good.
+        Ok(self.inner.adaptive.get_or_init(|| made))
     }
 
     /// The dispatch-window limits: vertices per binding and the offset alignment in vertices.
@@ -596,6 +632,7 @@ impl Tessellator {
                     .filter_map(|c| batch.curve_knots(c))
                     .collect(),
                 knot_count: batch.knots().len(),
+                knot_bound: batch.knot_bound(),
                 _extend_params: params_buf,
             }
         })
@@ -807,10 +844,18 @@ impl GpuBatch {
         }
         let bytes: &mut [u8] = bytemuck::cast_slice_mut(out);
         let mut at = 0;
-        read_chunks(device, queue, &self.vertices, 0, bytes.len() as u64, |b| {
-            bytes[at..at + b.len()].copy_from_slice(b);
-            at += b.len();
-        })
+        read_chunks(
+            device,
+            queue,
+            &self.vertices,
+            0,
+            bytes.len() as u64,
+            Vertex::SIZE as u64,
+            |b| {
+                bytes[at..at + b.len()].copy_from_slice(b);
+                at += b.len();
+            },
+        )
     }
 
     /// Hands the output to `f` in order, a piece at a time (whole vertices, at most 64 MiB at
@@ -822,8 +867,14 @@ impl GpuBatch {
         mut f: impl FnMut(&[Vertex]),
     ) -> Result<(), GpuError> {
         let bytes = self.vertex_count * Vertex::SIZE as u64;
-        read_chunks(device, queue, &self.vertices, 0, bytes, |b| {
-            f(bytemuck::cast_slice(b))
-        })
+        read_chunks(
+            device,
+            queue,
+            &self.vertices,
+            0,
+            bytes,
+            Vertex::SIZE as u64,
+            |b| f(bytemuck::cast_slice(b)),
+        )
     }
 }

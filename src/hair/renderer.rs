@@ -277,9 +277,7 @@ impl HairRenderer {
                 }
                 Some(t) => {
                     // The CPU's counts are the GPU's: the buffers hold the groom exactly.
-                    let vertices = adaptive_vertex_count(&strands, &t).map_err(|source| {
-                        GpuError::Batch(BatchError::Curve { index: 0, source })
-                    })?;
+                    let vertices = adaptive_vertex_count(&strands, &t)?;
                     let attributes: Vec<&[Curve]> = normals.iter().map(|n| n.as_slice()).collect();
                     let a = self.tessellator.upload_adaptive_with_options(
                         device,

@@ -371,24 +371,37 @@ impl Picture {
                 pixels_per_unit: scale,
             }
         });
-        let mut out_first = l.overlay.len() as u32;
-        let mut first_vertex = 0u32;
+        // Counts in u64, refused past what the GPU's 32-bit indices address.
+        let too_many = |what: &str, n: u64| CurveError::TooManyVertices {
+            what: what.to_string(),
+            count: n,
+        };
+        let mut out_first = l.overlay.len() as u64;
+        let mut first_vertex = 0u64;
         for (curve, style, view) in tessellated {
             // The GPU's adaptive counts are the CPU's, so each curve's vertex range is known here.
-            let count = match l.world_tolerance {
+            let count: u64 = match l.world_tolerance {
                 Some(t) => {
                     crate::spline::flatten::counts(&curve, t)?
                         .iter()
-                        .sum::<u32>()
+                        .map(|&n| n as u64)
+                        .sum::<u64>()
                         + 1
                 }
-                None => (curve.segment_count()? as u32) * self.samples + 1,
+                None => curve.segment_count()? as u64 * self.samples as u64 + 1,
             };
+            let end = first_vertex + count;
+            if out_first + count > u32::MAX as u64 {
+                return Err(too_many("line vertices", out_first + count));
+            }
+            if end > u32::MAX as u64 {
+                return Err(too_many("vertices", end));
+            }
             l.prep.push(PrepCurve {
-                first_vertex,
-                count,
+                first_vertex: first_vertex as u32,
+                count: count as u32,
                 style,
-                out_first,
+                out_first: out_first as u32,
                 transform: [
                     view.scale as f32,
                     -view.scale as f32,
@@ -397,7 +410,7 @@ impl Picture {
                 ],
             });
             l.curves.push(curve);
-            first_vertex += count;
+            first_vertex = end;
             out_first += count;
         }
         Ok(l)

@@ -207,9 +207,16 @@ impl Renderer {
         picture: &Picture,
     ) -> Result<Prepared, GpuError> {
         self.errors.check()?;
+        // Every curve checked first, so that an error names it by its place in the picture
+        // (panel after panel).
+        for (index, pc) in picture.panels.iter().flat_map(|p| &p.curves).enumerate() {
+            pc.curve
+                .segment_count()
+                .map_err(|source| GpuError::Batch(BatchError::Curve { index, source }))?;
+        }
         let layout = picture
             .layout()
-            .map_err(|source| GpuError::Batch(BatchError::Curve { index: 0, source }))?;
+            .map_err(|source| GpuError::Batch(BatchError::Picture(source.to_string())))?;
         let vertex_count: u64 = layout.prep.iter().map(|p| p.count as u64).sum();
         let curves = match (layout.curves.is_empty(), layout.world_tolerance) {
             (true, _) => None,
@@ -230,14 +237,9 @@ impl Renderer {
                 Some(Curves::Adaptive(Box::new(batch)))
             }
         };
-        let atlas = text::rasterise(&layout.labels);
         let max = device.limits().max_texture_dimension_2d;
-        if atlas.width > max || atlas.height > max {
-            return Err(GpuError::TooLarge {
-                bytes: atlas.width as u64 * atlas.height as u64,
-                max: max as u64 * max as u64,
-            });
-        }
+        let atlas = text::rasterise(&layout.labels, max)
+            .map_err(|e| GpuError::Batch(BatchError::Picture(e)))?;
         let line_count = layout.overlay.len() as u64 + vertex_count;
         let glyphs: Vec<Glyphs> = atlas
             .quads

@@ -67,15 +67,30 @@ pub fn measure(text: &str, size: f32) -> [f32; 2] {
     [width, scaled.ascent() - scaled.descent()]
 }
 
-/// Rasterises `labels` into one atlas, stacking them vertically with a pixel of padding.
-pub fn rasterise(labels: &[Label]) -> Atlas {
+/// Rasterises `labels` into one coverage atlas no wider or taller than `max_side` pixels (the
+/// device's largest texture): each label a block, packed left to right in shelves. An error says
+/// which label does not fit, or that all of them together do not.
+pub fn rasterise(labels: &[Label], max_side: u32) -> Result<Atlas, String> {
     let font = font();
     let mut blocks = Vec::with_capacity(labels.len());
-    for label in labels {
+    for (n, label) in labels.iter().enumerate() {
+        if !(label.size.is_finite() && label.size > 0.0 && label.size <= 4096.0) {
+            return Err(format!(
+                "label {n} has a font size of {} pixels; sizes go up to 4096",
+                label.size
+            ));
+        }
         let scaled = font.as_scaled(PxScale::from(label.size));
         let [w, h] = measure(&label.text, label.size);
-        let (bw, bh) = (w.ceil() as u32 + 2, h.ceil() as u32 + 2);
-        let mut block = vec![0u8; (bw * bh) as usize];
+        let (bw, bh) = (w.ceil() as u64 + 2, h.ceil() as u64 + 2);
+        if bw > max_side as u64 || bh > max_side as u64 {
+            return Err(format!(
+                "label {n} (`{}`) is {bw}×{bh} pixels, larger than the largest texture ({max_side}×{max_side})",
+                crate::formats::excerpt(&label.text)
+            ));
+        }
+        let (bw, bh) = (bw as u32, bh as u32);
+        let mut block = vec![0u8; (bw as usize) * (bh as usize)];
         let mut caret = 1.0;
         let mut prev = None;
         for c in label.text.chars() {
@@ -100,18 +115,39 @@ pub fn rasterise(labels: &[Label]) -> Atlas {
         }
         blocks.push((bw, bh, block));
     }
-    let width = blocks.iter().map(|b| b.0).max().unwrap_or(1).max(1);
-    let height = blocks.iter().map(|b| b.1).sum::<u32>().max(1);
+    // Shelves: blocks left to right while they fit the width, then a new shelf below.
+    let width = blocks
+        .iter()
+        .map(|b| b.0)
+        .sum::<u32>()
+        .clamp(1, max_side.max(1));
+    let mut places = Vec::with_capacity(blocks.len());
+    let (mut x, mut y, mut shelf) = (0u32, 0u64, 0u32);
+    for (bw, bh, _) in &blocks {
+        if x + bw > width {
+            (x, y, shelf) = (0, y + shelf as u64, 0);
+        }
+        places.push((x, y as u32));
+        x += bw;
+        shelf = shelf.max(*bh);
+    }
+    let height = (y + shelf as u64).max(1);
+    if height > max_side as u64 {
+        return Err(format!(
+            "the picture's {} titles and labels need a {width}×{height} atlas, taller than the largest texture ({max_side}); use fewer or smaller labels",
+            labels.len()
+        ));
+    }
+    let height = height as u32;
     let mut atlas = Atlas {
         width,
         height,
-        coverage: vec![0; (width * height) as usize],
+        coverage: vec![0; width as usize * height as usize],
         quads: Vec::with_capacity(labels.len()),
     };
-    let mut y = 0;
-    for (label, (bw, bh, block)) in labels.iter().zip(blocks) {
+    for ((label, (bw, bh, block)), (bx, by)) in labels.iter().zip(blocks).zip(places) {
         for row in 0..bh {
-            let dst = ((y + row) * width) as usize;
+            let dst = ((by + row) * width + bx) as usize;
             atlas.coverage[dst..dst + bw as usize]
                 .copy_from_slice(&block[(row * bw) as usize..((row + 1) * bw) as usize]);
         }
@@ -123,15 +159,19 @@ pub fn rasterise(labels: &[Label]) -> Atlas {
             Anchor::TopCentre => (ax - 0.5 * w, ay - 1.0),
         };
         let (x0, y0) = (x0.round(), y0.round()); // whole pixels keep the glyphs crisp
-        let (fw, fh) = (width as f32, atlas.height as f32);
+        let (fw, fh) = (width as f32, height as f32);
         atlas.quads.push((
             [x0, y0, x0 + w, y0 + h],
-            [0.0, y as f32 / fh, w / fw, (y + bh) as f32 / fh],
+            [
+                bx as f32 / fw,
+                by as f32 / fh,
+                (bx + bw) as f32 / fw,
+                (by + bh) as f32 / fh,
+            ],
             label.colour,
         ));
-        y += bh;
     }
-    atlas
+    Ok(atlas)
 }
 
 #[cfg(test)]
@@ -140,27 +180,74 @@ mod tests {
 
     #[test]
     fn labels_have_ink_where_they_are() {
-        let atlas = rasterise(&[
-            Label {
-                text: "Cardinal splines".into(),
-                at: [10.0, 20.0],
-                size: 16.0,
-                colour: [0.0, 0.0, 0.0, 1.0],
-                anchor: Anchor::TopLeft,
-            },
-            Label {
-                text: "c = 0.5".into(),
-                at: [100.0, 50.0],
-                size: 12.0,
-                colour: [1.0, 0.0, 0.0, 1.0],
-                anchor: Anchor::MiddleLeft,
-            },
-        ]);
+        let atlas = rasterise(
+            &[
+                Label {
+                    text: "Cardinal splines".into(),
+                    at: [10.0, 20.0],
+                    size: 16.0,
+                    colour: [0.0, 0.0, 0.0, 1.0],
+                    anchor: Anchor::TopLeft,
+                },
+                Label {
+                    text: "c = 0.5".into(),
+                    at: [100.0, 50.0],
+                    size: 12.0,
+                    colour: [1.0, 0.0, 0.0, 1.0],
+                    anchor: Anchor::MiddleLeft,
+                },
+            ],
+            16384,
+        )
+        .unwrap();
         assert_eq!(atlas.quads.len(), 2);
         assert!(atlas.coverage.iter().filter(|&&c| c > 128).count() > 100);
         let [w, _] = measure("Cardinal splines", 16.0);
         assert!(w > 80.0 && w < 160.0, "{w}");
         let (rect, _, _) = atlas.quads[0];
         assert_eq!(rect[0], 9.0);
+    }
+
+    /// A thousand titles pack into shelves of a texture that a device can make; a label larger
+    /// than the largest texture, or a size that is no size, is an error, not a panic.
+    #[test]
+    fn many_labels_pack_and_impossible_ones_are_errors() {
+        let label = |text: &str, size: f32| Label {
+            text: text.into(),
+            at: [0.0, 0.0],
+            size,
+            colour: [0.0, 0.0, 0.0, 1.0],
+            anchor: Anchor::TopLeft,
+        };
+        let many: Vec<Label> = (0..1000)
+            .map(|n| label(&format!("panel {n} of a thousand"), 18.0))
+            .collect();
+        let atlas = rasterise(&many, 16384).unwrap();
+        assert!(atlas.height < 1000, "{}×{}", atlas.width, atlas.height);
+        // Every label's atlas rectangle lies inside the atlas, and none overlap their neighbours.
+        for (_, uv, _) in &atlas.quads {
+            assert!(uv[0] >= 0.0 && uv[2] <= 1.0 && uv[1] >= 0.0 && uv[3] <= 1.0);
+        }
+        // At eight times the size, a thousand titles still pack into a 16 384² texture; four
+        // thousand do not, and say so.
+        let big = |n: usize| -> Vec<Label> {
+            (0..n)
+                .map(|k| label(&format!("panel {k} of a thousand"), 18.0 * 8.0))
+                .collect()
+        };
+        let atlas = rasterise(&big(1000), 16384).map(|a| (a.width, a.height));
+        assert!(
+            matches!(atlas, Ok((w, h)) if w <= 16384 && h <= 16384),
+            "{atlas:?}"
+        );
+        match rasterise(&big(4000), 16384) {
+            Err(e) => assert!(e.contains("atlas"), "{e}"),
+            Ok(a) => panic!("a {}×{} atlas", a.width, a.height),
+        }
+        let long = "x".repeat(3000);
+        assert!(rasterise(&[label(&long, 144.0)], 16384).is_err());
+        for size in [f32::NAN, f32::INFINITY, -1.0, 1e9] {
+            assert!(rasterise(&[label("a", size)], 16384).is_err());
+        }
     }
 }

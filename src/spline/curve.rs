@@ -97,6 +97,14 @@ pub enum CurveError {
     /// Zero samples per segment (or more vertices than a `u64` counts).
     #[error("a curve needs at least one sample per segment")]
     NoSamples,
+    /// More vertices than 32-bit GPU indices address (a picture's curves at its samples).
+    #[error("{count} {what}, more than the 4 294 967 295 that 32-bit GPU indices address")]
+    TooManyVertices {
+        /// What is counted.
+        what: String,
+        /// How many.
+        count: u64,
+    },
     /// Per-segment sample counts that are not one per segment.
     #[error("{counts} sample counts for {segments} segments; give one per segment")]
     CountMismatch {

@@ -9,6 +9,8 @@
 //! from the batch's offsets, and every window is dispatched whole: a vertex outside the strands
 //! drawn this run (past the run's total, or in a strand that did not fit the batch's capacity)
 //! writes nothing. So the CPU needs no count, and one submission holds the run and the ribbons.
+//! Once the batch has grown (its status's capacity is no longer the ribbons'), the ribbons draw
+//! nothing: they were made for buffers the batch no longer writes.
 
 use super::plan::{Window, align_down, gcd};
 use super::{Bound, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons, WORKGROUP};
@@ -199,6 +201,7 @@ impl Ribbons {
                     entry(10, strand_buffer.as_entire_binding()),
                     entry(11, search.as_entire_binding()),
                     entry(12, draw.as_entire_binding()),
+                    entry(13, tessellated.status().as_entire_binding()),
                 ],
             });
             let normals = match facing {

@@ -268,6 +268,10 @@ impl Ribbons {
     /// Compiles the pipelines on `device`, reading its limits for splitting large batches. Does
     /// not block.
     pub fn new(device: &wgpu::Device) -> Result<Ribbons, RibbonError> {
+        crate::gpu::tessellator::check_limits(
+            &device.limits(),
+            &crate::Tessellator::required_limits(),
+        )?;
         let errors = Deferred::default();
         let (pipeline, strands_pipeline) = scoped(device, &errors, || {
             let module =
@@ -418,7 +422,9 @@ fn read_back<T: bytemuck::Pod>(
     bytes: u64,
 ) -> Result<Vec<T>, GpuError> {
     let mut out = Vec::new();
-    read_chunks(device, queue, buffer, 0, bytes, |b| {
+    // Pieces of whole records: a record split across two pieces would be lost.
+    let record = size_of::<T>() as u64;
+    read_chunks(device, queue, buffer, 0, bytes, record, |b| {
         out.extend_from_slice(&bytemuck::pod_collect_to_vec::<u8, T>(b))
     })?;
     Ok(out)
