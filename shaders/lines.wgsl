@@ -42,7 +42,6 @@ struct Style {
 
 const NONE: u32 = 0xffffffffu;
 
-@group(0) @binding(0) var<storage, read> tessellated: array<Vertex>;
 @group(0) @binding(1) var<storage, read> prep_curves: array<PrepCurve>;
 @group(0) @binding(2) var<storage, read_write> prep_out: array<LineVertex>;
 
@@ -76,7 +75,6 @@ fn prep(@builtin(global_invocation_id) id: vec3<u32>) {
 // The draw's bindings are numbered after prep's, so that the two entry points can share the file.
 @group(0) @binding(3) var<storage, read> lines: array<LineVertex>;
 @group(0) @binding(4) var<storage, read> styles: array<Style>;
-@group(0) @binding(5) var<uniform> canvas: Canvas;
 
 struct LineOut {
     @builtin(position) clip: vec4<f32>,

@@ -18,7 +18,6 @@ struct Glyphs {
     colour: vec4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> canvas: Canvas;
 @group(0) @binding(1) var<storage, read> dots: array<Dot>;
 @group(0) @binding(2) var<storage, read> labels: array<Glyphs>;
 @group(0) @binding(3) var atlas: texture_2d<f32>;

@@ -52,7 +52,6 @@ struct RibbonDispatch {
     _pad1: u32,
 }
 
-@group(0) @binding(0) var<storage, read> tessellated: array<Vertex>;
 @group(0) @binding(1) var<storage, read> normals: array<Vertex>;
 @group(0) @binding(2) var<storage, read> strands: array<StrandRecord>;
 @group(0) @binding(3) var<uniform> view: RibbonView;

@@ -25,6 +25,13 @@ struct Canvas {
     _pad: vec2<f32>,
 }
 
+// Bindings several shaders share, at numbers no shader uses for anything else (so that every
+// shader can declare them; a pipeline's layout holds only those its entry points use).
+// The tessellated vertices a pass reads (the line renderer's prep, the ribbons).
+@group(0) @binding(16) var<storage, read> tessellated: array<Vertex>;
+// The canvas of a picture drawn in pixels (the line renderer, its dots and text).
+@group(0) @binding(17) var<uniform> canvas: Canvas;
+
 // The index that ends one strip of an indexed strip draw (WebGPU's restart index for Uint32).
 // Twin of `RESTART` in src/gpu/records.rs.
 const RESTART: u32 = 0xffffffffu;

@@ -402,6 +402,150 @@ mod twins {
         assert!(expected.is_empty(), "entry points not found: {expected:?}");
     }
 
+    /// A `u32` constant (or an override's default) of `module`, by name.
+    fn constant(module: &naga::Module, name: &str) -> Option<u32> {
+        let literal = |h: naga::Handle<naga::Expression>| match module.global_expressions[h] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => Some(v),
+            naga::Expression::Literal(naga::Literal::AbstractInt(v)) => u32::try_from(v).ok(),
+            _ => None,
+        };
+        module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .and_then(|(_, c)| literal(c.init))
+            .or_else(|| {
+                module
+                    .overrides
+                    .iter()
+                    .find(|(_, o)| o.name.as_deref() == Some(name))
+                    .and_then(|(_, o)| o.init.and_then(literal))
+            })
+    }
+
+    /// The constants shared by name between Rust and WGSL have the same value wherever a shader
+    /// declares them: the restart index, the search tables' block, the scan's threads and run,
+    /// the lines' "no vertex".
+    #[test]
+    fn constants_match_their_rust_twins() {
+        use crate::gpu::records::{RESTART, SCAN_THREADS, SEARCH_BLOCK};
+        let mut expected: Vec<(&str, u32, Option<&str>)> = vec![
+            ("RESTART", RESTART, None),
+            ("SEARCH_BLOCK", SEARCH_BLOCK as u32, None),
+            ("THREADS", SCAN_THREADS, Some("scan.wgsl")),
+            ("RUN", crate::gpu::adaptive::SCAN_RUN, Some("scan.wgsl")),
+        ];
+        #[cfg(feature = "render")]
+        expected.push(("NONE", crate::render::records::NONE, Some("lines.wgsl")));
+        for (name, value, only) in expected {
+            for (file, src) in sources() {
+                if only.is_some_and(|o| o != file) {
+                    continue;
+                }
+                let module = parse(file, src);
+                assert_eq!(
+                    constant(&module, name),
+                    Some(value),
+                    "{file}: `{name}` is not its Rust twin's {value}"
+                );
+            }
+        }
+    }
+
+    /// The bindings `shaders/shared.wgsl` declares for several shaders are where the Rust side
+    /// binds them.
+    #[test]
+    fn shared_bindings_match_their_rust_twins() {
+        use crate::gpu::records::{CANVAS_BINDING, TESSELLATED_BINDING};
+        let module = parse("shared", TESSELLATE);
+        for (name, binding) in [
+            ("tessellated", TESSELLATED_BINDING),
+            ("canvas", CANVAS_BINDING),
+        ] {
+            let (_, g) = module
+                .global_variables
+                .iter()
+                .find(|(_, g)| g.name.as_deref() == Some(name))
+                .expect("declared in shared.wgsl");
+            assert_eq!(
+                g.binding,
+                Some(naga::ResourceBinding { group: 0, binding }),
+                "`{name}`"
+            );
+        }
+    }
+
+    /// The hair shader's vertex input is `RibbonVertex::ATTRIBUTES` location for location, and
+    /// the attributes' offsets are the Rust record's fields.
+    #[cfg(feature = "hair")]
+    #[test]
+    fn ribbon_vertex_input_matches_its_layout() {
+        use crate::gpu::ribbons::RibbonVertex;
+        let module = parse("hair.wgsl", HAIR);
+        let ep = module
+            .entry_points
+            .iter()
+            .find(|e| e.name == "vs_hair")
+            .expect("vs_hair");
+        let mut inputs = Vec::new();
+        for arg in &ep.function.arguments {
+            match &module.types[arg.ty].inner {
+                naga::TypeInner::Struct { members, .. } => {
+                    for m in members {
+                        if let Some(naga::Binding::Location { location, .. }) = m.binding {
+                            inputs.push((location, m.ty));
+                        }
+                    }
+                }
+                _ => {
+                    if let Some(naga::Binding::Location { location, .. }) = arg.binding {
+                        inputs.push((location, arg.ty));
+                    }
+                }
+            }
+        }
+        let format = |ty: naga::Handle<naga::Type>| match module.types[ty].inner {
+            naga::TypeInner::Vector { size, scalar } => match (size, scalar.kind, scalar.width) {
+                (naga::VectorSize::Quad, naga::ScalarKind::Float, 4) => wgpu::VertexFormat::Float32x4,
+                (naga::VectorSize::Tri, naga::ScalarKind::Float, 4) => wgpu::VertexFormat::Float32x3,
+                other => panic!("{other:?}"),
+            },
+            naga::TypeInner::Scalar(naga::Scalar {
+                kind: naga::ScalarKind::Uint,
+                width: 4,
+            }) => wgpu::VertexFormat::Uint32,
+            ref other => panic!("{other:?}"),
+        };
+        inputs.sort_by_key(|(l, _)| *l);
+        let attrs = RibbonVertex::ATTRIBUTES;
+        assert_eq!(inputs.len(), attrs.len());
+        for ((location, ty), a) in inputs.iter().zip(&attrs) {
+            assert_eq!(*location, a.shader_location);
+            assert_eq!(format(*ty), a.format, "location {location}");
+        }
+        let offsets = [
+            offset_of!(RibbonVertex, position),
+            offset_of!(RibbonVertex, tangent),
+            offset_of!(RibbonVertex, side),
+            offset_of!(RibbonVertex, strand),
+        ];
+        for (a, o) in attrs.iter().zip(offsets) {
+            assert_eq!(a.offset as usize, o);
+        }
+        assert_eq!(
+            RibbonVertex::LAYOUT.array_stride as usize,
+            size_of::<RibbonVertex>()
+        );
+        assert_eq!(crate::Vertex::LAYOUT.array_stride as usize, size_of::<crate::Vertex>());
+        assert_eq!(
+            crate::Vertex::ATTRIBUTES.map(|a| a.offset as usize),
+            [
+                offset_of!(crate::Vertex, position),
+                offset_of!(crate::Vertex, tangent)
+            ]
+        );
+    }
+
     /// The storage buffers each compute entry point binds stay within what
     /// [`crate::Tessellator::required_limits`] asks of a device.
     #[test]

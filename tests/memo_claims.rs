@@ -1,5 +1,5 @@
 //! One test per claim of Tom Duff, "Families of Local Matrix Splines" (Lucasfilm Technical Memo 104,
-//! 1983; `shared/duff-1983-families-of-local-matrix-splines.md`).
+//! 1983, as re-typed in 1999 and converted to text again).
 //!
 //! Each test quotes its claim and names the memo's section. The printed matrices are typed in here
 //! exactly as the memo prints them (`printed_*`), and are compared with the crate's constructors,

@@ -18,7 +18,7 @@
 //! [`Tessellator::run_adaptive`], the `read_*` methods) say so; they are for tools and tests.
 //! Every error is a [`GpuError`], never a panic.
 
-mod adaptive;
+pub(crate) mod adaptive;
 mod batch;
 pub(crate) mod dispatch;
 mod error;

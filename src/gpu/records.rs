@@ -25,6 +25,12 @@ pub(crate) const RIBBON_WORKGROUP: u32 = 256;
 /// (`SEARCH_BLOCK` in `shaders/shared.wgsl`).
 pub(crate) const SEARCH_BLOCK: u64 = 256;
 
+/// Where `shaders/shared.wgsl` binds the tessellated vertices a pass reads.
+pub(crate) const TESSELLATED_BINDING: u32 = 16;
+
+/// Where `shaders/shared.wgsl` binds a picture's canvas.
+pub(crate) const CANVAS_BINDING: u32 = 17;
+
 /// The index that ends one strip of an indexed strip draw: WebGPU's restart index for `Uint32`
 /// (`RESTART` in `shaders/shared.wgsl`).
 pub const RESTART: u32 = u32::MAX;

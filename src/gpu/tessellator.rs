@@ -400,7 +400,9 @@ impl Tessellator {
     }
 
     /// Errors of earlier calls whose error scopes had not yet reported (never, on native
-    /// backends): checked at the start of every call, and here on demand.
+    /// backends): checked at the start of every call that makes something (`upload*`, the
+    /// blocking runs), and here on demand. Recording (`encode*`) and knot writes check nothing:
+    /// they cannot return an error to a frame that is being recorded.
     pub fn check_errors(&self) -> Result<(), GpuError> {
         self.inner.errors.check()
     }

@@ -17,6 +17,7 @@ use super::picture::Picture;
 use super::records::{Canvas, Dot, Glyphs, LineVertex, PREP_WORKGROUP, StyleRecord};
 use super::text;
 use crate::gpu::dispatch::{entry, init};
+use crate::gpu::records::{CANVAS_BINDING, TESSELLATED_BINDING};
 use crate::gpu::scope::{Deferred, scoped};
 use crate::gpu::{
     AdaptiveOptions, Batch, BatchError, GpuAdaptive, GpuBatch, GpuError, Tessellator,
@@ -283,7 +284,7 @@ impl Renderer {
                     label: Some("matspline prep"),
                     layout: &self.prep.get_bind_group_layout(0),
                     entries: &[
-                        entry(0, b.vertices().as_entire_binding()),
+                        entry(TESSELLATED_BINDING, b.vertices().as_entire_binding()),
                         entry(1, prep_buffer.as_entire_binding()),
                         entry(2, line_buffer.as_entire_binding()),
                     ],
@@ -295,7 +296,7 @@ impl Renderer {
                 entries: &[
                     entry(3, line_buffer.as_entire_binding()),
                     entry(4, styles.as_entire_binding()),
-                    entry(5, canvas.as_entire_binding()),
+                    entry(CANVAS_BINDING, canvas.as_entire_binding()),
                 ],
             });
             let dots = storage(
@@ -328,7 +329,7 @@ impl Renderer {
                 label: Some("matspline text"),
                 layout: &self.text.get_bind_group_layout(0),
                 entries: &[
-                    entry(0, canvas.as_entire_binding()),
+                    entry(CANVAS_BINDING, canvas.as_entire_binding()),
                     entry(2, labels.as_entire_binding()),
                     entry(3, wgpu::BindingResource::TextureView(&atlas_view)),
                     entry(4, wgpu::BindingResource::Sampler(&self.sampler)),
@@ -338,7 +339,7 @@ impl Renderer {
                 label: Some("matspline dots"),
                 layout: &self.dots.get_bind_group_layout(0),
                 entries: &[
-                    entry(0, canvas.as_entire_binding()),
+                    entry(CANVAS_BINDING, canvas.as_entire_binding()),
                     entry(1, dots.as_entire_binding()),
                 ],
             });

@@ -300,23 +300,30 @@ mod tests {
     use super::*;
 
     #[test]
-    fn windows_cover_the_capacity_with_aligned_bindings() {
+    fn windows_cover_the_capacity_and_every_index_of_their_vertices() {
         for (capacity, strands, binding, align) in [
-            (1000, 7, 1 << 20, 256),
-            (1000, 7, 8192, 256),
-            (5000, 300, 16384, 64),
+            (10_000u64, 300u64, 1u64 << 20, 256u64),
+            (10_000, 300, 16_384, 256),
+            (777, 50, 8_192, 64),
+            (5, 2, 4_096, 256),
         ] {
-            let w = plan(capacity, strands, binding, align).unwrap();
+            let windows = plan(capacity, strands, binding, align).unwrap();
             let mut next = 0;
-            for win in &w {
-                assert_eq!(win.first_vertex, next);
-                next += win.vertex_count;
-                for ((start, len), size) in [(win.tess, 32), (win.ribbon, 48), (win.index, 4)] {
-                    assert_eq!(start * size % align, 0);
-                    assert!(len * size <= binding);
+            for w in &windows {
+                assert_eq!(w.first_vertex, next);
+                next += w.vertex_count;
+                for ((start, len), size) in [(w.tess, 32), (w.ribbon, 48), (w.index, 4)] {
+                    assert_eq!(start * size % align, 0, "{w:?}");
+                    assert!(len * size <= binding, "{w:?}");
                 }
+                // Vertex g of the window writes indices 2g + s .. 2g + s + 2, s < strands.
+                assert!(w.index.0 <= 2 * w.first_vertex);
+                let last = 2 * (w.first_vertex + w.vertex_count - 1) + strands + 2;
+                assert!(w.index.0 + w.index.1 >= last.min(2 * capacity + strands));
             }
             assert_eq!(next, capacity);
+            assert!(windows.len() > 1 || binding == 1 << 20 || capacity == 5);
         }
+        assert!(plan(10, 5_000, 4_096, 256).is_err());
     }
 }

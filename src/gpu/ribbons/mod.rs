@@ -239,7 +239,10 @@ impl Bound<'_> {
             label: Some("matspline ribbons"),
             layout,
             entries: &[
-                entry(0, window(self.tessellated, tess.0, tess.1, vertex)),
+                entry(
+                    crate::gpu::records::TESSELLATED_BINDING,
+                    window(self.tessellated, tess.0, tess.1, vertex),
+                ),
                 entry(1, window(self.normals, tess.0, tess.1, vertex)),
                 entry(2, self.strands.as_entire_binding()),
                 entry(3, self.view.as_entire_binding()),

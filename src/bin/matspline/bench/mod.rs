@@ -403,6 +403,9 @@ const STORE_CEILING: &str = concat!(
     include_str!("store_ceiling.wgsl")
 );
 
+/// Invocations per workgroup of the store-ceiling kernel; twin of its `@workgroup_size`.
+const STORE_WORKGROUP: u32 = 256;
+
 /// Twin of `struct DispatchParams` in `shaders/shared.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
@@ -499,14 +502,14 @@ impl StoreCeiling {
         let mut groups = vec![];
         let per_row = limits.max_compute_workgroups_per_dimension;
         for d in &plan {
-            let [x, y, _] = grid(d.segment_count, 256, per_row);
+            let [x, y, _] = grid(d.segment_count, STORE_WORKGROUP, per_row);
             let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: None,
                 contents: bytemuck::bytes_of(&StoreParams {
                     first_segment: d.first_segment as u32,
                     segment_count: d.segment_count as u32,
                     window_vertex: d.window_vertex as u32,
-                    row_pitch: x * 256,
+                    row_pitch: x * STORE_WORKGROUP,
                 }),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
@@ -928,6 +931,8 @@ mod tests {
         };
         assert_eq!(size("DispatchParams"), Some(size_of::<StoreParams>()));
         assert_eq!(size("StoreShape"), Some(size_of::<StoreShape>()));
+        let main = module.entry_points.iter().find(|e| e.name == "main");
+        assert_eq!(main.map(|e| e.workgroup_size), Some([STORE_WORKGROUP, 1, 1]));
     }
 
     #[test]
