@@ -506,8 +506,12 @@ mod twins {
         }
         let format = |ty: naga::Handle<naga::Type>| match module.types[ty].inner {
             naga::TypeInner::Vector { size, scalar } => match (size, scalar.kind, scalar.width) {
-                (naga::VectorSize::Quad, naga::ScalarKind::Float, 4) => wgpu::VertexFormat::Float32x4,
-                (naga::VectorSize::Tri, naga::ScalarKind::Float, 4) => wgpu::VertexFormat::Float32x3,
+                (naga::VectorSize::Quad, naga::ScalarKind::Float, 4) => {
+                    wgpu::VertexFormat::Float32x4
+                }
+                (naga::VectorSize::Tri, naga::ScalarKind::Float, 4) => {
+                    wgpu::VertexFormat::Float32x3
+                }
                 other => panic!("{other:?}"),
             },
             naga::TypeInner::Scalar(naga::Scalar {
@@ -536,7 +540,10 @@ mod twins {
             RibbonVertex::LAYOUT.array_stride as usize,
             size_of::<RibbonVertex>()
         );
-        assert_eq!(crate::Vertex::LAYOUT.array_stride as usize, size_of::<crate::Vertex>());
+        assert_eq!(
+            crate::Vertex::LAYOUT.array_stride as usize,
+            size_of::<crate::Vertex>()
+        );
         assert_eq!(
             crate::Vertex::ATTRIBUTES.map(|a| a.offset as usize),
             [

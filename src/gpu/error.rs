@@ -43,7 +43,7 @@ pub enum GpuError {
     Map(String),
     /// An input of the batch does not fit in one storage binding of this device.
     #[error(
-        "the batch's {what} need {bytes} bytes, more than one storage binding of this device ({max} bytes); split the batch (Batch::split)"
+        "the batch's {what} need {bytes} bytes, more than one storage binding of this device ({max} bytes)"
     )]
     InputTooLarge {
         /// `knots`, `control points`, `curve records` or `strip indices`.
@@ -55,7 +55,7 @@ pub enum GpuError {
     },
     /// The output does not fit in one buffer of this device.
     #[error(
-        "the output needs at least {bytes} bytes, more than this device's largest buffer ({max} bytes); split the batch (Batch::split)"
+        "the output needs at least {bytes} bytes, more than this device's largest buffer ({max} bytes)"
     )]
     TooLarge {
         /// The output size.

@@ -90,7 +90,9 @@ pub(crate) fn scoped<T>(
     let value = f();
     let v = deferred.pop(validation);
     let o = deferred.pop(oom);
-    match v.or(o) {
+    // Out of memory first: an allocation that failed makes the objects built on it invalid, and
+    // the validation errors that follow are its consequence, not the cause.
+    match o.or(v) {
         Some(e) => Err(gpu_error(e)),
         None => Ok(value),
     }

@@ -210,15 +210,37 @@ impl Renderer {
         self.errors.check()?;
         // Every curve checked first, so that an error names it by its place in the picture
         // (panel after panel).
+        let mut uniform_vertices = 0u64;
         for (index, pc) in picture.panels.iter().flat_map(|p| &p.curves).enumerate() {
-            pc.curve
+            let n = pc
+                .curve
                 .segment_count()
                 .map_err(|source| GpuError::Batch(BatchError::Curve { index, source }))?;
+            uniform_vertices += n as u64 * picture.samples as u64 + 1;
+        }
+        // The lines the curves become are read in one storage binding: refused before the layout
+        // and its uploads where they cannot be.
+        let binding = device.limits().max_storage_buffer_binding_size;
+        let line_bytes = |vertices: u64| vertices.saturating_mul(size_of::<LineVertex>() as u64);
+        if picture.tolerance.is_none() && line_bytes(uniform_vertices) > binding {
+            return Err(GpuError::InputTooLarge {
+                what: "line vertices (the curves at the picture's samples)",
+                bytes: line_bytes(uniform_vertices),
+                max: binding,
+            });
         }
         let layout = picture
             .layout()
             .map_err(|source| GpuError::Batch(BatchError::Picture(source.to_string())))?;
         let vertex_count: u64 = layout.prep.iter().map(|p| p.count as u64).sum();
+        let lines = line_bytes(layout.overlay.len() as u64 + vertex_count);
+        if lines > binding {
+            return Err(GpuError::InputTooLarge {
+                what: "line vertices (the curves, polygons and frames)",
+                bytes: lines,
+                max: binding,
+            });
+        }
         let curves = match (layout.curves.is_empty(), layout.world_tolerance) {
             (true, _) => None,
             (false, None) => {

@@ -164,3 +164,62 @@ pub fn write_png(path: &Path, image: &image::RgbaImage) -> Result<(), Failure> {
             .map_err(io::Error::other)
     })
 }
+
+#[cfg(test)]
+mod tests {
+    //! A PNG goes through [`write_file`] as every `-o` does; tests/hostile.rs makes a CSV's write
+    //! fail under `ulimit -f`, which cannot reach a PNG here: lavapipe keeps device memory in
+    //! files of its own, and the limit ends the render with SIGBUS before the PNG is written. So the
+    //! failing writer is made here.
+    use super::*;
+
+    fn folder(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("matspline-io-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn names(d: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_write_that_fails_midway_keeps_the_old_file_and_leaves_no_temporary() {
+        let d = folder("midway");
+        let old = d.join("old.png");
+        std::fs::write(&old, b"an old picture").unwrap();
+        let r = write_file(&old, |w| {
+            w.write_all(&[0x89; 4 << 20])?;
+            Err(io::Error::new(io::ErrorKind::StorageFull, "no space left"))
+        });
+        let Err(Failure::Other(e)) = r else {
+            panic!("not a failure")
+        };
+        assert!(
+            e.contains("left as it was") && e.contains("no space left"),
+            "{e}"
+        );
+        assert_eq!(std::fs::read(&old).unwrap(), b"an old picture");
+        assert_eq!(names(&d), ["old.png"]);
+        std::fs::remove_dir_all(d).unwrap();
+    }
+
+    #[test]
+    fn a_png_replaces_the_old_file_whole() {
+        let d = folder("png");
+        let old = d.join("old.png");
+        std::fs::write(&old, b"an old picture").unwrap();
+        let image = image::RgbaImage::from_pixel(33, 17, image::Rgba([1, 2, 3, 255]));
+        write_png(&old, &image).unwrap();
+        let back = image::open(&old).unwrap().into_rgba8();
+        assert_eq!(back, image);
+        assert_eq!(names(&d), ["old.png"]);
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}

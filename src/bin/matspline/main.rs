@@ -246,6 +246,7 @@ fn parse_ends(s: &str) -> Result<Ends, String> {
 }
 
 /// A failure, classified by the exit statuses of `docs/cli.md`.
+#[derive(Debug)]
 enum Failure {
     /// Bad input: exit status 2.
     Input(String),

@@ -37,6 +37,17 @@ fn check_canvas(gpu: &Headless, w: u32, h: u32, depth: bool, what: &str) -> Outc
     )
 }
 
+/// A GPU failure while rendering a `w × h` canvas: one the device could not hold names the canvas
+/// and its flag or key (`what`).
+fn canvas_failure(e: matspline::GpuError, w: u32, h: u32, what: &str) -> crate::Failure {
+    match e {
+        matspline::GpuError::OutOfMemory(_) | matspline::GpuError::TooLarge { .. } => bad(format!(
+            "a picture of {w}×{h} pixels ({what}) is more than this GPU can hold ({e}); ask for a smaller one"
+        )),
+        other => gpu_failure(other, false),
+    }
+}
+
 /// Renders `picture` on the headless device and writes the PNG.
 fn save_png(picture: &Picture, path: &Path, what: &str) -> Outcome {
     let gpu = headless::device().map_err(|e| gpu_failure(e, false))?;
@@ -46,7 +57,7 @@ fn save_png(picture: &Picture, path: &Path, what: &str) -> Outcome {
         .map_err(|e| gpu_failure(e, false))?;
     let image = renderer
         .render_image(&gpu.device, &gpu.queue, picture)
-        .map_err(|e| gpu_failure(e, false))?;
+        .map_err(|e| canvas_failure(e, picture.width, picture.height, what))?;
     io::write_png(path, &image)
 }
 
@@ -191,7 +202,15 @@ pub fn hair(a: HairArgs) -> Outcome {
         .map_err(ribbon_failure)?;
     let image = renderer
         .render_image(&gpu.device, &gpu.queue, &groom, &scene)
-        .map_err(ribbon_failure)?;
+        .map_err(|e| match e {
+            matspline::gpu::ribbons::RibbonError::Gpu(
+                e @ (matspline::GpuError::OutOfMemory(_) | matspline::GpuError::TooLarge { .. }),
+            ) => bad(format!(
+                "a picture of {}×{} pixels (--width/--height) with {vertices} ribbon vertices ({sampling}) is more than this GPU can hold ({e}); ask for less",
+                a.width, a.height
+            )),
+            other => ribbon_failure(other),
+        })?;
     io::write_png(&a.output, &image)?;
     io::say(&format!(
         "wrote {} ({}×{}): {what}, {vertices} vertices at {sampling}, in {:.1} s",

@@ -10,7 +10,7 @@ use crate::{Failure, Input, Outcome, bad, basis, budget, gpu_failure, io};
 use matspline::formats::knot_file;
 use matspline::gpu::{AdaptiveOptions, headless};
 use matspline::spline::{Tolerance, bezier, flatten, reference};
-use matspline::{Batch, Curve, Tessellator, Vertex};
+use matspline::{Batch, Curve, GpuError, Tessellator, Vertex};
 use std::path::Path;
 
 /// How `tessellate` samples: a uniform `S`, or a tolerance.
@@ -182,7 +182,8 @@ fn write_gpu(
         // the inputs are the same; each part's output is sized from the CPU's counts below.
         Sampling::Tolerance(_) => 1,
     };
-    let parts = Batch::split(curves, samples, tessellator.batch_limits()).map_err(bad)?;
+    let parts = Batch::split(curves, samples, tessellator.batch_limits())
+        .map_err(|e| gpu_failure(GpuError::Batch(e), true))?;
     let sink = out.writer();
     if let Err(e) = writer.begin(sink) {
         return Ok(Err(e));

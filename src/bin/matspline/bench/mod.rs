@@ -932,7 +932,10 @@ mod tests {
         assert_eq!(size("DispatchParams"), Some(size_of::<StoreParams>()));
         assert_eq!(size("StoreShape"), Some(size_of::<StoreShape>()));
         let main = module.entry_points.iter().find(|e| e.name == "main");
-        assert_eq!(main.map(|e| e.workgroup_size), Some([STORE_WORKGROUP, 1, 1]));
+        assert_eq!(
+            main.map(|e| e.workgroup_size),
+            Some([STORE_WORKGROUP, 1, 1])
+        );
     }
 
     #[test]

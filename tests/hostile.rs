@@ -1,0 +1,448 @@
+//! Hostile input and faults, one test per class: no panic (exit 101), no wrong answer with exit 0,
+//! no output destroyed. Every case runs the built `matspline` binary as a user would, in a
+//! scratch folder of its own.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn bin() -> &'static str {
+    env!("CARGO_BIN_EXE_matspline")
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = common::scratch("hostile", name);
+    for e in std::fs::read_dir(&d).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            std::fs::remove_dir_all(p).unwrap();
+        } else {
+            std::fs::remove_file(p).unwrap();
+        }
+    }
+    d
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(bin())
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+/// `sh -c script` with `$M` the binary: for limits, redirections and pipes.
+fn shell(script: &str) -> Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg(script)
+        .env("M", bin())
+        .output()
+        .expect("sh runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Exit status 2, one paragraph on stderr that contains every one of `words`, no panic.
+fn input_error(o: &Output, words: &[&str]) {
+    let e = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "not one paragraph: {e}");
+    for w in words {
+        assert!(e.contains(w), "`{w}` not in: {e}");
+    }
+}
+
+fn write(d: &Path, name: &str, text: &str) -> String {
+    let p = d.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+/// The files of `d`, but for `keep`: nothing a run left behind (a temporary, say).
+fn leftovers(d: &Path, keep: &[&str]) -> Vec<String> {
+    std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !keep.contains(&n.as_str()))
+        .collect()
+}
+
+/// Class 1: Finite inputs whose matrix, phantoms or values are not finite are input errors naming the
+/// parameter, knot or curve; nothing non-finite is written with exit 0.
+#[test]
+fn non_finite_results_are_input_errors() {
+    for (spec, word) in [
+        ("cardinal(c=1e308)", "cardinal"),
+        ("beta-gamma(g1=1e17)", "g1"),
+        ("tspline(t1=1e308,t2=1e308)", "tspline"),
+        ("mspline(t=1e308, g=-1e308)", "mspline"),
+    ] {
+        input_error(&run(&["matrix", spec]), &[word]);
+        input_error(&run(&["analyze", spec]), &[word]);
+    }
+    let d = dir("non-finite");
+    // Pinned B-spline phantoms 2K₀ − K₁ overflow; and knots whose values overflow f64.
+    let phantoms = write(&d, "p.csv", "1.5e308,0\n-1.5e308,0\n0,0\n1,1\n");
+    let values = write(&d, "v.csv", "1e307,0\n-1e307,0\n1e307,0\n-1e307,0\n");
+    for (knots, ends, word) in [
+        (&phantoms, "pinned", "phantom"),
+        (&values, "open", "overflow"),
+    ] {
+        for cmd in [vec!["tessellate", "--cpu", "--format", "csv"], vec!["svg"]] {
+            let mut args = cmd.clone();
+            args.extend(["--basis", "bspline", "--ends", ends, "--knots", knots]);
+            let o = run(&args);
+            input_error(&o, &[word]);
+            assert!(
+                o.stdout.is_empty(),
+                "{}",
+                String::from_utf8_lossy(&o.stdout)
+            );
+        }
+    }
+}
+
+/// Class 2: What the GPU's f32 cannot carry (a knot at 1e39, `cardinal(c=1e39)`) is refused on the GPU
+/// path, saying that `--cpu` computes it in f64; `--cpu` does.
+#[test]
+fn what_f32_cannot_carry_is_refused_on_the_gpu_and_computed_on_the_cpu() {
+    let Some(_) = common::gpu() else { return };
+    let d = dir("f32");
+    let far = write(&d, "far.csv", "0,0\n1,1\n1e39,2\n3,3\n4,4\n");
+    let near = write(&d, "near.csv", "0,0\n1,1\n2,2\n3,3\n4,4\n");
+    for (basis, knots) in [("catmull-rom", &far), ("cardinal(c=1e39)", &near)] {
+        let args = [
+            "tessellate",
+            "--basis",
+            basis,
+            "--knots",
+            knots,
+            "--samples",
+            "2",
+        ];
+        input_error(&run(&args), &["f32", "--cpu"]);
+        let mut cpu = args.to_vec();
+        cpu.push("--cpu");
+        let o = run(&cpu);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let text = String::from_utf8(o.stdout).unwrap();
+        assert!(!text.contains("inf") && !text.contains("NaN"), "{text}");
+    }
+}
+
+/// Class 3: A run that fails leaves an existing output as it was and no temporary behind (here a file
+/// size limit stops the write midway, as a full disk would); two runs writing the same path at
+/// once leave one of their outputs whole.
+#[test]
+fn a_failed_run_keeps_the_old_output_and_concurrent_runs_leave_one_whole() {
+    let d = dir("atomic");
+    let knots = write(&d, "k.csv", "0,0\n1,1\n2,0\n3,1\n4,0\n");
+    let old = d.join("old.csv");
+    std::fs::write(&old, "the old output\n").unwrap();
+    // 64 KiB of file at most (ulimit -f counts 512-byte blocks), SIGXFSZ ignored so the write
+    // fails with EFBIG instead of killing the process.
+    let o = shell(&format!(
+        "ulimit -f 128; trap '' XFSZ; \"$M\" tessellate --cpu --basis bspline --knots {knots} --samples 100000 -o {}",
+        old.display()
+    ));
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("left as it was"), "{e}");
+    assert_eq!(std::fs::read_to_string(&old).unwrap(), "the old output\n");
+    assert_eq!(leftovers(&d, &["k.csv", "old.csv"]), Vec::<String>::new());
+    // Two writers of one path: the file is one of their outputs, byte for byte.
+    let out = d.join("both.csv");
+    let spawn = |samples: &str| {
+        Command::new(bin())
+            .args([
+                "tessellate",
+                "--cpu",
+                "--basis",
+                "bspline",
+                "--knots",
+                &knots,
+            ])
+            .args(["--samples", samples, "-o", out.to_str().unwrap()])
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (spawn("3000"), spawn("3001"));
+    for child in [a, b] {
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    }
+    let got = std::fs::read(&out).unwrap();
+    let want = |samples: &str| {
+        run(&[
+            "tessellate",
+            "--cpu",
+            "--basis",
+            "bspline",
+            "--knots",
+            &knots,
+            "--samples",
+            samples,
+        ])
+        .stdout
+    };
+    assert!(got == want("3000") || got == want("3001"));
+    assert_eq!(
+        leftovers(&d, &["k.csv", "old.csv", "both.csv"]),
+        Vec::<String>::new()
+    );
+}
+
+/// Class 4: A reader that closes the pipe early ends the command quietly; a full standard output is an
+/// error (status 1), never a panic (101).
+#[test]
+fn closed_and_full_outputs_never_panic() {
+    let d = dir("pipes");
+    let knots = write(&d, "k.csv", "0,0\n1,1\n2,0\n3,1\n4,0\n");
+    // A closed pipe: `head` takes a line and goes.
+    let o = shell(&format!(
+        "set -e; \"$M\" tessellate --cpu --basis bspline --knots {knots} --samples 200000 | head -c 10 > /dev/null; echo done"
+    ));
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("done"));
+    let o = shell("\"$M\" matrix catmull-rom | true; echo \"status ${PIPESTATUS:-}\"");
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    // A full stdout: an error with its own status.
+    let o = shell("\"$M\" matrix catmull-rom > /dev/full");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"));
+    let o = shell(&format!(
+        "\"$M\" tessellate --cpu --basis bspline --knots {knots} > /dev/full"
+    ));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    // A full stderr does not turn an input error into a panic.
+    let o = shell("\"$M\" matrix nurbs 2> /dev/full");
+    assert_eq!(o.status.code(), Some(2));
+    if common::gpu().is_some() {
+        // The PNG is written, then printing "wrote …" fails: status 1, not 101.
+        let png = d.join("f.png");
+        let o = shell(&format!(
+            "\"$M\" figure1 --width 200 --height 150 -o {} > /dev/full",
+            png.display()
+        ));
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(png.exists());
+    }
+}
+
+/// Class 5: Counts from files are summed and allocated with checks: a strand file whose counts wrap a
+/// u64 is an input error naming the field.
+#[test]
+fn crafted_counts_are_input_errors() {
+    let Some(_) = common::gpu() else { return };
+    let d = dir("counts");
+    for (name, text) in [
+        (
+            "wrap.json",
+            r#"{"curveVertexCounts": [18446744073709551615, 2], "points": [[0,0,0],[1,1,1]]}"#,
+        ),
+        (
+            "widths.json",
+            r#"{"curveVertexCounts": [18446744073709551615, 2], "points": [[0,0,0],[1,1,1]], "widths": [1, 2]}"#,
+        ),
+    ] {
+        let p = write(&d, name, text);
+        let out = d.join("never.png");
+        input_error(
+            &run(&["hair", "--strands-file", &p, "-o", out.to_str().unwrap()]),
+            &["curveVertexCounts"],
+        );
+        assert!(!out.exists());
+    }
+}
+
+/// Class 6: What the device cannot make is one paragraph, status 2, naming the flag or key: huge
+/// canvases, and a scene whose lines do not fit one binding.
+#[test]
+fn what_the_device_cannot_make_is_an_input_error() {
+    let Some(_) = common::gpu() else { return };
+    let d = dir("device");
+    let out = d.join("never.png");
+    let o = out.to_str().unwrap();
+    for args in [
+        vec!["figure1", "--width", "16384", "--height", "16384", "-o", o],
+        vec![
+            "hair",
+            "--strands",
+            "100",
+            "--width",
+            "16384",
+            "--height",
+            "16384",
+            "-o",
+            o,
+        ],
+    ] {
+        let r = run(&args);
+        input_error(&r, &["16384"]);
+        assert!(!out.exists());
+    }
+    // 300 000 curves at 512 samples: 154 M line vertices, more than one 128 MiB binding.
+    let mut scene = String::from(r#"{"samples": 512, "basis": "bspline", "curves": ["#);
+    for n in 0..300_000 {
+        if n > 0 {
+            scene.push(',');
+        }
+        scene.push_str(r#"{"knots": [[0,0],[1,1],[2,0],[3,1]]}"#);
+    }
+    scene.push_str("]}");
+    let s = write(&d, "big.json", &scene);
+    input_error(&run(&["render", &s, "-o", o]), &["binding"]);
+    assert!(!out.exists());
+}
+
+/// Class 7: The memory budget respects the process's own limits: under `ulimit -v` a request larger
+/// than it is refused at once, with the size it needed, instead of crashing in the driver.
+#[test]
+fn the_memory_budget_respects_the_address_space_limit() {
+    let d = dir("budget");
+    let knots = write(&d, "k.csv", "0,0\n1,1\n2,0\n3,1\n4,0\n");
+    // 2 GB of address space; 100 M vertices are 3.2 GB of output.
+    let o = shell(&format!(
+        "ulimit -v 2000000; \"$M\" tessellate --cpu --basis bspline --knots {knots} --samples 50000000 --format bin -o {}",
+        d.join("never.bin").display()
+    ));
+    input_error(&o, &["--samples 50000000", "memory"]);
+    if common::gpu().is_some() {
+        // A groom whose ribbons exceed the device's largest buffer is refused before it grows.
+        let started = std::time::Instant::now();
+        let o = run(&[
+            "hair",
+            "--strands",
+            "2000000",
+            "--samples",
+            "8",
+            "-o",
+            d.join("n.png").to_str().unwrap(),
+        ]);
+        input_error(&o, &["--strands 2000000"]);
+        assert!(started.elapsed().as_secs_f64() < 10.0);
+    }
+}
+
+/// Class 8: Reads are capped: an endless file is refused with the limit, not read until memory runs out.
+#[test]
+fn endless_inputs_are_capped() {
+    let o = shell("ulimit -v 4000000; \"$M\" svg --basis bspline --knots /dev/zero");
+    input_error(&o, &["/dev/zero", "larger than"]);
+    let o = shell("\"$M\" tessellate --cpu --basis bspline --knots /dev/zero");
+    input_error(&o, &["larger than"]);
+}
+
+/// Class 9: Every documented key of every file format is accepted: a scene with all of them renders.
+#[test]
+fn every_documented_scene_key_is_accepted() {
+    let Some(_) = common::gpu() else { return };
+    let d = dir("keys");
+    write(&d, "k.csv", "0,0\n1,2\n3,2\n4,0\n");
+    let scene = write(
+        &d,
+        "all.json",
+        r##"{
+        "width": 320, "height": 240, "background": "#ffffffff", "tolerance": 0.5,
+        "basis": "catmull-rom", "ends": "pinned", "columns": 2, "ui_scale": 1,
+        "panels": [
+          {"title": "a", "show": ["knots", "polygon", "frame"],
+           "curves": [{"knots": [[0,0],[1,2],[3,2],[4,0]], "widths": [1,1,1,1],
+                       "basis": "tspline(t1=0.25)", "ends": "open",
+                       "colour": [0.1, 0.2, 0.3], "line_width": 2.5, "dash": [8, 4], "label": "t"}]},
+          {"title": "b", "curves": [{"knot_file": "k.csv", "basis": "bspline", "ends": "pinned",
+                                     "colour": "#2040a0", "dash": [2, 1, 4, 1]}]}
+        ]}"##,
+    );
+    let out = d.join("all.png");
+    let o = run(&["render", &scene, "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(out.exists());
+    // `tolerance` with `samples` is refused, naming both.
+    let both = write(
+        &d,
+        "both.json",
+        r#"{"samples": 8, "tolerance": 0.5, "curves": [{"knots": [[0,0],[1,1],[2,0],[3,1]], "basis": "bspline"}]}"#,
+    );
+    input_error(
+        &run(&["render", &both, "-o", out.to_str().unwrap()]),
+        &["tolerance", "samples"],
+    );
+}
+
+/// Class 10: Errors quote at most a short, printable excerpt of a file (a scene may name any file), and
+/// a UTF-8 byte order mark is no character of the file.
+#[test]
+fn errors_do_not_echo_files_and_a_bom_is_accepted() {
+    let d = dir("excerpts");
+    let secret = write(
+        &d,
+        "secret.txt",
+        "root:x:0:0:root:/root:/bin/bash\ndaemon:x:1:1:daemon:/usr/sbin\n",
+    );
+    let o = run(&["svg", "--basis", "bspline", "--knots", &secret]);
+    input_error(&o, &["line 1"]);
+    assert!(!stderr(&o).contains("/root:/bin/bash"), "{}", stderr(&o));
+    let bom = write(&d, "bom.csv", "\u{feff}0,0\n1,1\n2,0\n3,1\n");
+    let o = run(&["tessellate", "--cpu", "--basis", "bspline", "--knots", &bom]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let control = write(&d, "ctl.csv", "0,\u{1b}[2J\n");
+    let o = run(&["svg", "--basis", "bspline", "--knots", &control]);
+    input_error(&o, &["\\u{1b}"]);
+}
+
+/// Class 11: README's console examples print what README says.
+#[test]
+fn readme_console_examples_are_what_the_program_prints() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let mut checked = 0;
+    for block in readme.split("```console\n").skip(1) {
+        let block = &block[..block.find("```").expect("a closed block")];
+        let mut lines = block.lines().peekable();
+        while let Some(line) = lines.next() {
+            let Some(command) = line.strip_prefix("$ matspline ") else {
+                continue;
+            };
+            let mut want = String::new();
+            while let Some(l) = lines.peek().filter(|l| !l.starts_with("$ ")) {
+                want.push_str(l);
+                want.push('\n');
+                lines.next();
+            }
+            let o = shell(&format!("\"$M\" {command}"));
+            assert_eq!(o.status.code(), Some(0), "{command}: {}", stderr(&o));
+            assert_eq!(String::from_utf8_lossy(&o.stdout), want, "{command}");
+            checked += 1;
+        }
+    }
+    assert!(checked >= 2, "{checked} examples");
+}
+
+/// Class 12: An output path that cannot be written (a missing folder, a read-only place, a folder) is
+/// the user's input: status 2, naming the path.
+#[test]
+fn unwritable_output_paths_are_input_errors() {
+    let d = dir("paths");
+    let knots = write(&d, "k.csv", "0,0\n1,1\n2,0\n3,1\n");
+    let missing = d.join("no/such/folder/out.csv");
+    let folder = d.to_str().unwrap().to_string();
+    for path in [missing.to_str().unwrap(), "/proc/out.csv", &folder] {
+        let o = run(&[
+            "tessellate",
+            "--cpu",
+            "--basis",
+            "bspline",
+            "--knots",
+            &knots,
+            "-o",
+            path,
+        ]);
+        input_error(&o, &[path]);
+    }
+}
