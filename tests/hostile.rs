@@ -446,3 +446,121 @@ fn unwritable_output_paths_are_input_errors() {
         input_error(&o, &[path]);
     }
 }
+
+/// Also: a library user gets errors, not panics, for bad arguments: no samples, mismatched steps,
+/// non-finite parameters and knots, writes of the wrong size or out of range (sizes near
+/// `usize::MAX` too), slices of the wrong length, attributes that do not exist, tolerances that
+/// are not tolerances, limits of zero, and canvases of no pixels.
+#[test]
+fn the_library_returns_errors_for_bad_arguments() {
+    use glam::{DVec4, Vec4};
+    use matspline::gpu::{AdaptiveOptions, BatchLimits};
+    use matspline::render::{Picture, Renderer, RendererOptions};
+    use matspline::spline::{Tolerance, lerp, reference};
+    use matspline::{Basis, Batch, Curve, Ends};
+
+    // The mathematics.
+    assert!(lerp(&Basis::bspline(), &Basis::bezier(), 0.5).is_err());
+    assert!(Basis::cardinal(f64::NAN).is_err());
+    assert!(Basis::cardinal(f64::INFINITY).is_err());
+    let knots: Vec<DVec4> = (0..6)
+        .map(|i| DVec4::new(i as f64, (i % 2) as f64, 0.0, 1.0))
+        .collect();
+    let curve = Curve::new(knots.clone(), Basis::catmull_rom(), Ends::Open);
+    assert!(reference::uniform(&curve, 0).is_err());
+    assert!(reference::adaptive(&curve, Tolerance::World(f64::NAN)).is_err());
+    assert!(reference::adaptive(&curve, Tolerance::World(-1.0)).is_err());
+    let mut nan = knots.clone();
+    nan[2].y = f64::NAN;
+    let nan = Curve::new(nan, Basis::bspline(), Ends::Pinned);
+    assert!(reference::uniform(&nan, 4).is_err());
+    assert!(
+        Curve::new(vec![DVec4::ZERO; 2], Basis::bspline(), Ends::Open)
+            .segment_count()
+            .is_err()
+    );
+
+    // Batches.
+    assert!(Batch::uniform(std::slice::from_ref(&curve), 0).is_err());
+    assert!(Batch::uniform(std::slice::from_ref(&nan), 4).is_err());
+    let none = BatchLimits {
+        binding: 0,
+        buffer: 0,
+    };
+    assert!(Batch::split(std::slice::from_ref(&curve), 4, none).is_err());
+
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let t = &gpu.tessellator;
+    let small = t.clone().with_binding_limit(0);
+    assert!(Batch::split(std::slice::from_ref(&curve), 4, small.batch_limits()).is_err());
+
+    let batch = Batch::uniform(std::slice::from_ref(&curve), 4).unwrap();
+    let up = t.upload(device, &batch).unwrap();
+    let k = batch.knots().len();
+    assert!(up.write_knots(queue, &vec![Vec4::ONE; k + 1]).is_err());
+    assert!(up.write_knots(queue, &vec![Vec4::NAN; k]).is_err());
+    assert!(up.write_knots(queue, &vec![DVec4::splat(1e39); k]).is_err());
+    assert!(up.write_curve_knots(queue, 1, &vec![Vec4::ONE; k]).is_err());
+    assert!(
+        up.write_knot_range(queue, usize::MAX, &[Vec4::ONE])
+            .is_err()
+    );
+    assert!(up.write_knot_range(queue, k, &[Vec4::ONE]).is_err());
+    let mut wrong = vec![matspline::Vertex::default(); 3];
+    assert!(up.read_vertices_into(device, queue, &mut wrong).is_err());
+    // The batch is unharmed by the refused writes.
+    let back = t.tessellate(device, queue, &batch).unwrap();
+    assert!(
+        back.iter()
+            .all(|v| v.position.iter().all(|x| x.is_finite()))
+    );
+
+    // Adaptive runs.
+    let one = std::slice::from_ref(&curve);
+    let bad = [Tolerance::World(0.0)];
+    let opts = AdaptiveOptions::default();
+    assert!(
+        t.upload_adaptive_with_options(device, one, &bad, &[], opts)
+            .is_err()
+    );
+    assert!(
+        t.upload_adaptive_with_options(device, one, &[], &[], opts)
+            .is_err()
+    );
+    let shorter = Curve::new(knots[..5].to_vec(), Basis::catmull_rom(), Ends::Open);
+    let good = [Tolerance::World(0.01)];
+    let attrs: &[&[Curve]] = &[std::slice::from_ref(&shorter)];
+    assert!(
+        t.upload_adaptive_with_options(device, one, &good, attrs, opts)
+            .is_err()
+    );
+    let mut a = t.upload_adaptive(device, one, good[0]).unwrap();
+    assert!(a.write_tolerances(queue, &[]).is_err());
+    assert!(
+        a.write_tolerances(queue, &[Tolerance::World(f64::INFINITY)])
+            .is_err()
+    );
+    assert!(a.write_attribute_knots(queue, 0, &[Vec4::ONE]).is_err());
+    assert!(a.read_attribute_vertices(device, queue, 7).is_err());
+    assert!(a.attribute(7).is_none());
+    t.run_adaptive(device, queue, &mut a).unwrap();
+    assert!(matspline::gpu::adaptive_vertex_count(one, &[Tolerance::World(f64::NAN)]).is_err());
+
+    // Pictures of no pixels, and of more than any texture.
+    let renderer = Renderer::new(device, t, RendererOptions::png()).unwrap();
+    for (w, h) in [(0, 10), (10, 0), (u32::MAX, 1)] {
+        let picture = Picture {
+            width: w,
+            height: h,
+            background: [1.0; 4],
+            samples: 8,
+            tolerance: None,
+            panels: Vec::new(),
+        };
+        assert!(
+            renderer.render_image(device, queue, &picture).is_err(),
+            "{w}×{h}"
+        );
+    }
+}

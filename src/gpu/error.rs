@@ -130,6 +130,16 @@ pub enum GpuError {
         /// How many attributes the batch has.
         attributes: usize,
     },
+    /// A slice to read into that does not hold the output exactly.
+    #[error(
+        "the slice holds {found} vertices, the output {expected}; give one of the output's length"
+    )]
+    OutputLength {
+        /// The output's vertex count.
+        expected: u64,
+        /// The slice's length.
+        found: usize,
+    },
     /// Per-curve values (such as tolerances) that are not one per curve.
     #[error("{found} {what} for {expected} curves; give one per curve")]
     PerCurve {

@@ -838,11 +838,10 @@ impl GpuBatch {
         out: &mut [Vertex],
     ) -> Result<(), GpuError> {
         if out.len() as u64 != self.vertex_count {
-            return Err(GpuError::Map(format!(
-                "the output holds {} vertices, the slice {}",
-                self.vertex_count,
-                out.len()
-            )));
+            return Err(GpuError::OutputLength {
+                expected: self.vertex_count,
+                found: out.len(),
+            });
         }
         let bytes: &mut [u8] = bytemuck::cast_slice_mut(out);
         let mut at = 0;

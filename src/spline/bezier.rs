@@ -74,7 +74,10 @@ pub fn to_svg(curves: &[Curve]) -> Result<String, CurveError> {
         s,
         r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="{x0:?} {:?} {w:?} {h:?}" width="800" height="{:.0}">"#,
         -(y0 + h),
-        800.0 * h / w
+        // The ratio first: `800 · h` overflows where `h` is near f64's limit (the curve check
+        // allows points up to about 1e306), the ratio is within [1/11, 11] (each side is at least
+        // the margin, a tenth of the larger one).
+        800.0 * (h / w)
     );
     let _ = writeln!(
         s,
@@ -110,6 +113,22 @@ pub fn to_svg(curves: &[Curve]) -> Result<String, CurveError> {
 mod tests {
     use super::*;
     use crate::spline::reference::eval;
+
+    /// Found by the strand-file fuzzer: a knot at −3.2e305 gave `height="inf"` (800 · h overflowed).
+    #[test]
+    fn an_svg_of_huge_coordinates_is_finite() {
+        for y in [-3.1958334443036182e305, 1e306, -1.5e306] {
+            let knots = vec![
+                DVec4::new(14.6, y, 92.5, 1.0),
+                DVec4::new(-87.9, 35.8, 93.8, 1.0),
+                DVec4::new(3.0, -60.6, -54.5, 1.0),
+            ];
+            let c = Curve::new(knots, Basis::bspline(), crate::spline::Ends::Closed);
+            let Ok(svg) = to_svg(&[c]) else { continue };
+            let lower = svg.to_lowercase();
+            assert!(!lower.contains("inf") && !lower.contains("nan"), "{svg}");
+        }
+    }
 
     #[test]
     fn bezier_of_bezier_is_identity() {

@@ -94,6 +94,12 @@ pub enum CurveError {
         /// The sum of the matrix's absolute entries.
         weight: f64,
     },
+    /// A tolerance that is not [`crate::spline::Tolerance::is_valid`] (zero, negative, not
+    /// finite, or beyond what `f32` counts with), in world units.
+    #[error(
+        "a tolerance of {0:e} world units is not one this library counts with (from about 1.4e-20 to 2.2e12)"
+    )]
+    Tolerance(f64),
     /// Zero samples per segment (or more vertices than a `u64` counts).
     #[error("a curve needs at least one sample per segment")]
     NoSamples,

@@ -123,8 +123,12 @@ pub fn rows_f32(basis: &Basis) -> [[f32; 4]; 4] {
     basis.matrix().map(|r| r.map(|x| x as f32))
 }
 
-/// The sample count of every segment of `curve`, exactly as the GPU computes them.
+/// The sample count of every segment of `curve`, exactly as the GPU computes them; an error where
+/// the tolerance is not [`Tolerance::is_valid`].
 pub fn counts(curve: &Curve, tolerance: Tolerance) -> Result<Vec<u32>, CurveError> {
+    if !tolerance.is_valid() {
+        return Err(CurveError::Tolerance(tolerance.world()));
+    }
     let points = curve.control_points()?;
     let rows = rows_f32(&curve.basis);
     let limit = tolerance.limit();
