@@ -286,6 +286,28 @@ fn what_the_device_cannot_make_is_an_input_error() {
         input_error(&r, &["16384"]);
         assert!(!out.exists());
     }
+    // Text the atlas cannot hold: one title wider than any texture, and 1 000 titles at ui_scale 8.
+    let curve = r#"{"knots": [[0,0],[1,1],[2,0],[3,1]], "basis": "bspline"}"#;
+    let wide = format!(
+        r#"{{"ui_scale": 8, "panels": [{{"title": "{}", "curves": [{curve}]}}]}}"#,
+        "W".repeat(3000)
+    );
+    let tall = format!(
+        r#"{{"columns": 64, "ui_scale": 8, "panels": [{}]}}"#,
+        (0..1000)
+            .map(|i| format!(
+                r#"{{"title": "panel number {i} with a long title", "curves": [{curve}]}}"#
+            ))
+            .collect::<Vec<_>>()
+            .join(",")
+    );
+    for (name, scene, word) in [("wide.json", wide, "label 0"), ("tall.json", tall, "atlas")] {
+        let s = write(&d, name, &scene);
+        let started = std::time::Instant::now();
+        input_error(&run(&["render", &s, "-o", o]), &[word, "largest texture"]);
+        assert!(started.elapsed().as_secs_f64() < 20.0);
+        assert!(!out.exists());
+    }
     // 300 000 curves at 512 samples: 154 M line vertices, more than one 128 MiB binding.
     let mut scene = String::from(r#"{"samples": 512, "basis": "bspline", "curves": ["#);
     for n in 0..300_000 {
@@ -563,4 +585,19 @@ fn the_library_returns_errors_for_bad_arguments() {
             "{w}×{h}"
         );
     }
+    // A renderer for another target format cannot make an RGBA8 image.
+    let bgra = RendererOptions::new(matspline::wgpu::TextureFormat::Bgra8Unorm);
+    let renderer = Renderer::new(device, t, bgra).unwrap();
+    let picture = Picture {
+        width: 32,
+        height: 32,
+        background: [1.0; 4],
+        samples: 8,
+        tolerance: None,
+        panels: Vec::new(),
+    };
+    assert!(matches!(
+        renderer.render_image(device, queue, &picture),
+        Err(matspline::GpuError::ImageFormat(_))
+    ));
 }

@@ -14,12 +14,17 @@ pub(crate) struct Target {
 
 impl Target {
     /// A `width × height` target for passes of `options`; an error where the device cannot make
-    /// its textures (larger than its largest texture, or than its largest buffer for the read-back).
+    /// its textures (larger than its largest texture, or than its largest buffer for the read-back)
+    /// or where the pass does not draw RGBA8, the format of the image it is read into.
     pub(crate) fn new(
         device: &wgpu::Device,
         options: RendererOptions,
         (w, h): (u32, u32),
     ) -> Result<Target, GpuError> {
+        use wgpu::TextureFormat::{Rgba8Unorm, Rgba8UnormSrgb};
+        if !matches!(options.format, Rgba8Unorm | Rgba8UnormSrgb) {
+            return Err(GpuError::ImageFormat(options.format));
+        }
         let limits = device.limits();
         let max = limits.max_texture_dimension_2d;
         if w == 0 || h == 0 || w > max || h > max {
