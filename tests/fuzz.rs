@@ -26,8 +26,6 @@ fn config() -> ProptestConfig {
         .unwrap_or(CASES);
     ProptestConfig {
         cases,
-        // Inputs are made to be rejected: a rejection is a result, not a skipped case.
-        max_global_rejects: cases.saturating_mul(4),
         ..ProptestConfig::default()
     }
 }
@@ -154,11 +152,11 @@ fn json_number(h: bool) -> impl Strategy<Value = String> {
     ])
     .prop_map(String::from);
     prop_oneof![
-        20 => number_text(h).prop_filter_map("JSON spells numbers strictly", |t| {
-            serde_json::from_str::<serde_json::Value>(&t)
-                .ok()
-                .filter(|v| v.is_number())
-                .map(|_| t)
+        // What JSON cannot spell as a number (`nan`, `+1`, `.5`) becomes a 0: a map, not a filter,
+        // so that long runs are not cut short by rejected cases.
+        20 => number_text(h).prop_map(|t| {
+            let number = serde_json::from_str::<serde_json::Value>(&t).is_ok_and(|v| v.is_number());
+            if number { t } else { "0".to_string() }
         }),
         1 => either(h, other, ordinary()),
     ]

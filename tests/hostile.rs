@@ -156,17 +156,23 @@ fn a_failed_run_keeps_the_old_output_and_concurrent_runs_leave_one_whole() {
     assert_eq!(leftovers(&d, &["k.csv", "old.csv"]), Vec::<String>::new());
     // Two writers of one path: the file is one of their outputs, byte for byte.
     let out = d.join("both.csv");
-    let spawn = |samples: &str| {
+    let args = |samples: &'static str| {
+        [
+            "tessellate",
+            "--cpu",
+            "--basis",
+            "bspline",
+            "--knots",
+            &knots,
+            "--samples",
+            samples,
+        ]
+        .map(String::from)
+    };
+    let spawn = |samples| {
         Command::new(bin())
-            .args([
-                "tessellate",
-                "--cpu",
-                "--basis",
-                "bspline",
-                "--knots",
-                &knots,
-            ])
-            .args(["--samples", samples, "-o", out.to_str().unwrap()])
+            .args(args(samples))
+            .args(["-o", out.to_str().unwrap()])
             .stderr(Stdio::piped())
             .spawn()
             .unwrap()
@@ -177,18 +183,9 @@ fn a_failed_run_keeps_the_old_output_and_concurrent_runs_leave_one_whole() {
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     }
     let got = std::fs::read(&out).unwrap();
-    let want = |samples: &str| {
-        run(&[
-            "tessellate",
-            "--cpu",
-            "--basis",
-            "bspline",
-            "--knots",
-            &knots,
-            "--samples",
-            samples,
-        ])
-        .stdout
+    let want = |samples| {
+        let a = args(samples);
+        run(&a.each_ref().map(String::as_str)).stdout
     };
     assert!(got == want("3000") || got == want("3001"));
     assert_eq!(
@@ -570,34 +567,26 @@ fn the_library_returns_errors_for_bad_arguments() {
     assert!(matspline::gpu::adaptive_vertex_count(one, &[Tolerance::World(f64::NAN)]).is_err());
 
     // Pictures of no pixels, and of more than any texture.
+    let blank = |width, height| Picture {
+        width,
+        height,
+        background: [1.0; 4],
+        samples: 8,
+        tolerance: None,
+        panels: Vec::new(),
+    };
     let renderer = Renderer::new(device, t, RendererOptions::png()).unwrap();
     for (w, h) in [(0, 10), (10, 0), (u32::MAX, 1)] {
-        let picture = Picture {
-            width: w,
-            height: h,
-            background: [1.0; 4],
-            samples: 8,
-            tolerance: None,
-            panels: Vec::new(),
-        };
         assert!(
-            renderer.render_image(device, queue, &picture).is_err(),
+            renderer.render_image(device, queue, &blank(w, h)).is_err(),
             "{w}×{h}"
         );
     }
     // A renderer for another target format cannot make an RGBA8 image.
     let bgra = RendererOptions::new(matspline::wgpu::TextureFormat::Bgra8Unorm);
     let renderer = Renderer::new(device, t, bgra).unwrap();
-    let picture = Picture {
-        width: 32,
-        height: 32,
-        background: [1.0; 4],
-        samples: 8,
-        tolerance: None,
-        panels: Vec::new(),
-    };
     assert!(matches!(
-        renderer.render_image(device, queue, &picture),
+        renderer.render_image(device, queue, &blank(32, 32)),
         Err(matspline::GpuError::ImageFormat(_))
     ));
 }
