@@ -194,6 +194,95 @@ fn a_failed_run_keeps_the_old_output_and_concurrent_runs_leave_one_whole() {
     );
 }
 
+/// Class 3 (paths): a symbolic link is followed and stays a link, a replaced file keeps its
+/// permissions, and what is not a regular file (a FIFO, `/dev/stdout`) is written in place, never
+/// renamed over (a rename over `/dev/null` would replace the device with a file).
+#[test]
+fn links_permissions_and_devices_survive_an_output() {
+    use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+    let d = dir("kinds");
+    let knots = write(&d, "k.csv", "0,0\n1,1\n2,0\n3,1\n");
+    let tess = |out: &str| {
+        run(&[
+            "tessellate",
+            "--cpu",
+            "--basis",
+            "bspline",
+            "--knots",
+            &knots,
+            "-o",
+            out,
+        ])
+    };
+    let want = run(&[
+        "tessellate",
+        "--cpu",
+        "--basis",
+        "bspline",
+        "--knots",
+        &knots,
+    ])
+    .stdout;
+    // A link to a file, and a dangling link: the file it names is written, the link stays.
+    let real = d.join("real.csv");
+    std::fs::write(&real, "old").unwrap();
+    std::os::unix::fs::symlink("real.csv", d.join("link.csv")).unwrap();
+    std::os::unix::fs::symlink("later.csv", d.join("dangling.csv")).unwrap();
+    for (link, file) in [("link.csv", "real.csv"), ("dangling.csv", "later.csv")] {
+        let o = tess(d.join(link).to_str().unwrap());
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        assert!(
+            std::fs::symlink_metadata(d.join(link))
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(std::fs::read(d.join(file)).unwrap(), want);
+    }
+    // A private file stays private.
+    let private = d.join("private.csv");
+    std::fs::write(&private, "old").unwrap();
+    std::fs::set_permissions(&private, std::fs::Permissions::from_mode(0o600)).unwrap();
+    assert_eq!(tess(private.to_str().unwrap()).status.code(), Some(0));
+    let mode = std::fs::metadata(&private).unwrap().permissions().mode();
+    assert_eq!(mode & 0o777, 0o600);
+    // A FIFO with a reader, and /dev/stdout: written in place.
+    let fifo = d.join("fifo");
+    let o = shell(&format!(
+        "cd {}; mkfifo fifo && {{ cat fifo > got & }} && \"$M\" tessellate --cpu --basis bspline --knots {knots} -o fifo; s=$?; wait; exit $s",
+        d.display()
+    ));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
+    assert_eq!(std::fs::read(d.join("got")).unwrap(), want);
+    let o = shell(&format!(
+        "\"$M\" tessellate --cpu --basis bspline --knots {knots} -o /dev/stdout | cat"
+    ));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(o.stdout, want);
+    assert_eq!(
+        leftovers(
+            &d,
+            &[
+                "k.csv",
+                "real.csv",
+                "link.csv",
+                "dangling.csv",
+                "later.csv",
+                "private.csv",
+                "fifo",
+                "got"
+            ]
+        ),
+        Vec::<String>::new()
+    );
+}
+
 /// Class 4: A reader that closes the pipe early ends the command quietly; a full standard output is an
 /// error (status 1), never a panic (101).
 #[test]

@@ -8,6 +8,9 @@
 //!   untouched and no temporary behind, and two runs writing the same path leave one of their
 //!   outputs whole. A path that cannot be written at all (a missing folder, a read-only place) is
 //!   the user's input: status 2, naming the path.
+//! - A symbolic link is followed: the file it names is replaced, the link stays. A file that is
+//!   replaced keeps its permissions. A path that is not a regular file (`/dev/null`, a FIFO, a
+//!   terminal, `/dev/stdout`) is written in place: a rename would put a file where the device was.
 
 use crate::Failure;
 use std::fs::File;
@@ -62,14 +65,39 @@ impl Drop for Temporary {
 
 /// Where a command's output goes: a file written atomically, or standard output.
 pub enum Output {
-    /// The temporary file (removed if the output is dropped unfinished), and the path it becomes.
+    /// The temporary file (removed if the output is dropped unfinished), the file it becomes
+    /// (`path` with its symbolic links followed), and the path as the user gave it.
     File {
         writer: BufWriter<File>,
         temporary: Temporary,
+        target: PathBuf,
+        path: PathBuf,
+    },
+    /// Something that is not a regular file (a device, a FIFO), written in place.
+    Direct {
+        writer: BufWriter<File>,
         path: PathBuf,
     },
     /// Standard output.
     Stdout(BufWriter<io::StdoutLock<'static>>),
+}
+
+/// The file a path names once symbolic links are followed (a dangling link: where it points), so
+/// that the temporary goes beside it and the rename replaces it, not the link.
+fn target(path: &Path) -> PathBuf {
+    if let Ok(real) = std::fs::canonicalize(path) {
+        return real;
+    }
+    let mut p = path.to_path_buf();
+    // A dangling link (or a chain of them) names a file that does not exist yet.
+    for _ in 0..40 {
+        match std::fs::read_link(&p) {
+            Ok(link) if link.is_absolute() => p = link,
+            Ok(link) => p = p.parent().unwrap_or(Path::new("")).join(link),
+            Err(_) => break,
+        }
+    }
+    p
 }
 
 impl Output {
@@ -78,19 +106,41 @@ impl Output {
         let Some(path) = path else {
             return Ok(Output::Stdout(BufWriter::new(io::stdout().lock())));
         };
-        if path.is_dir() {
-            return Err(Failure::Input(format!(
-                "-o {}: is a folder; name a file to write",
-                path.display()
-            )));
-        }
-        let temporary = temporary(path);
-        let file = File::create(&temporary).map_err(|e| {
+        let cannot = |e: io::Error| {
             Failure::Input(format!("-o {}: cannot write there: {e}", path.display()))
-        })?;
+        };
+        let existing = match std::fs::metadata(path) {
+            Ok(m) if m.is_dir() => {
+                return Err(Failure::Input(format!(
+                    "-o {}: is a folder; name a file to write",
+                    path.display()
+                )));
+            }
+            Ok(m) if !m.is_file() => {
+                let file = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(path)
+                    .map_err(cannot)?;
+                return Ok(Output::Direct {
+                    writer: BufWriter::with_capacity(1 << 20, file),
+                    path: path.to_path_buf(),
+                });
+            }
+            Ok(m) => Some(m.permissions()),
+            Err(e) if e.kind() == io::ErrorKind::NotFound => None,
+            Err(e) => return Err(cannot(e)),
+        };
+        let target = target(path);
+        let temporary = temporary(&target);
+        let file = File::create(&temporary).map_err(cannot)?;
+        let temporary = Temporary(Some(temporary));
+        if let Some(permissions) = existing {
+            file.set_permissions(permissions).map_err(cannot)?;
+        }
         Ok(Output::File {
             writer: BufWriter::with_capacity(1 << 20, file),
-            temporary: Temporary(Some(temporary)),
+            temporary,
+            target,
             path: path.to_path_buf(),
         })
     }
@@ -98,7 +148,7 @@ impl Output {
     /// The stream to write to.
     pub fn writer(&mut self) -> &mut dyn Write {
         match self {
-            Output::File { writer, .. } => writer,
+            Output::File { writer, .. } | Output::Direct { writer, .. } => writer,
             Output::Stdout(w) => w,
         }
     }
@@ -114,9 +164,13 @@ impl Output {
                 }
                 _ => Ok(()),
             },
+            Output::Direct { mut writer, path } => written
+                .and_then(|()| writer.flush())
+                .map_err(|e| Failure::Other(format!("cannot write {}: {e}", path.display()))),
             Output::File {
                 writer,
                 mut temporary,
+                target,
                 path,
             } => {
                 let done = written.and_then(|()| {
@@ -124,7 +178,7 @@ impl Output {
                     file.sync_all()?;
                     drop(file);
                     let from = temporary.0.as_deref().expect("not yet renamed");
-                    std::fs::rename(from, &path)?;
+                    std::fs::rename(from, &target)?;
                     temporary.0 = None;
                     Ok(())
                 });
