@@ -493,3 +493,102 @@ fn the_gpu_types_are_send_and_sync() {
     check::<matspline::gpu::ribbons::Ribbons>();
     check::<matspline::gpu::ribbons::GpuRibbons>();
 }
+
+/// Outputs read back in place (`mapped_output`, on a device with mappable buffers, as the
+/// headless device of a CPU adapter has) and through a staging copy are the same vertices, for a
+/// batch split across many windows and read in several pieces, into a new `Vec`, a caller's
+/// slice and a stream; adaptive outputs too.
+#[test]
+fn mapped_and_copied_read_backs_agree() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let options = gpu.headless.tessellator_options();
+    assert_eq!(
+        options.mapped_output,
+        gpu.headless.info.device_type == matspline::wgpu::DeviceType::Cpu,
+        "lavapipe's device has mappable buffers; a discrete GPU's does not"
+    );
+    if !options.mapped_output {
+        return;
+    }
+    let mapped = gpu.headless.tessellator().unwrap();
+    assert!(mapped.options().mapped_output);
+    let copied = &gpu.tessellator;
+    let knots: Vec<DVec4> = (0..300_003)
+        .map(|k| {
+            let a = k as f64 * 1e-3;
+            DVec4::new(a, (a * 7.0).sin(), (a * 3.0).cos(), 1.0)
+        })
+        .collect();
+    let curves = vec![
+        Curve::new(knots, Basis::bspline(), Ends::Open),
+        Curve::new(
+            (0..9).map(|k| DVec4::splat(k as f64)).collect(),
+            Basis::catmull_rom(),
+            Ends::Closed,
+        ),
+    ];
+    // 4.8 M vertices, 154 MB: several 128 MiB windows, three 64 MiB read-back pieces.
+    let batch = Batch::uniform(&curves, 16).unwrap();
+    let want = gpu_vertices(gpu, copied, &batch);
+    let up = mapped.upload(device, &batch).unwrap();
+    assert!(
+        up.vertices()
+            .usage()
+            .contains(matspline::wgpu::BufferUsages::MAP_READ)
+    );
+    mapped.run(device, queue, &up).unwrap();
+    let got = up.read_vertices(device, queue).unwrap();
+    assert!(got == want, "mapped read-back differs");
+    let mut into = vec![Vertex::default(); want.len()];
+    up.read_vertices_into(device, queue, &mut into).unwrap();
+    assert!(into == want);
+    let mut streamed = Vec::new();
+    let mut pieces = 0;
+    up.read_vertices_with(device, queue, |v| {
+        pieces += 1;
+        streamed.extend_from_slice(v);
+    })
+    .unwrap();
+    assert!(streamed == want && pieces >= 3, "{pieces} pieces");
+    // The batch can run again after being mapped (a mapped buffer is unmapped after each read).
+    mapped.run(device, queue, &up).unwrap();
+    assert!(up.read_vertices(device, queue).unwrap() == want);
+    // Adaptive outputs.
+    let tolerance = matspline::Tolerance::World(1e-4);
+    let mut a = mapped.upload_adaptive(device, &curves, tolerance).unwrap();
+    let mut b = copied.upload_adaptive(device, &curves, tolerance).unwrap();
+    mapped.run_adaptive(device, queue, &mut a).unwrap();
+    copied.run_adaptive(device, queue, &mut b).unwrap();
+    assert!(a.read_vertices(device, queue).unwrap() == b.read_vertices(device, queue).unwrap());
+}
+
+/// `mapped_output` on a device without mappable buffers is refused, not a validation error later.
+#[test]
+fn mapped_output_needs_mappable_buffers() {
+    let Some(gpu) = common::gpu() else { return };
+    let _ = gpu;
+    let instance = matspline::wgpu::Instance::default();
+    let adapter = pollster::block_on(instance.request_adapter(&Default::default()))
+        .or_else(|_| {
+            pollster::block_on(
+                instance.request_adapter(&matspline::wgpu::RequestAdapterOptions {
+                    force_fallback_adapter: true,
+                    ..Default::default()
+                }),
+            )
+        })
+        .expect("an adapter");
+    let (device, _queue) =
+        pollster::block_on(adapter.request_device(&matspline::wgpu::DeviceDescriptor {
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .unwrap();
+    let mut options = matspline::gpu::TessellatorOptions::default();
+    options.mapped_output = true;
+    assert!(matches!(
+        matspline::Tessellator::with_options(&device, options),
+        Err(matspline::GpuError::Capability(_))
+    ));
+}

@@ -303,14 +303,11 @@ pub struct AdaptiveDraws<'a> {
     pub strip_indices: Option<&'a wgpu::Buffer>,
 }
 
-fn vertex_buffer(device: &wgpu::Device, vertices: u64) -> wgpu::Buffer {
+fn vertex_buffer(device: &wgpu::Device, vertices: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("matspline adaptive vertices"),
         size: (vertices.max(1) * Vertex::SIZE as u64).next_multiple_of(256),
-        usage: wgpu::BufferUsages::VERTEX
-            | wgpu::BufferUsages::STORAGE
-            | wgpu::BufferUsages::COPY_SRC
-            | wgpu::BufferUsages::COPY_DST,
+        usage,
         mapped_at_creation: false,
     })
 }
@@ -466,7 +463,9 @@ impl Tessellator {
             .map(|b| {
                 Ok(Target {
                     inputs: self.upload_inputs(device, b)?,
-                    vertices: scoped(device, self.errors(), || vertex_buffer(device, capacity))?,
+                    vertices: scoped(device, self.errors(), || {
+                        vertex_buffer(device, capacity, self.output_usage())
+                    })?,
                 })
             })
             .collect::<Result<Vec<_>, GpuError>>()?;
@@ -695,7 +694,7 @@ impl Tessellator {
             let targets: Vec<wgpu::Buffer> = batch
                 .targets
                 .iter()
-                .map(|_| vertex_buffer(device, capacity))
+                .map(|_| vertex_buffer(device, capacity, self.output_usage()))
                 .collect();
             let indices = batch.strip_indices.as_ref().map(|_| {
                 storage(

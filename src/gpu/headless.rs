@@ -18,7 +18,9 @@ pub struct Headless {
 /// convenience: an app makes its own device).
 ///
 /// The adapter must pass [`crate::Tessellator::check_adapter`]. The device asks for the adapter's
-/// full limits, and for `TIMESTAMP_QUERY` where the adapter has it (for tools that time passes).
+/// full limits, for `TIMESTAMP_QUERY` where the adapter has it (for tools that time passes), and
+/// for `MAPPABLE_PRIMARY_BUFFERS` where the adapter's memory is the host's (a CPU or integrated
+/// GPU that offers it; [`Headless::tessellator_options`]).
 pub fn device() -> Result<Headless, GpuError> {
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
         backends: wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY),
@@ -36,8 +38,18 @@ pub fn device() -> Result<Headless, GpuError> {
         .or_else(|_| request(true))
         .map_err(|_| GpuError::NoAdapter)?;
     crate::Tessellator::check_adapter(&adapter)?;
-    // Timestamps where the adapter has them, for tools that time their passes.
-    let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
+    // Timestamps where the adapter has them, for tools that time their passes; mappable outputs
+    // where the adapter's memory is the host's, so that outputs are read in place.
+    let info = adapter.get_info();
+    let host_memory = matches!(
+        info.device_type,
+        wgpu::DeviceType::Cpu | wgpu::DeviceType::IntegratedGpu
+    );
+    let mut wanted = wgpu::Features::TIMESTAMP_QUERY;
+    if host_memory {
+        wanted |= wgpu::Features::MAPPABLE_PRIMARY_BUFFERS;
+    }
+    let features = adapter.features() & wanted;
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("matspline"),
         required_features: features,
@@ -48,6 +60,25 @@ pub fn device() -> Result<Headless, GpuError> {
     Ok(Headless {
         device,
         queue,
-        info: adapter.get_info(),
+        info,
     })
+}
+
+impl Headless {
+    /// The options a tessellator on this device should have: outputs mapped in place where the
+    /// device was given mappable buffers (its adapter's memory is the host's).
+    pub fn tessellator_options(&self) -> crate::gpu::TessellatorOptions {
+        crate::gpu::TessellatorOptions {
+            mapped_output: self
+                .device
+                .features()
+                .contains(wgpu::Features::MAPPABLE_PRIMARY_BUFFERS),
+            ..Default::default()
+        }
+    }
+
+    /// A tessellator on this device with [`Headless::tessellator_options`].
+    pub fn tessellator(&self) -> Result<crate::Tessellator, GpuError> {
+        crate::Tessellator::with_options(&self.device, self.tessellator_options())
+    }
 }

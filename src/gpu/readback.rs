@@ -44,7 +44,7 @@ pub(crate) fn read_mapped<T>(
 
 /// Copies `bytes` bytes of `source` from `offset` back to the host, handing them to `f` in order,
 /// in pieces of at most [`STAGING_CHUNK`] bytes, each a whole number of `record`-byte records
-/// (`record` a multiple of 4). Blocks.
+/// (`record` a multiple of 4). A `MAP_READ` source is mapped in place instead. Blocks.
 pub(crate) fn read_chunks(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -59,6 +59,19 @@ pub(crate) fn read_chunks(
     }
     let record = record.max(4);
     let whole = (STAGING_CHUNK / record).max(1) * record;
+    if source.usage().contains(wgpu::BufferUsages::MAP_READ) && offset % wgpu::MAP_ALIGNMENT == 0 {
+        // A mappable output (host memory: lavapipe, integrated GPUs) is read in place, a piece
+        // at a time, with no staging copy.
+        let mut done = 0;
+        while done < bytes {
+            let n = (bytes - done).min(whole);
+            let mapped = n.next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
+            let at = offset + done;
+            read_mapped(device, source, at..at + mapped, |b| f(&b[..n as usize]))?;
+            done += n;
+        }
+        return Ok(());
+    }
     let chunk = bytes
         .min(whole)
         .next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);

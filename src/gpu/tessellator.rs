@@ -35,6 +35,13 @@ pub struct TessellatorOptions {
     /// Values each invocation of the adaptive path's prefix sum adds up serially, from 1 to
     /// 4 096 (32 by default): a workgroup scans 256 times that many, longer inputs in levels.
     pub scan_run: u32,
+    /// Outputs made mappable (`MAP_READ`), so that reading them back maps them in place instead
+    /// of copying them through a staging buffer: for adapters whose memory is the host's (CPU
+    /// and integrated GPUs), where it saves a copy of the whole output. The device must have
+    /// `Features::MAPPABLE_PRIMARY_BUFFERS`; on a discrete GPU a mappable buffer may live in
+    /// slower memory, so it is off by default ([`crate::gpu::headless::Headless::tessellator_options`]
+    /// turns it on where it pays).
+    pub mapped_output: bool,
 }
 
 impl Default for TessellatorOptions {
@@ -42,6 +49,7 @@ impl Default for TessellatorOptions {
         TessellatorOptions {
             binding_limit: None,
             scan_run: adaptive::SCAN_RUN,
+            mapped_output: false,
         }
     }
 }
@@ -301,6 +309,15 @@ impl Tessellator {
     ) -> Result<Tessellator, GpuError> {
         let limits = device.limits();
         check_limits(&limits, &Self::required_limits())?;
+        if options.mapped_output
+            && !device
+                .features()
+                .contains(wgpu::Features::MAPPABLE_PRIMARY_BUFFERS)
+        {
+            return Err(GpuError::Capability(
+                "map its output buffers (mapped_output needs Features::MAPPABLE_PRIMARY_BUFFERS)",
+            ));
+        }
         let options = TessellatorOptions {
             scan_run: options.scan_run.clamp(1, 4096),
             ..options
@@ -375,6 +392,20 @@ impl Tessellator {
     /// Its options.
     pub fn options(&self) -> TessellatorOptions {
         self.inner.options
+    }
+
+    /// The usage of every output buffer it makes: drawn, bound as storage, copied, and mapped
+    /// where [`TessellatorOptions::mapped_output`] asks.
+    pub(crate) fn output_usage(&self) -> wgpu::BufferUsages {
+        let usage = wgpu::BufferUsages::VERTEX
+            | wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_SRC
+            | wgpu::BufferUsages::COPY_DST;
+        if self.inner.options.mapped_output {
+            usage | wgpu::BufferUsages::MAP_READ
+        } else {
+            usage
+        }
     }
 
     /// The device limits it plans with (read from the device by [`Tessellator::new`]).
@@ -491,10 +522,7 @@ impl Tessellator {
             let vertices = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("matspline vertices"),
                 size: bytes.max(Vertex::SIZE as u64),
-                usage: wgpu::BufferUsages::VERTEX
-                    | wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::COPY_SRC
-                    | wgpu::BufferUsages::COPY_DST,
+                usage: self.output_usage(),
                 mapped_at_creation: false,
             });
             let size = Vertex::SIZE as u64;

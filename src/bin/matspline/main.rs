@@ -7,16 +7,17 @@ mod io;
 mod output;
 mod pictures;
 mod tessellate;
+mod vertices;
 
 use clap::{Parser, Subcommand};
 use matspline::gpu::headless;
 use matspline::gpu::ribbons::RibbonError;
 use matspline::spline::analysis::{self, Analysis};
 use matspline::{Basis, Ends, GpuError};
-use output::Format;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use tessellate::Sampling;
+use vertices::Format;
 
 /// Duff's local matrix splines: bases, analysis and tessellation.
 #[derive(Parser)]

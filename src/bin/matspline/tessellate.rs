@@ -5,7 +5,7 @@
 //! holds one batch's output on the device and a 64 MiB piece on the host, never the whole output
 //! twice. The CPU path writes the `f64` reference's vertices one by one.
 
-use crate::output::{Format, VertexWriter};
+use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
 use crate::{Failure, Input, Outcome, bad, basis, budget, gpu_failure, io};
 use matspline::formats::knot_file;
 use matspline::gpu::{AdaptiveOptions, headless};
@@ -99,12 +99,11 @@ pub fn tessellate(
         &format!("{} ({total} vertices of output)", sampling.flag()),
     )?;
     let mut out = io::Output::open(path)?;
-    let mut writer = VertexWriter::new(format);
     let written = if cpu {
-        write_cpu(&mut writer, out.writer(), &curves, sampling)
+        write_cpu(format, out.writer(), &curves, sampling)
     } else {
         let gpu = headless::device().map_err(|e| gpu_failure(e, true))?;
-        let tessellator = Tessellator::new(&gpu.device).map_err(|e| gpu_failure(e, true))?;
+        let tessellator = gpu.tessellator().map_err(|e| gpu_failure(e, true))?;
         let limits = tessellator.batch_limits();
         // The device holds one batch's output at a time, the host a 64 MiB piece of it.
         let held = output_bytes.min(limits.buffer as u128) + (64 << 20);
@@ -116,7 +115,7 @@ pub fn tessellate(
             &format!("{} ({total} vertices)", sampling.flag()),
         )?;
         write_gpu(
-            &mut writer,
+            format,
             &mut out,
             &curves,
             &counts,
@@ -129,47 +128,35 @@ pub fn tessellate(
 
 /// The reference's vertices, curve by curve.
 fn write_cpu(
-    writer: &mut VertexWriter,
+    format: Format,
     out: &mut dyn std::io::Write,
     curves: &[Curve],
     sampling: Sampling,
 ) -> std::io::Result<()> {
-    writer.begin(out)?;
+    let mut writer = RefWriter::new(format);
+    vertices::begin(format, out)?;
     for (n, c) in curves.iter().enumerate() {
         match sampling {
             Sampling::Uniform(s) => {
                 for v in reference::uniform(c, s).map_err(std::io::Error::other)? {
-                    writer.write_ref(out, n, &v)?;
+                    writer.write(out, n, &v)?;
                 }
             }
             Sampling::Tolerance(t) => {
                 for v in reference::adaptive(c, t).map_err(std::io::Error::other)? {
-                    writer.write_ref(out, n, &v)?;
+                    writer.write(out, n, &v)?;
                 }
             }
         }
     }
-    writer.end(out)
+    vertices::end(format, out)
 }
 
-/// Where vertex `k` of every curve lies: `(curve, segment, t)`, curve after curve, from the
-/// per-segment counts (the numbering of `docs/conventions.md`).
-fn sites(
-    counts: &[Vec<u32>],
-    first_curve: usize,
-) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
-    counts.iter().enumerate().flat_map(move |(n, c)| {
-        c.iter().enumerate().flat_map(move |(i, &s)| {
-            let last = usize::from(i + 1 == c.len());
-            (0..s as usize + last).map(move |j| (first_curve + n, i, j as f64 / s as f64))
-        })
-    })
-}
-
-/// The GPU's vertices, batch by batch, streamed into the output as they come back. The outer
-/// `Result` is the run's (a GPU failure), the inner the output's (a write failure).
+/// The GPU's vertices, batch by batch, streamed into the output as they come back (in place
+/// where the device's outputs are mappable). The outer `Result` is the run's (a GPU failure), the
+/// inner the output's (a write failure).
 fn write_gpu(
-    writer: &mut VertexWriter,
+    format: Format,
     out: &mut io::Output,
     curves: &[Curve],
     counts: &[Vec<u32>],
@@ -185,23 +172,19 @@ fn write_gpu(
     let parts = Batch::split(curves, samples, tessellator.batch_limits())
         .map_err(|e| gpu_failure(GpuError::Batch(e), true))?;
     let sink = out.writer();
-    if let Err(e) = writer.begin(sink) {
+    if let Err(e) = vertices::begin(format, sink) {
         return Ok(Err(e));
     }
+    let mut chunks = Chunks::new(format);
     for part in &parts {
         let range = part.first_curve()..part.first_curve() + part.curve_count();
-        let mut at = sites(&counts[range.clone()], range.start);
+        let mut sites = Sites::new(&counts[range.clone()], range.start);
         let mut failed: Option<std::io::Error> = None;
         let mut consume = |chunk: &[Vertex]| {
-            if failed.is_some() {
-                return;
-            }
-            for v in chunk {
-                let (curve, segment, t) = at.next().expect("one site a vertex");
-                if let Err(e) = writer.write_gpu(sink, curve, (segment, t), v) {
-                    failed = Some(e);
-                    return;
-                }
+            if failed.is_none()
+                && let Err(e) = chunks.write(sink, &mut sites, chunk)
+            {
+                failed = Some(e);
             }
         };
         match sampling {
@@ -247,7 +230,7 @@ fn write_gpu(
             return Ok(Err(e));
         }
     }
-    Ok(writer.end(sink))
+    Ok(vertices::end(format, sink))
 }
 
 /// `matspline svg`.

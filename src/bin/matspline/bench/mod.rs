@@ -568,7 +568,7 @@ pub fn run(
     };
     let memory = memory_bandwidth(options.fill_bytes, 2, options.runs);
     let memory_one = memory_bandwidth(options.fill_bytes, 1, options.runs);
-    let tessellator = Tessellator::new(&gpu.device)?;
+    let tessellator = gpu.tessellator()?;
     let stamps = Timestamps::new(gpu);
     let limits = gpu.device.limits();
     let max_output = limits.max_buffer_size.min(1 << 30);
