@@ -4,7 +4,8 @@
 //!   the pipe early (`| head`) ends the command quietly, and a full or failing stream is an error
 //!   (status 1), never a panic.
 //! - A file given with `-o` is written to a temporary file in the same folder and renamed over the
-//!   path only once it is complete, flushed and synced ([`Output`]): a failed run leaves an old file
+//!   path only once it is complete and flushed (and synced to the disk where it replaces a file, so
+//!   that not even a power cut loses the old one) ([`Output`]): a failed run leaves an old file
 //!   untouched and no temporary behind, and two runs writing the same path leave one of their
 //!   outputs whole. A path that cannot be written at all (a missing folder, a read-only place) is
 //!   the user's input: status 2, naming the path.
@@ -72,6 +73,9 @@ pub enum Output {
         temporary: Temporary,
         target: PathBuf,
         path: PathBuf,
+        /// Whether a file is replaced: its new content is then synced to the disk before the
+        /// rename, so that not even a power cut can leave neither the old file nor the new.
+        replaces: bool,
     },
     /// Something that is not a regular file (a device, a FIFO), written in place.
     Direct {
@@ -134,14 +138,15 @@ impl Output {
         let temporary = temporary(&target);
         let file = File::create(&temporary).map_err(cannot)?;
         let temporary = Temporary(Some(temporary));
-        if let Some(permissions) = existing {
-            file.set_permissions(permissions).map_err(cannot)?;
+        if let Some(permissions) = &existing {
+            file.set_permissions(permissions.clone()).map_err(cannot)?;
         }
         Ok(Output::File {
             writer: BufWriter::with_capacity(1 << 20, file),
             temporary,
             target,
             path: path.to_path_buf(),
+            replaces: existing.is_some(),
         })
     }
 
@@ -153,8 +158,8 @@ impl Output {
         }
     }
 
-    /// Ends the output with the result of writing it: on success the file is flushed, synced and
-    /// renamed into place; on any failure the temporary is removed and the old file, if any, is
+    /// Ends the output with the result of writing it: on success the file is flushed (and, where
+    /// it replaces one, synced) and renamed into place; on any failure the temporary is removed and the old file, if any, is
     /// as it was. A closed pipe on standard output is a quiet success.
     pub fn finish(self, written: io::Result<()>) -> Result<(), Failure> {
         match self {
@@ -172,10 +177,14 @@ impl Output {
                 mut temporary,
                 target,
                 path,
+                replaces,
             } => {
                 let done = written.and_then(|()| {
                     let file = writer.into_inner().map_err(|e| e.into_error())?;
-                    file.sync_all()?;
+                    // A new file has nothing to lose, and a sync costs about a second a GB.
+                    if replaces {
+                        file.sync_all()?;
+                    }
                     drop(file);
                     let from = temporary.0.as_deref().expect("not yet renamed");
                     std::fs::rename(from, &target)?;

@@ -227,7 +227,12 @@ impl Chunks {
     ) -> io::Result<()> {
         if self.format == Format::Bin {
             sites.advance(chunk.len() as u64);
-            return out.write_all(bytemuck::cast_slice(chunk));
+            // In writes of 1 MiB: one call per 64 MiB piece is slower here (the page cache takes
+            // large writes in bursts: 0.3 to 2.3 s for 512 MiB, against 0.2 to 0.3 s).
+            for piece in bytemuck::cast_slice::<Vertex, u8>(chunk).chunks(1 << 20) {
+                out.write_all(piece)?;
+            }
+            return Ok(());
         }
         let threads = self.buffers.len();
         for round in chunk.chunks(self.round * threads) {

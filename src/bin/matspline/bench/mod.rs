@@ -10,7 +10,15 @@
 //! - `gpu`: our tessellation on the adapter, output left on the device; once timed by timestamp
 //!   queries around the compute pass (`timing: "timestamp"`, where the adapter has them) and once
 //!   by the wall clock around submit and wait (`timing: "wall"`).
-//! - `gpu+readback`: the same plus the copy of every vertex back into host memory.
+//! - `gpu+readback`: the same plus every vertex delivered into a host `Vec` the caller reuses
+//!   (`read_vertices_into`); `gpu+mapped`: the same with the vertices handed to the caller where
+//!   they lie (`read_vertices_with`: mapped in place where the outputs are mappable, else through
+//!   a staging copy), nothing copied into a `Vec`.
+//! - `cli-bin`, `cli-csv`: the whole `matspline tessellate --format bin|csv -o FILE` command on a
+//!   knot file of the helix, wall clock from spawn to exit (reading the knots, the device, the
+//!   tessellation, writing the file, new each run); `cli-bin-cpu` and `cli-csv-cpu` the same with
+//!   `--cpu`.
+//!   Their `bytes` are the file's.
 //! - `gpu-store-ceiling`: `shaders/store_ceiling.wgsl`, the same dispatch shape and bytes with no
 //!   loads and no arithmetic: what the adapter can store at all.
 //! - `cpu-reference`: our `f64` reference evaluator writing the same records, one thread.
@@ -127,6 +135,8 @@ pub struct Options {
     pub fill_bytes: usize,
     /// Strand counts for the `hair` row.
     pub hair_strands: Vec<u64>,
+    /// Segments of the knot file the `cli-*` rows tessellate, with `--format bin` and `csv`.
+    pub cli_segments: (u64, u64),
 }
 
 impl Options {
@@ -140,6 +150,7 @@ impl Options {
             runs: 5,
             fill_bytes: 512 << 20,
             hair_strands: vec![10_000, 100_000],
+            cli_segments: (1_000_000, 100_000),
         }
     }
 
@@ -153,6 +164,7 @@ impl Options {
             runs: 3,
             fill_bytes: 16 << 20,
             hair_strands: vec![500],
+            cli_segments: (1_000, 1_000),
         }
     }
 }
@@ -598,20 +610,37 @@ pub fn run(
                 push(row("gpu-store-ceiling", name, segments, t, how), &mut rows);
             }
             if options.readback_sizes.contains(&n) && passes == 1 {
+                // Into a Vec the caller keeps from run to run, as an app would.
+                let mut host = vec![Vertex::default(); batch.vertex_count() as usize];
                 let mut failure = None;
                 let t = time(options.runs, || {
                     let run = tessellator
                         .run(&gpu.device, &gpu.queue, &resident)
-                        .and_then(|()| resident.read_vertices(&gpu.device, &gpu.queue));
-                    match run {
-                        Ok(v) => drop(std::hint::black_box(v)),
-                        Err(e) => failure = Some(e),
-                    }
+                        .and_then(|()| {
+                            resident.read_vertices_into(&gpu.device, &gpu.queue, &mut host)
+                        });
+                    std::hint::black_box(&host);
+                    failure = failure.take().or(run.err());
                 });
                 if let Some(e) = failure {
                     return Err(e);
                 }
                 push(row("gpu+readback", name, n, t, "wall"), &mut rows);
+                // Handed over where they lie: mapped in place on a host-memory adapter.
+                let t = time(options.runs, || {
+                    let run = tessellator
+                        .run(&gpu.device, &gpu.queue, &resident)
+                        .and_then(|()| {
+                            resident.read_vertices_with(&gpu.device, &gpu.queue, |v| {
+                                std::hint::black_box(v);
+                            })
+                        });
+                    failure = failure.take().or(run.err());
+                });
+                if let Some(e) = failure {
+                    return Err(e);
+                }
+                push(row("gpu+mapped", name, n, t, "wall"), &mut rows);
             }
         }
         for &(n, tol) in &options.adaptive {
@@ -679,6 +708,9 @@ pub fn run(
             push(r, &mut rows);
         }
     }
+    for r in cli_rows(options)? {
+        push(r, &mut rows);
+    }
     Ok(Report {
         adapter: gpu.info.name.clone(),
         driver: format!("{} {}", gpu.info.driver, gpu.info.driver_info),
@@ -686,6 +718,70 @@ pub fn run(
         memory_write_bytes_per_s_one_thread: memory_one,
         rows,
     })
+}
+
+/// The `cli-*` rows: this binary's own `tessellate` command on a knot file of the helix, timed
+/// from spawn to exit, with and without `--cpu`, to a file in a scratch folder (removed after).
+fn cli_rows(options: &Options) -> Result<Vec<Row>, GpuError> {
+    let fail = |what: String| GpuError::Validation(format!("the cli rows: {what}"));
+    let exe = std::env::current_exe().map_err(|e| fail(e.to_string()))?;
+    let dir = std::env::temp_dir().join(format!("matspline-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| fail(e.to_string()))?;
+    let mut rows = Vec::new();
+    let result = (|| {
+        let (bin_segments, csv_segments) = options.cli_segments;
+        for (format, segments) in [("bin", bin_segments), ("csv", csv_segments)] {
+            let knots = dir.join(format!("helix-{segments}.csv"));
+            if !knots.exists() {
+                let curve = workload(&Basis::bspline(), segments);
+                let text: String = curve
+                    .knots
+                    .iter()
+                    .map(|k| format!("{:?},{:?},{:?}\n", k.x, k.y, k.z))
+                    .collect();
+                std::fs::write(&knots, text).map_err(|e| fail(e.to_string()))?;
+            }
+            let out = dir.join(format!("out.{format}"));
+            for cpu in [false, true] {
+                let mut args = vec!["tessellate", "--basis", "bspline", "--samples", "16"];
+                args.extend(["--format", format]);
+                if cpu {
+                    args.push("--cpu");
+                }
+                let mut failure = None;
+                let t = time(options.runs, || {
+                    // A new file each run, as a user's first run writes (a file replaced is
+                    // also synced to the disk: about a second a GB more, on either path).
+                    let _ = std::fs::remove_file(&out);
+                    let status = std::process::Command::new(&exe)
+                        .args(&args)
+                        .arg("--knots")
+                        .arg(&knots)
+                        .arg("-o")
+                        .arg(&out)
+                        .stdout(std::process::Stdio::null())
+                        .status();
+                    match status {
+                        Ok(s) if s.success() => {}
+                        other => failure = Some(format!("{args:?}: {other:?}")),
+                    }
+                });
+                if let Some(f) = failure {
+                    return Err(fail(f));
+                }
+                let name = format!("cli-{format}{}", if cpu { "-cpu" } else { "" });
+                let mut r = row(&name, "bspline", segments, t, "wall");
+                r.bytes = std::fs::metadata(&out)
+                    .map_err(|e| fail(e.to_string()))?
+                    .len();
+                r.bytes_per_s = r.bytes as f64 / t;
+                rows.push(r);
+            }
+        }
+        Ok(())
+    })();
+    let _ = std::fs::remove_dir_all(&dir);
+    result.map(|()| rows)
 }
 
 /// The ribbon errors a fixed, valid groom can meet are the GPU's own.
