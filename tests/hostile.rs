@@ -31,6 +31,20 @@ fn run(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
+/// `tessellate --cpu` of the B-spline through `knots`, with `more` arguments.
+fn cpu_tessellate(knots: &str, more: &[&str]) -> Output {
+    let mut args = vec![
+        "tessellate",
+        "--cpu",
+        "--basis",
+        "bspline",
+        "--knots",
+        knots,
+    ];
+    args.extend(more);
+    run(&args)
+}
+
 /// `sh -c script` with `$M` the binary: for limits, redirections and pipes.
 fn shell(script: &str) -> Output {
     Command::new("sh")
@@ -183,10 +197,7 @@ fn a_failed_run_keeps_the_old_output_and_concurrent_runs_leave_one_whole() {
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     }
     let got = std::fs::read(&out).unwrap();
-    let want = |samples| {
-        let a = args(samples);
-        run(&a.each_ref().map(String::as_str)).stdout
-    };
+    let want = |samples| cpu_tessellate(&knots, &["--samples", samples]).stdout;
     assert!(got == want("3000") || got == want("3001"));
     assert_eq!(
         leftovers(&d, &["k.csv", "old.csv", "both.csv"]),
@@ -202,27 +213,8 @@ fn links_permissions_and_devices_survive_an_output() {
     use std::os::unix::fs::{FileTypeExt, PermissionsExt};
     let d = dir("kinds");
     let knots = write(&d, "k.csv", "0,0\n1,1\n2,0\n3,1\n");
-    let tess = |out: &str| {
-        run(&[
-            "tessellate",
-            "--cpu",
-            "--basis",
-            "bspline",
-            "--knots",
-            &knots,
-            "-o",
-            out,
-        ])
-    };
-    let want = run(&[
-        "tessellate",
-        "--cpu",
-        "--basis",
-        "bspline",
-        "--knots",
-        &knots,
-    ])
-    .stdout;
+    let tess = |out: &str| cpu_tessellate(&knots, &["-o", out]);
+    let want = cpu_tessellate(&knots, &[]).stdout;
     // A link to a file, and a dangling link: the file it names is written, the link stays.
     let real = d.join("real.csv");
     std::fs::write(&real, "old").unwrap();
@@ -497,7 +489,7 @@ fn errors_do_not_echo_files_and_a_bom_is_accepted() {
     input_error(&o, &["line 1"]);
     assert!(!stderr(&o).contains("/root:/bin/bash"), "{}", stderr(&o));
     let bom = write(&d, "bom.csv", "\u{feff}0,0\n1,1\n2,0\n3,1\n");
-    let o = run(&["tessellate", "--cpu", "--basis", "bspline", "--knots", &bom]);
+    let o = cpu_tessellate(&bom, &[]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let control = write(&d, "ctl.csv", "0,\u{1b}[2J\n");
     let o = run(&["svg", "--basis", "bspline", "--knots", &control]);
@@ -541,17 +533,7 @@ fn unwritable_output_paths_are_input_errors() {
     let missing = d.join("no/such/folder/out.csv");
     let folder = d.to_str().unwrap().to_string();
     for path in [missing.to_str().unwrap(), "/proc/out.csv", &folder] {
-        let o = run(&[
-            "tessellate",
-            "--cpu",
-            "--basis",
-            "bspline",
-            "--knots",
-            &knots,
-            "-o",
-            path,
-        ]);
-        input_error(&o, &[path]);
+        input_error(&cpu_tessellate(&knots, &["-o", path]), &[path]);
     }
 }
 
