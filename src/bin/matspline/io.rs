@@ -169,9 +169,14 @@ impl Output {
                 }
                 _ => Ok(()),
             },
-            Output::Direct { mut writer, path } => written
-                .and_then(|()| writer.flush())
-                .map_err(|e| Failure::Other(format!("cannot write {}: {e}", path.display()))),
+            // A FIFO whose reader left is a closed pipe, as on standard output.
+            Output::Direct { mut writer, path } => match written.and_then(|()| writer.flush()) {
+                Err(e) if !closed_pipe(&e) => Err(Failure::Other(format!(
+                    "cannot write {}: {e}",
+                    path.display()
+                ))),
+                _ => Ok(()),
+            },
             Output::File {
                 writer,
                 mut temporary,

@@ -37,12 +37,12 @@ fn check_canvas(gpu: &Headless, w: u32, h: u32, depth: bool, what: &str) -> Outc
     )
 }
 
-/// A GPU failure while rendering a `w × h` canvas: one the device could not hold names the canvas
-/// and its flag or key (`what`).
-fn canvas_failure(e: matspline::GpuError, w: u32, h: u32, what: &str) -> crate::Failure {
+/// A GPU failure while rendering `picture` (such as `a picture of 800×600 pixels
+/// (--width/--height)`): one the device could not hold is an input error naming it.
+fn canvas_failure(e: matspline::GpuError, picture: &str) -> crate::Failure {
     match e {
         matspline::GpuError::OutOfMemory(_) | matspline::GpuError::TooLarge { .. } => bad(format!(
-            "a picture of {w}×{h} pixels ({what}) is more than this GPU can hold ({e}); ask for a smaller one"
+            "{picture} is more than this GPU can hold ({e}); ask for less"
         )),
         other => gpu_failure(other, false),
     }
@@ -57,7 +57,10 @@ fn save_png(picture: &Picture, path: &Path, what: &str) -> Outcome {
         .map_err(|e| gpu_failure(e, false))?;
     let image = renderer
         .render_image(&gpu.device, &gpu.queue, picture)
-        .map_err(|e| canvas_failure(e, picture.width, picture.height, what))?;
+        .map_err(|e| {
+            let (w, h) = (picture.width, picture.height);
+            canvas_failure(e, &format!("a picture of {w}×{h} pixels ({what})"))
+        })?;
     io::write_png(path, &image)
 }
 
@@ -203,12 +206,13 @@ pub fn hair(a: HairArgs) -> Outcome {
     let image = renderer
         .render_image(&gpu.device, &gpu.queue, &groom, &scene)
         .map_err(|e| match e {
-            matspline::gpu::ribbons::RibbonError::Gpu(
-                e @ (matspline::GpuError::OutOfMemory(_) | matspline::GpuError::TooLarge { .. }),
-            ) => bad(format!(
-                "a picture of {}×{} pixels (--width/--height) with {vertices} ribbon vertices ({sampling}) is more than this GPU can hold ({e}); ask for less",
-                a.width, a.height
-            )),
+            matspline::gpu::ribbons::RibbonError::Gpu(e) => canvas_failure(
+                e,
+                &format!(
+                    "a picture of {}×{} pixels (--width/--height) with {vertices} ribbon vertices ({sampling})",
+                    a.width, a.height
+                ),
+            ),
             other => ribbon_failure(other),
         })?;
     io::write_png(&a.output, &image)?;

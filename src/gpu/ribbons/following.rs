@@ -16,7 +16,7 @@ use super::plan::{Window, align_down, gcd};
 use super::{Bound, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons, WORKGROUP};
 use crate::gpu::GpuAdaptive;
 use crate::gpu::dispatch::{entry, grid, init, storage};
-use crate::gpu::records::{RibbonDispatch, SEARCH_BLOCK, StrandRecord};
+use crate::gpu::records::{SEARCH_BLOCK, StrandRecord};
 use crate::gpu::scope::scoped;
 use crate::spline::Vertex;
 
@@ -121,26 +121,7 @@ impl Ribbons {
         let per_row = self.limits.max_compute_workgroups_per_dimension.max(1);
         let strand_shape = grid(strands, WORKGROUP, per_row);
         // Every window is dispatched whole; the shader skips the vertices this run did not make.
-        let mut params = vec![0u8; stride * windows.len().max(1)];
-        let shapes: Vec<[u32; 3]> = windows
-            .iter()
-            .enumerate()
-            .map(|(n, w)| {
-                let [x, y, _] = grid(w.vertex_count, WORKGROUP, per_row);
-                let p = RibbonDispatch {
-                    first_vertex: w.first_vertex as u32,
-                    vertex_count: w.vertex_count as u32,
-                    tess_base: w.tess.0 as u32,
-                    ribbon_base: w.ribbon.0 as u32,
-                    index_base: w.index.0 as u32,
-                    row_pitch: x * WORKGROUP,
-                    _pad: [0; 2],
-                };
-                params[n * stride..][..size_of::<RibbonDispatch>()]
-                    .copy_from_slice(bytemuck::bytes_of(&p));
-                [x, y, 1]
-            })
-            .collect();
+        let (params, shapes) = self.dispatch_params(&windows);
         Ok(scoped(device, &self.errors, || {
             let copy = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
             let strand_buffer = storage(

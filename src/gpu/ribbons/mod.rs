@@ -325,6 +325,36 @@ impl Ribbons {
             .max(size_of::<crate::gpu::records::RibbonDispatch>())
     }
 
+    /// One dispatch record per window, each at its own uniform offset ([`Ribbons::params_stride`]),
+    /// and each window's workgroup grid.
+    fn dispatch_params(&self, windows: &[plan::Window]) -> (Vec<u8>, Vec<[u32; 3]>) {
+        use crate::gpu::dispatch::grid;
+        use crate::gpu::records::RibbonDispatch;
+        let stride = self.params_stride();
+        let per_row = self.limits.max_compute_workgroups_per_dimension.max(1);
+        let mut params = vec![0u8; stride * windows.len().max(1)];
+        let shapes = windows
+            .iter()
+            .enumerate()
+            .map(|(n, w)| {
+                let [x, y, _] = grid(w.vertex_count, WORKGROUP, per_row);
+                let p = RibbonDispatch {
+                    first_vertex: w.first_vertex as u32,
+                    vertex_count: w.vertex_count as u32,
+                    tess_base: w.tess.0 as u32,
+                    ribbon_base: w.ribbon.0 as u32,
+                    index_base: w.index.0 as u32,
+                    row_pitch: x * WORKGROUP,
+                    _pad: [0; 2],
+                };
+                params[n * stride..][..size_of::<RibbonDispatch>()]
+                    .copy_from_slice(bytemuck::bytes_of(&p));
+                [x, y, 1]
+            })
+            .collect();
+        (params, shapes)
+    }
+
     /// Records the ribbon expansion into the caller's encoder, as one compute pass. Record it after
     /// the tessellation of the batch (wgpu orders the two).
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, ribbons: &GpuRibbons) {

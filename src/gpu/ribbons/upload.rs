@@ -1,9 +1,9 @@
 //! Ribbons of strands whose vertex counts the CPU knows: a uniform batch, or an adaptive one after a blocking run.
 
 use super::plan::{plan, search_blocks};
-use super::{Bound, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons, WORKGROUP};
-use crate::gpu::dispatch::{grid, init};
-use crate::gpu::records::{RibbonDispatch, StrandRecord};
+use super::{Bound, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons};
+use crate::gpu::dispatch::init;
+use crate::gpu::records::StrandRecord;
 use crate::gpu::scope::scoped;
 use crate::gpu::{Batch, GpuAdaptive, GpuBatch, Tessellated};
 
@@ -108,27 +108,7 @@ impl Ribbons {
         };
         let view_record = facing.view(uniform_count, vertex_count);
         let stride = self.params_stride();
-        let mut params = vec![0u8; stride * plan.len().max(1)];
-        let per_row = self.limits.max_compute_workgroups_per_dimension.max(1);
-        let shapes: Vec<[u32; 3]> = plan
-            .iter()
-            .enumerate()
-            .map(|(n, w)| {
-                let [x, y, _] = grid(w.vertex_count, WORKGROUP, per_row);
-                let p = RibbonDispatch {
-                    first_vertex: w.first_vertex as u32,
-                    vertex_count: w.vertex_count as u32,
-                    tess_base: w.tess.0 as u32,
-                    ribbon_base: w.ribbon.0 as u32,
-                    index_base: w.index.0 as u32,
-                    row_pitch: x * WORKGROUP,
-                    _pad: [0; 2],
-                };
-                params[n * stride..][..size_of::<RibbonDispatch>()]
-                    .copy_from_slice(bytemuck::bytes_of(&p));
-                [x, y, 1]
-            })
-            .collect();
+        let (params, shapes) = self.dispatch_params(&plan);
         let draw_args = wgpu::util::DrawIndexedIndirectArgs {
             index_count: index_count as u32,
             instance_count: 1,
