@@ -1,17 +1,24 @@
-// The perspective hair renderer: a backdrop (background and head), then the ribbons, in one 4×
-// multisampled pass with a depth buffer.
+// The perspective hair renderer: a backdrop (background and head), then the ribbons, in one pass
+// with a depth buffer (the PNG path's has one sample a pixel; an app's may be multisampled).
 //
 // `vs_backdrop`/`fs_backdrop` draw one full-screen triangle, shaded per sample: a vertical
 // gradient, and the head, a sphere ray-traced where the view ray meets it, writing its depth so
-// that the hair behind it is hidden and the hair in front of it is not.
+// that the hair behind it is hidden and the hair in front of it is not. In a pass of one sample a
+// pixel its silhouette is antialiased analytically (`viewport.z`: the width of the box filter, in
+// pixels, 0 in multisampled passes, whose samples make the edge).
 //
 // `vs_hair`/`fs_hair` draw the ribbons of src/gpu/ribbons/ (their vertex buffer and strip indices).
 // Hair is far thinner than a pixel, and a ribbon that thin would break into dots under the samples.
 // The vertex shader widens every ribbon to at least `light.w` pixels about its centre and passes
-// coverage = true width / drawn width, which the fragment shader multiplies into alpha: the standard
-// trick, so a thin strand stays continuous and is as faint as it is thin. The host draws strands
-// back to front, so blending composes them in order; the depth buffer still hides what the head
-// covers.
+// coverage = true width / drawn width as alpha: the standard trick, so a thin strand stays
+// continuous and is as faint as it is thin, one pixel wide with its coverage as its alpha. Nothing
+// else antialiases it in the PNG path's single-sample pass, and the picture is measured as close
+// to a 16×-supersampled one as 4× multisampling's (docs/BENCHMARKS.md, at a third of the time):
+// under 100 000 overlapping strands the coverage is what matters, not their edges. (A box filter
+// across the strand, computed from the distance to the centre line, was tried and measured worse:
+// its fringe writes depth, and hides the strands drawn after it.) The host draws strands back to
+// front, so blending composes them in order; the depth buffer still hides what the head covers,
+// and a strand behind one drawn before it.
 //
 // Shading is Kajiya–Kay, from the tangent alone: diffuse sin(T, L), and two specular lobes
 // sin(T', H)^p = sqrt(1 − (T'·H)²)^p about tangents T' shifted along the ribbon's normal
@@ -32,7 +39,7 @@ struct Frame {
     sky_bottom: vec4<f32>,  // rgb: the background at the bottom
     head: vec4<f32>,        // xyz: the head's centre; w: its radius, 0 for none
     skin: vec4<f32>,        // rgb: the head's colour
-    viewport: vec4<f32>,    // xy: the target's size in pixels
+    viewport: vec4<f32>,    // xy: the target's size in pixels; z: the head's edge filter, pixels (0: none)
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -64,22 +71,34 @@ fn fs_backdrop(@builtin(position) pos: vec4<f32>, @builtin(sample_index) sample:
     let dir = normalize(far.xyz / far.w - frame.eye.xyz);
     var out: BackdropOut;
     let g = p.y / frame.viewport.y;
-    out.colour = vec4<f32>(mix(frame.sky_top.rgb, frame.sky_bottom.rgb, g), 1.0);
+    let sky = mix(frame.sky_top.rgb, frame.sky_bottom.rgb, g);
+    out.colour = vec4<f32>(sky, 1.0);
     out.depth = 1.0;
     let r = frame.head.w;
-    if (r > 0.0) {
-        let oc = frame.eye.xyz - frame.head.xyz;
-        let b = dot(oc, dir);
-        let disc = b * b - (dot(oc, oc) - r * r);
-        if (disc > 0.0) {
-            let t = -b - sqrt(disc);
-            if (t > 0.0) {
-                let hit = frame.eye.xyz + t * dir;
-                let n = normalize(hit - frame.head.xyz);
-                let lit = max(dot(n, frame.light.xyz), 0.0);
-                let rim = pow(1.0 - max(dot(n, -dir), 0.0), 3.0);
-                let c = frame.skin.rgb * (0.25 + 0.75 * lit) + 0.08 * rim;
-                out.colour = vec4<f32>(c, 1.0);
+    let oc = frame.eye.xyz - frame.head.xyz;
+    let b = dot(oc, dir);
+    if (r > 0.0 && b < 0.0) {
+        // The ray's closest approach to the centre, and how far along the ray it is.
+        let closest = sqrt(max(dot(oc, oc) - b * b, 0.0));
+        let band = frame.viewport.z * frame.eye.w * -b;  // the filter's width there, world
+        var cover = select(0.0, 1.0, closest < r);
+        if (band > 0.0) {
+            cover = clamp(0.5 + (r - closest) / band, 0.0, 1.0);
+        }
+        if (cover > 0.0) {
+            // Where the ray meets the sphere, or, just outside it, the silhouette point nearest
+            // the ray (shaded as the edge it filters).
+            let disc = r * r - closest * closest;
+            var hit = frame.head.xyz + r * normalize(oc + -b * dir);
+            if (disc > 0.0) {
+                hit = frame.eye.xyz + (-b - sqrt(disc)) * dir;
+            }
+            let n = normalize(hit - frame.head.xyz);
+            let lit = max(dot(n, frame.light.xyz), 0.0);
+            let rim = pow(1.0 - max(dot(n, -dir), 0.0), 3.0);
+            let c = frame.skin.rgb * (0.25 + 0.75 * lit) + 0.08 * rim;
+            out.colour = vec4<f32>(mix(sky, c, cover), 1.0);
+            if (cover >= 0.5) {
                 let clip = frame.view_proj * vec4<f32>(hit, 1.0);
                 out.depth = clip.z / clip.w;
             }
@@ -102,11 +121,8 @@ struct RibbonIn {
 
 struct HairOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) world: vec3<f32>,
-    @location(1) tangent: vec3<f32>,
-    @location(2) u: f32,
-    @location(3) coverage: f32,
-    @location(4) @interpolate(flat) strand: u32,
+    // The shaded colour times true width / drawn width, premultiplied.
+    @location(0) colour: vec4<f32>,
 }
 
 @vertex
@@ -117,16 +133,18 @@ fn vs_hair(in: RibbonIn, @builtin(vertex_index) index: u32) -> HairOut {
     let half = abs(in.tangent.w);
     let centre = in.position.xyz - in.tangent.w * in.side;
     let c = frame.view_proj * vec4<f32>(centre, 1.0);
-    let pixel = frame.eye.w * max(c.w, 1e-6);
+    let pixel = frame.eye.w * max(c.w, 1e-6);  // a pixel's size at the centre, world
     let drawn = max(half, 0.5 * frame.light.w * pixel);
     let p = centre + edge * drawn * in.side;
     var out: HairOut;
     out.clip = frame.view_proj * vec4<f32>(p, 1.0);
-    out.world = p;
-    out.tangent = in.tangent.xyz;
-    out.u = in.position.w;
-    out.coverage = select(1.0, half / drawn, drawn > 0.0);
-    out.strand = in.strand;
+    // Shaded here, per vertex: across the strand (a pixel or two) nothing the shading depends on
+    // changes, and along it the vertices are a few pixels apart, so interpolating the colour
+    // costs nothing visible and spares every fragment the lighting (and the rasteriser the
+    // attributes it would need).
+    let alpha = select(1.0, half / drawn, drawn > 0.0);
+    let colour = shade(p, in.tangent.xyz, in.position.w, in.strand);
+    out.colour = vec4<f32>(colour * alpha, alpha);
     return out;
 }
 
@@ -163,15 +181,15 @@ fn head_shadow(p: vec3<f32>) -> f32 {
     return mix(0.2, 1.0, smoothstep(0.85 * r, 1.1 * r, closest));
 }
 
-@fragment
-fn fs_hair(in: HairOut) -> @location(0) vec4<f32> {
-    let t = normalize(in.tangent);
-    let v = normalize(frame.eye.xyz - in.world);
+// The strand's colour at the world point p, of unit tangent t, curve parameter u.
+fn shade(p: vec3<f32>, tangent: vec3<f32>, u: f32, strand: u32) -> vec3<f32> {
+    let t = normalize(tangent);
+    let v = normalize(frame.eye.xyz - p);
     let l = frame.light.xyz;
     // The ribbon's normal: the view made perpendicular to the tangent.
     let n = normalize(v - t * dot(t, v) + vec3<f32>(0.0, 1e-7, 0.0));
-    let rnd = hash3(in.strand);
-    var base = mix(frame.root.rgb, frame.tip.rgb, smoothstep(0.0, 1.0, in.u));
+    let rnd = hash3(strand);
+    var base = mix(frame.root.rgb, frame.tip.rgb, smoothstep(0.0, 1.0, u));
     // Strands differ, and more of them are darker than lighter: the layers beneath show through.
     base *= 0.5 + 0.8 * rnd.x * rnd.x + 0.2 * rnd.x;
     let diffuse = sin_between(t, l);
@@ -181,14 +199,17 @@ fn fs_hair(in: HairOut) -> @location(0) vec4<f32> {
     let t2 = normalize(t - n * (0.2 + 0.1 * (rnd.z - 0.5)));
     let primary = pow(sin_between(t1, h), 80.0) * frame.root.a;
     let secondary = pow(sin_between(t2, h), 16.0) * frame.tip.a;
-    var occlusion = mix(0.3, 1.0, smoothstep(0.0, 0.5, in.u));
+    var occlusion = mix(0.3, 1.0, smoothstep(0.0, 0.5, u));
     if (frame.head.w > 0.0) {
-        let above = length(in.world - frame.head.xyz) / frame.head.w - 1.0;
+        let above = length(p - frame.head.xyz) / frame.head.w - 1.0;
         occlusion *= mix(0.45, 1.0, smoothstep(0.0, 0.12, above));
     }
-    let light = head_shadow(in.world);
-    let colour = occlusion * (base * (0.12 + 0.85 * diffuse * light)
+    let light = head_shadow(p);
+    return occlusion * (base * (0.12 + 0.85 * diffuse * light)
         + light * (primary * vec3<f32>(1.0, 0.96, 0.9) + secondary * base * 2.0));
-    let alpha = in.coverage;
-    return vec4<f32>(colour * alpha, alpha);  // premultiplied
+}
+
+@fragment
+fn fs_hair(in: HairOut) -> @location(0) vec4<f32> {
+    return in.colour;  // premultiplied
 }

@@ -4,6 +4,10 @@
 
 mod common;
 
+#[path = "../examples/compare_pictures.rs"]
+#[allow(dead_code)]
+mod compare_pictures;
+
 use glam::{DVec3, DVec4, Vec3};
 use matspline::gpu::ribbons::{
     Eye, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons,
@@ -864,6 +868,47 @@ fn small_groom_matches_its_golden_image() {
     .unwrap();
     let mean = common::flip_mean(&img, &other);
     assert!(mean > common::FLIP_MEAN, "another seed scored only {mean}");
+}
+
+/// One sample a pixel (the PNG path) is about as near a 16×-supersampled picture of the groom
+/// (drawn at four times the width and height, so strands down to a quarter of a pixel, and
+/// box-filtered down) as 4× multisampling is, and a coarser picture is farther from it, so the
+/// comparison can fail.
+#[test]
+fn one_sample_a_pixel_is_as_near_supersampling_as_multisampling() {
+    let groom = small_groom();
+    let Some(one) = render(&groom, 320, 240) else {
+        return;
+    };
+    let gpu = common::gpu().unwrap();
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let options = HairRenderer::png_options().with_sample_count(4);
+    let msaa = HairRenderer::new(device, &gpu.tessellator, options).unwrap();
+    let scene = HairScene::framing(&groom, 320, 240, 4);
+    let four = msaa.render_image(device, queue, &groom, &scene).unwrap();
+    let big = image::DynamicImage::ImageRgba8(render(&groom, 1280, 960).unwrap()).to_rgb8();
+    let reference =
+        image::DynamicImage::ImageRgb8(compare_pictures::box_down(&big, 320, 240).unwrap())
+            .to_rgba8();
+    let (one_error, four_error) = (
+        common::flip_mean(&reference, &one),
+        common::flip_mean(&reference, &four),
+    );
+    let coarse = render_scene(&groom, &HairScene::framing(&groom, 320, 240, 1))
+        .unwrap()
+        .0;
+    let coarse_error = common::flip_mean(&reference, &coarse);
+    eprintln!(
+        "FLIP against 16× supersampling: 1 sample {one_error}, 4× MSAA {four_error}, 1 sample a segment {coarse_error}"
+    );
+    assert!(
+        one_error <= 1.05 * four_error,
+        "1 sample a pixel {one_error}, 4× multisampled {four_error}"
+    );
+    assert!(
+        coarse_error > one_error,
+        "1 sample a segment: {coarse_error}"
+    );
 }
 
 /// A groom drawn within a tenth of a pixel is the picture of a densely sampled one (as close

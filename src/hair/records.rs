@@ -26,6 +26,7 @@ pub(crate) struct Frame {
     pub head: [f32; 4],
     /// The head's colour.
     pub skin: [f32; 4],
-    /// `x, y`: the target's size in pixels.
+    /// `x, y`: the target's size in pixels; `z`: the width of the head's edge filter, pixels (0 in
+    /// a multisampled pass).
     pub viewport: [f32; 4],
 }

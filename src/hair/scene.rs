@@ -246,7 +246,9 @@ impl HairScene {
         Ok(Some(out))
     }
 
-    pub(crate) fn frame(&self, head: Option<(DVec3, f64)>) -> Frame {
+    /// The uniforms for a pass of `samples` samples a pixel (one: the head's edge is filtered in
+    /// the shader).
+    pub(crate) fn frame(&self, head: Option<(DVec3, f64)>, samples: u32) -> Frame {
         let aspect = self.width as f64 / self.height.max(1) as f64;
         let vp = self.camera.view_proj(aspect);
         let m = |m: DMat4| m.as_mat4().to_cols_array_2d();
@@ -270,7 +272,12 @@ impl HairScene {
             sky_bottom: rgb(s.background[1], 1.0),
             head: centre.as_vec3().extend(radius as f32).to_array(),
             skin: rgb(s.skin, 1.0),
-            viewport: [self.width as f32, self.height as f32, 0.0, 0.0],
+            viewport: [
+                self.width as f32,
+                self.height as f32,
+                if samples > 1 { 0.0 } else { 1.0 },
+                0.0,
+            ],
         }
     }
 }
