@@ -223,6 +223,21 @@ struct AdaptiveParams {
 @group(0) @binding(14) var<storage, read_write> batch_strips: DrawIndexedArgs;
 @group(0) @binding(15) var<storage, read_write> status: AdaptiveStatus;
 
+// Twin of `WindowPlanParams` in src/gpu/records.rs.
+struct WindowPlanParams {
+    segments: u32,  // the batch's segments
+    windows: u32,   // write windows
+    stride: u32,    // vertices between the windows' starts (AdaptiveParams::window_stride)
+    per_row: u32,   // the most workgroups a dispatch has in one dimension
+}
+
+// Per write window, the run of segments whose offsets start in it and its workgroup grid, written
+// by `plan_adaptive_windows` on the GPU from the scanned offsets (so that no window's dispatch
+// runs over the whole batch, and nothing is read back).
+@group(0) @binding(16) var<storage, read_write> windows: array<DispatchParams>;
+@group(0) @binding(17) var<storage, read_write> window_groups: array<u32>;  // x, y, z per window
+@group(0) @binding(18) var<uniform> plan: WindowPlanParams;
+
 fn fits(q: f32, limit: f32, n: u32) -> bool {
     let m = f32(n);
     return q <= limit * (m * m) * (m * m);
@@ -282,17 +297,56 @@ fn curve_end(c: CurveRecord) -> u32 {
     return spans[c.first_segment + c.segments];
 }
 
-// Adaptive pass 3: the vertices, at the scanned offsets. One dispatch per write window, each over
-// every segment: a segment is written by the window it starts in (window_vertex ≤ offset <
-// window_vertex + window_stride), which binds at least the longest segment past the stride, so
-// that the windows need no offsets from the CPU.
-@compute @workgroup_size(256)
-fn write_adaptive(@builtin(global_invocation_id) id: vec3<u32>) {
-    let local = id.x + id.y * params.row_pitch;
-    if (local >= params.segment_count) {
+// The first of segments 0 … plan.segments whose offset is at least `v` (offsets never decrease):
+// plan.segments where none is.
+fn first_at(v: u32) -> u32 {
+    var lo = 0u;
+    var hi = plan.segments;
+    while (lo < hi) {
+        let mid = lo + (hi - lo) / 2u;
+        if (spans[mid] < v) {
+            lo = mid + 1u;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
+
+// Adaptive pass 3a, one invocation per write window: the segments that start in it (window k
+// starts at vertex k·stride), found by binary search over the offsets, as its dispatch record and
+// indirect workgroup grid. Segments past the last window are past the buffers: in no window.
+@compute @workgroup_size(64)
+fn plan_adaptive_windows(@builtin(global_invocation_id) id: vec3<u32>) {
+    let k = id.x;
+    if (k >= plan.windows) {
         return;
     }
-    let g = params.first_segment + local;
+    let start = k * plan.stride;  // at most the capacity: windows = ⌈capacity / stride⌉
+    let next = select(start + plan.stride, 0xffffffffu, start > 0xffffffffu - plan.stride);
+    let first = first_at(start);
+    let count = first_at(next) - first;
+    let groups = (count + 255u) / 256u;  // write_adaptive's @workgroup_size
+    let x = min(groups, plan.per_row);
+    let y = select(1u, (groups + x - 1u) / x, x > 0u);
+    windows[k] = DispatchParams(first, count, start, x * 256u);
+    window_groups[3u * k] = x;
+    window_groups[3u * k + 1u] = y;
+    window_groups[3u * k + 2u] = 1u;
+}
+
+// Adaptive pass 3b: the vertices, at the scanned offsets. One indirect dispatch per write window
+// (params.window_vertex is its start), over the segments that start in it (windows[k], planned
+// on the GPU); the window binds at least the longest segment past the stride, so a segment that
+// starts in it ends in it.
+@compute @workgroup_size(256)
+fn write_adaptive(@builtin(global_invocation_id) id: vec3<u32>) {
+    let w = windows[params.window_vertex / adaptive.window_stride];
+    let local = id.x + id.y * w.row_pitch;
+    if (local >= w.segment_count) {
+        return;
+    }
+    let g = w.first_segment + local;
     let offset = spans[g];
     if (offset < params.window_vertex || offset - params.window_vertex >= adaptive.window_stride) {
         return;
@@ -304,8 +358,10 @@ fn write_adaptive(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let i = g - seg.c.first_segment;
-    let count = seg_counts[g];
     let last = i + 1u == seg.c.segments;
+    // The count from the offsets (spans were count + 1 for a curve's last segment): the pass
+    // then needs no binding of the counts, and stays within eight storage buffers.
+    let count = spans[g + 1u] - offset - u32(last);
     write_segment(seg.c, seg.rows, seg.step, i, count, offset - params.window_vertex);
     if ((adaptive.flags & 1u) != 0u) {
         // Curve c's vertex v is index v + c: the c restarts of the curves before it come first.

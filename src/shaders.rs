@@ -238,6 +238,17 @@ mod twins {
         );
         assert_eq!(
             twin!(
+                WindowPlanParams,
+                "WindowPlanParams",
+                segments,
+                windows,
+                stride,
+                per_row
+            ),
+            1
+        );
+        assert_eq!(
+            twin!(
                 RibbonVertex,
                 "RibbonVertex",
                 position,
@@ -360,11 +371,14 @@ mod twins {
     /// Each entry point's `@workgroup_size` is the Rust constant its dispatches are sized by.
     #[test]
     fn workgroup_sizes_match_their_rust_twins() {
-        use crate::gpu::records::{EXTEND_WORKGROUP, RIBBON_WORKGROUP, SCAN_THREADS, WORKGROUP};
+        use crate::gpu::records::{
+            EXTEND_WORKGROUP, PLAN_WORKGROUP, RIBBON_WORKGROUP, SCAN_THREADS, WORKGROUP,
+        };
         let mut expected: Vec<(&str, &str, u32)> = vec![
             ("tessellate.wgsl", "extend", EXTEND_WORKGROUP),
             ("tessellate.wgsl", "main", WORKGROUP),
             ("tessellate.wgsl", "count", WORKGROUP),
+            ("tessellate.wgsl", "plan_adaptive_windows", PLAN_WORKGROUP),
             ("tessellate.wgsl", "write_adaptive", WORKGROUP),
             ("tessellate.wgsl", "finish_adaptive", WORKGROUP),
             ("scan.wgsl", "scan_blocks", SCAN_THREADS),

@@ -4,6 +4,7 @@
 //! order mark is skipped, and an error quotes at most a short, printable excerpt of the file
 //! ([`excerpt`]), since a file may be someone else's and need not be a knot file at all.
 
+pub mod hair_file;
 pub mod knot_file;
 
 use std::io::Read;

@@ -8,8 +8,11 @@
 //!    vertex span (the count, plus one for a curve's last segment, whose `t = 1` ends the curve);
 //! 3. `shaders/scan.wgsl` turns the spans into each segment's first output vertex: an exclusive
 //!    prefix sum, block by block and then over the block sums, for any length;
-//! 4. `write_adaptive` writes each segment's vertices at its offset (and the strip indices), one
-//!    dispatch per write window of the output, each window taking the segments that start in it;
+//! 4. `plan_adaptive_windows` finds, by binary search over the offsets, the segments that start
+//!    in each write window of the output (a window is what one storage binding holds), and
+//!    `write_adaptive` writes each segment's vertices at its offset (and the strip indices), one
+//!    indirect dispatch per window over just its segments (a dispatch over the whole batch for
+//!    every window made the writes of a million segments in three windows 1.9× slower);
 //! 5. `finish_adaptive` writes every curve's indirect draw, the whole batch's draws and an
 //!    [`AdaptiveStatus`].
 //!
@@ -26,7 +29,9 @@
 use super::dispatch::{Params, entry, init, storage};
 use super::knots::Knot;
 use super::readback::{read_chunks, read_mapped, read_u32s};
-use super::records::{AdaptiveParams, CurveRecord, SCAN_THREADS, WORKGROUP};
+use super::records::{
+    AdaptiveParams, CurveRecord, PLAN_WORKGROUP, SCAN_THREADS, WORKGROUP, WindowPlanParams,
+};
 use super::scan::Scan;
 use super::scope::{Deferred, scoped};
 use super::tessellator::Inputs;
@@ -142,6 +147,7 @@ pub fn adaptive_vertex_count(curves: &[Curve], tolerances: &[Tolerance]) -> Resu
 pub(crate) struct Pipelines {
     pub(crate) extend: wgpu::ComputePipeline,
     count: wgpu::ComputePipeline,
+    plan: wgpu::ComputePipeline,
     write: wgpu::ComputePipeline,
     finish: wgpu::ComputePipeline,
     pub(crate) scan_blocks: wgpu::ComputePipeline,
@@ -201,6 +207,13 @@ impl Pipelines {
         Pipelines {
             extend: extend.clone(),
             count: compute("matspline count", tessellate, "count", None, false),
+            plan: compute(
+                "matspline plan adaptive windows",
+                tessellate,
+                "plan_adaptive_windows",
+                None,
+                false,
+            ),
             write: compute(
                 "matspline write adaptive",
                 tessellate,
@@ -281,8 +294,12 @@ struct Target {
 /// The bind groups of the write and finish passes, for one capacity.
 #[derive(Debug)]
 struct Bound {
+    /// The pass that plans the windows from the offsets, and its workgroups.
+    plan: (wgpu::BindGroup, [u32; 3]),
     /// Per target, one bind group per write window.
-    writes: Vec<Vec<(wgpu::BindGroup, [u32; 3])>>,
+    writes: Vec<Vec<wgpu::BindGroup>>,
+    /// The windows' indirect workgroup grids (`x, y, z` each), written by the plan.
+    window_groups: wgpu::Buffer,
     finish: (wgpu::BindGroup, [u32; 3]),
     _params: Vec<wgpu::Buffer>,
 }
@@ -562,16 +579,49 @@ impl Tessellator {
         let (windows, stride) = write_windows(batch.capacity, window, align)?;
         let limits = self.limits();
         let mut params = Params::new(limits, windows.len() + 1);
-        let shapes: Vec<[u32; 3]> = windows
-            .iter()
-            .enumerate()
-            .map(|(k, &(start, _))| params.put(k, 0, n, start, WORKGROUP))
-            .collect();
+        // A window's slot says where it starts; its segments are planned on the GPU.
+        for (k, &(start, _)) in windows.iter().enumerate() {
+            params.put(k, 0, 0, start, WORKGROUP);
+        }
         let curves = batch.records.len() as u64;
         let finish_shape = params.put(windows.len(), 0, curves, 0, WORKGROUP);
+        let plan_shape = [(windows.len() as u32).div_ceil(PLAN_WORKGROUP), 1, 1];
         let p = &batch.pipelines;
         let bound = scoped(device, &batch.errors, || {
             let buffer = params.buffer(device, "matspline write params");
+            let plan_params = init(
+                device,
+                "matspline window plan params",
+                bytemuck::bytes_of(&WindowPlanParams {
+                    segments: n as u32,
+                    windows: windows.len() as u32,
+                    stride: stride.min(u32::MAX as u64) as u32,
+                    per_row: limits.max_compute_workgroups_per_dimension.max(1),
+                }),
+                wgpu::BufferUsages::UNIFORM,
+            );
+            let window_records = storage(
+                device,
+                "matspline write windows",
+                windows.len() as u64 * size_of::<super::records::DispatchParams>() as u64,
+                wgpu::BufferUsages::empty(),
+            );
+            let window_groups = storage(
+                device,
+                "matspline write window grids",
+                windows.len() as u64 * 12,
+                wgpu::BufferUsages::INDIRECT,
+            );
+            let plan = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("matspline plan adaptive windows"),
+                layout: &p.plan.get_bind_group_layout(0),
+                entries: &[
+                    entry(8, batch.scan.values().as_entire_binding()),
+                    entry(16, window_records.as_entire_binding()),
+                    entry(17, window_groups.as_entire_binding()),
+                    entry(18, plan_params.as_entire_binding()),
+                ],
+            });
             let size = Vertex::SIZE as u64;
             let layout = p.write.get_bind_group_layout(0);
             // Indices go with the curves' own writes; attributes write their vertices only.
@@ -596,10 +646,9 @@ impl Tessellator {
                     let inputs = &target.inputs;
                     let groups = windows
                         .iter()
-                        .zip(&shapes)
                         .enumerate()
-                        .map(|(k, (&(start, len), shape))| {
-                            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        .map(|(k, &(start, len))| {
+                            device.create_bind_group(&wgpu::BindGroupDescriptor {
                                 label: Some("matspline write adaptive"),
                                 layout: &layout,
                                 entries: &[
@@ -616,15 +665,14 @@ impl Tessellator {
                                     ),
                                     // The curves' own points, or the attribute's.
                                     entry(6, inputs.points().as_entire_binding()),
-                                    // The counts and offsets are always the curves'.
-                                    entry(7, batch.counts.as_entire_binding()),
+                                    // The offsets and the windows are always the curves'.
                                     entry(8, batch.scan.values().as_entire_binding()),
                                     entry(9, adaptive.as_entire_binding()),
                                     entry(10, inputs.blocks.as_entire_binding()),
                                     entry(11, indices.as_entire_binding()),
+                                    entry(16, window_records.as_entire_binding()),
                                 ],
-                            });
-                            (group, *shape)
+                            })
                         })
                         .collect();
                     kept.push(adaptive);
@@ -647,9 +695,17 @@ impl Tessellator {
                     entry(15, batch.status.as_entire_binding()),
                 ],
             });
-            kept.extend([buffer, finish_adaptive, dummy_indices]);
+            kept.extend([
+                buffer,
+                finish_adaptive,
+                dummy_indices,
+                plan_params,
+                window_records,
+            ]);
             Bound {
+                plan: (plan, plan_shape),
                 writes,
+                window_groups,
                 finish: (finish, finish_shape),
                 _params: kept,
             }
@@ -877,11 +933,16 @@ impl GpuAdaptive {
         if self.segments == 0 {
             return;
         }
+        // Which segments each window writes, from this run's offsets.
+        let (plan, [x, y, z]) = &bound.plan;
+        pass.set_pipeline(&self.pipelines.plan);
+        pass.set_bind_group(0, plan, &[]);
+        pass.dispatch_workgroups(*x, *y, *z);
         pass.set_pipeline(&self.pipelines.write);
         for groups in &bound.writes {
-            for (group, [x, y, z]) in groups {
+            for (k, group) in groups.iter().enumerate() {
                 pass.set_bind_group(0, group, &[]);
-                pass.dispatch_workgroups(*x, *y, *z);
+                pass.dispatch_workgroups_indirect(&bound.window_groups, 12 * k as u64);
             }
         }
         pass.set_pipeline(&self.pipelines.finish);

@@ -18,6 +18,9 @@ pub(crate) const EXTEND_WORKGROUP: u32 = 64;
 /// Invocations of a workgroup of `shaders/scan.wgsl` (`THREADS` there).
 pub(crate) const SCAN_THREADS: u32 = 256;
 
+/// Invocations per workgroup of the pass that plans the adaptive write windows (one a window).
+pub(crate) const PLAN_WORKGROUP: u32 = 64;
+
 /// Invocations per workgroup of `shaders/ribbons.wgsl`.
 pub(crate) const RIBBON_WORKGROUP: u32 = 256;
 
@@ -111,6 +114,21 @@ pub(crate) struct AdaptiveParams {
     pub window_stride: u32,
     /// Bit 0: this target writes the strip indices (the curves' own target, where the batch has them).
     pub flags: u32,
+}
+
+/// The parameters of the pass that plans the adaptive write windows on the GPU, 16 bytes. Twin of
+/// `struct WindowPlanParams` in `shaders/tessellate.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct WindowPlanParams {
+    /// The batch's segments.
+    pub segments: u32,
+    /// The write windows.
+    pub windows: u32,
+    /// Vertices between the windows' starts ([`AdaptiveParams::window_stride`]).
+    pub stride: u32,
+    /// The most workgroups a dispatch has in one dimension.
+    pub per_row: u32,
 }
 
 /// Twin of `struct ScanParams` in `shaders/scan.wgsl`.

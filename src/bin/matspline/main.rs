@@ -96,6 +96,10 @@ enum Command {
         /// A few seconds' worth of small sizes, to check that it runs.
         #[arg(long)]
         quick: bool,
+        /// Another build of matspline: its commands are timed too, turn about with this one's,
+        /// in rows `cli-…@baseline`.
+        #[arg(long, value_name = "PATH")]
+        baseline: Option<std::path::PathBuf>,
     },
     /// Print a basis matrix (rows for t³ t² t 1), or its M-spline parameters.
     Matrix {
@@ -308,7 +312,11 @@ fn main() -> ExitCode {
             width,
             height,
         }),
-        Command::Bench { json, quick } => bench(json, quick),
+        Command::Bench {
+            json,
+            quick,
+            baseline,
+        } => bench(json, quick, baseline),
         Command::Matrix { spec, as_m, json } => matrix(&spec, as_m, json),
         Command::Analyze { spec, json } => analyze(&spec, json),
         Command::Tessellate {
@@ -401,13 +409,19 @@ fn ribbon_failure(e: RibbonError) -> Failure {
     }
 }
 
-fn bench(json: bool, quick: bool) -> Outcome {
+fn bench(json: bool, quick: bool, baseline: Option<std::path::PathBuf>) -> Outcome {
     let gpu = headless::device().map_err(|e| gpu_failure(e, false))?;
-    let options = if quick {
+    let mut options = if quick {
         bench::Options::quick()
     } else {
         bench::Options::full()
     };
+    if let Some(b) = &baseline {
+        if !b.is_file() {
+            return Err(bad(format!("--baseline {}: not a file", b.display())));
+        }
+    }
+    options.baseline = baseline;
     let note = |text: &str| {
         if io::warn(text) {
             Ok(())

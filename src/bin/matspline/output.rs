@@ -93,9 +93,16 @@ pub fn bench_table(report: &crate::bench::Report) -> String {
     s
 }
 
-/// `, tolerance 1.000e-2: 1234567 vertices` for adaptive rows.
+/// `, tolerance 1.000e-2: 1234567 vertices` for adaptive rows, `, 2.10 s, peak 671 MB` for whole
+/// commands.
 fn tolerance_note(r: &crate::bench::Row) -> String {
-    r.tolerance
+    let tolerance = r
+        .tolerance
         .map(|t| format!(", tolerance {t:.3e}: {} vertices", r.vertices))
-        .unwrap_or_default()
+        .unwrap_or_default();
+    let peak = r
+        .peak_rss_bytes
+        .map(|b| format!(", {:.2} s, peak {:.0} MB", r.median_s, b as f64 / 1e6))
+        .unwrap_or_default();
+    tolerance + &peak
 }

@@ -14,11 +14,9 @@
 //!   (`read_vertices_into`); `gpu+mapped`: the same with the vertices handed to the caller where
 //!   they lie (`read_vertices_with`: mapped in place where the outputs are mappable, else through
 //!   a staging copy), nothing copied into a `Vec`.
-//! - `cli-bin`, `cli-csv`: the whole `matspline tessellate --format bin|csv -o FILE` command on a
-//!   knot file of the helix, wall clock from spawn to exit (reading the knots, the device, the
-//!   tessellation, writing the file, new each run); `cli-bin-cpu` and `cli-csv-cpu` the same with
-//!   `--cpu`.
-//!   Their `bytes` are the file's.
+//! - `cli-bin`, `cli-csv` (and `-cpu`), `cli-hair`: whole commands, `tessellate` on a knot file of
+//!   the helix and the default `hair` picture, from spawn to exit, with their peak memory (see
+//!   `cli.rs`; with `--baseline PATH`, another build's too).
 //! - `gpu-store-ceiling`: `shaders/store_ceiling.wgsl`, the same dispatch shape and bytes with no
 //!   loads and no arithmetic: what the adapter can store at all.
 //! - `cpu-reference`: our `f64` reference evaluator writing the same records, one thread.
@@ -50,6 +48,7 @@ use matspline::{Basis, Batch, GpuError, Tessellator, Vertex};
 use std::time::Instant;
 use wgpu::util::DeviceExt;
 
+mod cli;
 #[cfg(feature = "peers")]
 mod peers;
 mod workload;
@@ -101,6 +100,10 @@ pub struct Row {
     /// Knots in the run (the `hair` row only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub knots: Option<u64>,
+    /// The command's peak resident memory, bytes, the largest over the runs (the `cli-*` rows,
+    /// where the system reports it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_rss_bytes: Option<u64>,
 }
 
 /// The whole benchmark.
@@ -137,6 +140,11 @@ pub struct Options {
     pub hair_strands: Vec<u64>,
     /// Segments of the knot file the `cli-*` rows tessellate, with `--format bin` and `csv`.
     pub cli_segments: (u64, u64),
+    /// The `cli-hair` row's strands and picture size.
+    pub cli_hair: (usize, u32, u32),
+    /// Another build of matspline whose commands the `cli-*` rows also time, run for run with
+    /// this one's (rows `…@baseline`).
+    pub baseline: Option<std::path::PathBuf>,
 }
 
 impl Options {
@@ -151,6 +159,8 @@ impl Options {
             fill_bytes: 512 << 20,
             hair_strands: vec![10_000, 100_000],
             cli_segments: (1_000_000, 100_000),
+            cli_hair: (100_000, 1200, 900),
+            baseline: None,
         }
     }
 
@@ -165,6 +175,8 @@ impl Options {
             fill_bytes: 16 << 20,
             hair_strands: vec![500],
             cli_segments: (1_000, 1_000),
+            cli_hair: (500, 160, 120),
+            baseline: None,
         }
     }
 }
@@ -220,6 +232,7 @@ pub fn row(
         tolerance: None,
         strands: None,
         knots: None,
+        peak_rss_bytes: None,
     }
 }
 
@@ -247,6 +260,7 @@ pub fn adaptive_row(
         tolerance: Some(tolerance),
         strands: None,
         knots: None,
+        peak_rss_bytes: None,
     }
 }
 
@@ -708,7 +722,7 @@ pub fn run(
             push(r, &mut rows);
         }
     }
-    for r in cli_rows(options)? {
+    for r in cli::rows(options)? {
         push(r, &mut rows);
     }
     Ok(Report {
@@ -718,70 +732,6 @@ pub fn run(
         memory_write_bytes_per_s_one_thread: memory_one,
         rows,
     })
-}
-
-/// The `cli-*` rows: this binary's own `tessellate` command on a knot file of the helix, timed
-/// from spawn to exit, with and without `--cpu`, to a file in a scratch folder (removed after).
-fn cli_rows(options: &Options) -> Result<Vec<Row>, GpuError> {
-    let fail = |what: String| GpuError::Validation(format!("the cli rows: {what}"));
-    let exe = std::env::current_exe().map_err(|e| fail(e.to_string()))?;
-    let dir = std::env::temp_dir().join(format!("matspline-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| fail(e.to_string()))?;
-    let mut rows = Vec::new();
-    let result = (|| {
-        let (bin_segments, csv_segments) = options.cli_segments;
-        for (format, segments) in [("bin", bin_segments), ("csv", csv_segments)] {
-            let knots = dir.join(format!("helix-{segments}.csv"));
-            if !knots.exists() {
-                let curve = workload(&Basis::bspline(), segments);
-                let text: String = curve
-                    .knots
-                    .iter()
-                    .map(|k| format!("{:?},{:?},{:?}\n", k.x, k.y, k.z))
-                    .collect();
-                std::fs::write(&knots, text).map_err(|e| fail(e.to_string()))?;
-            }
-            let out = dir.join(format!("out.{format}"));
-            for cpu in [false, true] {
-                let mut args = vec!["tessellate", "--basis", "bspline", "--samples", "16"];
-                args.extend(["--format", format]);
-                if cpu {
-                    args.push("--cpu");
-                }
-                let mut failure = None;
-                let t = time(options.runs, || {
-                    // A new file each run, as a user's first run writes (a file replaced is
-                    // also synced to the disk: about a second a GB more, on either path).
-                    let _ = std::fs::remove_file(&out);
-                    let status = std::process::Command::new(&exe)
-                        .args(&args)
-                        .arg("--knots")
-                        .arg(&knots)
-                        .arg("-o")
-                        .arg(&out)
-                        .stdout(std::process::Stdio::null())
-                        .status();
-                    match status {
-                        Ok(s) if s.success() => {}
-                        other => failure = Some(format!("{args:?}: {other:?}")),
-                    }
-                });
-                if let Some(f) = failure {
-                    return Err(fail(f));
-                }
-                let name = format!("cli-{format}{}", if cpu { "-cpu" } else { "" });
-                let mut r = row(&name, "bspline", segments, t, "wall");
-                r.bytes = std::fs::metadata(&out)
-                    .map_err(|e| fail(e.to_string()))?
-                    .len();
-                r.bytes_per_s = r.bytes as f64 / t;
-                rows.push(r);
-            }
-        }
-        Ok(())
-    })();
-    let _ = std::fs::remove_dir_all(&dir);
-    result.map(|()| rows)
 }
 
 /// The ribbon errors a fixed, valid groom can meet are the GPU's own.
@@ -834,6 +784,7 @@ fn hair_rows(
         tolerance: None,
         strands: Some(strands),
         knots: Some(groom.knot_count() as u64),
+        peak_rss_bytes: None,
     };
     let mut out: Vec<Row> = stamp.map(|s| row(s, "timestamp")).into_iter().collect();
     out.push(row(wall, "wall"));
@@ -982,6 +933,7 @@ fn hair_adaptive_rows(
             tolerance: Some(finest),
             strands: Some(groom.strands.len() as u64),
             knots: Some(groom.knot_count() as u64),
+            peak_rss_bytes: None,
         }
     };
     Ok(vec![

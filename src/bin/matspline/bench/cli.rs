@@ -1,0 +1,204 @@
+//! The `cli-*` rows: whole commands as a user runs them, timed from spawn to exit, with their peak memory.
+//!
+//! - `cli-bin`, `cli-csv`: `matspline tessellate --format bin|csv -o FILE` on a knot file of the
+//!   helix (reading the knots, the device, the tessellation, writing the file, new each run);
+//!   `cli-bin-cpu` and `cli-csv-cpu` the same with `--cpu`. Their `bytes` are the file's.
+//! - `cli-hair`: `matspline hair -o FILE.png`, the default groom and picture (in the full run): the
+//!   groom grown, sorted, tessellated, built into ribbons, drawn and written. Its `bytes` are the
+//!   PNG's.
+//!
+//! With a baseline (`matspline bench --baseline PATH`, another build of matspline), each command
+//! is also run by it, alternating run for run with this build's so that both meet the same
+//! minutes of a noisy machine: rows `NAME@baseline`.
+
+use super::{HAIR_SAMPLES, Options, Row, median, row, workload};
+use matspline::{Basis, GpuError};
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The procedural groom's knots a strand (`hair::GroomOptions::default`).
+const GROOM_KNOTS: u64 = 12;
+
+/// One command to time.
+struct Job {
+    name: String,
+    args: Vec<OsString>,
+    output: PathBuf,
+    /// The row it makes, from the median time.
+    row: Box<dyn Fn(f64) -> Row>,
+}
+
+/// The `cli-*` rows, in a scratch folder removed after.
+pub fn rows(options: &Options) -> Result<Vec<Row>, GpuError> {
+    let dir = std::env::temp_dir().join(format!("matspline-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| fail(e.to_string()))?;
+    let result = jobs(options, &dir).and_then(|jobs| run(options, &jobs));
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+fn fail(what: String) -> GpuError {
+    GpuError::Validation(format!("the cli rows: {what}"))
+}
+
+/// The commands, with their knot files written into `dir`.
+fn jobs(options: &Options, dir: &Path) -> Result<Vec<Job>, GpuError> {
+    let mut jobs = Vec::new();
+    let (bin_segments, csv_segments) = options.cli_segments;
+    for (format, segments) in [("bin", bin_segments), ("csv", csv_segments)] {
+        let knots = dir.join(format!("helix-{segments}.csv"));
+        let curve = workload(&Basis::bspline(), segments);
+        let text: String = curve
+            .knots
+            .iter()
+            .map(|k| format!("{:?},{:?},{:?}\n", k.x, k.y, k.z))
+            .collect();
+        std::fs::write(&knots, text).map_err(|e| fail(e.to_string()))?;
+        for cpu in [false, true] {
+            let name = format!("cli-{format}{}", if cpu { "-cpu" } else { "" });
+            let mut args: Vec<OsString> = ["tessellate", "--basis", "bspline", "--samples", "16"]
+                .into_iter()
+                .map(OsString::from)
+                .collect();
+            args.extend(["--format".into(), format.into(), "--knots".into()]);
+            args.push(knots.clone().into());
+            if cpu {
+                args.push("--cpu".into());
+            }
+            let row_name = name.clone();
+            jobs.push(Job {
+                output: dir.join(format!("{name}.{format}")),
+                name,
+                args,
+                row: Box::new(move |t| row(&row_name, "bspline", segments, t, "wall")),
+            });
+        }
+    }
+    let (strands, width, height) = options.cli_hair;
+    let mut args: Vec<OsString> = vec!["hair".into(), "--strands".into()];
+    args.extend([strands.to_string(), "--width".into(), width.to_string()].map(OsString::from));
+    args.extend(["--height".into(), height.to_string()].map(OsString::from));
+    jobs.push(Job {
+        name: "cli-hair".into(),
+        args,
+        output: dir.join("cli-hair.png"),
+        row: Box::new(move |t| {
+            let segments = strands as u64 * (GROOM_KNOTS - 1);
+            let vertices = segments * HAIR_SAMPLES as u64 + strands as u64;
+            let mut r = row("cli-hair", "catmull-rom", segments, t, "wall");
+            r.samples = HAIR_SAMPLES;
+            r.vertices = vertices;
+            r.vertices_per_s = vertices as f64 / t;
+            r.strands = Some(strands as u64);
+            r.knots = Some(strands as u64 * GROOM_KNOTS);
+            r
+        }),
+    });
+    Ok(jobs)
+}
+
+/// Runs every job (and the baseline's) once to warm up and `options.runs` times more, the
+/// builds taking turns, and makes their rows.
+fn run(options: &Options, jobs: &[Job]) -> Result<Vec<Row>, GpuError> {
+    let ours = std::env::current_exe().map_err(|e| fail(e.to_string()))?;
+    let builds: Vec<(&Path, &str)> = std::iter::once((ours.as_path(), ""))
+        .chain(options.baseline.as_deref().map(|b| (b, "@baseline")))
+        .collect();
+    let mut rows = Vec::new();
+    for job in jobs {
+        let mut times = vec![Vec::new(); builds.len()];
+        let mut peaks = vec![None; builds.len()];
+        let mut bytes = vec![0; builds.len()];
+        for run in 0..=options.runs.max(1) {
+            for (b, &(exe, _)) in builds.iter().enumerate() {
+                let (t, peak) = spawn(exe, job)?;
+                if run > 0 {
+                    times[b].push(t);
+                    peaks[b] = peaks[b].max(peak);
+                }
+                bytes[b] = std::fs::metadata(&job.output)
+                    .map_err(|e| fail(format!("{}: {e}", job.output.display())))?
+                    .len();
+            }
+        }
+        for (b, &(_, suffix)) in builds.iter().enumerate() {
+            let t = median(&mut times[b]);
+            let mut r = (job.row)(t);
+            r.name = format!("{}{suffix}", job.name);
+            r.bytes = bytes[b];
+            r.bytes_per_s = r.bytes as f64 / t;
+            r.peak_rss_bytes = peaks[b];
+            rows.push(r);
+        }
+    }
+    Ok(rows)
+}
+
+/// Runs `exe` on the job to a new output file: the wall-clock seconds from spawn to exit, and its
+/// peak resident memory where `/proc` reports it (its high-water mark, read every 2 ms until it
+/// exits).
+fn spawn(exe: &Path, job: &Job) -> Result<(f64, Option<u64>), GpuError> {
+    // A new file each run, as a user's first run writes (a file replaced is also synced to the
+    // disk: about a second a GB more, on either path).
+    let _ = std::fs::remove_file(&job.output);
+    let start = Instant::now();
+    let mut child = Command::new(exe)
+        .args(&job.args)
+        .arg("-o")
+        .arg(&job.output)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| fail(format!("{}: {e}", exe.display())))?;
+    let status = format!("/proc/{}/status", child.id());
+    let mut peak = None;
+    let exit = loop {
+        match child.try_wait() {
+            Ok(Some(exit)) => break exit,
+            Ok(None) => {}
+            Err(e) => return Err(fail(e.to_string())),
+        }
+        if let Some(hwm) = high_water_mark(&status) {
+            peak = peak.max(Some(hwm));
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    let t = start.elapsed().as_secs_f64();
+    if !exit.success() {
+        let mut err = String::new();
+        if let Some(mut e) = child.stderr.take() {
+            use std::io::Read;
+            let _ = e.read_to_string(&mut err);
+        }
+        return Err(fail(format!(
+            "{} {:?}: {exit}: {}",
+            exe.display(),
+            job.args,
+            err.trim()
+        )));
+    }
+    Ok((t, peak))
+}
+
+/// `VmHWM` of a `/proc/PID/status`, bytes.
+fn high_water_mark(status: &str) -> Option<u64> {
+    let text = std::fs::read_to_string(status).ok()?;
+    let line = text.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kb.checked_mul(1024)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_high_water_mark_is_read_from_proc() {
+        if !std::path::Path::new("/proc/self/status").exists() {
+            return;
+        }
+        let own = super::high_water_mark("/proc/self/status").expect("VmHWM");
+        assert!(own > 1 << 20, "{own} bytes");
+        assert_eq!(super::high_water_mark("/proc/self/no-such-file"), None);
+    }
+}
