@@ -123,6 +123,14 @@ impl AdaptiveOptions {
 /// ([`crate::spline::flatten::counts`]): the capacity that fits a batch whose knots do not move.
 /// Errors name the curve.
 pub fn adaptive_vertex_count(curves: &[Curve], tolerances: &[Tolerance]) -> Result<u64, GpuError> {
+    Ok(adaptive_vertex_counts(curves, tolerances)?.iter().sum())
+}
+
+/// [`adaptive_vertex_count`] curve by curve.
+pub fn adaptive_vertex_counts(
+    curves: &[Curve],
+    tolerances: &[Tolerance],
+) -> Result<Vec<u64>, GpuError> {
     if tolerances.len() != curves.len() {
         return Err(GpuError::PerCurve {
             what: "tolerances",
@@ -130,16 +138,16 @@ pub fn adaptive_vertex_count(curves: &[Curve], tolerances: &[Tolerance]) -> Resu
             found: tolerances.len(),
         });
     }
-    let mut total = 0u64;
+    let mut out = Vec::with_capacity(curves.len());
     for (index, (c, t)) in curves.iter().zip(tolerances).enumerate() {
         if !t.is_valid() {
             return Err(BatchError::Tolerance(t.world()).into());
         }
         let counts = crate::spline::flatten::counts(c, *t)
             .map_err(|source| BatchError::Curve { index, source })?;
-        total += counts.iter().map(|&n| n as u64).sum::<u64>() + 1;
+        out.push(counts.iter().map(|&n| n as u64).sum::<u64>() + 1);
     }
-    Ok(total)
+    Ok(out)
 }
 
 /// The adaptive pipelines, made on the first adaptive upload of a [`Tessellator`].

@@ -33,7 +33,7 @@ pub(crate) mod tessellator;
 
 pub use adaptive::{
     AdaptiveDraws, AdaptiveOptions, AdaptiveStatus, GpuAdaptive, StatusReadback,
-    adaptive_vertex_count,
+    adaptive_vertex_count, adaptive_vertex_counts,
 };
 pub use batch::{Batch, BatchError, BatchLimits};
 pub use error::GpuError;

@@ -10,5 +10,5 @@ mod renderer;
 mod scene;
 
 pub use groom::{Groom, GroomOptions, StrandFile, load, load_limited, parse, procedural};
-pub use renderer::{DEPTH_FORMAT, HairRenderer, PreparedHair, back_to_front};
+pub use renderer::{DEPTH_FORMAT, HairRenderer, PASS_INDICES, PreparedHair, back_to_front};
 pub use scene::{Camera, HairScene, HairStyle};

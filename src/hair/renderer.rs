@@ -30,9 +30,15 @@ use crate::gpu::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex, Ri
 use crate::gpu::scope::{Deferred, scoped};
 use crate::gpu::{
     AdaptiveOptions, Batch, BatchError, GpuAdaptive, GpuBatch, GpuError, Tessellator,
-    adaptive_vertex_count,
+    adaptive_vertex_counts,
 };
-use crate::render::{RendererOptions, Target, render_offscreen};
+use crate::render::{RendererOptions, Target, render_offscreen_passes};
+use std::ops::Range;
+
+/// The most ribbon indices the PNG path draws in one render pass (about 23 000 strands of 45
+/// vertices): a software rasteriser holds every triangle of a pass until it ends, about 70 bytes
+/// of them per index here, so the default groom in one pass held 0.9 GB more than in four.
+pub const PASS_INDICES: u64 = 1 << 21;
 use crate::spline::Curve;
 use glam::DVec3;
 
@@ -60,6 +66,9 @@ pub struct PreparedHair {
     width: u32,
     height: u32,
     samples: u32,
+    /// The ribbons' indices in runs of whole strands, at most [`PASS_INDICES`] each (the PNG
+    /// path's render passes).
+    passes: Vec<Range<u32>>,
     strands: usize,
     vertices: u64,
 }
@@ -258,7 +267,7 @@ impl HairRenderer {
             },
             other => other,
         };
-        let tessellated = || -> Result<(Strands, GpuRibbons, u64), RibbonError> {
+        let tessellated = || -> Result<(Strands, GpuRibbons, Vec<u64>), RibbonError> {
             let tolerance = scene.world_tolerances(&strands).map_err(GpuError::from)?;
             Ok(match tolerance {
                 None => {
@@ -280,11 +289,20 @@ impl HairRenderer {
                         batch: Box::new(gpu_batch),
                         normals,
                     };
-                    (uniform, ribbons, batch.vertex_count())
+                    let mut counts = Vec::with_capacity(strands.len());
+                    for (index, c) in strands.iter().enumerate() {
+                        let segments = c
+                            .segment_count()
+                            .map_err(|source| BatchError::Curve { index, source })
+                            .map_err(GpuError::from)?;
+                        counts.push(segments as u64 * scene.samples as u64 + 1);
+                    }
+                    (uniform, ribbons, counts)
                 }
                 Some(t) => {
                     // The CPU's counts are the GPU's: the buffers hold the groom exactly.
-                    let vertices = adaptive_vertex_count(&strands, &t)?;
+                    let counts = adaptive_vertex_counts(&strands, &t)?;
+                    let vertices = counts.iter().sum();
                     let attributes: Vec<&[Curve]> = normals.iter().map(|n| n.as_slice()).collect();
                     let a = self.tessellator.upload_adaptive_with_options(
                         device,
@@ -303,11 +321,13 @@ impl HairRenderer {
                         None => eye,
                     };
                     let ribbons = self.ribbons.upload_following(device, &a, facing)?;
-                    (Strands::Adaptive(Box::new(a)), ribbons, vertices)
+                    (Strands::Adaptive(Box::new(a)), ribbons, counts)
                 }
             })
         };
-        let (strands_on_gpu, ribbons, vertices) = tessellated().map_err(in_groom)?;
+        let (strands_on_gpu, ribbons, counts) = tessellated().map_err(in_groom)?;
+        let vertices = counts.iter().sum();
+        let passes = index_runs(&counts);
         let samples = self.options.sample_count;
         let frame = scene.frame(groom.head, samples);
         let (frame_buffer, group) = scoped(device, &self.errors, || {
@@ -336,6 +356,7 @@ impl HairRenderer {
             width: scene.width,
             height: scene.height,
             samples,
+            passes,
             strands: strands.len(),
             vertices,
         })
@@ -370,6 +391,12 @@ impl HairRenderer {
 
     /// Records the ribbons' draw into the caller's render pass (of [`HairRenderer::options`]).
     pub fn render(&self, pass: &mut wgpu::RenderPass<'_>, prepared: &PreparedHair) {
+        self.bind_ribbons(pass, prepared);
+        pass.draw_indexed_indirect(prepared.ribbons.draw(), 0);
+    }
+
+    /// The ribbons' pipeline, uniforms and buffers.
+    fn bind_ribbons(&self, pass: &mut wgpu::RenderPass<'_>, prepared: &PreparedHair) {
         pass.set_bind_group(0, &prepared.group, &[]);
         pass.set_pipeline(&self.hair);
         pass.set_vertex_buffer(0, prepared.ribbons.vertices().slice(..));
@@ -377,7 +404,6 @@ impl HairRenderer {
             prepared.ribbons.indices().slice(..),
             wgpu::IndexFormat::Uint32,
         );
-        pass.draw_indexed_indirect(prepared.ribbons.draw(), 0);
     }
 
     /// Renders `groom` into a texture of its own and reads it back as an RGBA image. Blocks. The
@@ -402,19 +428,47 @@ impl HairRenderer {
         prepared: &PreparedHair,
     ) -> Result<image::RgbaImage, RibbonError> {
         let target = Target::new(device, self.options, prepared.size())?;
-        Ok(render_offscreen(
+        // The strands in runs of whole strands, a render pass each, in the order they are drawn.
+        let runs = &prepared.passes;
+        Ok(render_offscreen_passes(
             device,
             queue,
             &self.errors,
             &target,
             wgpu::Color::BLACK,
             |encoder| self.encode(encoder, prepared),
-            |pass| {
-                self.render_backdrop(pass, prepared);
-                self.render(pass, prepared);
+            runs.len(),
+            |k, pass| {
+                if k == 0 {
+                    self.render_backdrop(pass, prepared);
+                }
+                if let Some(run) = runs.get(k) {
+                    self.bind_ribbons(pass, prepared);
+                    pass.draw_indexed(run.clone(), 0, 0..1);
+                }
             },
         )?)
     }
+}
+
+/// The ribbons' index ranges of runs of whole strands, at most [`PASS_INDICES`] each (or one
+/// strand, where a strand alone has more): strand `s` of `v` vertices takes `2v` indices and a
+/// restart ([`crate::gpu::ribbons`]' layout).
+fn index_runs(vertices: &[u64]) -> Vec<Range<u32>> {
+    let mut runs = Vec::new();
+    let (mut start, mut end) = (0u64, 0u64);
+    for &v in vertices {
+        let next = end + 2 * v + 1;
+        if next - start > PASS_INDICES && end > start {
+            runs.push(start as u32..end as u32);
+            start = end;
+        }
+        end = next;
+    }
+    if end > start {
+        runs.push(start as u32..end as u32);
+    }
+    runs
 }
 
 impl PreparedHair {
@@ -481,5 +535,80 @@ impl PreparedHair {
         );
         self.ribbons
             .set_eye(queue, Eye::Point(scene.camera.eye.as_vec3()));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hair::{GroomOptions, procedural};
+
+    #[test]
+    fn index_runs_are_whole_strands_within_the_limit() {
+        let vertices = [45, 45, 3, 2_000_000, 1, 45];
+        let runs = index_runs(&vertices);
+        // Strand starts: 2·(vertices before) + strands before.
+        let mut starts = vec![0u64];
+        for &v in &vertices {
+            starts.push(starts.last().unwrap() + 2 * v + 1);
+        }
+        assert_eq!(runs.first().unwrap().start, 0);
+        assert_eq!(runs.last().unwrap().end as u64, *starts.last().unwrap());
+        for pair in runs.windows(2) {
+            assert_eq!(pair[0].end, pair[1].start);
+        }
+        for r in &runs {
+            assert!(starts.contains(&(r.start as u64)) && starts.contains(&(r.end as u64)));
+            // Within the limit, unless a strand alone is larger.
+            let strands = starts
+                .iter()
+                .filter(|&&s| s > r.start as u64 && s <= r.end as u64)
+                .count();
+            assert!(r.len() as u64 <= PASS_INDICES || strands == 1, "{r:?}");
+        }
+        // The 2 000 000-vertex strand is a run of its own; the small ones share theirs.
+        assert_eq!(runs.len(), 3, "{runs:?}");
+        assert!(index_runs(&[]).is_empty());
+    }
+
+    /// A groom of more indices than one pass draws: the passes make the picture one pass makes.
+    #[test]
+    fn a_picture_in_several_passes_is_the_picture_in_one() {
+        let gpu = match crate::gpu::headless::device() {
+            Ok(gpu) => gpu,
+            Err(_) if std::env::var("MATSPLINE_SKIP_GPU_TESTS").as_deref() == Ok("1") => return,
+            Err(e) => panic!("no GPU adapter (MATSPLINE_SKIP_GPU_TESTS=1 skips): {e}"),
+        };
+        let groom = procedural(&GroomOptions {
+            strands: 30_000,
+            ..Default::default()
+        });
+        let tessellator = Tessellator::new(&gpu.device).unwrap();
+        let r = HairRenderer::new(&gpu.device, &tessellator, HairRenderer::png_options()).unwrap();
+        let scene = HairScene::framing(&groom, 160, 120, 4);
+        let prepared = r.prepare(&gpu.device, &gpu.queue, &groom, &scene).unwrap();
+        assert!(prepared.passes.len() > 1, "{:?}", prepared.passes);
+        let several = r.image(&gpu.device, &gpu.queue, &prepared).unwrap();
+        let target = Target::new(&gpu.device, r.options, prepared.size()).unwrap();
+        let one = render_offscreen_passes(
+            &gpu.device,
+            &gpu.queue,
+            &r.errors,
+            &target,
+            wgpu::Color::BLACK,
+            |encoder| r.encode(encoder, &prepared),
+            1,
+            |_, pass| {
+                r.render_backdrop(pass, &prepared);
+                r.render(pass, &prepared);
+            },
+        )
+        .unwrap();
+        let differ = one
+            .pixels()
+            .zip(several.pixels())
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(differ, 0, "{differ} pixels differ");
     }
 }

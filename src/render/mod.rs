@@ -12,6 +12,6 @@ mod renderer;
 pub mod scene;
 mod text;
 
-pub(crate) use offscreen::{Target, render_offscreen};
+pub(crate) use offscreen::{Target, render_offscreen_passes};
 pub use picture::{LineStyle, Panel, Picture, PlotCurve, View};
 pub use renderer::{Prepared, Renderer, RendererOptions};

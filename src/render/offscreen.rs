@@ -90,6 +90,39 @@ pub(crate) fn render_offscreen(
     compute: impl FnOnce(&mut wgpu::CommandEncoder),
     draw: impl FnOnce(&mut wgpu::RenderPass<'_>),
 ) -> Result<image::RgbaImage, GpuError> {
+    let mut draw = Some(draw);
+    render_offscreen_passes(
+        device,
+        queue,
+        errors,
+        target,
+        clear,
+        compute,
+        1,
+        |_, pass| {
+            if let Some(d) = draw.take() {
+                d(pass)
+            }
+        },
+    )
+}
+
+/// [`render_offscreen`] in `passes` render passes, submitted one after the other: `draw(k, pass)`
+/// records pass `k`; the first is cleared, the others load what the one before stored (colour
+/// and depth). A software rasteriser holds a pass's binned triangles until the pass ends, so a
+/// picture of millions of triangles drawn in several passes needs a fraction of the memory.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn render_offscreen_passes(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    errors: &Deferred,
+    target: &Target,
+    clear: wgpu::Color,
+    compute: impl FnOnce(&mut wgpu::CommandEncoder),
+    passes: usize,
+    mut draw: impl FnMut(usize, &mut wgpu::RenderPass<'_>),
+) -> Result<image::RgbaImage, GpuError> {
+    let passes = passes.max(1);
     let (w, h) = target.size;
     let o = target.options;
     let row = w * 4;
@@ -139,9 +172,16 @@ pub(crate) fn render_offscreen(
         });
         let mut encoder = device.create_command_encoder(&Default::default());
         compute(&mut encoder);
-        {
+        for k in 0..passes {
+            let (first, last) = (k == 0, k + 1 == passes);
+            // Multisampled samples and depth are kept for the next pass; the last one resolves.
+            let keep = if last {
+                wgpu::StoreOp::Discard
+            } else {
+                wgpu::StoreOp::Store
+            };
             let (view, resolve_target, store) = match &msaa {
-                Some(m) => (m, Some(&resolved_view), wgpu::StoreOp::Discard),
+                Some(m) => (m, last.then_some(&resolved_view), keep),
                 None => (&resolved_view, None, wgpu::StoreOp::Store),
             };
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -151,7 +191,11 @@ pub(crate) fn render_offscreen(
                     depth_slice: None,
                     resolve_target,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(clear),
+                        load: if first {
+                            wgpu::LoadOp::Clear(clear)
+                        } else {
+                            wgpu::LoadOp::Load
+                        },
                         store,
                     },
                 })],
@@ -159,15 +203,28 @@ pub(crate) fn render_offscreen(
                     wgpu::RenderPassDepthStencilAttachment {
                         view,
                         depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(1.0),
-                            store: wgpu::StoreOp::Discard,
+                            load: if first {
+                                wgpu::LoadOp::Clear(1.0)
+                            } else {
+                                wgpu::LoadOp::Load
+                            },
+                            store: keep,
                         }),
                         stencil_ops: None,
                     }
                 }),
                 ..Default::default()
             });
-            draw(&mut pass);
+            draw(k, &mut pass);
+            drop(pass);
+            if !last {
+                // Each pass its own submission, so that the rasteriser lets go of its triangles.
+                queue.submit([std::mem::replace(
+                    &mut encoder,
+                    device.create_command_encoder(&Default::default()),
+                )
+                .finish()]);
+            }
         }
         encoder.copy_texture_to_buffer(
             resolved.as_image_copy(),
