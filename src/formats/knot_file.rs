@@ -73,6 +73,13 @@ pub enum Problem {
     /// No knots at all.
     #[error("it holds no knots")]
     Empty,
+    /// A USD stage that cannot be read, or a prim in it that is wrong (the message names the prim
+    /// and attribute).
+    #[error("{0}")]
+    Usd(String),
+    /// A `.hair` file that cannot be read (the message names the field).
+    #[error("{0}")]
+    Hair(String),
     /// The file is larger than the loader may read.
     #[error("it is larger than the {limit} bytes it may be (is it a knot file?)")]
     TooLarge {
@@ -110,12 +117,82 @@ pub fn load(path: &Path) -> Result<Vec<FileCurve>, KnotFileError> {
 
 /// [`load`], reading at most `limit` bytes.
 pub fn load_limited(path: &Path, limit: u64) -> Result<Vec<FileCurve>, KnotFileError> {
+    load_with(path, limit, &super::UsdOptions::default())
+}
+
+/// [`load_limited`], and for a USD stage ([`super::is_usd`]) the prims and time of `usd`.
+pub fn load_with(
+    path: &Path,
+    limit: u64,
+    usd: &super::UsdOptions,
+) -> Result<Vec<FileCurve>, KnotFileError> {
     let fail = |problem| KnotFileError {
         path: path.display().to_string(),
         problem,
     };
+    if super::is_usd(path) {
+        return usd_curves(path, limit, usd).map(|(c, _)| c).map_err(fail);
+    }
     let text = super::read_text(path, limit).map_err(fail)?;
     parse(&text, Format::guess(path, &text)).map_err(fail)
+}
+
+/// A USD stage's curves in world space (each with its basis and ends; its origin is its prim and
+/// curve, `/World/groom, curve 3`), and, where every prim has normals, the normal at each knot.
+/// The file may be at most `limit` bytes.
+#[cfg(feature = "usd")]
+#[allow(clippy::type_complexity)]
+pub fn usd_curves(
+    path: &Path,
+    limit: u64,
+    options: &super::UsdOptions,
+) -> Result<(Vec<FileCurve>, Option<Vec<Vec<glam::DVec3>>>), Problem> {
+    let size = std::fs::metadata(path)?.len();
+    if size > limit {
+        return Err(Problem::TooLarge { limit });
+    }
+    let prims = super::usd::read(path, options).map_err(|e| Problem::Usd(e.to_string()))?;
+    let every_normal = !prims.is_empty() && prims.iter().all(|p| p.normals.is_some());
+    let mut curves = Vec::new();
+    let mut normals = every_normal.then(Vec::new);
+    for p in prims {
+        if let (Some(all), Some(ns)) = (normals.as_mut(), &p.normals) {
+            all.extend(
+                ns.iter()
+                    .map(|n| n.knots.iter().map(|k| k.truncate()).collect()),
+            );
+        }
+        for (i, c) in p.curves.into_iter().enumerate() {
+            curves.push(FileCurve {
+                knots: c.knots,
+                basis: Some(c.basis),
+                ends: Some(c.ends),
+                origin: format!("{}, curve {i}", p.path),
+            });
+        }
+    }
+    if curves.is_empty() {
+        return Err(Problem::Usd(match &options.prim {
+            Some(root) => {
+                format!("no BasisCurves or HermiteCurves prim to draw at or below {root}")
+            }
+            None => "it holds no BasisCurves or HermiteCurves prim to draw".into(),
+        }));
+    }
+    Ok((curves, normals))
+}
+
+/// Without the `usd` feature: an error that says so.
+#[cfg(not(feature = "usd"))]
+#[allow(clippy::type_complexity)]
+pub fn usd_curves(
+    _path: &Path,
+    _limit: u64,
+    _options: &super::UsdOptions,
+) -> Result<(Vec<FileCurve>, Option<Vec<Vec<glam::DVec3>>>), Problem> {
+    Err(Problem::Usd(
+        "this build of matspline reads no USD (build it with the `usd` feature)".into(),
+    ))
 }
 
 /// Parses the text of a knot file (a leading byte order mark is skipped).

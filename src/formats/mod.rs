@@ -6,9 +6,30 @@
 
 pub mod hair_file;
 pub mod knot_file;
+#[cfg(feature = "usd")]
+pub mod usd;
 
 use std::io::Read;
 use std::path::Path;
+
+/// Which curves of a USD stage to read, and when (read with the `usd` feature: [`usd`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct UsdOptions {
+    /// Evaluate time-sampled values at this time code; without one, each attribute's default
+    /// value, or its value at the stage's start time code where it has only time samples.
+    pub time: Option<f64>,
+    /// Only prims at or below this path, such as `/World/groom`.
+    pub prim: Option<String>,
+}
+
+/// Whether `path` names a USD file: `.usd`, `.usda`, `.usdc` or `.usdz`.
+pub fn is_usd(path: &Path) -> bool {
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+        ["usd", "usda", "usdc", "usdz"]
+            .iter()
+            .any(|u| e.eq_ignore_ascii_case(u))
+    })
+}
 
 /// The most a file is read by default: 1 GiB (a knot file of that size parses into several times
 /// as much memory). Loaders with `_limited` take another limit.

@@ -281,8 +281,11 @@ pub struct StrandFile {
     pub normals: Option<Vec<Vec<DVec3>>>,
 }
 
-/// Reads a strand file: the USD-like layout where the JSON object has `curveVertexCounts`, else a
-/// knot file ([`knot_file::parse`]); at most [`crate::formats::READ_LIMIT`] bytes.
+/// Reads a strand file: a USD stage (`.usd`, `.usda`, `.usdc`, `.usdz`, with the `usd` feature:
+/// its curves in world space, [`crate::formats::usd`]), Cem Yuksel's `.hair`
+/// ([`crate::formats::hair_file`]: a curve through each strand's points, its thickness as the
+/// width), the USD-like JSON layout where the object has `curveVertexCounts`, else a knot file
+/// ([`knot_file::parse`]); at most [`crate::formats::READ_LIMIT`] bytes.
 pub fn load(path: &Path) -> Result<StrandFile, KnotFileError> {
     load_limited(path, crate::formats::READ_LIMIT)
 }
@@ -293,6 +296,33 @@ pub fn load_limited(path: &Path, limit: u64) -> Result<StrandFile, KnotFileError
         path: path.display().to_string(),
         problem,
     };
+    if crate::formats::is_usd(path) {
+        let options = crate::formats::UsdOptions::default();
+        let (curves, normals) = knot_file::usd_curves(path, limit, &options).map_err(fail)?;
+        return Ok(StrandFile { curves, normals });
+    }
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("hair"))
+    {
+        let file = crate::formats::hair_file::load_limited(path, limit)
+            .map_err(|e| fail(Problem::Hair(e.to_string())))?;
+        let curves = file
+            .strands
+            .iter()
+            .enumerate()
+            .map(|(i, s)| FileCurve {
+                knots: s.knots(),
+                basis: None,
+                ends: None,
+                origin: format!("strand {i}"),
+            })
+            .collect();
+        return Ok(StrandFile {
+            curves,
+            normals: None,
+        });
+    }
     let text = crate::formats::read_text(path, limit).map_err(fail)?;
     parse(&text, Format::guess(path, &text)).map_err(fail)
 }

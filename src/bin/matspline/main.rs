@@ -157,12 +157,27 @@ struct Input {
     /// The basis of curves that do not name one.
     #[arg(long)]
     basis: Option<String>,
-    /// The knot file, JSON or CSV.
+    /// The knot file: JSON, CSV, or a USD stage (`.usd`, `.usda`, `.usdc`, `.usdz`: its
+    /// BasisCurves and HermiteCurves prims in world space, each naming its own basis).
     #[arg(long)]
     knots: PathBuf,
     /// The end mode of curves that do not name one.
     #[arg(long, default_value = "open", value_parser = parse_ends)]
     ends: Ends,
+    /// USD only: evaluate time-sampled values at this time code (without it: default values, or
+    /// the stage's start time where there are only time samples).
+    #[arg(long, value_parser = parse_time)]
+    time: Option<f64>,
+    /// USD only: read only the prims at or below this path, such as `/World/groom`.
+    #[arg(long, value_name = "PATH")]
+    prim: Option<String>,
+}
+
+fn parse_time(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(t) if t.is_finite() => Ok(t),
+        _ => Err(format!("`{s}` is not a finite time code")),
+    }
 }
 
 fn parse_pixels(s: &str) -> Result<u32, String> {

@@ -38,7 +38,17 @@ fn read_limit() -> u64 {
 
 /// Loads the knot file and gives every curve its basis and ends, checking that each has segments.
 pub fn curves(input: &Input) -> Result<Vec<Curve>, Failure> {
-    let file = knot_file::load_limited(&input.knots, read_limit()).map_err(bad)?;
+    if !matspline::formats::is_usd(&input.knots) && (input.time.is_some() || input.prim.is_some()) {
+        return Err(bad(format!(
+            "{}: --time and --prim are for USD stages (.usd, .usda, .usdc, .usdz)",
+            input.knots.display()
+        )));
+    }
+    let usd = matspline::formats::UsdOptions {
+        time: input.time,
+        prim: input.prim.clone(),
+    };
+    let file = knot_file::load_with(&input.knots, read_limit(), &usd).map_err(bad)?;
     let default_basis = input.basis.as_deref().map(basis).transpose()?;
     let name = input.knots.display();
     file.into_iter()
