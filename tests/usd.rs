@@ -425,3 +425,127 @@ fn bad_stages_are_refused_naming_prim_and_attribute() {
         }
     }
 }
+
+/// `tessellate --knots STAGE`: the GPU's vertices are the `f64` reference's, every basis and wrap
+/// of a binary stage; a bad stage is exit 2 naming its prim and attribute; `--time` asks for USD.
+#[cfg(feature = "cli")]
+#[test]
+fn tessellate_reads_stages_on_the_gpu_and_the_cpu() {
+    let dir = common::scratch("usd", "tessellate");
+    let stage = fixture("curves.usdc");
+    let run = |cpu: bool| {
+        let out = dir.join(if cpu { "cpu.csv" } else { "gpu.csv" });
+        let mut args = vec![
+            "tessellate",
+            "--knots",
+            stage.to_str().unwrap(),
+            "--samples",
+            "5",
+        ];
+        args.extend(["-o", out.to_str().unwrap()]);
+        if cpu {
+            args.push("--cpu");
+        }
+        let o = common::matspline(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(out).unwrap()
+    };
+    let cpu = run(true);
+    let lines = cpu.lines().count();
+    assert!(lines > 1000, "{lines} lines");
+    if common::gpu().is_some() {
+        let gpu = run(false);
+        assert_eq!(gpu.lines().count(), lines);
+        for (k, (g, c)) in gpu.lines().zip(cpu.lines()).enumerate().skip(1) {
+            let parse =
+                |l: &str| -> Vec<f64> { l.split(',').map(|x| x.parse().unwrap()).collect() };
+            let (g, c) = (parse(g), parse(c));
+            assert_eq!(g[..3], c[..3], "line {k}: curve, segment, t");
+            for (a, b) in g[3..].iter().zip(&c[3..]) {
+                assert!(
+                    (a - b).abs() <= 1e-4 * (1.0 + b.abs()),
+                    "line {k}: {a} against {b}"
+                );
+            }
+        }
+    }
+    let bad = fixture("bad/widths_vertex_wrong_count.usda");
+    let o = common::matspline(&["tessellate", "--knots", bad.to_str().unwrap(), "--cpu"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("/World/vertexWidthsWrongCount.widths"),
+        "{err}"
+    );
+    let knots = dir.join("k.csv");
+    std::fs::write(&knots, "0,0\n1,0\n2,1\n3,1\n").unwrap();
+    let o = common::matspline(&[
+        "tessellate",
+        "--knots",
+        knots.to_str().unwrap(),
+        "--basis",
+        "bspline",
+        "--time",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--time and --prim are for USD"));
+    // At a time, the animated prim moves.
+    let xforms = fixture("xforms.usda");
+    let at = |t: &str| {
+        let o = common::matspline(&[
+            "tessellate",
+            "--knots",
+            xforms.to_str().unwrap(),
+            "--prim",
+            "/World/animated",
+            "--time",
+            t,
+            "--cpu",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    assert_ne!(at("1"), at("2"));
+}
+
+/// `hair --strands-file` draws a USD stage and a `.hair` file.
+#[cfg(feature = "cli")]
+#[test]
+fn hair_draws_usd_stages_and_hair_files() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = common::scratch("usd", "hair");
+    let hair_file =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/hair/two_strands.hair");
+    for (name, file) in [("usd", fixture("hermite.usda")), ("hair", hair_file)] {
+        let out = dir.join(format!("{name}.png"));
+        let o = common::matspline(&[
+            "hair",
+            "--strands-file",
+            file.to_str().unwrap(),
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let img = image::open(&out).unwrap().to_rgba8();
+        // Something is drawn over the backdrop's gradient: not every row is one colour.
+        let varied = img
+            .rows()
+            .filter(|row| {
+                let first = row.clone().next().unwrap();
+                row.clone().any(|p| p != first)
+            })
+            .count();
+        assert!(varied > 0, "{name}: nothing drawn");
+    }
+}
