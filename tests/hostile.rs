@@ -346,22 +346,20 @@ fn what_the_device_cannot_make_is_an_input_error() {
     let d = dir("device");
     let out = d.join("never.png");
     let o = out.to_str().unwrap();
-    for args in [
-        vec!["figure1", "--width", "16384", "--height", "16384", "-o", o],
-        vec![
-            "hair",
-            "--strands",
-            "100",
-            "--width",
+    // (A hair picture of 16384 × 16384 is drawn one sample a pixel, which lavapipe can make; a
+    // groom whose ribbons no buffer holds it cannot.)
+    for (args, word) in [
+        (
+            vec!["figure1", "--width", "16384", "--height", "16384", "-o", o],
             "16384",
-            "--height",
-            "16384",
-            "-o",
-            o,
-        ],
+        ),
+        (
+            vec!["hair", "--strands", "10000000", "-o", o],
+            "largest buffer",
+        ),
     ] {
         let r = run(&args);
-        input_error(&r, &["16384"]);
+        input_error(&r, &[word]);
         assert!(!out.exists());
     }
     // Text the atlas cannot hold: one title wider than any texture, and 1 000 titles at ui_scale 8.
