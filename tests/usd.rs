@@ -549,3 +549,95 @@ fn hair_draws_usd_stages_and_hair_files() {
         assert!(varied > 0, "{name}: nothing drawn");
     }
 }
+
+/// Any basis of the memo, written as exact Bézier `BasisCurves` and read back, is the same curve
+/// (to `f32` rounding of the points), its widths too, at every end mode.
+#[test]
+fn every_family_written_as_bezier_curves_reads_back_equal() {
+    use matspline::formats::usd::{bezier_prim, stage_usda};
+    let dir = std::env::temp_dir().join(format!("matspline-usd-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let knots: Vec<DVec4> = (0..9)
+        .map(|k| {
+            let a = k as f64 * 0.7;
+            DVec4::new(a.cos() * 2.0, a.sin(), 0.3 * a, 0.05 + 0.01 * k as f64)
+        })
+        .collect();
+    let specs = [
+        "bspline",
+        "catmull-rom",
+        "cardinal(c=0.3)",
+        "tense-bspline(g2=4)",
+        "beta(b1=1.5, b2=2)",
+        "tspline(t1=0.2, t2=0.6)",
+        "dspline(d1=0.5, d2=0.1)",
+        "bezier",
+    ];
+    for spec in specs {
+        let basis: matspline::Basis = spec.parse().unwrap_or_else(|e| panic!("{spec}: {e:?}"));
+        for ends in [Ends::Open, Ends::Pinned, Ends::Closed] {
+            let curve = Curve::new(knots.clone(), basis, ends);
+            if curve.segment_count().is_err() {
+                continue;
+            }
+            let text = stage_usda(&[bezier_prim("family", std::slice::from_ref(&curve)).unwrap()])
+                .unwrap();
+            let path = dir.join("family.usda");
+            std::fs::write(&path, text).unwrap();
+            let back = usd::read(&path, &UsdOptions::default()).unwrap();
+            assert_eq!(back.len(), 1);
+            let read = &back[0].curves[0];
+            let n = curve.segment_count().unwrap();
+            assert_eq!(read.segment_count().unwrap(), n, "{spec} {ends:?}");
+            let scale = knots
+                .iter()
+                .map(|k| k.abs().max_element())
+                .fold(0.0, f64::max);
+            for i in 0..n {
+                for t in [0.0, 0.25, 0.5, 0.75, 1.0] {
+                    let (a, b) = (at(&curve, i, t), at(read, i, t));
+                    assert!(
+                        (a - b).abs().max_element() <= 1e-6 * (1.0 + 8.0 * scale),
+                        "{spec} {ends:?} segment {i} t {t}: {a} against {b}"
+                    );
+                }
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `matspline usd` writes a `.usda` stage that reads back, and refuses a `.usdc` saying why.
+#[cfg(feature = "cli")]
+#[test]
+fn the_usd_command_writes_text_stages() {
+    let dir = common::scratch("usd", "command");
+    let knots = dir.join("k.csv");
+    std::fs::write(
+        &knots,
+        "0,0,0,0.1\n1,1,0,0.2\n2,0,0.5,0.3\n3,1,0,0.2\n4,0,1,0.1\n",
+    )
+    .unwrap();
+    let out = dir.join("t.usda");
+    let args = |o: &Path| {
+        common::matspline(&[
+            "usd",
+            "--basis",
+            "cardinal(c=0.3)",
+            "--ends",
+            "pinned",
+            "--knots",
+            knots.to_str().unwrap(),
+            "-o",
+            o.to_str().unwrap(),
+        ])
+    };
+    let o = args(&out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let back = usd::read(&out, &UsdOptions::default()).unwrap();
+    assert_eq!(back[0].curves[0].segment_count().unwrap(), 4);
+    let o = args(&dir.join("t.usdc"));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("Pixar's USD refuses"));
+    assert!(!dir.join("t.usdc").exists());
+}

@@ -149,6 +149,15 @@ enum Command {
         #[arg(short, long)]
         output: Option<PathBuf>,
     },
+    /// Write the curves as a USD stage of exact cubic Bézier BasisCurves (widths included), for
+    /// any USD renderer.
+    Usd {
+        #[command(flatten)]
+        input: Input,
+        /// The stage to write, `.usda` text (see `docs/file-formats.md` on `.usdc`).
+        #[arg(short, long)]
+        output: PathBuf,
+    },
 }
 
 /// The knot file and the defaults for curves that do not name their own basis or ends.
@@ -348,6 +357,7 @@ fn main() -> ExitCode {
             };
             tessellate::tessellate(&input, sampling, cpu, format, output.as_deref())
         }
+        Command::Usd { input, output } => tessellate::usd(&input, &output),
         Command::Svg { input, output } => tessellate::svg(&input, output.as_deref()),
     };
     let (code, msg) = match result {

@@ -244,6 +244,33 @@ fn write_gpu(
 }
 
 /// `matspline svg`.
+/// `matspline usd`: the curves as exact Bézier `BasisCurves`, one prim named `curves`.
+pub fn usd(input: &Input, path: &Path) -> Outcome {
+    use matspline::formats::usd::{NO_USDC, bezier_prim, stage_usda};
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("usda") => {}
+        Some(e)
+            if ["usd", "usdc", "usdz"]
+                .iter()
+                .any(|u| e.eq_ignore_ascii_case(u)) =>
+        {
+            return Err(bad(format!("-o {}: {NO_USDC}", path.display())));
+        }
+        _ => {
+            return Err(bad(format!(
+                "-o {}: a USD stage is written as .usda",
+                path.display()
+            )));
+        }
+    }
+    let curves = curves(input)?;
+    let prim = bezier_prim("curves", &curves).map_err(bad)?;
+    let text = stage_usda(&[prim]).map_err(|e| Failure::Other(e.to_string()))?;
+    let mut out = io::Output::open(Some(path))?;
+    let written = out.writer().write_all(text.as_bytes());
+    out.finish(written)
+}
+
 pub fn svg(input: &Input, path: Option<&Path>) -> Outcome {
     let curves = curves(input)?;
     let text = bezier::to_svg(&curves).map_err(bad)?;

@@ -48,6 +48,9 @@ use openusd::usd::{self, Prim, PrimPredicate, SchemaBase, SchemaKind, Stage, Tim
 use std::path::Path;
 
 pub use super::UsdOptions;
+pub use write::{NO_USDC, PrimOut, bezier_prim, linear_prim, stage_usda};
+
+pub mod write;
 
 /// The curves of one USD prim, in world space.
 #[derive(Clone, Debug, PartialEq)]

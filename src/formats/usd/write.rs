@@ -1,0 +1,244 @@
+//! USD out: curves written as `BasisCurves` prims of a new stage, as `.usda` text with openusd's writer.
+//!
+//! Two kinds of prim: exact cubic Bézier curves ([`bezier_prim`]: any matrix spline, each segment
+//! converted to its Bézier control points exactly as `svg` does, the widths too, so that every
+//! family of the memo reaches a USD renderer unchanged) and `linear` curves through tessellated
+//! vertices ([`linear_prim`]). Points are `point3f` (USD's type for them: `f32`), widths `float`
+//! with `vertex` interpolation, normals `normal3f`. Prims go under `/World`, the stage's default
+//! prim, with the names given (made valid USD identifiers).
+//!
+//! Text only: openusd 0.6's binary (`.usdc`) writer makes files that Pixar's own library (usd-core
+//! 26.11) refuses to open ("Invalid children found in primChildren field", even for the crate's own
+//! example), so a `.usdc` is not written at all; Pixar's `usdcat x.usda -o x.usdc` converts.
+
+use super::UsdError;
+use crate::spline::{Curve, CurveError, bezier};
+use glam::{DVec3, DVec4};
+use openusd::gf;
+use openusd::sdf::{self, ChildrenKey, FieldKey, SpecType, Specifier, Value, Variability};
+
+/// Why a `.usdc` is not written (see the module's documentation).
+pub const NO_USDC: &str = "matspline writes USD as .usda text: openusd 0.6's .usdc writer makes \
+                           files that Pixar's USD refuses to open (convert with Pixar's `usdcat \
+                           x.usda -o x.usdc`)";
+
+/// One `BasisCurves` prim to write.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PrimOut {
+    /// The prim's name under `/World`.
+    pub name: String,
+    /// `cubic` (Bézier) or `linear`.
+    linear: bool,
+    counts: Vec<i32>,
+    points: Vec<gf::Vec3f>,
+    widths: Vec<f32>,
+    normals: Option<Vec<gf::Vec3f>>,
+}
+
+fn f3(p: DVec3) -> gf::Vec3f {
+    gf::Vec3f {
+        x: p.x as f32,
+        y: p.y as f32,
+        z: p.z as f32,
+    }
+}
+
+fn count(n: usize, name: &str) -> Result<i32, UsdError> {
+    i32::try_from(n).map_err(|_| UsdError::Prim {
+        at: format!("/World/{name}.curveVertexCounts"),
+        problem: format!("a curve of {n} points is more than USD counts (an int)"),
+    })
+}
+
+/// `curves` as exact cubic Bézier curves: each segment's four control points (the width too), the
+/// end of one segment the start of the next, `3n + 1` points a curve of `n` segments.
+/// Errors name the curve.
+pub fn bezier_prim(name: &str, curves: &[Curve]) -> Result<PrimOut, UsdError> {
+    let mut out = PrimOut {
+        name: name.to_string(),
+        linear: false,
+        counts: Vec::with_capacity(curves.len()),
+        points: Vec::new(),
+        widths: Vec::new(),
+        normals: None,
+    };
+    for (index, c) in curves.iter().enumerate() {
+        let segments = bezier::curve_to_beziers(c).map_err(|e: CurveError| UsdError::Prim {
+            at: format!("/World/{name}"),
+            problem: format!("curve {index}: {e}"),
+        })?;
+        let mut push = |p: DVec4| {
+            out.points.push(f3(p.truncate()));
+            out.widths.push(p.w as f32);
+        };
+        for (i, s) in segments.iter().enumerate() {
+            if i == 0 {
+                push(s[0]);
+            }
+            for &p in &s[1..] {
+                push(p);
+            }
+        }
+        out.counts.push(count(3 * segments.len() + 1, name)?);
+    }
+    Ok(out)
+}
+
+/// Polylines as `linear` curves: each curve's vertices `(x, y, z, width)` in order, and optionally
+/// a normal at each.
+pub fn linear_prim(
+    name: &str,
+    curves: &[Vec<DVec4>],
+    normals: Option<&[Vec<DVec3>]>,
+) -> Result<PrimOut, UsdError> {
+    let mut out = PrimOut {
+        name: name.to_string(),
+        linear: true,
+        counts: Vec::with_capacity(curves.len()),
+        points: Vec::new(),
+        widths: Vec::new(),
+        normals: normals.map(|_| Vec::new()),
+    };
+    for (c, v) in curves.iter().enumerate() {
+        out.counts.push(count(v.len(), name)?);
+        out.points.extend(v.iter().map(|p| f3(p.truncate())));
+        out.widths.extend(v.iter().map(|p| p.w as f32));
+        if let (Some(all), Some(ns)) = (out.normals.as_mut(), normals) {
+            let n = ns
+                .get(c)
+                .filter(|n| n.len() == v.len())
+                .ok_or_else(|| UsdError::Prim {
+                    at: format!("/World/{name}.normals"),
+                    problem: format!("curve {c}: not one normal per vertex"),
+                })?;
+            all.extend(n.iter().map(|&n| f3(n)));
+        }
+    }
+    Ok(out)
+}
+
+/// A valid USD prim name from `name`: letters, digits and `_`, not starting with a digit.
+fn identifier(name: &str) -> String {
+    let mut s: String = name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
+        s.insert(0, '_');
+    }
+    s
+}
+
+/// A new stage holding `prims` under `/World`, as the text of a `.usda` file.
+pub fn stage_usda(prims: &[PrimOut]) -> Result<String, UsdError> {
+    let fail = |e: anyhow::Error| UsdError::Open(format!("cannot write the stage: {e:#}"));
+    let mut names: Vec<String> = Vec::with_capacity(prims.len());
+    for p in prims {
+        let base = identifier(&p.name);
+        let mut name = base.clone();
+        let mut k = 1;
+        while names.contains(&name) {
+            name = format!("{base}_{k}");
+            k += 1;
+        }
+        names.push(name);
+    }
+    let mut data = sdf::Data::new();
+    let root = data.create_spec(sdf::Path::abs_root(), SpecType::PseudoRoot);
+    root.add(
+        ChildrenKey::PrimChildren,
+        Value::TokenVec(vec!["World".into()]),
+    );
+    root.add(FieldKey::DefaultPrim, Value::Token("World".into()));
+    root.add(
+        FieldKey::Documentation,
+        Value::String("Written by matspline".into()),
+    );
+    let world = sdf::path("/World").map_err(fail)?;
+    let spec = data.create_spec(world.clone(), SpecType::Prim);
+    spec.add(FieldKey::Specifier, Value::Specifier(Specifier::Def));
+    spec.add(FieldKey::TypeName, Value::Token("Xform".into()));
+    spec.add(
+        ChildrenKey::PrimChildren,
+        Value::TokenVec(names.iter().map(|n| n.as_str().into()).collect()),
+    );
+    for (p, name) in prims.iter().zip(&names) {
+        let path = world.append_path(name.as_str()).map_err(fail)?;
+        let mut properties = vec![
+            "type",
+            "basis",
+            "wrap",
+            "curveVertexCounts",
+            "points",
+            "widths",
+        ];
+        if p.normals.is_some() {
+            properties.push("normals");
+        }
+        let spec = data.create_spec(path.clone(), SpecType::Prim);
+        spec.add(FieldKey::Specifier, Value::Specifier(Specifier::Def));
+        spec.add(FieldKey::TypeName, Value::Token("BasisCurves".into()));
+        spec.add(
+            ChildrenKey::PropertyChildren,
+            Value::TokenVec(properties.iter().map(|&n| n.into()).collect()),
+        );
+        let mut attribute =
+            |name: &str, ty: &str, value: Value, uniform: bool, interpolation: Option<&str>| {
+                let at = path.append_property(name).map_err(fail)?;
+                let spec = data.create_spec(at, SpecType::Attribute);
+                spec.add(FieldKey::TypeName, Value::Token(ty.into()));
+                spec.add(FieldKey::Default, value);
+                if uniform {
+                    spec.add(
+                        FieldKey::Variability,
+                        Value::Variability(Variability::Uniform),
+                    );
+                }
+                if let Some(i) = interpolation {
+                    spec.add("interpolation", Value::Token(i.into()));
+                }
+                Ok::<(), UsdError>(())
+            };
+        let ty = if p.linear { "linear" } else { "cubic" };
+        attribute("type", "token", Value::Token(ty.into()), true, None)?;
+        attribute("basis", "token", Value::Token("bezier".into()), true, None)?;
+        attribute(
+            "wrap",
+            "token",
+            Value::Token("nonperiodic".into()),
+            true,
+            None,
+        )?;
+        attribute(
+            "curveVertexCounts",
+            "int[]",
+            Value::IntVec(p.counts.clone()),
+            false,
+            None,
+        )?;
+        attribute(
+            "points",
+            "point3f[]",
+            Value::Vec3fVec(p.points.clone()),
+            false,
+            None,
+        )?;
+        attribute(
+            "widths",
+            "float[]",
+            Value::FloatVec(p.widths.clone()),
+            false,
+            Some("vertex"),
+        )?;
+        if let Some(n) = &p.normals {
+            attribute(
+                "normals",
+                "normal3f[]",
+                Value::Vec3fVec(n.clone()),
+                false,
+                Some("vertex"),
+            )?;
+        }
+    }
+    openusd::usda::TextWriter::write_to_string(&data).map_err(fail)
+}
