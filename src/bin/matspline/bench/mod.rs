@@ -17,6 +17,8 @@
 //! - `cli-bin`, `cli-csv` (and `-cpu`), `cli-hair`: whole commands, `tessellate` on a knot file of
 //!   the helix and the default `hair` picture, from spawn to exit, with their peak memory (see
 //!   `cli.rs`; with `--baseline PATH`, another build's too).
+//! - `usd-load`, `usd-tessellate`: a groom read from a USD stage and tessellated, and the same
+//!   curves tessellated alone (see `usd.rs`).
 //! - `gpu-store-ceiling`: `shaders/store_ceiling.wgsl`, the same dispatch shape and bytes with no
 //!   loads and no arithmetic: what the adapter can store at all.
 //! - `cpu-reference`: our `f64` reference evaluator writing the same records, one thread.
@@ -51,6 +53,7 @@ use wgpu::util::DeviceExt;
 mod cli;
 #[cfg(feature = "peers")]
 mod peers;
+mod usd;
 mod workload;
 
 pub use workload::workload;
@@ -140,6 +143,8 @@ pub struct Options {
     pub hair_strands: Vec<u64>,
     /// Segments of the knot file the `cli-*` rows tessellate, with `--format bin` and `csv`.
     pub cli_segments: (u64, u64),
+    /// Strand counts for the `usd-load` rows.
+    pub usd_strands: Vec<u64>,
     /// The `cli-hair` row's strands and picture size.
     pub cli_hair: (usize, u32, u32),
     /// Another build of matspline whose commands the `cli-*` rows also time, run for run with
@@ -159,6 +164,7 @@ impl Options {
             fill_bytes: 512 << 20,
             hair_strands: vec![10_000, 100_000],
             cli_segments: (1_000_000, 100_000),
+            usd_strands: vec![10_000],
             cli_hair: (100_000, 1200, 900),
             baseline: None,
         }
@@ -175,6 +181,7 @@ impl Options {
             fill_bytes: 16 << 20,
             hair_strands: vec![500],
             cli_segments: (1_000, 1_000),
+            usd_strands: vec![200],
             cli_hair: (500, 160, 120),
             baseline: None,
         }
@@ -719,6 +726,11 @@ pub fn run(
     }
     for &strands in &options.hair_strands {
         for r in hair_rows(gpu, &tessellator, stamps.as_ref(), strands, options.runs)? {
+            push(r, &mut rows);
+        }
+    }
+    for &strands in &options.usd_strands {
+        for r in usd::rows(gpu, &tessellator, strands, options.runs)? {
             push(r, &mut rows);
         }
     }
