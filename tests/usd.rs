@@ -641,3 +641,72 @@ fn the_usd_command_writes_text_stages() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("Pixar's USD refuses"));
     assert!(!dir.join("t.usdc").exists());
 }
+
+/// `tessellate --format usda` writes the vertices as linear curves that read back through their
+/// vertices, GPU and CPU alike.
+#[cfg(feature = "cli")]
+#[test]
+fn tessellated_vertices_are_written_as_linear_curves() {
+    let dir = common::scratch("usd", "linear");
+    let stage = fixture("hermite.usda");
+    let csv = dir.join("v.csv");
+    let o = common::matspline(&[
+        "tessellate",
+        "--knots",
+        stage.to_str().unwrap(),
+        "--samples",
+        "3",
+        "--cpu",
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let mut paths = vec![(dir.join("cpu.usda"), true)];
+    if common::gpu().is_some() {
+        paths.push((dir.join("gpu.usda"), false));
+    }
+    for (out, cpu) in paths {
+        let mut args = vec![
+            "tessellate",
+            "--knots",
+            stage.to_str().unwrap(),
+            "--samples",
+            "3",
+        ];
+        args.extend(["--format", "usda", "-o", out.to_str().unwrap()]);
+        if cpu {
+            args.push("--cpu");
+        }
+        let o = common::matspline(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let back = usd::read(&out, &UsdOptions::default()).unwrap();
+        let curves = &back[0].curves;
+        let mut k = 0;
+        for (c, curve) in curves.iter().enumerate() {
+            // A linear curve's segment ends are the vertices, in order.
+            let n = curve.segment_count().unwrap();
+            for i in 0..=n {
+                let p = if i < n {
+                    at(curve, i, 0.0)
+                } else {
+                    at(curve, n - 1, 1.0)
+                };
+                let r = &rows[k];
+                assert_eq!(r[0] as usize, c);
+                let want = DVec4::new(r[3], r[4], r[5], r[6]);
+                assert!(
+                    (p - want).abs().max_element() <= 1e-5 * (1.0 + want.abs().max_element()),
+                    "{out:?} curve {c} vertex {i}: {p} against {want}"
+                );
+                k += 1;
+            }
+        }
+        assert_eq!(k, rows.len());
+    }
+}

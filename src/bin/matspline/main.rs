@@ -135,8 +135,8 @@ enum Command {
         #[arg(long)]
         cpu: bool,
         /// Output format.
-        #[arg(long, value_enum, default_value_t = Format::Csv)]
-        format: Format,
+        #[arg(long, value_enum, default_value_t = OutFormat::Csv)]
+        format: OutFormat,
         /// Output file (standard output if absent).
         #[arg(short, long)]
         output: Option<PathBuf>,
@@ -158,6 +158,19 @@ enum Command {
         #[arg(short, long)]
         output: PathBuf,
     },
+}
+
+/// `tessellate --format`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum OutFormat {
+    /// Header `curve,segment,t,x,y,z,w,dx,dy,dz,u`, one line per vertex.
+    Csv,
+    /// The same fields, as an array of objects.
+    Json,
+    /// The 32-byte GPU records, nothing else.
+    Bin,
+    /// A USD stage: the vertices as `linear` BasisCurves with their widths.
+    Usda,
 }
 
 /// The knot file and the defaults for curves that do not name their own basis or ends.
@@ -355,7 +368,16 @@ fn main() -> ExitCode {
                 Some(t) => Sampling::Tolerance(matspline::Tolerance::World(t)),
                 None => Sampling::Uniform(samples),
             };
-            tessellate::tessellate(&input, sampling, cpu, format, output.as_deref())
+            match format {
+                OutFormat::Csv => Some(Format::Csv),
+                OutFormat::Json => Some(Format::Json),
+                OutFormat::Bin => Some(Format::Bin),
+                OutFormat::Usda => None,
+            }
+            .map_or_else(
+                || tessellate::tessellate_usda(&input, sampling, cpu, output.as_deref()),
+                |f| tessellate::tessellate(&input, sampling, cpu, f, output.as_deref()),
+            )
         }
         Command::Usd { input, output } => tessellate::usd(&input, &output),
         Command::Svg { input, output } => tessellate::svg(&input, output.as_deref()),

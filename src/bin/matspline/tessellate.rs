@@ -243,7 +243,121 @@ fn write_gpu(
     Ok(vertices::end(format, sink))
 }
 
-/// `matspline svg`.
+/// `tessellate --format usda`: the vertices as `linear` BasisCurves (one prim, `curves`), each
+/// curve's vertices a polyline with their widths. The whole output is held (as the stage's text).
+pub fn tessellate_usda(
+    input: &Input,
+    sampling: Sampling,
+    cpu: bool,
+    path: Option<&Path>,
+) -> Outcome {
+    use matspline::formats::usd::{linear_prim, stage_usda};
+    if let Some(p) = path
+        && p.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+            ["usd", "usdc", "usdz"]
+                .iter()
+                .any(|u| e.eq_ignore_ascii_case(u))
+        })
+    {
+        return Err(bad(format!(
+            "-o {}: {}",
+            p.display(),
+            matspline::formats::usd::NO_USDC
+        )));
+    }
+    let curves = curves(input)?;
+    let (counts, total) = plan_counts(&curves, sampling)?;
+    // Held as vertices and as text (about 100 bytes a vertex).
+    budget::check(
+        total * (Vertex::SIZE as u128 + 128),
+        &format!("{} ({total} vertices as a USD stage)", sampling.flag()),
+    )?;
+    let per_curve: Vec<usize> = counts
+        .iter()
+        .map(|c| c.iter().map(|&n| n as usize).sum::<usize>() + 1)
+        .collect();
+    let polylines: Vec<Vec<glam::DVec4>> = if cpu {
+        curves
+            .iter()
+            .map(|c| {
+                match sampling {
+                    Sampling::Uniform(s) => {
+                        reference::uniform(c, s).map(|vs| vs.map(|v| v.position).collect())
+                    }
+                    Sampling::Tolerance(t) => reference::adaptive(c, t)
+                        .map(|vs| vs.into_iter().map(|v| v.position).collect()),
+                }
+                .map_err(bad)
+            })
+            .collect::<Result<_, _>>()?
+    } else {
+        let gpu = headless::device().map_err(|e| gpu_failure(e, true))?;
+        let tessellator = gpu.tessellator().map_err(|e| gpu_failure(e, true))?;
+        let mut all: Vec<Vertex> = Vec::new();
+        let samples = match sampling {
+            Sampling::Uniform(s) => s,
+            Sampling::Tolerance(_) => 1,
+        };
+        for part in Batch::split(&curves, samples, tessellator.batch_limits())
+            .map_err(|e| gpu_failure(GpuError::Batch(e), true))?
+        {
+            let range = part.first_curve()..part.first_curve() + part.curve_count();
+            let got = match sampling {
+                Sampling::Uniform(_) => {
+                    let g = tessellator
+                        .upload(&gpu.device, &part)
+                        .map_err(|e| gpu_failure(e, true))?;
+                    tessellator
+                        .run(&gpu.device, &gpu.queue, &g)
+                        .map_err(|e| gpu_failure(e, true))?;
+                    g.read_vertices(&gpu.device, &gpu.queue)
+                        .map_err(|e| gpu_failure(e, true))?
+                }
+                Sampling::Tolerance(t) => {
+                    let cs = &curves[range.clone()];
+                    let vertices: u64 = per_curve[range.clone()].iter().map(|&n| n as u64).sum();
+                    let mut g = tessellator
+                        .upload_adaptive_with_options(
+                            &gpu.device,
+                            cs,
+                            &vec![t; cs.len()],
+                            &[],
+                            AdaptiveOptions::default().with_capacity(vertices),
+                        )
+                        .map_err(|e| gpu_failure(e, true))?;
+                    tessellator
+                        .run_adaptive(&gpu.device, &gpu.queue, &mut g)
+                        .map_err(|e| gpu_failure(e, true))?;
+                    g.read_vertices(&gpu.device, &gpu.queue)
+                        .map_err(|e| gpu_failure(e, true))?
+                }
+            };
+            all.extend(got);
+        }
+        let mut at = 0;
+        per_curve
+            .iter()
+            .map(|&n| {
+                let line = all
+                    .get(at..at + n)
+                    .map(|vs| {
+                        vs.iter()
+                            .map(|v| glam::Vec4::from_array(v.position).as_dvec4())
+                            .collect()
+                    })
+                    .ok_or_else(|| Failure::Other("the GPU returned too few vertices".into()));
+                at += n;
+                line
+            })
+            .collect::<Result<_, _>>()?
+    };
+    let prim = linear_prim("curves", &polylines, None).map_err(bad)?;
+    let text = stage_usda(&[prim]).map_err(|e| Failure::Other(e.to_string()))?;
+    let mut out = io::Output::open(path)?;
+    let written = out.writer().write_all(text.as_bytes());
+    out.finish(written)
+}
+
 /// `matspline usd`: the curves as exact Bézier `BasisCurves`, one prim named `curves`.
 pub fn usd(input: &Input, path: &Path) -> Outcome {
     use matspline::formats::usd::{NO_USDC, bezier_prim, stage_usda};
@@ -271,6 +385,7 @@ pub fn usd(input: &Input, path: &Path) -> Outcome {
     out.finish(written)
 }
 
+/// `matspline svg`.
 pub fn svg(input: &Input, path: Option<&Path>) -> Outcome {
     let curves = curves(input)?;
     let text = bezier::to_svg(&curves).map_err(bad)?;
