@@ -213,3 +213,41 @@ fn shade(p: vec3<f32>, tangent: vec3<f32>, u: f32, strand: u32) -> vec3<f32> {
 fn fs_hair(in: HairOut) -> @location(0) vec4<f32> {
     return in.colour;  // premultiplied
 }
+
+// ---------------------------------------------------------------------------------------------
+// Occluders: meshes that hide the hair behind them (a USD stage's head), opaque and lit simply
+// like the ray-traced head, drawn after the backdrop and before the hair, with depth.
+// ---------------------------------------------------------------------------------------------
+
+// Twin of `MeshVertex` in src/hair/records.rs.
+struct MeshIn {
+    @location(0) position: vec4<f32>,  // xyz: world; w: 1
+    @location(1) normal: vec4<f32>,    // xyz: the face's normal; w: 0
+}
+
+struct MeshOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) @interpolate(flat) normal: vec3<f32>,
+}
+
+@vertex
+fn vs_mesh(in: MeshIn) -> MeshOut {
+    var out: MeshOut;
+    out.clip = frame.view_proj * vec4<f32>(in.position.xyz, 1.0);
+    out.world = in.position.xyz;
+    out.normal = in.normal.xyz;
+    return out;
+}
+
+@fragment
+fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
+    let v = normalize(frame.eye.xyz - in.world);
+    var n = normalize(in.normal + vec3<f32>(0.0, 1e-7, 0.0));
+    if (dot(n, v) < 0.0) {
+        n = -n;  // two-sided: a file's winding is not trusted
+    }
+    let lit = max(dot(n, frame.light.xyz), 0.0);
+    let rim = pow(1.0 - max(dot(n, v), 0.0), 3.0);
+    return vec4<f32>(frame.skin.rgb * (0.25 + 0.75 * lit) + 0.08 * rim, 1.0);
+}

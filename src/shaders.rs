@@ -34,7 +34,7 @@ pub(crate) const LINES: &str = wgsl!("lines.wgsl");
 #[cfg(feature = "render")]
 pub(crate) const MARKS: &str = wgsl!("marks.wgsl");
 
-/// The hair renderer: `vs_backdrop`, `fs_backdrop`, `vs_hair`, `fs_hair`.
+/// The hair renderer: `vs_backdrop`, `fs_backdrop`, `vs_mesh`, `fs_mesh`, `vs_hair`, `fs_hair`.
 #[cfg(feature = "hair")]
 pub(crate) const HAIR: &str = wgsl!("hair.wgsl");
 

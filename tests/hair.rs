@@ -1266,3 +1266,69 @@ fn the_hair_renderer_is_send_and_sync() {
     check::<HairRenderer>();
     check::<matspline::hair::PreparedHair>();
 }
+
+/// A groom's occluding meshes hide the strands behind them: which strand is inside a closed box
+/// leaves no trace on the picture (one inside or another: the same pixels, the strand outside
+/// keeping its place in the drawing order and so its colour), and the box is drawn.
+#[test]
+fn occluding_meshes_hide_the_strands_inside_them() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let strand = |x: f64| {
+        Curve::new(
+            (0..4)
+                .map(|i| DVec4::new(x + 0.1 * i as f64, 0.3 * i as f64 - 0.5, 0.0, 0.05))
+                .collect(),
+            Basis::catmull_rom(),
+            Ends::Pinned,
+        )
+    };
+    // A cube of side 2 about the origin, twelve triangles.
+    let points: Vec<DVec3> = (0..8)
+        .map(|i| {
+            DVec3::new(
+                if i & 1 == 0 { -1.0 } else { 1.0 },
+                if i & 2 == 0 { -1.0 } else { 1.0 },
+                if i & 4 == 0 { -1.0 } else { 1.0 },
+            )
+        })
+        .collect();
+    let faces = [
+        [0, 1, 3, 2],
+        [4, 6, 7, 5],
+        [0, 4, 5, 1],
+        [2, 3, 7, 6],
+        [0, 2, 6, 4],
+        [1, 5, 7, 3],
+    ];
+    let triangles = faces
+        .iter()
+        .flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])
+        .collect();
+    let cube = matspline::formats::Triangles { points, triangles };
+    let groom = |strands: Vec<Curve>, meshes: Vec<matspline::formats::Triangles>| Groom {
+        strands,
+        normals: None,
+        head: None,
+        meshes,
+    };
+    let framing = groom(vec![strand(-0.2), strand(4.0)], vec![cube.clone()]);
+    let scene = HairScene::framing(&framing, 160, 120, 4);
+    let r = HairRenderer::new(device, &gpu.tessellator, HairRenderer::png_options()).unwrap();
+    let draw = |g: &Groom| r.render_image(device, queue, g, &scene).unwrap();
+    let inside_and_out = draw(&groom(vec![strand(-0.2), strand(4.0)], vec![cube.clone()]));
+    let other_inside = draw(&groom(vec![strand(-0.6), strand(4.0)], vec![cube.clone()]));
+    let no_cube = draw(&groom(vec![strand(-0.2), strand(4.0)], vec![]));
+    let differ = |a: &image::RgbaImage, b: &image::RgbaImage| {
+        a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count()
+    };
+    assert_eq!(
+        differ(&inside_and_out, &other_inside),
+        0,
+        "the strand inside the cube shows"
+    );
+    assert!(
+        differ(&inside_and_out, &no_cube) > 100,
+        "the cube is not drawn"
+    );
+}

@@ -131,27 +131,37 @@ pub fn load_with(
         problem,
     };
     if super::is_usd(path) {
-        return usd_curves(path, limit, usd).map(|(c, _)| c).map_err(fail);
+        return usd_curves(path, limit, usd).map(|u| u.curves).map_err(fail);
     }
     let text = super::read_text(path, limit).map_err(fail)?;
     parse(&text, Format::guess(path, &text)).map_err(fail)
 }
 
-/// A USD stage's curves in world space (each with its basis and ends; its origin is its prim and
-/// curve, `/World/groom, curve 3`), and, where every prim has normals, the normal at each knot.
-/// The file may be at most `limit` bytes.
+/// What a USD stage gives the crate's loaders ([`usd_curves`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct UsdFile {
+    /// The curves in world space, each with its basis and ends; its origin is its prim and curve,
+    /// `/World/groom, curve 3`.
+    pub curves: Vec<FileCurve>,
+    /// Where every curve prim has normals, the normal at each knot of each curve.
+    pub normals: Option<Vec<Vec<glam::DVec3>>>,
+    /// The stage's drawable `Mesh` prims, as triangles in world space.
+    pub meshes: Vec<super::Triangles>,
+}
+
+/// A USD stage's curves and meshes ([`UsdFile`]). The file may be at most `limit` bytes.
 #[cfg(feature = "usd")]
-#[allow(clippy::type_complexity)]
 pub fn usd_curves(
     path: &Path,
     limit: u64,
     options: &super::UsdOptions,
-) -> Result<(Vec<FileCurve>, Option<Vec<Vec<glam::DVec3>>>), Problem> {
+) -> Result<UsdFile, Problem> {
     let size = std::fs::metadata(path)?.len();
     if size > limit {
         return Err(Problem::TooLarge { limit });
     }
-    let prims = super::usd::read(path, options).map_err(|e| Problem::Usd(e.to_string()))?;
+    let (prims, meshes) =
+        super::usd::read_with_meshes(path, options).map_err(|e| Problem::Usd(e.to_string()))?;
     let every_normal = !prims.is_empty() && prims.iter().all(|p| p.normals.is_some());
     let mut curves = Vec::new();
     let mut normals = every_normal.then(Vec::new);
@@ -179,17 +189,27 @@ pub fn usd_curves(
             None => "it holds no BasisCurves or HermiteCurves prim to draw".into(),
         }));
     }
-    Ok((curves, normals))
+    let meshes = meshes
+        .into_iter()
+        .map(|m| super::Triangles {
+            points: m.points,
+            triangles: m.triangles,
+        })
+        .collect();
+    Ok(UsdFile {
+        curves,
+        normals,
+        meshes,
+    })
 }
 
 /// Without the `usd` feature: an error that says so.
 #[cfg(not(feature = "usd"))]
-#[allow(clippy::type_complexity)]
 pub fn usd_curves(
     _path: &Path,
     _limit: u64,
     _options: &super::UsdOptions,
-) -> Result<(Vec<FileCurve>, Option<Vec<Vec<glam::DVec3>>>), Problem> {
+) -> Result<UsdFile, Problem> {
     Err(Problem::Usd(
         "this build of matspline reads no USD (build it with the `usd` feature)".into(),
     ))

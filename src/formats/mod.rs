@@ -22,6 +22,16 @@ pub struct UsdOptions {
     pub prim: Option<String>,
 }
 
+/// A triangle mesh in world space: what hides a groom where a file has one (a USD stage's `Mesh`
+/// prims, such as the head the hair grows on).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Triangles {
+    /// The points.
+    pub points: Vec<glam::DVec3>,
+    /// The triangles, as indices into `points`.
+    pub triangles: Vec<[u32; 3]>,
+}
+
 /// Whether `path` names a USD file: `.usd`, `.usda`, `.usdc` or `.usdz`.
 pub fn is_usd(path: &Path) -> bool {
     path.extension().and_then(|e| e.to_str()).is_some_and(|e| {

@@ -17,6 +17,7 @@
 //!   one number per curve (`uniform`) or one per point (`vertex`); without it every width is 1, as in
 //!   knot files. Points are consumed curve after curve, so the counts must add up to the points.
 
+use crate::formats::Triangles;
 use crate::formats::knot_file::{
     self, FileCurve, Format, KnotFileError, Problem, field, json_number,
 };
@@ -37,6 +38,9 @@ pub struct Groom {
     pub normals: Option<Vec<Curve>>,
     /// The head the strands grow from, `(centre, radius)`, if there is one to draw.
     pub head: Option<(DVec3, f64)>,
+    /// Meshes that hide strands behind them (a USD stage's `Mesh` prims, such as a head), drawn
+    /// opaque and simply shaded.
+    pub meshes: Vec<Triangles>,
 }
 
 /// How [`procedural`] grows a groom. Lengths are in units of the head's radius.
@@ -269,6 +273,7 @@ pub fn procedural(o: &GroomOptions) -> Groom {
         strands,
         normals: None,
         head: Some((DVec3::ZERO, r)),
+        meshes: Vec::new(),
     }
 }
 
@@ -279,6 +284,8 @@ pub struct StrandFile {
     pub curves: Vec<FileCurve>,
     /// One normal per knot of each curve (USD-like files only).
     pub normals: Option<Vec<Vec<DVec3>>>,
+    /// Meshes that hide the strands (USD stages' `Mesh` prims).
+    pub meshes: Vec<Triangles>,
 }
 
 /// Reads a strand file: a USD stage (`.usd`, `.usda`, `.usdc`, `.usdz`, with the `usd` feature:
@@ -298,8 +305,12 @@ pub fn load_limited(path: &Path, limit: u64) -> Result<StrandFile, KnotFileError
     };
     if crate::formats::is_usd(path) {
         let options = crate::formats::UsdOptions::default();
-        let (curves, normals) = knot_file::usd_curves(path, limit, &options).map_err(fail)?;
-        return Ok(StrandFile { curves, normals });
+        let file = knot_file::usd_curves(path, limit, &options).map_err(fail)?;
+        return Ok(StrandFile {
+            curves: file.curves,
+            normals: file.normals,
+            meshes: file.meshes,
+        });
     }
     if path
         .extension()
@@ -321,6 +332,7 @@ pub fn load_limited(path: &Path, limit: u64) -> Result<StrandFile, KnotFileError
         return Ok(StrandFile {
             curves,
             normals: None,
+            meshes: Vec::new(),
         });
     }
     let text = crate::formats::read_text(path, limit).map_err(fail)?;
@@ -339,6 +351,7 @@ pub fn parse(text: &str, format: Format) -> Result<StrandFile, Problem> {
     Ok(StrandFile {
         curves: knot_file::parse(text, format)?,
         normals: None,
+        meshes: Vec::new(),
     })
 }
 
@@ -541,6 +554,7 @@ fn parse_usd(top: &Map<String, Value>) -> Result<StrandFile, Problem> {
     Ok(StrandFile {
         curves,
         normals: curve_normals,
+        meshes: Vec::new(),
     })
 }
 
@@ -573,6 +587,7 @@ impl StrandFile {
             strands,
             normals,
             head: None,
+            meshes: self.meshes,
         })
     }
 }

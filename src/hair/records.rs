@@ -30,3 +30,22 @@ pub(crate) struct Frame {
     /// a multisampled pass).
     pub viewport: [f32; 4],
 }
+
+/// A vertex of an occluding mesh, 32 bytes. Twin of `struct MeshIn` in `shaders/hair.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct MeshVertex {
+    /// `x, y, z`: the point in world space; `w`: 1.
+    pub position: [f32; 4],
+    /// `x, y, z`: its face's normal; `w`: 0.
+    pub normal: [f32; 4],
+}
+
+impl MeshVertex {
+    /// The vertex buffer layout of `vs_mesh`.
+    pub const LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+        array_stride: size_of::<MeshVertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4],
+    };
+}

@@ -24,7 +24,7 @@
 //! from root to tip by the curve parameter `u`.
 
 use super::Groom;
-use super::records::Frame;
+use super::records::{Frame, MeshVertex};
 use super::scene::HairScene;
 use crate::gpu::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex, Ribbons};
 use crate::gpu::scope::{Deferred, scoped};
@@ -51,6 +51,7 @@ pub struct HairRenderer {
     tessellator: Tessellator,
     ribbons: Ribbons,
     backdrop: wgpu::RenderPipeline,
+    mesh: wgpu::RenderPipeline,
     hair: wgpu::RenderPipeline,
     options: RendererOptions,
     errors: Deferred,
@@ -63,6 +64,8 @@ pub struct PreparedHair {
     ribbons: GpuRibbons,
     frame_buffer: wgpu::Buffer,
     group: wgpu::BindGroup,
+    /// The occluding meshes' triangles (three vertices each), and how many vertices.
+    meshes: Option<(wgpu::Buffer, u32)>,
     width: u32,
     height: u32,
     samples: u32,
@@ -114,7 +117,7 @@ impl HairRenderer {
         tessellator.check_errors()?;
         let ribbons = Ribbons::new(device)?;
         let errors = Deferred::default();
-        let (backdrop, hair) = scoped(device, &errors, || {
+        let (backdrop, mesh, hair) = scoped(device, &errors, || {
             let module = crate::shaders::module(device, "matspline hair", crate::shaders::HAIR);
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("matspline hair frame"),
@@ -185,6 +188,15 @@ impl HairRenderer {
                 wgpu::CompareFunction::Always,
                 None,
             );
+            let mesh = pipeline(
+                "matspline hair occluders",
+                "vs_mesh",
+                "fs_mesh",
+                &[Some(MeshVertex::LAYOUT)],
+                wgpu::PrimitiveState::default(),
+                wgpu::CompareFunction::Less,
+                None,
+            );
             let hair = pipeline(
                 "matspline hair ribbons",
                 "vs_hair",
@@ -198,12 +210,13 @@ impl HairRenderer {
                 wgpu::CompareFunction::Less,
                 Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
             );
-            (backdrop, hair)
+            (backdrop, mesh, hair)
         })?;
         Ok(HairRenderer {
             tessellator: tessellator.clone(),
             ribbons,
             backdrop,
+            mesh,
             hair,
             options,
             errors,
@@ -330,6 +343,18 @@ impl HairRenderer {
         let passes = index_runs(&counts);
         let samples = self.options.sample_count;
         let frame = scene.frame(groom.head, samples);
+        let meshes = occluder_vertices(device, &groom.meshes)?;
+        let meshes = scoped(device, &self.errors, || {
+            meshes.map(|v| {
+                use wgpu::util::DeviceExt;
+                let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("matspline hair occluders"),
+                    contents: bytemuck::cast_slice(&v),
+                    usage: wgpu::BufferUsages::VERTEX,
+                });
+                (buffer, v.len() as u32)
+            })
+        })?;
         let (frame_buffer, group) = scoped(device, &self.errors, || {
             let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("matspline hair frame"),
@@ -353,6 +378,7 @@ impl HairRenderer {
             ribbons,
             frame_buffer,
             group,
+            meshes,
             width: scene.width,
             height: scene.height,
             samples,
@@ -381,12 +407,18 @@ impl HairRenderer {
         self.ribbons.encode_pass(&mut pass, &prepared.ribbons);
     }
 
-    /// Records the picture's own background into the caller's render pass: the gradient and the
-    /// head (which writes its depth, so the hair behind it is hidden). Draw it first.
+    /// Records the picture's own background into the caller's render pass: the gradient, the
+    /// head and the groom's occluding meshes (which write their depth, so the hair behind them
+    /// is hidden). Draw it first.
     pub fn render_backdrop(&self, pass: &mut wgpu::RenderPass<'_>, prepared: &PreparedHair) {
         pass.set_bind_group(0, &prepared.group, &[]);
         pass.set_pipeline(&self.backdrop);
         pass.draw(0..3, 0..1);
+        if let Some((buffer, n)) = &prepared.meshes {
+            pass.set_pipeline(&self.mesh);
+            pass.set_vertex_buffer(0, buffer.slice(..));
+            pass.draw(0..*n, 0..1);
+        }
     }
 
     /// Records the ribbons' draw into the caller's render pass (of [`HairRenderer::options`]).
@@ -449,6 +481,37 @@ impl HairRenderer {
             },
         )?)
     }
+}
+
+/// The occluders' triangles as vertices with their face normals (none: `None`), checked against
+/// what one vertex buffer of the device holds.
+fn occluder_vertices(
+    device: &wgpu::Device,
+    meshes: &[crate::formats::Triangles],
+) -> Result<Option<Vec<MeshVertex>>, RibbonError> {
+    let triangles: u64 = meshes.iter().map(|m| m.triangles.len() as u64).sum();
+    if triangles == 0 {
+        return Ok(None);
+    }
+    let bytes = triangles.saturating_mul(3 * size_of::<MeshVertex>() as u64);
+    let max = device.limits().max_buffer_size;
+    if bytes > max {
+        return Err(RibbonError::Gpu(GpuError::TooLarge { bytes, max }));
+    }
+    let mut out = Vec::with_capacity(3 * triangles as usize);
+    for m in meshes {
+        for t in &m.triangles {
+            let [a, b, c] = t.map(|i| m.points.get(i as usize).copied().unwrap_or_default());
+            let n = (b - a).cross(c - a).normalize_or_zero();
+            for p in [a, b, c] {
+                out.push(MeshVertex {
+                    position: p.as_vec3().extend(1.0).to_array(),
+                    normal: n.as_vec3().extend(0.0).to_array(),
+                });
+            }
+        }
+    }
+    Ok(Some(out))
 }
 
 /// The ribbons' index ranges of runs of whole strands, at most [`PASS_INDICES`] each (or one

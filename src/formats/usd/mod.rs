@@ -87,17 +87,46 @@ pub enum UsdError {
     },
 }
 
+/// A `Mesh` prim as triangles in world space (each polygon a fan from its first vertex), for
+/// drawing what hides a groom, such as its head.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UsdMesh {
+    /// The prim's path.
+    pub path: String,
+    /// The points, in world space.
+    pub points: Vec<DVec3>,
+    /// The triangles, as indices into `points`.
+    pub triangles: Vec<[u32; 3]>,
+}
+
 /// Reads every drawable curve prim of the stage at `path` (see the module's documentation).
 pub fn read(path: &Path, options: &UsdOptions) -> Result<Vec<UsdCurves>, UsdError> {
+    Ok(read_with_meshes(path, options)?.0)
+}
+
+/// [`read`], and the stage's drawable `Mesh` prims (the same traversal, `--prim`, visibility and
+/// purpose rules) as [`UsdMesh`]es.
+pub fn read_with_meshes(
+    path: &Path,
+    options: &UsdOptions,
+) -> Result<(Vec<UsdCurves>, Vec<UsdMesh>), UsdError> {
     let name = path
         .to_str()
         .ok_or_else(|| UsdError::Open("the path is not UTF-8".into()))?;
     let stage = Stage::open(name).map_err(|e| UsdError::Open(format!("{e:#}")))?;
-    read_stage(&stage, options)
+    read_stage_all(&stage, options)
 }
 
 /// [`read`] on an open stage.
 pub fn read_stage(stage: &Stage, options: &UsdOptions) -> Result<Vec<UsdCurves>, UsdError> {
+    Ok(read_stage_all(stage, options)?.0)
+}
+
+/// [`read_with_meshes`] on an open stage.
+pub fn read_stage_all(
+    stage: &Stage,
+    options: &UsdOptions,
+) -> Result<(Vec<UsdCurves>, Vec<UsdMesh>), UsdError> {
     if let Some(t) = options.time {
         if !t.is_finite() {
             return Err(UsdError::Prim {
@@ -126,6 +155,7 @@ pub fn read_stage(stage: &Stage, options: &UsdOptions) -> Result<Vec<UsdCurves>,
         start: stage.start_time_code(),
     };
     let mut out = Vec::new();
+    let mut meshes = Vec::new();
     for p in paths {
         let prim = stage.prim(p.clone());
         let at = p.as_str().to_string();
@@ -136,6 +166,7 @@ pub fn read_stage(stage: &Stage, options: &UsdOptions) -> Result<Vec<UsdCurves>,
         let schema = match prim.type_name().map_err(fail)? {
             Some(t) if t.as_str() == "BasisCurves" => "BasisCurves",
             Some(t) if t.as_str() == "HermiteCurves" => "HermiteCurves",
+            Some(t) if t.as_str() == "Mesh" => "Mesh",
             Some(t) if t.as_str() == "NurbsCurves" => {
                 return Err(UsdError::Prim {
                     at,
@@ -155,9 +186,101 @@ pub fn read_stage(stage: &Stage, options: &UsdOptions) -> Result<Vec<UsdCurves>,
         {
             continue;
         }
-        out.push(read_prim(&prim, &at, schema, &when)?);
+        if schema == "Mesh" {
+            meshes.push(read_mesh(&prim, &at, &when)?);
+        } else {
+            out.push(read_prim(&prim, &at, schema, &when)?);
+        }
     }
-    Ok(out)
+    Ok((out, meshes))
+}
+
+/// Reads one `Mesh` prim: `points`, `faceVertexCounts` and `faceVertexIndices`, checked, in world
+/// space.
+fn read_mesh(prim: &Prim, at: &str, when: &When) -> Result<UsdMesh, UsdError> {
+    let fail = |attr: &str, problem: String| UsdError::Prim {
+        at: format!("{at}.{attr}"),
+        problem,
+    };
+    let ints = |name: &'static str| -> Result<Vec<i32>, UsdError> {
+        match when
+            .value(&prim.attribute(name))
+            .map_err(|e| fail(name, format!("{e:#}")))?
+        {
+            Some(sdf::Value::IntVec(v)) => Ok(v),
+            None => Ok(Vec::new()),
+            Some(other) => Err(fail(
+                name,
+                format!("expected integers, found {}", kind(&other)),
+            )),
+        }
+    };
+    let points = match when
+        .value(&prim.attribute("points"))
+        .map_err(|e| fail("points", format!("{e:#}")))?
+    {
+        Some(v) => vectors(v).map_err(|e| fail("points", format!("{e:#}")))?,
+        None => Vec::new(),
+    };
+    if let Some(i) = points.iter().position(|p| !p.is_finite()) {
+        return Err(fail("points", format!("[{i}] is not finite")));
+    }
+    let counts = ints("faceVertexCounts")?;
+    let indices = ints("faceVertexIndices")?;
+    let mut triangles = Vec::new();
+    let mut at_index = 0usize;
+    for (f, &n) in counts.iter().enumerate() {
+        let n = usize::try_from(n)
+            .map_err(|_| fail("faceVertexCounts", format!("[{f}] is {n}, not a count")))?;
+        let face = indices.get(at_index..at_index + n).ok_or_else(|| {
+            fail(
+                "faceVertexIndices",
+                format!(
+                    "face {f} needs indices {at_index}..{}, there are {}",
+                    at_index + n,
+                    indices.len()
+                ),
+            )
+        })?;
+        let mut corner = Vec::with_capacity(n);
+        for &i in face {
+            match u32::try_from(i) {
+                Ok(i) if (i as usize) < points.len() => corner.push(i),
+                _ => {
+                    return Err(fail(
+                        "faceVertexIndices",
+                        format!("face {f}: index {i} of {} points", points.len()),
+                    ));
+                }
+            }
+        }
+        for k in 1..n.saturating_sub(1) {
+            triangles.push([corner[0], corner[k], corner[k + 1]]);
+        }
+        at_index += n;
+    }
+    if at_index != indices.len() {
+        return Err(fail(
+            "faceVertexCounts",
+            format!(
+                "the faces take {at_index} indices, there are {}",
+                indices.len()
+            ),
+        ));
+    }
+    let world = local_to_world(prim, when.transforms())
+        .map_err(|e| fail("xformOpOrder", format!("{e:#}")))?;
+    if !world.is_finite() {
+        return Err(fail("xformOpOrder", "the transform is not finite".into()));
+    }
+    Ok(UsdMesh {
+        path: at.to_string(),
+        points: points
+            .into_iter()
+            .map(|p| world.transform_point3(p))
+            .collect(),
+        triangles,
+    })
 }
 
 /// Any prim, seen as transformable: its `xformOp`s (identity where it has none).
