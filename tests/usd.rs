@@ -685,10 +685,12 @@ fn tessellated_vertices_are_written_as_linear_curves() {
         }
         let o = common::matspline(&args);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        // One prim per input prim, as the input has them.
         let back = usd::read(&out, &UsdOptions::default()).unwrap();
-        let curves = &back[0].curves;
+        assert_eq!(back.len(), 2, "{out:?}");
+        let curves: Vec<&Curve> = back.iter().flat_map(|p| &p.curves).collect();
         let mut k = 0;
-        for (c, curve) in curves.iter().enumerate() {
+        for (c, &curve) in curves.iter().enumerate() {
             // A linear curve's segment ends are the vertices, in order.
             let n = curve.segment_count().unwrap();
             for i in 0..=n {

@@ -38,6 +38,40 @@ fn read_limit() -> u64 {
 
 /// Loads the knot file and gives every curve its basis and ends, checking that each has segments.
 pub fn curves(input: &Input) -> Result<Vec<Curve>, Failure> {
+    Ok(curves_with_origins(input)?
+        .into_iter()
+        .map(|(c, _)| c)
+        .collect())
+}
+
+/// [`curves`] in runs of the prim each came from (a USD stage's prim path's last name), or one
+/// run, `curves`, for a knot file: what a USD output writes one prim each.
+fn curves_by_prim(input: &Input) -> Result<Vec<(String, Vec<Curve>)>, Failure> {
+    let usd = matspline::formats::is_usd(&input.knots);
+    let mut out: Vec<(String, String, Vec<Curve>)> = Vec::new();
+    for (curve, origin) in curves_with_origins(input)? {
+        let prim = if usd {
+            origin
+                .split(", curve ")
+                .next()
+                .unwrap_or("curves")
+                .to_string()
+        } else {
+            "curves".to_string()
+        };
+        match out.last_mut() {
+            Some((p, _, cs)) if *p == prim => cs.push(curve),
+            _ => {
+                let name = prim.rsplit('/').next().unwrap_or("curves").to_string();
+                out.push((prim, name, vec![curve]));
+            }
+        }
+    }
+    Ok(out.into_iter().map(|(_, name, cs)| (name, cs)).collect())
+}
+
+/// [`curves`], each with where the file has it (`line 14`, `/World/groom, curve 3`).
+fn curves_with_origins(input: &Input) -> Result<Vec<(Curve, String)>, Failure> {
     if !matspline::formats::is_usd(&input.knots) && (input.time.is_some() || input.prim.is_some()) {
         return Err(bad(format!(
             "{}: --time and --prim are for USD stages (.usd, .usda, .usdc, .usdz)",
@@ -66,7 +100,7 @@ pub fn curves(input: &Input) -> Result<Vec<Curve>, Failure> {
             curve
                 .segment_count()
                 .map_err(|e| bad(format!("{name}: {}: {e}", fc.origin)))?;
-            Ok(curve)
+            Ok((curve, fc.origin))
         })
         .collect()
 }
@@ -243,8 +277,9 @@ fn write_gpu(
     Ok(vertices::end(format, sink))
 }
 
-/// `tessellate --format usda`: the vertices as `linear` BasisCurves (one prim, `curves`), each
-/// curve's vertices a polyline with their widths. The whole output is held (as the stage's text).
+/// `tessellate --format usda`: the vertices as `linear` BasisCurves, one prim per input prim (or
+/// one, `curves`, for a knot file), each curve's vertices a polyline with their widths. The whole
+/// output is held (as the stage's text).
 pub fn tessellate_usda(
     input: &Input,
     sampling: Sampling,
@@ -265,7 +300,11 @@ pub fn tessellate_usda(
             matspline::formats::usd::NO_USDC
         )));
     }
-    let curves = curves(input)?;
+    let groups = curves_by_prim(input)?;
+    let curves: Vec<Curve> = groups
+        .iter()
+        .flat_map(|(_, cs)| cs.iter().cloned())
+        .collect();
     let (counts, total) = plan_counts(&curves, sampling)?;
     // Held as vertices and as text (about 100 bytes a vertex).
     budget::check(
@@ -351,14 +390,22 @@ pub fn tessellate_usda(
             })
             .collect::<Result<_, _>>()?
     };
-    let prim = linear_prim("curves", &polylines, None).map_err(bad)?;
-    let text = stage_usda(&[prim]).map_err(|e| Failure::Other(e.to_string()))?;
+    // One prim per input prim, its curves' polylines in order.
+    let mut prims = Vec::with_capacity(groups.len());
+    let mut first = 0;
+    for (name, cs) in &groups {
+        let lines = &polylines[first..first + cs.len()];
+        prims.push(linear_prim(name, lines, None).map_err(bad)?);
+        first += cs.len();
+    }
+    let text = stage_usda(&prims).map_err(|e| Failure::Other(e.to_string()))?;
     let mut out = io::Output::open(path)?;
     let written = out.writer().write_all(text.as_bytes());
     out.finish(written)
 }
 
-/// `matspline usd`: the curves as exact Bézier `BasisCurves`, one prim named `curves`.
+/// `matspline usd`: the curves as exact Bézier `BasisCurves`, one prim per input prim (or one,
+/// `curves`, for a knot file).
 pub fn usd(input: &Input, path: &Path) -> Outcome {
     use matspline::formats::usd::{NO_USDC, bezier_prim, stage_usda};
     match path.extension().and_then(|e| e.to_str()) {
@@ -377,9 +424,11 @@ pub fn usd(input: &Input, path: &Path) -> Outcome {
             )));
         }
     }
-    let curves = curves(input)?;
-    let prim = bezier_prim("curves", &curves).map_err(bad)?;
-    let text = stage_usda(&[prim]).map_err(|e| Failure::Other(e.to_string()))?;
+    let prims = curves_by_prim(input)?
+        .iter()
+        .map(|(name, cs)| bezier_prim(name, cs).map_err(bad))
+        .collect::<Result<Vec<_>, _>>()?;
+    let text = stage_usda(&prims).map_err(|e| Failure::Other(e.to_string()))?;
     let mut out = io::Output::open(Some(path))?;
     let written = out.writer().write_all(text.as_bytes());
     out.finish(written)
