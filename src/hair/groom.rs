@@ -299,13 +299,21 @@ pub fn load(path: &Path) -> Result<StrandFile, KnotFileError> {
 
 /// [`load`], reading at most `limit` bytes.
 pub fn load_limited(path: &Path, limit: u64) -> Result<StrandFile, KnotFileError> {
+    load_with(path, limit, &crate::formats::UsdOptions::default())
+}
+
+/// [`load_limited`], and for a USD stage the prims and time of `usd`.
+pub fn load_with(
+    path: &Path,
+    limit: u64,
+    usd: &crate::formats::UsdOptions,
+) -> Result<StrandFile, KnotFileError> {
     let fail = |problem| KnotFileError {
         path: path.display().to_string(),
         problem,
     };
     if crate::formats::is_usd(path) {
-        let options = crate::formats::UsdOptions::default();
-        let file = knot_file::usd_curves(path, limit, &options).map_err(fail)?;
+        let file = knot_file::usd_curves(path, limit, usd).map_err(fail)?;
         return Ok(StrandFile {
             curves: file.curves,
             normals: file.normals,

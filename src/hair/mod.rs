@@ -9,6 +9,8 @@ pub(crate) mod records;
 mod renderer;
 mod scene;
 
-pub use groom::{Groom, GroomOptions, StrandFile, load, load_limited, parse, procedural};
+pub use groom::{
+    Groom, GroomOptions, StrandFile, load, load_limited, load_with, parse, procedural,
+};
 pub use renderer::{DEPTH_FORMAT, HairRenderer, PASS_INDICES, PreparedHair, back_to_front};
 pub use scene::{Camera, HairScene, HairStyle};

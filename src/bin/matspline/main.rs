@@ -65,10 +65,17 @@ enum Command {
         /// The procedural groom's seed: the same seed gives the same picture.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Draw the strands of this file instead: a JSON or CSV knot file, or the USD-like layout
-        /// `{"curveVertexCounts", "points", "widths"}` (see README).
+        /// Draw the strands of this file instead: a USD stage (.usd, .usda, .usdc, .usdz, its Mesh
+        /// prims drawn as what hides the hair), a .hair file, a JSON or CSV knot file, or the
+        /// USD-like layout `{"curveVertexCounts", "points", "widths"}` (see docs/file-formats.md).
         #[arg(long)]
         strands_file: Option<PathBuf>,
+        /// USD strand files only: evaluate time-sampled values at this time code.
+        #[arg(long, value_parser = parse_time, requires = "strands_file")]
+        time: Option<f64>,
+        /// USD strand files only: read only the prims at or below this path.
+        #[arg(long, value_name = "PATH", requires = "strands_file")]
+        prim: Option<String>,
         /// The basis of strands that name none.
         #[arg(long, default_value = "catmull-rom")]
         basis: String,
@@ -331,6 +338,8 @@ fn main() -> ExitCode {
             strands,
             seed,
             strands_file,
+            time,
+            prim,
             basis,
             ends,
             samples,
@@ -342,6 +351,7 @@ fn main() -> ExitCode {
             strands,
             seed,
             strands_file,
+            usd: matspline::formats::UsdOptions { time, prim },
             basis,
             ends,
             samples,

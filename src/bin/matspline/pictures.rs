@@ -102,6 +102,7 @@ pub struct HairArgs {
     pub strands: usize,
     pub seed: u64,
     pub strands_file: Option<PathBuf>,
+    pub usd: matspline::formats::UsdOptions,
     pub basis: String,
     pub ends: Ends,
     pub samples: u32,
@@ -142,7 +143,13 @@ pub fn hair(a: HairArgs) -> Outcome {
     let (groom, what) = match &a.strands_file {
         Some(path) => {
             let limit = (budget::available() / 4).min(matspline::formats::READ_LIMIT);
-            let file = hair::load_limited(path, limit).map_err(bad)?;
+            if !matspline::formats::is_usd(path) && (a.usd.time.is_some() || a.usd.prim.is_some()) {
+                return Err(bad(format!(
+                    "{}: --time and --prim are for USD stages (.usd, .usda, .usdc, .usdz)",
+                    path.display()
+                )));
+            }
+            let file = hair::load_with(path, limit, &a.usd).map_err(bad)?;
             let groom = file.into_groom(b, a.ends).map_err(|problem| {
                 bad(knot_file::KnotFileError {
                     path: path.display().to_string(),
