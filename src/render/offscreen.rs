@@ -79,37 +79,10 @@ fn texture(
 }
 
 /// Renders into a texture of its own and reads the pixels back, rows unpadded from wgpu's 256-byte
-/// copy alignment: `compute` records into the encoder before the pass, `draw` into the pass, which
-/// is cleared to `clear` (and its depth to 1). Blocks.
-pub(crate) fn render_offscreen(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    errors: &Deferred,
-    target: &Target,
-    clear: wgpu::Color,
-    compute: impl FnOnce(&mut wgpu::CommandEncoder),
-    draw: impl FnOnce(&mut wgpu::RenderPass<'_>),
-) -> Result<image::RgbaImage, GpuError> {
-    let mut draw = Some(draw);
-    render_offscreen_passes(
-        device,
-        queue,
-        errors,
-        target,
-        clear,
-        compute,
-        1,
-        |_, pass| {
-            if let Some(d) = draw.take() {
-                d(pass)
-            }
-        },
-    )
-}
-
-/// [`render_offscreen`] in `passes` render passes, submitted one after the other: `draw(k, pass)`
-/// records pass `k`; the first is cleared, the others load what the one before stored (colour
-/// and depth). A software rasteriser holds a pass's binned triangles until the pass ends, so a
+/// copy alignment: `compute` records into the encoder before the passes, `draw(k, pass)` records
+/// pass `k` of `passes`, submitted one after the other; the first is cleared to `clear` (and its
+/// depth to 1), the others load what the one before stored (colour and depth). A software
+/// rasteriser holds a pass's binned triangles until the pass ends, so a
 /// picture of millions of triangles drawn in several passes needs a fraction of the memory.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn render_offscreen_passes(

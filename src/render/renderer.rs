@@ -12,7 +12,7 @@
 //! The picture's pixel coordinates fill the pass's viewport: set a viewport of the picture's size
 //! to place it 1:1 ([`Prepared::size`]).
 
-use super::offscreen::{Target, render_offscreen};
+use super::offscreen::{Target, render_offscreen_passes};
 use super::picture::Picture;
 use super::records::{Canvas, Dot, Glyphs, LineVertex, PREP_WORKGROUP, StyleRecord};
 use super::text;
@@ -436,14 +436,15 @@ impl Renderer {
     ) -> Result<image::RgbaImage, GpuError> {
         let target = Target::new(device, self.options, (picture.width, picture.height))?;
         let prepared = self.prepare(device, queue, picture)?;
-        render_offscreen(
+        render_offscreen_passes(
             device,
             queue,
             &self.errors,
             &target,
             prepared.background,
             |encoder| self.encode(encoder, &prepared),
-            |pass| self.render(pass, &prepared),
+            1,
+            |_, pass| self.render(pass, &prepared),
         )
     }
 }
