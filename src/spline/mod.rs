@@ -14,6 +14,7 @@ mod vertex;
 pub mod analysis;
 pub mod bezier;
 pub mod flatten;
+pub mod per_knot;
 pub mod reference;
 pub mod spec;
 

@@ -1,0 +1,282 @@
+//! Parameters that vary along a curve: each knot's own M-spline conditions (and Kochanek–Bartels tension, continuity and bias), one matrix per segment.
+//!
+//! The memo's interpolating families are fixed by conditions at a segment's two inner knots
+//! (equation (7)): its position and derivative at `t = 0` at knot `K₁` of its window `K₀ … K₃`, and at
+//! `t = 1` at `K₂`. Here each knot carries its own [`KnotConditions`]; a segment takes its start
+//! conditions from its first inner knot and its end conditions from its second, so the two segments
+//! that meet at a knot use the same conditions there:
+//!
+//! ```text
+//! S(0)  = lerp(K₁, lerp(K₀, K₂, s₁), i₁)          S(1)  = lerp(K₂, lerp(K₁, K₃, s₂), i₂)
+//! S'(0) = a₁·(K₁ − K₀) + b₁·(K₂ − K₁)             S'(1) = c₂·(K₂ − K₁) + e₂·(K₃ − K₂)
+//! ```
+//!
+//! where knot `k`'s `(a, b)` weigh the chords on either side of it for the segment leaving it, and
+//! its `(c, e)` the same chords for the segment arriving at it. Both segments meeting at knot `k`
+//! end and start at `lerp(K_k, lerp(K_{k−1}, K_{k+1}, s_k), i_k)`: the curve is C0 there for any
+//! conditions. Where the arriving derivative is a multiple of the leaving one (`(c, e) = ρ·(a, b)`),
+//! it is G1 there with ratio `ρ`, and C1 where `ρ = 1`.
+//!
+//! - **M-splines** ([`KnotConditions::mspline`]): `(a, b) = (1 − g)·t·(1 − d, d)` and
+//!   `(c, e) = g·t·(1 − d, d)`, equation (7) with the knot's own `i, s, g, t, d`: G1 with the knot's
+//!   own ratio `g/(1 − g)`. Uniform parameters give exactly [`Basis::mspline`]'s matrix.
+//! - **Kochanek–Bartels** ([`KnotConditions::kochanek_bartels`]): interpolating (`i = 0`), with the
+//!   1984 paper's source and destination tangents
+//!   `DS = (1−t)(1+c)(1+b)/2·(K_k − K_{k−1}) + (1−t)(1−c)(1−b)/2·(K_{k+1} − K_k)` (leaving) and
+//!   `DD = (1−t)(1−c)(1+b)/2·(K_k − K_{k−1}) + (1−t)(1+c)(1−b)/2·(K_{k+1} − K_k)` (arriving). With
+//!   continuity `c ≠ 0` the two differ in direction: KB is not an M-spline as the memo prints them,
+//!   but it is a member of this family, whose leaving and arriving weights are separate. All zero is
+//!   Catmull-Rom. Keys at uneven times scale the tangents as the paper does
+//!   ([`KnotConditions::kochanek_bartels_timed`]).
+//!
+//! Each segment's matrix is [`Basis::hermite`] of the four weight rows, in closed form from the
+//! two knots' conditions ([`segment_basis`]).
+
+use super::{Basis, BasisError, MSplineParams, Weights};
+
+/// One knot's conditions on the segments meeting there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KnotConditions {
+    /// Interpolation: how far the curve passes from the knot (0: through it).
+    pub i: f64,
+    /// Slew: where between the neighbouring knots the point it passes is pulled.
+    pub s: f64,
+    /// The leaving segment's `S'(0)`: the weights of `K_k − K_{k−1}` and `K_{k+1} − K_k`.
+    pub leaving: [f64; 2],
+    /// The arriving segment's `S'(1)`: the weights of `K_k − K_{k−1}` and `K_{k+1} − K_k`.
+    pub arriving: [f64; 2],
+}
+
+impl KnotConditions {
+    /// Equation (7) of the memo at one knot: Duff's M-spline parameters `i, s, g, t, d`.
+    pub fn mspline(p: MSplineParams) -> KnotConditions {
+        let chord = [p.t * (1.0 - p.d), p.t * p.d];
+        KnotConditions {
+            i: p.i,
+            s: p.s,
+            leaving: chord.map(|w| (1.0 - p.g) * w),
+            arriving: chord.map(|w| p.g * w),
+        }
+    }
+
+    /// Kochanek and Bartels' key with tension `t`, continuity `c` and bias `b` (SIGGRAPH 1984,
+    /// equations 8 and 9): the curve passes through the key; all zero is Catmull-Rom.
+    pub fn kochanek_bartels(tension: f64, continuity: f64, bias: f64) -> KnotConditions {
+        let (t, c, b) = (tension, continuity, bias);
+        let h = (1.0 - t) / 2.0;
+        KnotConditions {
+            i: 0.0,
+            s: 0.0,
+            leaving: [h * (1.0 + c) * (1.0 + b), h * (1.0 - c) * (1.0 - b)],
+            arriving: [h * (1.0 - c) * (1.0 + b), h * (1.0 + c) * (1.0 - b)],
+        }
+    }
+
+    /// [`KnotConditions::kochanek_bartels`] for a key `before` time units after the previous key
+    /// and `after` before the next: the paper's adjustment for uneven spacing scales the leaving
+    /// tangent by `2·after/(before + after)` and the arriving one by `2·before/(before + after)`,
+    /// so that the speed in time is continuous where the parameter's is not.
+    pub fn kochanek_bartels_timed(
+        tension: f64,
+        continuity: f64,
+        bias: f64,
+        before: f64,
+        after: f64,
+    ) -> KnotConditions {
+        let k = Self::kochanek_bartels(tension, continuity, bias);
+        let sum = before + after;
+        KnotConditions {
+            leaving: k.leaving.map(|w| w * 2.0 * after / sum),
+            arriving: k.arriving.map(|w| w * 2.0 * before / sum),
+            ..k
+        }
+    }
+
+    /// Whether every number is finite.
+    pub fn is_finite(&self) -> bool {
+        [self.i, self.s]
+            .iter()
+            .chain(&self.leaving)
+            .chain(&self.arriving)
+            .all(|x| x.is_finite())
+    }
+}
+
+/// The matrix of the segment that leaves knot conditions `start` (its window's `K₁`) and arrives at
+/// `end` (its `K₂`): [`Basis::hermite`] of
+///
+/// ```text
+/// S(0)  = [i₁(1 − s₁), 1 − i₁, i₁s₁, 0]·K
+/// S(1)  = [0, i₂(1 − s₂), 1 − i₂, i₂s₂]·K
+/// S'(0) = [−a₁, a₁ − b₁, b₁, 0]·K
+/// S'(1) = [0, −c₂, c₂ − e₂, e₂]·K
+/// ```
+///
+/// with `(a₁, b₁)` `start`'s leaving weights and `(c₂, e₂)` `end`'s arriving ones. An error where a
+/// number is not finite or the matrix overflows.
+pub fn segment_basis(start: &KnotConditions, end: &KnotConditions) -> Result<Basis, BasisError> {
+    if !start.is_finite() || !end.is_finite() {
+        return Err(BasisError::NotFinite {
+            what: "a knot's conditions",
+        });
+    }
+    let p0: Weights = [
+        start.i * (1.0 - start.s),
+        1.0 - start.i,
+        start.i * start.s,
+        0.0,
+    ];
+    let p1: Weights = [0.0, end.i * (1.0 - end.s), 1.0 - end.i, end.i * end.s];
+    let [a, b] = start.leaving;
+    let v0: Weights = [-a, a - b, b, 0.0];
+    let [c, e] = end.arriving;
+    let v1: Weights = [0.0, -c, c - e, e];
+    Basis::hermite(p0, p1, v0, v1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spline::reference;
+    use glam::DVec4;
+
+    fn close(a: &Basis, b: &Basis) -> bool {
+        a.step() == b.step()
+            && a.matrix()
+                .iter()
+                .flatten()
+                .zip(b.matrix().iter().flatten())
+                .all(|(x, y)| (x - y).abs() <= 1e-12 * (1.0 + x.abs()))
+    }
+
+    /// Uniform conditions are the memo's M-spline, for several parameter sets.
+    #[test]
+    fn uniform_conditions_are_the_m_spline() {
+        for p in [
+            MSplineParams::default(),
+            MSplineParams {
+                i: 0.2,
+                s: 0.3,
+                g: 0.4,
+                t: 1.5,
+                d: 0.7,
+            },
+            MSplineParams {
+                i: 1.0 / 3.0,
+                s: 0.5,
+                g: 0.5,
+                t: 1.0,
+                d: 0.5,
+            },
+        ] {
+            let k = KnotConditions::mspline(p);
+            assert!(
+                close(&segment_basis(&k, &k).unwrap(), &Basis::mspline(p).unwrap()),
+                "{p:?}"
+            );
+        }
+        let kb = KnotConditions::kochanek_bartels(0.0, 0.0, 0.0);
+        assert!(close(
+            &segment_basis(&kb, &kb).unwrap(),
+            &Basis::catmull_rom()
+        ));
+    }
+
+    /// The segment's ends and end derivatives are the knots' conditions, from the paper's own
+    /// formulas evaluated on the points (not through a matrix), and swapping a knot's leaving and
+    /// arriving weights changes the curve (so a swap in the code would fail this).
+    #[test]
+    fn kochanek_bartels_segments_meet_the_papers_tangents() {
+        let p = [
+            DVec4::new(0.0, 0.0, 0.0, 1.0),
+            DVec4::new(1.0, 2.0, 0.5, 1.0),
+            DVec4::new(3.0, 2.5, -0.5, 1.0),
+            DVec4::new(4.0, 0.0, 1.0, 1.0),
+        ];
+        let (t1, c1, b1) = (0.3, -0.6, 0.2);
+        let (t2, c2, b2) = (-0.2, 0.5, -0.4);
+        let basis = segment_basis(
+            &KnotConditions::kochanek_bartels(t1, c1, b1),
+            &KnotConditions::kochanek_bartels(t2, c2, b2),
+        )
+        .unwrap();
+        // The paper: DS at P1 (leaving), DD at P2 (arriving).
+        let ds1 = (p[1] - p[0]) * ((1.0 - t1) * (1.0 + c1) * (1.0 + b1) / 2.0)
+            + (p[2] - p[1]) * ((1.0 - t1) * (1.0 - c1) * (1.0 - b1) / 2.0);
+        let dd2 = (p[2] - p[1]) * ((1.0 - t2) * (1.0 - c2) * (1.0 + b2) / 2.0)
+            + (p[3] - p[2]) * ((1.0 - t2) * (1.0 + c2) * (1.0 - b2) / 2.0);
+        let near = |a: DVec4, b: DVec4| (a - b).abs().max_element() < 1e-12;
+        assert!(near(reference::eval(&basis, &p, 0.0), p[1]));
+        assert!(near(reference::eval(&basis, &p, 1.0), p[2]));
+        assert!(near(reference::eval_d1(&basis, &p, 0.0), ds1));
+        assert!(near(reference::eval_d1(&basis, &p, 1.0), dd2));
+        // With continuity the leaving and arriving tangents at a key differ.
+        let mut swapped = KnotConditions::kochanek_bartels(t1, c1, b1);
+        std::mem::swap(&mut swapped.leaving, &mut swapped.arriving);
+        let other = segment_basis(&swapped, &KnotConditions::kochanek_bartels(t2, c2, b2)).unwrap();
+        assert!(!near(reference::eval_d1(&other, &p, 0.0), ds1));
+    }
+
+    /// Two segments meeting at a knot share its point (C0), and its derivative up to the knot's
+    /// ratio: an M-spline knot's `g/(1 − g)`; an off-by-one in which knot's conditions a segment
+    /// takes would break both.
+    #[test]
+    fn segments_meet_at_a_knot_with_its_own_ratio() {
+        let knots: Vec<DVec4> = (0..6)
+            .map(|k| DVec4::new(k as f64, ((k * k) % 5) as f64, (k as f64).sin(), 1.0))
+            .collect();
+        let conditions: Vec<KnotConditions> = (0..6)
+            .map(|k| {
+                KnotConditions::mspline(MSplineParams {
+                    i: 0.1 * k as f64,
+                    s: 0.5,
+                    g: 0.3 + 0.05 * k as f64,
+                    t: 1.0 + 0.2 * k as f64,
+                    d: 0.4,
+                })
+            })
+            .collect();
+        // Segment j has the window j … j+3 and the conditions of knots j+1 and j+2.
+        let segment = |j: usize| segment_basis(&conditions[j + 1], &conditions[j + 2]).unwrap();
+        for j in 0..2 {
+            let (a, b) = (segment(j), segment(j + 1));
+            let wa = reference::window(&knots, j).unwrap();
+            let wb = reference::window(&knots, j + 1).unwrap();
+            let end = reference::eval(&a, wa, 1.0);
+            let start = reference::eval(&b, wb, 0.0);
+            assert!(
+                (end - start).abs().max_element() < 1e-12,
+                "C0 at knot {}",
+                j + 2
+            );
+            let g = conditions[j + 2].arriving[0]
+                / (conditions[j + 2].arriving[0] + conditions[j + 2].leaving[0]);
+            let (d_in, d_out) = (
+                reference::eval_d1(&a, wa, 1.0),
+                reference::eval_d1(&b, wb, 0.0),
+            );
+            assert!(
+                (d_in - d_out * (g / (1.0 - g)))
+                    .truncate()
+                    .abs()
+                    .max_element()
+                    < 1e-12,
+                "G1 with ratio g/(1 − g) at knot {}",
+                j + 2
+            );
+        }
+    }
+
+    #[test]
+    fn uneven_keys_scale_the_tangents_and_bad_numbers_are_errors() {
+        let even = KnotConditions::kochanek_bartels_timed(0.1, 0.2, 0.3, 1.0, 1.0);
+        assert_eq!(even, KnotConditions::kochanek_bartels(0.1, 0.2, 0.3));
+        let k = KnotConditions::kochanek_bartels_timed(0.0, 0.0, 0.0, 1.0, 3.0);
+        assert!(
+            (k.leaving[0] - 0.5 * 1.5).abs() < 1e-15 && (k.arriving[0] - 0.5 * 0.5).abs() < 1e-15
+        );
+        let mut bad = KnotConditions::kochanek_bartels(0.0, 0.0, 0.0);
+        bad.leaving[1] = f64::NAN;
+        assert!(segment_basis(&bad, &bad).is_err());
+    }
+}
