@@ -30,9 +30,13 @@
 //!   ([`KnotConditions::kochanek_bartels_timed`]).
 //!
 //! Each segment's matrix is [`Basis::hermite`] of the four weight rows, in closed form from the
-//! two knots' conditions ([`segment_basis`]).
+//! two knots' conditions ([`segment_basis`]). A [`PerKnotCurve`] is knots with a condition each
+//! and an end mode: its end modes work as a [`Curve`]'s, its pinned phantom knots from the first
+//! and last knots' conditions.
 
-use super::{Basis, BasisError, MSplineParams, Weights};
+use super::reference::{self, RefVertex};
+use super::{Basis, BasisError, Curve, CurveError, Ends, MSplineParams, Pins, Weights};
+use glam::DVec4;
 
 /// One knot's conditions on the segments meeting there.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -134,11 +138,114 @@ pub fn segment_basis(start: &KnotConditions, end: &KnotConditions) -> Result<Bas
     Basis::hermite(p0, p1, v0, v1)
 }
 
+/// A curve whose knots carry their own conditions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PerKnotCurve {
+    /// The knots, `(x, y, z, w)`.
+    pub knots: Vec<DVec4>,
+    /// One condition per knot. An open curve's first and last knots are no segment's inner knots,
+    /// so theirs are used by nothing but the pinned phantoms of a pinned curve.
+    pub conditions: Vec<KnotConditions>,
+    /// How the ends are treated, as for a [`Curve`].
+    pub ends: Ends,
+}
+
+/// A [`PerKnotCurve`] that cannot be drawn.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PerKnotError {
+    /// Not one condition per knot.
+    #[error("{conditions} knot conditions for {knots} knots: one per knot is needed")]
+    Count {
+        /// The knots.
+        knots: usize,
+        /// The conditions.
+        conditions: usize,
+    },
+    /// A segment's matrix cannot be made (a condition that is not finite, or an overflow).
+    #[error("segment {segment}: {source}")]
+    Basis {
+        /// The segment.
+        segment: usize,
+        /// Why.
+        source: BasisError,
+    },
+    /// The knots do not make a curve of those ends.
+    #[error(transparent)]
+    Curve(#[from] CurveError),
+}
+
+impl PerKnotCurve {
+    /// The control points of the equivalent open curve (phantoms added for `pinned`, the first
+    /// knots repeated for `closed`, as [`Curve::control_points`] does) and each segment's matrix:
+    /// segment `j` on control points `j … j+3`, from the conditions of control points `j + 1` and
+    /// `j + 2`. A pinned phantom is the one the first (last) knot's conditions ask for.
+    pub fn segments(&self) -> Result<(Vec<DVec4>, Vec<Basis>), PerKnotError> {
+        let m = self.knots.len();
+        if self.conditions.len() != m {
+            return Err(PerKnotError::Count {
+                knots: m,
+                conditions: self.conditions.len(),
+            });
+        }
+        if m == 0 {
+            return Err(CurveError::TooFewKnots {
+                ends: self.ends,
+                need: 2,
+                found: 0,
+            }
+            .into());
+        }
+        // One basis whose S(0) is the first knot's and S(1) the last knot's: its phantom rules
+        // are the ends' own, and its step (1) the curve's.
+        let shape = segment_basis(&self.conditions[0], &self.conditions[m - 1])
+            .map_err(|source| PerKnotError::Basis { segment: 0, source })?;
+        let curve = Curve::new(self.knots.clone(), shape, self.ends);
+        let points = curve.control_points()?;
+        let segments = curve.segment_count()?;
+        let before = match self.ends {
+            Ends::Pinned => usize::from(Pins::of(&shape)?.start.is_some()),
+            _ => 0,
+        };
+        let condition = |p: usize| &self.conditions[(p + m - before % m) % m];
+        let bases = (0..segments)
+            .map(|j| {
+                segment_basis(condition(j + 1), condition(j + 2))
+                    .map_err(|source| PerKnotError::Basis { segment: j, source })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok((points, bases))
+    }
+
+    /// The uniform tessellation, `samples ≥ 1` vertices per segment and the curve's last point,
+    /// by the `f64` reference evaluator, as [`reference::uniform`] for a [`Curve`].
+    pub fn uniform(&self, samples: u32) -> Result<Vec<RefVertex>, PerKnotError> {
+        if samples == 0 {
+            return Err(CurveError::NoSamples.into());
+        }
+        let (points, bases) = self.segments()?;
+        let n = bases.len();
+        let count = reference::vertex_count(n as u64, samples).ok_or(CurveError::NoSamples)?;
+        Ok((0..count as usize)
+            .map(|k| {
+                let (i, t) = reference::uniform_site(k, n, samples);
+                let window =
+                    reference::window(&points, i).expect("the control points cover every segment");
+                RefVertex {
+                    segment: i,
+                    t,
+                    position: reference::eval(&bases[i], window, t),
+                    tangent: reference::eval_d1(&bases[i], window, t).truncate(),
+                    u: (i as f64 + t) / n as f64,
+                }
+            })
+            .collect())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spline::reference;
-    use glam::DVec4;
 
     fn close(a: &Basis, b: &Basis) -> bool {
         a.step() == b.step()
@@ -278,5 +385,138 @@ mod tests {
         let mut bad = KnotConditions::kochanek_bartels(0.0, 0.0, 0.0);
         bad.leaving[1] = f64::NAN;
         assert!(segment_basis(&bad, &bad).is_err());
+    }
+}
+
+#[cfg(test)]
+mod curve_tests {
+    use super::*;
+
+    fn knots() -> Vec<DVec4> {
+        (0..7)
+            .map(|k| {
+                let a = k as f64 * 0.9;
+                DVec4::new(a.cos() * 2.0, a.sin(), 0.2 * a, 0.1 + 0.01 * k as f64)
+            })
+            .collect()
+    }
+
+    /// The same conditions at every knot draw exactly today's curve of the uniform basis, at
+    /// every end mode.
+    #[test]
+    fn uniform_conditions_draw_todays_curve() {
+        let p = MSplineParams {
+            i: 0.15,
+            s: 0.4,
+            g: 0.35,
+            t: 1.6,
+            d: 0.6,
+        };
+        for (conditions, basis) in [
+            (KnotConditions::mspline(p), Basis::mspline(p).unwrap()),
+            (
+                KnotConditions::kochanek_bartels(0.0, 0.0, 0.0),
+                Basis::catmull_rom(),
+            ),
+        ] {
+            for ends in [Ends::Open, Ends::Pinned, Ends::Closed] {
+                let k = knots();
+                let ours = PerKnotCurve {
+                    conditions: vec![conditions; k.len()],
+                    knots: k.clone(),
+                    ends,
+                }
+                .uniform(5)
+                .unwrap();
+                let today: Vec<RefVertex> = reference::uniform(&Curve::new(k, basis, ends), 5)
+                    .unwrap()
+                    .collect();
+                assert_eq!(ours.len(), today.len(), "{ends:?}");
+                for (a, b) in ours.iter().zip(&today) {
+                    assert!(
+                        (a.position - b.position).abs().max_element() < 1e-12,
+                        "{ends:?}"
+                    );
+                    assert!(
+                        (a.tangent - b.tangent).abs().max_element() < 1e-11,
+                        "{ends:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Varying Kochanek–Bartels keys: a pinned curve passes through its first and last knots,
+    /// every segment ends where the next begins, and a closed one closes.
+    #[test]
+    fn varying_keys_pin_join_and_close() {
+        let k = knots();
+        let conditions: Vec<KnotConditions> = (0..k.len())
+            .map(|j| {
+                KnotConditions::kochanek_bartels(
+                    0.1 * j as f64,
+                    0.3 - 0.1 * j as f64,
+                    0.05 * j as f64,
+                )
+            })
+            .collect();
+        for ends in [Ends::Pinned, Ends::Closed, Ends::Open] {
+            let c = PerKnotCurve {
+                knots: k.clone(),
+                conditions: conditions.clone(),
+                ends,
+            };
+            let v = c.uniform(4).unwrap();
+            let near = |a: DVec4, b: DVec4| (a - b).abs().max_element() < 1e-12;
+            if ends == Ends::Pinned {
+                assert!(near(v[0].position, k[0]) && near(v.last().unwrap().position, k[6]));
+            }
+            if ends == Ends::Closed {
+                assert!(near(v[0].position, v.last().unwrap().position));
+            }
+            // Each segment starts at its first inner knot (KB interpolates).
+            let (points, bases) = c.segments().unwrap();
+            for (j, b) in bases.iter().enumerate() {
+                let w = reference::window(&points, j).unwrap();
+                assert!(
+                    near(reference::eval(b, w, 0.0), w[1]),
+                    "{ends:?} segment {j}"
+                );
+                assert!(
+                    near(reference::eval(b, w, 1.0), w[2]),
+                    "{ends:?} segment {j}"
+                );
+            }
+        }
+        // A pinned curve's segment j leaves knot j with that knot's own leaving tangent (the
+        // paper's DS_j from its neighbours): the conditions are not off by the phantom.
+        let pinned = PerKnotCurve {
+            knots: k.clone(),
+            conditions: conditions.clone(),
+            ends: Ends::Pinned,
+        };
+        let (points, bases) = pinned.segments().unwrap();
+        for j in 1..k.len() - 1 {
+            let [a, b] = conditions[j].leaving;
+            let ds = (k[j] - k[j - 1]) * a + (k[j + 1] - k[j]) * b;
+            let w = reference::window(&points, j).unwrap();
+            let got = reference::eval_d1(&bases[j], w, 0.0);
+            assert!(
+                (got - ds).abs().max_element() < 1e-12,
+                "segment {j}: {got} against {ds}"
+            );
+        }
+        let wrong = PerKnotCurve {
+            knots: k.clone(),
+            conditions: conditions[..3].to_vec(),
+            ends: Ends::Open,
+        };
+        assert!(matches!(
+            wrong.segments(),
+            Err(PerKnotError::Count {
+                knots: 7,
+                conditions: 3
+            })
+        ));
     }
 }
