@@ -150,6 +150,19 @@ pub struct PerKnotCurve {
     pub ends: Ends,
 }
 
+/// How a [`PerKnotCurve`] joins at a knot ([`PerKnotCurve::joints`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Joint {
+    /// The knot, by its index in [`PerKnotCurve::knots`].
+    pub knot: usize,
+    /// Whether the two segments meet there, whatever the knots are.
+    pub c0: bool,
+    /// Whether their derivatives are equal there.
+    pub c1: bool,
+    /// Where the arriving derivative is a positive multiple `ρ` of the leaving one (G1), `ρ`.
+    pub g1: Option<f64>,
+}
+
 /// A [`PerKnotCurve`] that cannot be drawn.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -215,6 +228,71 @@ impl PerKnotCurve {
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok((points, bases))
+    }
+
+    /// How the curve joins at each knot where two of its segments meet, from their matrices (the
+    /// weights of the knots in the one's `S(1)`, `S'(1)` and the other's `S(0)`, `S'(0)`): in knot
+    /// order: an open curve's knots `2 … m − 3`, a pinned curve's `1 … m − 2`, a closed
+    /// curve's every knot.
+    pub fn joints(&self) -> Result<Vec<Joint>, PerKnotError> {
+        let (_, bases) = self.segments()?;
+        let m = self.knots.len();
+        let before = match self.ends {
+            Ends::Pinned => {
+                let shape = segment_basis(&self.conditions[0], &self.conditions[m - 1])
+                    .map_err(|source| PerKnotError::Basis { segment: 0, source })?;
+                usize::from(Pins::of(&shape)?.start.is_some())
+            }
+            _ => 0,
+        };
+        let joins = match self.ends {
+            Ends::Closed => bases.len(),
+            _ => bases.len().saturating_sub(1),
+        };
+        Ok((0..joins)
+            .map(|j| {
+                let (a, b) = (&bases[j], &bases[(j + 1) % bases.len()]);
+                // On the five knots a's window and b's share (b's starts one later).
+                let on_five = |w: Weights, later: bool| {
+                    let mut out = [0.0; 5];
+                    for (k, x) in w.iter().enumerate() {
+                        out[k + usize::from(later)] = *x;
+                    }
+                    out
+                };
+                let (pa, pb) = (
+                    on_five(a.weights(1.0), false),
+                    on_five(b.weights(0.0), true),
+                );
+                let (da, db) = (
+                    on_five(a.d1_weights(1.0), false),
+                    on_five(b.d1_weights(0.0), true),
+                );
+                let scale = 1.0 + a.magnitude().max(b.magnitude());
+                let tol = 1e-12 * scale;
+                let same =
+                    |x: &[f64; 5], y: &[f64; 5]| x.iter().zip(y).all(|(u, v)| (u - v).abs() <= tol);
+                // S'(1) = ρ·S'(0) with ρ > 0: the ratio from the largest weight.
+                let big = (0..5)
+                    .max_by(|&i, &k| db[i].abs().total_cmp(&db[k].abs()))
+                    .unwrap_or(0);
+                let ratio = (db[big].abs() > tol)
+                    .then(|| da[big] / db[big])
+                    .filter(|r| {
+                        *r > 0.0
+                            && da
+                                .iter()
+                                .zip(&db)
+                                .all(|(u, v)| (u - r * v).abs() <= tol * (1.0 + r))
+                    });
+                Joint {
+                    knot: (j + 2 + m - before % m) % m,
+                    c0: same(&pa, &pb),
+                    c1: same(&da, &db),
+                    g1: ratio,
+                }
+            })
+            .collect())
     }
 
     /// The uniform tessellation, `samples ≥ 1` vertices per segment and the curve's last point,
@@ -518,5 +596,86 @@ mod curve_tests {
                 conditions: 3
             })
         ));
+    }
+}
+
+#[cfg(test)]
+mod joint_tests {
+    use super::*;
+
+    /// Per knot: M-spline knots are G1 with their own ratio g/(1 − g) (C1 where g = 0.5), a
+    /// Kochanek–Bartels key with continuity is not G1 and one without is; compared with finite
+    /// differences of the reference's vertices at the joints.
+    #[test]
+    fn joints_report_each_knots_continuity() {
+        let knots: Vec<DVec4> = (0..7)
+            .map(|k| DVec4::new(k as f64, ((3 * k) % 5) as f64, 0.3 * (k as f64).cos(), 1.0))
+            .collect();
+        let g = [0.5, 0.5, 0.3, 0.5, 0.7, 0.5, 0.5];
+        let mut conditions: Vec<KnotConditions> = g
+            .iter()
+            .map(|&g| {
+                KnotConditions::mspline(MSplineParams {
+                    g,
+                    ..Default::default()
+                })
+            })
+            .collect();
+        conditions[5] = KnotConditions::kochanek_bartels(0.0, 0.6, 0.0);
+        let curve = PerKnotCurve {
+            knots: knots.clone(),
+            conditions,
+            ends: Ends::Open,
+        };
+        let joints = curve.joints().unwrap();
+        assert_eq!(
+            joints.iter().map(|j| j.knot).collect::<Vec<_>>(),
+            vec![2, 3, 4]
+        );
+        let (points, bases) = curve.segments().unwrap();
+        for (n, joint) in joints.iter().enumerate() {
+            assert!(joint.c0, "{joint:?}");
+            // Finite differences of the reference on either side of the joint.
+            let h = 1e-6;
+            let (a, b) = (&bases[n], &bases[n + 1]);
+            let (wa, wb) = (
+                reference::window(&points, n).unwrap(),
+                reference::window(&points, n + 1).unwrap(),
+            );
+            let d_in = (reference::eval(a, wa, 1.0) - reference::eval(a, wa, 1.0 - h)) / h;
+            let d_out = (reference::eval(b, wb, h) - reference::eval(b, wb, 0.0)) / h;
+            let rho = g[joint.knot] / (1.0 - g[joint.knot]);
+            assert!(
+                (d_in - d_out * rho).truncate().length() < 1e-4 * (1.0 + d_in.length()),
+                "{joint:?}"
+            );
+            assert_eq!(joint.c1, (g[joint.knot] - 0.5).abs() < 1e-15, "{joint:?}");
+            let r = joint.g1.expect("G1");
+            assert!((r - rho).abs() < 1e-9, "{joint:?}");
+        }
+        // Knot 5 (continuity 0.6) joins segments 3 and 4 of a longer open curve: not G1 there.
+        let mut longer = curve.clone();
+        longer.knots.push(DVec4::new(8.0, 1.0, 0.0, 1.0));
+        longer
+            .conditions
+            .push(KnotConditions::kochanek_bartels(0.0, 0.0, 0.0));
+        let at5 = longer
+            .joints()
+            .unwrap()
+            .into_iter()
+            .find(|j| j.knot == 5)
+            .unwrap();
+        assert!(at5.c0 && !at5.c1 && at5.g1.is_none(), "{at5:?}");
+        let cr = PerKnotCurve {
+            knots: knots.clone(),
+            conditions: vec![KnotConditions::kochanek_bartels(0.0, 0.0, 0.0); 7],
+            ends: Ends::Closed,
+        };
+        let all = cr.joints().unwrap();
+        assert_eq!(all.len(), 7);
+        assert!(
+            all.iter().all(|j| j.c0 && j.c1 && j.g1 == Some(1.0)),
+            "{all:?}"
+        );
     }
 }
