@@ -2,8 +2,8 @@
 //! our own, the committed fixture, every error, and hostile headers that must fail without
 //! allocating (a counting allocator watches the largest allocation).
 //!
-//! `cargo test --test hair_file -- --ignored write_fixture` rewrites
-//! `tests/fixtures/hair/two_strands.hair` from [`two_strands`].
+//! `MATSPLINE_BLESS=1 cargo test --test hair_file` rewrites `tests/fixtures/hair/two_strands.hair`
+//! from [`two_strands`].
 
 use glam::DVec3;
 use matspline::formats::hair_file::{self, Arrays, HairFile, HairFileError, Strand};
@@ -378,8 +378,14 @@ fn negative_zero_thickness_is_allowed() {
     assert_eq!(f.strands[0].thickness, [0.0, 0.0]);
 }
 
+/// The committed fixture, read value by value. `MATSPLINE_BLESS=1` rewrites it from
+/// [`two_strands`] first (as the golden images are blessed).
 #[test]
 fn the_fixture_is_read_value_by_value() {
+    if std::env::var("MATSPLINE_BLESS").as_deref() == Ok("1") {
+        std::fs::create_dir_all(fixture_path().parent().unwrap()).unwrap();
+        std::fs::write(fixture_path(), write_hair(&two_strands())).unwrap();
+    }
     let bytes = std::fs::read(fixture_path()).unwrap();
     assert!(bytes.len() < 1024);
     assert_eq!(
@@ -422,14 +428,6 @@ fn the_fixture_is_read_value_by_value() {
         [DVec3::new(0.25, 0.75, 1.0), DVec3::new(1.0, 1.0, 1.0)]
     );
     assert!(f.arrays.segments && f.arrays.thickness && f.arrays.transparency && f.arrays.colour);
-}
-
-/// Rewrites the committed fixture from [`two_strands`].
-#[test]
-#[ignore = "writes tests/fixtures/hair/two_strands.hair"]
-fn write_fixture() {
-    std::fs::create_dir_all(fixture_path().parent().unwrap()).unwrap();
-    std::fs::write(fixture_path(), write_hair(&two_strands())).unwrap();
 }
 
 #[test]
