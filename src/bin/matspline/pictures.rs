@@ -143,12 +143,7 @@ pub fn hair(a: HairArgs) -> Outcome {
     let (groom, what) = match &a.strands_file {
         Some(path) => {
             let limit = (budget::available() / 4).min(matspline::formats::READ_LIMIT);
-            if !matspline::formats::is_usd(path) && (a.usd.time.is_some() || a.usd.prim.is_some()) {
-                return Err(bad(format!(
-                    "{}: --time and --prim are for USD stages (.usd, .usda, .usdc, .usdz)",
-                    path.display()
-                )));
-            }
+            crate::tessellate::usd_flags(path, &a.usd)?;
             let file = hair::load_with(path, limit, &a.usd).map_err(bad)?;
             let groom = file.into_groom(b, a.ends).map_err(|problem| {
                 bad(knot_file::KnotFileError {

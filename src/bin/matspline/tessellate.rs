@@ -11,6 +11,7 @@ use matspline::formats::knot_file;
 use matspline::gpu::{AdaptiveOptions, headless};
 use matspline::spline::{Tolerance, bezier, flatten, reference};
 use matspline::{Batch, Curve, GpuError, Tessellator, Vertex};
+use std::ops::Range;
 use std::path::Path;
 
 /// How `tessellate` samples: a uniform `S`, or a tolerance.
@@ -70,18 +71,24 @@ fn curves_by_prim(input: &Input) -> Result<Vec<(String, Vec<Curve>)>, Failure> {
     Ok(out.into_iter().map(|(_, name, cs)| (name, cs)).collect())
 }
 
-/// [`curves`], each with where the file has it (`line 14`, `/World/groom, curve 3`).
-fn curves_with_origins(input: &Input) -> Result<Vec<(Curve, String)>, Failure> {
-    if !matspline::formats::is_usd(&input.knots) && (input.time.is_some() || input.prim.is_some()) {
+/// `--time` and `--prim` are for USD stages only: an input error on any other file.
+pub fn usd_flags(path: &Path, usd: &matspline::formats::UsdOptions) -> Result<(), Failure> {
+    if !matspline::formats::is_usd(path) && (usd.time.is_some() || usd.prim.is_some()) {
         return Err(bad(format!(
             "{}: --time and --prim are for USD stages (.usd, .usda, .usdc, .usdz)",
-            input.knots.display()
+            path.display()
         )));
     }
+    Ok(())
+}
+
+/// [`curves`], each with where the file has it (`line 14`, `/World/groom, curve 3`).
+fn curves_with_origins(input: &Input) -> Result<Vec<(Curve, String)>, Failure> {
     let usd = matspline::formats::UsdOptions {
         time: input.time,
         prim: input.prim.clone(),
     };
+    usd_flags(&input.knots, &usd)?;
     let file = knot_file::load_with(&input.knots, read_limit(), &usd).map_err(bad)?;
     let default_basis = input.basis.as_deref().map(basis).transpose()?;
     let name = input.knots.display();
@@ -205,8 +212,45 @@ fn write_gpu(
     curves: &[Curve],
     counts: &[Vec<u32>],
     sampling: Sampling,
-    (device, queue, tessellator): (&wgpu::Device, &wgpu::Queue, &Tessellator),
+    gpu: (&wgpu::Device, &wgpu::Queue, &Tessellator),
 ) -> Result<std::io::Result<()>, Failure> {
+    let sink = out.writer();
+    if let Err(e) = vertices::begin(format, sink) {
+        return Ok(Err(e));
+    }
+    let mut chunks = Chunks::new(format);
+    let mut sites: Option<(Range<usize>, Sites)> = None;
+    let mut failed: Option<std::io::Error> = None;
+    on_gpu(curves, counts, sampling, gpu, |range, chunk| {
+        if sites.as_ref().is_none_or(|(r, _)| r != range) {
+            sites = Some((
+                range.clone(),
+                Sites::new(&counts[range.clone()], range.start),
+            ));
+        }
+        let (_, at) = sites.as_mut().expect("made above");
+        if let Err(e) = chunks.write(sink, at, chunk) {
+            failed = Some(e);
+        }
+        failed.is_none()
+    })?;
+    if let Some(e) = failed {
+        return Ok(Err(e));
+    }
+    Ok(vertices::end(format, sink))
+}
+
+/// Tessellates `curves` on the GPU batch by batch (as many curves as one buffer of the device
+/// holds), handing each batch's vertices to `consume(curves of the batch, piece)` as they come
+/// back, in order; stops after the batch in which `consume` returns `false`. For a tolerance, each
+/// batch's output is sized from the CPU's `counts`, which the GPU must match.
+fn on_gpu(
+    curves: &[Curve],
+    counts: &[Vec<u32>],
+    sampling: Sampling,
+    (device, queue, tessellator): (&wgpu::Device, &wgpu::Queue, &Tessellator),
+    mut consume: impl FnMut(&Range<usize>, &[Vertex]) -> bool,
+) -> Result<(), Failure> {
     let samples = match sampling {
         Sampling::Uniform(s) => s,
         // The parts of an adaptive run are cut like a uniform batch of one sample a segment:
@@ -215,20 +259,12 @@ fn write_gpu(
     };
     let parts = Batch::split(curves, samples, tessellator.batch_limits())
         .map_err(|e| gpu_failure(GpuError::Batch(e), true))?;
-    let sink = out.writer();
-    if let Err(e) = vertices::begin(format, sink) {
-        return Ok(Err(e));
-    }
-    let mut chunks = Chunks::new(format);
     for part in &parts {
         let range = part.first_curve()..part.first_curve() + part.curve_count();
-        let mut sites = Sites::new(&counts[range.clone()], range.start);
-        let mut failed: Option<std::io::Error> = None;
-        let mut consume = |chunk: &[Vertex]| {
-            if failed.is_none()
-                && let Err(e) = chunks.write(sink, &mut sites, chunk)
-            {
-                failed = Some(e);
+        let mut going = true;
+        let mut each = |chunk: &[Vertex]| {
+            if going {
+                going = consume(&range, chunk);
             }
         };
         match sampling {
@@ -239,7 +275,7 @@ fn write_gpu(
                 tessellator
                     .run(device, queue, &gpu)
                     .map_err(|e| gpu_failure(e, true))?;
-                gpu.read_vertices_with(device, queue, &mut consume)
+                gpu.read_vertices_with(device, queue, &mut each)
                     .map_err(|e| gpu_failure(e, true))?;
             }
             Sampling::Tolerance(t) => {
@@ -266,15 +302,15 @@ fn write_gpu(
                         "the GPU counted {total} vertices where the CPU counts {vertices}; this is a bug"
                     )));
                 }
-                gpu.read_vertices_with(device, queue, &mut consume)
+                gpu.read_vertices_with(device, queue, &mut each)
                     .map_err(|e| gpu_failure(e, true))?;
             }
         }
-        if let Some(e) = failed {
-            return Ok(Err(e));
+        if !going {
+            break;
         }
     }
-    Ok(vertices::end(format, sink))
+    Ok(())
 }
 
 /// `tessellate --format usda`: the vertices as `linear` BasisCurves, one prim per input prim (or
@@ -286,19 +322,9 @@ pub fn tessellate_usda(
     cpu: bool,
     path: Option<&Path>,
 ) -> Outcome {
-    use matspline::formats::usd::{linear_prim, stage_usda};
-    if let Some(p) = path
-        && p.extension().and_then(|e| e.to_str()).is_some_and(|e| {
-            ["usd", "usdc", "usdz"]
-                .iter()
-                .any(|u| e.eq_ignore_ascii_case(u))
-        })
-    {
-        return Err(bad(format!(
-            "-o {}: {}",
-            p.display(),
-            matspline::formats::usd::NO_USDC
-        )));
+    use matspline::formats::usd::linear_prim;
+    if let Some(p) = path {
+        no_usdc(p)?;
     }
     let groups = curves_by_prim(input)?;
     let curves: Vec<Curve> = groups
@@ -333,46 +359,11 @@ pub fn tessellate_usda(
         let gpu = headless::device().map_err(|e| gpu_failure(e, true))?;
         let tessellator = gpu.tessellator().map_err(|e| gpu_failure(e, true))?;
         let mut all: Vec<Vertex> = Vec::new();
-        let samples = match sampling {
-            Sampling::Uniform(s) => s,
-            Sampling::Tolerance(_) => 1,
-        };
-        for part in Batch::split(&curves, samples, tessellator.batch_limits())
-            .map_err(|e| gpu_failure(GpuError::Batch(e), true))?
-        {
-            let range = part.first_curve()..part.first_curve() + part.curve_count();
-            let got = match sampling {
-                Sampling::Uniform(_) => {
-                    let g = tessellator
-                        .upload(&gpu.device, &part)
-                        .map_err(|e| gpu_failure(e, true))?;
-                    tessellator
-                        .run(&gpu.device, &gpu.queue, &g)
-                        .map_err(|e| gpu_failure(e, true))?;
-                    g.read_vertices(&gpu.device, &gpu.queue)
-                        .map_err(|e| gpu_failure(e, true))?
-                }
-                Sampling::Tolerance(t) => {
-                    let cs = &curves[range.clone()];
-                    let vertices: u64 = per_curve[range.clone()].iter().map(|&n| n as u64).sum();
-                    let mut g = tessellator
-                        .upload_adaptive_with_options(
-                            &gpu.device,
-                            cs,
-                            &vec![t; cs.len()],
-                            &[],
-                            AdaptiveOptions::default().with_capacity(vertices),
-                        )
-                        .map_err(|e| gpu_failure(e, true))?;
-                    tessellator
-                        .run_adaptive(&gpu.device, &gpu.queue, &mut g)
-                        .map_err(|e| gpu_failure(e, true))?;
-                    g.read_vertices(&gpu.device, &gpu.queue)
-                        .map_err(|e| gpu_failure(e, true))?
-                }
-            };
-            all.extend(got);
-        }
+        let device = (&gpu.device, &gpu.queue, &tessellator);
+        on_gpu(&curves, &counts, sampling, device, |_, chunk| {
+            all.extend_from_slice(chunk);
+            true
+        })?;
         let mut at = 0;
         per_curve
             .iter()
@@ -398,7 +389,28 @@ pub fn tessellate_usda(
         prims.push(linear_prim(name, lines, None).map_err(bad)?);
         first += cs.len();
     }
-    let text = stage_usda(&prims).map_err(|e| Failure::Other(e.to_string()))?;
+    write_stage(path, &prims)
+}
+
+/// Refuses a USD path that is not text, saying why ([`matspline::formats::usd::NO_USDC`]).
+fn no_usdc(path: &Path) -> Result<(), Failure> {
+    let text = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("usda"));
+    if matspline::formats::is_usd(path) && !text {
+        return Err(bad(format!(
+            "-o {}: {}",
+            path.display(),
+            matspline::formats::usd::NO_USDC
+        )));
+    }
+    Ok(())
+}
+
+/// `prims` as a `.usda` stage, written like every output (to `path`, or standard output).
+fn write_stage(path: Option<&Path>, prims: &[matspline::formats::usd::PrimOut]) -> Outcome {
+    let text =
+        matspline::formats::usd::stage_usda(prims).map_err(|e| Failure::Other(e.to_string()))?;
     let mut out = io::Output::open(path)?;
     let written = out.writer().write_all(text.as_bytes());
     out.finish(written)
@@ -407,31 +419,19 @@ pub fn tessellate_usda(
 /// `matspline usd`: the curves as exact Bézier `BasisCurves`, one prim per input prim (or one,
 /// `curves`, for a knot file).
 pub fn usd(input: &Input, path: &Path) -> Outcome {
-    use matspline::formats::usd::{NO_USDC, bezier_prim, stage_usda};
-    match path.extension().and_then(|e| e.to_str()) {
-        Some(e) if e.eq_ignore_ascii_case("usda") => {}
-        Some(e)
-            if ["usd", "usdc", "usdz"]
-                .iter()
-                .any(|u| e.eq_ignore_ascii_case(u)) =>
-        {
-            return Err(bad(format!("-o {}: {NO_USDC}", path.display())));
-        }
-        _ => {
-            return Err(bad(format!(
-                "-o {}: a USD stage is written as .usda",
-                path.display()
-            )));
-        }
+    use matspline::formats::usd::bezier_prim;
+    no_usdc(path)?;
+    if !matspline::formats::is_usd(path) {
+        return Err(bad(format!(
+            "-o {}: a USD stage is written as .usda",
+            path.display()
+        )));
     }
     let prims = curves_by_prim(input)?
         .iter()
         .map(|(name, cs)| bezier_prim(name, cs).map_err(bad))
         .collect::<Result<Vec<_>, _>>()?;
-    let text = stage_usda(&prims).map_err(|e| Failure::Other(e.to_string()))?;
-    let mut out = io::Output::open(Some(path))?;
-    let written = out.writer().write_all(text.as_bytes());
-    out.finish(written)
+    write_stage(Some(path), &prims)
 }
 
 /// `matspline svg`.

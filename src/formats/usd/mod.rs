@@ -114,16 +114,11 @@ pub fn read_with_meshes(
         .to_str()
         .ok_or_else(|| UsdError::Open("the path is not UTF-8".into()))?;
     let stage = Stage::open(name).map_err(|e| UsdError::Open(format!("{e:#}")))?;
-    read_stage_all(&stage, options)
-}
-
-/// [`read`] on an open stage.
-pub fn read_stage(stage: &Stage, options: &UsdOptions) -> Result<Vec<UsdCurves>, UsdError> {
-    Ok(read_stage_all(stage, options)?.0)
+    read_stage(&stage, options)
 }
 
 /// [`read_with_meshes`] on an open stage.
-pub fn read_stage_all(
+pub fn read_stage(
     stage: &Stage,
     options: &UsdOptions,
 ) -> Result<(Vec<UsdCurves>, Vec<UsdMesh>), UsdError> {
@@ -484,25 +479,19 @@ fn primvar<T>(
     };
     let expected = shape.expected(interpolation).map_err(fail)?;
     if values.len() != expected {
-        let per = match interpolation {
-            Interpolation::Constant => "one value".to_string(),
-            Interpolation::Uniform => format!("one per curve ({expected})"),
-            Interpolation::Vertex => format!("one per point ({expected})"),
-            Interpolation::Varying => {
-                format!("one per segment end, as USD counts them ({expected})")
-            }
+        let (name, per) = match interpolation {
+            Interpolation::Constant => ("constant", "one value".to_string()),
+            Interpolation::Uniform => ("uniform", format!("one per curve ({expected})")),
+            Interpolation::Vertex => ("vertex", format!("one per point ({expected})")),
+            Interpolation::Varying => (
+                "varying",
+                format!("one per segment end, as USD counts them ({expected})"),
+            ),
         };
-        return Err(fail(
-            format!(
-                "{} values, {:?} data needs {per}",
-                values.len(),
-                interpolation
-            )
-            .replace("Constant", "constant")
-            .replace("Uniform", "uniform")
-            .replace("Varying", "varying")
-            .replace("Vertex", "vertex"),
-        ));
+        return Err(fail(format!(
+            "{} values, {name} data needs {per}",
+            values.len()
+        )));
     }
     Ok(Some(Primvar {
         values,
@@ -768,7 +757,7 @@ fn read_prim(
         let width = widths.as_ref().map_or(Along::Constant(1.0), |w| {
             along(w, c, first, m, first_varying, n_varying)
         });
-        let width = scale_along(width, scale);
+        let width = map_along(width, |w| w * scale);
         let normal = normals.as_ref().map(|n| {
             let a = along(n, c, first, m, first_varying, n_varying);
             map_along(a, |v| normal_matrix * v)
@@ -797,10 +786,6 @@ fn read_prim(
         empty,
         normals: normal_curves,
     })
-}
-
-fn scale_along(a: Along<f64>, s: f64) -> Along<f64> {
-    map_along(a, |w| w * s)
 }
 
 fn map_along<T: Copy, U>(a: Along<T>, f: impl Fn(T) -> U) -> Along<U> {

@@ -12,14 +12,12 @@
 //! minutes of a noisy machine: rows `NAME@baseline`.
 
 use super::{HAIR_SAMPLES, Options, Row, median, row, workload};
+use matspline::hair::GroomOptions;
 use matspline::{Basis, GpuError};
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-/// The procedural groom's knots a strand (`hair::GroomOptions::default`).
-const GROOM_KNOTS: u64 = 12;
 
 /// One command to time.
 struct Job {
@@ -85,14 +83,16 @@ fn jobs(options: &Options, dir: &Path) -> Result<Vec<Job>, GpuError> {
         args,
         output: dir.join("cli-hair.png"),
         row: Box::new(move |t| {
-            let segments = strands as u64 * (GROOM_KNOTS - 1);
+            // The procedural groom's strands: pinned, so a segment fewer than their knots.
+            let knots = GroomOptions::default().knots as u64;
+            let segments = strands as u64 * (knots - 1);
             let vertices = segments * HAIR_SAMPLES as u64 + strands as u64;
             let mut r = row("cli-hair", "catmull-rom", segments, t, "wall");
             r.samples = HAIR_SAMPLES;
             r.vertices = vertices;
             r.vertices_per_s = vertices as f64 / t;
             r.strands = Some(strands as u64);
-            r.knots = Some(strands as u64 * GROOM_KNOTS);
+            r.knots = Some(strands as u64 * knots);
             r
         }),
     });

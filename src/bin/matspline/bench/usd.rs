@@ -64,32 +64,27 @@ pub fn rows(
         if let Some(e) = failure {
             return Err(e);
         }
-        let row = |name: &str, median_s: f64| Row {
+        let row = |name: &str, bytes: u64, median_s: f64| Row {
             name: name.into(),
             basis: "bezier",
             segments,
             samples: HAIR_SAMPLES,
             vertices,
-            bytes: if name == "usd-load" {
-                text.len() as u64
-            } else {
-                vertices * Vertex::SIZE as u64
-            },
+            bytes,
             median_s,
             vertices_per_s: vertices as f64 / median_s,
-            bytes_per_s: (if name == "usd-load" {
-                text.len() as u64
-            } else {
-                vertices * Vertex::SIZE as u64
-            }) as f64
-                / median_s,
+            bytes_per_s: bytes as f64 / median_s,
             timing: "wall",
             tolerance: None,
             strands: Some(strands),
             knots: Some(curves.iter().map(|c| c.knots.len() as u64).sum()),
             peak_rss_bytes: None,
         };
-        Ok(vec![row("usd-load", loaded), row("usd-tessellate", alone)])
+        let written = vertices * Vertex::SIZE as u64;
+        Ok(vec![
+            row("usd-load", text.len() as u64, loaded),
+            row("usd-tessellate", written, alone),
+        ])
     })();
     let _ = std::fs::remove_dir_all(&dir);
     result
