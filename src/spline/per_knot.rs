@@ -194,6 +194,12 @@ impl PerKnotCurve {
     /// segment `j` on control points `j … j+3`, from the conditions of control points `j + 1` and
     /// `j + 2`. A pinned phantom is the one the first (last) knot's conditions ask for.
     pub fn segments(&self) -> Result<(Vec<DVec4>, Vec<Basis>), PerKnotError> {
+        let (points, bases, _) = self.layout()?;
+        Ok((points, bases))
+    }
+
+    /// [`PerKnotCurve::segments`], and how many phantom knots come before the first knot.
+    fn layout(&self) -> Result<(Vec<DVec4>, Vec<Basis>, usize), PerKnotError> {
         let m = self.knots.len();
         if self.conditions.len() != m {
             return Err(PerKnotError::Count {
@@ -220,14 +226,14 @@ impl PerKnotCurve {
             Ends::Pinned => usize::from(Pins::of(&shape)?.start.is_some()),
             _ => 0,
         };
-        let condition = |p: usize| &self.conditions[(p + m - before % m) % m];
+        let condition = |p: usize| &self.conditions[(p + m - before) % m];
         let bases = (0..segments)
             .map(|j| {
                 segment_basis(condition(j + 1), condition(j + 2))
                     .map_err(|source| PerKnotError::Basis { segment: j, source })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        Ok((points, bases))
+        Ok((points, bases, before))
     }
 
     /// How the curve joins at each knot where two of its segments meet, from their matrices (the
@@ -235,16 +241,8 @@ impl PerKnotCurve {
     /// order: an open curve's knots `2 … m − 3`, a pinned curve's `1 … m − 2`, a closed
     /// curve's every knot.
     pub fn joints(&self) -> Result<Vec<Joint>, PerKnotError> {
-        let (_, bases) = self.segments()?;
+        let (_, bases, before) = self.layout()?;
         let m = self.knots.len();
-        let before = match self.ends {
-            Ends::Pinned => {
-                let shape = segment_basis(&self.conditions[0], &self.conditions[m - 1])
-                    .map_err(|source| PerKnotError::Basis { segment: 0, source })?;
-                usize::from(Pins::of(&shape)?.start.is_some())
-            }
-            _ => 0,
-        };
         let joins = match self.ends {
             Ends::Closed => bases.len(),
             _ => bases.len().saturating_sub(1),
@@ -286,7 +284,7 @@ impl PerKnotCurve {
                                 .all(|(u, v)| (u - r * v).abs() <= tol * (1.0 + r))
                     });
                 Joint {
-                    knot: (j + 2 + m - before % m) % m,
+                    knot: (j + 2 + m - before) % m,
                     c0: same(&pa, &pb),
                     c1: same(&da, &db),
                     g1: ratio,
