@@ -34,13 +34,18 @@ pub fn to_bezier_matrix(basis: &Basis) -> Matrix4 {
 
 /// The four Bézier control points of every segment of `curve`, in order.
 pub fn curve_to_beziers(curve: &Curve) -> Result<Vec<[DVec4; 4]>, CurveError> {
-    let c = to_bezier_matrix(&curve.basis);
+    let bases = curve.segment_bases()?;
     let points = curve.control_points()?;
-    let step = curve.basis.step();
+    let step = bases.get(0).step();
+    let uniform = to_bezier_matrix(bases.get(0));
     Ok((0..curve.segment_count()?)
         .map(|i| {
             let w = crate::spline::reference::window(&points, i * step)
                 .expect("the control points cover every segment");
+            let c = match bases {
+                crate::spline::SegmentBases::Uniform(_) => uniform,
+                crate::spline::SegmentBases::PerSegment(_) => to_bezier_matrix(bases.get(i)),
+            };
             c.map(|row| apply(row, w))
         })
         .collect())

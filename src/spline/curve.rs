@@ -10,9 +10,15 @@
 //!   of the three nearest real knots chosen so that the curve starts exactly at the first knot and
 //!   ends exactly at the last ([`Pins`]). For the B-spline and Catmull-Rom this is USD's rule,
 //!   the reflection `P = 2K₀ − K₁`.
+//!
+//! A curve may also carry one set of [`KnotConditions`] per knot ([`Curve::per_knot`]): then each
+//! segment has its own matrix, built from the conditions of its window's two inner knots
+//! ([`crate::spline::per_knot`]), and the end modes work the same way.
 
-use crate::spline::Basis;
+use crate::spline::per_knot::{KnotConditions, segment_basis};
+use crate::spline::{Basis, BasisError};
 use glam::DVec4;
+use std::borrow::Cow;
 use std::fmt;
 use std::str::FromStr;
 
@@ -151,6 +157,30 @@ pub enum CurveError {
         /// The weights of the end value.
         weights: [f64; 4],
     },
+    /// Per-knot conditions that are not one per knot.
+    #[error("{conditions} knot conditions for {knots} knots: give one per knot")]
+    ConditionCount {
+        /// The knots.
+        knots: usize,
+        /// The conditions.
+        conditions: usize,
+    },
+    /// A knot's conditions hold a NaN or infinite number.
+    #[error("the conditions of knot {knot} are not finite: {conditions:?}")]
+    ConditionNotFinite {
+        /// The knot's index in the curve.
+        knot: usize,
+        /// Its conditions, as given.
+        conditions: KnotConditions,
+    },
+    /// The matrix one segment's knot conditions make overflows `f64`.
+    #[error("segment {segment}'s matrix, from its knots' conditions: {source}")]
+    SegmentBasis {
+        /// The segment.
+        segment: usize,
+        /// Why.
+        source: BasisError,
+    },
 }
 
 /// The phantom knots of `pinned` ends, as weights of real knots.
@@ -219,22 +249,144 @@ impl Pins {
 pub struct Curve {
     /// The knots; `z` is 0 for 2D curves and `w` is the width (1 by default).
     pub knots: Vec<DVec4>,
-    /// The basis.
+    /// The basis: every segment's matrix, unless the knots carry their own `conditions`.
     pub basis: Basis,
     /// The end mode.
     pub ends: Ends,
+    /// Each knot's own conditions ([`crate::spline::per_knot`]), one per knot, or `None` for the
+    /// uniform curve of `basis`. Where given, segment `j`'s matrix is [`segment_basis`] of the
+    /// conditions of its control points `j + 1` and `j + 2`, the step is 1 and the pinned phantom
+    /// knots are those of [`Curve::end_basis`]; `basis` is then not used (and [`Curve::per_knot`]
+    /// sets it to the end basis, so that code which only reads a curve's basis sees the right step
+    /// and phantoms).
+    pub conditions: Option<Vec<KnotConditions>>,
+}
+
+/// The matrices of a curve's segments ([`Curve::segment_bases`]): one for a uniform curve, one per
+/// segment for a curve with per-knot conditions.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SegmentBases<'a> {
+    /// Every segment's.
+    Uniform(&'a Basis),
+    /// Segment `j`'s is entry `j`.
+    PerSegment(Vec<Basis>),
+}
+
+impl SegmentBases<'_> {
+    /// Segment `j`'s matrix (a per-segment list's last where `j` is past its end).
+    pub fn get(&self, j: usize) -> &Basis {
+        match self {
+            SegmentBases::Uniform(b) => b,
+            SegmentBases::PerSegment(v) => &v[j.min(v.len() - 1)],
+        }
+    }
+
+    /// Every distinct matrix, in segment order.
+    pub fn iter(&self) -> impl Iterator<Item = &Basis> {
+        let all: &[Basis] = match self {
+            SegmentBases::Uniform(b) => std::slice::from_ref(*b),
+            SegmentBases::PerSegment(v) => v,
+        };
+        all.iter()
+    }
 }
 
 impl Curve {
     /// A curve of `knots` with the given basis and ends.
     pub fn new(knots: Vec<DVec4>, basis: Basis, ends: Ends) -> Curve {
-        Curve { knots, basis, ends }
+        Curve {
+            knots,
+            basis,
+            ends,
+            conditions: None,
+        }
+    }
+
+    /// A curve whose knots carry their own conditions, one each. An error where they are not one
+    /// per knot, one is not finite, or the first and last knots' make no basis.
+    pub fn per_knot(
+        knots: Vec<DVec4>,
+        conditions: Vec<KnotConditions>,
+        ends: Ends,
+    ) -> Result<Curve, CurveError> {
+        let mut c = Curve {
+            knots,
+            basis: Basis::catmull_rom(),
+            ends,
+            conditions: Some(conditions),
+        };
+        c.basis = c.end_basis()?.into_owned();
+        Ok(c)
+    }
+
+    /// The basis whose step and pinned phantom rules the curve has: `basis`, or for a curve with
+    /// per-knot conditions [`segment_basis`] of its first and last knots' (its `S(0)` is the first
+    /// knot's start condition and its `S(1)` the last knot's end condition, which is what a
+    /// pinned end asks of the phantoms). Checks the conditions: one per knot, all finite.
+    pub fn end_basis(&self) -> Result<Cow<'_, Basis>, CurveError> {
+        let Some(cs) = &self.conditions else {
+            return Ok(Cow::Borrowed(&self.basis));
+        };
+        let m = self.knots.len();
+        if cs.len() != m {
+            return Err(CurveError::ConditionCount {
+                knots: m,
+                conditions: cs.len(),
+            });
+        }
+        if let Some(knot) = cs.iter().position(|c| !c.is_finite()) {
+            return Err(CurveError::ConditionNotFinite {
+                knot,
+                conditions: cs[knot],
+            });
+        }
+        if m == 0 {
+            return Err(CurveError::TooFewKnots {
+                ends: self.ends,
+                need: 2,
+                found: 0,
+            });
+        }
+        segment_basis(&cs[0], &cs[m - 1])
+            .map(Cow::Owned)
+            .map_err(|source| CurveError::SegmentBasis { segment: 0, source })
+    }
+
+    /// The knot whose conditions control point `p` of [`Curve::control_points`] carries: a
+    /// phantom carries its end knot's, a closed curve's repeated points their knots'.
+    pub fn knot_of_point(&self, p: usize) -> Result<usize, CurveError> {
+        let m = self.knots.len();
+        let before = match self.ends {
+            Ends::Pinned => usize::from(Pins::of(self.end_basis()?.as_ref())?.start.is_some()),
+            _ => 0,
+        };
+        Ok(match self.ends {
+            Ends::Pinned => p.saturating_sub(before).min(m.saturating_sub(1)),
+            _ => p % m.max(1),
+        })
+    }
+
+    /// Each segment's matrix: `basis` for every segment, or for a curve with per-knot conditions
+    /// segment `j`'s [`segment_basis`] from its control points `j + 1` and `j + 2`.
+    pub fn segment_bases(&self) -> Result<SegmentBases<'_>, CurveError> {
+        let Some(cs) = &self.conditions else {
+            return Ok(SegmentBases::Uniform(&self.basis));
+        };
+        let n = self.segment_count()?;
+        let at = |p: usize| self.knot_of_point(p).map(|k| &cs[k]);
+        (0..n)
+            .map(|j| {
+                segment_basis(at(j + 1)?, at(j + 2)?)
+                    .map_err(|source| CurveError::SegmentBasis { segment: j, source })
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map(SegmentBases::PerSegment)
     }
 
     /// How many segments the curve has; an error where its knots cannot make one.
     pub fn segment_count(&self) -> Result<usize, CurveError> {
         let (len, _) = self.extended()?;
-        Ok((len - 4) / self.basis.step() + 1)
+        Ok((len - 4) / self.end_basis()?.step() + 1)
     }
 
     /// The length of the open knot sequence the end mode amounts to, and the pins it uses; an
@@ -265,7 +417,23 @@ impl Curve {
         }
         // |S(t)| ≤ Σ|M|·max|P| on [0, 1], |S'(t)| ≤ 3× that, |S''(t)| ≤ 6×: every value the
         // evaluators write stays finite with room to spare.
-        let weight: f64 = self.basis.matrix().iter().flatten().map(|x| x.abs()).sum();
+        let weight = match &self.conditions {
+            None => total_weight(&self.basis),
+            // Every segment's matrix is a combination of its two knots' weights: bound them all
+            // by the largest any pair of conditions makes (knot k's start with k+1's end is the
+            // only pairing, but the pinned and closed ends wrap, so take the largest of each).
+            Some(cs) => {
+                let most = |f: fn(&KnotConditions) -> (f64, f64)| {
+                    cs.iter().map(f).fold((0.0, 0.0), |(a, b), (x, y)| {
+                        (f64::max(a, x), f64::max(b, y))
+                    })
+                };
+                let (start, end) = (most(start_weight), most(end_weight));
+                // M = H·[S(0); S(1); S'(0); S'(1)] with Hermite's H, whose columns have absolute
+                // sums 6, 5, 4 and 2: 6·|S(0)| + 5·|S(1)| + 4·|S'(0)| + 2·|S'(1)| bounds M's.
+                6.0 * (start.0 + end.0) + 4.0 * (start.1 + end.1)
+            }
+        };
         if 6.0 * weight * reach > f64::MAX / 16.0 {
             return Err(CurveError::Overflow { reach, weight });
         }
@@ -287,7 +455,8 @@ impl Curve {
 
     /// [`Curve::extended`] without the finite checks.
     fn shape(&self) -> Result<(usize, Option<Pins>), CurveError> {
-        let (m, step, ends) = (self.knots.len(), self.basis.step(), self.ends);
+        let frame = self.end_basis()?;
+        let (m, step, ends) = (self.knots.len(), frame.step(), self.ends);
         let too_few = |need| CurveError::TooFewKnots {
             ends,
             need,
@@ -319,7 +488,7 @@ impl Curve {
                 Ok((m + 4 - step, None))
             }
             Ends::Pinned => {
-                let pins = Pins::of(&self.basis)?;
+                let pins = Pins::of(&frame)?;
                 let extra = pins.count();
                 let third = if pins.needs_third_knot() { 3 } else { 2 };
                 let need = (4 - extra).max(third);
@@ -360,6 +529,24 @@ impl Curve {
         debug_assert_eq!(out.len(), len);
         Ok(out)
     }
+}
+
+/// The sum of a matrix's absolute entries.
+fn total_weight(b: &Basis) -> f64 {
+    b.matrix().iter().flatten().map(|x| x.abs()).sum()
+}
+
+/// The absolute sums of a knot's start weights: `S(0)`'s and `S'(0)`'s ([`segment_basis`]).
+fn start_weight(c: &KnotConditions) -> (f64, f64) {
+    let value = (c.i * (1.0 - c.s)).abs() + (1.0 - c.i).abs() + (c.i * c.s).abs();
+    let [a, b] = c.leaving;
+    (value, a.abs() + (a - b).abs() + b.abs())
+}
+
+/// The absolute sums of a knot's end weights: `S(1)`'s and `S'(1)`'s.
+fn end_weight(c: &KnotConditions) -> (f64, f64) {
+    let [a, b] = c.arriving;
+    (start_weight(c).0, a.abs() + (a - b).abs() + b.abs())
 }
 
 #[cfg(test)]

@@ -130,12 +130,25 @@ pub fn counts(curve: &Curve, tolerance: Tolerance) -> Result<Vec<u32>, CurveErro
         return Err(CurveError::Tolerance(tolerance.world()));
     }
     let points = curve.control_points()?;
-    let rows = rows_f32(&curve.basis);
     let limit = tolerance.limit();
-    let step = curve.basis.step();
-    Ok((0..curve.segment_count()?)
-        .map(|i| segment_count(&rows, &window_f32(&points[i * step..i * step + 4]), limit))
-        .collect())
+    let n = curve.segment_count()?;
+    let window = |first: usize| window_f32(&points[first..first + 4]);
+    let Some(cs) = &curve.conditions else {
+        let rows = rows_f32(&curve.basis);
+        let step = curve.basis.step();
+        return Ok((0..n)
+            .map(|i| segment_count(&rows, &window(i * step), limit))
+            .collect());
+    };
+    // Each segment's rows as the GPU builds them from its two knots' f32 conditions.
+    curve.segment_bases()?; // the same checks as the reference (finite conditions and matrices)
+    (0..n)
+        .map(|i| {
+            let (a, b) = (curve.knot_of_point(i + 1)?, curve.knot_of_point(i + 2)?);
+            let rows = crate::spline::per_knot::rows_f32(&cs[a], &cs[b]);
+            Ok(segment_count(&rows, &window(i), limit))
+        })
+        .collect()
 }
 
 /// The deviation bound of a segment sampled `n` times: `max |S''| / (8 n²)`, in `f64`.

@@ -19,7 +19,7 @@ pub mod reference;
 pub mod spec;
 
 pub use basis::{Basis, BasisError, MSplineParams, Matrix4, Weights, lerp};
-pub use curve::{Curve, CurveError, Ends, Pins, UnknownEnds};
+pub use curve::{Curve, CurveError, Ends, Pins, SegmentBases, UnknownEnds};
 pub use flatten::Tolerance;
 pub use spec::SpecError;
 pub use vertex::Vertex;

@@ -30,13 +30,12 @@
 //!   ([`KnotConditions::kochanek_bartels_timed`]).
 //!
 //! Each segment's matrix is [`Basis::hermite`] of the four weight rows, in closed form from the
-//! two knots' conditions ([`segment_basis`]). A [`PerKnotCurve`] is knots with a condition each
-//! and an end mode: its end modes work as a [`Curve`]'s, its pinned phantom knots from the first
-//! and last knots' conditions.
+//! two knots' conditions ([`segment_basis`]). A [`Curve`] carries them with
+//! [`Curve::per_knot`]: its end modes work as for any curve, its pinned phantom knots from the
+//! first and last knots' conditions ([`Curve::end_basis`]), and [`joints`] says how it joins at
+//! each knot.
 
-use super::reference::{self, RefVertex};
-use super::{Basis, BasisError, Curve, CurveError, Ends, MSplineParams, Pins, Weights};
-use glam::DVec4;
+use super::{Basis, BasisError, Curve, CurveError, Ends, MSplineParams, Weights};
 
 /// One knot's conditions on the segments meeting there.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -138,22 +137,47 @@ pub fn segment_basis(start: &KnotConditions, end: &KnotConditions) -> Result<Bas
     Basis::hermite(p0, p1, v0, v1)
 }
 
-/// A curve whose knots carry their own conditions.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PerKnotCurve {
-    /// The knots, `(x, y, z, w)`.
-    pub knots: Vec<DVec4>,
-    /// One condition per knot. An open curve's first and last knots are no segment's inner knots,
-    /// so theirs are used by nothing but the pinned phantoms of a pinned curve.
-    pub conditions: Vec<KnotConditions>,
-    /// How the ends are treated, as for a [`Curve`].
-    pub ends: Ends,
+/// Knot conditions as the GPU holds them, `f32` `[i, s, a, b]` and `[c, e, 0, 0]` (the leaving
+/// weights `a, b`, the arriving `c, e`): the record of the knot conditions buffer.
+pub fn record_f32(c: &KnotConditions) -> [[f32; 4]; 2] {
+    [
+        [c.i, c.s, c.leaving[0], c.leaving[1]].map(|x| x as f32),
+        [c.arriving[0] as f32, c.arriving[1] as f32, 0.0, 0.0],
+    ]
 }
 
-/// How a [`PerKnotCurve`] joins at a knot ([`PerKnotCurve::joints`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The `f32` rows of the segment from `start` to `end`, exactly as the GPU builds them from two
+/// [`record_f32`]s (`per_knot_rows` in the tessellation shader): the CPU twin that adaptive
+/// counting uses, so that both count alike. Every product is of one rounded operand pair and
+/// every sum is written as additions, so that no compiler can fuse a multiply into an add on one
+/// side and not the other:
+///
+/// ```text
+/// t³: 2(P₀ − P₁) + V₀ + V₁      t²: 3(P₁ − P₀) − 2V₀ − V₁      t: V₀      1: P₀
+/// ```
+pub fn rows_f32(start: &KnotConditions, end: &KnotConditions) -> [[f32; 4]; 4] {
+    let [[i1, s1, a, b], _] = record_f32(start);
+    let [[i2, s2, ..], [c, e, ..]] = record_f32(end);
+    let p0 = [i1 * (1.0 - s1), 1.0 - i1, i1 * s1, 0.0];
+    let p1 = [0.0, i2 * (1.0 - s2), 1.0 - i2, i2 * s2];
+    let v0 = [-a, a - b, b, 0.0];
+    let v1 = [0.0, -c, c - e, e];
+    let mut rows = [[0.0f32; 4]; 4];
+    for k in 0..4 {
+        let down = p0[k] - p1[k];
+        let up = p1[k] - p0[k];
+        rows[0][k] = ((down + down) + v0[k]) + v1[k];
+        rows[1][k] = (((up + up) + up) - (v0[k] + v0[k])) - v1[k];
+        rows[2][k] = v0[k];
+        rows[3][k] = p0[k];
+    }
+    rows
+}
+
+/// How a curve joins at a knot ([`joints`]).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Joint {
-    /// The knot, by its index in [`PerKnotCurve::knots`].
+    /// The knot, by its index in [`Curve::knots`].
     pub knot: usize,
     /// Whether the two segments meet there, whatever the knots are.
     pub c0: bool,
@@ -163,165 +187,68 @@ pub struct Joint {
     pub g1: Option<f64>,
 }
 
-/// A [`PerKnotCurve`] that cannot be drawn.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum PerKnotError {
-    /// Not one condition per knot.
-    #[error("{conditions} knot conditions for {knots} knots: one per knot is needed")]
-    Count {
-        /// The knots.
-        knots: usize,
-        /// The conditions.
-        conditions: usize,
-    },
-    /// A segment's matrix cannot be made (a condition that is not finite, or an overflow).
-    #[error("segment {segment}: {source}")]
-    Basis {
-        /// The segment.
-        segment: usize,
-        /// Why.
-        source: BasisError,
-    },
-    /// The knots do not make a curve of those ends.
-    #[error(transparent)]
-    Curve(#[from] CurveError),
-}
-
-impl PerKnotCurve {
-    /// The control points of the equivalent open curve (phantoms added for `pinned`, the first
-    /// knots repeated for `closed`, as [`Curve::control_points`] does) and each segment's matrix:
-    /// segment `j` on control points `j … j+3`, from the conditions of control points `j + 1` and
-    /// `j + 2`. A pinned phantom is the one the first (last) knot's conditions ask for.
-    pub fn segments(&self) -> Result<(Vec<DVec4>, Vec<Basis>), PerKnotError> {
-        let (points, bases, _) = self.layout()?;
-        Ok((points, bases))
-    }
-
-    /// [`PerKnotCurve::segments`], and how many phantom knots come before the first knot.
-    fn layout(&self) -> Result<(Vec<DVec4>, Vec<Basis>, usize), PerKnotError> {
-        let m = self.knots.len();
-        if self.conditions.len() != m {
-            return Err(PerKnotError::Count {
-                knots: m,
-                conditions: self.conditions.len(),
-            });
-        }
-        if m == 0 {
-            return Err(CurveError::TooFewKnots {
-                ends: self.ends,
-                need: 2,
-                found: 0,
-            }
-            .into());
-        }
-        // One basis whose S(0) is the first knot's and S(1) the last knot's: its phantom rules
-        // are the ends' own, and its step (1) the curve's.
-        let shape = segment_basis(&self.conditions[0], &self.conditions[m - 1])
-            .map_err(|source| PerKnotError::Basis { segment: 0, source })?;
-        let curve = Curve::new(self.knots.clone(), shape, self.ends);
-        let points = curve.control_points()?;
-        let segments = curve.segment_count()?;
-        let before = match self.ends {
-            Ends::Pinned => usize::from(Pins::of(&shape)?.start.is_some()),
-            _ => 0,
-        };
-        let condition = |p: usize| &self.conditions[(p + m - before) % m];
-        let bases = (0..segments)
-            .map(|j| {
-                segment_basis(condition(j + 1), condition(j + 2))
-                    .map_err(|source| PerKnotError::Basis { segment: j, source })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok((points, bases, before))
-    }
-
-    /// How the curve joins at each knot where two of its segments meet, from their matrices (the
-    /// weights of the knots in the one's `S(1)`, `S'(1)` and the other's `S(0)`, `S'(0)`): in knot
-    /// order: an open curve's knots `2 … m − 3`, a pinned curve's `1 … m − 2`, a closed
-    /// curve's every knot.
-    pub fn joints(&self) -> Result<Vec<Joint>, PerKnotError> {
-        let (_, bases, before) = self.layout()?;
-        let m = self.knots.len();
-        let joins = match self.ends {
-            Ends::Closed => bases.len(),
-            _ => bases.len().saturating_sub(1),
-        };
-        Ok((0..joins)
-            .map(|j| {
-                let (a, b) = (&bases[j], &bases[(j + 1) % bases.len()]);
-                // On the five knots a's window and b's share (b's starts one later).
-                let on_five = |w: Weights, later: bool| {
-                    let mut out = [0.0; 5];
-                    for (k, x) in w.iter().enumerate() {
-                        out[k + usize::from(later)] = *x;
-                    }
-                    out
-                };
-                let (pa, pb) = (
-                    on_five(a.weights(1.0), false),
-                    on_five(b.weights(0.0), true),
-                );
-                let (da, db) = (
-                    on_five(a.d1_weights(1.0), false),
-                    on_five(b.d1_weights(0.0), true),
-                );
-                let scale = 1.0 + a.magnitude().max(b.magnitude());
-                let tol = 1e-12 * scale;
-                let same =
-                    |x: &[f64; 5], y: &[f64; 5]| x.iter().zip(y).all(|(u, v)| (u - v).abs() <= tol);
-                // S'(1) = ρ·S'(0) with ρ > 0: the ratio from the largest weight.
-                let big = (0..5)
-                    .max_by(|&i, &k| db[i].abs().total_cmp(&db[k].abs()))
-                    .unwrap_or(0);
-                let ratio = (db[big].abs() > tol)
-                    .then(|| da[big] / db[big])
-                    .filter(|r| {
-                        *r > 0.0
-                            && da
-                                .iter()
-                                .zip(&db)
-                                .all(|(u, v)| (u - r * v).abs() <= tol * (1.0 + r))
-                    });
-                Joint {
-                    knot: (j + 2 + m - before) % m,
-                    c0: same(&pa, &pb),
-                    c1: same(&da, &db),
-                    g1: ratio,
+/// How `curve` joins where each two of its segments meet, from their matrices (the weights of the
+/// knots in the one's `S(1)`, `S'(1)` and the other's `S(0)`, `S'(0)`, over the knots their windows
+/// span), in order: segments `j` and `j + 1` meet at the knot of control point `j + 2` for a
+/// step-1 basis (`(j + 1)·step` otherwise). An open curve's joints are at knots `2 … m − 3`, a
+/// pinned curve's at `1 … m − 2` (where the basis has both phantoms), a closed curve's at every
+/// knot. The properties hold for any knots, as [`crate::spline::analysis`]'s do for a basis.
+pub fn joints(curve: &Curve) -> Result<Vec<Joint>, CurveError> {
+    let bases = curve.segment_bases()?;
+    let n = curve.segment_count()?;
+    let step = curve.end_basis()?.step();
+    let joins = match curve.ends {
+        Ends::Closed => n,
+        _ => n.saturating_sub(1),
+    };
+    (0..joins)
+        .map(|j| {
+            let (a, b) = (bases.get(j), bases.get((j + 1) % n));
+            // On the knots a's window and b's span (b's starts `step` later).
+            let spread = |w: Weights, later: bool| {
+                let mut out = vec![0.0; 4 + step];
+                for (k, x) in w.iter().enumerate() {
+                    out[k + if later { step } else { 0 }] = *x;
                 }
+                out
+            };
+            let (pa, pb) = (spread(a.weights(1.0), false), spread(b.weights(0.0), true));
+            let (da, db) = (
+                spread(a.d1_weights(1.0), false),
+                spread(b.d1_weights(0.0), true),
+            );
+            let scale = 1.0 + a.magnitude().max(b.magnitude());
+            let tol = 1e-12 * scale;
+            let same = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(u, v)| (u - v).abs() <= tol);
+            // S'(1) = ρ·S'(0) with ρ > 0: the ratio from the largest weight.
+            let big = (0..db.len())
+                .max_by(|&i, &k| db[i].abs().total_cmp(&db[k].abs()))
+                .unwrap_or(0);
+            let ratio = (db[big].abs() > tol)
+                .then(|| da[big] / db[big])
+                .filter(|r| {
+                    *r > 0.0
+                        && da
+                            .iter()
+                            .zip(&db)
+                            .all(|(u, v)| (u - r * v).abs() <= tol * (1.0 + r))
+                });
+            let point = if step == 1 { j + 2 } else { (j + 1) * step };
+            Ok(Joint {
+                knot: curve.knot_of_point(point)?,
+                c0: same(&pa, &pb),
+                c1: same(&da, &db),
+                g1: ratio,
             })
-            .collect())
-    }
-
-    /// The uniform tessellation, `samples ≥ 1` vertices per segment and the curve's last point,
-    /// by the `f64` reference evaluator, as [`reference::uniform`] for a [`Curve`].
-    pub fn uniform(&self, samples: u32) -> Result<Vec<RefVertex>, PerKnotError> {
-        if samples == 0 {
-            return Err(CurveError::NoSamples.into());
-        }
-        let (points, bases) = self.segments()?;
-        let n = bases.len();
-        let count = reference::vertex_count(n as u64, samples).ok_or(CurveError::NoSamples)?;
-        Ok((0..count as usize)
-            .map(|k| {
-                let (i, t) = reference::uniform_site(k, n, samples);
-                let window =
-                    reference::window(&points, i).expect("the control points cover every segment");
-                RefVertex {
-                    segment: i,
-                    t,
-                    position: reference::eval(&bases[i], window, t),
-                    tangent: reference::eval_d1(&bases[i], window, t).truncate(),
-                    u: (i as f64 + t) / n as f64,
-                }
-            })
-            .collect())
-    }
+        })
+        .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::spline::reference;
+    use glam::DVec4;
 
     fn close(a: &Basis, b: &Basis) -> bool {
         a.step() == b.step()
@@ -467,6 +394,18 @@ mod tests {
 #[cfg(test)]
 mod curve_tests {
     use super::*;
+    use crate::spline::reference::{self, RefVertex};
+    use glam::DVec4;
+
+    /// The control points and each segment's matrix.
+    fn segments(c: &Curve) -> (Vec<DVec4>, Vec<Basis>) {
+        let bases = c.segment_bases().unwrap();
+        let n = c.segment_count().unwrap();
+        (
+            c.control_points().unwrap(),
+            (0..n).map(|j| *bases.get(j)).collect(),
+        )
+    }
 
     fn knots() -> Vec<DVec4> {
         (0..7)
@@ -497,13 +436,8 @@ mod curve_tests {
         ] {
             for ends in [Ends::Open, Ends::Pinned, Ends::Closed] {
                 let k = knots();
-                let ours = PerKnotCurve {
-                    conditions: vec![conditions; k.len()],
-                    knots: k.clone(),
-                    ends,
-                }
-                .uniform(5)
-                .unwrap();
+                let per_knot = Curve::per_knot(k.clone(), vec![conditions; k.len()], ends).unwrap();
+                let ours: Vec<RefVertex> = reference::uniform(&per_knot, 5).unwrap().collect();
                 let today: Vec<RefVertex> = reference::uniform(&Curve::new(k, basis, ends), 5)
                     .unwrap()
                     .collect();
@@ -537,12 +471,8 @@ mod curve_tests {
             })
             .collect();
         for ends in [Ends::Pinned, Ends::Closed, Ends::Open] {
-            let c = PerKnotCurve {
-                knots: k.clone(),
-                conditions: conditions.clone(),
-                ends,
-            };
-            let v = c.uniform(4).unwrap();
+            let c = Curve::per_knot(k.clone(), conditions.clone(), ends).unwrap();
+            let v: Vec<RefVertex> = reference::uniform(&c, 4).unwrap().collect();
             let near = |a: DVec4, b: DVec4| (a - b).abs().max_element() < 1e-12;
             if ends == Ends::Pinned {
                 assert!(near(v[0].position, k[0]) && near(v.last().unwrap().position, k[6]));
@@ -551,7 +481,7 @@ mod curve_tests {
                 assert!(near(v[0].position, v.last().unwrap().position));
             }
             // Each segment starts at its first inner knot (KB interpolates).
-            let (points, bases) = c.segments().unwrap();
+            let (points, bases) = segments(&c);
             for (j, b) in bases.iter().enumerate() {
                 let w = reference::window(&points, j).unwrap();
                 assert!(
@@ -566,12 +496,8 @@ mod curve_tests {
         }
         // A pinned curve's segment j leaves knot j with that knot's own leaving tangent (the
         // paper's DS_j from its neighbours): the conditions are not off by the phantom.
-        let pinned = PerKnotCurve {
-            knots: k.clone(),
-            conditions: conditions.clone(),
-            ends: Ends::Pinned,
-        };
-        let (points, bases) = pinned.segments().unwrap();
+        let pinned = Curve::per_knot(k.clone(), conditions.clone(), Ends::Pinned).unwrap();
+        let (points, bases) = segments(&pinned);
         for j in 1..k.len() - 1 {
             let [a, b] = conditions[j].leaving;
             let ds = (k[j] - k[j - 1]) * a + (k[j + 1] - k[j]) * b;
@@ -582,24 +508,32 @@ mod curve_tests {
                 "segment {j}: {got} against {ds}"
             );
         }
-        let wrong = PerKnotCurve {
-            knots: k.clone(),
-            conditions: conditions[..3].to_vec(),
-            ends: Ends::Open,
-        };
         assert!(matches!(
-            wrong.segments(),
-            Err(PerKnotError::Count {
+            Curve::per_knot(k.clone(), conditions[..3].to_vec(), Ends::Open),
+            Err(CurveError::ConditionCount {
                 knots: 7,
                 conditions: 3
             })
         ));
+        let mut nan = conditions.clone();
+        nan[4].arriving[1] = f64::NAN;
+        assert!(matches!(
+            Curve::per_knot(k.clone(), nan, Ends::Open),
+            Err(CurveError::ConditionNotFinite { knot: 4, .. })
+        ));
+        // An overflowing pair of conditions is an error naming the segment, not a NaN curve.
+        let mut huge = conditions.clone();
+        huge[3].leaving = [1e308, -1e308];
+        let c = Curve::per_knot(k.clone(), huge, Ends::Open).unwrap();
+        assert!(c.segment_bases().is_err() || c.segment_count().is_err());
     }
 }
 
 #[cfg(test)]
 mod joint_tests {
     use super::*;
+    use crate::spline::reference;
+    use glam::DVec4;
 
     /// Per knot: M-spline knots are G1 with their own ratio g/(1 − g) (C1 where g = 0.5), a
     /// Kochanek–Bartels key with continuity is not G1 and one without is; compared with finite
@@ -620,22 +554,21 @@ mod joint_tests {
             })
             .collect();
         conditions[5] = KnotConditions::kochanek_bartels(0.0, 0.6, 0.0);
-        let curve = PerKnotCurve {
-            knots: knots.clone(),
-            conditions,
-            ends: Ends::Open,
-        };
-        let joints = curve.joints().unwrap();
+        let curve = Curve::per_knot(knots.clone(), conditions, Ends::Open).unwrap();
+        let found = joints(&curve).unwrap();
         assert_eq!(
-            joints.iter().map(|j| j.knot).collect::<Vec<_>>(),
+            found.iter().map(|j| j.knot).collect::<Vec<_>>(),
             vec![2, 3, 4]
         );
-        let (points, bases) = curve.segments().unwrap();
-        for (n, joint) in joints.iter().enumerate() {
+        let (points, bases) = (
+            curve.control_points().unwrap(),
+            curve.segment_bases().unwrap(),
+        );
+        for (n, joint) in found.iter().enumerate() {
             assert!(joint.c0, "{joint:?}");
             // Finite differences of the reference on either side of the joint.
             let h = 1e-6;
-            let (a, b) = (&bases[n], &bases[n + 1]);
+            let (a, b) = (bases.get(n), bases.get(n + 1));
             let (wa, wb) = (
                 reference::window(&points, n).unwrap(),
                 reference::window(&points, n + 1).unwrap(),
@@ -656,20 +589,22 @@ mod joint_tests {
         longer.knots.push(DVec4::new(8.0, 1.0, 0.0, 1.0));
         longer
             .conditions
+            .as_mut()
+            .unwrap()
             .push(KnotConditions::kochanek_bartels(0.0, 0.0, 0.0));
-        let at5 = longer
-            .joints()
+        let at5 = joints(&longer)
             .unwrap()
             .into_iter()
             .find(|j| j.knot == 5)
             .unwrap();
         assert!(at5.c0 && !at5.c1 && at5.g1.is_none(), "{at5:?}");
-        let cr = PerKnotCurve {
-            knots: knots.clone(),
-            conditions: vec![KnotConditions::kochanek_bartels(0.0, 0.0, 0.0); 7],
-            ends: Ends::Closed,
-        };
-        let all = cr.joints().unwrap();
+        let cr = Curve::per_knot(
+            knots.clone(),
+            vec![KnotConditions::kochanek_bartels(0.0, 0.0, 0.0); 7],
+            Ends::Closed,
+        )
+        .unwrap();
+        let all = joints(&cr).unwrap();
         assert_eq!(all.len(), 7);
         assert!(
             all.iter().all(|j| j.c0 && j.c1 && j.g1 == Some(1.0)),

@@ -79,18 +79,20 @@ pub fn uniform(
     }
     let points = curve.control_points()?;
     let n = curve.segment_count()?;
-    let step = curve.basis.step();
+    let bases = curve.segment_bases()?;
+    let step = bases.get(0).step();
     // The control points are in memory, so n·S + 1 vertices are addressable unless S is absurd:
     // the iterator counts in u64 and yields them one by one.
     let count = vertex_count(n as u64, samples).ok_or(CurveError::NoSamples)?;
     Ok((0..count).map(move |k| {
         let (i, t) = uniform_site(k as usize, n, samples);
         let window = window(&points, i * step).expect("the control points cover every segment");
+        let basis = bases.get(i);
         RefVertex {
             segment: i,
             t,
-            position: eval(&curve.basis, window, t),
-            tangent: eval_d1(&curve.basis, window, t).truncate(),
+            position: eval(basis, window, t),
+            tangent: eval_d1(basis, window, t).truncate(),
             u: (i as f64 + t) / n as f64,
         }
     }))
@@ -126,17 +128,19 @@ pub fn at_counts(
     if counts.contains(&0) {
         return Err(CurveError::NoSamples);
     }
-    let step = curve.basis.step();
+    let bases = curve.segment_bases()?;
+    let step = bases.get(0).step();
     Ok(counts.into_iter().enumerate().flat_map(move |(i, s)| {
         let window = *window(&points, i * step).expect("the control points cover every segment");
+        let basis = *bases.get(i);
         let last = usize::from(i + 1 == n);
         (0..s as usize + last).map(move |j| {
             let t = j as f64 / s as f64;
             RefVertex {
                 segment: i,
                 t,
-                position: eval(&curve.basis, &window, t),
-                tangent: eval_d1(&curve.basis, &window, t).truncate(),
+                position: eval(&basis, &window, t),
+                tangent: eval_d1(&basis, &window, t).truncate(),
                 u: (i as f64 + t) / n as f64,
             }
         })
