@@ -343,11 +343,11 @@ fn check_curves(file: &[FileCurve], from: &str) -> Result<Vec<Curve>, TestCaseEr
         if let Some(b) = &fc.basis {
             check_basis(b, &fc.origin)?;
         }
-        let c = Curve::new(
-            fc.knots.clone(),
-            fc.basis.unwrap_or_else(Basis::bspline),
-            fc.ends.unwrap_or(Ends::Pinned),
-        );
+        // As the command line makes it: per-knot parameters resolved against the curve's family.
+        let default = spec::parse_family("bspline").expect("a family");
+        let Ok(c) = fc.clone().into_curve(Some(&default), Ends::Pinned) else {
+            continue;
+        };
         if c.segment_count().is_err() {
             continue;
         }
@@ -823,7 +823,7 @@ proptest! {
             // Its analysis and a curve through it are finite or errors, never a panic.
             let _ = matspline::spline::analysis::analyze(&b);
             let knots: Vec<DVec4> = (0..7).map(|k| DVec4::new(k as f64, (k % 3) as f64, 0.0, 1.0)).collect();
-            let fc = FileCurve { knots, basis: Some(b), ends: Some(Ends::Open), origin: text.clone() };
+            let fc = FileCurve { knots, basis: Some(b), ends: Some(Ends::Open), origin: text.clone(), ..FileCurve::default() };
             check_curves(&[fc], &text)?;
         }
     }
@@ -867,6 +867,7 @@ proptest! {
                         basis: Some(pc.curve.basis),
                         ends: Some(pc.curve.ends),
                         origin: "scene".into(),
+                        ..FileCurve::default()
                     })
                     .collect();
                 check_curves(&file, &text)?;
@@ -961,7 +962,7 @@ proptest! {
                 prop_assert_eq!(normals.len(), file.curves.len());
             }
             check_curves(&file.curves, &text)?;
-            if let Ok(groom) = file.into_groom(Basis::bspline(), Ends::Pinned) {
+            if let Ok(groom) = file.into_groom(&spec::parse_family("bspline").unwrap(), Ends::Pinned) {
                 prop_assert_eq!(groom.knot_count(), points);
                 for s in &groom.strands {
                     prop_assert!(s.knots.iter().all(|k| k.is_finite()));
@@ -1014,7 +1015,9 @@ fn the_fuzzers_reach_past_the_parsers() {
         {
             let t = draw(&|r| strand_text().new_tree(r).unwrap().current());
             if let Ok(f) = matspline::hair::parse(&t, Format::Json) {
-                deep[4] += f.into_groom(Basis::bspline(), Ends::Pinned).is_ok() as u32;
+                deep[4] += f
+                    .into_groom(&spec::parse_family("bspline").unwrap(), Ends::Pinned)
+                    .is_ok() as u32;
             }
         }
         #[cfg(not(feature = "hair"))]

@@ -7,15 +7,23 @@
 //!
 //! CSV has one knot a line, `x,y` or `x,y,z` or `x,y,z,w`; a blank line starts a new curve and `#`
 //! starts a comment (a line holding only a comment is skipped, it does not end a curve).
+//!
+//! Knots may carry their own parameters ([`crate::spline::per_knot`]): in JSON a curve's `params`
+//! array beside `knots`, one object per knot with the family's own keys; in CSV a header line
+//! naming the columns, `x,y,tension,bias`. A knot's missing key takes the curve's spec value
+//! ([`FileCurve::into_curve`]).
 
-use crate::spline::Basis;
-use crate::spline::Ends;
+use crate::spline::spec::{self, Parsed};
+use crate::spline::{Basis, Curve, Ends};
 use glam::DVec4;
 use serde_json::Value;
 use std::path::Path;
 
+/// One knot's own parameters as a file gives them: keys of the curve's family and their values.
+pub type KnotParams = Vec<(String, f64)>;
+
 /// One curve as a file gives it: the knots and whatever the file says of its basis and ends.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct FileCurve {
     /// The knots, `(x, y, z, w)`.
     pub knots: Vec<DVec4>,
@@ -25,6 +33,83 @@ pub struct FileCurve {
     pub ends: Option<Ends>,
     /// Where the curve is in the file, for messages: `curves[2]` or `line 14`.
     pub origin: String,
+    /// The family and values of the curve's own basis, where the file names it by a spec.
+    pub family: Option<Parsed>,
+    /// Each knot's own parameters, one set per knot, where the file gives them.
+    pub params: Option<Vec<KnotParams>>,
+    /// Where each knot's parameters are, for messages (`curves[0].params[3]`, `line 7`).
+    pub param_origins: Vec<String>,
+}
+
+impl FileCurve {
+    /// The curve: its own basis and ends, or `default` (a parsed spec) and `ends`. Where its knots
+    /// carry parameters, each knot's conditions are the family's (the curve's own, else
+    /// `default`'s) with that knot's keys set, and a key the family does not have, a value that
+    /// is not finite or a family that cannot vary per knot is an error naming the knot. The
+    /// curve is not yet checked for segments ([`Curve::segment_count`]).
+    pub fn into_curve(self, default: Option<&Parsed>, ends: Ends) -> Result<Curve, Problem> {
+        let ends = self.ends.unwrap_or(ends);
+        let family = self
+            .family
+            .as_ref()
+            .or(if self.basis.is_some() { None } else { default });
+        let Some(params) = self.params else {
+            let basis = match (self.basis, default) {
+                (Some(b), _) => b,
+                (None, Some(d)) => d.basis().map_err(|e| field(&self.origin, e.to_string()))?,
+                (None, None) => {
+                    return Err(field(
+                        &self.origin,
+                        "names no basis and no default basis is given",
+                    ));
+                }
+            };
+            return Ok(Curve::new(self.knots, basis, ends));
+        };
+        let values = match family {
+            Some(Parsed::Family(f)) => f,
+            Some(Parsed::Matrix(_)) => {
+                return Err(field(
+                    &self.origin,
+                    "its knots carry parameters, but a `matrix(…)` basis has none to vary",
+                ));
+            }
+            None => {
+                return Err(field(
+                    &self.origin,
+                    "its knots carry parameters, but no family names them: give it a basis such as `tcb` or `cardinal(c=0.5)`",
+                ));
+            }
+        };
+        let conditions = params
+            .iter()
+            .enumerate()
+            .map(|(k, knot)| {
+                let at = || {
+                    self.param_origins
+                        .get(k)
+                        .cloned()
+                        .unwrap_or_else(|| format!("{}, knot {k}", self.origin))
+                };
+                knot.iter()
+                    .try_fold(values.clone(), |v, (key, x)| v.with(key, *x))
+                    .and_then(|v| v.conditions())
+                    .map_err(|e| field(at(), e.to_string()))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Curve::per_knot(self.knots, conditions, ends)
+            .map_err(|e| field(&self.origin, e.to_string()))
+    }
+}
+
+impl Parsed {
+    /// The basis: the family's at its values, or the matrix.
+    pub fn basis(&self) -> Result<Basis, spec::SpecError> {
+        match self {
+            Parsed::Family(f) => f.basis(),
+            Parsed::Matrix(b) => Ok(*b),
+        }
+    }
 }
 
 /// A knot file that cannot be read, with the file and the place in it.
@@ -178,6 +263,7 @@ pub fn usd_curves(
                 basis: Some(c.basis),
                 ends: Some(c.ends),
                 origin: format!("{}, curve {i}", p.path),
+                ..FileCurve::default()
             });
         }
     }
@@ -317,9 +403,8 @@ fn parse_json(text: &str) -> Result<Vec<FileCurve>, Problem> {
     match &value {
         Value::Array(points) => Ok(vec![FileCurve {
             knots: json_points(points, "", None)?,
-            basis: None,
-            ends: None,
             origin: "the curve".into(),
+            ..FileCurve::default()
         }]),
         Value::Object(top) => {
             if let Some(k) = top.keys().find(|k| *k != "curves") {
@@ -350,11 +435,10 @@ pub(crate) fn json_curve(value: &Value, at: &str, extra: &[&str]) -> Result<File
     let Value::Object(obj) = value else {
         return Err(field(at, "expected an object with `knots`"));
     };
+    const KEYS: [&str; 5] = ["knots", "widths", "basis", "ends", "params"];
     for k in obj.keys() {
-        if !["knots", "widths", "basis", "ends"].contains(&k.as_str())
-            && !extra.contains(&k.as_str())
-        {
-            let mut keys = vec!["knots", "widths", "basis", "ends"];
+        if !KEYS.contains(&k.as_str()) && !extra.contains(&k.as_str()) {
+            let mut keys = KEYS.to_vec();
             keys.extend_from_slice(extra);
             return Err(field(
                 format!("{at}.{k}"),
@@ -403,12 +487,22 @@ pub(crate) fn json_curve(value: &Value, at: &str, extra: &[&str]) -> Result<File
             Some(_) => Err(field(format!("{at}.{key}"), "expected a string")),
         }
     };
-    let basis = text("basis")?
-        .map(|s| {
-            s.parse::<Basis>()
-                .map_err(|e| field(format!("{at}.basis"), e.to_string()))
-        })
-        .transpose()?;
+    let (family, basis) = match text("basis")? {
+        None => (None, None),
+        Some(s) => {
+            let bad = |e: spec::SpecError| field(format!("{at}.basis"), e.to_string());
+            let parsed = spec::parse_family(s).map_err(bad)?;
+            let basis = parsed.basis().map_err(bad)?;
+            (Some(parsed), Some(basis))
+        }
+    };
+    let (params, param_origins) = match obj.get("params") {
+        None => (None, Vec::new()),
+        Some(value) => {
+            let (p, o) = json_params(value, &format!("{at}.params"), knots.len(), family.as_ref())?;
+            (Some(p), o)
+        }
+    };
     let ends = text("ends")?
         .map(|s| {
             s.parse::<Ends>()
@@ -420,7 +514,55 @@ pub(crate) fn json_curve(value: &Value, at: &str, extra: &[&str]) -> Result<File
         basis,
         ends,
         origin: at.into(),
+        family,
+        params,
+        param_origins,
     })
+}
+
+/// A curve's `params` at `at`: one object per knot of finite numbers, checked against the curve's
+/// own family where it names one (else when the curve is made, [`FileCurve::into_curve`]).
+fn json_params(
+    value: &Value,
+    at: &str,
+    knots: usize,
+    family: Option<&Parsed>,
+) -> Result<(Vec<KnotParams>, Vec<String>), Problem> {
+    let Value::Array(items) = value else {
+        return Err(field(at, "expected an array of objects, one per knot"));
+    };
+    if items.len() != knots {
+        return Err(field(
+            at,
+            format!(
+                "{} parameter sets for {knots} knots; give one per knot (`{{}}` for a knot that keeps the curve's)",
+                items.len()
+            ),
+        ));
+    }
+    let mut params = Vec::with_capacity(knots);
+    let mut origins = Vec::with_capacity(knots);
+    for (n, item) in items.iter().enumerate() {
+        let here = format!("{at}[{n}]");
+        let Value::Object(keys) = item else {
+            return Err(field(
+                here,
+                "expected an object of the family's parameters, such as {\"tension\": 0.5}",
+            ));
+        };
+        let mut knot = Vec::with_capacity(keys.len());
+        for (k, v) in keys {
+            let x = json_number(v, &format!("{here}.{k}"))?;
+            if let Some(Parsed::Family(f)) = family {
+                f.with(k, x)
+                    .map_err(|e| field(format!("{here}.{k}"), e.to_string()))?;
+            }
+            knot.push((k.clone(), x));
+        }
+        params.push(knot);
+        origins.push(here);
+    }
+    Ok((params, origins))
 }
 
 /// A finite JSON number at `at`.
@@ -480,9 +622,60 @@ fn point(xs: &[f64]) -> Result<DVec4, String> {
     }
 }
 
+/// A CSV header: `x,y` and optionally `z` and `w`, then the names of per-knot parameters.
+struct Header {
+    /// The coordinates each line has (2 to 4).
+    coordinates: usize,
+    /// The parameters' names, in column order after the coordinates.
+    params: Vec<String>,
+}
+
+/// The header line `body` (the first line that is not blank or a comment), or `None` where it
+/// is a knot: a line whose first field is not a number is a header.
+fn csv_header(body: &str, line: usize) -> Result<Option<Header>, Problem> {
+    let names: Vec<&str> = body.split(',').map(str::trim).collect();
+    if names[0].parse::<f64>().is_ok() {
+        return Ok(None);
+    }
+    let bad = |message: String| Problem::Csv { line, message };
+    let coordinates = ["x", "y", "z", "w"]
+        .iter()
+        .zip(&names)
+        .take_while(|(a, b)| a == b)
+        .count();
+    if coordinates < 2 {
+        return Err(bad(format!(
+            "a header starts with `x,y` (then optionally `z`, `w` and the names of knot parameters), found `{}`",
+            super::excerpt(body)
+        )));
+    }
+    let params: Vec<String> = names[coordinates..].iter().map(|s| s.to_string()).collect();
+    for (k, name) in params.iter().enumerate() {
+        if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            return Err(bad(format!(
+                "column {}: `{}` is not a parameter name",
+                coordinates + k + 1,
+                super::excerpt(name)
+            )));
+        }
+        if params[..k].contains(name) || ["x", "y", "z", "w"].contains(&name.as_str()) {
+            return Err(bad(format!(
+                "column {}: `{name}` is named twice",
+                coordinates + k + 1
+            )));
+        }
+    }
+    Ok(Some(Header {
+        coordinates,
+        params,
+    }))
+}
+
 fn parse_csv(text: &str) -> Result<Vec<FileCurve>, Problem> {
     let mut curves: Vec<FileCurve> = Vec::new();
     let mut open = false;
+    let mut header: Option<Header> = None;
+    let mut first = true;
     for (n, raw) in text.lines().enumerate() {
         let line = n + 1;
         if raw.trim().is_empty() {
@@ -492,6 +685,12 @@ fn parse_csv(text: &str) -> Result<Vec<FileCurve>, Problem> {
         let body = raw.split('#').next().unwrap_or("").trim();
         if body.is_empty() {
             continue;
+        }
+        if std::mem::replace(&mut first, false) {
+            header = csv_header(body, line)?;
+            if header.is_some() {
+                continue;
+            }
         }
         let xs = body
             .split(',')
@@ -505,17 +704,39 @@ fn parse_csv(text: &str) -> Result<Vec<FileCurve>, Problem> {
             })
             .collect::<Result<Vec<f64>, String>>()
             .map_err(|message| Problem::Csv { line, message })?;
-        let knot = point(&xs).map_err(|message| Problem::Csv { line, message })?;
+        let (coordinates, params) = match &header {
+            Some(h) => {
+                let columns = h.coordinates + h.params.len();
+                if xs.len() != columns {
+                    return Err(Problem::Csv {
+                        line,
+                        message: format!(
+                            "{} numbers where the header names {columns} columns",
+                            xs.len()
+                        ),
+                    });
+                }
+                let (c, p) = xs.split_at(h.coordinates);
+                let named: KnotParams = h.params.iter().cloned().zip(p.iter().copied()).collect();
+                (c, (!h.params.is_empty()).then_some(named))
+            }
+            None => (&xs[..], None),
+        };
+        let knot = point(coordinates).map_err(|message| Problem::Csv { line, message })?;
         if !open {
             curves.push(FileCurve {
-                knots: Vec::new(),
-                basis: None,
-                ends: None,
                 origin: format!("the curve at line {line}"),
+                params: params.as_ref().map(|_| Vec::new()),
+                ..FileCurve::default()
             });
             open = true;
         }
-        curves.last_mut().expect("a curve is open").knots.push(knot);
+        let curve = curves.last_mut().expect("a curve is open");
+        curve.knots.push(knot);
+        if let (Some(all), Some(p)) = (curve.params.as_mut(), params) {
+            all.push(p);
+            curve.param_origins.push(format!("line {line}"));
+        }
     }
     Ok(curves)
 }

@@ -22,6 +22,7 @@ use crate::formats::knot_file::{
     self, FileCurve, Format, KnotFileError, Problem, field, json_number,
 };
 use crate::spline::Basis;
+use crate::spline::spec::Parsed;
 use crate::spline::{Curve, Ends};
 use glam::DVec3;
 use serde_json::{Map, Value};
@@ -335,6 +336,7 @@ pub fn load_with(
                 basis: None,
                 ends: None,
                 origin: format!("strand {i}"),
+                ..FileCurve::default()
             })
             .collect();
         return Ok(StrandFile {
@@ -554,6 +556,7 @@ fn parse_usd(top: &Map<String, Value>) -> Result<StrandFile, Problem> {
             basis,
             ends,
             origin: format!("curveVertexCounts[{n}]"),
+            ..FileCurve::default()
         });
         if let (Some(out), Some(ns)) = (&mut curve_normals, &normals) {
             out.push(ns[range].to_vec());
@@ -567,27 +570,26 @@ fn parse_usd(top: &Map<String, Value>) -> Result<StrandFile, Problem> {
 }
 
 impl StrandFile {
-    /// The groom: every curve gets its own basis and ends or else `basis` and `ends`; a curve
-    /// without segments is an error naming it (`curves[3]`, `curveVertexCounts[3]`).
-    pub fn into_groom(self, basis: Basis, ends: Ends) -> Result<Groom, Problem> {
+    /// The groom: every curve gets its own basis and ends or else `basis` (a parsed spec, whose
+    /// family per-knot parameters vary: [`FileCurve::into_curve`]) and `ends`; a curve without
+    /// segments is an error naming it (`curves[3]`, `curveVertexCounts[3]`).
+    pub fn into_groom(self, basis: &Parsed, ends: Ends) -> Result<Groom, Problem> {
         let mut strands = Vec::with_capacity(self.curves.len());
         for fc in self.curves {
-            let curve = Curve::new(fc.knots, fc.basis.unwrap_or(basis), fc.ends.unwrap_or(ends));
+            let origin = fc.origin.clone();
+            let curve = fc.into_curve(Some(basis), ends)?;
             curve
                 .segment_count()
-                .map_err(|e| field(fc.origin.as_str(), e.to_string()))?;
+                .map_err(|e| field(origin.as_str(), e.to_string()))?;
             strands.push(curve);
         }
         let normals = self.normals.map(|ns| {
             strands
                 .iter()
                 .zip(ns)
-                .map(|(c, n)| {
-                    Curve::new(
-                        n.into_iter().map(|v| v.extend(0.0)).collect(),
-                        c.basis,
-                        c.ends,
-                    )
+                .map(|(c, n)| Curve {
+                    knots: n.into_iter().map(|v| v.extend(0.0)).collect(),
+                    ..c.clone()
                 })
                 .collect()
         });
@@ -695,7 +697,10 @@ mod tests {
         assert_eq!(f.normals.unwrap()[0][1], DVec3::Z);
         let g = parse(vertex, Format::Json)
             .unwrap()
-            .into_groom(Basis::bspline(), Ends::Pinned)
+            .into_groom(
+                &crate::spline::spec::parse_family("bspline").unwrap(),
+                Ends::Pinned,
+            )
             .unwrap();
         assert_eq!(
             g.normals.unwrap()[0].knots[0],
@@ -794,7 +799,10 @@ mod tests {
             Format::Json,
         )
         .unwrap()
-        .into_groom(Basis::catmull_rom(), Ends::Pinned)
+        .into_groom(
+            &crate::spline::spec::parse_family("catmull-rom").unwrap(),
+            Ends::Pinned,
+        )
         .unwrap_err()
         .to_string();
         assert!(

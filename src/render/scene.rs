@@ -29,10 +29,9 @@
 //! `basis`/`ends` for curves the file leaves open). Unknown and repeated keys are errors, and every
 //! error names the field at fault, such as `panels[0].curves[2].colour`.
 
-use crate::Basis;
 use crate::formats::knot_file::{self, FileCurve, KnotFileError, Problem, field, json_number};
 use crate::render::picture::{LineStyle, Panel, Picture, PlotCurve};
-use crate::spline::{Curve, Ends};
+use crate::spline::Ends;
 use serde_json::{Map, Value};
 use std::path::Path;
 
@@ -159,7 +158,7 @@ fn colour(v: &Value, at: &str) -> Result<[f32; 4], Problem> {
 }
 
 struct Defaults {
-    basis: Option<Basis>,
+    basis: Option<crate::spline::spec::Parsed>,
     ends: Ends,
     /// The most a referenced knot file is read.
     limit: u64,
@@ -271,7 +270,10 @@ fn curves(
                 let mut loaded = knot_file::load_limited(&dir.join(file), defaults.limit)
                     .map_err(|e| field(join(&at, "knot_file"), e.to_string()))?;
                 for c in &mut loaded {
-                    c.basis = c.basis.or(own.basis);
+                    if c.basis.is_none() {
+                        c.basis = own.basis;
+                        c.family = own.family.clone();
+                    }
                     c.ends = c.ends.or(own.ends);
                 }
                 loaded
@@ -279,17 +281,18 @@ fn curves(
             None => vec![knot_file::json_curve(item, &at, &CURVE_STYLE_KEYS)?],
         };
         for fc in file_curves {
-            let basis = fc.basis.or(defaults.basis).ok_or_else(|| {
-                field(
+            if fc.basis.is_none() && defaults.basis.is_none() {
+                return Err(field(
                     &at,
                     "no basis: give the curve a `basis` or the scene a default `basis`",
-                )
-            })?;
-            let curve = Curve::new(fc.knots, basis, fc.ends.unwrap_or(defaults.ends));
+                ));
+            }
+            let origin = fc.origin.clone();
+            let curve = fc.into_curve(defaults.basis.as_ref(), defaults.ends)?;
             // A curve of the scene's own is named by its place; one of a knot file by its place there.
-            curve.segment_count().map_err(|e| match fc.origin == at {
+            curve.segment_count().map_err(|e| match origin == at {
                 true => field(&at, e.to_string()),
-                false => field(&at, format!("{}: {e}", fc.origin)),
+                false => field(&at, format!("{origin}: {e}")),
             })?;
             out.push(PlotCurve {
                 curve,
@@ -400,8 +403,10 @@ pub fn parse_limited(text: &str, dir: &Path, limit: u64) -> Result<Picture, Prob
     let defaults = Defaults {
         basis: string(top, "basis", "")?
             .map(|s| {
-                s.parse::<Basis>()
-                    .map_err(|e| field("basis", e.to_string()))
+                let parsed = crate::spline::spec::parse_family(s)
+                    .map_err(|e| field("basis", e.to_string()))?;
+                parsed.basis().map_err(|e| field("basis", e.to_string()))?;
+                Ok::<_, Problem>(parsed)
             })
             .transpose()?,
         ends: string(top, "ends", "")?
@@ -465,6 +470,7 @@ pub fn parse_limited(text: &str, dir: &Path, limit: u64) -> Result<Picture, Prob
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Basis;
 
     fn err(text: &str) -> String {
         parse(text, Path::new(".")).unwrap_err().to_string()

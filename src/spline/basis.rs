@@ -403,6 +403,33 @@ impl Basis {
         .checked("mspline")
     }
 
+    /// Kochanek and Bartels' spline (SIGGRAPH 1984) with the same tension `t`, continuity `c`
+    /// and bias `b` at every key: interpolating, leaving key `K₁` with
+    /// `(1−t)/2·((1+c)(1+b)(K₁ − K₀) + (1−c)(1−b)(K₂ − K₁))` and arriving at `K₂` with
+    /// `(1−t)/2·((1−c)(1+b)(K₂ − K₁) + (1+c)(1−b)(K₃ − K₂))`. All zero is Catmull-Rom; `c ≠ 0`
+    /// makes a corner at every key (not an M-spline). Keys with their own values are
+    /// [`crate::spline::per_knot::KnotConditions::kochanek_bartels`].
+    pub fn kochanek_bartels(tension: f64, continuity: f64, bias: f64) -> Result<Basis, BasisError> {
+        for (x, what) in [
+            (tension, "tension"),
+            (continuity, "continuity"),
+            (bias, "bias"),
+        ] {
+            finite(x, what)?;
+        }
+        let (t, c, b) = (tension, continuity, bias);
+        let h = (1.0 - t) / 2.0;
+        let (lk0, lk1) = (h * (1.0 + c) * (1.0 + b), h * (1.0 - c) * (1.0 - b));
+        let (ak0, ak1) = (h * (1.0 - c) * (1.0 + b), h * (1.0 + c) * (1.0 - b));
+        Self::hermite_unchecked(
+            unit(1),
+            unit(2),
+            [-lk0, lk0 - lk1, lk1, 0.0],
+            [0.0, -ak0, ak0 - ak1, ak1],
+        )
+        .checked("kochanek-bartels")
+    }
+
     /// Cubic Bézier with step 3: `S(0) = K_0`, `S(1) = K_3`, `S'(0) = 3(K_1 − K_0)`, `S'(1) = 3(K_3 − K_2)`.
     pub fn bezier() -> Basis {
         let mut b = Self::hermite_unchecked(

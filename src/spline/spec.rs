@@ -3,7 +3,8 @@
 //! The names, keys and defaults are those of `docs/conventions.md`; every parameter has a default that gives the
 //! family's best-known member, so `cardinal` is Catmull-Rom and `beta` the B-spline.
 
-use crate::spline::{Basis, BasisError, MSplineParams};
+use crate::spline::per_knot::KnotConditions;
+use crate::spline::{Basis, BasisError, MSplineParams, analysis};
 use std::str::FromStr;
 
 /// Why a specification string is not a basis.
@@ -87,6 +88,17 @@ pub enum SpecError {
         family: &'static str,
         /// Why.
         source: BasisError,
+    },
+    /// Per-knot parameters for a family whose segments are not fixed by conditions at their
+    /// inner knots (one that is not an M-spline, nor Kochanek–Bartels).
+    #[error(
+        "`{family}` cannot vary per knot: {why} (per-knot parameters are for the M-spline families and kochanek-bartels)"
+    )]
+    NotPerKnot {
+        /// The family.
+        family: String,
+        /// Why.
+        why: String,
     },
 }
 
@@ -176,11 +188,19 @@ const FAMILIES: &[Family] = &[
         },
     },
     Family {
+        name: "kochanek-bartels",
+        keys: &[("tension", 0.0), ("continuity", 0.0), ("bias", 0.0)],
+        build: |p| Basis::kochanek_bartels(p[0], p[1], p[2]),
+    },
+    Family {
         name: "bezier",
         keys: &[],
         build: |_| Ok(Basis::bezier()),
     },
 ];
+
+/// Other names for families: `tcb` is Kochanek–Bartels, as animation packages call its keys.
+const ALIASES: &[(&str, &str)] = &[("tcb", "kochanek-bartels")];
 
 /// Every basis name the parser knows, in the order of `docs/conventions.md`.
 pub const NAMES: &[&str] = &[
@@ -198,11 +218,16 @@ pub const NAMES: &[&str] = &[
     "tspline",
     "dspline",
     "mspline",
+    "kochanek-bartels",
     "bezier",
     "matrix",
 ];
 
 fn family(name: &str) -> Option<&'static Family> {
+    let name = ALIASES
+        .iter()
+        .find(|(alias, _)| *alias == name)
+        .map_or(name, |(_, real)| real);
     FAMILIES.iter().find(|f| f.name == name)
 }
 
@@ -358,13 +383,133 @@ fn parse_matrix(args: &[Arg<'_>]) -> Result<Basis, SpecError> {
 
 /// Parses a specification string such as `tspline(t1=0.25, t2=0.5)` into its basis.
 pub fn parse(spec: &str) -> Result<Basis, SpecError> {
+    match parse_family(spec)? {
+        Parsed::Family(f) => f.basis(),
+        Parsed::Matrix(b) => Ok(b),
+    }
+}
+
+/// A specification string parsed but not yet built: a family with its parameter values, or an
+/// arbitrary matrix.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Parsed {
+    /// A named family.
+    Family(FamilyValues),
+    /// `matrix(…)`.
+    Matrix(Basis),
+}
+
+/// A family of the table with one value for each of its parameters: what a per-knot parameter
+/// set starts from and overrides ([`FamilyValues::with`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FamilyValues {
+    family: &'static Family,
+    values: Vec<f64>,
+}
+
+impl std::fmt::Debug for Family {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name)
+    }
+}
+
+impl PartialEq for Family {
+    fn eq(&self, other: &Family) -> bool {
+        self.name == other.name
+    }
+}
+
+impl FamilyValues {
+    /// The family's name (an alias is given its family's).
+    pub fn name(&self) -> &'static str {
+        self.family.name
+    }
+
+    /// The parameters and their values, in the family's order.
+    pub fn values(&self) -> impl Iterator<Item = (&'static str, f64)> + '_ {
+        self.family
+            .keys
+            .iter()
+            .zip(&self.values)
+            .map(|(&(k, _), &v)| (k, v))
+    }
+
+    /// The basis of these values.
+    pub fn basis(&self) -> Result<Basis, SpecError> {
+        (self.family.build)(&self.values).map_err(|source| SpecError::Undefined {
+            family: self.family.name,
+            source,
+        })
+    }
+
+    /// The same family with `key` set to `value`: an error where the family has no such key or
+    /// the value is not finite.
+    pub fn with(&self, key: &str, value: f64) -> Result<FamilyValues, SpecError> {
+        let Some(slot) = self.family.keys.iter().position(|&(k, _)| k == key) else {
+            return Err(SpecError::UnknownKey {
+                family: self.family.name,
+                key: key.into(),
+            });
+        };
+        if !value.is_finite() {
+            return Err(SpecError::NotFinite {
+                what: key.into(),
+                value: value.to_string(),
+            });
+        }
+        let mut out = self.clone();
+        out.values[slot] = value;
+        Ok(out)
+    }
+
+    /// These values as one knot's conditions ([`crate::spline::per_knot`]), through the memo's
+    /// substitutions into equation (7) for its M-spline families:
+    ///
+    /// | family | `i` | `s` | `g` | `t` | `d` |
+    /// |---|---|---|---|---|---|
+    /// | `cardinal(c)` | 0 | ½ | ½ | `4c` | ½ |
+    /// | `tspline(t1, t2)` | 0 | ½ | `1 − t1` | `2·t2` | ½ |
+    /// | `dspline(d1, d2)` | 0 | ½ | ½ | `2·d2` | `d1` |
+    /// | `tense-bspline(g2)` | `g2/3` | ½ | ½ | `2·g2` | ½ |
+    /// | `mspline(i, s, g, t, d)` | `i` | `s` | `g` | `t` | `d` |
+    ///
+    /// `kochanek-bartels` gives its key's conditions
+    /// ([`KnotConditions::kochanek_bartels`]); any other family that is an M-spline (the
+    /// Beta-splines, the parameterless ones) the parameters that `matrix --as-m` finds for its
+    /// matrix ([`analysis::m_spline`]). A family that is neither (`bezier`) is an error.
+    pub fn conditions(&self) -> Result<KnotConditions, SpecError> {
+        let v = &self.values;
+        let m = |i, s, g, t, d| KnotConditions::mspline(MSplineParams { i, s, g, t, d });
+        Ok(match self.family.name {
+            "cardinal" => m(0.0, 0.5, 0.5, 4.0 * v[0], 0.5),
+            "tspline" => m(0.0, 0.5, 1.0 - v[0], 2.0 * v[1], 0.5),
+            "dspline" => m(0.0, 0.5, 0.5, 2.0 * v[1], v[0]),
+            "tense-bspline" => m(v[0] / 3.0, 0.5, 0.5, 2.0 * v[0], 0.5),
+            "mspline" => m(v[0], v[1], v[2], v[3], v[4]),
+            "kochanek-bartels" => KnotConditions::kochanek_bartels(v[0], v[1], v[2]),
+            _ => {
+                let p =
+                    analysis::m_spline(&self.basis()?).map_err(|why| SpecError::NotPerKnot {
+                        family: self.family.name.into(),
+                        why: why.to_string(),
+                    })?;
+                KnotConditions::mspline(p)
+            }
+        })
+    }
+}
+
+/// Parses a specification string into its family and values, or its matrix ([`Parsed`]); an
+/// error where the name, a key or a value is wrong (the basis itself is not built, so a pole of
+/// the family is not found here but by [`FamilyValues::basis`]).
+pub fn parse_family(spec: &str) -> Result<Parsed, SpecError> {
     let spec = spec.trim();
     if spec.is_empty() {
         return Err(SpecError::Empty);
     }
     let (name, args) = split(spec)?;
     if name == "matrix" {
-        return parse_matrix(&args);
+        return parse_matrix(&args).map(Parsed::Matrix);
     }
     let Some(fam) = family(name) else {
         return Err(SpecError::UnknownName { name: name.into() });
@@ -392,10 +537,10 @@ pub fn parse(spec: &str) -> Result<Basis, SpecError> {
         }
         values[slot] = number(key, arg.value)?;
     }
-    (fam.build)(&values).map_err(|source| SpecError::Undefined {
-        family: fam.name,
-        source,
-    })
+    Ok(Parsed::Family(FamilyValues {
+        family: fam,
+        values,
+    }))
 }
 
 impl FromStr for Basis {
@@ -491,6 +636,87 @@ mod tests {
         assert_eq!(parse(&format!("matrix({m16}, step=2)")).unwrap().step(), 2);
         let msg = parse("beta(b1=1, b2=-12)").unwrap_err().to_string();
         assert!(msg.contains("normaliser"), "{msg}");
+    }
+
+    /// Each family's per-knot conditions, the same at every knot, give exactly the family's own
+    /// matrix: the memo's substitutions (and KB's tangents) are right for every family that can
+    /// vary per knot, and those that cannot say so.
+    #[test]
+    fn per_knot_conditions_are_the_familys_matrix() {
+        use crate::spline::per_knot::segment_basis;
+        for spec in [
+            "cardinal(c=0.3)",
+            "cardinal(c=-0.7)",
+            "catmull-rom",
+            "tspline(t1=0.3, t2=0.7)",
+            "dspline(d1=0.2, d2=1.4)",
+            "tense-bspline(g2=0.4)",
+            "tense-bspline(g2=1)",
+            "bspline",
+            "mspline(i=0.2, s=0.3, g=0.4, t=1.5, d=0.7)",
+            "kochanek-bartels(tension=0.3, continuity=-0.5, bias=0.2)",
+            "tcb(continuity=0.4)",
+            "beta(b1=2, b2=1)",
+            "beta-gamma(g1=-0.3, g2=0.5)",
+            "ease",
+            "skew-left",
+            "right",
+        ] {
+            let Parsed::Family(f) = parse_family(spec).unwrap() else {
+                panic!("{spec} is a family")
+            };
+            let k = f.conditions().unwrap();
+            let ours = segment_basis(&k, &k).unwrap().matrix();
+            let theirs = f.basis().unwrap().matrix();
+            for (x, y) in ours.iter().flatten().zip(theirs.iter().flatten()) {
+                assert!(
+                    (x - y).abs() < 1e-12 * (1.0 + y.abs()),
+                    "{spec}: {ours:?} against {theirs:?}"
+                );
+            }
+        }
+        let Parsed::Family(b) = parse_family("bezier").unwrap() else {
+            panic!()
+        };
+        assert!(matches!(b.conditions(), Err(SpecError::NotPerKnot { .. })));
+        assert!(matches!(
+            parse_family("matrix(1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1)"),
+            Ok(Parsed::Matrix(_))
+        ));
+    }
+
+    #[test]
+    fn kochanek_bartels_by_name_alias_and_override() {
+        assert_eq!(parse("tcb").unwrap(), parse("kochanek-bartels").unwrap());
+        let cr = Basis::catmull_rom().matrix();
+        let kb = parse("kochanek-bartels").unwrap().matrix();
+        assert!(
+            cr.iter()
+                .flatten()
+                .zip(kb.iter().flatten())
+                .all(|(x, y)| (x - y).abs() < 1e-15)
+        );
+        let Parsed::Family(f) = parse_family("tcb(bias=0.5)").unwrap() else {
+            panic!()
+        };
+        assert_eq!(f.name(), "kochanek-bartels");
+        let g = f.with("tension", 0.25).unwrap();
+        assert_eq!(
+            g.values().collect::<Vec<_>>(),
+            vec![("tension", 0.25), ("continuity", 0.0), ("bias", 0.5)]
+        );
+        assert!(matches!(
+            f.with("tenson", 1.0),
+            Err(SpecError::UnknownKey { .. })
+        ));
+        assert!(matches!(
+            f.with("bias", f64::NAN),
+            Err(SpecError::NotFinite { .. })
+        ));
+        assert!(matches!(
+            parse("tcb(tension=inf)"),
+            Err(SpecError::NotFinite { .. })
+        ));
     }
 
     #[test]

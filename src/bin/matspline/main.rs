@@ -407,6 +407,17 @@ fn basis(spec: &str) -> Result<Basis, Failure> {
         .map_err(|e| bad(format!("basis `{spec}`: {e}")))
 }
 
+/// `--basis SPEC` as a family and its values (what per-knot parameters override), checked to
+/// make a basis.
+fn family(spec: &str) -> Result<matspline::spline::spec::Parsed, Failure> {
+    let parsed = matspline::spline::spec::parse_family(spec)
+        .map_err(|e| bad(format!("basis `{spec}`: {e}")))?;
+    parsed
+        .basis()
+        .map_err(|e| bad(format!("basis `{spec}`: {e}")))?;
+    Ok(parsed)
+}
+
 fn matrix(spec: &str, as_m: bool, json: bool) -> Outcome {
     let b = basis(spec)?;
     let text = if as_m {

@@ -5,7 +5,7 @@
 //! run may take; what cannot be done is an input error naming the flag or key. The PNG is written
 //! atomically ([`io::write_png`]).
 
-use crate::{Outcome, bad, basis, budget, gpu_failure, io, ribbon_failure};
+use crate::{Outcome, bad, basis, budget, family, gpu_failure, io, ribbon_failure};
 use matspline::formats::knot_file;
 use matspline::gpu::headless::{self, Headless};
 use matspline::gpu::ribbons::RibbonVertex;
@@ -145,12 +145,14 @@ pub fn hair(a: HairArgs) -> Outcome {
             let limit = (budget::available() / 4).min(matspline::formats::READ_LIMIT);
             crate::tessellate::usd_flags(path, &a.usd)?;
             let file = hair::load_with(path, limit, &a.usd).map_err(bad)?;
-            let groom = file.into_groom(b, a.ends).map_err(|problem| {
-                bad(knot_file::KnotFileError {
-                    path: path.display().to_string(),
-                    problem,
-                })
-            })?;
+            let groom = file
+                .into_groom(&family(&a.basis)?, a.ends)
+                .map_err(|problem| {
+                    bad(knot_file::KnotFileError {
+                        path: path.display().to_string(),
+                        problem,
+                    })
+                })?;
             let what = format!("{} strands from {}", groom.strands.len(), path.display());
             (groom, what)
         }

@@ -6,7 +6,7 @@
 //! twice. The CPU path writes the `f64` reference's vertices one by one.
 
 use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
-use crate::{Failure, Input, Outcome, bad, basis, budget, gpu_failure, io};
+use crate::{Failure, Input, Outcome, bad, budget, family, gpu_failure, io};
 use matspline::formats::knot_file;
 use matspline::gpu::{AdaptiveOptions, headless};
 use matspline::spline::{Tolerance, bezier, flatten, reference};
@@ -90,24 +90,23 @@ fn curves_with_origins(input: &Input) -> Result<Vec<(Curve, String)>, Failure> {
     };
     usd_flags(&input.knots, &usd)?;
     let file = knot_file::load_with(&input.knots, read_limit(), &usd).map_err(bad)?;
-    let default_basis = input.basis.as_deref().map(basis).transpose()?;
+    let default = input.basis.as_deref().map(family).transpose()?;
     let name = input.knots.display();
     file.into_iter()
         .map(|fc| {
-            let b = match (fc.basis, default_basis) {
-                (Some(b), _) | (None, Some(b)) => b,
-                (None, None) => {
-                    return Err(bad(format!(
-                        "{name}: {} names no basis and --basis is not given",
-                        fc.origin
-                    )));
-                }
-            };
-            let curve = Curve::new(fc.knots, b, fc.ends.unwrap_or(input.ends));
+            let origin = fc.origin.clone();
+            if fc.basis.is_none() && default.is_none() {
+                return Err(bad(format!(
+                    "{name}: {origin} names no basis and --basis is not given"
+                )));
+            }
+            let curve = fc
+                .into_curve(default.as_ref(), input.ends)
+                .map_err(|e| bad(format!("{name}: {e}")))?;
             curve
                 .segment_count()
-                .map_err(|e| bad(format!("{name}: {}: {e}", fc.origin)))?;
-            Ok((curve, fc.origin))
+                .map_err(|e| bad(format!("{name}: {origin}: {e}")))?;
+            Ok((curve, origin))
         })
         .collect()
 }
