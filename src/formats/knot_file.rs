@@ -790,6 +790,121 @@ mod tests {
         assert!(matches!(parse("[]", Format::Json), Err(Problem::Empty)));
     }
 
+    /// Per-knot parameters in both formats make the curve whose knots carry the family's
+    /// conditions with each knot's keys over the curve's spec values; every fault names the knot.
+    #[test]
+    fn per_knot_params_in_json_and_csv() {
+        use crate::spline::per_knot::KnotConditions;
+        let json = r#"{"curves": [{"knots": [[0,0],[1,1],[2,0],[3,1],[4,0]], "basis": "tcb(bias=0.5)",
+            "params": [{}, {"tension": 0.5}, {"continuity": -0.3, "bias": 0}, {}, {}]}]}"#;
+        let c = parse(json, Format::Json).unwrap().remove(0);
+        let curve = c.into_curve(None, Ends::Open).unwrap();
+        let kb = KnotConditions::kochanek_bartels;
+        assert_eq!(
+            curve.conditions.as_deref().unwrap(),
+            &[
+                kb(0.0, 0.0, 0.5),
+                kb(0.5, 0.0, 0.5),
+                kb(0.0, -0.3, 0.0),
+                kb(0.0, 0.0, 0.5),
+                kb(0.0, 0.0, 0.5)
+            ]
+        );
+        // CSV: the header names the columns; the family comes from the default (`--basis`).
+        let csv =
+            "# keys\nx,y,tension\n0,0,0\n1,1,0.5\n2,0,0\n3,1,-0.5\n\n5,5,1\n6,6,0\n7,7,0\n8,8,0\n";
+        let cs = parse(csv, Format::Csv).unwrap();
+        assert_eq!(cs.len(), 2);
+        assert_eq!(
+            cs[0].params.as_ref().unwrap()[3],
+            vec![("tension".to_string(), -0.5)]
+        );
+        let default = spec::parse_family("tcb(continuity=0.2)").unwrap();
+        let c0 = cs[0]
+            .clone()
+            .into_curve(Some(&default), Ends::Pinned)
+            .unwrap();
+        assert_eq!(c0.conditions.as_ref().unwrap()[1], kb(0.5, 0.2, 0.0));
+        assert_eq!(c0.ends, Ends::Pinned);
+        // An M-spline family by its own name: cardinal's c at each knot.
+        let card = spec::parse_family("cardinal").unwrap();
+        let c1 = parse("x,y,c\n0,0,0.5\n1,1,0.1\n2,0,0.5\n3,1,0.5\n", Format::Csv)
+            .unwrap()
+            .remove(0)
+            .into_curve(Some(&card), Ends::Open)
+            .unwrap();
+        let Parsed::Family(f) = spec::parse_family("cardinal(c=0.1)").unwrap() else {
+            panic!()
+        };
+        assert_eq!(c1.conditions.as_ref().unwrap()[1], f.conditions().unwrap());
+        // A header without parameters is plain knots; a file without one is as before.
+        let plain = parse("x,y,z\n0,0,1\n1,1,1\n", Format::Csv).unwrap();
+        assert_eq!(plain[0].params, None);
+        assert_eq!(plain[0].knots[1], DVec4::new(1.0, 1.0, 1.0, 1.0));
+
+        let bad_json = |t: &str| match parse(t, Format::Json) {
+            Err(e) => e.to_string(),
+            Ok(mut cs) => cs
+                .remove(0)
+                .into_curve(Some(&default), Ends::Open)
+                .unwrap_err()
+                .to_string(),
+        };
+        let knots = "[[0,0],[1,1],[2,0],[3,1]]";
+        let e = bad_json(&format!(
+            r#"{{"curves": [{{"knots": {knots}, "basis": "tcb", "params": [{{}}, {{"tenson": 1}}, {{}}, {{}}]}}]}}"#
+        ));
+        assert!(
+            e.contains("curves[0].params[1].tenson") && e.contains("tension"),
+            "{e}"
+        );
+        let e = bad_json(&format!(
+            r#"{{"curves": [{{"knots": {knots}, "basis": "tcb", "params": [{{}}, {{}}]}}]}}"#
+        ));
+        assert!(
+            e.contains("curves[0].params") && e.contains("2 parameter sets for 4 knots"),
+            "{e}"
+        );
+        let e = bad_json(&format!(
+            r#"{{"curves": [{{"knots": {knots}, "params": [{{}}, {{}}, {{"bias": 1e999}}, {{}}]}}]}}"#
+        ));
+        assert!(e.contains("line 1"), "{e}");
+        let e = bad_json(&format!(
+            r#"{{"curves": [{{"knots": {knots}, "params": [{{}}, {{}}, {{"bias": "x"}}, {{}}]}}]}}"#
+        ));
+        assert!(e.contains("curves[0].params[2].bias"), "{e}");
+        // Without its own basis the keys are checked against the default's family.
+        let e = bad_json(&format!(
+            r#"{{"curves": [{{"knots": {knots}, "params": [{{}}, {{}}, {{"c": 1}}, {{}}]}}]}}"#
+        ));
+        assert!(
+            e.contains("curves[0].params[2]") && e.contains("no parameter `c`"),
+            "{e}"
+        );
+        let e = bad_json(&format!(
+            r#"{{"curves": [{{"knots": {knots}, "basis": "bezier", "params": [{{}}, {{}}, {{}}, {{}}]}}]}}"#
+        ));
+        assert!(e.contains("cannot vary per knot"), "{e}");
+        let bad_csv = |t: &str| parse(t, Format::Csv).unwrap_err().to_string();
+        assert!(
+            bad_csv("x,y,bias\n0,0\n")
+                .contains("line 2: 2 numbers where the header names 3 columns")
+        );
+        assert!(bad_csv("y,x\n0,0\n").contains("a header starts with `x,y`"));
+        assert!(bad_csv("x,y,t,t\n0,0,0,0\n").contains("`t` is named twice"));
+        assert!(bad_csv("x,y,bias\n0,0,inf\n").contains("line 2"));
+        let e = parse("x,y,tension\n0,0,0\n1,1,0\n2,0,0\n3,1,0\n", Format::Csv)
+            .unwrap()
+            .remove(0)
+            .into_curve(Some(&spec::parse_family("bspline").unwrap()), Ends::Open)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("line 2") && e.contains("`bspline` has no parameter `tension`"),
+            "{e}"
+        );
+    }
+
     #[test]
     fn csv_curves_comments_and_errors() {
         let text = "# a header comment\n0,0\n1,0 # trailing\n\n\n2,2,2\n# not a break\n3,3,3,0.5\n";
@@ -800,6 +915,8 @@ mod tests {
         let bad = |t: &str| parse(t, Format::Csv).unwrap_err().to_string();
         assert_eq!(bad("0,0\n1,nan\n"), "line 2: `nan` is not a finite number");
         assert!(bad("0,0\n1\n").starts_with("line 2:"));
-        assert!(bad("x,y\n").contains("`x` is not a number"));
+        // A header is only the first line; later, words are bad numbers.
+        assert!(bad("0,0\nx,y\n").contains("line 2: `x` is not a number"));
+        assert!(bad("x,y\n").contains("holds no knots"));
     }
 }
