@@ -25,7 +25,7 @@ struct CurveRecord {
     first_point: u32,   // index of the curve's first control point in the extended sequence
     point_count: u32,   // its control points: (n − 1)·step + 4
     limit: f32,         // adaptive sampling's 64·tol² for this curve (0 for uniform batches)
-    _pad0: u32,
+    conditions: u32,    // per-knot curves: where the extended conditions begin in `points`; else NO_CONDITIONS
 }
 
 // Twin of `BasisRecord` in src/gpu/records.rs.
@@ -51,12 +51,20 @@ struct BasisRecord {
 // at entry[0] + b, and each holds the curve of its block's first segment (point), with one entry
 // past the last block.
 @group(0) @binding(10) var<storage, read> blocks: array<u32>;
+// Each knot's conditions, two elements a knot, parallel to `knots` (src/spline/per_knot.rs,
+// `record_f32`): [i, s, a, b] with the leaving weights a, b; [c, e, 0, 0] with the arriving c, e.
+// Only `extend` reads them: it lays them out beside the control points, in `points` from each
+// per-knot curve's `conditions` on, so that the segment passes find them with the points and
+// need no binding more (write_adaptive has all eight).
+@group(0) @binding(19) var<storage, read> knot_conditions: array<vec4<f32>>;
 
 
 // The samples per segment of every curve, set when the pipeline is made (0: read each curve's).
 override SAMPLES: u32 = 0u;
 const ENDS_PINNED: u32 = 1u;
 const ENDS_CLOSED: u32 = 2u;
+// Twin of `NO_CONDITIONS` in src/gpu/records.rs.
+const NO_CONDITIONS: u32 = 0xffffffffu;
 
 // The curve that owns batch segment `key` (`by_point` false) or control point `key` (true): the
 // last record whose first_segment (first_point) is at most `key`. The search is confined to the
@@ -124,6 +132,40 @@ fn extend(@builtin(global_invocation_id) id: vec3<u32>) {
     } else {
         points_out[x] = knots[c.first_knot + e];
     }
+    // A per-knot curve's control point carries its knot's conditions (a phantom its end knot's,
+    // a wrapped point its knot's), as `Curve::knot_of_point` assigns them on the CPU.
+    if (c.conditions != NO_CONDITIONS) {
+        let m = c.knot_count;
+        var k = e;
+        if (c.ends == ENDS_CLOSED) {
+            k = e % m;
+        } else if (c.ends == ENDS_PINNED) {
+            let before = u32(bases[c.basis].pin_start.w != 0.0);
+            k = min(max(e, before) - before, m - 1u);
+        }
+        let source = 2u * (c.first_knot + k);
+        points_out[c.conditions + 2u * x] = knot_conditions[source];
+        points_out[c.conditions + 2u * x + 1u] = knot_conditions[source + 1u];
+    }
+}
+
+// The rows of a per-knot curve's segment whose window starts at control point `e`: Hermite's
+// matrix times the weights of S(0), S(1), S'(0), S'(1) from the conditions of its inner knots
+// (points e + 1 and e + 2). Twin of `rows_f32` in src/spline/per_knot.rs, operation for
+// operation: each product has one rounding and every sum is written as additions, so that no
+// compiler can fuse a multiply into an add here and not there (adaptive counts must agree).
+fn per_knot_rows(c: CurveRecord, e: u32) -> mat4x4<f32> {
+    let start = points[c.conditions + 2u * (e + 1u)];       // i, s, a, b of K1
+    let end = points[c.conditions + 2u * (e + 2u)];         // i, s of K2
+    let arriving = points[c.conditions + 2u * (e + 2u) + 1u]; // c, e of K2
+    let p0 = vec4<f32>(start.x * (1.0 - start.y), 1.0 - start.x, start.x * start.y, 0.0);
+    let p1 = vec4<f32>(0.0, end.x * (1.0 - end.y), 1.0 - end.x, end.x * end.y);
+    let v0 = vec4<f32>(-start.z, start.z - start.w, start.w, 0.0);
+    let v1 = vec4<f32>(0.0, -arriving.x, arriving.x - arriving.y, arriving.y);
+    let down = p0 - p1;
+    let up = p1 - p0;
+    // t³: 2(P0 − P1) + V0 + V1; t²: 3(P1 − P0) − 2V0 − V1; t: V0; 1: P0.
+    return mat4x4<f32>(((down + down) + v0) + v1, (((up + up) + up) - (v0 + v0)) - v1, v0, p0);
 }
 
 // The curve record and basis of batch segment `g`, with a constant index where the batch has
@@ -150,6 +192,11 @@ fn segment_of(g: u32) -> Segment {
     } else {
         out.rows = bases[out.c.basis].rows;
         out.step = bases[out.c.basis].step;
+    }
+    // Knots with their own conditions: this segment's own matrix, from its two inner knots'.
+    if (out.c.conditions != NO_CONDITIONS) {
+        out.rows = per_knot_rows(out.c, out.c.first_point + g - out.c.first_segment);
+        out.step = 1u;
     }
     return out;
 }

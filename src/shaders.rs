@@ -201,6 +201,7 @@ mod twins {
             first_point,
             point_count,
             limit,
+            conditions,
         );
         assert_eq!(curve, 1);
         assert_eq!(
@@ -442,9 +443,10 @@ mod twins {
     /// the lines' "no vertex".
     #[test]
     fn constants_match_their_rust_twins() {
-        use crate::gpu::records::{RESTART, SCAN_THREADS, SEARCH_BLOCK};
+        use crate::gpu::records::{NO_CONDITIONS, RESTART, SCAN_THREADS, SEARCH_BLOCK};
         let mut expected: Vec<(&str, u32, Option<&str>)> = vec![
             ("RESTART", RESTART, None),
+            ("NO_CONDITIONS", NO_CONDITIONS, Some("tessellate.wgsl")),
             ("SEARCH_BLOCK", SEARCH_BLOCK as u32, None),
             ("THREADS", SCAN_THREADS, Some("scan.wgsl")),
             ("RUN", crate::gpu::adaptive::SCAN_RUN, Some("scan.wgsl")),
@@ -470,11 +472,12 @@ mod twins {
     /// binds them.
     #[test]
     fn shared_bindings_match_their_rust_twins() {
-        use crate::gpu::records::{CANVAS_BINDING, TESSELLATED_BINDING};
+        use crate::gpu::records::{CANVAS_BINDING, KNOT_CONDITIONS_BINDING, TESSELLATED_BINDING};
         let module = parse("shared", TESSELLATE);
         for (name, binding) in [
             ("tessellated", TESSELLATED_BINDING),
             ("canvas", CANVAS_BINDING),
+            ("knot_conditions", KNOT_CONDITIONS_BINDING),
         ] {
             let (_, g) = module
                 .global_variables

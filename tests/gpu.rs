@@ -59,29 +59,35 @@ fn curve_strategy() -> impl Strategy<Value = Curve> {
         any::<bool>(),
         prop::collection::vec(-10.0f64..10.0, 4 * 200),
         0usize..4,
+        (0usize..3, prop::collection::vec(0.0f64..1.0, 5 * 32)),
     )
-        .prop_map(|(which, p, ends, m, three_d, xs, repeat)| {
-            let basis = common::family(which, &p);
-            let ends = [Ends::Open, Ends::Pinned, Ends::Closed][ends];
-            let m = common::valid_count(m, &basis, ends);
-            let mut knots: Vec<DVec4> = (0..m)
-                .map(|k| {
-                    let z = if three_d { xs[4 * k + 2] } else { 0.0 };
-                    DVec4::new(xs[4 * k], xs[4 * k + 1], z, 1.0 + 0.1 * xs[4 * k + 3])
-                })
-                .collect();
-            // Repeated knots: the degenerate case where a segment's window has coincident knots.
-            for k in 0..repeat.min(m - 1) {
-                knots[k + 1] = knots[k];
-            }
-            Curve::new(knots, basis, ends)
-        })
+        .prop_map(
+            |(which, p, ends, m, three_d, xs, repeat, (how, per_knot))| {
+                let basis = common::family(which, &p);
+                let ends = [Ends::Open, Ends::Pinned, Ends::Closed][ends];
+                let m = common::valid_count(m, &basis, ends);
+                let mut knots: Vec<DVec4> = (0..m)
+                    .map(|k| {
+                        let z = if three_d { xs[4 * k + 2] } else { 0.0 };
+                        DVec4::new(xs[4 * k], xs[4 * k + 1], z, 1.0 + 0.1 * xs[4 * k + 3])
+                    })
+                    .collect();
+                // Repeated knots: the degenerate case where a segment's window has coincident knots.
+                for k in 0..repeat.min(m - 1) {
+                    knots[k + 1] = knots[k];
+                }
+                // A third of the curves vary their family's parameters per knot, a third are
+                // Kochanek–Bartels keys.
+                common::vary(Curve::new(knots, basis, ends), which, how, &per_knot)
+            },
+        )
 }
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
-    /// Random families, parameters, 2D and 3D knots, end modes and lengths, a batch at a time.
+    /// Random families, parameters (uniform and per knot), 2D and 3D knots, end modes and
+    /// lengths, a batch at a time.
     #[test]
     fn random_batches_match_the_reference(
         curves in prop::collection::vec(curve_strategy(), 1..12),

@@ -34,7 +34,7 @@ fn attribute_of(c: &Curve) -> Curve {
         .iter()
         .map(|k| DVec4::new(2.0 * k.y, -k.x, k.z + 1.0, 0.5 - k.w))
         .collect();
-    Curve::new(knots, c.basis, c.ends)
+    Curve { knots, ..c.clone() }
 }
 
 /// Asserts that `got` is `want` vertex for vertex, within `1e-5 · (1 + max |K|)` of `c`'s knots.
@@ -217,11 +217,16 @@ proptest! {
 
     #[test]
     fn random_batches_match_the_reference_exactly_in_counts(
-        specs in prop::collection::vec((0usize..15, prop::collection::vec(0.0f64..1.0, 5), 0usize..3, 4usize..60), 1..8),
+        specs in prop::collection::vec((0usize..15, prop::collection::vec(0.0f64..1.0, 5), 0usize..3, 4usize..60, 0usize..3), 1..8),
         xs in prop::collection::vec(-10.0f64..10.0, 3 * 60),
+        per_knot in prop::collection::vec(0.0f64..1.0, 5 * 32),
         tol_exp in -3.5f64..-0.5,
     ) {
-        let curves: Vec<Curve> = specs.iter().map(|(w, p, e, m)| curve(*w, p, *e, *m, &xs)).collect();
+        // Uniform parameters, the family's varying per knot, and Kochanek–Bartels keys.
+        let curves: Vec<Curve> = specs
+            .iter()
+            .map(|(w, p, e, m, how)| common::vary(curve(*w, p, *e, *m, &xs), *w, *how, &per_knot))
+            .collect();
         check(&curves, 10f64.powf(tol_exp));
     }
 }

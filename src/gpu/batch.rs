@@ -6,7 +6,8 @@
 //! [`Batch::split`] cuts curves that a device cannot take at once into batches it can;
 //! [`crate::Tessellator::upload`] uploads one.
 
-use super::records::{BasisRecord, CurveRecord, SEARCH_BLOCK};
+use super::records::{BasisRecord, CurveRecord, NO_CONDITIONS, SEARCH_BLOCK};
+use crate::spline::per_knot::record_f32;
 use crate::spline::{Basis, Curve, CurveError, Ends, Pins};
 use glam::Vec4;
 use std::collections::HashMap;
@@ -98,6 +99,11 @@ pub enum BatchError {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Batch {
     knots: Vec<Vec4>,
+    /// Each knot's conditions, two `f32` 4-vectors (zero for a curve of one basis), where a curve
+    /// of the batch has per-knot conditions; empty otherwise.
+    conditions: Vec<[[f32; 4]; 2]>,
+    /// The largest absolute row sum of any per-knot curve's segment matrices (0 where none is).
+    per_knot_weight: f32,
     curves: Vec<CurveRecord>,
     bases: Vec<BasisRecord>,
     segments: u64,
@@ -141,11 +147,17 @@ fn check_f32(index: usize, c: &Curve, points: &[glam::DVec4]) -> Result<(), Batc
     if points.iter().any(|p| !p.as_vec4().is_finite()) {
         return Err(out("a phantom knot of its pinned ends".into()));
     }
-    let m = c.basis.matrix();
-    if m.iter().flatten().any(|x| !(*x as f32).is_finite()) {
-        return Err(out(format!("the basis matrix ({})", c.basis)));
+    let bases = c
+        .segment_bases()
+        .map_err(|e| out(format!("a segment's matrix ({e})")))?;
+    let mut sum = 0.0f64;
+    for b in bases.iter() {
+        let m = b.matrix();
+        if m.iter().flatten().any(|x| !(*x as f32).is_finite()) {
+            return Err(out(format!("the basis matrix ({b})")));
+        }
+        sum = sum.max(m.iter().flatten().map(|x| x.abs()).sum());
     }
-    let sum: f64 = m.iter().flatten().map(|x| x.abs()).sum();
     let reach = points
         .iter()
         .map(|p| p.abs().max_element())
@@ -195,8 +207,12 @@ impl Batch {
         if samples == 0 {
             return Err(BatchError::NoSamples);
         }
+        let per_knot = curves.iter().any(|c| c.conditions.is_some());
+        let knot_total = curves.iter().map(|c| c.knots.len()).sum();
         let mut batch = Batch {
-            knots: Vec::with_capacity(curves.iter().map(|c| c.knots.len()).sum()),
+            knots: Vec::with_capacity(knot_total),
+            conditions: Vec::with_capacity(if per_knot { knot_total } else { 0 }),
+            per_knot_weight: 0.0,
             curves: Vec::with_capacity(curves.len()),
             bases: Vec::new(),
             segments: 0,
@@ -210,8 +226,11 @@ impl Batch {
             let curve_error = |source| BatchError::Curve { index, source };
             let n = c.segment_count().map_err(curve_error)? as u64;
             check_f32(index, c, &c.control_points().map_err(curve_error)?)?;
-            let basis = *seen.entry(basis_key(&c.basis)).or_insert_with(|| {
-                batch.bases.push(basis_record(&c.basis));
+            // A per-knot curve's record holds its end basis: its step and pinned phantoms (its
+            // rows are not used; the shader builds each segment's from the knots' conditions).
+            let shape = c.end_basis().map_err(curve_error)?.into_owned();
+            let basis = *seen.entry(basis_key(&shape)).or_insert_with(|| {
+                batch.bases.push(basis_record(&shape));
                 (batch.bases.len() - 1) as u32
             });
             let record = CurveRecord {
@@ -228,11 +247,28 @@ impl Batch {
                 segments: u32_of("segments", n)?,
                 first_segment: u32_of("segments", batch.segments)?,
                 first_point: u32_of("control points", batch.points)?,
-                point_count: u32_of("control points", (n - 1) * c.basis.step() as u64 + 4)?,
+                point_count: u32_of("control points", (n - 1) * shape.step() as u64 + 4)?,
                 limit: 0.0,
-                _pad: 0,
+                // Set below, once the batch's control points are counted.
+                conditions: NO_CONDITIONS,
             };
             batch.knots.extend(c.knots.iter().map(|k| k.as_vec4()));
+            if per_knot {
+                match &c.conditions {
+                    Some(cs) => {
+                        batch.conditions.extend(cs.iter().map(record_f32));
+                        let bases = c.segment_bases().map_err(curve_error)?;
+                        for b in bases.iter() {
+                            let rows = b.matrix();
+                            let w: f64 = rows.iter().flatten().map(|x| x.abs()).sum();
+                            batch.per_knot_weight = batch.per_knot_weight.max(w as f32);
+                        }
+                    }
+                    None => batch
+                        .conditions
+                        .extend(std::iter::repeat_n([[0.0; 4]; 2], c.knots.len())),
+                }
+            }
             batch.curves.push(record);
             batch.segments += n;
             batch.vertices = (n * samples as u64 + 1).checked_add(batch.vertices).ok_or(
@@ -247,6 +283,16 @@ impl Batch {
         u32_of("segments", batch.segments)?;
         u32_of("vertices", batch.vertices)?;
         u32_of("control points", batch.points)?;
+        if per_knot {
+            // The conditions follow the control points in their buffer, two elements each.
+            u32_of("control points and their conditions", 3 * batch.points)?;
+            let base = batch.points as u32;
+            for (r, c) in batch.curves.iter_mut().zip(curves) {
+                if c.conditions.is_some() {
+                    r.conditions = base;
+                }
+            }
+        }
         Ok(batch)
     }
 
@@ -262,16 +308,24 @@ impl Batch {
         if samples == 0 {
             return Err(BatchError::NoSamples);
         }
+        let per_knot = curves.iter().any(|c| c.conditions.is_some());
         // Each curve's bytes of each input and of the output.
         let sizes = |index: usize, c: &Curve| -> Result<[u64; 4], BatchError> {
             let n = c
                 .segment_count()
                 .map_err(|source| BatchError::Curve { index, source })? as u64;
-            let points = (n - 1) * c.basis.step() as u64 + 4;
+            let step = c
+                .end_basis()
+                .map_err(|source| BatchError::Curve { index, source })?
+                .step();
+            let points = (n - 1) * step as u64 + 4;
             let vertices = n * samples as u64 + 1;
+            // Where any curve has per-knot conditions, every knot carries 32 bytes of them and
+            // every control point 32 more, after the points, in their buffer.
+            let (knot, point) = if per_knot { (48, 48) } else { (16, 16) };
             Ok([
-                c.knots.len() as u64 * 16,
-                points * 16,
+                c.knots.len() as u64 * knot,
+                points * point,
                 size_of::<CurveRecord>() as u64 + 4 * (n + points).div_ceil(SEARCH_BLOCK),
                 vertices * crate::Vertex::SIZE as u64,
             ])
@@ -370,10 +424,27 @@ impl Batch {
             .map(|b| {
                 let weight: f32 = b.rows.iter().flatten().map(|x| x.abs()).sum();
                 let pin = |p: [f32; 4]| p[..3].iter().map(|x| x.abs()).sum::<f32>();
-                weight * pin(b.pin_start).max(pin(b.pin_end)).max(1.0)
+                // A per-knot curve's segments weigh as much as its largest segment matrix.
+                weight.max(self.per_knot_weight) * pin(b.pin_start).max(pin(b.pin_end)).max(1.0)
             })
             .fold(1.0f32, f32::max);
         (F32_SAFE / (3.0 * worst as f64)) as f32
+    }
+
+    /// Each knot's conditions as the GPU takes them, where a curve of the batch has per-knot
+    /// conditions (zero for the knots of curves that have none); empty otherwise.
+    pub(crate) fn knot_conditions(&self) -> &[[[f32; 4]; 2]] {
+        &self.conditions
+    }
+
+    /// The control points' buffer's length in 4-vectors: the points, and where a curve has
+    /// per-knot conditions, two more per point for the conditions after them.
+    pub(crate) fn extended_len(&self) -> u64 {
+        if self.conditions.is_empty() {
+            self.points
+        } else {
+            3 * self.points
+        }
     }
 
     /// The curve records.

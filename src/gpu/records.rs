@@ -65,9 +65,18 @@ pub(crate) struct CurveRecord {
     /// Adaptive tessellation's `64·tol²` for this curve ([`crate::Tolerance::limit`]); 0 in a
     /// batch for uniform sampling.
     pub limit: f32,
-    /// Padding to WGSL's 16-byte struct alignment.
-    pub _pad: u32,
+    /// For a curve with per-knot conditions, where the extended conditions begin in the control
+    /// points' buffer (two elements per control point, [`crate::spline::per_knot::record_f32`]);
+    /// [`NO_CONDITIONS`] for a curve of one basis.
+    pub conditions: u32,
 }
+
+/// [`CurveRecord::conditions`] of a curve whose segments all take its basis's rows
+/// (`NO_CONDITIONS` in `shaders/tessellate.wgsl`).
+pub(crate) const NO_CONDITIONS: u32 = u32::MAX;
+
+/// Where `shaders/tessellate.wgsl` binds the knots' conditions that the extend pass reads.
+pub(crate) const KNOT_CONDITIONS_BINDING: u32 = 19;
 
 /// One distinct basis on the GPU, 112 bytes. Twin of `struct BasisRecord` in `shaders/tessellate.wgsl`.
 #[repr(C)]

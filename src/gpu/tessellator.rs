@@ -13,7 +13,7 @@ use super::batch::{Batch, BatchLimits};
 use super::dispatch::{Params, entry, init, storage};
 use super::knots::{Knot, checked};
 use super::readback::{read_chunks, wait};
-use super::records::{EXTEND_WORKGROUP, RESTART, WORKGROUP};
+use super::records::{EXTEND_WORKGROUP, KNOT_CONDITIONS_BINDING, RESTART, WORKGROUP};
 use super::scope::{Deferred, scoped};
 use super::{GpuError, adaptive};
 use crate::spline::Vertex;
@@ -91,6 +91,8 @@ pub(crate) struct Inputs {
     /// The largest coordinate a written knot may have ([`Batch::knot_bound`]).
     knot_bound: f32,
     _extend_params: wgpu::Buffer,
+    /// Each knot's conditions (the extend pass's input), or one zero record.
+    _conditions: wgpu::Buffer,
 }
 
 impl Inputs {
@@ -579,7 +581,11 @@ impl Tessellator {
         let binding = self.inner.limits.max_storage_buffer_binding_size;
         for (what, bytes) in [
             ("knots", batch.knots().len() as u64 * 16),
-            ("control points", batch.point_count() * 16),
+            ("control points", batch.extended_len() * 16),
+            (
+                "knot conditions",
+                std::mem::size_of_val(batch.knot_conditions()) as u64,
+            ),
             (
                 "curve records",
                 std::mem::size_of_val(batch.curves()) as u64,
@@ -622,13 +628,26 @@ impl Tessellator {
                 bytemuck::cast_slice(&batch.search_blocks()),
                 storage_usage,
             );
-            // A batch of open curves has its control points already: its knots.
+            // Each knot's conditions, where a curve has them; one zero record where none does
+            // (the extend pass's layout has the binding either way).
+            let conditions = init(
+                device,
+                "matspline knot conditions",
+                match batch.knot_conditions() {
+                    [] => &[0; 32],
+                    c => bytemuck::cast_slice(c),
+                },
+                storage_usage,
+            );
+            // A batch of open curves has its control points already: its knots (unless they
+            // carry conditions, which the extend pass lays out beside the points).
             let all_open = batch.curves().iter().all(|c| c.ends == 0);
-            let extended = (!all_open).then(|| {
+            let plain = all_open && batch.knot_conditions().is_empty();
+            let extended = (!plain).then(|| {
                 storage(
                     device,
                     "matspline control points",
-                    batch.point_count() * size_of::<Vec4>() as u64,
+                    batch.extended_len() * size_of::<Vec4>() as u64,
                     wgpu::BufferUsages::empty(),
                 )
             });
@@ -647,6 +666,7 @@ impl Tessellator {
                             entry(3, params.slot(&params_buf, 0)),
                             entry(5, points.as_entire_binding()),
                             entry(10, blocks.as_entire_binding()),
+                            entry(KNOT_CONDITIONS_BINDING, conditions.as_entire_binding()),
                         ],
                     });
                     (group, shape)
@@ -664,6 +684,7 @@ impl Tessellator {
                 knot_count: batch.knots().len(),
                 knot_bound: batch.knot_bound(),
                 _extend_params: params_buf,
+                _conditions: conditions,
             }
         })
     }

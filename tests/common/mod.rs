@@ -194,7 +194,50 @@ pub fn gpu_tolerance(c: &Curve) -> f64 {
         .iter()
         .map(|k| k.abs().max_element())
         .fold(0.0, f64::max);
-    1e-5 * (1.0 + scale) * c.basis.magnitude().max(1.0)
+    let magnitude = c
+        .segment_bases()
+        .map(|b| b.iter().map(|b| b.magnitude()).fold(0.0, f64::max))
+        .unwrap_or(c.basis.magnitude());
+    1e-5 * (1.0 + scale) * magnitude.max(1.0)
+}
+
+/// `curve` with parameters that vary along it, where `how` is 1 or 2 (0: `curve` as it is):
+/// 1 gives knot `k` the M-spline conditions of family `which` (as [`family`] numbers them) at the
+/// parameters `p[5k .. 5k + 5]`, through the M-spline parameters of its matrix (a family that is
+/// not an M-spline, Bézier, stays uniform); 2 gives every knot its own Kochanek–Bartels key
+/// (tension −0.5 … 1, continuity and bias −0.8 … 0.8).
+pub fn vary(curve: Curve, which: usize, how: usize, p: &[f64]) -> Curve {
+    use matspline::spline::per_knot::KnotConditions;
+    let m = curve.knots.len();
+    let at = |k: usize| &p[(5 * k) % p.len()..][..5];
+    let conditions: Option<Vec<KnotConditions>> = match how {
+        1 => (0..m)
+            .map(|k| {
+                matspline::spline::analysis::m_spline(&family(which, at(k)))
+                    .ok()
+                    .map(KnotConditions::mspline)
+            })
+            .collect(),
+        2 => Some(
+            (0..m)
+                .map(|k| {
+                    let q = at(k);
+                    KnotConditions::kochanek_bartels(
+                        -0.5 + 1.5 * q[0],
+                        -0.8 + 1.6 * q[1],
+                        -0.8 + 1.6 * q[2],
+                    )
+                })
+                .collect(),
+        ),
+        _ => None,
+    };
+    match conditions {
+        Some(cs) if curve.basis.step() == 1 => {
+            Curve::per_knot(curve.knots.clone(), cs, curve.ends).unwrap_or(curve)
+        }
+        _ => curve,
+    }
 }
 
 /// The first four of `points` as a segment's window (the reference's evaluators take exactly four).
