@@ -94,6 +94,43 @@ fn gpu_and_cpu_agree_on_a_mixed_file() {
 
 /// An output larger than lavapipe's 128 MiB storage binding: 300 001 B-spline segments × 16 samples
 /// = 4.8 M vertices, 154 MB.
+/// Knots with their own parameters, in JSON `params` and CSV columns, every end mode, uniform and
+/// adaptive: the GPU's per-segment matrices are the reference's.
+#[test]
+fn gpu_and_cpu_agree_on_per_knot_parameters() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let d = dir("per_knot");
+    let f = d.join("k.json");
+    std::fs::write(
+        &f,
+        r#"{"curves": [
+            {"knots": [[0,0],[1,2],[3,3],[4,1],[6,0],[7,2]], "basis": "tcb", "ends": "pinned",
+             "params": [{"tension": 0.3}, {"continuity": 0.7}, {"bias": -0.6}, {}, {"tension": -0.5, "bias": 0.4}, {}]},
+            {"knots": [[0,0,1],[1,1,2],[2,0,3],[3,1,4],[4,0,5]], "basis": "cardinal", "ends": "closed",
+             "params": [{"c": 0.1}, {"c": 0.9}, {}, {"c": 0.3}, {}]},
+            {"knots": [[0,0],[1,0],[1,1],[0,1],[0,2]], "basis": "mspline(i=0.2)",
+             "params": [{}, {"g": 0.3, "t": 1}, {"i": 0.5, "s": 0.2}, {"d": 0.8}, {}]},
+            {"knots": [[0,0],[2,0],[2,2],[0,2]], "basis": "bspline", "ends": "closed"}
+        ]}"#,
+    )
+    .unwrap();
+    agree(&f, &["--samples", "9"], 7.0);
+    agree(&f, &["--tolerance", "0.01"], 7.0);
+    let csv = d.join("k.csv");
+    std::fs::write(
+        &csv,
+        "x,y,tension,continuity,bias\n0,0,0,0,0\n1,2,0.5,0,0\n3,2,0,-0.5,0\n4,0,0,0,0.5\n6,1,0,0,0\n",
+    )
+    .unwrap();
+    agree(
+        &csv,
+        &["--basis", "tcb", "--ends", "pinned", "--samples", "5"],
+        6.0,
+    );
+}
+
 #[test]
 fn gpu_and_cpu_agree_beyond_one_binding() {
     if common::gpu().is_none() {

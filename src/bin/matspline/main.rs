@@ -5,6 +5,7 @@ mod budget;
 mod figure1;
 mod io;
 mod output;
+mod per_knot;
 mod pictures;
 mod tessellate;
 mod vertices;
@@ -13,7 +14,7 @@ use clap::{Parser, Subcommand};
 use matspline::gpu::headless;
 use matspline::gpu::ribbons::RibbonError;
 use matspline::spline::analysis::{self, Analysis};
-use matspline::{Basis, Ends, GpuError};
+use matspline::{Basis, Curve, Ends, GpuError};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use tessellate::Sampling;
@@ -108,21 +109,32 @@ enum Command {
         #[arg(long, value_name = "PATH")]
         baseline: Option<std::path::PathBuf>,
     },
-    /// Print a basis matrix (rows for t³ t² t 1), or its M-spline parameters.
+    /// Print a basis matrix (rows for t³ t² t 1), or its M-spline parameters; with --knots,
+    /// each segment's matrix of the curves of a knot file (whose knots may carry parameters).
     Matrix {
-        /// The basis, such as `cardinal(c=0.3)`.
-        spec: String,
+        /// The basis, such as `cardinal(c=0.3)` (with --knots: of curves that name none).
+        #[arg(required_unless_present = "knots")]
+        spec: Option<String>,
         /// Print the M-spline parameters `i s g t d` instead (an error where the basis has none).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "knots")]
         as_m: bool,
+        #[command(flatten)]
+        curves: CurvesOf,
+        /// With --knots: only this segment's matrix (of every curve that has it).
+        #[arg(long, value_name = "N", requires = "knots")]
+        segment: Option<usize>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
     },
-    /// Print the properties of a basis, proved from its matrix.
+    /// Print the properties of a basis, proved from its matrix; with --knots, how each curve of
+    /// a knot file joins at each knot (C0, C1, G1 and its ratio).
     Analyze {
-        /// The basis, such as `tspline(t1=0.25)`.
-        spec: String,
+        /// The basis, such as `tspline(t1=0.25)` (with --knots: of curves that name none).
+        #[arg(required_unless_present = "knots")]
+        spec: Option<String>,
+        #[command(flatten)]
+        curves: CurvesOf,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -178,6 +190,35 @@ enum OutFormat {
     Bin,
     /// A USD stage: the vertices as `linear` BasisCurves with their widths.
     Usda,
+}
+
+/// `matrix` and `analyze` of the curves in a knot file.
+#[derive(clap::Args)]
+struct CurvesOf {
+    /// A knot file (JSON, CSV or USD) whose curves to print, each knot with its own parameters
+    /// where the file gives them.
+    #[arg(long)]
+    knots: Option<PathBuf>,
+    /// With --knots: the end mode of curves that do not name one.
+    #[arg(long, default_value = "open", value_parser = parse_ends)]
+    ends: Ends,
+}
+
+impl CurvesOf {
+    /// The curves and where each is in the file, `spec` the basis of those that name none.
+    fn load(&self, spec: Option<&str>) -> Result<Option<Vec<(Curve, String)>>, Failure> {
+        let Some(knots) = &self.knots else {
+            return Ok(None);
+        };
+        let input = Input {
+            basis: spec.map(str::to_string),
+            knots: knots.clone(),
+            ends: self.ends,
+            time: None,
+            prim: None,
+        };
+        tessellate::curves_with_origins(&input).map(Some)
+    }
 }
 
 /// The knot file and the defaults for curves that do not name their own basis or ends.
@@ -364,8 +405,22 @@ fn main() -> ExitCode {
             quick,
             baseline,
         } => bench(json, quick, baseline),
-        Command::Matrix { spec, as_m, json } => matrix(&spec, as_m, json),
-        Command::Analyze { spec, json } => analyze(&spec, json),
+        Command::Matrix {
+            spec,
+            as_m,
+            curves,
+            segment,
+            json,
+        } => match curves.load(spec.as_deref()) {
+            Ok(Some(curves)) => per_knot::matrices(&curves, segment, json),
+            Ok(None) => matrix(spec.as_deref().unwrap_or_default(), as_m, json),
+            Err(e) => Err(e),
+        },
+        Command::Analyze { spec, curves, json } => match curves.load(spec.as_deref()) {
+            Ok(Some(curves)) => per_knot::joints(&curves, json),
+            Ok(None) => analyze(spec.as_deref().unwrap_or_default(), json),
+            Err(e) => Err(e),
+        },
         Command::Tessellate {
             input,
             samples,

@@ -83,7 +83,7 @@ pub fn usd_flags(path: &Path, usd: &matspline::formats::UsdOptions) -> Result<()
 }
 
 /// [`curves`], each with where the file has it (`line 14`, `/World/groom, curve 3`).
-fn curves_with_origins(input: &Input) -> Result<Vec<(Curve, String)>, Failure> {
+pub fn curves_with_origins(input: &Input) -> Result<Vec<(Curve, String)>, Failure> {
     let usd = matspline::formats::UsdOptions {
         time: input.time,
         prim: input.prim.clone(),
