@@ -53,6 +53,7 @@ use wgpu::util::DeviceExt;
 mod cli;
 #[cfg(feature = "peers")]
 mod peers;
+mod per_knot;
 mod usd;
 mod workload;
 
@@ -147,6 +148,8 @@ pub struct Options {
     pub usd_strands: Vec<u64>,
     /// The `cli-hair` row's strands and picture size.
     pub cli_hair: (usize, u32, u32),
+    /// Segment counts for the `gpu-per-knot` rows.
+    pub per_knot_sizes: Vec<u64>,
     /// Another build of matspline whose commands the `cli-*` rows also time, run for run with
     /// this one's (rows `…@baseline`).
     pub baseline: Option<std::path::PathBuf>,
@@ -166,6 +169,7 @@ impl Options {
             cli_segments: (1_000_000, 100_000),
             usd_strands: vec![10_000],
             cli_hair: (100_000, 1200, 900),
+            per_knot_sizes: vec![1_000_000],
             baseline: None,
         }
     }
@@ -183,6 +187,7 @@ impl Options {
             cli_segments: (1_000, 1_000),
             usd_strands: vec![200],
             cli_hair: (500, 160, 120),
+            per_knot_sizes: vec![20_000],
             baseline: None,
         }
     }
@@ -723,6 +728,15 @@ pub fn run(
                 push(r, &mut rows);
             }
         }
+    }
+    for r in per_knot::rows(
+        gpu,
+        &tessellator,
+        stamps.as_ref(),
+        &options.per_knot_sizes,
+        options.runs,
+    )? {
+        push(r, &mut rows);
     }
     for &strands in &options.hair_strands {
         for r in hair_rows(gpu, &tessellator, stamps.as_ref(), strands, options.runs)? {
