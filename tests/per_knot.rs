@@ -248,3 +248,46 @@ fn faults_name_the_curve_and_knot() {
         "cardinal",
     ]);
 }
+
+/// `hair --root-stiffness` draws a groom whose strands vary their tension (through the GPU's
+/// per-knot path), and refuses a basis that has no tension to vary.
+#[test]
+fn hair_root_stiffness() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let d = dir("hair");
+    let png = d.join("stiff.png");
+    let p = png.to_str().unwrap();
+    let out = ok(&[
+        "hair",
+        "--strands",
+        "300",
+        "--root-stiffness",
+        "0.7",
+        "--width",
+        "96",
+        "--height",
+        "72",
+        "-o",
+        p,
+    ]);
+    assert!(out.contains("300 strands"), "{out}");
+    assert!(image::open(&png).is_ok());
+    let e = fails(&[
+        "hair",
+        "--strands",
+        "30",
+        "--root-stiffness",
+        "0.5",
+        "--basis",
+        "bezier",
+        "-o",
+        p,
+    ]);
+    assert!(
+        e.contains("--root-stiffness") && e.contains("not an M-spline"),
+        "{e}"
+    );
+    assert!(fails(&["hair", "--root-stiffness", "1.5", "-o", p]).contains("from 0 to 1"));
+}

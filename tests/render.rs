@@ -50,7 +50,7 @@ fn figure1_matches_its_golden_image() {
 
 #[test]
 fn example_scenes_match_their_golden_images() {
-    for name in ["bias", "closed-and-bezier"] {
+    for name in ["bias", "closed-and-bezier", "per-knot-tcb"] {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("assets/scenes")
             .join(format!("{name}.json"));

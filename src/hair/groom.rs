@@ -21,8 +21,9 @@ use crate::formats::Triangles;
 use crate::formats::knot_file::{
     self, FileCurve, Format, KnotFileError, Problem, field, json_number,
 };
-use crate::spline::Basis;
+use crate::spline::per_knot::KnotConditions;
 use crate::spline::spec::Parsed;
+use crate::spline::{Basis, MSplineParams};
 use crate::spline::{Curve, Ends};
 use glam::DVec3;
 use serde_json::{Map, Value};
@@ -68,6 +69,12 @@ pub struct GroomOptions {
     pub basis: Basis,
     /// The strands' ends (`pinned`: every strand starts exactly at its root).
     pub ends: Ends,
+    /// Tension from root to tip, 0 to 1: knot `k` of `K` has Kochanek–Bartels tension
+    /// `root_stiffness · (1 − k/(K − 1))²` on the basis's own conditions (its tangents scaled by
+    /// `1 −` that), so a strand is stiff at the root, following its knots tightly, and loose at the
+    /// tip. 0 (the default) is the uniform basis; a basis that is not an M-spline
+    /// (Bézier, an arbitrary matrix) cannot vary, and its strands stay uniform.
+    pub root_stiffness: f64,
 }
 
 impl Default for GroomOptions {
@@ -83,8 +90,30 @@ impl Default for GroomOptions {
             tip_taper: 0.15,
             basis: Basis::catmull_rom(),
             ends: Ends::Pinned,
+            root_stiffness: 0.0,
         }
     }
+}
+
+/// The knot conditions of a strand of `k` knots stiff at its root ([`GroomOptions::root_stiffness`]),
+/// `None` where there is no stiffness or the basis has no M-spline parameters to vary.
+fn stiffness(o: &GroomOptions, k: usize) -> Option<Vec<KnotConditions>> {
+    if o.root_stiffness == 0.0 || !o.root_stiffness.is_finite() {
+        return None;
+    }
+    let p = crate::spline::analysis::m_spline(&o.basis).ok()?;
+    Some(
+        (0..k)
+            .map(|i| {
+                let s = i as f64 / (k - 1) as f64;
+                let tension = o.root_stiffness * (1.0 - s) * (1.0 - s);
+                KnotConditions::mspline(MSplineParams {
+                    t: p.t * (1.0 - tension),
+                    ..p
+                })
+            })
+            .collect(),
+    )
 }
 
 /// SplitMix64 (Steele, Lea and Flood 2014): tiny, fast, and good enough to place hair. One
@@ -242,6 +271,7 @@ pub fn procedural(o: &GroomOptions) -> Groom {
         })
         .collect();
     let r = o.radius;
+    let stiff = stiffness(o, k);
     let strands = (0..o.strands)
         .map(|n| {
             let mut rng = Rng::new(o.seed, n as u64);
@@ -267,7 +297,11 @@ pub fn procedural(o: &GroomOptions) -> Groom {
                     collide(p, r * 1.01).extend(width)
                 })
                 .collect();
-            Curve::new(knots, o.basis, o.ends)
+            match &stiff {
+                Some(cs) => Curve::per_knot(knots, cs.clone(), o.ends)
+                    .expect("finite conditions, one per knot"),
+                None => Curve::new(knots, o.basis, o.ends),
+            }
         })
         .collect();
     Groom {
@@ -629,6 +663,51 @@ impl Groom {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `root_stiffness` gives each strand Kochanek–Bartels tension from the stiffness at the root
+    /// to 0 at the tip on the basis's own conditions: the root knot's tangent weights are scaled
+    /// by `1 − stiffness`, the tip's not at all; 0 leaves the strands uniform.
+    #[test]
+    fn root_stiffness_varies_tension_from_root_to_tip() {
+        use crate::spline::per_knot::KnotConditions;
+        let o = GroomOptions {
+            strands: 20,
+            root_stiffness: 0.8,
+            ..Default::default()
+        };
+        let groom = procedural(&o);
+        let cr = KnotConditions::mspline(MSplineParams::default());
+        for s in &groom.strands {
+            let cs = s
+                .conditions
+                .as_ref()
+                .expect("stiff strands carry conditions");
+            assert_eq!(cs.len(), s.knots.len());
+            let root = cs[0].leaving[0] / cr.leaving[0];
+            let tip = cs[cs.len() - 1].leaving[0] / cr.leaving[0];
+            assert!(
+                (root - 0.2).abs() < 1e-12 && (tip - 1.0).abs() < 1e-12,
+                "{root} {tip}"
+            );
+            // Tension falls along the strand; the knots are the uniform groom's.
+            assert!(cs.windows(2).all(|w| w[0].leaving[0] <= w[1].leaving[0]));
+            assert!(s.segment_count().is_ok());
+        }
+        let uniform = procedural(&GroomOptions {
+            strands: 20,
+            ..Default::default()
+        });
+        assert!(uniform.strands.iter().all(|s| s.conditions.is_none()));
+        assert_eq!(uniform.strands[3].knots, groom.strands[3].knots);
+        // A basis with no M-spline parameters cannot vary: its strands stay uniform.
+        let bezier = procedural(&GroomOptions {
+            strands: 4,
+            basis: Basis::bezier(),
+            root_stiffness: 0.5,
+            ..Default::default()
+        });
+        assert!(bezier.strands.iter().all(|s| s.conditions.is_none()));
+    }
     use glam::DVec4;
 
     fn small() -> GroomOptions {

@@ -95,6 +95,10 @@ enum Command {
         /// Height in pixels.
         #[arg(long, default_value_t = 900, value_parser = parse_pixels)]
         height: u32,
+        /// The procedural groom's stiffness at the root, 0 to 1: Kochanek–Bartels tension from
+        /// this at the root to 0 at the tip, on the basis's own knot conditions.
+        #[arg(long, default_value_t = 0.0, value_parser = parse_stiffness, conflicts_with = "strands_file")]
+        root_stiffness: f64,
     },
     /// Run the throughput benchmark and print its table (see BENCHMARKS.md).
     Bench {
@@ -277,6 +281,13 @@ fn parse_strands(s: &str) -> Result<usize, String> {
     }
 }
 
+fn parse_stiffness(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if (0.0..=1.0).contains(&x) => Ok(x),
+        _ => Err(format!("`{s}` is not a stiffness from 0 to 1")),
+    }
+}
+
 fn parse_hair_samples(s: &str) -> Result<u32, String> {
     match s.parse::<u32>() {
         Ok(n) if (1..=64).contains(&n) => Ok(n),
@@ -387,6 +398,7 @@ fn main() -> ExitCode {
             tolerance,
             width,
             height,
+            root_stiffness,
         } => pictures::hair(pictures::HairArgs {
             output,
             strands,
@@ -399,6 +411,7 @@ fn main() -> ExitCode {
             tolerance,
             width,
             height,
+            root_stiffness,
         }),
         Command::Bench {
             json,

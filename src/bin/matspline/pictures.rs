@@ -109,6 +109,7 @@ pub struct HairArgs {
     pub tolerance: Option<f64>,
     pub width: u32,
     pub height: u32,
+    pub root_stiffness: f64,
 }
 
 /// Bytes a tessellated strand vertex costs on the way to the picture: its 32-byte record, two
@@ -162,8 +163,15 @@ pub fn hair(a: HairArgs) -> Outcome {
                 seed: a.seed,
                 basis: b,
                 ends: a.ends,
+                root_stiffness: a.root_stiffness,
                 ..Default::default()
             };
+            if a.root_stiffness != 0.0 && matspline::spline::analysis::m_spline(&b).is_err() {
+                return Err(bad(format!(
+                    "--root-stiffness varies the basis's tension per knot, and `{}` has none (it is not an M-spline)",
+                    a.basis
+                )));
+            }
             // Refuse before growing anything a groom whose picture could not be made (with a
             // tolerance, at least one sample per segment), and count the groom itself.
             let samples = if a.tolerance.is_some() { 1 } else { a.samples };
@@ -171,7 +179,10 @@ pub fn hair(a: HairArgs) -> Outcome {
             let flag = format!("--strands {}", a.strands);
             check_strand_vertices(&gpu, a.strands as u128 * per_strand, &flag)?;
             budget::check(
-                a.strands as u128 * options.knots as u128 * 96,
+                // 96 bytes a knot, and 48 more for its conditions where the strands are stiff.
+                a.strands as u128
+                    * options.knots as u128
+                    * if a.root_stiffness != 0.0 { 144 } else { 96 },
                 &format!("{flag} (the groom itself)"),
             )?;
             let groom = hair::procedural(&options);
