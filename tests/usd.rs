@@ -344,6 +344,37 @@ fn hermite_curves_are_a_step_two_matrix_spline() {
     }
 }
 
+/// A Hermite curve's segments run between consecutive points, so its varying widths are one per
+/// point (as its vertex ones are): each segment's width runs from its start point's to its end's.
+#[test]
+fn hermite_varying_widths_are_one_per_point() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("usd-hermite-varying");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("h.usda");
+    std::fs::write(
+        &path,
+        r#"#usda 1.0
+def HermiteCurves "h"
+{
+    int[] curveVertexCounts = [4]
+    point3f[] points = [(0, 0, 0), (1, 0, 0), (2, 1, 0), (3, 0, 0)]
+    vector3f[] tangents = [(1, 0, 0), (1, 0, 0), (1, 0, 0), (1, 0, 0)]
+    float[] widths = [1, 2, 3, 4] (
+        interpolation = "varying"
+    )
+}
+"#,
+    )
+    .unwrap();
+    let prims = usd::read(&path, &UsdOptions::default()).expect("varying widths, one per point");
+    let curve = &prims[0].curves[0];
+    assert_eq!(curve.segment_count().unwrap(), 3);
+    for i in 0..3 {
+        near1(at(curve, i, 0.0).w, 1.0 + i as f64, "width at a segment's start");
+        near1(at(curve, i, 1.0).w, 2.0 + i as f64, "width at a segment's end");
+    }
+}
+
 #[test]
 fn transforms_and_time_samples_are_usds() {
     let truth = truth("xforms.json");

@@ -102,15 +102,6 @@ impl FileCurve {
     }
 }
 
-impl Parsed {
-    /// The basis: the family's at its values, or the matrix.
-    pub fn basis(&self) -> Result<Basis, spec::SpecError> {
-        match self {
-            Parsed::Family(f) => f.basis(),
-            Parsed::Matrix(b) => Ok(*b),
-        }
-    }
-}
 
 /// A knot file that cannot be read, with the file and the place in it.
 #[derive(Debug, thiserror::Error)]

@@ -137,9 +137,10 @@ impl BatchLimits {
 const F32_SAFE: f64 = f32::MAX as f64 / 16.0;
 
 /// Checks that the GPU's `f32` evaluation of `c` stays finite: its knots and control points are
-/// finite in `f32`, so is its matrix, and no vertex or derivative can overflow (`|S(t)| ≤
-/// Σ|M|·max|P|` on `[0, 1]`, and `|S'(t)|` at most 3× that).
-fn check_f32(index: usize, c: &Curve, points: &[glam::DVec4]) -> Result<(), BatchError> {
+/// finite in `f32`, so is every segment's matrix, and no vertex or derivative can overflow
+/// (`|S(t)| ≤ Σ|M|·max|P|` on `[0, 1]`, and `|S'(t)|` at most 3× that). Returns the largest
+/// `Σ|M|` of its segments' matrices.
+fn check_f32(index: usize, c: &Curve, points: &[glam::DVec4]) -> Result<f64, BatchError> {
     let out = |what: String| BatchError::OutOfF32 { index, what };
     if let Some(k) = c.knots.iter().position(|k| !k.as_vec4().is_finite()) {
         return Err(out(format!("knot {k} ({})", c.knots[k])));
@@ -167,7 +168,7 @@ fn check_f32(index: usize, c: &Curve, points: &[glam::DVec4]) -> Result<(), Batc
             "a vertex (knots up to {reach:e} through a matrix of total weight {sum:e})"
         )));
     }
-    Ok(())
+    Ok(sum)
 }
 
 fn basis_record(b: &Basis) -> BasisRecord {
@@ -225,7 +226,7 @@ impl Batch {
         for (index, c) in curves.iter().enumerate() {
             let curve_error = |source| BatchError::Curve { index, source };
             let n = c.segment_count().map_err(curve_error)? as u64;
-            check_f32(index, c, &c.control_points().map_err(curve_error)?)?;
+            let weight = check_f32(index, c, &c.control_points().map_err(curve_error)?)?;
             // A per-knot curve's record holds its end basis: its step and pinned phantoms (its
             // rows are not used; the shader builds each segment's from the knots' conditions).
             let shape = c.end_basis().map_err(curve_error)?.into_owned();
@@ -257,12 +258,7 @@ impl Batch {
                 match &c.conditions {
                     Some(cs) => {
                         batch.conditions.extend(cs.iter().map(record_f32));
-                        let bases = c.segment_bases().map_err(curve_error)?;
-                        for b in bases.iter() {
-                            let rows = b.matrix();
-                            let w: f64 = rows.iter().flatten().map(|x| x.abs()).sum();
-                            batch.per_knot_weight = batch.per_knot_weight.max(w as f32);
-                        }
+                        batch.per_knot_weight = batch.per_knot_weight.max(weight as f32);
                     }
                     None => batch
                         .conditions

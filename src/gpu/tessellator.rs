@@ -72,6 +72,9 @@ struct Inner {
     limits: wgpu::Limits,
     options: TessellatorOptions,
     errors: Deferred,
+    /// One zero knot-conditions record: what the extend pass binds for a batch whose curves have
+    /// none (its layout has the binding either way).
+    no_conditions: wgpu::Buffer,
 }
 
 /// A batch's inputs on the GPU: knots, curve and basis records, and (unless every curve is open,
@@ -91,8 +94,8 @@ pub(crate) struct Inputs {
     /// The largest coordinate a written knot may have ([`Batch::knot_bound`]).
     knot_bound: f32,
     _extend_params: wgpu::Buffer,
-    /// Each knot's conditions (the extend pass's input), or one zero record.
-    _conditions: wgpu::Buffer,
+    /// Each knot's conditions (the extend pass's input), where a curve of the batch has them.
+    _conditions: Option<wgpu::Buffer>,
 }
 
 impl Inputs {
@@ -325,7 +328,7 @@ impl Tessellator {
             ..options
         };
         let errors = Deferred::default();
-        let (module, extend) = scoped(device, &errors, || {
+        let (module, extend, no_conditions) = scoped(device, &errors, || {
             let module =
                 crate::shaders::module(device, "matspline tessellate", crate::shaders::TESSELLATE);
             let extend = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -336,7 +339,13 @@ impl Tessellator {
                 compilation_options: Default::default(),
                 cache: None,
             });
-            (module, extend)
+            let no_conditions = init(
+                device,
+                "matspline no knot conditions",
+                &[0; 32],
+                wgpu::BufferUsages::STORAGE,
+            );
+            (module, extend, no_conditions)
         })?;
         Ok(Tessellator {
             inner: Arc::new(Inner {
@@ -347,6 +356,7 @@ impl Tessellator {
                 limits,
                 options,
                 errors,
+                no_conditions,
             }),
         })
     }
@@ -367,6 +377,7 @@ impl Tessellator {
                     ..options
                 },
                 errors: Deferred::default(),
+                no_conditions: i.no_conditions.clone(),
             }),
         }
     }
@@ -628,17 +639,15 @@ impl Tessellator {
                 bytemuck::cast_slice(&batch.search_blocks()),
                 storage_usage,
             );
-            // Each knot's conditions, where a curve has them; one zero record where none does
-            // (the extend pass's layout has the binding either way).
-            let conditions = init(
-                device,
-                "matspline knot conditions",
-                match batch.knot_conditions() {
-                    [] => &[0; 32],
-                    c => bytemuck::cast_slice(c),
-                },
-                storage_usage,
-            );
+            // Each knot's conditions, where a curve has them (else the tessellator's zero record).
+            let conditions = (!batch.knot_conditions().is_empty()).then(|| {
+                init(
+                    device,
+                    "matspline knot conditions",
+                    bytemuck::cast_slice(batch.knot_conditions()),
+                    storage_usage,
+                )
+            });
             // A batch of open curves has its control points already: its knots (unless they
             // carry conditions, which the extend pass lays out beside the points).
             let all_open = batch.curves().iter().all(|c| c.ends == 0);
@@ -666,7 +675,13 @@ impl Tessellator {
                             entry(3, params.slot(&params_buf, 0)),
                             entry(5, points.as_entire_binding()),
                             entry(10, blocks.as_entire_binding()),
-                            entry(KNOT_CONDITIONS_BINDING, conditions.as_entire_binding()),
+                            entry(
+                                KNOT_CONDITIONS_BINDING,
+                                conditions
+                                    .as_ref()
+                                    .unwrap_or(&self.inner.no_conditions)
+                                    .as_entire_binding(),
+                            ),
                         ],
                     });
                     (group, shape)

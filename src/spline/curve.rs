@@ -273,11 +273,11 @@ pub enum SegmentBases<'a> {
 }
 
 impl SegmentBases<'_> {
-    /// Segment `j`'s matrix (a per-segment list's last where `j` is past its end).
+    /// Segment `j`'s matrix (`j` is less than the curve's segment count).
     pub fn get(&self, j: usize) -> &Basis {
         match self {
             SegmentBases::Uniform(b) => b,
-            SegmentBases::PerSegment(v) => &v[j.min(v.len() - 1)],
+            SegmentBases::PerSegment(v) => &v[j],
         }
     }
 
@@ -355,12 +355,17 @@ impl Curve {
     /// The knot whose conditions control point `p` of [`Curve::control_points`] carries: a
     /// phantom carries its end knot's, a closed curve's repeated points their knots'.
     pub fn knot_of_point(&self, p: usize) -> Result<usize, CurveError> {
-        let m = self.knots.len();
-        let before = match self.ends {
+        Ok(self.point_knots()?(p))
+    }
+
+    /// [`Curve::knot_of_point`] for every point, with the pinned start's phantom counted once.
+    pub(crate) fn point_knots(&self) -> Result<impl Fn(usize) -> usize + use<>, CurveError> {
+        let (m, ends) = (self.knots.len(), self.ends);
+        let before = match ends {
             Ends::Pinned => usize::from(Pins::of(self.end_basis()?.as_ref())?.start.is_some()),
             _ => 0,
         };
-        Ok(match self.ends {
+        Ok(move |p: usize| match ends {
             Ends::Pinned => p.saturating_sub(before).min(m.saturating_sub(1)),
             _ => p % m.max(1),
         })
@@ -373,10 +378,10 @@ impl Curve {
             return Ok(SegmentBases::Uniform(&self.basis));
         };
         let n = self.segment_count()?;
-        let at = |p: usize| self.knot_of_point(p).map(|k| &cs[k]);
+        let knot = self.point_knots()?;
         (0..n)
             .map(|j| {
-                segment_basis(at(j + 1)?, at(j + 2)?)
+                segment_basis(&cs[knot(j + 1)], &cs[knot(j + 2)])
                     .map_err(|source| CurveError::SegmentBasis { segment: j, source })
             })
             .collect::<Result<Vec<_>, _>>()

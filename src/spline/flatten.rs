@@ -140,15 +140,16 @@ pub fn counts(curve: &Curve, tolerance: Tolerance) -> Result<Vec<u32>, CurveErro
             .map(|i| segment_count(&rows, &window(i * step), limit))
             .collect());
     };
-    // Each segment's rows as the GPU builds them from its two knots' f32 conditions.
-    curve.segment_bases()?; // the same checks as the reference (finite conditions and matrices)
-    (0..n)
+    // Each segment's rows as the GPU builds them from its two knots' f32 conditions, once the
+    // reference's own checks pass (every segment's f64 matrix finite).
+    curve.segment_bases()?;
+    let knot = curve.point_knots()?;
+    Ok((0..n)
         .map(|i| {
-            let (a, b) = (curve.knot_of_point(i + 1)?, curve.knot_of_point(i + 2)?);
-            let rows = crate::spline::per_knot::rows_f32(&cs[a], &cs[b]);
-            Ok(segment_count(&rows, &window(i), limit))
+            let rows = crate::spline::per_knot::rows_f32(&cs[knot(i + 1)], &cs[knot(i + 2)]);
+            segment_count(&rows, &window(i), limit)
         })
-        .collect()
+        .collect())
 }
 
 /// The deviation bound of a segment sampled `n` times: `max |S''| / (8 n²)`, in `f64`.

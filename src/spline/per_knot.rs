@@ -197,11 +197,12 @@ pub fn joints(curve: &Curve) -> Result<Vec<Joint>, CurveError> {
     let bases = curve.segment_bases()?;
     let n = curve.segment_count()?;
     let step = curve.end_basis()?.step();
+    let knot_of = curve.point_knots()?;
     let joins = match curve.ends {
         Ends::Closed => n,
         _ => n.saturating_sub(1),
     };
-    (0..joins)
+    Ok((0..joins)
         .map(|j| {
             let (a, b) = (bases.get(j), bases.get((j + 1) % n));
             // On the knots a's window and b's span (b's starts `step` later).
@@ -234,14 +235,14 @@ pub fn joints(curve: &Curve) -> Result<Vec<Joint>, CurveError> {
                             .all(|(u, v)| (u - r * v).abs() <= tol * (1.0 + r))
                 });
             let point = if step == 1 { j + 2 } else { (j + 1) * step };
-            Ok(Joint {
-                knot: curve.knot_of_point(point)?,
+            Joint {
+                knot: knot_of(point),
                 c0: same(&pa, &pb),
                 c1: same(&da, &db),
                 g1: ratio,
-            })
+            }
         })
-        .collect()
+        .collect())
 }
 
 #[cfg(test)]

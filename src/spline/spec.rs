@@ -383,10 +383,7 @@ fn parse_matrix(args: &[Arg<'_>]) -> Result<Basis, SpecError> {
 
 /// Parses a specification string such as `tspline(t1=0.25, t2=0.5)` into its basis.
 pub fn parse(spec: &str) -> Result<Basis, SpecError> {
-    match parse_family(spec)? {
-        Parsed::Family(f) => f.basis(),
-        Parsed::Matrix(b) => Ok(b),
-    }
+    parse_family(spec)?.basis()
 }
 
 /// A specification string parsed but not yet built: a family with its parameter values, or an
@@ -397,6 +394,16 @@ pub enum Parsed {
     Family(FamilyValues),
     /// `matrix(…)`.
     Matrix(Basis),
+}
+
+impl Parsed {
+    /// The basis: the family's at its values, or the matrix.
+    pub fn basis(&self) -> Result<Basis, SpecError> {
+        match self {
+            Parsed::Family(f) => f.basis(),
+            Parsed::Matrix(b) => Ok(*b),
+        }
+    }
 }
 
 /// A family of the table with one value for each of its parameters: what a per-knot parameter

@@ -402,6 +402,8 @@ struct Primvar<T> {
 /// The curves' own shape: what every primvar's length is checked against.
 struct Shape<'a> {
     counts: &'a [usize],
+    /// `HermiteCurves`: a segment between each two points, so varying data is per point.
+    hermite: bool,
     linear: bool,
     basis: Basis,
     ends: Ends,
@@ -411,6 +413,9 @@ impl Shape<'_> {
     /// Pixar's `ComputeVaryingDataSize` for curve `c` of `m` points, or why it has none.
     fn varying(&self, m: usize) -> Result<usize, String> {
         let step = self.basis.step();
+        if self.hermite {
+            return Ok(m);
+        }
         Ok(match (self.linear, self.ends) {
             (true, Ends::Closed) => m + 1,
             (true, _) => m,
@@ -701,6 +706,7 @@ fn read_prim(
     }
     let shape = Shape {
         counts: &counts,
+        hermite,
         linear,
         basis,
         ends,
