@@ -370,8 +370,16 @@ def HermiteCurves "h"
     let curve = &prims[0].curves[0];
     assert_eq!(curve.segment_count().unwrap(), 3);
     for i in 0..3 {
-        near1(at(curve, i, 0.0).w, 1.0 + i as f64, "width at a segment's start");
-        near1(at(curve, i, 1.0).w, 2.0 + i as f64, "width at a segment's end");
+        near1(
+            at(curve, i, 0.0).w,
+            1.0 + i as f64,
+            "width at a segment's start",
+        );
+        near1(
+            at(curve, i, 1.0).w,
+            2.0 + i as f64,
+            "width at a segment's end",
+        );
     }
 }
 
@@ -633,6 +641,31 @@ fn every_family_written_as_bezier_curves_reads_back_equal() {
                     );
                 }
             }
+        }
+    }
+    // A basis that is not C0 (each segment a point, here its window's second knot): its segments
+    // do not join, so each is a USD curve of its own, and no segment bridges the gaps.
+    let jumps: matspline::Basis = "matrix(0,0,0,0, 0,0,0,0, 0,0,0,0, 0,1,0,0)"
+        .parse()
+        .unwrap();
+    let curve = Curve::new(knots.clone(), jumps, Ends::Open);
+    let prim = bezier_prim("jumps", std::slice::from_ref(&curve)).unwrap();
+    let n = curve.segment_count().unwrap();
+    let path = dir.join("jumps.usda");
+    std::fs::write(&path, stage_usda(&[prim]).unwrap()).unwrap();
+    let back = usd::read(&path, &UsdOptions::default()).unwrap();
+    assert_eq!(
+        back[0].curves.len(),
+        n,
+        "one curve per segment that does not join"
+    );
+    for (i, read) in back[0].curves.iter().enumerate() {
+        for t in [0.0, 0.5, 1.0] {
+            let (a, b) = (at(&curve, i, t), at(read, 0, t));
+            assert!(
+                (a - b).abs().max_element() <= 1e-5,
+                "segment {i} t {t}: {a} against {b}"
+            );
         }
     }
     let _ = std::fs::remove_dir_all(&dir);

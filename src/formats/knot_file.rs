@@ -102,7 +102,6 @@ impl FileCurve {
     }
 }
 
-
 /// A knot file that cannot be read, with the file and the place in it.
 #[derive(Debug, thiserror::Error)]
 #[error("{path}: {problem}")]

@@ -51,6 +51,47 @@ pub fn curve_to_beziers(curve: &Curve) -> Result<Vec<[DVec4; 4]>, CurveError> {
         .collect())
 }
 
+/// Bézier segments that join (each starts where the one before ends) as the points of one
+/// Bézier curve: the first segment's four, then three of each later one.
+pub fn join(segments: &[[DVec4; 4]]) -> Vec<DVec4> {
+    let mut out = Vec::with_capacity(3 * segments.len() + 1);
+    for (i, s) in segments.iter().enumerate() {
+        if i == 0 {
+            out.push(s[0]);
+        }
+        out.extend_from_slice(&s[1..]);
+    }
+    out
+}
+
+/// Whether a segment starting at `start` continues one that ended at `end`, to within `1e-12` of
+/// the coordinates' scale `size`.
+fn joins(end: DVec4, start: DVec4, size: f64) -> bool {
+    (end - start).abs().max_element() <= 1e-12 * (1.0 + size)
+}
+
+/// A curve's Bézier segments in runs that join ([`join`] each): one run for a C0 curve, a new
+/// one wherever a segment does not start where the one before it ended (a basis that is not C0).
+pub fn c0_runs(segments: &[[DVec4; 4]]) -> Vec<&[[DVec4; 4]]> {
+    let size = segments
+        .iter()
+        .flatten()
+        .map(|p| p.abs().max_element())
+        .fold(0.0, f64::max);
+    let mut runs = Vec::new();
+    let mut start = 0;
+    for i in 1..segments.len() {
+        if !joins(segments[i - 1][3], segments[i][0], size) {
+            runs.push(&segments[start..i]);
+            start = i;
+        }
+    }
+    if !segments.is_empty() {
+        runs.push(&segments[start..]);
+    }
+    runs
+}
+
 /// An SVG document drawing each curve as one `<path>` of exact cubic Bézier commands.
 ///
 /// Curves are drawn in the `x, y` plane with `y` up (the document flips its `y` axis); the view
@@ -93,8 +134,7 @@ pub fn to_svg(curves: &[Curve]) -> Result<String, CurveError> {
         let mut d = String::new();
         let mut pen: Option<DVec4> = None;
         for b in segs {
-            let joined =
-                pen.is_some_and(|p| (p - b[0]).abs().max_element() <= 1e-12 * (1.0 + size));
+            let joined = pen.is_some_and(|p| joins(p, b[0], size));
             if !joined {
                 let _ = write!(d, "M {:?} {:?} ", b[0].x, b[0].y);
             }

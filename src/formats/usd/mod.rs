@@ -932,7 +932,7 @@ fn build(
             }
         }
     }
-    let knots = join(&bez);
+    let knots = bezier::join(&bez);
     let normals = match normal {
         None => None,
         Some(n) => {
@@ -956,21 +956,8 @@ fn build(
                     p.w = 0.0;
                 }
             }
-            Some(Curve::new(join(&nb), Basis::bezier(), Ends::Open))
+            Some(Curve::new(bezier::join(&nb), Basis::bezier(), Ends::Open))
         }
     };
     Ok((Curve::new(knots, Basis::bezier(), Ends::Open), normals))
-}
-
-/// Bézier segments joined into the knots of one open Bézier curve (each segment's last point is
-/// the next one's first).
-fn join(segments: &[[DVec4; 4]]) -> Vec<DVec4> {
-    let mut out = Vec::with_capacity(3 * segments.len() + 1);
-    for (i, s) in segments.iter().enumerate() {
-        if i == 0 {
-            out.push(s[0]);
-        }
-        out.extend_from_slice(&s[1..]);
-    }
-    out
 }

@@ -67,19 +67,16 @@ pub fn bezier_prim(name: &str, curves: &[Curve]) -> Result<PrimOut, UsdError> {
             at: format!("/World/{name}"),
             problem: format!("curve {index}: {e}"),
         })?;
-        let mut push = |p: DVec4| {
-            out.points.push(f3(p.truncate()));
-            out.widths.push(p.w as f32);
-        };
-        for (i, s) in segments.iter().enumerate() {
-            if i == 0 {
-                push(s[0]);
-            }
-            for &p in &s[1..] {
-                push(p);
+        // One USD curve per run of segments that join: a basis that is not C0 leaves gaps, which
+        // one Bézier curve would bridge with a segment of its own.
+        for run in bezier::c0_runs(&segments) {
+            let points = bezier::join(run);
+            out.counts.push(count(points.len(), name)?);
+            for p in points {
+                out.points.push(f3(p.truncate()));
+                out.widths.push(p.w as f32);
             }
         }
-        out.counts.push(count(3 * segments.len() + 1, name)?);
     }
     Ok(out)
 }
