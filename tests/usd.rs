@@ -344,6 +344,65 @@ fn hermite_curves_are_a_step_two_matrix_spline() {
     }
 }
 
+/// A curve USD draws nothing of (a 3-point nonperiodic B-spline) is left out, and the curves
+/// after it keep their `curveVertexCounts` numbers in messages and origins.
+#[test]
+fn curves_after_a_skipped_one_keep_their_numbers() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("usd-skipped-numbers");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("s.usda");
+    std::fs::write(
+        &path,
+        r#"#usda 1.0
+def BasisCurves "c"
+{
+    uniform token type = "cubic"
+    uniform token basis = "bspline"
+    int[] curveVertexCounts = [3, 4]
+    point3f[] points = [(0, 0, 0), (1, 0, 0), (2, 0, 0), (0, 1, 0), (1, 2, 0), (2, 1, 0), (3, 2, 0)]
+}
+"#,
+    )
+    .unwrap();
+    let file = matspline::formats::knot_file::load(&path).unwrap();
+    assert_eq!(file.len(), 1);
+    assert_eq!(file[0].origin, "/c, curve 1");
+}
+
+/// Only `hair` reads `Mesh` prims: a broken one is an error there and no concern of the readers
+/// of curves.
+#[test]
+fn a_bad_mesh_concerns_only_what_draws_meshes() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("usd-bad-mesh");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("m.usda");
+    std::fs::write(
+        &path,
+        r#"#usda 1.0
+def BasisCurves "c"
+{
+    uniform token type = "cubic"
+    uniform token basis = "bspline"
+    int[] curveVertexCounts = [4]
+    point3f[] points = [(0, 1, 0), (1, 2, 0), (2, 1, 0), (3, 2, 0)]
+}
+def Mesh "head"
+{
+    int[] faceVertexCounts = [3]
+    int[] faceVertexIndices = [0, 1, 7]
+    point3f[] points = [(0, 0, 0), (1, 0, 0), (0, 1, 0)]
+}
+"#,
+    )
+    .unwrap();
+    assert_eq!(usd::read(&path, &UsdOptions::default()).unwrap().len(), 1);
+    assert_eq!(matspline::formats::knot_file::load(&path).unwrap().len(), 1);
+    let e = usd::read_with_meshes(&path, &UsdOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("/head.faceVertexIndices"), "{e}");
+}
+
 /// A Hermite curve's segments run between consecutive points, so its varying widths are one per
 /// point (as its vertex ones are): each segment's width runs from its start point's to its end's.
 #[test]

@@ -206,7 +206,9 @@ pub fn load_with(
         problem,
     };
     if super::is_usd(path) {
-        return usd_curves(path, limit, usd).map(|u| u.curves).map_err(fail);
+        return usd_file(path, limit, usd, false)
+            .map(|u| u.curves)
+            .map_err(fail);
     }
     let text = super::read_text(path, limit).map_err(fail)?;
     parse(&text, Format::guess(path, &text)).map_err(fail)
@@ -224,19 +226,33 @@ pub struct UsdFile {
     pub meshes: Vec<super::Triangles>,
 }
 
-/// A USD stage's curves and meshes ([`UsdFile`]). The file may be at most `limit` bytes.
-#[cfg(feature = "usd")]
+/// A USD stage's curves and meshes ([`UsdFile`]). The file (its root layer) may be at most
+/// `limit` bytes.
 pub fn usd_curves(
     path: &Path,
     limit: u64,
     options: &super::UsdOptions,
 ) -> Result<UsdFile, Problem> {
+    usd_file(path, limit, options, true)
+}
+
+/// [`usd_curves`], with the meshes only where `meshes` (a bad mesh is then no error).
+#[cfg(feature = "usd")]
+fn usd_file(
+    path: &Path,
+    limit: u64,
+    options: &super::UsdOptions,
+    meshes: bool,
+) -> Result<UsdFile, Problem> {
     let size = std::fs::metadata(path)?.len();
     if size > limit {
         return Err(Problem::TooLarge { limit });
     }
-    let (prims, meshes) =
-        super::usd::read_with_meshes(path, options).map_err(|e| Problem::Usd(e.to_string()))?;
+    let (prims, meshes) = match meshes {
+        true => super::usd::read_with_meshes(path, options),
+        false => super::usd::read(path, options).map(|p| (p, Vec::new())),
+    }
+    .map_err(|e| Problem::Usd(e.to_string()))?;
     let every_normal = !prims.is_empty() && prims.iter().all(|p| p.normals.is_some());
     let mut curves = Vec::new();
     let mut normals = every_normal.then(Vec::new);
@@ -247,7 +263,11 @@ pub fn usd_curves(
                     .map(|n| n.knots.iter().map(|k| k.truncate()).collect()),
             );
         }
-        for (i, c) in p.curves.into_iter().enumerate() {
+        // Curves are named by their `curveVertexCounts` entry: those USD draws nothing of are
+        // left out of `p.curves`, not out of the numbering.
+        let mut entries = (0..).filter(|e| p.empty.binary_search(e).is_err());
+        for c in p.curves {
+            let i = entries.next().expect("an entry for every curve");
             curves.push(FileCurve {
                 knots: c.knots,
                 basis: Some(c.basis),
@@ -281,10 +301,11 @@ pub fn usd_curves(
 
 /// Without the `usd` feature: an error that says so.
 #[cfg(not(feature = "usd"))]
-pub fn usd_curves(
+fn usd_file(
     _path: &Path,
     _limit: u64,
     _options: &super::UsdOptions,
+    _meshes: bool,
 ) -> Result<UsdFile, Problem> {
     Err(Problem::Usd(
         "this build of matspline reads no USD (build it with the `usd` feature)".into(),

@@ -99,9 +99,10 @@ pub struct UsdMesh {
     pub triangles: Vec<[u32; 3]>,
 }
 
-/// Reads every drawable curve prim of the stage at `path` (see the module's documentation).
+/// Reads every drawable curve prim of the stage at `path` (see the module's documentation); its
+/// `Mesh` prims are not read (a bad one is no error here).
 pub fn read(path: &Path, options: &UsdOptions) -> Result<Vec<UsdCurves>, UsdError> {
-    Ok(read_with_meshes(path, options)?.0)
+    Ok(read_prims(&open(path)?, options, false)?.0)
 }
 
 /// [`read`], and the stage's drawable `Mesh` prims (the same traversal, `--prim`, visibility and
@@ -110,17 +111,29 @@ pub fn read_with_meshes(
     path: &Path,
     options: &UsdOptions,
 ) -> Result<(Vec<UsdCurves>, Vec<UsdMesh>), UsdError> {
+    read_stage(&open(path)?, options)
+}
+
+fn open(path: &Path) -> Result<Stage, UsdError> {
     let name = path
         .to_str()
         .ok_or_else(|| UsdError::Open("the path is not UTF-8".into()))?;
-    let stage = Stage::open(name).map_err(|e| UsdError::Open(format!("{e:#}")))?;
-    read_stage(&stage, options)
+    Stage::open(name).map_err(|e| UsdError::Open(format!("{e:#}")))
 }
 
 /// [`read_with_meshes`] on an open stage.
 pub fn read_stage(
     stage: &Stage,
     options: &UsdOptions,
+) -> Result<(Vec<UsdCurves>, Vec<UsdMesh>), UsdError> {
+    read_prims(stage, options, true)
+}
+
+/// The curve prims, and where `meshes` the `Mesh` prims, of an open stage.
+fn read_prims(
+    stage: &Stage,
+    options: &UsdOptions,
+    meshes_too: bool,
 ) -> Result<(Vec<UsdCurves>, Vec<UsdMesh>), UsdError> {
     if let Some(t) = options.time {
         if !t.is_finite() {
@@ -161,7 +174,7 @@ pub fn read_stage(
         let schema = match prim.type_name().map_err(fail)? {
             Some(t) if t.as_str() == "BasisCurves" => "BasisCurves",
             Some(t) if t.as_str() == "HermiteCurves" => "HermiteCurves",
-            Some(t) if t.as_str() == "Mesh" => "Mesh",
+            Some(t) if meshes_too && t.as_str() == "Mesh" => "Mesh",
             Some(t) if t.as_str() == "NurbsCurves" => {
                 return Err(UsdError::Prim {
                     at,
