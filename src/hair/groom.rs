@@ -69,7 +69,7 @@ pub struct GroomOptions {
     pub basis: Basis,
     /// The strands' ends (`pinned`: every strand starts exactly at its root).
     pub ends: Ends,
-    /// Tension from root to tip, 0 to 1: knot `k` of `K` has Kochanek–Bartels tension
+    /// Tension from root to tip, 0 to 1 (clamped there; NaN is 0): knot `k` of `K` has Kochanek–Bartels tension
     /// `root_stiffness · (1 − k/(K − 1))²` on the basis's own conditions (its tangents scaled by
     /// `1 −` that), so a strand is stiff at the root, following its knots tightly, and loose at the
     /// tip. 0 (the default) is the uniform basis; a basis that is not an M-spline
@@ -98,7 +98,13 @@ impl Default for GroomOptions {
 /// The knot conditions of a strand of `k` knots stiff at its root ([`GroomOptions::root_stiffness`]),
 /// `None` where there is no stiffness or the basis has no M-spline parameters to vary.
 fn stiffness(o: &GroomOptions, k: usize) -> Option<Vec<KnotConditions>> {
-    if o.root_stiffness == 0.0 || !o.root_stiffness.is_finite() {
+    // 0 to 1, as documented: NaN is none, and beyond 1 the tangents would turn back.
+    let stiffness = if o.root_stiffness.is_nan() {
+        0.0
+    } else {
+        o.root_stiffness.clamp(0.0, 1.0)
+    };
+    if stiffness == 0.0 {
         return None;
     }
     let p = crate::spline::analysis::m_spline(&o.basis).ok()?;
@@ -106,7 +112,7 @@ fn stiffness(o: &GroomOptions, k: usize) -> Option<Vec<KnotConditions>> {
         (0..k)
             .map(|i| {
                 let s = i as f64 / (k - 1) as f64;
-                let tension = o.root_stiffness * (1.0 - s) * (1.0 - s);
+                let tension = stiffness * (1.0 - s) * (1.0 - s);
                 KnotConditions::mspline(MSplineParams {
                     t: p.t * (1.0 - tension),
                     ..p

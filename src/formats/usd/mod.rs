@@ -37,7 +37,7 @@
 //!
 //! Every value is checked: counts must add up to the points, arrays must have the length their
 //! interpolation asks for, tokens must be known, numbers finite. Errors name the prim and the
-//! attribute (`/World/groom.widths: 3 values, uniform widths need one per curve (2)`).
+//! attribute (`/World/groom.widths: 3 values, uniform data needs one per curve (2)`).
 //! `NurbsCurves` are not uniform matrix splines: they are refused by name.
 
 use crate::spline::{Basis, Curve, Ends, bezier};
