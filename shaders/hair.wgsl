@@ -93,10 +93,7 @@ fn fs_backdrop(@builtin(position) pos: vec4<f32>, @builtin(sample_index) sample:
             if (disc > 0.0) {
                 hit = frame.eye.xyz + (-b - sqrt(disc)) * dir;
             }
-            let n = normalize(hit - frame.head.xyz);
-            let lit = max(dot(n, frame.light.xyz), 0.0);
-            let rim = pow(1.0 - max(dot(n, -dir), 0.0), 3.0);
-            let c = frame.skin.rgb * (0.25 + 0.75 * lit) + 0.08 * rim;
+            let c = skin_colour(normalize(hit - frame.head.xyz), -dir);
             out.colour = vec4<f32>(mix(sky, c, cover), 1.0);
             if (cover >= 0.5) {
                 let clip = frame.view_proj * vec4<f32>(hit, 1.0);
@@ -240,6 +237,14 @@ fn vs_mesh(in: MeshIn) -> MeshOut {
     return out;
 }
 
+// What hides the hair (the procedural head, a file's meshes), lit simply: diffuse and a rim, for
+// normal `n` and the direction `v` towards the eye.
+fn skin_colour(n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
+    let lit = max(dot(n, frame.light.xyz), 0.0);
+    let rim = pow(1.0 - max(dot(n, v), 0.0), 3.0);
+    return frame.skin.rgb * (0.25 + 0.75 * lit) + 0.08 * rim;
+}
+
 @fragment
 fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
     let v = normalize(frame.eye.xyz - in.world);
@@ -247,7 +252,5 @@ fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
     if (dot(n, v) < 0.0) {
         n = -n;  // two-sided: a file's winding is not trusted
     }
-    let lit = max(dot(n, frame.light.xyz), 0.0);
-    let rim = pow(1.0 - max(dot(n, v), 0.0), 3.0);
-    return vec4<f32>(frame.skin.rgb * (0.25 + 0.75 * lit) + 0.08 * rim, 1.0);
+    return vec4<f32>(skin_colour(n, v), 1.0);
 }

@@ -302,14 +302,11 @@ impl HairRenderer {
                         batch: Box::new(gpu_batch),
                         normals,
                     };
-                    let mut counts = Vec::with_capacity(strands.len());
-                    for (index, c) in strands.iter().enumerate() {
-                        let segments = c
-                            .segment_count()
-                            .map_err(|source| BatchError::Curve { index, source })
-                            .map_err(GpuError::from)?;
-                        counts.push(segments as u64 * scene.samples as u64 + 1);
-                    }
+                    let counts = batch
+                        .curve_ranges()
+                        .iter()
+                        .map(|r| r.len() as u64)
+                        .collect();
                     (uniform, ribbons, counts)
                 }
                 Some(t) => {
@@ -499,9 +496,22 @@ fn occluder_vertices(
         return Err(RibbonError::Gpu(GpuError::TooLarge { bytes, max }));
     }
     let mut out = Vec::with_capacity(3 * triangles as usize);
-    for m in meshes {
+    for (k, m) in meshes.iter().enumerate() {
+        if let Some(i) = m
+            .triangles
+            .iter()
+            .flatten()
+            .find(|&&i| i as usize >= m.points.len())
+        {
+            return Err(RibbonError::Gpu(GpuError::Batch(BatchError::Picture(
+                format!(
+                    "mesh {k}: a triangle indexes point {i} of {}",
+                    m.points.len()
+                ),
+            ))));
+        }
         for t in &m.triangles {
-            let [a, b, c] = t.map(|i| m.points.get(i as usize).copied().unwrap_or_default());
+            let [a, b, c] = t.map(|i| m.points[i as usize]);
             let n = (b - a).cross(c - a).normalize_or_zero();
             for p in [a, b, c] {
                 out.push(MeshVertex {

@@ -194,11 +194,8 @@ pub fn hair(a: HairArgs) -> Outcome {
     // The CPU's adaptive counts are the GPU's, so the vertices are known before the GPU is asked.
     let (vertices, sampling) = match scene.world_tolerances(&groom.strands).map_err(bad)? {
         Some(ts) => {
-            let mut vertices: u128 = 0;
-            for (c, &t) in groom.strands.iter().zip(&ts) {
-                let counts = matspline::spline::flatten::counts(c, t).map_err(bad)?;
-                vertices += counts.iter().map(|&n| n as u128).sum::<u128>() + 1;
-            }
+            let vertices =
+                matspline::gpu::adaptive_vertex_count(&groom.strands, &ts).map_err(bad)? as u128;
             let px = a.tolerance.unwrap_or_default();
             let nearest = ts.iter().map(|t| t.world()).fold(f64::INFINITY, f64::min);
             (
