@@ -629,7 +629,9 @@ impl StrandFile {
                 .zip(ns)
                 .map(|(c, n)| Curve {
                     knots: n.into_iter().map(|v| v.extend(0.0)).collect(),
-                    ..c.clone()
+                    basis: c.basis,
+                    ends: c.ends,
+                    conditions: c.conditions.clone(),
                 })
                 .collect()
         });
