@@ -5,6 +5,9 @@
 //! `MATSPLINE_BLESS=1 cargo test --test hair_file` rewrites `tests/fixtures/hair/two_strands.hair`
 //! from [`two_strands`].
 
+// The counting allocator implements `GlobalAlloc`, which is `unsafe` by definition.
+#![allow(unsafe_code)]
+
 use glam::DVec3;
 use matspline::formats::hair_file::{self, Arrays, HairFile, HairFileError, Strand};
 use proptest::prelude::*;

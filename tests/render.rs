@@ -7,9 +7,8 @@
 
 mod common;
 
-/// The memo's Figure 1, from the binary's own source.
-#[path = "../src/bin/matspline/figure1.rs"]
-mod figure1;
+/// The memo's Figure 1, as `matspline figure1` draws it.
+use matspline::render::figure1;
 
 use glam::{DVec2, DVec4};
 use matspline::render::{LineStyle, Panel, Picture, PlotCurve};
@@ -215,56 +214,6 @@ fn dashes_are_measured_in_arc_length() {
     }
 }
 
-#[test]
-fn bad_scene_files_exit_2_naming_the_field() {
-    let dir = common::out_dir().join("bad-scenes");
-    std::fs::create_dir_all(&dir).unwrap();
-    let cases = [
-        (
-            r#"{"basis": "bspline", "curves": [{"knots": [[0,0],[1,1],[2,0],[3,1]], "colour": "blue"}]}"#,
-            "curves[0].colour",
-        ),
-        (
-            r#"{"basis": "bspline", "curves": [{"knots": [[0,0],[1,1]]}]}"#,
-            "curves[0]",
-        ),
-        (
-            r#"{"basis": "bspline", "panels": [{"curves": [], "style": 1}]}"#,
-            "panels[0].style",
-        ),
-        (
-            r#"{"basis": "bspline", "curves": [{"knots": [[0,0],[1,1],[2,0],[3,1]]}], "height": 1e9}"#,
-            "height",
-        ),
-        (
-            r#"{"curves": [{"knots": [[0,0],[1,1],[2,0],[3,1]], "basis": "cardinal(c=inf)"}]}"#,
-            "curves[0].basis",
-        ),
-        (r#"{"curves": [ }"#, "line 1"),
-    ];
-    for (n, (text, want)) in cases.iter().enumerate() {
-        let path = dir.join(format!("bad{n}.json"));
-        std::fs::write(&path, text).unwrap();
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_matspline"))
-            .args(["render", path.to_str().unwrap(), "-o"])
-            .arg(dir.join("never.png"))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{text}: {err}");
-        assert!(
-            err.contains(want),
-            "{text}: message does not name {want}: {err}"
-        );
-        assert!(!err.contains("panicked"), "{err}");
-        assert!(!dir.join("never.png").exists());
-    }
-    let missing = std::process::Command::new(env!("CARGO_BIN_EXE_matspline"))
-        .args(["render", "no/such/scene.json"])
-        .output()
-        .unwrap();
-    assert_eq!(missing.status.code(), Some(2));
-}
 
 /// Figure 1 tessellated adaptively to a tenth of a pixel looks like the uniformly sampled golden
 /// image: the tolerance, in pixels through each panel's view, is tight enough to be invisible.

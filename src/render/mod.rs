@@ -5,6 +5,7 @@
 //! `prepare` uploads, `encode` records the compute work into the app's encoder, `render` the draws
 //! into the app's render pass; `render_image` is the PNG path.
 
+pub mod figure1;
 mod offscreen;
 mod picture;
 pub(crate) mod records;

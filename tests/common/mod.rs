@@ -17,11 +17,20 @@ use std::path::{Path, PathBuf};
 #[cfg(feature = "gpu")]
 use std::sync::OnceLock;
 
-/// The benchmark's curve (a helix), from the binary's own source.
-#[path = "../../src/bin/matspline/bench/workload.rs"]
-mod workload;
-#[allow(unused_imports)]
-pub use workload::workload;
+pub mod inputs;
+
+/// A long open curve of `segments` segments through a deterministic 3D helix (the benchmark's
+/// shape: a radius that wanders, a slow climb), for tests that need millions of vertices.
+pub fn workload(basis: &Basis, segments: u64) -> Curve {
+    let knots = (0..segments + 3)
+        .map(|k| {
+            let a = k as f64 * 0.05;
+            let r = 2.0 + (a * 0.1).sin();
+            glam::DVec4::new(a.cos() * r, a.sin() * 2.0, a * 0.1, 1.0)
+        })
+        .collect();
+    Curve::new(knots, *basis, Ends::Open)
+}
 
 /// Mean FLIP error allowed against a golden image. A picture whose curves moved by one pixel scores
 /// about 0.02 here; lavapipe run to run scores 0.
@@ -157,15 +166,6 @@ fn flip(a: &image::RgbaImage, b: &image::RgbaImage) -> nv_flip::FlipImageFloat {
 /// The mean FLIP error between two pictures of the same size.
 pub fn flip_mean(a: &image::RgbaImage, b: &image::RgbaImage) -> f32 {
     nv_flip::FlipPool::from_image(&flip(a, b)).mean()
-}
-
-#[cfg(feature = "cli")]
-/// Runs the `matspline` binary with `args`.
-pub fn matspline(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_matspline"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
 }
 
 /// A fresh-enough scratch folder `target/tmp/GROUP/NAME` for one test.

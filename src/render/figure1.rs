@@ -7,12 +7,12 @@
 //! t-splines, `t1 = 0(.25)1`, `t2 = .5`; lower right: d-splines, `d1 = 0(.25)1`, `d2 = .5`.
 //! The curves are pinned, so that each runs through all six knots.
 
-use matspline::formats::knot_file;
-use matspline::render::{LineStyle, Panel, Picture, PlotCurve};
-use matspline::{Basis, Curve, Ends};
+use crate::formats::knot_file;
+use super::{LineStyle, Panel, Picture, PlotCurve};
+use crate::{Basis, Curve, Ends};
 
-/// The six knots, `assets/six-knots.json`, built into the binary so the figure needs no files.
-pub const SIX_KNOTS: &str = include_str!("../../../assets/six-knots.json");
+/// The six knots, `assets/six-knots.json`, built into the crate so the figure needs no files.
+pub const SIX_KNOTS: &str = include_str!("../../assets/six-knots.json");
 
 /// The parameter values of every panel.
 pub const VALUES: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
@@ -33,7 +33,7 @@ pub const COLOURS: [[f32; 4]; 5] = [
 type Sweep = (
     &'static str,
     &'static str,
-    fn(f64) -> Result<Basis, matspline::BasisError>,
+    fn(f64) -> Result<Basis, crate::BasisError>,
 );
 
 /// The four panels.

@@ -1,8 +1,7 @@
 //! The `matspline` command line (`docs/cli.md`): exit status 2 for bad input and 1 for other failures.
 
-mod bench;
+use matspline_bench as bench;
 mod budget;
-mod figure1;
 mod io;
 mod output;
 mod per_knot;
@@ -558,6 +557,7 @@ fn bench(json: bool, quick: bool, baseline: Option<std::path::PathBuf>) -> Outco
         }
     }
     options.baseline = baseline;
+    options.program = Some(std::env::current_exe().map_err(|e| Failure::Other(e.to_string()))?);
     let note = |text: &str| {
         if io::warn(text) {
             Ok(())
@@ -565,11 +565,6 @@ fn bench(json: bool, quick: bool, baseline: Option<std::path::PathBuf>) -> Outco
             Err(Failure::Other("cannot write to standard error".into()))
         }
     };
-    if !cfg!(feature = "peers") {
-        note(
-            "matspline: this build has no peers; `cargo run --release --features peers -- bench` adds their rows",
-        )?;
-    }
     note(&format!(
         "{} ({}): measuring…",
         gpu.info.name, gpu.info.driver_info

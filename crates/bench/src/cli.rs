@@ -102,8 +102,10 @@ fn jobs(options: &Options, dir: &Path) -> Result<Vec<Job>, GpuError> {
 /// Runs every job (and the baseline's) once to warm up and `options.runs` times more, the
 /// builds taking turns, and makes their rows.
 fn run(options: &Options, jobs: &[Job]) -> Result<Vec<Row>, GpuError> {
-    let ours = std::env::current_exe().map_err(|e| fail(e.to_string()))?;
-    let builds: Vec<(&Path, &str)> = std::iter::once((ours.as_path(), ""))
+    let Some(ours) = options.program.as_deref() else {
+        return Ok(Vec::new());
+    };
+    let builds: Vec<(&Path, &str)> = std::iter::once((ours, ""))
         .chain(options.baseline.as_deref().map(|b| (b, "@baseline")))
         .collect();
     let mut rows = Vec::new();

@@ -7,6 +7,7 @@
 
 use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
 use crate::{Failure, Input, Outcome, bad, budget, family, gpu_failure, io};
+use matspline::wgpu;
 use matspline::formats::knot_file;
 use matspline::gpu::{AdaptiveOptions, headless};
 use matspline::spline::{Tolerance, bezier, flatten, reference};

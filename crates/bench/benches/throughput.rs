@@ -1,16 +1,12 @@
 //! `cargo bench`: the benchmark's main rows under divan's harness, at 100 000 segments × 16 samples.
 //!
-//! `matspline bench` is the full run (all sizes, the store ceiling, the memory bound and, with
-//! `--features peers`, the peers, in one table); this harness gives the same measurements divan's
-//! statistics and lets `cargo bench --features peers` compare the peers one by one.
+//! `matspline bench` is the full run (all sizes, the store ceiling, the memory bound, whole
+//! commands and the peers, in one table); this harness gives the same main measurements divan's
+//! statistics: `cargo bench -p matspline-bench`.
 
-/// The benchmark's curve, from the binary's own source.
-#[path = "../src/bin/matspline/bench/workload.rs"]
-mod workload;
-use workload::workload;
+use matspline_bench::workload;
 
-/// Samples per segment, as `matspline bench` takes them.
-const SAMPLES: u32 = 16;
+use matspline_bench::SAMPLES;
 use matspline::spline::reference;
 use matspline::{Basis, Batch, Tessellator, Vertex};
 use std::sync::OnceLock;

@@ -51,7 +51,7 @@ pub fn analysis_table(a: &Analysis) -> String {
 }
 
 /// One benchmark row as a line of text.
-pub fn bench_line(r: &crate::bench::Row) -> String {
+pub fn bench_line(r: &matspline_bench::Row) -> String {
     format!(
         "{:<22} {:<12} {:>10} segments {:>9.1} M vertices/s {:>6.2} GB/s ({}){}",
         r.name,
@@ -65,7 +65,7 @@ pub fn bench_line(r: &crate::bench::Row) -> String {
 }
 
 /// The benchmark as a table, each row's bandwidth also as a fraction of the memory bound.
-pub fn bench_table(report: &crate::bench::Report) -> String {
+pub fn bench_table(report: &matspline_bench::Report) -> String {
     let mut s = format!(
         "adapter: {} ({})\nmemory write bandwidth: {:.2} GB/s (2 threads), {:.2} GB/s (1 thread)\n\n",
         report.adapter,
@@ -95,7 +95,7 @@ pub fn bench_table(report: &crate::bench::Report) -> String {
 
 /// `, tolerance 1.000e-2: 1234567 vertices` for adaptive rows, `, 2.10 s, peak 671 MB` for whole
 /// commands.
-fn tolerance_note(r: &crate::bench::Row) -> String {
+fn tolerance_note(r: &matspline_bench::Row) -> String {
     let tolerance = r
         .tolerance
         .map(|t| format!(", tolerance {t:.3e}: {} vertices", r.vertices))

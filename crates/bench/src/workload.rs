@@ -1,4 +1,4 @@
-//! The benchmark's curve, shared with `benches/` and the tests (which include this file by path).
+//! The benchmark's curve, shared by every row and the divan harness in `benches/`.
 
 use matspline::glam::DVec4;
 use matspline::{Basis, Curve, Ends};

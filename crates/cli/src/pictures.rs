@@ -66,7 +66,7 @@ fn save_png(picture: &Picture, path: &Path, what: &str) -> Outcome {
 
 /// `matspline figure1`.
 pub fn figure1(path: &Path, width: u32, height: u32, tolerance: Option<f64>) -> Outcome {
-    let mut picture = crate::figure1::picture(width, height);
+    let mut picture = matspline::render::figure1::picture(width, height);
     picture.tolerance = tolerance.map(|t| t as f32);
     save_png(&picture, path, "--width/--height")?;
     io::say(&format!(

@@ -51,7 +51,6 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 mod cli;
-#[cfg(feature = "peers")]
 mod peers;
 mod per_knot;
 mod usd;
@@ -150,6 +149,9 @@ pub struct Options {
     pub cli_hair: (usize, u32, u32),
     /// Segment counts for the `gpu-per-knot` rows.
     pub per_knot_sizes: Vec<u64>,
+    /// The `matspline` binary whose commands the `cli-*` rows time (the command line passes
+    /// itself); without one there are no `cli-*` rows.
+    pub program: Option<std::path::PathBuf>,
     /// Another build of matspline whose commands the `cli-*` rows also time, run for run with
     /// this one's (rows `…@baseline`).
     pub baseline: Option<std::path::PathBuf>,
@@ -170,6 +172,7 @@ impl Options {
             usd_strands: vec![10_000],
             cli_hair: (100_000, 1200, 900),
             per_knot_sizes: vec![1_000_000],
+            program: None,
             baseline: None,
         }
     }
@@ -188,6 +191,7 @@ impl Options {
             usd_strands: vec![200],
             cli_hair: (500, 160, 120),
             per_knot_sizes: vec![20_000],
+            program: None,
             baseline: None,
         }
     }
@@ -436,7 +440,7 @@ struct StoreShape {
 
 /// The store-ceiling kernel, after the crate's shared records (`shaders/shared.wgsl`).
 const STORE_CEILING: &str = concat!(
-    include_str!("../../../../shaders/shared.wgsl"),
+    include_str!("../../../shaders/shared.wgsl"),
     "\n",
     include_str!("store_ceiling.wgsl")
 );
@@ -701,7 +705,6 @@ pub fn run(
                 ),
                 &mut rows,
             );
-            #[cfg(feature = "peers")]
             for r in peers::flatten_rows(name, &curve, tol, options.runs) {
                 push(r, &mut rows);
             }
@@ -723,7 +726,6 @@ pub fn run(
                 });
                 push(row("cpu-reference", name, n, t, "wall"), &mut rows);
             }
-            #[cfg(feature = "peers")]
             for r in peers::rows(gpu, name, &basis, n, options.runs)? {
                 push(r, &mut rows);
             }

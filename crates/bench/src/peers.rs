@@ -206,7 +206,7 @@ pub fn flatten_rows(
     tolerance: f64,
     runs: usize,
 ) -> Vec<Row> {
-    use crate::bench::adaptive_row;
+    use crate::adaptive_row;
     let beziers = curve_to_beziers(curve).expect("the workload is valid");
     let n = beziers.len() as u64;
     let lyon = lyon_segments(&beziers);

@@ -4,7 +4,7 @@
 // lavapipe, this loop shape stored faster than one invocation per vertex and than interleaving
 // neighbouring invocations' vertices (BENCHMARKS.md).
 
-// Twin of `StoreShape` in src/bin/matspline/bench/mod.rs.
+// Twin of `StoreShape` in the benchmark crate's `src/lib.rs`.
 struct StoreShape {
     samples: u32,
     segments: u32,  // of the whole curve

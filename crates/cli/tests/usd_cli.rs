@@ -1,0 +1,250 @@
+//! The command line on USD stages and `.hair` files: `tessellate`, `hair` and `usd`.
+
+mod common;
+
+use glam::DVec4;
+use matspline::formats::UsdOptions;
+use matspline::formats::usd;
+use matspline::Curve;
+use matspline::spline::reference;
+use std::path::{Path, PathBuf};
+
+/// Segment `i` of `curve` at `t`, by the `f64` reference.
+fn at(curve: &Curve, i: usize, t: f64) -> DVec4 {
+    let points = curve.control_points().unwrap();
+    reference::eval(&curve.basis, reference::window(&points, i * curve.basis.step()).unwrap(), t)
+}
+
+fn fixture(name: &str) -> PathBuf {
+    common::root().join("tests/fixtures/usd").join(name)
+}
+
+/// `tessellate --knots STAGE`: the GPU's vertices are the `f64` reference's, every basis and wrap
+/// of a binary stage; a bad stage is exit 2 naming its prim and attribute; `--time` asks for USD.
+
+#[test]
+fn tessellate_reads_stages_on_the_gpu_and_the_cpu() {
+    let dir = common::scratch("usd", "tessellate");
+    let stage = fixture("curves.usdc");
+    let run = |cpu: bool| {
+        let out = dir.join(if cpu { "cpu.csv" } else { "gpu.csv" });
+        let mut args = vec![
+            "tessellate",
+            "--knots",
+            stage.to_str().unwrap(),
+            "--samples",
+            "5",
+        ];
+        args.extend(["-o", out.to_str().unwrap()]);
+        if cpu {
+            args.push("--cpu");
+        }
+        let o = common::matspline(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(out).unwrap()
+    };
+    let cpu = run(true);
+    let lines = cpu.lines().count();
+    assert!(lines > 1000, "{lines} lines");
+    if common::gpu().is_some() {
+        let gpu = run(false);
+        assert_eq!(gpu.lines().count(), lines);
+        for (k, (g, c)) in gpu.lines().zip(cpu.lines()).enumerate().skip(1) {
+            let parse =
+                |l: &str| -> Vec<f64> { l.split(',').map(|x| x.parse().unwrap()).collect() };
+            let (g, c) = (parse(g), parse(c));
+            assert_eq!(g[..3], c[..3], "line {k}: curve, segment, t");
+            for (a, b) in g[3..].iter().zip(&c[3..]) {
+                assert!(
+                    (a - b).abs() <= 1e-4 * (1.0 + b.abs()),
+                    "line {k}: {a} against {b}"
+                );
+            }
+        }
+    }
+    let bad = fixture("bad/widths_vertex_wrong_count.usda");
+    let o = common::matspline(&["tessellate", "--knots", bad.to_str().unwrap(), "--cpu"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("/World/vertexWidthsWrongCount.widths"),
+        "{err}"
+    );
+    let knots = dir.join("k.csv");
+    std::fs::write(&knots, "0,0\n1,0\n2,1\n3,1\n").unwrap();
+    let o = common::matspline(&[
+        "tessellate",
+        "--knots",
+        knots.to_str().unwrap(),
+        "--basis",
+        "bspline",
+        "--time",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--time and --prim are for USD"));
+    // At a time, the animated prim moves.
+    let xforms = fixture("xforms.usda");
+    let at = |t: &str| {
+        let o = common::matspline(&[
+            "tessellate",
+            "--knots",
+            xforms.to_str().unwrap(),
+            "--prim",
+            "/World/animated",
+            "--time",
+            t,
+            "--cpu",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    assert_ne!(at("1"), at("2"));
+}
+
+/// `hair --strands-file` draws a USD stage and a `.hair` file.
+
+#[test]
+fn hair_draws_usd_stages_and_hair_files() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = common::scratch("usd", "hair");
+    let hair_file =
+        common::root().join("tests/fixtures/hair/two_strands.hair");
+    for (name, file) in [("usd", fixture("hermite.usda")), ("hair", hair_file)] {
+        let out = dir.join(format!("{name}.png"));
+        let o = common::matspline(&[
+            "hair",
+            "--strands-file",
+            file.to_str().unwrap(),
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let img = image::open(&out).unwrap().to_rgba8();
+        // Something is drawn over the backdrop's gradient: not every row is one colour.
+        let varied = img
+            .rows()
+            .filter(|row| {
+                let first = row.clone().next().unwrap();
+                row.clone().any(|p| p != first)
+            })
+            .count();
+        assert!(varied > 0, "{name}: nothing drawn");
+    }
+}
+
+/// `matspline usd` writes a `.usda` stage that reads back, and refuses a `.usdc` saying why.
+
+#[test]
+fn the_usd_command_writes_text_stages() {
+    let dir = common::scratch("usd", "command");
+    let knots = dir.join("k.csv");
+    std::fs::write(
+        &knots,
+        "0,0,0,0.1\n1,1,0,0.2\n2,0,0.5,0.3\n3,1,0,0.2\n4,0,1,0.1\n",
+    )
+    .unwrap();
+    let out = dir.join("t.usda");
+    let args = |o: &Path| {
+        common::matspline(&[
+            "usd",
+            "--basis",
+            "cardinal(c=0.3)",
+            "--ends",
+            "pinned",
+            "--knots",
+            knots.to_str().unwrap(),
+            "-o",
+            o.to_str().unwrap(),
+        ])
+    };
+    let o = args(&out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let back = usd::read(&out, &UsdOptions::default()).unwrap();
+    assert_eq!(back[0].curves[0].segment_count().unwrap(), 4);
+    let o = args(&dir.join("t.usdc"));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("Pixar's USD refuses"));
+    assert!(!dir.join("t.usdc").exists());
+}
+
+/// `tessellate --format usda` writes the vertices as linear curves that read back through their
+/// vertices, GPU and CPU alike.
+
+#[test]
+fn tessellated_vertices_are_written_as_linear_curves() {
+    let dir = common::scratch("usd", "linear");
+    let stage = fixture("hermite.usda");
+    let csv = dir.join("v.csv");
+    let o = common::matspline(&[
+        "tessellate",
+        "--knots",
+        stage.to_str().unwrap(),
+        "--samples",
+        "3",
+        "--cpu",
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let mut paths = vec![(dir.join("cpu.usda"), true)];
+    if common::gpu().is_some() {
+        paths.push((dir.join("gpu.usda"), false));
+    }
+    for (out, cpu) in paths {
+        let mut args = vec![
+            "tessellate",
+            "--knots",
+            stage.to_str().unwrap(),
+            "--samples",
+            "3",
+        ];
+        args.extend(["--format", "usda", "-o", out.to_str().unwrap()]);
+        if cpu {
+            args.push("--cpu");
+        }
+        let o = common::matspline(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        // One prim per input prim, as the input has them.
+        let back = usd::read(&out, &UsdOptions::default()).unwrap();
+        assert_eq!(back.len(), 2, "{out:?}");
+        let curves: Vec<&Curve> = back.iter().flat_map(|p| &p.curves).collect();
+        let mut k = 0;
+        for (c, &curve) in curves.iter().enumerate() {
+            // A linear curve's segment ends are the vertices, in order.
+            let n = curve.segment_count().unwrap();
+            for i in 0..=n {
+                let p = if i < n {
+                    at(curve, i, 0.0)
+                } else {
+                    at(curve, n - 1, 1.0)
+                };
+                let r = &rows[k];
+                assert_eq!(r[0] as usize, c);
+                let want = DVec4::new(r[3], r[4], r[5], r[6]);
+                assert!(
+                    (p - want).abs().max_element() <= 1e-5 * (1.0 + want.abs().max_element()),
+                    "{out:?} curve {c} vertex {i}: {p} against {want}"
+                );
+                k += 1;
+            }
+        }
+        assert_eq!(k, rows.len());
+    }
+}
