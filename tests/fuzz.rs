@@ -18,6 +18,10 @@ use proptest::prelude::*;
 
 use common::inputs::*;
 
+// ---------------------------------------------------------------------------------------------
+// What every parsed result must be.
+
+/// A parsed basis is finite, has a step in 1..=4, and its matrix written out as a `matrix(…)`
 /// specification (shortest round-trip decimals) parses back to it exactly.
 fn check_basis(b: &Basis, from: &str) -> Result<(), TestCaseError> {
     let m = b.matrix();

@@ -13,6 +13,8 @@ mod renderer;
 pub mod scene;
 mod text;
 
+// The PNG path in passes, which the hair renderer shares.
+#[cfg(feature = "hair")]
 pub(crate) use offscreen::{Target, render_offscreen_passes};
 pub use picture::{LineStyle, Panel, Picture, PlotCurve, View};
 pub use renderer::{Prepared, Renderer, RendererOptions};

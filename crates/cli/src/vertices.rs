@@ -4,7 +4,7 @@
 //! The GPU's vertices come back in pieces of up to 64 MiB ([`Chunks::write`]): a binary piece is
 //! written as it is, a text piece is cut into one part per core, each part formatted on its own
 //! thread into a buffer of its own from its place in the numbering ([`Sites`]), and the buffers
-//! written in order. The text is that of one vertex at a time ([`line`]), whichever path made it.
+//! written in order. The text is that of one vertex at a time ([`fn@line`]), whichever path made it.
 
 use matspline::Vertex;
 use matspline::spline::reference::RefVertex;
