@@ -9,6 +9,12 @@
 // A pixel is drawn only by the segment nearest to it among its neighbours, so consecutive
 // capsules never blend twice where they overlap, and joins come out round. Coverage is the exact
 // distance to the segment: 1 inside the line, falling to 0 over one pixel at its edge.
+//
+// Each joint's tie is decided once: both pieces of a joint call `first_owns` with the same
+// arguments in the same order, on the same pixel position (snapped, see `SNAP`), so they get the
+// same answer bit for bit and exactly one of them keeps the pixel. Deciding it in each piece's own
+// terms let rounding drop a pixel from both (pinholes at the outside of thick bends) or keep it in
+// both (blended twice).
 
 // Twin of `LineVertex` in src/render/records.rs.
 struct LineVertex {
@@ -41,6 +47,17 @@ struct Style {
 }
 
 const NONE: u32 = 0xffffffffu;
+
+// `LineOut::links`: which neighbours the piece has (from the vertex links, not from positions, so
+// that the two pieces of a joint agree that it is one).
+const HAS_BEFORE: u32 = 1u;
+const HAS_AFTER: u32 = 2u;
+
+// The grid, per pixel, that fragment positions are snapped to. The interpolated position of one
+// pixel differs by rounding (about 1e-4 px) between the quads that cover it; snapped, it is the
+// same number in each. Pixel centres of a picture drawn 1:1 lie on the grid, so nothing moves
+// there; elsewhere a position moves by at most 1/128 px.
+const SNAP: f32 = 64.0;
 
 @group(0) @binding(1) var<storage, read> prep_curves: array<PrepCurve>;
 @group(0) @binding(2) var<storage, read_write> prep_out: array<LineVertex>;
@@ -85,6 +102,7 @@ struct LineOut {
     @location(4) @interpolate(flat) after: vec2<f32>,   // the vertex after b (= b at an end)
     @location(5) @interpolate(flat) s_a: f32,
     @location(6) @interpolate(flat) style: u32,
+    @location(7) @interpolate(flat) links: u32,  // HAS_BEFORE | HAS_AFTER
 }
 
 fn to_clip(p: vec2<f32>) -> vec4<f32> {
@@ -119,12 +137,15 @@ fn vs_line(@builtin(vertex_index) corner: u32, @builtin(instance_index) k: u32) 
     out.a = a;
     out.b = b;
     out.before = a;
+    out.links = 0u;
     if (v.prev != NONE) {
         out.before = lines[v.prev].pos;
+        out.links |= HAS_BEFORE;
     }
     out.after = b;
     if (w.next != NONE) {
         out.after = lines[w.next].pos;
+        out.links |= HAS_AFTER;
     }
     out.s_a = v.s;
     out.style = v.style;
@@ -137,6 +158,27 @@ fn segment_distance(p: vec2<f32>, a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
     let l2 = dot(ab, ab);
     let t = select(0.0, clamp(dot(p - a, ab) / l2, 0.0, 1.0), l2 > 1e-12);
     return vec2<f32>(distance(p, a + t * ab), t);
+}
+
+// v / |v|, or 0 for a vector too short to have a direction.
+fn unit(v: vec2<f32>) -> vec2<f32> {
+    let l = length(v);
+    return select(vec2<f32>(0.0), v / l, l > 1e-6);
+}
+
+// Whether the piece a→b, rather than the piece b→c after it, draws the pixel p near their joint b:
+// the nearer one, ties to the later. Both pieces call this with the same arguments in the same
+// order, so their answers are the same bit for bit.
+fn first_owns(p: vec2<f32>, a: vec2<f32>, b: vec2<f32>, c: vec2<f32>) -> bool {
+    let first = segment_distance(p, a, b);
+    let second = segment_distance(p, b, c);
+    if (first.y >= 1.0 && second.y <= 0.0) {
+        // Past the joint on the outside of the bend both nearest points are b, and the distances
+        // are equal but for rounding: the bisector of the bend splits that wedge instead, the
+        // same line that divides the pixels inside the bend.
+        return dot(p - b, unit(b - a) + unit(c - b)) < 0.0;
+    }
+    return first.x < second.x;
 }
 
 // How far inside the nearest dash s is (negative outside), for the pattern on, off, on, off.
@@ -158,12 +200,14 @@ fn dash_depth(s: f32, d: vec4<f32>) -> f32 {
 @fragment
 fn fs_line(in: LineOut) -> @location(0) vec4<f32> {
     let st = styles[in.style];
-    let own = segment_distance(in.pixel, in.a, in.b);
-    // Leave the pixel to a neighbouring segment that is nearer (ties go to the later segment).
-    if (any(in.after != in.b) && segment_distance(in.pixel, in.b, in.after).x <= own.x) {
+    // The same position in every piece that covers this pixel.
+    let p = round(in.pixel * SNAP) / SNAP;
+    let own = segment_distance(p, in.a, in.b);
+    // Leave the pixel to a neighbouring piece that owns it, decided as that piece decides it.
+    if ((in.links & HAS_AFTER) != 0u && !first_owns(p, in.a, in.b, in.after)) {
         discard;
     }
-    if (any(in.before != in.a) && segment_distance(in.pixel, in.before, in.a).x < own.x) {
+    if ((in.links & HAS_BEFORE) != 0u && first_owns(p, in.before, in.a, in.b)) {
         discard;
     }
     var coverage = clamp(0.5 * st.width + 0.5 - own.x, 0.0, 1.0);

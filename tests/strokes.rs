@@ -29,7 +29,9 @@ use matspline::{Basis, Curve, Ends};
 const MARGIN: f64 = 0.75;
 
 /// The widths drawn, in pixels.
-const WIDTHS: [f32; 12] = [2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 12.0, 14.0, 16.0];
+const WIDTHS: [f32; 12] = [
+    2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 12.0, 14.0, 16.0,
+];
 
 /// The canvas: a grid of panels, one shape in each.
 const COLUMNS: usize = 4;
@@ -55,7 +57,10 @@ fn rotate(points: &[DVec2], angle: f64, shift: DVec2) -> Vec<DVec2> {
 }
 
 fn knots(points: &[DVec2]) -> Vec<DVec4> {
-    points.iter().map(|p| DVec4::new(p.x, p.y, 0.0, 1.0)).collect()
+    points
+        .iter()
+        .map(|p| DVec4::new(p.x, p.y, 0.0, 1.0))
+        .collect()
 }
 
 /// A Catmull-Rom curve drawn with one sample per segment is exactly the polyline through its
@@ -128,9 +133,23 @@ fn curves(rng: &mut Lcg) -> Vec<Curve> {
         (6.5, -0.5),
     ]);
     let sharp = p(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.1), (1.0, 0.4), (0.0, 0.5)]);
-    let vee = p(&[(0.0, 0.0), (0.5, 1.0), (1.0, 2.0), (1.5, 0.0), (2.0, 2.0), (2.5, 1.0)]);
+    let vee = p(&[
+        (0.0, 0.0),
+        (0.5, 1.0),
+        (1.0, 2.0),
+        (1.5, 0.0),
+        (2.0, 2.0),
+        (2.5, 1.0),
+    ]);
     let hairpin = p(&[(0.0, 0.0), (2.0, 0.0), (2.2, 0.05), (2.0, 0.1), (0.0, 0.1)]);
-    let looped = p(&[(0.0, 0.0), (2.0, 0.0), (2.0, 1.0), (1.0, 1.0), (1.0, -1.0), (1.5, -2.0)]);
+    let looped = p(&[
+        (0.0, 0.0),
+        (2.0, 0.0),
+        (2.0, 1.0),
+        (1.0, 1.0),
+        (1.0, -1.0),
+        (1.5, -2.0),
+    ]);
     let ring = p(&[
         (1.0, 0.0),
         (0.7, 0.7),
@@ -273,7 +292,9 @@ impl Outline {
                     let (a, b) = (line[k], line[k + 1]);
                     let reach = half + 2.0;
                     let lo = (a.min(b) - reach).max(DVec2::ZERO).floor();
-                    let hi = (a.max(b) + reach).min(DVec2::new(w as f64, h as f64)).ceil();
+                    let hi = (a.max(b) + reach)
+                        .min(DVec2::new(w as f64, h as f64))
+                        .ceil();
                     for y in lo.y as usize..hi.y as usize {
                         for x in lo.x as usize..hi.x as usize {
                             let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
@@ -284,7 +305,8 @@ impl Outline {
                             // on the GPU cannot make one the CPU does not see), near enough
                             // for the pixel to get coverage.
                             let below = |j: usize| d <= dist(j, c) + 1e-3;
-                            let local = (k == 0 || below(k - 1)) && (k + 1 == pieces || below(k + 1));
+                            let local =
+                                (k == 0 || below(k - 1)) && (k + 1 == pieces || below(k + 1));
                             if local && d < half + 0.5 + 1e-3 {
                                 minima[i] = Some(match minima[i] {
                                     None => (k, k),
@@ -319,8 +341,8 @@ fn renderers() -> Option<(&'static common::Gpu, Vec<(u32, Renderer)>)> {
         .map(|samples| {
             let options =
                 RendererOptions::new(wgpu::TextureFormat::Rgba8Unorm).with_sample_count(samples);
-            let r = Renderer::new(&gpu.headless.device, &gpu.tessellator, options)
-                .expect("pipelines");
+            let r =
+                Renderer::new(&gpu.headless.device, &gpu.tessellator, options).expect("pipelines");
             (samples, r)
         })
         .collect();
@@ -332,13 +354,16 @@ fn render(gpu: &common::Gpu, r: &Renderer, picture: &Picture) -> image::RgbaImag
         .expect("renders")
 }
 
-/// The two sets of shapes and how many samples per segment each is tessellated with.
-fn shape_sets() -> [(&'static str, Vec<Curve>, u32); 2] {
-    let mut rng = Lcg(20);
-    [
-        ("polylines", polylines(&mut rng), 1),
-        ("curves", curves(&mut rng), 16),
-    ]
+/// The sets of shapes, each in three orientations, and how many samples per segment each is
+/// tessellated with.
+fn shape_sets() -> Vec<(String, Vec<Curve>, u32)> {
+    let mut sets = Vec::new();
+    for seed in [20, 21, 22] {
+        let mut rng = Lcg(seed);
+        sets.push((format!("polylines {seed}"), polylines(&mut rng), 1));
+        sets.push((format!("curves {seed}"), curves(&mut rng), 16));
+    }
+    sets
 }
 
 /// Opaque black on white: every pixel centre inside the outline is fully inked.
@@ -396,7 +421,7 @@ fn translucent_strokes_blend_each_pixel_once() {
             let picture = picture(&shapes, samples, width, [0.0, 0.0, 0.0, 0.5]);
             let outline = Outline::new(&picture);
             let overlaps = outline.self_overlap.iter().filter(|&&o| o).count();
-            if set == "polylines" {
+            if set.starts_with("polylines") {
                 assert_eq!(overlaps, 0, "the polylines must not overlap themselves");
             }
             for (msaa, r) in &renderers {
@@ -425,5 +450,8 @@ fn translucent_strokes_blend_each_pixel_once() {
             }
         }
     }
-    assert_eq!(failures, 0, "{failures} translucent pixels are not one coverage");
+    assert_eq!(
+        failures, 0,
+        "{failures} translucent pixels are not one coverage"
+    );
 }
