@@ -55,8 +55,8 @@ const HAS_AFTER: u32 = 2u;
 
 // The grid, per pixel, that fragment positions are snapped to. The interpolated position of one
 // pixel differs by rounding (about 1e-4 px) between the quads that cover it; snapped, it is the
-// same number in each. Pixel centres of a picture drawn 1:1 lie on the grid, so nothing moves
-// there; elsewhere a position moves by at most 1/128 px.
+// same number in each. Pixel centres of a picture drawn 1:1 at a whole-pixel offset lie on the
+// grid, so nothing moves there; elsewhere a position moves by at most 1/128 px.
 const SNAP: f32 = 64.0;
 
 @group(0) @binding(1) var<storage, read> prep_curves: array<PrepCurve>;

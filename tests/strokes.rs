@@ -23,9 +23,12 @@ use matspline::render::{LineStyle, Panel, Picture, PlotCurve, Renderer, Renderer
 use matspline::spline::reference;
 use matspline::{Basis, Curve, Ends};
 
-/// How far inside the outline (in pixels) a pixel centre must be to count as inside: the shader's
-/// coverage is 1 up to half a pixel inside its edge, and the GPU's f32 vertices differ from the
-/// f64 reference by far less than the rest.
+/// How far inside the outline (in pixels) a pixel centre must be to count as inside. The shader's
+/// coverage is 1 from half a pixel inside its edge; the rest is slack for the difference between
+/// the vertices here and on the GPU: the GPU's f32 positions are within a few thousandths of a
+/// pixel of the f64 reference (`tests/gpu.rs` holds them to it), and where the two disagree on
+/// thinning a vertex that is less than a quarter pixel from the previous one, the polyline moves
+/// by less than that quarter pixel.
 const MARGIN: f64 = 0.75;
 
 /// The widths drawn, in pixels.
