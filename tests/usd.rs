@@ -524,8 +524,6 @@ fn bad_stages_are_refused_naming_prim_and_attribute() {
     }
 }
 
-
-
 /// Any basis of the memo, written as exact Bézier `BasisCurves` and read back, is the same curve
 /// (to `f32` rounding of the points), its widths too, at every end mode.
 #[test]
@@ -608,4 +606,63 @@ fn every_family_written_as_bezier_curves_reads_back_equal() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-
+/// The stage reader and the USD-like JSON strand files read `basis` and `wrap` through one token
+/// table: every basis × wrap is the same curve from both (a pinned Bézier is nonperiodic, as USD
+/// defines it), and the same as the table says.
+#[cfg(feature = "hair")]
+#[test]
+fn stage_and_strand_file_readers_agree_on_every_basis_and_wrap() {
+    use matspline::formats::knot_file::Format;
+    use matspline::formats::tokens::{BASES, UsdWrap, WRAPS};
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("usd-token-table");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut pinned_bezier = None;
+    for basis in BASES {
+        for wrap in WRAPS {
+            // A periodic Bézier curve has 3n points, every other one here 3n + 1.
+            let m = if basis.token() == "bezier" && wrap == UsdWrap::Periodic {
+                6
+            } else {
+                7
+            };
+            let points: Vec<[i32; 3]> = (0..m).map(|k| [k, (k * k) % 5, k % 2]).collect();
+            let usda_points: Vec<String> = points
+                .iter()
+                .map(|[x, y, z]| format!("({x}, {y}, {z})"))
+                .collect();
+            let path = dir.join(format!("{}-{}.usda", basis.token(), wrap.token()));
+            std::fs::write(
+                &path,
+                format!(
+                    "#usda 1.0\ndef BasisCurves \"c\"\n{{\n    uniform token type = \"cubic\"\n    \
+                     uniform token basis = \"{}\"\n    uniform token wrap = \"{}\"\n    \
+                     int[] curveVertexCounts = [{m}]\n    point3f[] points = [{}]\n}}\n",
+                    basis.token(),
+                    wrap.token(),
+                    usda_points.join(", ")
+                ),
+            )
+            .unwrap();
+            let stage = usd::read(&path, &UsdOptions::default()).unwrap();
+            let from_stage = &stage[0].curves[0];
+            let json = serde_json::json!({
+                "curveVertexCounts": [m],
+                "points": points,
+                "basis": basis.token(),
+                "wrap": wrap.token(),
+            });
+            let strands = matspline::hair::parse(&json.to_string(), Format::Json).unwrap();
+            let from_file = &strands.curves[0];
+            let what = format!("{} × {}", basis.token(), wrap.token());
+            assert_eq!(from_file.basis, Some(from_stage.basis), "{what}");
+            assert_eq!(from_file.ends, Some(from_stage.ends), "{what}");
+            assert_eq!(from_file.knots, from_stage.knots, "{what}");
+            assert_eq!(from_stage.basis, basis.basis(), "{what}");
+            assert_eq!(from_stage.ends, wrap.ends(Some(basis)), "{what}");
+            if basis.token() == "bezier" && wrap == UsdWrap::Pinned {
+                pinned_bezier = Some(from_stage.ends);
+            }
+        }
+    }
+    assert_eq!(pinned_bezier, Some(Ends::Open));
+}

@@ -42,7 +42,38 @@
 //!
 //! Errors ([`HairFileError`]) name the field and, for an array, the index, but not the file: the
 //! caller knows its name and puts it in front, as the command line does for every file.
+//!
+//! ```
+//! use matspline::formats::hair_file::{self, HairFileError};
+//!
+//! // One strand of two segments (three points), its thickness the header's default.
+//! let mut bytes = Vec::new();
+//! bytes.extend(b"HAIR");
+//! bytes.extend(1u32.to_le_bytes()); // strands
+//! bytes.extend(3u32.to_le_bytes()); // points
+//! bytes.extend(0b10u32.to_le_bytes()); // arrays: points only
+//! bytes.extend(2u32.to_le_bytes()); // default segments
+//! bytes.extend(0.25f32.to_le_bytes()); // default thickness
+//! bytes.extend(1.0f32.to_le_bytes()); // default transparency
+//! bytes.extend([0.5f32; 3].iter().flat_map(|c| c.to_le_bytes())); // default colour
+//! bytes.resize(128, 0); // file information
+//! for p in [[0.0f32, 0.0, 0.0], [0.0, 1.0, 0.0], [0.5, 2.0, 0.0]] {
+//!     bytes.extend(p.iter().flat_map(|x| x.to_le_bytes()));
+//! }
+//! let file = hair_file::parse(&bytes)?;
+//! assert_eq!(file.strands.len(), 1);
+//! let knots = file.strands[0].knots();
+//! assert_eq!(knots.len(), 3);
+//! assert_eq!((knots[2].x, knots[2].y, knots[2].w), (0.5, 2.0, 0.25));
+//!
+//! // A header that promises more points than the file holds is refused before any allocation.
+//! bytes[8..12].copy_from_slice(&u32::MAX.to_le_bytes());
+//! assert!(hair_file::parse(&bytes).is_err());
+//! assert!(matches!(hair_file::parse(b"HAIR"), Err(HairFileError::TruncatedHeader { len: 4 })));
+//! # Ok::<(), HairFileError>(())
+//! ```
 
+use super::read::READ_LIMIT;
 use glam::{DVec3, DVec4};
 use std::io::Read;
 use std::path::Path;
@@ -205,9 +236,9 @@ pub enum HairFileError {
     },
 }
 
-/// Reads and parses a `.hair` file, reading at most [`super::READ_LIMIT`] bytes.
+/// Reads and parses a `.hair` file, reading at most [`READ_LIMIT`] bytes.
 pub fn load(path: &Path) -> Result<HairFile, HairFileError> {
-    load_limited(path, super::READ_LIMIT)
+    load_limited(path, READ_LIMIT)
 }
 
 /// [`load`], reading at most `limit` bytes: a larger file (or an endless one, such as `/dev/zero`)
@@ -216,7 +247,7 @@ pub fn load_limited(path: &Path, limit: u64) -> Result<HairFile, HairFileError> 
     parse(&read_bytes(path, limit)?)
 }
 
-/// The bytes of `path`, at most `limit` of them: the byte counterpart of [`super::read_text`].
+/// The bytes of `path`, at most `limit` of them: the byte counterpart of [`read_text`](super::read_text).
 fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>, HairFileError> {
     let file = std::fs::File::open(path)?;
     let mut bytes = Vec::new();

@@ -5,12 +5,14 @@
 //! a [`HairRenderer`] draws it into the app's render pass, or to PNG.
 
 mod groom;
+mod procedural;
 pub(crate) mod records;
 mod renderer;
 mod scene;
+mod strand_file;
 
-pub use groom::{
-    Groom, GroomOptions, StrandFile, load, load_limited, load_with, parse, procedural,
-};
+pub use groom::Groom;
+pub use procedural::{GroomOptions, procedural};
 pub use renderer::{DEPTH_FORMAT, HairRenderer, PASS_INDICES, PreparedHair, back_to_front};
 pub use scene::{Camera, HairScene, HairStyle};
+pub use strand_file::{StrandFile, load, load_limited, load_with, parse};

@@ -65,6 +65,46 @@ pub struct Panel {
 }
 
 /// A canvas of panels.
+///
+/// Made in Rust or read from a scene file ([`super::scene`]); the renderer lays it out and draws
+/// it into the app's pass or to PNG.
+///
+/// ```
+/// use matspline::render::{LineStyle, Panel, Picture, PlotCurve};
+/// use matspline::{Basis, Curve, Ends};
+/// use glam::{DVec2, DVec4};
+///
+/// let knots: Vec<DVec4> = [(0.0, 0.0), (1.0, 2.0), (3.0, 2.0), (4.0, 0.0)]
+///     .map(|(x, y)| DVec4::new(x, y, 0.0, 1.0))
+///     .to_vec();
+/// let panel = Panel {
+///     rect: [0.0, 0.0, 400.0, 300.0],
+///     title: Some("Catmull-Rom".into()),
+///     curves: vec![PlotCurve {
+///         curve: Curve::new(knots, Basis::catmull_rom(), Ends::Pinned),
+///         style: LineStyle { width: 3.0, ..LineStyle::default() },
+///         label: None,
+///     }],
+///     show_knots: true,
+///     show_polygon: false,
+///     frame: false,
+///     ui_scale: 1.0,
+/// };
+/// let picture = Picture {
+///     width: 400,
+///     height: 300,
+///     background: [1.0; 4],
+///     samples: 32,
+///     tolerance: None,
+///     panels: vec![panel],
+/// };
+/// // Each panel fits its content into its rectangle, y up: the first knot lands inside it.
+/// let view = picture.panels[0].view()?;
+/// let p = view.to_pixel(DVec2::new(0.0, 0.0));
+/// assert!(p.x > 0.0 && p.x < 400.0 && p.y > 0.0 && p.y < 300.0);
+/// assert!(view.to_pixel(DVec2::new(1.0, 2.0)).y < p.y);
+/// # Ok::<(), matspline::CurveError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Picture {
     /// Width in pixels.

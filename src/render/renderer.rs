@@ -262,7 +262,7 @@ impl Renderer {
         };
         let max = device.limits().max_texture_dimension_2d;
         let atlas = text::rasterise(&layout.labels, max)
-            .map_err(|e| GpuError::Batch(BatchError::Picture(e)))?;
+            .map_err(|e| GpuError::Batch(BatchError::Picture(e.to_string())))?;
         let line_count = layout.overlay.len() as u64 + vertex_count;
         let glyphs: Vec<Glyphs> = atlas
             .quads

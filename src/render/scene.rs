@@ -28,8 +28,28 @@
 //! `panels`. A `knot_file` entry adds every curve of that file with the entry's style (and its
 //! `basis`/`ends` for curves the file leaves open). Unknown and repeated keys are errors, and every
 //! error names the field at fault, such as `panels[0].curves[2].colour`.
+//!
+//! ```
+//! use matspline::render::scene;
+//! use std::path::Path;
+//!
+//! let text = r##"{"width": 640, "height": 360, "basis": "catmull-rom", "ends": "pinned",
+//!                 "title": "One curve", "curves": [{"knots": [[0, 0], [1, 2], [3, 2], [4, 0]],
+//!                                                  "colour": "#2040a0", "label": "CR"}]}"##;
+//! let picture = scene::parse(text, Path::new("."))?;
+//! assert_eq!((picture.width, picture.height), (640, 360));
+//! assert_eq!(picture.panels.len(), 1);
+//! assert_eq!(picture.panels[0].curves[0].label.as_deref(), Some("CR"));
+//!
+//! // Errors name the field at fault.
+//! let bad = scene::parse(r#"{"curves": [{"knots": [[0, 0]], "colour": "blue"}]}"#, Path::new("."));
+//! assert!(bad.unwrap_err().to_string().starts_with("curves[0].colour"));
+//! # Ok::<(), matspline::formats::Problem>(())
+//! ```
 
-use crate::formats::knot_file::{self, FileCurve, KnotFileError, Problem, field, json_number};
+use crate::formats::error::field;
+use crate::formats::json::{json_curve, json_number, strict_json};
+use crate::formats::knot_file::{self, FileCurve, KnotFileError, Problem};
 use crate::render::picture::{LineStyle, Panel, Picture, PlotCurve};
 use crate::spline::Ends;
 use serde_json::{Map, Value};
@@ -256,7 +276,7 @@ fn curves(
                         "label",
                     ],
                 )?;
-                let own = knot_file::json_curve(
+                let own = json_curve(
                     &Value::Object(
                         obj.iter()
                             .filter(|(k, _)| *k == "basis" || *k == "ends")
@@ -278,7 +298,7 @@ fn curves(
                 }
                 loaded
             }
-            None => vec![knot_file::json_curve(item, &at, &CURVE_STYLE_KEYS)?],
+            None => vec![json_curve(item, &at, &CURVE_STYLE_KEYS)?],
         };
         for fc in file_curves {
             if fc.basis.is_none() && defaults.basis.is_none() {
@@ -356,7 +376,7 @@ pub fn parse(text: &str, dir: &Path) -> Result<Picture, Problem> {
 /// [`parse`], reading each knot file it names up to `limit` bytes.
 pub fn parse_limited(text: &str, dir: &Path, limit: u64) -> Result<Picture, Problem> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let value = knot_file::strict_json(text)?;
+    let value = strict_json(text)?;
     let top = object(&value, "the top level")?;
     const SCENE: [&str; 9] = [
         "width",

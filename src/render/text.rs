@@ -67,76 +67,71 @@ pub fn measure(text: &str, size: f32) -> [f32; 2] {
     [width, scaled.ascent() - scaled.descent()]
 }
 
+/// Why labels cannot be rasterised into one atlas ([`rasterise`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TextError {
+    /// A font size that is not a finite number of pixels in `(0, 4096]`.
+    #[error("label {label} has a font size of {size} pixels; sizes go up to 4096")]
+    FontSize {
+        /// The label, by its index.
+        label: usize,
+        /// Its size.
+        size: f32,
+    },
+    /// One label wider or taller than the largest texture.
+    #[error(
+        "label {label} (`{excerpt}`) is {width}×{height} pixels, larger than the largest texture ({max_side}×{max_side})"
+    )]
+    LabelTooLarge {
+        /// The label, by its index.
+        label: usize,
+        /// The start of its text ([`crate::formats::excerpt`]).
+        excerpt: String,
+        /// Its block's width in pixels.
+        width: u64,
+        /// Its block's height in pixels.
+        height: u64,
+        /// The largest texture's side.
+        max_side: u32,
+    },
+    /// All the labels together taller than the largest texture.
+    #[error(
+        "the picture's {labels} titles and labels need a {width}×{height} atlas, taller than the largest texture ({max_side}); use fewer or smaller labels"
+    )]
+    AtlasTooLarge {
+        /// How many labels.
+        labels: usize,
+        /// The atlas's width.
+        width: u32,
+        /// The height it would need.
+        height: u64,
+        /// The largest texture's side.
+        max_side: u32,
+    },
+}
+
+/// One label's coverage block: width, height, and one byte a pixel.
+type Block = (u32, u32, Vec<u8>);
+
 /// Rasterises `labels` into one coverage atlas no wider or taller than `max_side` pixels (the
 /// device's largest texture): each label a block, packed left to right in shelves. An error says
 /// which label does not fit, or that all of them together do not.
-pub fn rasterise(labels: &[Label], max_side: u32) -> Result<Atlas, String> {
+pub fn rasterise(labels: &[Label], max_side: u32) -> Result<Atlas, TextError> {
     let font = font();
-    let mut blocks = Vec::with_capacity(labels.len());
-    for (n, label) in labels.iter().enumerate() {
-        if !(label.size.is_finite() && label.size > 0.0 && label.size <= 4096.0) {
-            return Err(format!(
-                "label {n} has a font size of {} pixels; sizes go up to 4096",
-                label.size
-            ));
-        }
-        let scaled = font.as_scaled(PxScale::from(label.size));
-        let [w, h] = measure(&label.text, label.size);
-        let (bw, bh) = (w.ceil() as u64 + 2, h.ceil() as u64 + 2);
-        if bw > max_side as u64 || bh > max_side as u64 {
-            return Err(format!(
-                "label {n} (`{}`) is {bw}×{bh} pixels, larger than the largest texture ({max_side}×{max_side})",
-                crate::formats::excerpt(&label.text)
-            ));
-        }
-        let (bw, bh) = (bw as u32, bh as u32);
-        let mut block = vec![0u8; (bw as usize) * (bh as usize)];
-        let mut caret = 1.0;
-        let mut prev = None;
-        for c in label.text.chars() {
-            let id = scaled.glyph_id(c);
-            if let Some(p) = prev {
-                caret += scaled.kern(p, id);
-            }
-            let glyph =
-                id.with_scale_and_position(scaled.scale(), point(caret, 1.0 + scaled.ascent()));
-            caret += scaled.h_advance(id);
-            prev = Some(id);
-            if let Some(outline) = font.outline_glyph(glyph) {
-                let b = outline.px_bounds();
-                outline.draw(|x, y, c| {
-                    let (px, py) = (b.min.x as i64 + x as i64, b.min.y as i64 + y as i64);
-                    if px >= 0 && py >= 0 && (px as u32) < bw && (py as u32) < bh {
-                        let v = &mut block[(py as u32 * bw + px as u32) as usize];
-                        *v = (*v).max((c.clamp(0.0, 1.0) * 255.0).round() as u8);
-                    }
-                });
-            }
-        }
-        blocks.push((bw, bh, block));
-    }
-    // Shelves: blocks left to right while they fit the width, then a new shelf below.
-    let width = blocks
+    let blocks = labels
         .iter()
-        .map(|b| b.0)
-        .sum::<u32>()
-        .clamp(1, max_side.max(1));
-    let mut places = Vec::with_capacity(blocks.len());
-    let (mut x, mut y, mut shelf) = (0u32, 0u64, 0u32);
-    for (bw, bh, _) in &blocks {
-        if x + bw > width {
-            (x, y, shelf) = (0, y + shelf as u64, 0);
-        }
-        places.push((x, y as u32));
-        x += bw;
-        shelf = shelf.max(*bh);
-    }
-    let height = (y + shelf as u64).max(1);
+        .enumerate()
+        .map(|(n, label)| block(&font, n, label, max_side))
+        .collect::<Result<Vec<Block>, TextError>>()?;
+    let (width, height, places) = shelves(&blocks, max_side);
     if height > max_side as u64 {
-        return Err(format!(
-            "the picture's {} titles and labels need a {width}×{height} atlas, taller than the largest texture ({max_side}); use fewer or smaller labels",
-            labels.len()
-        ));
+        return Err(TextError::AtlasTooLarge {
+            labels: labels.len(),
+            width,
+            height,
+            max_side,
+        });
     }
     let height = height as u32;
     let mut atlas = Atlas {
@@ -172,6 +167,81 @@ pub fn rasterise(labels: &[Label], max_side: u32) -> Result<Atlas, String> {
         ));
     }
     Ok(atlas)
+}
+
+/// Label `n`'s coverage block, with a pixel of margin all round; an error where its size is not
+/// a font size or the block is larger than the largest texture.
+fn block(
+    font: &FontRef<'static>,
+    n: usize,
+    label: &Label,
+    max_side: u32,
+) -> Result<Block, TextError> {
+    if !(label.size.is_finite() && label.size > 0.0 && label.size <= 4096.0) {
+        return Err(TextError::FontSize {
+            label: n,
+            size: label.size,
+        });
+    }
+    let scaled = font.as_scaled(PxScale::from(label.size));
+    let [w, h] = measure(&label.text, label.size);
+    let (bw, bh) = (w.ceil() as u64 + 2, h.ceil() as u64 + 2);
+    if bw > max_side as u64 || bh > max_side as u64 {
+        return Err(TextError::LabelTooLarge {
+            label: n,
+            excerpt: crate::formats::excerpt(&label.text),
+            width: bw,
+            height: bh,
+            max_side,
+        });
+    }
+    let (bw, bh) = (bw as u32, bh as u32);
+    let mut block = vec![0u8; (bw as usize) * (bh as usize)];
+    let mut caret = 1.0;
+    let mut prev = None;
+    for c in label.text.chars() {
+        let id = scaled.glyph_id(c);
+        if let Some(p) = prev {
+            caret += scaled.kern(p, id);
+        }
+        let glyph = id.with_scale_and_position(scaled.scale(), point(caret, 1.0 + scaled.ascent()));
+        caret += scaled.h_advance(id);
+        prev = Some(id);
+        if let Some(outline) = font.outline_glyph(glyph) {
+            let b = outline.px_bounds();
+            outline.draw(|x, y, c| {
+                let (px, py) = (b.min.x as i64 + x as i64, b.min.y as i64 + y as i64);
+                if px >= 0 && py >= 0 && (px as u32) < bw && (py as u32) < bh {
+                    let v = &mut block[(py as u32 * bw + px as u32) as usize];
+                    *v = (*v).max((c.clamp(0.0, 1.0) * 255.0).round() as u8);
+                }
+            });
+        }
+    }
+    Ok((bw, bh, block))
+}
+
+/// Shelves: blocks left to right while they fit the width, then a new shelf below. The atlas's
+/// width, the height it needs (which may exceed `max_side`) and each block's place.
+fn shelves(blocks: &[Block], max_side: u32) -> (u32, u64, Vec<(u32, u32)>) {
+    // In u64: many labels' widths add up past u32, and a shelf's end past the widest texture.
+    let width = blocks
+        .iter()
+        .map(|b| u64::from(b.0))
+        .sum::<u64>()
+        .clamp(1, u64::from(max_side.max(1))) as u32;
+    let mut places = Vec::with_capacity(blocks.len());
+    let (mut x, mut y, mut shelf) = (0u64, 0u64, 0u32);
+    for (bw, bh, _) in blocks {
+        if x + u64::from(*bw) > u64::from(width) {
+            (x, y, shelf) = (0, y + u64::from(shelf), 0);
+        }
+        // Where y passes u32 the atlas is refused for its height: the place is never used.
+        places.push((x as u32, u32::try_from(y).unwrap_or(u32::MAX)));
+        x += u64::from(*bw);
+        shelf = shelf.max(*bh);
+    }
+    (width, (y + u64::from(shelf)).max(1), places)
 }
 
 #[cfg(test)]
@@ -241,13 +311,22 @@ mod tests {
             "{atlas:?}"
         );
         match rasterise(&big(4000), 16384) {
-            Err(e) => assert!(e.contains("atlas"), "{e}"),
+            Err(e) => assert!(
+                matches!(e, TextError::AtlasTooLarge { .. }) && e.to_string().contains("atlas"),
+                "{e}"
+            ),
             Ok(a) => panic!("a {}×{} atlas", a.width, a.height),
         }
         let long = "x".repeat(3000);
-        assert!(rasterise(&[label(&long, 144.0)], 16384).is_err());
+        assert!(matches!(
+            rasterise(&[label(&long, 144.0)], 16384),
+            Err(TextError::LabelTooLarge { label: 0, .. })
+        ));
         for size in [f32::NAN, f32::INFINITY, -1.0, 1e9] {
-            assert!(rasterise(&[label("a", size)], 16384).is_err());
+            assert!(matches!(
+                rasterise(&[label("a", size)], 16384),
+                Err(TextError::FontSize { label: 0, .. })
+            ));
         }
     }
 }

@@ -7,7 +7,7 @@
 //! of segment `i` must equal the row `[0 0 0 1]·M` applied to the window `step` knots later, knot by
 //! knot. Every check below is such an identity, tested entry by entry within [`TOLERANCE`].
 
-use crate::spline::{Basis, MSplineParams, Weights};
+use super::basis::{Basis, MSplineParams, Weights};
 
 /// Identities are checked to within `TOLERANCE · (1 + max |M_jk|)` in every entry. Matrices built from
 /// the memo's closed forms are exact to a few ulps, so `1e-9` separates "holds" from "fails" with
@@ -121,6 +121,18 @@ fn cubic_min(a: f64, b: f64, c: f64, d: f64) -> f64 {
 }
 
 /// The matrix properties of `basis`; see [`Analysis`] for what each means.
+///
+/// ```
+/// use matspline::Basis;
+/// use matspline::spline::analysis::analyze;
+///
+/// let b = analyze(&Basis::bspline());
+/// assert!(b.c2 && b.convex_hull && !b.interpolating);
+/// let cr = analyze(&Basis::catmull_rom());
+/// assert!(cr.interpolating && cr.c1 && !cr.c2 && !cr.convex_hull);
+/// // Catmull-Rom is an M-spline that passes through its knots: interpolation i = 0.
+/// assert_eq!(cr.m_spline.map(|p| p.i), Some(0.0));
+/// ```
 pub fn analyze(basis: &Basis) -> Analysis {
     let m = basis.matrix();
     let step = basis.step();

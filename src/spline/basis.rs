@@ -106,6 +106,26 @@ impl Default for MSplineParams {
 }
 
 /// A cubic matrix-spline basis: the 4×4 matrix `M` and the step between consecutive windows.
+///
+/// Built by a family's constructor from its definition, from a matrix, or parsed from a spec
+/// string ([`crate::spline::spec`]); its weight rows at `t` are `[t³ t² t 1] · M`.
+///
+/// ```
+/// use matspline::Basis;
+///
+/// // The uniform B-spline: (1/6)·[[-1 3 -3 1] [3 -6 3 0] [-3 0 3 0] [1 4 1 0]], step 1.
+/// let b = Basis::bspline();
+/// assert_eq!(b.step(), 1);
+/// assert_eq!(b.weights(0.0), [1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0, 0.0]);
+/// // Weights sum to 1 at every t: the curve does not move when the knots do not.
+/// assert!((b.weights(0.3).iter().sum::<f64>() - 1.0).abs() < 1e-15);
+///
+/// // The same basis from its spec string, and one that is not a basis.
+/// let parsed: Basis = "beta(b1=1, b2=0)".parse()?;
+/// assert!(parsed.matrix().iter().flatten().zip(b.matrix().iter().flatten()).all(|(x, y)| (x - y).abs() < 1e-12));
+/// assert!("beta(b1=0, b2=-2)".parse::<Basis>().is_err()); // δ = 0
+/// # Ok::<(), matspline::SpecError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Basis {
     m: Matrix4,

@@ -4,10 +4,34 @@
 //! the Bézier polynomial reproduces `S` exactly. In matrix form the control points are
 //! `B⁻¹·M·K`, where `B` is the Bézier basis matrix, so the conversion is a change of basis
 //! computed once per basis, not a fit.
+//!
+//! ```
+//! use matspline::spline::{bezier, reference};
+//! use matspline::{Basis, Curve, Ends};
+//! use glam::DVec4;
+//!
+//! let knots: Vec<DVec4> = [(0.0, 0.0), (1.0, 2.0), (3.0, 2.0), (4.0, 0.0), (5.0, 1.0)]
+//!     .map(|(x, y)| DVec4::new(x, y, 0.0, 1.0))
+//!     .to_vec();
+//! let curve = Curve::new(knots, Basis::bspline(), Ends::Open);
+//! let segments = bezier::curve_to_beziers(&curve)?;
+//! assert_eq!(segments.len(), 2);
+//! // Each segment's Bézier polynomial is the segment itself: compare at t = 0.3.
+//! let t = 0.3;
+//! let [p0, p1, p2, p3] = segments[1];
+//! let u = 1.0 - t;
+//! let b = p0 * u * u * u + p1 * 3.0 * u * u * t + p2 * 3.0 * u * t * t + p3 * t * t * t;
+//! let exact = reference::eval(&curve.basis, reference::window(&curve.knots, 1).unwrap(), t);
+//! assert!((b - exact).length() < 1e-12);
+//! // And as SVG, one path per curve.
+//! let svg = bezier::to_svg(&[curve])?;
+//! assert!(svg.starts_with("<svg") && svg.contains("<path d=\"M "));
+//! # Ok::<(), matspline::CurveError>(())
+//! ```
 
-use crate::spline::reference::apply;
-use crate::spline::{Basis, Matrix4};
-use crate::spline::{Curve, CurveError};
+use super::basis::{Basis, Matrix4};
+use super::curve::{Curve, CurveError, Ends, SegmentBases};
+use super::eval::{apply, window};
 use glam::DVec4;
 use std::fmt::Write;
 
@@ -40,11 +64,10 @@ pub fn curve_to_beziers(curve: &Curve) -> Result<Vec<[DVec4; 4]>, CurveError> {
     let uniform = to_bezier_matrix(bases.get(0));
     Ok((0..curve.segment_count()?)
         .map(|i| {
-            let w = crate::spline::reference::window(&points, i * step)
-                .expect("the control points cover every segment");
+            let w = window(&points, i * step).expect("the control points cover every segment");
             let c = match bases {
-                crate::spline::SegmentBases::Uniform(_) => uniform,
-                crate::spline::SegmentBases::PerSegment(_) => to_bezier_matrix(bases.get(i)),
+                SegmentBases::Uniform(_) => uniform,
+                SegmentBases::PerSegment(_) => to_bezier_matrix(bases.get(i)),
             };
             c.map(|row| apply(row, w))
         })
@@ -145,7 +168,7 @@ pub fn to_svg(curves: &[Curve]) -> Result<String, CurveError> {
             );
             pen = Some(b[3]);
         }
-        if curve.ends == crate::spline::Ends::Closed && !d.is_empty() {
+        if curve.ends == Ends::Closed && !d.is_empty() {
             d.push('Z');
         }
         let _ = writeln!(s, r#"<path d="{}"/>"#, d.trim_end());
@@ -157,7 +180,7 @@ pub fn to_svg(curves: &[Curve]) -> Result<String, CurveError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spline::reference::eval;
+    use crate::spline::eval::eval;
 
     /// Found by the strand-file fuzzer: a knot at −3.2e305 gave `height="inf"` (800 · h overflowed).
     #[test]

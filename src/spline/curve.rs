@@ -15,14 +15,28 @@
 //! segment has its own matrix, built from the conditions of its window's two inner knots
 //! ([`crate::spline::per_knot`]), and the end modes work the same way.
 
-use crate::spline::per_knot::{KnotConditions, segment_basis};
-use crate::spline::{Basis, BasisError};
+use super::basis::{Basis, BasisError};
+use super::conditions::{KnotConditions, segment_basis};
 use glam::DVec4;
 use std::borrow::Cow;
 use std::fmt;
 use std::str::FromStr;
 
 /// How a curve's ends are treated.
+///
+/// ```
+/// use matspline::{Basis, Curve, Ends};
+/// use glam::DVec4;
+///
+/// let knots: Vec<DVec4> = (0..6).map(|k| DVec4::new(k as f64, (k % 2) as f64, 0.0, 1.0)).collect();
+/// let count = |ends| Curve::new(knots.clone(), Basis::bspline(), ends).segment_count();
+/// assert_eq!(count(Ends::Open)?, 3); // m − 3 windows of four knots
+/// assert_eq!(count(Ends::Pinned)?, 5); // a phantom knot at each end: m − 1
+/// assert_eq!(count(Ends::Closed)?, 6); // the knots wrap around: m
+/// assert_eq!("pinned".parse::<Ends>(), Ok(Ends::Pinned));
+/// assert!("ajar".parse::<Ends>().is_err());
+/// # Ok::<(), matspline::CurveError>(())
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Ends {
     /// The memo's definition: segments only where a full window of knots exists.
@@ -245,6 +259,26 @@ impl Pins {
 }
 
 /// One curve: its knots `(x, y, z, w)`, its basis and its end mode.
+///
+/// Nothing is checked when it is made: every use ([`Curve::segment_count`],
+/// [`Curve::control_points`], the reference, the GPU) checks the knots and says what is wrong.
+///
+/// ```
+/// use matspline::{Basis, Curve, CurveError, Ends};
+/// use matspline::spline::reference;
+/// use glam::DVec4;
+///
+/// let knots = [(0.0, 0.0), (1.0, 2.0), (3.0, 2.0), (4.0, 0.0)].map(|(x, y)| DVec4::new(x, y, 0.0, 1.0));
+/// let curve = Curve::new(knots.to_vec(), Basis::catmull_rom(), Ends::Open);
+/// // Catmull-Rom interpolates: its one open segment runs from the second knot to the third.
+/// let v: Vec<_> = reference::uniform(&curve, 4)?.collect();
+/// assert!((v[0].position - knots[1]).length() < 1e-12);
+/// assert!((v[4].position - knots[2]).length() < 1e-12);
+///
+/// let bad = Curve::new(vec![DVec4::new(f64::NAN, 0.0, 0.0, 1.0); 4], Basis::bspline(), Ends::Open);
+/// assert!(matches!(bad.segment_count(), Err(CurveError::NotFinite { knot: 0, .. })));
+/// # Ok::<(), CurveError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Curve {
     /// The knots; `z` is 0 for 2D curves and `w` is the width (1 by default).

@@ -21,14 +21,42 @@
 //! estimate with comparisons of exactly rounded products (`count` and `count_for` in
 //! `shaders/tessellate.wgsl` are the twins of [`segment_count`] and [`count_for`]).
 
-use crate::spline::Basis;
-use crate::spline::{Curve, CurveError};
+use super::basis::Basis;
+use super::conditions;
+use super::curve::{Curve, CurveError};
+use super::eval::{Window, eval_d2};
 use glam::Vec4;
 
 /// The most samples a segment gets, however tight the tolerance.
 pub const MAX_SAMPLES: u32 = 1024;
 
 /// A tolerance on the distance between the polyline and the curve.
+///
+/// It bounds how far any point of the tessellated polyline (in `x, y, z`) may be from the exact
+/// curve; [`counts`] gives each segment the fewest samples that stay within it.
+///
+/// ```
+/// use matspline::spline::flatten::{self, Tolerance};
+/// use matspline::spline::eval::window;
+/// use matspline::{Basis, Curve, Ends};
+/// use glam::DVec4;
+///
+/// let knots: Vec<DVec4> = [(0.0, 0.0), (1.0, 3.0), (2.0, -3.0), (3.0, 3.0), (4.0, 0.0)]
+///     .map(|(x, y)| DVec4::new(x, y, 0.0, 1.0))
+///     .to_vec();
+/// let curve = Curve::new(knots, Basis::catmull_rom(), Ends::Open);
+/// // Half a pixel at 100 pixels a unit is 0.005 units.
+/// let tolerance = Tolerance::Pixels { pixels: 0.5, pixels_per_unit: 100.0 };
+/// assert_eq!(tolerance.world(), 0.005);
+/// let counts = flatten::counts(&curve, tolerance)?;
+/// assert_eq!(counts.len(), 2);
+/// for (i, &n) in counts.iter().enumerate() {
+///     let w = window(&curve.knots, i).unwrap();
+///     assert!(flatten::deviation_bound(&curve.basis, w, n) <= 0.005 * 1.001);
+/// }
+/// assert!(flatten::counts(&curve, Tolerance::World(0.0)).is_err());
+/// # Ok::<(), matspline::CurveError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Tolerance {
     /// In the curve's own units.
@@ -146,19 +174,15 @@ pub fn counts(curve: &Curve, tolerance: Tolerance) -> Result<Vec<u32>, CurveErro
     let knot = curve.point_knots()?;
     Ok((0..n)
         .map(|i| {
-            let rows = crate::spline::per_knot::rows_f32(&cs[knot(i + 1)], &cs[knot(i + 2)]);
+            let rows = conditions::rows_f32(&cs[knot(i + 1)], &cs[knot(i + 2)]);
             segment_count(&rows, &window(i), limit)
         })
         .collect())
 }
 
 /// The deviation bound of a segment sampled `n` times: `max |S''| / (8 n²)`, in `f64`.
-pub fn deviation_bound(basis: &Basis, window: &crate::spline::reference::Window, n: u32) -> f64 {
-    let d = |t| {
-        crate::spline::reference::eval_d2(basis, window, t)
-            .truncate()
-            .length()
-    };
+pub fn deviation_bound(basis: &Basis, window: &Window, n: u32) -> f64 {
+    let d = |t| eval_d2(basis, window, t).truncate().length();
     d(0.0).max(d(1.0)) / (8.0 * (n as f64) * (n as f64))
 }
 

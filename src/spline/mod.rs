@@ -8,11 +8,14 @@
 //! reproduces exactly. [`Vertex`] is the 32-byte record both the reference and the GPU write.
 
 mod basis;
+mod conditions;
 mod curve;
+mod error;
 mod vertex;
 
 pub mod analysis;
 pub mod bezier;
+pub mod eval;
 pub mod flatten;
 pub mod per_knot;
 pub mod reference;
@@ -20,6 +23,7 @@ pub mod spec;
 
 pub use basis::{Basis, BasisError, MSplineParams, Matrix4, Weights, lerp};
 pub use curve::{Curve, CurveError, Ends, Pins, SegmentBases, UnknownEnds};
+pub use error::Error;
 pub use flatten::Tolerance;
 pub use spec::SpecError;
 pub use vertex::Vertex;

@@ -3,8 +3,9 @@
 //! The names, keys and defaults are those of `docs/conventions.md`; every parameter has a default that gives the
 //! family's best-known member, so `cardinal` is Catmull-Rom and `beta` the B-spline.
 
-use crate::spline::per_knot::KnotConditions;
-use crate::spline::{Basis, BasisError, MSplineParams, analysis};
+use super::analysis;
+use super::basis::{Basis, BasisError, MSplineParams};
+use super::conditions::KnotConditions;
 use std::str::FromStr;
 
 /// Why a specification string is not a basis.
@@ -650,7 +651,7 @@ mod tests {
     /// vary per knot, and those that cannot say so.
     #[test]
     fn per_knot_conditions_are_the_familys_matrix() {
-        use crate::spline::per_knot::segment_basis;
+        use crate::spline::conditions::segment_basis;
         for spec in [
             "cardinal(c=0.3)",
             "cardinal(c=-0.7)",

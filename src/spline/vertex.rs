@@ -1,6 +1,6 @@
 //! The 32-byte vertex record that the CPU reference and the GPU write, and `tessellate --format bin` stores.
 
-use crate::spline::reference::RefVertex;
+use super::reference::RefVertex;
 
 /// One tessellated vertex: 32 bytes, little-endian `f32` (`docs/conventions.md`).
 ///

@@ -11,7 +11,8 @@
 //! 26.11) refuses to open ("Invalid children found in primChildren field", even for the crate's own
 //! example), so a `.usdc` is not written at all; Pixar's `usdcat x.usda -o x.usdc` converts.
 
-use super::UsdError;
+use super::error::UsdError;
+use crate::formats::tokens::{UsdBasis, UsdWrap};
 use crate::spline::{Curve, CurveError, bezier};
 use glam::{DVec3, DVec4};
 use openusd::gf;
@@ -128,7 +129,7 @@ fn identifier(name: &str) -> String {
 
 /// A new stage holding `prims` under `/World`, as the text of a `.usda` file.
 pub fn stage_usda(prims: &[PrimOut]) -> Result<String, UsdError> {
-    let fail = |e: anyhow::Error| UsdError::Open(format!("cannot write the stage: {e:#}"));
+    let fail = UsdError::Write;
     let mut names: Vec<String> = Vec::with_capacity(prims.len());
     for p in prims {
         let base = identifier(&p.name);
@@ -198,14 +199,11 @@ pub fn stage_usda(prims: &[PrimOut]) -> Result<String, UsdError> {
             };
         let ty = if p.linear { "linear" } else { "cubic" };
         attribute("type", "token", Value::Token(ty.into()), true, None)?;
-        attribute("basis", "token", Value::Token("bezier".into()), true, None)?;
-        attribute(
-            "wrap",
-            "token",
-            Value::Token("nonperiodic".into()),
-            true,
-            None,
-        )?;
+        // Every curve is written in its exact Bézier form (a linear one ignores its basis), open.
+        let basis = UsdBasis::Bezier.token();
+        attribute("basis", "token", Value::Token(basis.into()), true, None)?;
+        let wrap = UsdWrap::of(crate::spline::Ends::Open).token();
+        attribute("wrap", "token", Value::Token(wrap.into()), true, None)?;
         attribute(
             "curveVertexCounts",
             "int[]",

@@ -1,0 +1,358 @@
+//! One `BasisCurves` or `HermiteCurves` prim read as the crate's curves: its type, basis and wrap, points and counts, checked against USD's rules.
+
+use super::build::build;
+use super::curves::UsdCurves;
+use super::error::{UsdError, fault, fault_of};
+use super::primvar::{Along, Shape, along, map_along, primvar};
+use super::values::{When, kind, local_to_world, numbers, token, vectors};
+use crate::formats::tokens::{UsdBasis, UsdWrap};
+use crate::spline::{Basis, Ends};
+use glam::{DMat3, DVec3};
+use openusd::sdf;
+use openusd::usd::Prim;
+
+/// The Hermite matrix on the window `P₀ T₀ P₁ T₁` (rows t³ t² t 1), step 2.
+fn hermite_basis() -> Basis {
+    Basis::from_matrix(
+        [
+            [2.0, 1.0, -2.0, 1.0],
+            [-3.0, -2.0, 3.0, -1.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0, 0.0],
+        ],
+        2,
+    )
+    .expect("a finite matrix of step 2")
+}
+
+/// What a curve prim's `type`, `basis` and `wrap` (or its schema) make of its points.
+#[derive(Clone, Copy)]
+struct Kind {
+    /// `HermiteCurves`: windows `Pᵢ Tᵢ Pᵢ₊₁ Tᵢ₊₁`.
+    hermite: bool,
+    /// `type` `linear`: straight between the points, drawn as exact Bézier segments.
+    linear: bool,
+    basis: Basis,
+    ends: Ends,
+}
+
+/// Reads one curve prim.
+pub(super) fn read_prim(
+    prim: &Prim,
+    at: &str,
+    schema: &'static str,
+    when: &When,
+) -> Result<UsdCurves, UsdError> {
+    let kind = if schema == "HermiteCurves" {
+        Kind {
+            hermite: true,
+            linear: false,
+            basis: hermite_basis(),
+            ends: Ends::Open,
+        }
+    } else {
+        curve_kind(prim, at, when)?
+    };
+    let points = read_vectors(prim, at, "points", when)?;
+    let counts = read_counts(prim, at, when, points.len())?;
+    finite(at, "points", &points)?;
+    let tangents = if kind.hermite {
+        let t = read_vectors(prim, at, "tangents", when)?;
+        if t.len() != points.len() {
+            return Err(fault(
+                at,
+                "tangents",
+                format!(
+                    "{} tangents, one per point ({}) is needed",
+                    t.len(),
+                    points.len()
+                ),
+            ));
+        }
+        finite(at, "tangents", &t)?;
+        t
+    } else {
+        Vec::new()
+    };
+    check_counts(at, &counts, kind)?;
+    let shape = Shape {
+        counts: &counts,
+        hermite: kind.hermite,
+        linear: kind.linear,
+        basis: kind.basis,
+        ends: kind.ends,
+    };
+    let widths = primvar(prim, at, "widths", &shape, when, numbers)?;
+    if let Some(w) = &widths {
+        if let Some(i) = w.values.iter().position(|x| !x.is_finite()) {
+            return Err(fault(at, "widths", format!("[{i}] is not finite")));
+        }
+        if let Some(i) = w.values.iter().position(|&x| x < 0.0) {
+            return Err(fault(at, "widths", format!("[{i}] is negative")));
+        }
+    }
+    let normals = primvar(prim, at, "normals", &shape, when, vectors)?;
+    if let Some(n) = &normals {
+        finite(at, "normals", &n.values)?;
+    }
+    let space = Space::of(prim, at, when)?;
+    let vertex = Vertex {
+        points: &points,
+        tangents: &tangents,
+        widths: widths.as_ref(),
+        normals: normals.as_ref(),
+    };
+    let (curves, normals, empty) = curves(at, &shape, kind, &vertex, &space)?;
+    Ok(UsdCurves {
+        path: at.to_string(),
+        schema,
+        curves,
+        empty,
+        normals,
+    })
+}
+
+/// A cubic or linear `BasisCurves` prim's `type`, `basis` and `wrap`, through the token table
+/// (a pinned Bézier or linear curve is nonperiodic, as USD defines it).
+fn curve_kind(prim: &Prim, at: &str, when: &When) -> Result<Kind, UsdError> {
+    let ty = token(prim, "type", "cubic", when).map_err(fault_of(at, "type"))?;
+    let basis =
+        token(prim, "basis", UsdBasis::FALLBACK.token(), when).map_err(fault_of(at, "basis"))?;
+    let wrap =
+        token(prim, "wrap", UsdWrap::FALLBACK.token(), when).map_err(fault_of(at, "wrap"))?;
+    let linear = match ty.as_str() {
+        "cubic" => false,
+        "linear" => true,
+        other => {
+            return Err(fault(
+                at,
+                "type",
+                format!("unknown type \"{other}\" (cubic or linear)"),
+            ));
+        }
+    };
+    let usd_basis = UsdBasis::from_token(&basis).ok_or_else(|| {
+        fault(
+            at,
+            "basis",
+            format!("unknown basis \"{basis}\" ({})", UsdBasis::expected()),
+        )
+    })?;
+    let usd_wrap = UsdWrap::from_token(&wrap).ok_or_else(|| {
+        fault(
+            at,
+            "wrap",
+            format!("unknown wrap \"{wrap}\" ({})", UsdWrap::expected()),
+        )
+    })?;
+    Ok(Kind {
+        hermite: false,
+        linear,
+        // A linear curve's segments become exact Béziers, whatever its `basis` says.
+        basis: if linear {
+            Basis::bezier()
+        } else {
+            usd_basis.basis()
+        },
+        ends: usd_wrap.ends((!linear).then_some(usd_basis)),
+    })
+}
+
+/// Attribute `name` as three-component vectors (none where it is not authored).
+fn read_vectors(prim: &Prim, at: &str, name: &str, when: &When) -> Result<Vec<DVec3>, UsdError> {
+    Ok(
+        match when
+            .value(&prim.attribute(name))
+            .map_err(fault_of(at, name))?
+        {
+            Some(v) => vectors(v).map_err(fault_of(at, name))?,
+            None => Vec::new(),
+        },
+    )
+}
+
+/// An error naming the first vector of attribute `name` that is not finite.
+fn finite(at: &str, name: &str, values: &[DVec3]) -> Result<(), UsdError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(fault(at, name, format!("[{i}] is not finite"))),
+        None => Ok(()),
+    }
+}
+
+/// `curveVertexCounts`: counts that add up to the prim's `points` points.
+fn read_counts(prim: &Prim, at: &str, when: &When, points: usize) -> Result<Vec<usize>, UsdError> {
+    const NAME: &str = "curveVertexCounts";
+    let counts: Vec<usize> = match when
+        .value(&prim.attribute(NAME))
+        .map_err(fault_of(at, NAME))?
+    {
+        Some(sdf::Value::IntVec(v)) => {
+            let mut out = Vec::with_capacity(v.len());
+            for (i, &n) in v.iter().enumerate() {
+                out.push(
+                    usize::try_from(n)
+                        .map_err(|_| fault(at, NAME, format!("[{i}] is {n}, not a count")))?,
+                );
+            }
+            out
+        }
+        Some(other) => {
+            return Err(fault(
+                at,
+                NAME,
+                format!("expected integers, found {}", kind(&other)),
+            ));
+        }
+        None => Vec::new(),
+    };
+    let total = counts
+        .iter()
+        .try_fold(0usize, |s, &n| s.checked_add(n))
+        .ok_or_else(|| fault(at, NAME, "the counts overflow"))?;
+    if total != points {
+        return Err(fault(
+            at,
+            NAME,
+            format!("the counts add up to {total} points, the prim has {points}"),
+        ));
+    }
+    Ok(counts)
+}
+
+/// Every curve must be one our bases can draw: the same rules as USD's.
+fn check_counts(at: &str, counts: &[usize], kind: Kind) -> Result<(), UsdError> {
+    for (c, &m) in counts.iter().enumerate() {
+        let problem = match (kind.hermite, kind.linear, kind.basis.step(), kind.ends) {
+            (true, ..) if m < 2 => Some("a Hermite curve needs at least 2 points".to_string()),
+            (false, true, ..) if m < 2 => Some("a linear curve needs at least 2 points".into()),
+            (false, false, 3, Ends::Open) if m < 4 || (m - 1) % 3 != 0 => Some(format!(
+                "{m} points: a nonperiodic Bézier curve needs 3n + 1 (4, 7, 10, …)"
+            )),
+            (false, false, 3, Ends::Closed) if m < 3 || m % 3 != 0 => Some(format!(
+                "{m} points: a periodic Bézier curve needs 3n (3, 6, 9, …)"
+            )),
+            // USD counts no segments in these, and draws nothing: left out of the curves.
+            (false, false, 1, Ends::Open) if m < 4 => None,
+            (false, false, 1, Ends::Closed) if m < 3 => Some(format!(
+                "{m} points: a periodic cubic curve needs at least 3"
+            )),
+            (false, false, 1, Ends::Pinned) if m < 2 => {
+                Some(format!("{m} points: a pinned cubic curve needs at least 2"))
+            }
+            _ => None,
+        };
+        if let Some(p) = problem {
+            return Err(fault(at, "curveVertexCounts", format!("curve {c}: {p}")));
+        }
+    }
+    Ok(())
+}
+
+/// A prim's local-to-world transform and what it does to points, tangents, normals and widths.
+struct Space {
+    world: glam::DMat4,
+    /// The linear part: tangents.
+    linear: DMat3,
+    /// The inverse transpose: normals.
+    normal: DMat3,
+    /// The cube root of |det|: widths (the scale, where it is uniform).
+    scale: f64,
+}
+
+impl Space {
+    fn of(prim: &Prim, at: &str, when: &When) -> Result<Space, UsdError> {
+        let world = local_to_world(prim, when.transforms()).map_err(fault_of(at, ""))?;
+        if !world.is_finite() {
+            return Err(fault(at, "", "its local-to-world transform is not finite"));
+        }
+        let linear = DMat3::from_mat4(world);
+        Ok(Space {
+            world,
+            linear,
+            normal: linear.inverse().transpose(),
+            scale: linear.determinant().abs().cbrt(),
+        })
+    }
+}
+
+/// A prim's per-point data, as read and checked.
+struct Vertex<'a> {
+    points: &'a [DVec3],
+    tangents: &'a [DVec3],
+    widths: Option<&'a super::primvar::Primvar<f64>>,
+    normals: Option<&'a super::primvar::Primvar<DVec3>>,
+}
+
+/// The curves, their normals' curves where the prim has normals, and the curves left out (USD
+/// counts no segments in them), each curve in world space.
+type Built = (
+    Vec<crate::spline::Curve>,
+    Option<Vec<crate::spline::Curve>>,
+    Vec<usize>,
+);
+
+/// Each `curveVertexCounts` entry as a curve in world space ([`build`]).
+fn curves(
+    at: &str,
+    shape: &Shape,
+    kind: Kind,
+    v: &Vertex,
+    space: &Space,
+) -> Result<Built, UsdError> {
+    let counts = shape.counts;
+    let mut curves = Vec::with_capacity(counts.len());
+    let mut normal_curves = v.normals.map(|_| Vec::with_capacity(counts.len()));
+    let (mut first, mut first_varying) = (0usize, 0usize);
+    let mut empty = Vec::new();
+    for (c, &m) in counts.iter().enumerate() {
+        let n_varying = shape.varying(m).unwrap_or(0);
+        let range = first..first + m;
+        first += m;
+        first_varying += n_varying;
+        let start_varying = first_varying - n_varying;
+        if !kind.linear
+            && !kind.hermite
+            && kind.basis.step() == 1
+            && kind.ends == Ends::Open
+            && m < 4
+        {
+            empty.push(c);
+            continue;
+        }
+        let pts: Vec<DVec3> = v.points[range.clone()]
+            .iter()
+            .map(|&p| space.world.transform_point3(p))
+            .collect();
+        let width = v.widths.map_or(Along::Constant(1.0), |w| {
+            along(w, c, range.start, m, start_varying, n_varying)
+        });
+        let width = map_along(width, |w| w * space.scale);
+        let normal = v.normals.map(|n| {
+            let a = along(n, c, range.start, m, start_varying, n_varying);
+            map_along(a, |x| space.normal * x)
+        });
+        let tans: Vec<DVec3> = if kind.hermite {
+            v.tangents[range]
+                .iter()
+                .map(|&t| space.linear * t)
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let (curve, normal_curve) = build(
+            &pts,
+            &tans,
+            width,
+            normal,
+            kind.linear,
+            kind.basis,
+            kind.ends,
+        )
+        .map_err(|problem| fault(at, "", format!("curve {c}: {problem}")))?;
+        curves.push(curve);
+        if let (Some(list), Some(nc)) = (normal_curves.as_mut(), normal_curve) {
+            list.push(nc);
+        }
+    }
+    Ok((curves, normal_curves, empty))
+}

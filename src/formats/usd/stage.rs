@@ -1,0 +1,113 @@
+//! The walk over a stage: which prims are read (traversal order, `--prim`, visibility, purpose) and by which reader.
+
+use super::curves::{UsdCurves, UsdMesh};
+use super::error::UsdError;
+use super::mesh::read_mesh;
+use super::prim::read_prim;
+use super::values::{Any, When};
+use crate::formats::UsdOptions;
+use openusd::schemas::geom::{Imageable, Purpose, Visibility};
+use openusd::usd::{PrimPredicate, Stage};
+use std::path::Path;
+
+/// Reads every drawable curve prim of the stage at `path` (see the module's documentation); its
+/// `Mesh` prims are not read (a bad one is no error here).
+pub fn read(path: &Path, options: &UsdOptions) -> Result<Vec<UsdCurves>, UsdError> {
+    Ok(read_prims(&open(path)?, options, false)?.0)
+}
+
+/// [`read`], and the stage's drawable `Mesh` prims (the same traversal, `--prim`, visibility and
+/// purpose rules) as [`UsdMesh`]es.
+pub fn read_with_meshes(
+    path: &Path,
+    options: &UsdOptions,
+) -> Result<(Vec<UsdCurves>, Vec<UsdMesh>), UsdError> {
+    read_stage(&open(path)?, options)
+}
+
+fn open(path: &Path) -> Result<Stage, UsdError> {
+    let name = path.to_str().ok_or(UsdError::PathNotUtf8)?;
+    Stage::open(name).map_err(UsdError::Open)
+}
+
+/// [`read_with_meshes`] on an open stage.
+pub fn read_stage(
+    stage: &Stage,
+    options: &UsdOptions,
+) -> Result<(Vec<UsdCurves>, Vec<UsdMesh>), UsdError> {
+    read_prims(stage, options, true)
+}
+
+/// The curve prims, and where `meshes` the `Mesh` prims, of an open stage.
+fn read_prims(
+    stage: &Stage,
+    options: &UsdOptions,
+    meshes_too: bool,
+) -> Result<(Vec<UsdCurves>, Vec<UsdMesh>), UsdError> {
+    if let Some(t) = options.time {
+        if !t.is_finite() {
+            return Err(UsdError::Prim {
+                at: "--time".into(),
+                problem: format!("{t} is not a finite time code"),
+            });
+        }
+    }
+    let within = |p: &str| match &options.prim {
+        None => true,
+        Some(root) => {
+            let root = root.trim_end_matches('/');
+            root.is_empty() || p == root || p.starts_with(&format!("{root}/"))
+        }
+    };
+    let mut paths = Vec::new();
+    stage
+        .traverse(PrimPredicate::DEFAULT_PROXIES, |p| {
+            if within(p.as_str()) {
+                paths.push(p.clone())
+            }
+        })
+        .map_err(UsdError::Open)?;
+    let when = When {
+        time: options.time,
+        start: stage.start_time_code(),
+    };
+    let mut out = Vec::new();
+    let mut meshes = Vec::new();
+    for p in paths {
+        let prim = stage.prim(p.clone());
+        let at = p.as_str().to_string();
+        let fail = |e: anyhow::Error| UsdError::Prim {
+            at: at.clone(),
+            problem: format!("{e:#}"),
+        };
+        let schema = match prim.type_name().map_err(fail)? {
+            Some(t) if t.as_str() == "BasisCurves" => "BasisCurves",
+            Some(t) if t.as_str() == "HermiteCurves" => "HermiteCurves",
+            Some(t) if meshes_too && t.as_str() == "Mesh" => "Mesh",
+            Some(t) if t.as_str() == "NurbsCurves" => {
+                return Err(UsdError::Prim {
+                    at,
+                    problem: "NurbsCurves are not uniform matrix splines, and matspline does \
+                              not read them (convert them to BasisCurves)"
+                        .into(),
+                });
+            }
+            _ => continue,
+        };
+        let view = Any(prim.clone());
+        if view.compute_visibility().map_err(fail)? == Visibility::Invisible
+            || matches!(
+                view.compute_purpose().map_err(fail)?,
+                Purpose::Guide | Purpose::Proxy
+            )
+        {
+            continue;
+        }
+        if schema == "Mesh" {
+            meshes.push(read_mesh(&prim, &at, &when)?);
+        } else {
+            out.push(read_prim(&prim, &at, schema, &when)?);
+        }
+    }
+    Ok((out, meshes))
+}
