@@ -73,7 +73,7 @@
 //! # Ok::<(), HairFileError>(())
 //! ```
 
-use super::read::READ_LIMIT;
+use super::options::READ_LIMIT;
 use glam::{DVec3, DVec4};
 use std::io::Read;
 use std::path::Path;
@@ -262,39 +262,68 @@ fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>, HairFileError> {
 /// Parses the bytes of a `.hair` file.
 pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
     let header = Header::read(bytes)?;
-
-    // Every array's bytes, checked against the file's length before anything is allocated (the
-    // header is there: `Header::read` checked).
-    let mut rest = Rest {
-        bytes: &bytes[HEADER_LEN..],
-        offset: HEADER_LEN as u64,
-    };
+    let arrays = Sections::of(&header, bytes)?;
+    check_counts(&header, &arrays)?;
+    check_values(&header, &arrays)?;
     let has = |bit: u32| header.arrays & bit != 0;
-    let segments = if has(SEGMENTS_BIT) {
-        Some(rest.take("segments", header.strands, 2)?)
-    } else {
-        None
-    };
-    let points = rest.take("points", header.points, 12)?;
-    let thickness = if has(THICKNESS_BIT) {
-        Some(rest.take("thickness", header.points, 4)?)
-    } else {
-        None
-    };
-    let transparency = if has(TRANSPARENCY_BIT) {
-        Some(rest.take("transparency", header.points, 4)?)
-    } else {
-        None
-    };
-    let colour = if has(COLOUR_BIT) {
-        Some(rest.take("colour", header.points, 12)?)
-    } else {
-        None
-    };
-    // Whatever is left in `rest` is ignored, as the reference reader ignores it.
+    Ok(HairFile {
+        arrays: Arrays {
+            segments: arrays.segments.is_some(),
+            thickness: has(THICKNESS_BIT),
+            transparency: has(TRANSPARENCY_BIT),
+            colour: has(COLOUR_BIT),
+        },
+        strands: strands(&header, arrays),
+        info: header.info,
+    })
+}
 
-    // The strands must have the header's points. (Sums in u64: 2³² strands of 2¹⁶ points fit.)
-    match segments {
+/// The bytes of every array the header announces (`None` for one it does not).
+struct Sections<'a> {
+    segments: Option<&'a [u8]>,
+    points: &'a [u8],
+    thickness: Option<&'a [u8]>,
+    transparency: Option<&'a [u8]>,
+    colour: Option<&'a [u8]>,
+}
+
+impl<'a> Sections<'a> {
+    /// Every array's bytes, checked against the file's length before anything is allocated (the
+    /// header is there: `Header::read` checked).
+    fn of(header: &Header, bytes: &'a [u8]) -> Result<Sections<'a>, HairFileError> {
+        let mut rest = Rest {
+            bytes: &bytes[HEADER_LEN..],
+            offset: HEADER_LEN as u64,
+        };
+        let has = |bit: u32| header.arrays & bit != 0;
+        let segments = if has(SEGMENTS_BIT) {
+            Some(rest.take("segments", header.strands, 2)?)
+        } else {
+            None
+        };
+        let points = rest.take("points", header.points, 12)?;
+        let mut optional = |bit, name, size| match has(bit) {
+            true => rest.take(name, header.points, size).map(Some),
+            false => Ok(None),
+        };
+        let thickness = optional(THICKNESS_BIT, "thickness", 4)?;
+        let transparency = optional(TRANSPARENCY_BIT, "transparency", 4)?;
+        let colour = optional(COLOUR_BIT, "colour", 12)?;
+        // Whatever is left in `rest` is ignored, as the reference reader ignores it.
+        Ok(Sections {
+            segments,
+            points,
+            thickness,
+            transparency,
+            colour,
+        })
+    }
+}
+
+/// The strands must have the header's points.
+fn check_counts(header: &Header, arrays: &Sections) -> Result<(), HairFileError> {
+    // Sums in u64: 2³² strands of 2¹⁶ points fit.)
+    match arrays.segments {
         Some(s) => {
             let total: u64 = u16s(s).map(|n| u64::from(n) + 1).sum();
             if total != u64::from(header.points) {
@@ -318,11 +347,15 @@ pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
         }
     }
 
-    // Values, array by array in the file's order, before any strand is built.
-    for (i, p) in f32x3s(points).enumerate() {
+    Ok(())
+}
+
+/// Every value, array by array in the file's order, before any strand is built.
+fn check_values(header: &Header, arrays: &Sections) -> Result<(), HairFileError> {
+    for (i, p) in f32x3s(arrays.points).enumerate() {
         finite(p, || format!("points[{i}]"), ["x", "y", "z"])?;
     }
-    match thickness {
+    match arrays.thickness {
         Some(t) => {
             for (i, t) in f32s(t).enumerate() {
                 check_thickness(t, || format!("thickness[{i}]"))?;
@@ -330,7 +363,7 @@ pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
         }
         None => check_thickness(header.thickness, || "header: default thickness".into())?,
     }
-    match transparency {
+    match arrays.transparency {
         Some(t) => {
             for (i, t) in f32s(t).enumerate() {
                 finite([t], || format!("transparency[{i}]"), [""])?;
@@ -342,7 +375,7 @@ pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
             [""],
         )?,
     }
-    match colour {
+    match arrays.colour {
         Some(c) => {
             for (i, c) in f32x3s(c).enumerate() {
                 finite(c, || format!("colour[{i}]"), ["r", "g", "b"])?;
@@ -355,10 +388,15 @@ pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
         )?,
     }
 
+    Ok(())
+}
+
+/// The strands, from arrays whose counts and values are checked.
+fn strands(header: &Header, arrays: Sections) -> Vec<Strand> {
     // The strands. Every count is now bounded by the file's length: a strand has at least one
     // point, and each point took 12 bytes of the points array.
     let strand_count = usize::try_from(header.strands).expect("fewer strands than file bytes");
-    let lengths: Box<dyn Iterator<Item = usize>> = match segments {
+    let lengths: Box<dyn Iterator<Item = usize>> = match arrays.segments {
         Some(s) => Box::new(u16s(s).map(|n| usize::from(n) + 1)),
         // With no strands the default may be anything (it is never used): saturate, not overflow.
         None => Box::new(std::iter::repeat_n(
@@ -366,10 +404,10 @@ pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
             strand_count,
         )),
     };
-    let mut points = f32x3s(points).map(dvec3);
-    let mut thickness = thickness.map(f32s);
-    let mut transparency = transparency.map(f32s);
-    let mut colour = colour.map(|c| f32x3s(c).map(dvec3));
+    let mut points = f32x3s(arrays.points).map(dvec3);
+    let mut thickness = arrays.thickness.map(f32s);
+    let mut transparency = arrays.transparency.map(f32s);
+    let mut colour = arrays.colour.map(|c| f32x3s(c).map(dvec3));
     let mut strands = Vec::with_capacity(strand_count);
     for n in lengths {
         strands.push(Strand {
@@ -388,16 +426,7 @@ pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
             },
         });
     }
-    Ok(HairFile {
-        strands,
-        info: header.info,
-        arrays: Arrays {
-            segments: segments.is_some(),
-            thickness: has(THICKNESS_BIT),
-            transparency: has(TRANSPARENCY_BIT),
-            colour: has(COLOUR_BIT),
-        },
-    })
+    strands
 }
 
 /// The header's fields.

@@ -35,8 +35,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use super::options::UsdOptions;
-use super::read::{READ_LIMIT, is_usd, read_text};
+use super::options::{READ_LIMIT, UsdOptions};
+use super::read::{is_usd, read_text};
 use super::stage::usd_file;
 use std::path::Path;
 

@@ -13,9 +13,10 @@
 //! | [`knot_file`] | the loaders and [`knot_file::Format`]; the JSON and CSV readers are `json.rs` and `csv.rs` |
 //! | `file_curve.rs` | [`FileCurve`], one curve as a file gives it |
 //! | `error.rs` | [`Problem`] and [`KnotFileError`] |
-//! | `read.rs` | [`read_text`], [`excerpt`], [`is_usd`] |
-//! | `stage.rs`, `options.rs` | what a USD stage gives the loaders ([`UsdFile`], [`Triangles`]), and [`UsdOptions`] |
+//! | `read.rs`, `options.rs` | [`read_text`], [`excerpt`], [`is_usd`]; [`READ_LIMIT`] and [`UsdOptions`] |
+//! | `stage.rs` | what a USD stage gives the loaders ([`UsdFile`], [`Triangles`]) |
 //! | [`hair_file`] | Cem Yuksel's `.hair` |
+//! | [`tokens`] | USD's `basis` and `wrap` tokens, both ways |
 //! | `usd` | USD stages, read and written with `openusd` (feature `usd`) |
 
 mod csv;
@@ -34,6 +35,6 @@ pub mod usd;
 
 pub use error::{KnotFileError, Problem};
 pub use file_curve::{FileCurve, KnotParams};
-pub use options::UsdOptions;
-pub use read::{READ_LIMIT, excerpt, is_usd, read_text};
+pub use options::{READ_LIMIT, UsdOptions};
+pub use read::{excerpt, is_usd, read_text};
 pub use stage::{Triangles, UsdFile};

@@ -1,4 +1,8 @@
-//! Which curves of a USD stage to read, and when ([`UsdOptions`]): kept apart from the reader so that a build without `usd` has them too.
+//! What the readers read: at most [`READ_LIMIT`] bytes of a file by default, and which curves of a USD stage, when ([`UsdOptions`]); kept apart from the readers, which all use them (and a build without `usd` has them too).
+
+/// The most a file is read by default: 1 GiB (a knot file of that size parses into several times
+/// as much memory). Loaders with `_limited` take another limit.
+pub const READ_LIMIT: u64 = 1 << 30;
 
 /// Which curves of a USD stage to read, and when (read with the `usd` feature: [`usd`]).
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -13,10 +13,6 @@ pub fn is_usd(path: &Path) -> bool {
     })
 }
 
-/// The most a file is read by default: 1 GiB (a knot file of that size parses into several times
-/// as much memory). Loaders with `_limited` take another limit.
-pub const READ_LIMIT: u64 = 1 << 30;
-
 /// Reads `path` as UTF-8 text, at most `limit` bytes (a larger file, or an endless one such as
 /// `/dev/zero`, is [`Problem::TooLarge`]), without a leading byte order mark.
 pub fn read_text(path: &Path, limit: u64) -> Result<String, Problem> {

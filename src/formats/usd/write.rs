@@ -130,17 +130,7 @@ fn identifier(name: &str) -> String {
 /// A new stage holding `prims` under `/World`, as the text of a `.usda` file.
 pub fn stage_usda(prims: &[PrimOut]) -> Result<String, UsdError> {
     let fail = UsdError::Write;
-    let mut names: Vec<String> = Vec::with_capacity(prims.len());
-    for p in prims {
-        let base = identifier(&p.name);
-        let mut name = base.clone();
-        let mut k = 1;
-        while names.contains(&name) {
-            name = format!("{base}_{k}");
-            k += 1;
-        }
-        names.push(name);
-    }
+    let names = unique_names(prims);
     let mut data = sdf::Data::new();
     let root = data.create_spec(sdf::Path::abs_root(), SpecType::PseudoRoot);
     root.add(
@@ -162,78 +152,80 @@ pub fn stage_usda(prims: &[PrimOut]) -> Result<String, UsdError> {
     );
     for (p, name) in prims.iter().zip(&names) {
         let path = world.append_path(name.as_str()).map_err(fail)?;
-        let mut properties = vec![
-            "type",
-            "basis",
-            "wrap",
-            "curveVertexCounts",
-            "points",
-            "widths",
-        ];
-        if p.normals.is_some() {
-            properties.push("normals");
-        }
-        let spec = data.create_spec(path.clone(), SpecType::Prim);
-        spec.add(FieldKey::Specifier, Value::Specifier(Specifier::Def));
-        spec.add(FieldKey::TypeName, Value::Token("BasisCurves".into()));
-        spec.add(
-            ChildrenKey::PropertyChildren,
-            Value::TokenVec(properties.iter().map(|&n| n.into()).collect()),
-        );
-        let mut attribute =
-            |name: &str, ty: &str, value: Value, uniform: bool, interpolation: Option<&str>| {
-                let at = path.append_property(name).map_err(fail)?;
-                let spec = data.create_spec(at, SpecType::Attribute);
-                spec.add(FieldKey::TypeName, Value::Token(ty.into()));
-                spec.add(FieldKey::Default, value);
-                if uniform {
-                    spec.add(
-                        FieldKey::Variability,
-                        Value::Variability(Variability::Uniform),
-                    );
-                }
-                if let Some(i) = interpolation {
-                    spec.add("interpolation", Value::Token(i.into()));
-                }
-                Ok::<(), UsdError>(())
-            };
-        let ty = if p.linear { "linear" } else { "cubic" };
-        attribute("type", "token", Value::Token(ty.into()), true, None)?;
-        // Every curve is written in its exact Bézier form (a linear one ignores its basis), open.
-        let basis = UsdBasis::Bezier.token();
-        attribute("basis", "token", Value::Token(basis.into()), true, None)?;
-        let wrap = UsdWrap::of(crate::spline::Ends::Open).token();
-        attribute("wrap", "token", Value::Token(wrap.into()), true, None)?;
-        attribute(
-            "curveVertexCounts",
-            "int[]",
-            Value::IntVec(p.counts.clone()),
-            false,
-            None,
-        )?;
-        attribute(
-            "points",
-            "point3f[]",
-            Value::Vec3fVec(p.points.clone()),
-            false,
-            None,
-        )?;
-        attribute(
-            "widths",
-            "float[]",
-            Value::FloatVec(p.widths.clone()),
-            false,
-            Some("vertex"),
-        )?;
-        if let Some(n) = &p.normals {
-            attribute(
-                "normals",
-                "normal3f[]",
-                Value::Vec3fVec(n.clone()),
-                false,
-                Some("vertex"),
-            )?;
-        }
+        write_prim(&mut data, &path, p)?;
     }
     openusd::usda::TextWriter::write_to_string(&data).map_err(fail)
+}
+
+/// The prims' names as valid USD identifiers, a repeated one numbered (`strokes`, `strokes_1`).
+fn unique_names(prims: &[PrimOut]) -> Vec<String> {
+    let mut names: Vec<String> = Vec::with_capacity(prims.len());
+    for p in prims {
+        let base = identifier(&p.name);
+        let mut name = base.clone();
+        let mut k = 1;
+        while names.contains(&name) {
+            name = format!("{base}_{k}");
+            k += 1;
+        }
+        names.push(name);
+    }
+    names
+}
+
+/// One `BasisCurves` prim at `path`, its attributes and their values.
+fn write_prim(data: &mut sdf::Data, path: &sdf::Path, p: &PrimOut) -> Result<(), UsdError> {
+    let mut properties = vec![
+        "type",
+        "basis",
+        "wrap",
+        "curveVertexCounts",
+        "points",
+        "widths",
+    ];
+    if p.normals.is_some() {
+        properties.push("normals");
+    }
+    let spec = data.create_spec(path.clone(), SpecType::Prim);
+    spec.add(FieldKey::Specifier, Value::Specifier(Specifier::Def));
+    spec.add(FieldKey::TypeName, Value::Token("BasisCurves".into()));
+    spec.add(
+        ChildrenKey::PropertyChildren,
+        Value::TokenVec(properties.iter().map(|&n| n.into()).collect()),
+    );
+    let mut attribute =
+        |name: &str, ty: &str, value: Value, uniform: bool, interpolation: Option<&str>| {
+            let at = path.append_property(name).map_err(UsdError::Write)?;
+            let spec = data.create_spec(at, SpecType::Attribute);
+            spec.add(FieldKey::TypeName, Value::Token(ty.into()));
+            spec.add(FieldKey::Default, value);
+            if uniform {
+                spec.add(
+                    FieldKey::Variability,
+                    Value::Variability(Variability::Uniform),
+                );
+            }
+            if let Some(i) = interpolation {
+                spec.add("interpolation", Value::Token(i.into()));
+            }
+            Ok::<(), UsdError>(())
+        };
+    let ty = if p.linear { "linear" } else { "cubic" };
+    attribute("type", "token", Value::Token(ty.into()), true, None)?;
+    // Every curve is written in its exact Bézier form (a linear one ignores its basis), open.
+    let basis = UsdBasis::Bezier.token();
+    attribute("basis", "token", Value::Token(basis.into()), true, None)?;
+    let wrap = UsdWrap::of(crate::spline::Ends::Open).token();
+    attribute("wrap", "token", Value::Token(wrap.into()), true, None)?;
+    let counts = Value::IntVec(p.counts.clone());
+    attribute("curveVertexCounts", "int[]", counts, false, None)?;
+    let points = Value::Vec3fVec(p.points.clone());
+    attribute("points", "point3f[]", points, false, None)?;
+    let widths = Value::FloatVec(p.widths.clone());
+    attribute("widths", "float[]", widths, false, Some("vertex"))?;
+    if let Some(n) = &p.normals {
+        let normals = Value::Vec3fVec(n.clone());
+        attribute("normals", "normal3f[]", normals, false, Some("vertex"))?;
+    }
+    Ok(())
 }
