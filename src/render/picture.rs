@@ -315,90 +315,18 @@ impl Panel {
     }
 }
 
+/// A curve to tessellate: the curve, its style record and its panel's view.
+type ToTessellate = (Curve, u32, View);
+
 impl Picture {
     /// Lays the picture out into GPU records; an error where a curve has no segments.
     pub(crate) fn layout(&self) -> Result<Layout, CurveError> {
         let mut l = Layout::default();
-        let style_of = |l: &mut Layout, s: &LineStyle| {
-            let r = style_record(s);
-            match l.styles.iter().position(|x| *x == r) {
-                Some(i) => i as u32,
-                None => {
-                    l.styles.push(r);
-                    (l.styles.len() - 1) as u32
-                }
-            }
-        };
-        let thin = |colour| LineStyle {
-            colour,
-            width: 1.0,
-            dash: Vec::new(),
-        };
         let mut tessellated = Vec::new();
         for panel in &self.panels {
             let view = panel.view()?;
             l.views.push(view);
-            let px = |k: &DVec4| view.to_pixel(k.truncate().truncate());
-            let [x, y, w, h] = panel.rect;
-            if panel.frame {
-                let s = style_of(&mut l, &thin(FRAME));
-                let corners = [(x, y), (x + w, y), (x + w, y + h), (x, y + h)]
-                    .map(|(a, b)| DVec2::new(a as f64 + 0.5, b as f64 + 0.5));
-                push_polyline(&mut l.overlay, &corners, s, true);
-            }
-            if let Some(title) = &panel.title {
-                l.labels.push(Label {
-                    text: title.clone(),
-                    at: [x + 0.5 * w, y + 0.6 * TITLE_SIZE * panel.ui_scale],
-                    size: TITLE_SIZE * panel.ui_scale,
-                    colour: INK,
-                    anchor: Anchor::TopCentre,
-                });
-            }
-            for pc in &panel.curves {
-                if panel.show_polygon {
-                    let s = style_of(&mut l, &thin(GREY));
-                    let pts: Vec<DVec2> = pc.curve.knots.iter().map(px).collect();
-                    let closed = pc.curve.ends == crate::spline::Ends::Closed;
-                    push_polyline(&mut l.overlay, &pts, s, closed);
-                }
-                let style = style_of(&mut l, &pc.style);
-                tessellated.push((pc.curve.clone(), style, view));
-            }
-            if panel.show_knots {
-                let mut seen: Vec<DVec2> = Vec::new();
-                for pc in &panel.curves {
-                    for k in &pc.curve.knots {
-                        let p = px(k);
-                        if seen.iter().any(|q| q.distance(p) < 0.5) {
-                            continue;
-                        }
-                        seen.push(p);
-                        l.dots.push(Dot {
-                            centre: p.as_vec2().to_array(),
-                            radius: 3.5 * panel.ui_scale,
-                            _pad: 0.0,
-                            colour: INK,
-                        });
-                    }
-                }
-            }
-            // The legend: a sample stroke and the label of each labelled curve.
-            for (n, [lx, ly]) in panel.legend().0 {
-                let pc = &panel.curves[n];
-                let s = style_of(&mut l, &pc.style);
-                let a = DVec2::new(lx as f64, ly as f64 + 0.5);
-                let sample = LEGEND_SAMPLE * panel.ui_scale;
-                let b = a + DVec2::new(sample as f64, 0.0);
-                push_polyline(&mut l.overlay, &[a, b], s, false);
-                l.labels.push(Label {
-                    text: pc.label.clone().unwrap_or_default(),
-                    at: [lx + sample + 6.0 * panel.ui_scale, ly],
-                    size: LEGEND_SIZE * panel.ui_scale,
-                    colour: INK,
-                    anchor: Anchor::MiddleLeft,
-                });
-            }
+            l.panel(panel, view, &mut tessellated);
         }
         l.world_tolerance = self.tolerance.map(|px| {
             let scale = l
@@ -411,16 +339,112 @@ impl Picture {
                 pixels_per_unit: scale,
             }
         });
+        l.place(tessellated, self.samples)?;
+        Ok(l)
+    }
+}
+
+/// A thin line of `colour`, for frames and control polygons.
+fn thin(colour: [f32; 4]) -> LineStyle {
+    LineStyle {
+        colour,
+        width: 1.0,
+        dash: Vec::new(),
+    }
+}
+
+impl Layout {
+    /// The index of `s`'s style record, added where it is new.
+    fn style(&mut self, s: &LineStyle) -> u32 {
+        let r = style_record(s);
+        match self.styles.iter().position(|x| *x == r) {
+            Some(i) => i as u32,
+            None => {
+                self.styles.push(r);
+                (self.styles.len() - 1) as u32
+            }
+        }
+    }
+
+    /// One panel's overlays (frame, title, control polygons, knot dots, legend), and its curves
+    /// onto `tessellated`.
+    fn panel(&mut self, panel: &Panel, view: View, tessellated: &mut Vec<ToTessellate>) {
+        let px = |k: &DVec4| view.to_pixel(k.truncate().truncate());
+        let [x, y, w, h] = panel.rect;
+        if panel.frame {
+            let s = self.style(&thin(FRAME));
+            let corners = [(x, y), (x + w, y), (x + w, y + h), (x, y + h)]
+                .map(|(a, b)| DVec2::new(a as f64 + 0.5, b as f64 + 0.5));
+            push_polyline(&mut self.overlay, &corners, s, true);
+        }
+        if let Some(title) = &panel.title {
+            self.labels.push(Label {
+                text: title.clone(),
+                at: [x + 0.5 * w, y + 0.6 * TITLE_SIZE * panel.ui_scale],
+                size: TITLE_SIZE * panel.ui_scale,
+                colour: INK,
+                anchor: Anchor::TopCentre,
+            });
+        }
+        for pc in &panel.curves {
+            if panel.show_polygon {
+                let s = self.style(&thin(GREY));
+                let pts: Vec<DVec2> = pc.curve.knots.iter().map(px).collect();
+                let closed = pc.curve.ends == crate::spline::Ends::Closed;
+                push_polyline(&mut self.overlay, &pts, s, closed);
+            }
+            let style = self.style(&pc.style);
+            tessellated.push((pc.curve.clone(), style, view));
+        }
+        if panel.show_knots {
+            let mut seen: Vec<DVec2> = Vec::new();
+            for pc in &panel.curves {
+                for k in &pc.curve.knots {
+                    let p = px(k);
+                    if seen.iter().any(|q| q.distance(p) < 0.5) {
+                        continue;
+                    }
+                    seen.push(p);
+                    self.dots.push(Dot {
+                        centre: p.as_vec2().to_array(),
+                        radius: 3.5 * panel.ui_scale,
+                        _pad: 0.0,
+                        colour: INK,
+                    });
+                }
+            }
+        }
+        // The legend: a sample stroke and the label of each labelled curve.
+        for (n, [lx, ly]) in panel.legend().0 {
+            let pc = &panel.curves[n];
+            let s = self.style(&pc.style);
+            let a = DVec2::new(lx as f64, ly as f64 + 0.5);
+            let sample = LEGEND_SAMPLE * panel.ui_scale;
+            let b = a + DVec2::new(sample as f64, 0.0);
+            push_polyline(&mut self.overlay, &[a, b], s, false);
+            self.labels.push(Label {
+                text: pc.label.clone().unwrap_or_default(),
+                at: [lx + sample + 6.0 * panel.ui_scale, ly],
+                size: LEGEND_SIZE * panel.ui_scale,
+                colour: INK,
+                anchor: Anchor::MiddleLeft,
+            });
+        }
+    }
+
+    /// Each curve's vertex range, in the order tessellated: `samples` per segment, or the
+    /// adaptive counts of [`Layout::world_tolerance`].
+    fn place(&mut self, tessellated: Vec<ToTessellate>, samples: u32) -> Result<(), CurveError> {
         // Counts in u64, refused past what the GPU's 32-bit indices address.
         let too_many = |what: &str, n: u64| CurveError::TooManyVertices {
             what: what.to_string(),
             count: n,
         };
-        let mut out_first = l.overlay.len() as u64;
+        let mut out_first = self.overlay.len() as u64;
         let mut first_vertex = 0u64;
         for (curve, style, view) in tessellated {
             // The GPU's adaptive counts are the CPU's, so each curve's vertex range is known here.
-            let count: u64 = match l.world_tolerance {
+            let count: u64 = match self.world_tolerance {
                 Some(t) => {
                     crate::spline::flatten::counts(&curve, t)?
                         .iter()
@@ -428,7 +452,7 @@ impl Picture {
                         .sum::<u64>()
                         + 1
                 }
-                None => curve.segment_count()? as u64 * self.samples as u64 + 1,
+                None => curve.segment_count()? as u64 * samples as u64 + 1,
             };
             let end = first_vertex + count;
             if out_first + count > u32::MAX as u64 {
@@ -437,7 +461,7 @@ impl Picture {
             if end > u32::MAX as u64 {
                 return Err(too_many("vertices", end));
             }
-            l.prep.push(PrepCurve {
+            self.prep.push(PrepCurve {
                 first_vertex: first_vertex as u32,
                 count: count as u32,
                 style,
@@ -449,11 +473,11 @@ impl Picture {
                     view.offset.y as f32,
                 ],
             });
-            l.curves.push(curve);
+            self.curves.push(curve);
             first_vertex = end;
             out_first += count;
         }
-        Ok(l)
+        Ok(())
     }
 }
 

@@ -47,7 +47,7 @@
 //! # Ok::<(), matspline::formats::Problem>(())
 //! ```
 
-use crate::formats::error::field;
+use crate::formats::error::{field, refused};
 use crate::formats::json::{json_curve, json_number, strict_json};
 use crate::formats::knot_file::{self, FileCurve, KnotFileError, Problem};
 use crate::render::picture::{LineStyle, Panel, Picture, PlotCurve};
@@ -399,6 +399,26 @@ pub fn parse_limited(text: &str, dir: &Path, limit: u64) -> Result<Picture, Prob
     check_keys(top, "", &allowed)?;
     let width = size(top, "width", "", 800, (16, 16384))?;
     let height = size(top, "height", "", 600, (16, 16384))?;
+    let (samples, tolerance) = sampling(top)?;
+    let background = match top.get("background") {
+        Some(v) => colour(v, "background")?,
+        None => [1.0; 4],
+    };
+    let defaults = defaults(top, limit)?;
+    let mut panels = panels(top, single, dir, &defaults)?;
+    grid(top, &mut panels, width, height)?;
+    Ok(Picture {
+        width,
+        height,
+        background,
+        samples,
+        tolerance,
+        panels,
+    })
+}
+
+/// `samples` per segment, or adaptive sampling within `tolerance` pixels (not both).
+fn sampling(top: &Map<String, Value>) -> Result<(u32, Option<f32>), Problem> {
     let samples = size(top, "samples", "", 32, (1, 4096))?;
     let tolerance = match number(top, "tolerance", "")? {
         None => None,
@@ -416,46 +436,65 @@ pub fn parse_limited(text: &str, dir: &Path, limit: u64) -> Result<Picture, Prob
             "give `samples` or `tolerance`, not both",
         ));
     }
-    let background = match top.get("background") {
-        Some(v) => colour(v, "background")?,
-        None => [1.0; 4],
-    };
-    let defaults = Defaults {
+    Ok((samples, tolerance))
+}
+
+/// The scene's default basis and ends, for curves that name none.
+fn defaults(top: &Map<String, Value>, limit: u64) -> Result<Defaults, Problem> {
+    Ok(Defaults {
         basis: string(top, "basis", "")?
             .map(|s| {
-                let parsed = crate::spline::spec::parse_family(s)
-                    .map_err(|e| field("basis", e.to_string()))?;
-                parsed.basis().map_err(|e| field("basis", e.to_string()))?;
+                let parsed =
+                    crate::spline::spec::parse_family(s).map_err(|e| refused("basis", e))?;
+                parsed.basis().map_err(|e| refused("basis", e))?;
                 Ok::<_, Problem>(parsed)
             })
             .transpose()?,
         ends: string(top, "ends", "")?
-            .map(|s| s.parse::<Ends>().map_err(|e| field("ends", e.to_string())))
+            .map(|s| s.parse::<Ends>().map_err(|e| refused("ends", e)))
             .transpose()?
             .unwrap_or_default(),
         limit,
-    };
+    })
+}
+
+/// The panels: the top level itself where the scene has one panel, else each of `panels`.
+fn panels(
+    top: &Map<String, Value>,
+    single: bool,
+    dir: &Path,
+    defaults: &Defaults,
+) -> Result<Vec<Panel>, Problem> {
     let mut count = 0;
-    let mut panels = if single {
-        vec![panel(top, "", dir, &defaults, &mut count)?]
-    } else {
-        let Some(Value::Array(items)) = top.get("panels") else {
-            return Err(field("panels", "expected an array of panels"));
-        };
-        if items.is_empty() {
-            return Err(field("panels", "a scene needs at least one panel"));
-        }
-        items
-            .iter()
-            .enumerate()
-            .map(|(n, p)| {
-                let at = format!("panels[{n}]");
-                let obj = object(p, &at)?;
-                check_keys(obj, &at, &["title", "show", "curves"])?;
-                panel(obj, &at, dir, &defaults, &mut count)
-            })
-            .collect::<Result<Vec<_>, _>>()?
+    if single {
+        return Ok(vec![panel(top, "", dir, defaults, &mut count)?]);
+    }
+    let Some(Value::Array(items)) = top.get("panels") else {
+        return Err(field("panels", "expected an array of panels"));
     };
+    if items.is_empty() {
+        return Err(field("panels", "a scene needs at least one panel"));
+    }
+    items
+        .iter()
+        .enumerate()
+        .map(|(n, p)| {
+            let at = format!("panels[{n}]");
+            let obj = object(p, &at)?;
+            check_keys(obj, &at, &["title", "show", "curves"])?;
+            panel(obj, &at, dir, defaults, &mut count)
+        })
+        .collect()
+}
+
+/// Lays the panels out in `columns` (default ⌈√panels⌉) on a `width` × `height` canvas, each with
+/// the scene's `ui_scale`.
+fn grid(
+    top: &Map<String, Value>,
+    panels: &mut [Panel],
+    width: u32,
+    height: u32,
+) -> Result<(), Problem> {
     let ui_scale = match number(top, "ui_scale", "")? {
         None => 1.0,
         Some(x) if (0.25..=8.0).contains(&x) => x as f32,
@@ -477,14 +516,7 @@ pub fn parse_limited(text: &str, dir: &Path, limit: u64) -> Result<Picture, Prob
         p.rect = [c as f32 * w, r as f32 * h, w, h];
         p.ui_scale = ui_scale;
     }
-    Ok(Picture {
-        width,
-        height,
-        background,
-        samples,
-        tolerance,
-        panels,
-    })
+    Ok(())
 }
 
 #[cfg(test)]
