@@ -13,16 +13,16 @@
 //!
 //! | module | cargo feature | holds |
 //! | --- | --- | --- |
-//! | [`spline`] | (always) | the mathematics: [`Basis`] and every family of the memo, spec strings, [`Curve`]s and end modes, [`spline::analysis`] (properties proved from the matrix), the `f64` [`spline::reference`], exact [`spline::bezier`] conversion and SVG, adaptive sample counts ([`spline::flatten`]), the 32-byte [`Vertex`] |
-//! | [`formats`] | (always) | knot files, JSON and CSV |
+//! | [`spline`] | (always) | the mathematics: [`Basis`] and every family of the memo, spec strings, [`Curve`]s and end modes, [`spline::analysis`] (properties proved from the matrix), the `f64` [`spline::reference`], exact [`spline::bezier`] conversion and SVG, adaptive sample counts ([`spline::flatten`]), the 32-byte [`Vertex`], and the layer's error [`spline::Error`] |
+//! | [`formats`] | (always) | knot files (JSON and CSV), `.hair` files, USD stages (feature `usd`) and USD's tokens, with one error enum, [`formats::Problem`] |
 //! | `gpu` | `gpu` | the tessellator on your `wgpu::Device`: batches, uniform and adaptive tessellation, ribbons, a headless device for tools |
 //! | `render` | `render` | pictures of curves (panels, styles, text) drawn into your render pass or to PNG, and scene files |
 //! | `hair` | `hair` | grooms (procedural, or strand files) and the perspective hair renderer |
 //!
 //! With `default-features = false` the crate is the CPU core alone (no wgpu, no image or text
 //! stack). `gpu` adds the tessellator, `render` (which implies `gpu`) pictures and PNG, `hair`
-//! (which implies `render`) hair; `cli` is what only the `matspline` binary needs. The default
-//! features are `cli`'s, so that `cargo run` and `cargo test` work on a fresh clone. With `gpu`
+//! (which implies `render`) hair; `usd` reads and writes USD stages. The default features are the
+//! CPU core and `gpu`; the command line and the benchmark are crates of their own. With `gpu`
 //! the crate re-exports the `wgpu` it is built with (`matspline::wgpu`), so that an app uses the
 //! same version; `glam` likewise, always.
 //!
