@@ -211,7 +211,12 @@ mod tests {
         let plain = parse("x,y,z\n0,0,1\n1,1,1\n", Format::Csv).unwrap();
         assert_eq!(plain[0].params, None);
         assert_eq!(plain[0].knots[1], DVec4::new(1.0, 1.0, 1.0, 1.0));
+    }
 
+    /// Every fault in per-knot parameters names the knot, in both formats.
+    #[test]
+    fn per_knot_param_errors_name_the_knot() {
+        let default = spec::parse_family("tcb(continuity=0.2)").unwrap();
         let bad_json = |t: &str| match parse(t, Format::Json) {
             Err(e) => e.to_string(),
             Ok(mut cs) => cs

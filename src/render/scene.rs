@@ -311,8 +311,8 @@ fn curves(
             let curve = fc.into_curve(defaults.basis.as_ref(), defaults.ends)?;
             // A curve of the scene's own is named by its place; one of a knot file by its place there.
             curve.segment_count().map_err(|e| match origin == at {
-                true => field(&at, e.to_string()),
-                false => field(&at, format!("{origin}: {e}")),
+                true => refused(&at, e),
+                false => refused(format!("{at}: {origin}"), e),
             })?;
             out.push(PlotCurve {
                 curve,

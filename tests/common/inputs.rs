@@ -296,10 +296,6 @@ pub fn object(fields: Vec<Option<String>>, stray: bool) -> String {
 }
 
 // ---------------------------------------------------------------------------------------------
-// What every parsed result must be.
-
-/// A parsed basis is finite, has a step in 1..=4, and its matrix written out as a `matrix(…)`
-// ---------------------------------------------------------------------------------------------
 // Knot files.
 
 pub fn csv_line(h: bool) -> impl Strategy<Value = String> {
