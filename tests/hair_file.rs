@@ -828,3 +828,38 @@ proptest! {
         );
     }
 }
+
+/// A strand file that is a bad `.hair` file is the formats layer's `Problem::Hair`, holding the
+/// reader's own typed error, and its message is the reader's, after the file's name.
+#[cfg(feature = "hair")]
+#[test]
+fn a_bad_strand_file_keeps_the_readers_typed_error() {
+    use matspline::formats::Problem;
+    let dir = temp_dir("typed");
+    let path = dir.join("bad.hair");
+    let mut raw = two_strands();
+    raw.signature = *b"HAIX";
+    std::fs::write(&path, write_hair(&raw)).unwrap();
+    let e = matspline::hair::load(&path).unwrap_err();
+    assert!(
+        matches!(
+            &e.problem,
+            Problem::Hair(HairFileError::Signature { found }) if found == "HAIX"
+        ),
+        "{e:?}"
+    );
+    assert_eq!(
+        e.to_string(),
+        format!(
+            r#"{}: header: the signature is "HAIX", not "HAIR""#,
+            path.display()
+        )
+    );
+    // `?` turns the reader's error into the layer's.
+    let layer = || -> Result<HairFile, Problem> { Ok(hair_file::parse(b"HAIR")?) };
+    assert!(matches!(
+        layer(),
+        Err(Problem::Hair(HairFileError::TruncatedHeader { len: 4 }))
+    ));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

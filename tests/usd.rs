@@ -666,3 +666,47 @@ fn stage_and_strand_file_readers_agree_on_every_basis_and_wrap() {
     }
     assert_eq!(pinned_bezier, Some(Ends::Open));
 }
+
+/// A stage that cannot be read is the formats layer's `Problem::Usd`, holding the USD reader's
+/// typed error; one with nothing to draw is `Problem::NoCurves`; the messages are as before.
+#[test]
+fn loader_errors_keep_their_types() {
+    use matspline::formats::Problem;
+    use matspline::formats::knot_file;
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("usd-typed-errors");
+    std::fs::create_dir_all(&dir).unwrap();
+    let empty = dir.join("empty.usda");
+    std::fs::write(&empty, "#usda 1.0\ndef Xform \"World\"\n{\n}\n").unwrap();
+    let e = knot_file::load(&empty).unwrap_err();
+    assert!(
+        matches!(e.problem, Problem::NoCurves { prim: None }),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string()
+            .ends_with(": it holds no BasisCurves or HermiteCurves prim to draw"),
+        "{e}"
+    );
+    let options = UsdOptions {
+        prim: Some("/World/groom".into()),
+        ..UsdOptions::default()
+    };
+    let e = knot_file::load_with(&empty, 1 << 20, &options).unwrap_err();
+    assert_eq!(
+        e.problem.to_string(),
+        "no BasisCurves or HermiteCurves prim to draw at or below /World/groom"
+    );
+    let garbage = dir.join("garbage.usda");
+    std::fs::write(&garbage, "this is not a stage").unwrap();
+    let e = knot_file::load(&garbage).unwrap_err();
+    assert!(
+        matches!(&e.problem, Problem::Usd(UsdError::Open(_))),
+        "{e:?}"
+    );
+    assert!(
+        e.problem
+            .to_string()
+            .starts_with("cannot open it as a USD stage: "),
+        "{e}"
+    );
+}
