@@ -4,7 +4,7 @@
 /// as much memory). Loaders with `_limited` take another limit.
 pub const READ_LIMIT: u64 = 1 << 30;
 
-/// Which curves of a USD stage to read, and when (read with the `usd` feature: [`usd`]).
+/// Which curves of a USD stage to read, and when (read with the `usd` feature: `formats::usd`).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct UsdOptions {
     /// Evaluate time-sampled values at this time code; without one, each attribute's default

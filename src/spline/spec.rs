@@ -2,6 +2,22 @@
 //!
 //! The names, keys and defaults are those of `docs/conventions.md`; every parameter has a default that gives the
 //! family's best-known member, so `cardinal` is Catmull-Rom and `beta` the B-spline.
+//!
+//! ```
+//! use matspline::spline::spec::{self, Parsed, SpecError};
+//! use matspline::Basis;
+//!
+//! assert_eq!(spec::parse("cardinal")?, Basis::catmull_rom());
+//! assert_eq!(spec::parse("beta(b1=1, b2=0)")?.step(), 1);
+//! // A family and its values, to vary per knot: each knot's keys over the spec's.
+//! let Parsed::Family(tcb) = spec::parse_family("tcb(bias=0.5)")? else { unreachable!() };
+//! let knot = tcb.with("tension", 0.25)?.conditions()?;
+//! assert!(knot.is_finite());
+//! // Errors say what was expected, and where.
+//! assert!(matches!(spec::parse("cardinal(c=)"), Err(SpecError::Syntax { .. })));
+//! assert!(matches!(spec::parse("nurbs"), Err(SpecError::UnknownName { .. })));
+//! # Ok::<(), SpecError>(())
+//! ```
 
 use super::analysis;
 use super::basis::{Basis, BasisError, MSplineParams};

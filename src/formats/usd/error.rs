@@ -11,7 +11,7 @@ pub enum UsdError {
     /// The path is not UTF-8, which openusd needs.
     #[error("cannot open it as a USD stage: the path is not UTF-8")]
     PathNotUtf8,
-    /// A stage that cannot be written ([`stage_usda`]): openusd's error, with its causes.
+    /// A stage that cannot be written ([`stage_usda`](super::stage_usda)): openusd's error, with its causes.
     #[error("cannot write the stage: {0:#}")]
     Write(anyhow::Error),
     /// A prim or attribute is wrong: `at` is `/World/groom` or `/World/groom.widths`.

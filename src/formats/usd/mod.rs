@@ -8,7 +8,7 @@
 //!
 //! - `type` `cubic` (the fallback) with `basis` `bezier` (the fallback), `bspline` or
 //!   `catmullRom` is our basis of the same name; `wrap` `nonperiodic` (the fallback), `periodic`
-//!   and `pinned` are our [`Ends::Open`], [`Ends::Closed`] and [`Ends::Pinned`] (whose phantom
+//!   and `pinned` are our [`Ends::Open`](crate::Ends::Open), [`Ends::Closed`](crate::Ends::Closed) and [`Ends::Pinned`](crate::Ends::Pinned) (whose phantom
 //!   knots `2P₀ − P₁` are USD's; pinned Bézier is nonperiodic). So the segment counts are USD's
 //!   (`UsdGeomBasisCurves::ComputeSegmentCounts`): open `(m − 4)/step + 1`, periodic `m/step`,
 //!   pinned `m − 1`.
