@@ -42,7 +42,38 @@
 //!
 //! Errors ([`HairFileError`]) name the field and, for an array, the index, but not the file: the
 //! caller knows its name and puts it in front, as the command line does for every file.
+//!
+//! ```
+//! use matspline::formats::hair_file::{self, HairFileError};
+//!
+//! // One strand of two segments (three points), its thickness the header's default.
+//! let mut bytes = Vec::new();
+//! bytes.extend(b"HAIR");
+//! bytes.extend(1u32.to_le_bytes()); // strands
+//! bytes.extend(3u32.to_le_bytes()); // points
+//! bytes.extend(0b10u32.to_le_bytes()); // arrays: points only
+//! bytes.extend(2u32.to_le_bytes()); // default segments
+//! bytes.extend(0.25f32.to_le_bytes()); // default thickness
+//! bytes.extend(1.0f32.to_le_bytes()); // default transparency
+//! bytes.extend([0.5f32; 3].iter().flat_map(|c| c.to_le_bytes())); // default colour
+//! bytes.resize(128, 0); // file information
+//! for p in [[0.0f32, 0.0, 0.0], [0.0, 1.0, 0.0], [0.5, 2.0, 0.0]] {
+//!     bytes.extend(p.iter().flat_map(|x| x.to_le_bytes()));
+//! }
+//! let file = hair_file::parse(&bytes)?;
+//! assert_eq!(file.strands.len(), 1);
+//! let knots = file.strands[0].knots();
+//! assert_eq!(knots.len(), 3);
+//! assert_eq!((knots[2].x, knots[2].y, knots[2].w), (0.5, 2.0, 0.25));
+//!
+//! // A header that promises more points than the file holds is refused before any allocation.
+//! bytes[8..12].copy_from_slice(&u32::MAX.to_le_bytes());
+//! assert!(hair_file::parse(&bytes).is_err());
+//! assert!(matches!(hair_file::parse(b"HAIR"), Err(HairFileError::TruncatedHeader { len: 4 })));
+//! # Ok::<(), HairFileError>(())
+//! ```
 
+use super::options::READ_LIMIT;
 use glam::{DVec3, DVec4};
 use std::io::Read;
 use std::path::Path;
@@ -205,9 +236,9 @@ pub enum HairFileError {
     },
 }
 
-/// Reads and parses a `.hair` file, reading at most [`super::READ_LIMIT`] bytes.
+/// Reads and parses a `.hair` file, reading at most [`READ_LIMIT`] bytes.
 pub fn load(path: &Path) -> Result<HairFile, HairFileError> {
-    load_limited(path, super::READ_LIMIT)
+    load_limited(path, READ_LIMIT)
 }
 
 /// [`load`], reading at most `limit` bytes: a larger file (or an endless one, such as `/dev/zero`)
@@ -216,7 +247,7 @@ pub fn load_limited(path: &Path, limit: u64) -> Result<HairFile, HairFileError> 
     parse(&read_bytes(path, limit)?)
 }
 
-/// The bytes of `path`, at most `limit` of them: the byte counterpart of [`super::read_text`].
+/// The bytes of `path`, at most `limit` of them: the byte counterpart of [`read_text`](super::read_text).
 fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>, HairFileError> {
     let file = std::fs::File::open(path)?;
     let mut bytes = Vec::new();
@@ -231,39 +262,68 @@ fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>, HairFileError> {
 /// Parses the bytes of a `.hair` file.
 pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
     let header = Header::read(bytes)?;
-
-    // Every array's bytes, checked against the file's length before anything is allocated (the
-    // header is there: `Header::read` checked).
-    let mut rest = Rest {
-        bytes: &bytes[HEADER_LEN..],
-        offset: HEADER_LEN as u64,
-    };
+    let arrays = Sections::of(&header, bytes)?;
+    check_counts(&header, &arrays)?;
+    check_values(&header, &arrays)?;
     let has = |bit: u32| header.arrays & bit != 0;
-    let segments = if has(SEGMENTS_BIT) {
-        Some(rest.take("segments", header.strands, 2)?)
-    } else {
-        None
-    };
-    let points = rest.take("points", header.points, 12)?;
-    let thickness = if has(THICKNESS_BIT) {
-        Some(rest.take("thickness", header.points, 4)?)
-    } else {
-        None
-    };
-    let transparency = if has(TRANSPARENCY_BIT) {
-        Some(rest.take("transparency", header.points, 4)?)
-    } else {
-        None
-    };
-    let colour = if has(COLOUR_BIT) {
-        Some(rest.take("colour", header.points, 12)?)
-    } else {
-        None
-    };
-    // Whatever is left in `rest` is ignored, as the reference reader ignores it.
+    Ok(HairFile {
+        arrays: Arrays {
+            segments: arrays.segments.is_some(),
+            thickness: has(THICKNESS_BIT),
+            transparency: has(TRANSPARENCY_BIT),
+            colour: has(COLOUR_BIT),
+        },
+        strands: strands(&header, arrays),
+        info: header.info,
+    })
+}
 
-    // The strands must have the header's points. (Sums in u64: 2³² strands of 2¹⁶ points fit.)
-    match segments {
+/// The bytes of every array the header announces (`None` for one it does not).
+struct Sections<'a> {
+    segments: Option<&'a [u8]>,
+    points: &'a [u8],
+    thickness: Option<&'a [u8]>,
+    transparency: Option<&'a [u8]>,
+    colour: Option<&'a [u8]>,
+}
+
+impl<'a> Sections<'a> {
+    /// Every array's bytes, checked against the file's length before anything is allocated (the
+    /// header is there: `Header::read` checked).
+    fn of(header: &Header, bytes: &'a [u8]) -> Result<Sections<'a>, HairFileError> {
+        let mut rest = Rest {
+            bytes: &bytes[HEADER_LEN..],
+            offset: HEADER_LEN as u64,
+        };
+        let has = |bit: u32| header.arrays & bit != 0;
+        let segments = if has(SEGMENTS_BIT) {
+            Some(rest.take("segments", header.strands, 2)?)
+        } else {
+            None
+        };
+        let points = rest.take("points", header.points, 12)?;
+        let mut optional = |bit, name, size| match has(bit) {
+            true => rest.take(name, header.points, size).map(Some),
+            false => Ok(None),
+        };
+        let thickness = optional(THICKNESS_BIT, "thickness", 4)?;
+        let transparency = optional(TRANSPARENCY_BIT, "transparency", 4)?;
+        let colour = optional(COLOUR_BIT, "colour", 12)?;
+        // Whatever is left in `rest` is ignored, as the reference reader ignores it.
+        Ok(Sections {
+            segments,
+            points,
+            thickness,
+            transparency,
+            colour,
+        })
+    }
+}
+
+/// The strands must have the header's points.
+fn check_counts(header: &Header, arrays: &Sections) -> Result<(), HairFileError> {
+    // Sums in u64: 2³² strands of 2¹⁶ points fit.)
+    match arrays.segments {
         Some(s) => {
             let total: u64 = u16s(s).map(|n| u64::from(n) + 1).sum();
             if total != u64::from(header.points) {
@@ -287,11 +347,15 @@ pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
         }
     }
 
-    // Values, array by array in the file's order, before any strand is built.
-    for (i, p) in f32x3s(points).enumerate() {
+    Ok(())
+}
+
+/// Every value, array by array in the file's order, before any strand is built.
+fn check_values(header: &Header, arrays: &Sections) -> Result<(), HairFileError> {
+    for (i, p) in f32x3s(arrays.points).enumerate() {
         finite(p, || format!("points[{i}]"), ["x", "y", "z"])?;
     }
-    match thickness {
+    match arrays.thickness {
         Some(t) => {
             for (i, t) in f32s(t).enumerate() {
                 check_thickness(t, || format!("thickness[{i}]"))?;
@@ -299,7 +363,7 @@ pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
         }
         None => check_thickness(header.thickness, || "header: default thickness".into())?,
     }
-    match transparency {
+    match arrays.transparency {
         Some(t) => {
             for (i, t) in f32s(t).enumerate() {
                 finite([t], || format!("transparency[{i}]"), [""])?;
@@ -311,7 +375,7 @@ pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
             [""],
         )?,
     }
-    match colour {
+    match arrays.colour {
         Some(c) => {
             for (i, c) in f32x3s(c).enumerate() {
                 finite(c, || format!("colour[{i}]"), ["r", "g", "b"])?;
@@ -324,10 +388,15 @@ pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
         )?,
     }
 
+    Ok(())
+}
+
+/// The strands, from arrays whose counts and values are checked.
+fn strands(header: &Header, arrays: Sections) -> Vec<Strand> {
     // The strands. Every count is now bounded by the file's length: a strand has at least one
     // point, and each point took 12 bytes of the points array.
     let strand_count = usize::try_from(header.strands).expect("fewer strands than file bytes");
-    let lengths: Box<dyn Iterator<Item = usize>> = match segments {
+    let lengths: Box<dyn Iterator<Item = usize>> = match arrays.segments {
         Some(s) => Box::new(u16s(s).map(|n| usize::from(n) + 1)),
         // With no strands the default may be anything (it is never used): saturate, not overflow.
         None => Box::new(std::iter::repeat_n(
@@ -335,10 +404,10 @@ pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
             strand_count,
         )),
     };
-    let mut points = f32x3s(points).map(dvec3);
-    let mut thickness = thickness.map(f32s);
-    let mut transparency = transparency.map(f32s);
-    let mut colour = colour.map(|c| f32x3s(c).map(dvec3));
+    let mut points = f32x3s(arrays.points).map(dvec3);
+    let mut thickness = arrays.thickness.map(f32s);
+    let mut transparency = arrays.transparency.map(f32s);
+    let mut colour = arrays.colour.map(|c| f32x3s(c).map(dvec3));
     let mut strands = Vec::with_capacity(strand_count);
     for n in lengths {
         strands.push(Strand {
@@ -357,16 +426,7 @@ pub fn parse(bytes: &[u8]) -> Result<HairFile, HairFileError> {
             },
         });
     }
-    Ok(HairFile {
-        strands,
-        info: header.info,
-        arrays: Arrays {
-            segments: segments.is_some(),
-            thickness: has(THICKNESS_BIT),
-            transparency: has(TRANSPARENCY_BIT),
-            colour: has(COLOUR_BIT),
-        },
-    })
+    strands
 }
 
 /// The header's fields.
