@@ -77,7 +77,9 @@ pub use spline::{
 };
 
 #[cfg(feature = "gpu")]
-pub use gpu::{Batch, BatchError, GpuAdaptive, GpuBatch, GpuError, Tessellated, Tessellator};
+pub use gpu::{
+    Batch, BatchError, GpuCurves, GpuError, Sampling, Tessellated, Tessellator, UploadOptions,
+};
 
 /// README's library example, compiled and run as a doctest.
 #[doc = include_str!("../README.md")]

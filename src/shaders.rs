@@ -221,7 +221,7 @@ mod twins {
         );
         assert_eq!(
             twin!(
-                AdaptiveStatus,
+                StatusRecord,
                 "AdaptiveStatus",
                 needed,
                 capacity,

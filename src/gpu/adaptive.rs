@@ -27,96 +27,22 @@
 //! comparison with the CPU need.
 
 use super::dispatch::{Params, entry, init, storage};
-use super::knots::Knot;
+use super::inputs::Inputs;
+use super::output::{AdaptiveStatus, Draws, Tessellated};
+use super::pipelines::Pipelines;
 use super::readback::{read_chunks, read_mapped, read_u32s};
-use super::records::{
-    AdaptiveParams, CurveRecord, PLAN_WORKGROUP, SCAN_THREADS, WORKGROUP, WindowPlanParams,
-};
+use super::records::{AdaptiveParams, CurveRecord, PLAN_WORKGROUP, WORKGROUP, WindowPlanParams};
 use super::scan::Scan;
 use super::scope::{Deferred, scoped};
-use super::tessellator::Inputs;
-use super::{Batch, BatchError, GpuError, Tessellated, Tessellator};
+use super::{Batch, BatchError, GpuError, Tessellator};
 use crate::spline::Curve;
 use crate::spline::Vertex;
 use crate::spline::flatten::{MAX_SAMPLES, Tolerance};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, Ordering};
-
-/// Values each scan invocation sums serially, by default; twin of `RUN` in `shaders/scan.wgsl`.
-pub(crate) const SCAN_RUN: u32 = 32;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// The most vertices one segment writes: its samples and a curve's final vertex.
 const MAX_SPAN: u64 = MAX_SAMPLES as u64 + 1;
-
-/// What an adaptive run made, written by the GPU at the end of every run, 32 bytes.
-///
-/// Read it with [`StatusReadback`] (asynchronously, as a frame loop does), or
-/// [`GpuAdaptive::read_status`] (blocking). Twin of `struct AdaptiveStatus` in
-/// `shaders/tessellate.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct AdaptiveStatus {
-    /// The vertices the whole batch needed this run (`u32::MAX`: at least that many).
-    pub needed: u32,
-    /// The vertices the output buffers hold.
-    pub capacity: u32,
-    /// 1 where `needed > capacity`: the curves from `drawn_curves` on were not written.
-    pub overflow: u32,
-    /// The curves written and drawn: the first `drawn_curves` of the batch.
-    pub drawn_curves: u32,
-    /// Their vertices.
-    pub drawn_vertices: u32,
-    /// The curves of the batch.
-    pub curves: u32,
-    /// Runs so far, counting this one (wrapping), so that a read-back can tell a new status from
-    /// an old one.
-    pub generation: u32,
-    _pad: u32,
-}
-
-impl AdaptiveStatus {
-    /// The record's size in bytes.
-    pub const SIZE: u64 = size_of::<AdaptiveStatus>() as u64;
-
-    /// Whether the run needed more vertices than the buffers hold (and drew only a prefix of
-    /// its curves).
-    pub fn overflowed(&self) -> bool {
-        self.overflow != 0
-    }
-
-    /// The record from its bytes, as copied from [`GpuAdaptive::status`].
-    pub fn from_bytes(bytes: &[u8]) -> Option<AdaptiveStatus> {
-        bytemuck::try_pod_read_unaligned(bytes.get(..Self::SIZE as usize)?).ok()
-    }
-}
-
-/// How an adaptive batch is made.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[non_exhaustive]
-pub struct AdaptiveOptions {
-    /// The vertices every output buffer holds. `None`: one, for [`Tessellator::run_adaptive`]
-    /// to grow on its first run. An app that records runs into its
-    /// own frames gives one ([`adaptive_vertex_count`] is the CPU's exact count), since a
-    /// recorded run cannot grow the buffers it is writing.
-    pub capacity: Option<u64>,
-    /// Also write an index buffer that draws every curve as one line strip, ended by
-    /// [`crate::gpu::RESTART`] ([`AdaptiveDraws::strip_indices`]).
-    pub strip_indices: bool,
-}
-
-impl AdaptiveOptions {
-    /// These options with buffers of `vertices` vertices.
-    pub fn with_capacity(mut self, vertices: u64) -> AdaptiveOptions {
-        self.capacity = Some(vertices);
-        self
-    }
-
-    /// These options with strip indices.
-    pub fn with_strip_indices(mut self) -> AdaptiveOptions {
-        self.strip_indices = true;
-        self
-    }
-}
 
 /// The vertices adaptive tessellation of `curves` within `tolerances` (one per curve, each
 /// [`Tolerance::is_valid`]) makes, counted on the CPU exactly as the GPU counts them
@@ -150,119 +76,14 @@ pub fn adaptive_vertex_counts(
     Ok(out)
 }
 
-/// The adaptive pipelines, made on the first adaptive upload of a [`Tessellator`].
-#[derive(Clone, Debug)]
-pub(crate) struct Pipelines {
-    pub(crate) extend: wgpu::ComputePipeline,
-    count: wgpu::ComputePipeline,
-    plan: wgpu::ComputePipeline,
-    write: wgpu::ComputePipeline,
-    finish: wgpu::ComputePipeline,
-    pub(crate) scan_blocks: wgpu::ComputePipeline,
-    pub(crate) add_offsets: wgpu::ComputePipeline,
-    pub(crate) scan_layout: wgpu::BindGroupLayout,
-    /// Values one `scan_blocks` workgroup scans.
-    pub(crate) scan_block: u64,
-}
-
-impl Pipelines {
-    pub(crate) fn new(
-        device: &wgpu::Device,
-        tessellate: &wgpu::ShaderModule,
-        extend: &wgpu::ComputePipeline,
-        scan_run: u32,
-    ) -> Pipelines {
-        let run = [("RUN", scan_run as f64)];
-        let compute = |label, module: &wgpu::ShaderModule, entry_point, layout, scan: bool| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(label),
-                layout,
-                module,
-                entry_point: Some(entry_point),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: if scan { &run } else { &[] },
-                    ..Default::default()
-                },
-                cache: None,
-            })
-        };
-        // The two scan entry points share one explicit layout, so one bind group serves both.
-        let buffer = |binding, ty| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let rw = wgpu::BufferBindingType::Storage { read_only: false };
-        let scan_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("matspline scan"),
-            entries: &[
-                buffer(0, rw),
-                buffer(1, rw),
-                buffer(2, wgpu::BufferBindingType::Uniform),
-            ],
-        });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("matspline scan"),
-            bind_group_layouts: &[Some(&scan_layout)],
-            immediate_size: 0,
-        });
-        let scan = crate::shaders::module(device, "matspline scan", crate::shaders::SCAN);
-        Pipelines {
-            extend: extend.clone(),
-            count: compute("matspline count", tessellate, "count", None, false),
-            plan: compute(
-                "matspline plan adaptive windows",
-                tessellate,
-                "plan_adaptive_windows",
-                None,
-                false,
-            ),
-            write: compute(
-                "matspline write adaptive",
-                tessellate,
-                "write_adaptive",
-                None,
-                false,
-            ),
-            finish: compute(
-                "matspline finish adaptive",
-                tessellate,
-                "finish_adaptive",
-                None,
-                false,
-            ),
-            scan_blocks: compute(
-                "matspline scan blocks",
-                &scan,
-                "scan_blocks",
-                Some(&layout),
-                true,
-            ),
-            add_offsets: compute(
-                "matspline add offsets",
-                &scan,
-                "add_offsets",
-                Some(&layout),
-                true,
-            ),
-            scan_layout,
-            scan_block: SCAN_THREADS as u64 * scan_run.max(1) as u64,
-        }
-    }
-}
 
 /// An adaptively tessellated batch resident on the GPU.
 #[derive(Debug)]
-pub struct GpuAdaptive {
+pub(crate) struct AdaptiveCurves {
     pipelines: Pipelines,
-    errors: Deferred,
+    pub(crate) errors: Deferred,
     /// The curves' own output first, then each attribute's ([`Tessellator::upload_adaptive_with`]).
-    targets: Vec<Target>,
+    pub(crate) targets: Vec<Target>,
     segments: u64,
     /// Each curve's first segment, and the segment count after the last curve.
     curve_segments: Vec<u32>,
@@ -285,8 +106,9 @@ pub struct GpuAdaptive {
     capacity: u64,
     /// The bindings of the write and finish passes for the current buffers.
     bound: Option<Bound>,
-    /// The drawn vertices of the last run whose status the CPU has seen (0 before).
-    vertex_count: AtomicU64,
+    /// The drawn vertices of the last run whose status the CPU has seen (0 before): shared with
+    /// the status read-backs it was copied into, and new when the buffers are.
+    seen: Arc<AtomicU64>,
     /// Whether a run was recorded since the buffers were made.
     ran: AtomicBool,
 }
@@ -294,9 +116,9 @@ pub struct GpuAdaptive {
 /// Control points tessellated at the batch's counts into a vertex buffer of their own: the curves'
 /// positions, or an attribute's.
 #[derive(Debug)]
-struct Target {
-    inputs: Inputs,
-    vertices: wgpu::Buffer,
+pub(crate) struct Target {
+    pub(crate) inputs: Inputs,
+    pub(crate) vertices: wgpu::Buffer,
 }
 
 /// The bind groups of the write and finish passes, for one capacity.
@@ -312,21 +134,6 @@ struct Bound {
     _params: Vec<wgpu::Buffer>,
 }
 
-/// Buffers an app draws an adaptive batch with: all `INDIRECT` (and `STORAGE`), written by the GPU
-/// at the end of every run.
-#[derive(Clone, Copy, Debug)]
-pub struct AdaptiveDraws<'a> {
-    /// One `wgpu::util::DrawIndirectArgs` per curve, 16 bytes apart: `draw_indirect(curves, 16·c)`
-    /// draws curve `c` (nothing where it did not fit).
-    pub curves: &'a wgpu::Buffer,
-    /// One `DrawIndirectArgs` for every vertex drawn (points, or a custom pipeline's own strips).
-    pub all: &'a wgpu::Buffer,
-    /// One `wgpu::util::DrawIndexedIndirectArgs` for [`AdaptiveDraws::strip_indices`]: every
-    /// drawn curve as a line strip.
-    pub strips: &'a wgpu::Buffer,
-    /// The strip indices, where the batch was made with them ([`AdaptiveOptions::strip_indices`]).
-    pub strip_indices: Option<&'a wgpu::Buffer>,
-}
 
 fn vertex_buffer(device: &wgpu::Device, vertices: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
@@ -364,97 +171,37 @@ fn write_windows(
 }
 
 impl Tessellator {
-    /// Uploads `curves` for adaptive tessellation within `tolerance` (see
-    /// [`crate::spline::flatten`]; a tolerance must be [`Tolerance::is_valid`]). Nothing is
-    /// dispatched until [`Tessellator::run_adaptive`] or [`Tessellator::encode_adaptive`].
-    pub fn upload_adaptive(
+    /// Uploads `batch` and its `attributes` (batches of the same shape, which `curves.rs`
+    /// checks) for adaptive tessellation within `tolerances` (one per curve, checked here), into
+    /// buffers of `capacity` vertices (`None`: one, for the first blocking run to grow).
+    /// Nothing is dispatched.
+    pub(crate) fn upload_adaptive(
         &self,
         device: &wgpu::Device,
-        curves: &[Curve],
-        tolerance: Tolerance,
-    ) -> Result<GpuAdaptive, GpuError> {
-        self.upload_adaptive_with(device, curves, tolerance, &[])
-    }
-
-    /// Uploads `curves` for adaptive tessellation within `tolerance`, and with them `attributes`:
-    /// further sets of curves of the same shape (knot counts, bases and ends, curve by curve) whose
-    /// knots carry something else, such as a groom's normals. Every attribute is tessellated at
-    /// the counts of `curves`, so its vertex `k` lies at the same segment and `t` as the curves'
-    /// vertex `k` ([`GpuAdaptive::attribute`]); its own shape does not change the counts.
-    pub fn upload_adaptive_with(
-        &self,
-        device: &wgpu::Device,
-        curves: &[Curve],
-        tolerance: Tolerance,
-        attributes: &[&[Curve]],
-    ) -> Result<GpuAdaptive, GpuError> {
-        let tolerances = vec![tolerance; curves.len()];
-        self.upload_adaptive_per_curve(device, curves, &tolerances, attributes)
-    }
-
-    /// [`Tessellator::upload_adaptive_with`] with a tolerance of its own for each curve
-    /// (`tolerances[c]` for `curves[c]`; [`crate::spline::flatten::counts`] with the same
-    /// tolerance is the CPU's count of that curve): a groom whose strands lie at different depths
-    /// from the camera.
-    pub fn upload_adaptive_per_curve(
-        &self,
-        device: &wgpu::Device,
-        curves: &[Curve],
+        mut batch: Batch,
+        attributes: Vec<Batch>,
         tolerances: &[Tolerance],
-        attributes: &[&[Curve]],
-    ) -> Result<GpuAdaptive, GpuError> {
-        self.upload_adaptive_with_options(
-            device,
-            curves,
-            tolerances,
-            attributes,
-            AdaptiveOptions::default(),
-        )
-    }
-
-    /// [`Tessellator::upload_adaptive_per_curve`] with options: the output's capacity (an app
-    /// that records every run gives one) and strip indices.
-    pub fn upload_adaptive_with_options(
-        &self,
-        device: &wgpu::Device,
-        curves: &[Curve],
-        tolerances: &[Tolerance],
-        attributes: &[&[Curve]],
-        options: AdaptiveOptions,
-    ) -> Result<GpuAdaptive, GpuError> {
+        capacity: Option<u64>,
+        strip_indices: bool,
+    ) -> Result<AdaptiveCurves, GpuError> {
         self.errors().check()?;
-        if tolerances.len() != curves.len() {
+        let curve_count = batch.curve_count();
+        if tolerances.len() != curve_count {
             return Err(GpuError::PerCurve {
                 what: "tolerances",
-                expected: curves.len(),
+                expected: curve_count,
                 found: tolerances.len(),
             });
         }
         if let Some(t) = tolerances.iter().find(|t| !t.is_valid()) {
             return Err(BatchError::Tolerance(t.world()).into());
         }
-        let mut batch = Batch::uniform(curves, 1)?;
-        let mut batches = Vec::with_capacity(1 + attributes.len());
-        for (a, set) in attributes.iter().enumerate() {
-            let b = Batch::uniform(set, 1)?;
-            // Same records (knots, ends, segments) and the same basis, curve by curve.
-            let shape =
-                |b: &Batch, c: usize| b.curves().get(c).map(|r| (*r, b.bases()[r.basis as usize]));
-            let curve =
-                (0..curves.len().max(set.len())).find(|&c| shape(&batch, c) != shape(&b, c));
-            if let Some(curve) = curve {
-                return Err(GpuError::AttributeShape {
-                    attribute: a,
-                    curve,
-                });
-            }
-            batches.push(b);
-        }
         // Every target reads its curve records, but only the curves' own are counted.
         batch.set_limits(tolerances.iter().map(|t| t.limit()));
-        batches.insert(0, batch);
+        let mut batches = vec![batch];
+        batches.extend(attributes);
         // Without a capacity, one vertex: the first blocking run grows the buffers to the total.
-        let capacity = options.capacity.unwrap_or(1).max(1);
+        let capacity = capacity.unwrap_or(1).max(1);
         let max_vertices = self.limits().max_buffer_size / Vertex::SIZE as u64;
         if capacity > max_vertices.min(u32::MAX as u64) {
             return Err(GpuError::TooLarge {
@@ -462,8 +209,8 @@ impl Tessellator {
                 max: self.limits().max_buffer_size,
             });
         }
-        let curve_count = curves.len() as u64;
-        if options.strip_indices {
+        let curve_count = curve_count as u64;
+        if strip_indices {
             self.check_strip_indices(capacity, curve_count)?;
         }
         let pipelines = self.adaptive_pipelines(device)?.clone();
@@ -525,7 +272,7 @@ impl Tessellator {
             });
             let indirect = wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_SRC;
             let copy = wgpu::BufferUsages::COPY_SRC;
-            GpuAdaptive {
+            AdaptiveCurves {
                 pipelines: pipelines.clone(),
                 errors: self.errors().clone(),
                 targets,
@@ -546,7 +293,7 @@ impl Tessellator {
                     AdaptiveStatus::SIZE,
                     copy,
                 ),
-                strip_indices: options.strip_indices.then(|| {
+                strip_indices: strip_indices.then(|| {
                     storage(
                         device,
                         "matspline adaptive strip indices",
@@ -556,7 +303,7 @@ impl Tessellator {
                 }),
                 capacity,
                 bound: None,
-                vertex_count: AtomicU64::new(0),
+                seen: Arc::default(),
                 ran: AtomicBool::new(false),
             }
         })?;
@@ -580,7 +327,7 @@ impl Tessellator {
     }
 
     /// Makes the write and finish passes' bind groups for the batch's current buffers.
-    fn bind(&self, device: &wgpu::Device, batch: &mut GpuAdaptive) -> Result<(), GpuError> {
+    fn bind(&self, device: &wgpu::Device, batch: &mut AdaptiveCurves) -> Result<(), GpuError> {
         batch.bound = None;
         let n = batch.segments;
         let (window, align) = self.window();
@@ -725,10 +472,10 @@ impl Tessellator {
     /// Makes `batch`'s output buffers hold `capacity` vertices (new buffers, zeroed: record a
     /// run before drawing them), and its strip indices as many. For an app whose
     /// [`AdaptiveStatus`] reported an overflow: `needed` and some room to spare.
-    pub fn grow_adaptive(
+    pub(crate) fn grow_adaptive(
         &self,
         device: &wgpu::Device,
-        batch: &mut GpuAdaptive,
+        batch: &mut AdaptiveCurves,
         capacity: u64,
     ) -> Result<(), GpuError> {
         batch.errors.check()?;
@@ -752,7 +499,7 @@ impl Tessellator {
         write_windows(capacity, window, align)?;
         // Until the new buffers are bound and written there is nothing to draw.
         batch.bound = None;
-        batch.vertex_count.store(0, Ordering::Relaxed);
+        batch.seen = Arc::default();
         batch.ran.store(false, Ordering::Relaxed);
         let (targets, indices) = scoped(device, &batch.errors, || {
             let targets: Vec<wgpu::Buffer> = batch
@@ -778,20 +525,10 @@ impl Tessellator {
         self.bind(device, batch)
     }
 
-    /// Records a whole adaptive run of `batch` into the caller's encoder, as one compute pass:
+    /// Records a whole adaptive run of `batch` into a compute pass the caller has begun:
     /// control points, counts, scan, the writes of the curves and every attribute, the draws and
-    /// the status. No CPU wait and no read-back: draw with [`GpuAdaptive::draws`], and read
-    /// [`GpuAdaptive::status`] later to learn whether the output fitted.
-    pub fn encode_adaptive(&self, encoder: &mut wgpu::CommandEncoder, batch: &GpuAdaptive) {
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("matspline adaptive"),
-            timestamp_writes: None,
-        });
-        self.encode_adaptive_pass(&mut pass, batch);
-    }
-
-    /// [`Tessellator::encode_adaptive`] into a compute pass the caller has begun.
-    pub fn encode_adaptive_pass(&self, pass: &mut wgpu::ComputePass<'_>, batch: &GpuAdaptive) {
+    /// the status. No CPU wait and no read-back.
+    pub(crate) fn encode_adaptive_pass(&self, pass: &mut wgpu::ComputePass<'_>, batch: &AdaptiveCurves) {
         batch.encode_counts(pass);
         batch.encode_writes(pass);
         batch.ran.store(true, Ordering::Relaxed);
@@ -801,16 +538,16 @@ impl Tessellator {
     /// status read back, and where the output did not fit, the buffers grown (a quarter more
     /// than needed, so that a growing groom does not reallocate every frame) and the writes done
     /// again. Blocks: a convenience for tools and tests.
-    pub fn run_adaptive(
+    pub(crate) fn run_adaptive(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        batch: &mut GpuAdaptive,
+        batch: &mut AdaptiveCurves,
     ) -> Result<u64, GpuError> {
         let result = self.run_adaptive_once(device, queue, batch);
         if result.is_err() {
             // A failed run leaves no tessellation: nothing is drawn until a run succeeds.
-            batch.vertex_count.store(0, Ordering::Relaxed);
+            batch.seen = Arc::default();
             batch.ran.store(false, Ordering::Relaxed);
         }
         result
@@ -820,13 +557,13 @@ impl Tessellator {
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        batch: &mut GpuAdaptive,
+        batch: &mut AdaptiveCurves,
     ) -> Result<u64, GpuError> {
         batch.errors.check()?;
         if batch.bound.is_none() {
             self.bind(device, batch)?;
         }
-        let submit = |batch: &mut GpuAdaptive, counts: bool| {
+        let submit = |batch: &mut AdaptiveCurves, counts: bool| {
             // A 32-byte staging buffer for the status, made for the run.
             let staging = scoped(device, &batch.errors, || {
                 let staging = device.create_buffer(&wgpu::BufferDescriptor {
@@ -854,9 +591,9 @@ impl Tessellator {
         };
         let mut status = submit(batch, true)?;
         let max = self.limits().max_buffer_size;
-        let needed = status.needed as u64;
+        let needed = status.needed;
         // The scan saturates: u32::MAX means that many vertices or more, more than any buffer holds.
-        if status.needed == u32::MAX || needed * Vertex::SIZE as u64 > max {
+        if needed >= u32::MAX as u64 || needed * Vertex::SIZE as u64 > max {
             return Err(GpuError::TooLarge {
                 bytes: needed * Vertex::SIZE as u64,
                 max,
@@ -871,8 +608,8 @@ impl Tessellator {
             status = submit(batch, false)?;
             debug_assert!(!status.overflowed());
         }
-        let drawn = status.drawn_vertices as u64;
-        batch.vertex_count.store(drawn, Ordering::Relaxed);
+        let drawn = status.drawn_vertices;
+        batch.seen.store(drawn, Ordering::Relaxed);
         Ok(drawn)
     }
 
@@ -916,7 +653,7 @@ fn adaptive_params(device: &wgpu::Device, capacity: u64, stride: u64, flags: u32
     )
 }
 
-impl GpuAdaptive {
+impl AdaptiveCurves {
     /// Records control points, counts and the scan.
     fn encode_counts(&self, pass: &mut wgpu::ComputePass<'_>) {
         if self.segments == 0 {
@@ -961,24 +698,24 @@ impl GpuAdaptive {
 
     /// The output vertex buffer: its first [`AdaptiveStatus::drawn_vertices`] records are the
     /// last run's.
-    pub fn vertices(&self) -> &wgpu::Buffer {
+    pub(crate) fn vertices(&self) -> &wgpu::Buffer {
         &self.targets[0].vertices
     }
 
     /// The vertices the output buffers hold.
-    pub fn capacity(&self) -> u64 {
+    pub(crate) fn capacity(&self) -> u64 {
         self.capacity
     }
 
     /// How many vertices the last run wrote, as far as the CPU knows: from
-    /// [`Tessellator::run_adaptive`] or [`GpuAdaptive::read_status`]; 0 before either, and after
-    /// runs recorded since (the GPU's own count is in [`GpuAdaptive::status`]).
-    pub fn vertex_count(&self) -> u64 {
-        self.vertex_count.load(Ordering::Relaxed)
+    /// [`Tessellator::run_adaptive`] or [`AdaptiveCurves::read_status`]; 0 before either, and after
+    /// runs recorded since (the GPU's own count is in [`AdaptiveCurves::status`]).
+    pub(crate) fn vertex_count(&self) -> u64 {
+        self.seen.load(Ordering::Relaxed)
     }
 
-    /// The curves' vertices of the last run, with their count ([`GpuAdaptive::vertex_count`]).
-    pub fn tessellated(&self) -> Tessellated<'_> {
+    /// The curves' vertices of the last run, with their count ([`AdaptiveCurves::vertex_count`]).
+    pub(crate) fn tessellated(&self) -> Tessellated<'_> {
         Tessellated {
             buffer: &self.targets[0].vertices,
             vertex_count: self.vertex_count(),
@@ -987,7 +724,7 @@ impl GpuAdaptive {
 
     /// Attribute `a`'s vertices of the last run, with their count; `None` where there is no
     /// attribute `a`.
-    pub fn attribute(&self, a: usize) -> Option<Tessellated<'_>> {
+    pub(crate) fn attribute(&self, a: usize) -> Option<Tessellated<'_>> {
         let t = self.targets.get(1 + a)?;
         Some(Tessellated {
             buffer: &t.vertices,
@@ -996,29 +733,29 @@ impl GpuAdaptive {
     }
 
     /// How many segments the curves have.
-    pub fn segment_count(&self) -> u64 {
+    pub(crate) fn segment_count(&self) -> u64 {
         self.segments
     }
 
     /// How many curves the batch has.
-    pub fn curve_count(&self) -> usize {
+    pub(crate) fn curve_count(&self) -> usize {
         self.curve_segments.len() - 1
     }
 
     /// How many attributes were uploaded with the curves.
-    pub fn attribute_count(&self) -> usize {
+    pub(crate) fn attribute_count(&self) -> usize {
         self.targets.len() - 1
     }
 
-    /// Attribute `a`'s vertex buffer, laid out like [`GpuAdaptive::vertices`]: vertex `k` is the
+    /// Attribute `a`'s vertex buffer, laid out like [`AdaptiveCurves::vertices`]: vertex `k` is the
     /// attribute's curve (value and derivative) at the segment and `t` of the curves' vertex `k`.
-    pub fn attribute_vertices(&self, a: usize) -> Option<&wgpu::Buffer> {
+    pub(crate) fn attribute_vertices(&self, a: usize) -> Option<&wgpu::Buffer> {
         self.targets.get(1 + a).map(|t| &t.vertices)
     }
 
     /// The buffers to draw the last run with, written by the GPU.
-    pub fn draws(&self) -> AdaptiveDraws<'_> {
-        AdaptiveDraws {
+    pub(crate) fn draws(&self) -> Draws<'_> {
+        Draws {
             curves: &self.curve_draws,
             all: &self.batch_draw,
             strips: &self.batch_strips,
@@ -1028,12 +765,12 @@ impl GpuAdaptive {
 
     /// The [`AdaptiveStatus`] of the last run (`STORAGE | COPY_SRC`, 32 bytes): copy it into a
     /// mappable buffer of your own, or use [`StatusReadback`].
-    pub fn status(&self) -> &wgpu::Buffer {
+    pub(crate) fn status(&self) -> &wgpu::Buffer {
         &self.status
     }
 
     /// Whether a run has been recorded since the buffers were made.
-    pub fn has_run(&self) -> bool {
+    pub(crate) fn has_run(&self) -> bool {
         self.ran.load(Ordering::Relaxed)
     }
 
@@ -1053,48 +790,10 @@ impl GpuAdaptive {
         self.targets[0].vertices == *buffer
     }
 
-    /// Replaces the knots (same counts) before the next run.
-    pub fn write_knots<K: Knot>(&self, queue: &wgpu::Queue, knots: &[K]) -> Result<(), GpuError> {
-        self.targets[0].inputs.write_all(queue, knots)
-    }
-
-    /// Replaces curve `curve`'s knots (its own count) before the next run.
-    pub fn write_curve_knots<K: Knot>(
-        &self,
-        queue: &wgpu::Queue,
-        curve: usize,
-        knots: &[K],
-    ) -> Result<(), GpuError> {
-        self.targets[0].inputs.write_curve(queue, curve, knots)
-    }
-
-    /// Replaces `knots.len()` knots from knot `first` (numbered curve after curve).
-    pub fn write_knot_range<K: Knot>(
-        &self,
-        queue: &wgpu::Queue,
-        first: usize,
-        knots: &[K],
-    ) -> Result<(), GpuError> {
-        self.targets[0].inputs.write_range(queue, first, knots)
-    }
-
-    /// Records the same write into the caller's encoder through its staging belt.
-    pub fn encode_knot_range<K: Knot>(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        belt: &mut wgpu::util::StagingBelt,
-        first: usize,
-        knots: &[K],
-    ) -> Result<(), GpuError> {
-        self.targets[0]
-            .inputs
-            .encode_range(encoder, belt, first, knots)
-    }
-
     /// Replaces every curve's tolerance (`tolerances[c]` for curve `c`, each
     /// [`Tolerance::is_valid`]) before the next run: a camera that moved, for a groom's
     /// tolerances in pixels.
-    pub fn write_tolerances(
+    pub(crate) fn write_tolerances(
         &mut self,
         queue: &wgpu::Queue,
         tolerances: &[Tolerance],
@@ -1122,14 +821,9 @@ impl GpuAdaptive {
         Ok(())
     }
 
-    /// Replaces attribute `a`'s knots (same counts) before the next run.
-    pub fn write_attribute_knots<K: Knot>(
-        &self,
-        queue: &wgpu::Queue,
-        a: usize,
-        knots: &[K],
-    ) -> Result<(), GpuError> {
-        self.target(1 + a)?.inputs.write_all(queue, knots)
+    /// Attribute `a`'s inputs, for its knot writes.
+    pub(crate) fn attribute_inputs(&self, a: usize) -> Result<&Inputs, GpuError> {
+        Ok(&self.target(a.wrapping_add(1))?.inputs)
     }
 
     fn target(&self, t: usize) -> Result<&Target, GpuError> {
@@ -1139,8 +833,8 @@ impl GpuAdaptive {
         })
     }
 
-    /// The last run's status. Blocks; sets [`GpuAdaptive::vertex_count`].
-    pub fn read_status(
+    /// The last run's status. Blocks; sets [`AdaptiveCurves::vertex_count`].
+    pub(crate) fn read_status(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -1158,14 +852,13 @@ impl GpuAdaptive {
             },
         )?;
         if self.has_run() {
-            self.vertex_count
-                .store(status.drawn_vertices as u64, Ordering::Relaxed);
+            self.seen.store(status.drawn_vertices, Ordering::Relaxed);
         }
         Ok(status)
     }
 
     /// The last run's sample count of every segment, in batch order. Blocks.
-    pub fn read_counts(
+    pub(crate) fn read_counts(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -1175,11 +868,11 @@ impl GpuAdaptive {
 
     /// The last run's vertex count of every curve, in batch order: curve `c`'s vertices follow
     /// those of the curves before it. [`GpuError::NotRun`] before the first run. Blocks.
-    pub fn read_curve_vertex_counts(
+    pub(crate) fn read_curve_vertex_counts(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-    ) -> Result<Vec<u32>, GpuError> {
+    ) -> Result<Vec<u64>, GpuError> {
         if self.segments == 0 {
             return Ok(vec![0; self.curve_count()]);
         }
@@ -1190,192 +883,13 @@ impl GpuAdaptive {
         Ok(self
             .curve_segments
             .windows(2)
-            .map(|w| offsets[w[1] as usize].saturating_sub(offsets[w[0] as usize]))
+            .map(|w| u64::from(offsets[w[1] as usize].saturating_sub(offsets[w[0] as usize])))
             .collect())
     }
 
-    /// The last run's vertices (the first [`GpuAdaptive::vertex_count`]), copied to the host.
-    /// Blocks.
-    pub fn read_vertices(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-    ) -> Result<Vec<Vertex>, GpuError> {
-        self.read_target(device, queue, 0)
-    }
-
-    /// Hands the last run's vertices (the first [`GpuAdaptive::vertex_count`]) to `f` in order,
-    /// a piece at a time (whole vertices, at most 64 MiB at once). Blocks.
-    pub fn read_vertices_with(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        mut f: impl FnMut(&[Vertex]),
-    ) -> Result<(), GpuError> {
-        let bytes = self.vertex_count() * Vertex::SIZE as u64;
-        read_chunks(
-            device,
-            queue,
-            &self.targets[0].vertices,
-            0,
-            bytes,
-            Vertex::SIZE as u64,
-            |b| f(bytemuck::cast_slice(b)),
-        )
-    }
-
-    /// The last run's vertices of attribute `a`, copied to the host. Blocks.
-    pub fn read_attribute_vertices(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        a: usize,
-    ) -> Result<Vec<Vertex>, GpuError> {
-        self.target(1 + a)?;
-        self.read_target(device, queue, 1 + a)
-    }
-
-    fn read_target(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        t: usize,
-    ) -> Result<Vec<Vertex>, GpuError> {
-        let n = self.vertex_count();
-        let mut out = Vec::with_capacity(n as usize);
-        read_chunks(
-            device,
-            queue,
-            &self.targets[t].vertices,
-            0,
-            n * Vertex::SIZE as u64,
-            Vertex::SIZE as u64,
-            |b| out.extend_from_slice(bytemuck::cast_slice(b)),
-        )?;
-        Ok(out)
-    }
-}
-
-/// Reads [`AdaptiveStatus`]es back without blocking, for a frame loop: a few small mappable
-/// buffers used in turn.
-///
-/// Each frame: [`StatusReadback::encode`] after the adaptive run (in the same encoder), submit,
-/// [`StatusReadback::map`]; then, whenever the app polls its device (`PollType::Poll` does not
-/// block), [`StatusReadback::latest`] gives the newest status that has arrived. A frame whose
-/// buffers are all still in flight records no copy; later frames catch up.
-#[derive(Debug)]
-pub struct StatusReadback {
-    slots: Vec<Slot>,
-    /// The newest generation handed out, so that an older status is never returned after a newer.
-    newest: Option<u32>,
-}
-
-#[derive(Debug)]
-struct Slot {
-    buffer: wgpu::Buffer,
-    /// [`FREE`], [`COPIED`], [`MAPPING`], [`READY`] or [`FAILED`].
-    state: Arc<AtomicU8>,
-    /// The order in which slots were copied, to hand out the newest.
-    sequence: u64,
-}
-
-const FREE: u8 = 0;
-const COPIED: u8 = 1;
-const MAPPING: u8 = 2;
-const READY: u8 = 3;
-const FAILED: u8 = 4;
-
-impl StatusReadback {
-    /// Three slots: enough for a status a frame with two frames in flight.
-    pub fn new(device: &wgpu::Device) -> Result<StatusReadback, GpuError> {
-        let slots = scoped(device, &Deferred::default(), || {
-            (0..3)
-                .map(|_| Slot {
-                    buffer: device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("matspline status read-back"),
-                        size: AdaptiveStatus::SIZE,
-                        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    }),
-                    state: Arc::new(AtomicU8::new(FREE)),
-                    sequence: 0,
-                })
-                .collect()
-        })?;
-        Ok(StatusReadback {
-            slots,
-            newest: None,
-        })
-    }
-
-    /// Records a copy of `batch`'s status into a free slot; `false` where every slot is still in
-    /// flight (nothing is recorded).
-    pub fn encode(&mut self, encoder: &mut wgpu::CommandEncoder, batch: &GpuAdaptive) -> bool {
-        let next = self.slots.iter().map(|s| s.sequence).max().unwrap_or(0) + 1;
-        let Some(slot) = self
-            .slots
-            .iter_mut()
-            .find(|s| s.state.load(Ordering::Acquire) == FREE)
-        else {
-            return false;
-        };
-        encoder.copy_buffer_to_buffer(batch.status(), 0, &slot.buffer, 0, AdaptiveStatus::SIZE);
-        slot.state.store(COPIED, Ordering::Release);
-        slot.sequence = next;
-        true
-    }
-
-    /// Starts mapping the slots copied into since the last call; call it after submitting the
-    /// encoder [`StatusReadback::encode`] recorded into.
-    pub fn map(&mut self) {
-        for slot in &self.slots {
-            if slot.state.load(Ordering::Acquire) != COPIED {
-                continue;
-            }
-            slot.state.store(MAPPING, Ordering::Release);
-            let state = slot.state.clone();
-            slot.buffer
-                .slice(..)
-                .map_async(wgpu::MapMode::Read, move |r| {
-                    state.store(if r.is_ok() { READY } else { FAILED }, Ordering::Release);
-                });
-        }
-    }
-
-    /// The newest status that has arrived since the last call, if any (never older than one
-    /// returned before). Does not block; the device must be polled for mappings to complete.
-    pub fn latest(&mut self) -> Option<AdaptiveStatus> {
-        let mut best: Option<(u64, AdaptiveStatus)> = None;
-        for slot in &mut self.slots {
-            match slot.state.load(Ordering::Acquire) {
-                READY => {
-                    let status = slot
-                        .buffer
-                        .slice(..)
-                        .get_mapped_range()
-                        .ok()
-                        .and_then(|v| AdaptiveStatus::from_bytes(&v));
-                    slot.buffer.unmap();
-                    slot.state.store(FREE, Ordering::Release);
-                    if let Some(s) = status
-                        && best.is_none_or(|(q, _)| slot.sequence > q)
-                    {
-                        best = Some((slot.sequence, s));
-                    }
-                }
-                FAILED => slot.state.store(FREE, Ordering::Release),
-                _ => {}
-            }
-        }
-        let (_, status) = best?;
-        // Generations wrap; an older one than already returned is dropped.
-        if let Some(n) = self.newest
-            && status.generation.wrapping_sub(n) as i32 <= 0
-        {
-            return None;
-        }
-        self.newest = Some(status.generation);
-        Some(status)
+    /// The count a status read-back updates.
+    pub(crate) fn seen(&self) -> &Arc<AtomicU64> {
+        &self.seen
     }
 }
 

@@ -169,6 +169,13 @@ pub enum GpuError {
     /// An adaptive batch was asked for what its first run makes.
     #[error("the adaptive batch has not been tessellated yet; run or encode it first")]
     NotRun,
+    /// Something only adaptive sampling has (tolerances, a capacity to grow) asked of curves
+    /// uploaded for uniform sampling.
+    #[error("curves sampled uniformly have no {0}; upload them with Sampling::Adaptive")]
+    NotAdaptive(&'static str),
+    /// An output buffer of the app's that cannot take the tessellation.
+    #[error("the output buffer cannot take the tessellation: {0}")]
+    Output(&'static str),
     /// The curves do not make a batch.
     #[error(transparent)]
     Batch(#[from] BatchError),

@@ -7,36 +7,45 @@
 //!    the pipelines, once per device (clones share them).
 //! 2. [`Batch::uniform`] lays curves out on the CPU (knots, curve and basis records as offsets),
 //!    [`Batch::split`] in as many batches as the device's limits need.
-//! 3. [`Tessellator::upload`] makes a batch's buffers: a [`GpuBatch`]. Adaptive batches
-//!    ([`Tessellator::upload_adaptive`]) choose each segment's samples on the GPU: a [`GpuAdaptive`].
-//! 4. [`Tessellator::encode`] (and [`Tessellator::encode_adaptive`]) record the work into the
-//!    app's encoder; the output is a vertex buffer of [`crate::Vertex`]es
-//!    ([`crate::Vertex::LAYOUT`]), with per-curve ranges, strip indices and indirect draws.
+//! 3. [`Tessellator::upload`] makes a batch's buffers as [`UploadOptions`] say: [`GpuCurves`],
+//!    sampled uniformly or adaptively (each segment's samples chosen on the GPU), with
+//!    attributes and strip indices; one type whatever the sampling.
+//! 4. [`Tessellator::encode`] records the work into the app's encoder; the output is a vertex
+//!    buffer of [`crate::Vertex`]es ([`crate::Vertex::LAYOUT`]), with indirect draws
+//!    ([`GpuCurves::draws`]) and a status ([`AdaptiveStatus`], read without waiting by a
+//!    [`StatusReadback`]). Knot writes ([`GpuCurves::write_knots`] and its kin) move the curves
+//!    between runs.
 //! 5. [`ribbons`] builds camera-facing or oriented strips around tessellated strands.
 //!
 //! Nothing of steps 1–5 blocks. The conveniences that do ([`Tessellator::run`],
-//! [`Tessellator::run_adaptive`], the `read_*` methods) say so; they are for tools and tests.
+//! the `read_*` methods) say so; they are for tools and tests.
 //! Every error is a [`GpuError`], never a panic.
 
 pub(crate) mod adaptive;
 mod batch;
+mod curves;
 pub(crate) mod dispatch;
 mod error;
 pub mod headless;
+mod inputs;
 mod knots;
+mod output;
+mod pipelines;
 pub(crate) mod readback;
 pub(crate) mod records;
 pub mod ribbons;
 mod scan;
 pub(crate) mod scope;
+mod status;
 pub(crate) mod tessellator;
+mod uniform;
 
-pub use adaptive::{
-    AdaptiveDraws, AdaptiveOptions, AdaptiveStatus, GpuAdaptive, StatusReadback,
-    adaptive_vertex_count, adaptive_vertex_counts,
-};
+pub use adaptive::{adaptive_vertex_count, adaptive_vertex_counts};
 pub use batch::{Batch, BatchError, BatchLimits};
+pub use curves::{GpuCurves, Sampling, Tolerances, UploadOptions};
 pub use error::GpuError;
 pub use knots::Knot;
+pub use output::{AdaptiveStatus, CurveDraw, Draws, Tessellated};
 pub use records::RESTART;
-pub use tessellator::{GpuBatch, StripIndices, Tessellated, Tessellator, TessellatorOptions};
+pub use status::StatusReadback;
+pub use tessellator::{Tessellator, TessellatorOptions};

@@ -1,10 +1,8 @@
 //! The records the GPU reads and writes, each the twin of a WGSL struct (checked by naga in `src/shaders.rs`).
 //!
 //! These are the crate's internal layout: apps see [`crate::Vertex`], [`RibbonVertex`],
-//! [`AdaptiveStatus`] and wgpu's own indirect-draw records, never these.
+//! [`crate::gpu::AdaptiveStatus`] and wgpu's own indirect-draw records, never these.
 
-#[cfg(test)]
-pub(crate) use super::adaptive::AdaptiveStatus;
 #[cfg(test)]
 pub(crate) use super::ribbons::RibbonVertex;
 
@@ -31,7 +29,8 @@ pub(crate) const SEARCH_BLOCK: u64 = 256;
 /// Where `shaders/shared.wgsl` binds the tessellated vertices a pass reads.
 pub(crate) const TESSELLATED_BINDING: u32 = 16;
 
-/// Where `shaders/shared.wgsl` binds a picture's canvas.
+/// Where `shaders/shared.wgsl` binds a picture's canvas (only pictures draw on one).
+#[cfg(any(feature = "render", test))]
 pub(crate) const CANVAS_BINDING: u32 = 17;
 
 /// The index that ends one strip of an indexed strip draw: WebGPU's restart index for `Uint32`
@@ -204,4 +203,19 @@ pub(crate) struct RibbonDispatch {
     pub row_pitch: u32,
     /// Padding.
     pub _pad: [u32; 2],
+}
+
+/// What an adaptive run made, as the GPU writes it: 32 bytes of `u32`s, read by apps as a
+/// [`crate::gpu::AdaptiveStatus`]. Twin of `struct AdaptiveStatus` in `shaders/shared.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct StatusRecord {
+    pub needed: u32,
+    pub capacity: u32,
+    pub overflow: u32,
+    pub drawn_curves: u32,
+    pub drawn_vertices: u32,
+    pub curves: u32,
+    pub generation: u32,
+    pub _pad: u32,
 }

@@ -1,7 +1,7 @@
 //! An exclusive prefix sum of `u32`s on the GPU, for any length (`shaders/scan.wgsl`): the adaptive
 //! path's offsets, and [`crate::Tessellator::prefix_sum`] on its own.
 
-use super::adaptive::Pipelines;
+use super::pipelines::Pipelines;
 use super::dispatch::{entry, grid, init, storage};
 use super::records::{SCAN_THREADS, ScanParams};
 

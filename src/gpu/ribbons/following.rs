@@ -14,7 +14,7 @@
 
 use super::plan::{Window, align_down, gcd};
 use super::{Bound, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons, WORKGROUP};
-use crate::gpu::GpuAdaptive;
+use crate::gpu::{GpuCurves, GpuError};
 use crate::gpu::dispatch::{entry, grid, init, storage};
 use crate::gpu::records::{SEARCH_BLOCK, StrandRecord};
 use crate::gpu::scope::scoped;
@@ -74,19 +74,22 @@ fn plan(capacity: u64, strands: u64, binding: u64, align: u64) -> Result<Vec<Win
 
 impl Ribbons {
     /// Creates ribbons that follow `tessellated` from run to run: record [`Ribbons::encode`]
-    /// after every run of the batch ([`crate::Tessellator::encode_adaptive`] or
-    /// [`crate::Tessellator::run_adaptive`]) and draw with [`GpuRibbons::draw`]; nothing is read
+    /// after every run of the batch ([`crate::Tessellator::encode`] or
+    /// [`crate::Tessellator::run`]) and draw with [`GpuRibbons::draw`]; nothing is read
     /// back and nothing made anew. They are sized for the batch's buffers as they are: after the
-    /// batch grows ([`crate::Tessellator::grow_adaptive`]) they must be made again
+    /// batch grows ([`crate::Tessellator::grow`]) they must be made again
     /// ([`GpuRibbons::follow`] says so). Normals, for [`Facing::Normals`], must be one of the
-    /// batch's attributes ([`GpuAdaptive::attribute`]), which grow with it.
+    /// batch's attributes ([`GpuCurves::attribute`]), which grow with it.
     pub fn upload_following(
         &self,
         device: &wgpu::Device,
-        tessellated: &GpuAdaptive,
+        tessellated: &GpuCurves,
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
         self.errors.check()?;
+        let tessellated = tessellated
+            .as_adaptive()
+            .ok_or(GpuError::NotAdaptive("runs for ribbons to follow"))?;
         let source = tessellated.vertices();
         let capacity = tessellated.capacity();
         let strands = tessellated.curve_count() as u64;
@@ -243,15 +246,18 @@ impl Following {
 impl GpuRibbons {
     /// For ribbons made by [`Ribbons::upload_following`]: checks that they still fit `tessellated`,
     /// the batch they follow, and takes its last run's total as the CPU knows it
-    /// ([`GpuAdaptive::vertex_count`]) for [`GpuRibbons::vertex_count`] and
+    /// ([`GpuCurves::vertex_count`]) for [`GpuRibbons::vertex_count`] and
     /// [`GpuRibbons::index_count`]. Drawing needs none of this: the GPU writes
     /// [`GpuRibbons::draw`] itself. After the batch grew, [`RibbonError::Outgrown`]: the ribbons
     /// stop (no dispatches, an empty draw, so nothing stale is drawn) and must be made again.
     pub fn follow(
         &mut self,
         queue: &wgpu::Queue,
-        tessellated: &GpuAdaptive,
+        tessellated: &GpuCurves,
     ) -> Result<(), RibbonError> {
+        let tessellated = tessellated
+            .as_adaptive()
+            .ok_or(GpuError::NotAdaptive("runs for ribbons to follow"))?;
         let f = self.following.as_ref().ok_or(RibbonError::NotFollowing)?;
         self.vertex_count = 0;
         self.index_count = 0;

@@ -1,7 +1,7 @@
 //! Ribbons: strips built on the GPU around tessellated strands, camera-facing or oriented by normals, ready to draw.
 //!
 //! [`Ribbons`] holds the compute pipelines of `shaders/ribbons.wgsl`; [`Ribbons::upload`] binds
-//! them to a tessellated batch ([`crate::GpuBatch`]) and makes the outputs once, a [`GpuRibbons`]:
+//! them to tessellated curves ([`crate::GpuCurves`]) and makes the outputs once, a [`GpuRibbons`]:
 //!
 //! - a vertex buffer (`VERTEX | STORAGE | COPY_SRC | COPY_DST`) of two [`RibbonVertex`] records per
 //!   tessellated vertex `k`: record `2k` is the centre − ½·w·side, record `2k + 1` the centre +
@@ -96,9 +96,9 @@ pub enum Facing<'a> {
     /// The camera: `side = normalize(cross(tangent, view))`.
     Camera(Eye),
     /// The normals, tessellated from one normal per knot (in `x, y, z`) by curves of the same
-    /// shape, vertex for vertex: `side = normalize(cross(tangent, normal))`. For a uniform
-    /// batch, the [`crate::GpuBatch::tessellated`] normals' batch at the same samples; for an adaptive
-    /// one, the [`crate::GpuAdaptive::attribute`] of the normals uploaded with it. Their vertex
+    /// shape, vertex for vertex: `side = normalize(cross(tangent, normal))`. Best the
+    /// [`crate::GpuCurves::attribute`] of the normals uploaded with the strands (for ribbons
+    /// that follow adaptive runs it must be). Their vertex
     /// count must be the strands'.
     Normals(Tessellated<'a>),
 }
@@ -157,7 +157,7 @@ pub enum RibbonError {
     },
     /// Ribbons that follow an adaptive batch were given normals that are not its attribute.
     #[error(
-        "the normals of ribbons that follow an adaptive batch must be one of its attributes (GpuAdaptive::attribute)"
+        "the normals of ribbons that follow an adaptive batch must be one of its attributes (GpuCurves::attribute)"
     )]
     ForeignNormals,
     /// [`GpuRibbons::follow`] on ribbons that do not follow a batch.

@@ -5,35 +5,37 @@ use super::{Bound, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbo
 use crate::gpu::dispatch::init;
 use crate::gpu::records::StrandRecord;
 use crate::gpu::scope::scoped;
-use crate::gpu::{Batch, GpuAdaptive, GpuBatch, Tessellated};
+use crate::gpu::{GpuCurves, Tessellated};
 
 impl Ribbons {
-    /// Creates the ribbon and index buffers for `batch`, tessellated into `tessellated`, and the
-    /// bind groups of its dispatches. Nothing is dispatched yet.
+    /// Creates the ribbon and index buffers for the strands tessellated in `tessellated`, and the
+    /// bind groups of its dispatches. Nothing is dispatched yet. For uniform sampling the
+    /// strands' vertex counts are the batch's; adaptive curves get ribbons that follow their
+    /// runs on the GPU ([`Ribbons::upload_following`]).
     pub fn upload(
         &self,
         device: &wgpu::Device,
-        batch: &Batch,
-        tessellated: &GpuBatch,
+        tessellated: &GpuCurves,
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
-        let counts: Vec<u32> = batch
-            .curve_ranges()
-            .iter()
-            .map(|r| r.len() as u32)
-            .collect();
-        self.upload_strands(device, tessellated.tessellated(), &counts, facing)
+        match tessellated.curve_ranges() {
+            Some(ranges) => {
+                let counts: Vec<u64> = ranges.iter().map(|r| r.len() as u64).collect();
+                self.upload_strands(device, tessellated.tessellated(), &counts, facing)
+            }
+            None => self.upload_following(device, tessellated, facing),
+        }
     }
 
-    /// Creates the ribbons of an adaptively tessellated groom after a run
-    /// ([`crate::Tessellator::run_adaptive`]): the strands' vertex counts are read back from it
-    /// (this blocks). Run it again after a run that changes the counts (the ribbons' buffers
-    /// depend on them), or use [`Ribbons::upload_following`], which reads nothing back.
-    pub fn upload_adaptive(
+    /// Creates the ribbons of tessellated strands after a run ([`crate::Tessellator::run`]):
+    /// the strands' vertex counts are read back from it (this blocks). Run it again after a run
+    /// that changes the counts (the ribbons' buffers depend on them), or use
+    /// [`Ribbons::upload_following`], which reads nothing back.
+    pub fn upload_read_back(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        tessellated: &GpuAdaptive,
+        tessellated: &GpuCurves,
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
         let counts = tessellated.read_curve_vertex_counts(device, queue)?;
@@ -42,17 +44,17 @@ impl Ribbons {
 
     /// Creates the ribbons of strands whose tessellated vertices lie one strand after another in
     /// `tessellated`: strand `s` has `strand_vertices[s]` of them, and together they are all of
-    /// its vertices. A strand without vertices draws nothing. [`Ribbons::upload`] and
-    /// [`Ribbons::upload_adaptive`] are this for a uniform and an adaptive batch.
+    /// its vertices. A strand without vertices draws nothing. [`Ribbons::upload`] (uniform)
+    /// and [`Ribbons::upload_read_back`] are this for tessellated curves.
     pub fn upload_strands(
         &self,
         device: &wgpu::Device,
         tessellated: Tessellated<'_>,
-        strand_vertices: &[u32],
+        strand_vertices: &[u64],
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
         self.errors.check()?;
-        let vertex_count: u64 = strand_vertices.iter().map(|&c| c as u64).sum();
+        let vertex_count: u64 = strand_vertices.iter().sum();
         let normals = match facing {
             Facing::Normals(n) => Some(n),
             Facing::Camera(_) => None,
@@ -89,6 +91,8 @@ impl Ribbons {
         let strands: Vec<StrandRecord> = strand_vertices
             .iter()
             .map(|&count| {
+                // Every count fits: their total is below RESTART / 2, checked above.
+                let count = count as u32;
                 let r = StrandRecord {
                     first_vertex,
                     vertex_count: count,

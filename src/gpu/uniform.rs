@@ -1,0 +1,133 @@
+//! Uniform sampling on the GPU: every segment at the batch's samples, one dispatch per output window, the output's layout known on the CPU.
+
+use super::batch::Batch;
+use super::dispatch::{Params, entry};
+use super::inputs::Inputs;
+use super::output::Tessellated;
+use super::records::WORKGROUP;
+use super::scope::scoped;
+use super::{GpuError, Tessellator};
+use crate::spline::Vertex;
+use std::ops::Range;
+
+/// A batch resident on the GPU: its input buffers, the output vertex buffer and one bind group per
+/// dispatch of its plan.
+#[derive(Debug)]
+pub(crate) struct UniformCurves {
+    pub(crate) inputs: Inputs,
+    vertices: wgpu::Buffer,
+    vertex_count: u64,
+    ranges: Vec<Range<u32>>,
+    pipeline: wgpu::ComputePipeline,
+    dispatches: Vec<(wgpu::BindGroup, [u32; 3])>,
+}
+
+impl Tessellator {
+    /// Uploads `batch`: creates its buffers (the output with usage `VERTEX | STORAGE | COPY_SRC |
+    /// COPY_DST`) and the bind groups of its dispatch plan. Nothing is dispatched yet, and nothing
+    /// waits.
+    pub(crate) fn upload_uniform(
+        &self,
+        device: &wgpu::Device,
+        batch: &Batch,
+    ) -> Result<UniformCurves, GpuError> {
+        let bytes = batch.output_bytes();
+        let max = self.limits().max_buffer_size;
+        if bytes > max {
+            return Err(GpuError::TooLarge { bytes, max });
+        }
+        let (window, align) = self.window();
+        let plan = batch.plan(window, align)?;
+        let (params, shapes) = Params::for_plan(self.limits(), &plan, WORKGROUP);
+        let inputs = self.upload_inputs(device, batch)?;
+        scoped(device, self.errors(), || {
+            let params_buf = params.buffer(device, "matspline dispatch params");
+            let vertices = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("matspline vertices"),
+                size: bytes.max(Vertex::SIZE as u64),
+                usage: self.output_usage(),
+                mapped_at_creation: false,
+            });
+            let size = Vertex::SIZE as u64;
+            let pipeline = self.main_pipeline(device, batch.samples());
+            let layout = pipeline.get_bind_group_layout(0);
+            let dispatches = plan
+                .iter()
+                .zip(shapes)
+                .enumerate()
+                .map(|(n, (d, shape))| {
+                    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("matspline dispatch"),
+                        layout: &layout,
+                        entries: &[
+                            entry(1, inputs.curves.as_entire_binding()),
+                            entry(2, inputs.bases.as_entire_binding()),
+                            entry(3, params.slot(&params_buf, n)),
+                            entry(
+                                4,
+                                wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                                    buffer: &vertices,
+                                    offset: d.window_vertex * size,
+                                    size: wgpu::BufferSize::new(d.window_len * size),
+                                }),
+                            ),
+                            entry(6, inputs.points().as_entire_binding()),
+                            entry(10, inputs.blocks.as_entire_binding()),
+                        ],
+                    });
+                    (group, shape)
+                })
+                .collect();
+            (vertices, pipeline, dispatches)
+        })
+        .map(|(vertices, pipeline, dispatches)| UniformCurves {
+            inputs,
+            vertices,
+            vertex_count: batch.vertex_count(),
+            ranges: batch.curve_ranges(),
+            pipeline,
+            dispatches,
+        })
+    }
+}
+
+
+    /// How many vertices the output holds.
+    pub(crate) fn vertex_count(&self) -> u64 {
+        self.vertex_count
+    }
+
+    /// The output and its vertex count together.
+    pub(crate) fn tessellated(&self) -> Tessellated<'_> {
+        Tessellated {
+            buffer: &self.vertices,
+            vertex_count: self.vertex_count,
+        }
+    }
+
+    /// How many curves the batch has.
+    pub(crate) fn curve_count(&self) -> usize {
+        self.ranges.len()
+    }
+
+    /// Every curve's vertices in the output, in order: `draw(range, 0..1)` draws curve `c` as
+    /// a line strip.
+    pub(crate) fn curve_ranges(&self) -> &[Range<u32>] {
+        &self.ranges
+    }
+
+    /// Records the extend pass and one dispatch per output window.
+    pub(crate) fn encode_pass(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        extend: &wgpu::ComputePipeline,
+    ) {
+        self.inputs.encode_extend(pass, extend);
+        pass.set_pipeline(&self.pipeline);
+        for (group, [x, y, z]) in &self.dispatches {
+            // One dispatch per output window; the shader offsets its writes by the window's start.
+            pass.set_bind_group(0, group, &[]);
+            pass.dispatch_workgroups(*x, *y, *z);
+        }
+    }
+}
