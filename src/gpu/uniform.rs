@@ -91,7 +91,7 @@ impl Tessellator {
     }
 }
 
-
+impl UniformCurves {
     /// How many vertices the output holds.
     pub(crate) fn vertex_count(&self) -> u64 {
         self.vertex_count
