@@ -214,7 +214,6 @@ fn dashes_are_measured_in_arc_length() {
     }
 }
 
-
 /// Figure 1 tessellated adaptively to a tenth of a pixel looks like the uniformly sampled golden
 /// image: the tolerance, in pixels through each panel's view, is tight enough to be invisible.
 #[test]

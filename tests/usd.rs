@@ -524,8 +524,6 @@ fn bad_stages_are_refused_naming_prim_and_attribute() {
     }
 }
 
-
-
 /// Any basis of the memo, written as exact Bézier `BasisCurves` and read back, is the same curve
 /// (to `f32` rounding of the points), its widths too, at every end mode.
 #[test]
@@ -607,5 +605,3 @@ fn every_family_written_as_bezier_curves_reads_back_equal() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
-
-

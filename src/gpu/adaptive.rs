@@ -76,7 +76,6 @@ pub fn adaptive_vertex_counts(
     Ok(out)
 }
 
-
 /// An adaptively tessellated batch resident on the GPU.
 #[derive(Debug)]
 pub(crate) struct AdaptiveCurves {
@@ -133,7 +132,6 @@ struct Bound {
     finish: (wgpu::BindGroup, [u32; 3]),
     _params: Vec<wgpu::Buffer>,
 }
-
 
 fn vertex_buffer(device: &wgpu::Device, vertices: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
@@ -528,7 +526,11 @@ impl Tessellator {
     /// Records a whole adaptive run of `batch` into a compute pass the caller has begun:
     /// control points, counts, scan, the writes of the curves and every attribute, the draws and
     /// the status. No CPU wait and no read-back.
-    pub(crate) fn encode_adaptive_pass(&self, pass: &mut wgpu::ComputePass<'_>, batch: &AdaptiveCurves) {
+    pub(crate) fn encode_adaptive_pass(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        batch: &AdaptiveCurves,
+    ) {
         batch.encode_counts(pass);
         batch.encode_writes(pass);
         batch.ran.store(true, Ordering::Relaxed);

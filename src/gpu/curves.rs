@@ -439,7 +439,9 @@ fn fixed_draws(
                 device,
                 "matspline strip indices",
                 bytemuck::cast_slice(&i),
-                wgpu::BufferUsages::INDEX | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                wgpu::BufferUsages::INDEX
+                    | wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC,
             )
         }),
     })
@@ -464,14 +466,14 @@ impl GpuCurves {
         self.as_adaptive().map(|a| a.seen())
     }
 
-    fn inputs(&self) -> &Inputs {
+    pub(crate) fn inputs(&self) -> &Inputs {
         match &self.kind {
             Kind::Uniform(u) => &u.curves.inputs,
             Kind::Adaptive(a) => &a.targets[0].inputs,
         }
     }
 
-    fn attribute_inputs(&self, a: usize) -> Result<&Inputs, GpuError> {
+    pub(crate) fn attribute_inputs(&self, a: usize) -> Result<&Inputs, GpuError> {
         let missing = GpuError::NoAttribute {
             attribute: a,
             attributes: self.attribute_count(),
@@ -673,9 +675,17 @@ impl GpuCurves {
         match &self.kind {
             Kind::Uniform(u) => {
                 let mut status = AdaptiveStatus::default();
-                read_chunks(device, queue, &u.fixed.status, 0, AdaptiveStatus::SIZE, 4, |b| {
-                    status = AdaptiveStatus::from_bytes(b).unwrap_or_default();
-                })?;
+                read_chunks(
+                    device,
+                    queue,
+                    &u.fixed.status,
+                    0,
+                    AdaptiveStatus::SIZE,
+                    4,
+                    |b| {
+                        status = AdaptiveStatus::from_bytes(b).unwrap_or_default();
+                    },
+                )?;
                 Ok(status)
             }
             Kind::Adaptive(a) => a.read_status(device, queue),
@@ -778,9 +788,15 @@ impl GpuCurves {
     ) -> Result<(), GpuError> {
         let t = self.tessellated();
         let size = Vertex::SIZE as u64;
-        read_chunks(device, queue, t.buffer, 0, t.vertex_count * size, size, |b| {
-            f(bytemuck::cast_slice(b))
-        })
+        read_chunks(
+            device,
+            queue,
+            t.buffer,
+            0,
+            t.vertex_count * size,
+            size,
+            |b| f(bytemuck::cast_slice(b)),
+        )
     }
 
     /// The last run's vertices of attribute `a`, copied to the host. Blocks.
@@ -806,8 +822,14 @@ fn read_all(
 ) -> Result<Vec<Vertex>, GpuError> {
     let size = Vertex::SIZE as u64;
     let mut out = Vec::with_capacity(usize::try_from(t.vertex_count).unwrap_or(0));
-    read_chunks(device, queue, t.buffer, 0, t.vertex_count * size, size, |b| {
-        out.extend_from_slice(bytemuck::cast_slice(b))
-    })?;
+    read_chunks(
+        device,
+        queue,
+        t.buffer,
+        0,
+        t.vertex_count * size,
+        size,
+        |b| out.extend_from_slice(bytemuck::cast_slice(b)),
+    )?;
     Ok(out)
 }

@@ -24,7 +24,7 @@ pub(crate) struct Inputs {
     pub(crate) curve_knots: Vec<Range<u32>>,
     knot_count: usize,
     /// The largest coordinate a written knot may have ([`Batch::knot_bound`]).
-    knot_bound: f32,
+    pub(crate) knot_bound: f32,
     _extend_params: wgpu::Buffer,
     /// Each knot's conditions (the extend pass's input), where a curve of the batch has them.
     _conditions: Option<wgpu::Buffer>,
@@ -260,5 +260,4 @@ impl Tessellator {
             }
         })
     }
-
 }

@@ -1,8 +1,8 @@
 //! An exclusive prefix sum of `u32`s on the GPU, for any length (`shaders/scan.wgsl`): the adaptive
 //! path's offsets, and [`crate::Tessellator::prefix_sum`] on its own.
 
-use super::pipelines::Pipelines;
 use super::dispatch::{entry, grid, init, storage};
+use super::pipelines::Pipelines;
 use super::records::{SCAN_THREADS, ScanParams};
 
 /// The levels of one scan: level 0 holds the values (and then their prefix sums), each further

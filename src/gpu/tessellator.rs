@@ -19,13 +19,13 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+use super::GpuError;
 #[cfg(doc)]
 use super::batch::Batch;
 use super::batch::BatchLimits;
 use super::dispatch::init;
 use super::pipelines::{self, Pipelines};
 use super::scope::{Deferred, scoped};
-use super::GpuError;
 use crate::spline::Vertex;
 use std::sync::{Arc, Mutex, OnceLock};
 
@@ -302,7 +302,11 @@ impl Tessellator {
 
     /// `main` for `samples` samples per segment, compiled on first use (about 40 ms on lavapipe).
     /// Counts above [`SPECIALISE_UP_TO`] share one pipeline that reads the count at run time.
-    pub(crate) fn main_pipeline(&self, device: &wgpu::Device, samples: u32) -> wgpu::ComputePipeline {
+    pub(crate) fn main_pipeline(
+        &self,
+        device: &wgpu::Device,
+        samples: u32,
+    ) -> wgpu::ComputePipeline {
         let samples = if samples <= SPECIALISE_UP_TO {
             samples
         } else {
@@ -334,10 +338,7 @@ impl Tessellator {
     /// The adaptive passes (compiled on the first adaptive upload).
     /// Pipelines that failed to build are not kept: the error is returned, and the next call
     /// tries again.
-    pub(crate) fn adaptive_pipelines(
-        &self,
-        device: &wgpu::Device,
-    ) -> Result<&Pipelines, GpuError> {
+    pub(crate) fn adaptive_pipelines(&self, device: &wgpu::Device) -> Result<&Pipelines, GpuError> {
         if let Some(p) = self.inner.adaptive.get() {
             return Ok(p);
         }
@@ -371,5 +372,4 @@ impl Tessellator {
         let binding = self.binding().min(limits.max_buffer_size);
         (binding / size, align)
     }
-
 }

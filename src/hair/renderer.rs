@@ -26,10 +26,11 @@
 use super::Groom;
 use super::records::{Frame, MeshVertex};
 use super::scene::HairScene;
+use crate::gpu::Knot;
 use crate::gpu::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex, Ribbons};
 use crate::gpu::scope::{Deferred, scoped};
 use crate::gpu::{
-    AdaptiveOptions, Batch, BatchError, GpuAdaptive, GpuBatch, GpuError, Tessellator,
+    Batch, BatchError, CurveOrder, GpuCurves, GpuError, Tessellator, UploadOptions,
     adaptive_vertex_counts,
 };
 use crate::render::{RendererOptions, Target, render_offscreen_passes};
@@ -60,7 +61,14 @@ pub struct HairRenderer {
 /// A groom uploaded for a scene, ready to draw any number of times.
 #[derive(Debug)]
 pub struct PreparedHair {
-    strands_on_gpu: Strands,
+    /// The strands (and normals, as attribute 0) in drawing order, retessellated by every
+    /// [`HairRenderer::encode`]: uniformly, or adaptively at counts the CPU knows (the buffers
+    /// hold them exactly, and the ribbons follow the batch on the GPU).
+    strands_on_gpu: GpuCurves,
+    /// The groom's strand drawn `k`th ([`back_to_front`]).
+    drawn: Vec<usize>,
+    /// Where each groom strand lies in the drawing order, for knot writes in the groom's order.
+    places: CurveOrder,
     ribbons: GpuRibbons,
     frame_buffer: wgpu::Buffer,
     group: wgpu::BindGroup,
@@ -74,19 +82,6 @@ pub struct PreparedHair {
     passes: Vec<Range<u32>>,
     strands: usize,
     vertices: u64,
-}
-
-/// The tessellated strands (and normals) behind a [`PreparedHair`].
-#[derive(Debug)]
-enum Strands {
-    /// Retessellated by every [`HairRenderer::encode`].
-    Uniform {
-        batch: Box<GpuBatch>,
-        normals: Option<Box<GpuBatch>>,
-    },
-    /// Also retessellated by every [`HairRenderer::encode`], at counts the CPU knows: the buffers
-    /// hold them exactly, and the ribbons follow the batch on the GPU.
-    Adaptive(Box<GpuAdaptive>),
 }
 
 /// The strands' order from the farthest to the nearest (by the distance of their middle knot).
@@ -280,60 +275,36 @@ impl HairRenderer {
             },
             other => other,
         };
-        let tessellated = || -> Result<(Strands, GpuRibbons, Vec<u64>), RibbonError> {
+        let tessellated = || -> Result<(GpuCurves, GpuRibbons, Vec<u64>), RibbonError> {
             let tolerance = scene.world_tolerances(&strands).map_err(GpuError::from)?;
-            Ok(match tolerance {
+            let attributes: Vec<&[Curve]> = normals.iter().map(|n| n.as_slice()).collect();
+            let (batch, counts, options) = match &tolerance {
                 None => {
                     let batch = Batch::uniform(&strands, scene.samples).map_err(GpuError::from)?;
-                    let gpu_batch = self.tessellator.upload(device, &batch)?;
-                    let normals = match &normals {
-                        Some(ns) => {
-                            let nb = Batch::uniform(ns, scene.samples).map_err(GpuError::from)?;
-                            Some(Box::new(self.tessellator.upload(device, &nb)?))
-                        }
-                        None => None,
-                    };
-                    let facing = match &normals {
-                        Some(n) => Facing::Normals(n.tessellated()),
-                        None => eye,
-                    };
-                    let ribbons = self.ribbons.upload(device, &batch, &gpu_batch, facing)?;
-                    let uniform = Strands::Uniform {
-                        batch: Box::new(gpu_batch),
-                        normals,
-                    };
                     let counts = batch
                         .curve_ranges()
                         .iter()
                         .map(|r| r.len() as u64)
                         .collect();
-                    (uniform, ribbons, counts)
+                    (batch, counts, UploadOptions::uniform())
                 }
                 Some(t) => {
                     // The CPU's counts are the GPU's: the buffers hold the groom exactly.
-                    let counts = adaptive_vertex_counts(&strands, &t)?;
+                    let counts = adaptive_vertex_counts(&strands, t)?;
                     let vertices = counts.iter().sum();
-                    let attributes: Vec<&[Curve]> = normals.iter().map(|n| n.as_slice()).collect();
-                    let a = self.tessellator.upload_adaptive_with_options(
-                        device,
-                        &strands,
-                        &t,
-                        &attributes,
-                        AdaptiveOptions::default().with_capacity(vertices),
-                    )?;
-                    let facing = match normals {
-                        Some(_) => {
-                            Facing::Normals(a.attribute(0).ok_or(GpuError::NoAttribute {
-                                attribute: 0,
-                                attributes: 0,
-                            })?)
-                        }
-                        None => eye,
-                    };
-                    let ribbons = self.ribbons.upload_following(device, &a, facing)?;
-                    (Strands::Adaptive(Box::new(a)), ribbons, counts)
+                    let batch = Batch::uniform(&strands, 1).map_err(GpuError::from)?;
+                    let options = UploadOptions::adaptive_per_curve(t).with_capacity(vertices);
+                    (batch, counts, options)
                 }
-            })
+            };
+            let options = options.with_attributes(&attributes);
+            let curves = self.tessellator.upload(device, &batch, &options)?;
+            let facing = match curves.attribute(0) {
+                Some(n) => Facing::Normals(n),
+                None => eye,
+            };
+            let ribbons = self.ribbons.upload(device, &curves, facing)?;
+            Ok((curves, ribbons, counts))
         };
         let (strands_on_gpu, ribbons, counts) = tessellated().map_err(in_groom)?;
         let vertices = counts.iter().sum();
@@ -370,8 +341,13 @@ impl HairRenderer {
             });
             (frame_buffer, group)
         })?;
+        let knot_counts: Vec<usize> = groom.strands.iter().map(|s| s.knots.len()).collect();
+        // back_to_front orders every strand once: a permutation.
+        let places = CurveOrder::new(&knot_counts, &order).unwrap_or_default();
         Ok(PreparedHair {
             strands_on_gpu,
+            drawn: order,
+            places,
             ribbons,
             frame_buffer,
             group,
@@ -392,15 +368,8 @@ impl HairRenderer {
             label: Some("matspline hair"),
             timestamp_writes: None,
         });
-        match &prepared.strands_on_gpu {
-            Strands::Uniform { batch, normals } => {
-                self.tessellator.encode_pass(&mut pass, batch);
-                if let Some(n) = normals {
-                    self.tessellator.encode_pass(&mut pass, n);
-                }
-            }
-            Strands::Adaptive(a) => self.tessellator.encode_adaptive_pass(&mut pass, a),
-        }
+        self.tessellator
+            .encode_pass(&mut pass, &prepared.strands_on_gpu);
         self.ribbons.encode_pass(&mut pass, &prepared.ribbons);
     }
 
@@ -564,10 +533,7 @@ impl PreparedHair {
     /// them), strand after strand in the back-to-front order of [`back_to_front`]: written by
     /// each [`HairRenderer::encode`].
     pub fn vertices(&self) -> &wgpu::Buffer {
-        match &self.strands_on_gpu {
-            Strands::Uniform { batch, .. } => batch.vertices(),
-            Strands::Adaptive(a) => a.vertices(),
-        }
+        self.strands_on_gpu.vertices()
     }
 
     /// Copies the tessellated strands back to host memory (they are written by
@@ -577,13 +543,84 @@ impl PreparedHair {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
     ) -> Result<Vec<crate::Vertex>, GpuError> {
-        match &self.strands_on_gpu {
-            Strands::Uniform { batch, .. } => batch.read_vertices(device, queue),
-            Strands::Adaptive(a) => {
-                a.read_status(device, queue)?;
-                a.read_vertices(device, queue)
-            }
+        self.strands_on_gpu.read_status(device, queue)?;
+        self.strands_on_gpu.read_vertices(device, queue)
+    }
+
+    /// The strands on the GPU, in drawing order ([`PreparedHair::drawing_order`]): their
+    /// draws, status and vertices, for an app's own passes.
+    pub fn curves(&self) -> &GpuCurves {
+        &self.strands_on_gpu
+    }
+
+    /// The groom's strand drawn `k`th, for each `k`: the renderer's own back-to-front order.
+    /// Knot writes take the groom's order and need none of this.
+    pub fn drawing_order(&self) -> &[usize] {
+        &self.drawn
+    }
+
+    /// Moves every strand: `knots` are the groom's knots, strand after strand in the groom's own
+    /// order (the same counts), written before the next [`HairRenderer::encode`]. Each must be a
+    /// finite `f32` within the groom's bound; nothing is written unless all are.
+    pub fn write_knots<K: Knot>(&self, queue: &wgpu::Queue, knots: &[K]) -> Result<(), GpuError> {
+        let expected = self.places.knot_count();
+        if knots.len() != expected {
+            return Err(GpuError::KnotCount {
+                expected,
+                found: knots.len(),
+            });
         }
+        self.write_knot_range(queue, 0, knots)
+    }
+
+    /// Moves groom strand `strand` (its own knot count).
+    pub fn write_strand_knots<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        strand: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        let place = self.places.place(strand)?;
+        self.strands_on_gpu.write_curve_knots(queue, place, knots)
+    }
+
+    /// Replaces `knots.len()` knots from knot `first`, numbered strand after strand in the
+    /// groom's own order (a run may span strands).
+    pub fn write_knot_range<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        self.strands_on_gpu
+            .write_ordered(queue, &self.places, first, knots)
+    }
+
+    /// Records the same write into the caller's encoder through its staging belt, ordered with
+    /// its other commands (finish the belt before submitting).
+    pub fn encode_knot_range<K: Knot>(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        belt: &mut wgpu::util::StagingBelt,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        self.strands_on_gpu
+            .encode_ordered(encoder, belt, &self.places, first, knots)
+    }
+
+    /// Replaces the groom's normals' knots (one per strand knot, in the groom's order), where
+    /// it was prepared with normals ([`GpuError::NoAttribute`] otherwise).
+    pub fn write_normals<K: Knot>(&self, queue: &wgpu::Queue, knots: &[K]) -> Result<(), GpuError> {
+        let expected = self.places.knot_count();
+        if knots.len() != expected {
+            return Err(GpuError::KnotCount {
+                expected,
+                found: knots.len(),
+            });
+        }
+        self.strands_on_gpu
+            .write_attribute_ordered(queue, 0, &self.places, 0, knots)
     }
 
     /// The ribbons, for reading back or drawing elsewhere.

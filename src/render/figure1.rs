@@ -7,8 +7,8 @@
 //! t-splines, `t1 = 0(.25)1`, `t2 = .5`; lower right: d-splines, `d1 = 0(.25)1`, `d2 = .5`.
 //! The curves are pinned, so that each runs through all six knots.
 
-use crate::formats::knot_file;
 use super::{LineStyle, Panel, Picture, PlotCurve};
+use crate::formats::knot_file;
 use crate::{Basis, Curve, Ends};
 
 /// The six knots, `assets/six-knots.json`, built into the crate so the figure needs no files.

@@ -5,6 +5,7 @@
 //! `prepare` uploads, `encode` records the compute work into the app's encoder, `render` the draws
 //! into the app's render pass; `render_image` is the PNG path.
 
+mod error;
 pub mod figure1;
 mod offscreen;
 mod picture;
@@ -13,6 +14,7 @@ mod renderer;
 pub mod scene;
 mod text;
 
+pub use error::RenderError;
 pub(crate) use offscreen::{Target, render_offscreen_passes};
 pub use picture::{LineStyle, Panel, Picture, PlotCurve, View};
 pub use renderer::{Prepared, Renderer, RendererOptions};

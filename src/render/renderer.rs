@@ -12,6 +12,7 @@
 //! The picture's pixel coordinates fill the pass's viewport: set a viewport of the picture's size
 //! to place it 1:1 ([`Prepared::size`]).
 
+use super::error::RenderError;
 use super::offscreen::{Target, render_offscreen_passes};
 use super::picture::Picture;
 use super::records::{Canvas, Dot, Glyphs, LineVertex, PREP_WORKGROUP, StyleRecord};
@@ -19,9 +20,7 @@ use super::text;
 use crate::gpu::dispatch::{entry, init};
 use crate::gpu::records::{CANVAS_BINDING, TESSELLATED_BINDING};
 use crate::gpu::scope::{Deferred, scoped};
-use crate::gpu::{
-    AdaptiveOptions, Batch, BatchError, GpuAdaptive, GpuBatch, GpuError, Tessellator,
-};
+use crate::gpu::{Batch, BatchError, GpuCurves, GpuError, Knot, Tessellator, UploadOptions};
 
 /// The render pass a renderer draws into.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -76,26 +75,10 @@ pub struct Renderer {
     errors: Deferred,
 }
 
-/// A picture's curves on the GPU.
-#[derive(Debug)]
-enum Curves {
-    Uniform(Box<GpuBatch>),
-    Adaptive(Box<GpuAdaptive>),
-}
-
-impl Curves {
-    fn vertices(&self) -> &wgpu::Buffer {
-        match self {
-            Curves::Uniform(b) => b.vertices(),
-            Curves::Adaptive(b) => b.vertices(),
-        }
-    }
-}
-
 /// A picture uploaded and ready to draw, any number of times.
 #[derive(Debug)]
 pub struct Prepared {
-    curves: Option<Curves>,
+    curves: Option<GpuCurves>,
     prep_group: Option<wgpu::BindGroup>,
     prep_curves: u32,
     line_group: wgpu::BindGroup,
@@ -241,23 +224,22 @@ impl Renderer {
                 max: binding,
             });
         }
-        let curves = match (layout.curves.is_empty(), layout.world_tolerance) {
-            (true, _) => None,
-            (false, None) => {
-                let batch = Batch::uniform(&layout.curves, picture.samples)?;
-                let resident = self.tessellator.upload(device, &batch)?;
-                Some(Curves::Uniform(Box::new(resident)))
-            }
-            (false, Some(t)) => {
-                let tolerances = vec![t; layout.curves.len()];
-                let batch = self.tessellator.upload_adaptive_with_options(
-                    device,
-                    &layout.curves,
-                    &tolerances,
-                    &[],
-                    AdaptiveOptions::default().with_capacity(vertex_count),
-                )?;
-                Some(Curves::Adaptive(Box::new(batch)))
+        let curves = match layout.curves.is_empty() {
+            true => None,
+            false => {
+                // Adaptive curves are laid out at one sample a segment (the GPU chooses theirs),
+                // in buffers of the CPU's exact count, which is the GPU's.
+                let options = match layout.world_tolerance {
+                    None => UploadOptions::uniform(),
+                    Some(t) => UploadOptions::adaptive(t).with_capacity(vertex_count),
+                };
+                let samples = if layout.world_tolerance.is_some() {
+                    1
+                } else {
+                    picture.samples
+                };
+                let batch = Batch::uniform(&layout.curves, samples)?;
+                Some(self.tessellator.upload(device, &batch, &options)?)
             }
         };
         let max = device.limits().max_texture_dimension_2d;
@@ -392,10 +374,7 @@ impl Renderer {
         let (Some(curves), Some(group)) = (&prepared.curves, &prepared.prep_group) else {
             return;
         };
-        match curves {
-            Curves::Uniform(batch) => self.tessellator.encode(encoder, batch),
-            Curves::Adaptive(batch) => self.tessellator.encode_adaptive(encoder, batch),
-        }
+        self.tessellator.encode(encoder, curves);
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("matspline line prep"),
             timestamp_writes: None,
@@ -450,6 +429,84 @@ impl Renderer {
 }
 
 impl Prepared {
+    /// The picture's curves on the GPU (`None` for a picture without curves): their vertices,
+    /// draws and status, for an app's own passes. Curve `c` is the picture's `c`th, panel after
+    /// panel.
+    pub fn curves(&self) -> Option<&GpuCurves> {
+        self.curves.as_ref()
+    }
+
+    /// The curves, where knot writes may move them: uniform sampling (whose vertex layout does
+    /// not depend on the knots).
+    fn movable(&self) -> Result<Option<&GpuCurves>, RenderError> {
+        match &self.curves {
+            Some(c) if c.is_adaptive() => Err(RenderError::AdaptiveKnots),
+            c => Ok(c.as_ref()),
+        }
+    }
+
+    /// Moves every curve: `knots` are the picture's knots, curve after curve (panel after panel)
+    /// with the same counts, written before the next [`Renderer::encode`]. The lines follow; the
+    /// CPU's overlays (control polygons, knot dots, frames, text) stay as prepared. Each knot must
+    /// be a finite `f32` within the batch's bound, and nothing is written unless all are.
+    /// Adaptive pictures cannot move ([`RenderError::AdaptiveKnots`]).
+    pub fn write_knots<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        knots: &[K],
+    ) -> Result<(), RenderError> {
+        match self.movable()? {
+            Some(c) => Ok(c.write_knots(queue, knots)?),
+            None if knots.is_empty() => Ok(()),
+            None => Err(GpuError::KnotCount {
+                expected: 0,
+                found: knots.len(),
+            }
+            .into()),
+        }
+    }
+
+    /// Moves curve `curve` (its own knot count).
+    pub fn write_curve_knots<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        curve: usize,
+        knots: &[K],
+    ) -> Result<(), RenderError> {
+        match self.movable()? {
+            Some(c) => Ok(c.write_curve_knots(queue, curve, knots)?),
+            None => Err(GpuError::NoCurve { curve, curves: 0 }.into()),
+        }
+    }
+
+    /// Replaces `knots.len()` knots from knot `first` (numbered curve after curve).
+    pub fn write_knot_range<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), RenderError> {
+        match self.movable()? {
+            Some(c) => Ok(c.write_knot_range(queue, first, knots)?),
+            None => Err(no_knots(first, knots.len()).into()),
+        }
+    }
+
+    /// Records the same write into the caller's encoder through its staging belt, ordered with
+    /// its other commands (finish the belt before submitting).
+    pub fn encode_knot_range<K: Knot>(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        belt: &mut wgpu::util::StagingBelt,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), RenderError> {
+        match self.movable()? {
+            Some(c) => Ok(c.encode_knot_range(encoder, belt, first, knots)?),
+            None => Err(no_knots(first, knots.len()).into()),
+        }
+    }
+
     /// The picture's size in pixels: the viewport it is drawn for.
     pub fn size(&self) -> (u32, u32) {
         (self.width, self.height)
@@ -458,5 +515,14 @@ impl Prepared {
     /// The picture's background, premultiplied: what [`Renderer::render_image`] clears to.
     pub fn background(&self) -> wgpu::Color {
         self.background
+    }
+}
+
+/// The error of a knot range written to a picture without curves.
+fn no_knots(first: usize, count: usize) -> GpuError {
+    GpuError::KnotRange {
+        first,
+        end: first.saturating_add(count),
+        knots: 0,
     }
 }

@@ -691,4 +691,3 @@ pub fn scene_text() -> impl Strategy<Value = String> {
 pub fn strand_text() -> impl Strategy<Value = String> {
     prop_oneof![strand_text_of(false), strand_text_of(true)]
 }
-

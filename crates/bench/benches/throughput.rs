@@ -6,9 +6,9 @@
 
 use matspline_bench::workload;
 
-use matspline_bench::SAMPLES;
 use matspline::spline::reference;
 use matspline::{Basis, Batch, Tessellator, Vertex};
+use matspline_bench::SAMPLES;
 use std::sync::OnceLock;
 
 const SEGMENTS: u64 = 100_000;

@@ -7,10 +7,10 @@
 
 use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
 use crate::{Failure, Input, Outcome, bad, budget, family, gpu_failure, io};
-use matspline::wgpu;
 use matspline::formats::knot_file;
 use matspline::gpu::{AdaptiveOptions, headless};
 use matspline::spline::{Tolerance, bezier, flatten, reference};
+use matspline::wgpu;
 use matspline::{Batch, Curve, GpuError, Tessellator, Vertex};
 use std::ops::Range;
 use std::path::Path;

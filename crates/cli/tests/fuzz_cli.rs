@@ -1,8 +1,8 @@
 //! The tool itself on fuzzed arguments and files (the inputs are the library fuzzers').
 
+mod common;
 #[path = "../../../tests/common/inputs.rs"]
 mod inputs;
-mod common;
 
 use inputs::*;
 use proptest::prelude::*;

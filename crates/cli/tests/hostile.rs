@@ -497,8 +497,7 @@ fn errors_do_not_echo_files_and_a_bom_is_accepted() {
 /// Class 11: README's console examples print what README says.
 #[test]
 fn readme_console_examples_are_what_the_program_prints() {
-    let readme =
-        std::fs::read_to_string(common::root().join("README.md")).unwrap();
+    let readme = std::fs::read_to_string(common::root().join("README.md")).unwrap();
     let mut checked = 0;
     for block in readme.split("```console\n").skip(1) {
         let block = &block[..block.find("```").expect("a closed block")];

@@ -3,16 +3,20 @@
 mod common;
 
 use glam::DVec4;
+use matspline::Curve;
 use matspline::formats::UsdOptions;
 use matspline::formats::usd;
-use matspline::Curve;
 use matspline::spline::reference;
 use std::path::{Path, PathBuf};
 
 /// Segment `i` of `curve` at `t`, by the `f64` reference.
 fn at(curve: &Curve, i: usize, t: f64) -> DVec4 {
     let points = curve.control_points().unwrap();
-    reference::eval(&curve.basis, reference::window(&points, i * curve.basis.step()).unwrap(), t)
+    reference::eval(
+        &curve.basis,
+        reference::window(&points, i * curve.basis.step()).unwrap(),
+        t,
+    )
 }
 
 fn fixture(name: &str) -> PathBuf {
@@ -110,8 +114,7 @@ fn hair_draws_usd_stages_and_hair_files() {
         return;
     }
     let dir = common::scratch("usd", "hair");
-    let hair_file =
-        common::root().join("tests/fixtures/hair/two_strands.hair");
+    let hair_file = common::root().join("tests/fixtures/hair/two_strands.hair");
     for (name, file) in [("usd", fixture("hermite.usda")), ("hair", hair_file)] {
         let out = dir.join(format!("{name}.png"));
         let o = common::matspline(&[

@@ -14,10 +14,10 @@
 
 use super::plan::{Window, align_down, gcd};
 use super::{Bound, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons, WORKGROUP};
-use crate::gpu::{GpuCurves, GpuError};
 use crate::gpu::dispatch::{entry, grid, init, storage};
 use crate::gpu::records::{SEARCH_BLOCK, StrandRecord};
 use crate::gpu::scope::scoped;
+use crate::gpu::{GpuCurves, GpuError};
 use crate::spline::Vertex;
 
 /// What following ribbons keep between runs.

@@ -2,9 +2,9 @@
 //! commands that need a GPU.
 #![allow(dead_code)]
 
-use std::path::{Path, PathBuf};
 use matspline::Tessellator;
 use matspline::gpu::headless::{self, Headless};
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 /// Runs the `matspline` binary with `args`.
