@@ -48,12 +48,25 @@ fn basis(name: &str) -> Basis {
 fn gpu_tessellate(bencher: divan::Bencher, name: &str) {
     let g = gpu();
     let batch = Batch::uniform(&[workload(&basis(name), SEGMENTS)], SAMPLES).unwrap();
-    let resident = g.tessellator.upload(&g.headless.device, &batch).unwrap();
+    // Behind a lock: a run takes the curves mutably (an adaptive one may grow), a bench `Fn`.
+    let resident = std::sync::Mutex::new(
+        g.tessellator
+            .upload(
+                &g.headless.device,
+                &batch,
+                &matspline::UploadOptions::uniform(),
+            )
+            .unwrap(),
+    );
     bencher
         .counter(divan::counter::BytesCount::new(batch.output_bytes()))
         .bench(|| {
             g.tessellator
-                .run(&g.headless.device, &g.headless.queue, &resident)
+                .run(
+                    &g.headless.device,
+                    &g.headless.queue,
+                    &mut resident.lock().unwrap(),
+                )
                 .unwrap()
         });
 }
@@ -63,12 +76,22 @@ fn gpu_tessellate(bencher: divan::Bencher, name: &str) {
 fn gpu_tessellate_and_read_back(bencher: divan::Bencher, name: &str) {
     let g = gpu();
     let batch = Batch::uniform(&[workload(&basis(name), SEGMENTS)], SAMPLES).unwrap();
-    let resident = g.tessellator.upload(&g.headless.device, &batch).unwrap();
+    // Behind a lock: a run takes the curves mutably (an adaptive one may grow), a bench `Fn`.
+    let resident = std::sync::Mutex::new(
+        g.tessellator
+            .upload(
+                &g.headless.device,
+                &batch,
+                &matspline::UploadOptions::uniform(),
+            )
+            .unwrap(),
+    );
     let (device, queue) = (&g.headless.device, &g.headless.queue);
     bencher
         .counter(divan::counter::BytesCount::new(batch.output_bytes()))
         .bench(|| {
-            g.tessellator.run(device, queue, &resident).unwrap();
+            let mut resident = resident.lock().unwrap();
+            g.tessellator.run(device, queue, &mut resident).unwrap();
             resident.read_vertices(device, queue).unwrap()
         });
 }

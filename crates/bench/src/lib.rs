@@ -46,7 +46,7 @@ use matspline::gpu::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex
 use matspline::hair::{GroomOptions, HairScene, procedural};
 use matspline::spline::reference;
 use matspline::wgpu;
-use matspline::{Basis, Batch, GpuError, Tessellator, Vertex};
+use matspline::{Basis, Batch, GpuError, Tessellator, UploadOptions, Vertex};
 use std::time::Instant;
 use wgpu::util::DeviceExt;
 
@@ -618,7 +618,8 @@ pub fn run(
         for &n in &options.gpu_sizes {
             let (chunk, passes) = chunking(n, max_output);
             let batch = Batch::uniform(&[workload(&basis, chunk)], SAMPLES)?;
-            let resident = tessellator.upload(&gpu.device, &batch)?;
+            let mut resident =
+                tessellator.upload(&gpu.device, &batch, &UploadOptions::uniform())?;
             let (stamp, wall) = time_passes(gpu, stamps.as_ref(), options.runs, |pass| {
                 for _ in 0..passes {
                     tessellator.encode_pass(pass, &resident);
@@ -645,8 +646,8 @@ pub fn run(
                 let mut failure = None;
                 let t = time(options.runs, || {
                     let run = tessellator
-                        .run(&gpu.device, &gpu.queue, &resident)
-                        .and_then(|()| {
+                        .run(&gpu.device, &gpu.queue, &mut resident)
+                        .and_then(|_| {
                             resident.read_vertices_into(&gpu.device, &gpu.queue, &mut host)
                         });
                     std::hint::black_box(&host);
@@ -659,8 +660,8 @@ pub fn run(
                 // Handed over where they lie: mapped in place on a host-memory adapter.
                 let t = time(options.runs, || {
                     let run = tessellator
-                        .run(&gpu.device, &gpu.queue, &resident)
-                        .and_then(|()| {
+                        .run(&gpu.device, &gpu.queue, &mut resident)
+                        .and_then(|_| {
                             resident.read_vertices_with(&gpu.device, &gpu.queue, |v| {
                                 std::hint::black_box(v);
                             })
@@ -677,15 +678,13 @@ pub fn run(
             // Count, scan, read the total back, write: the whole adaptive path, each run.
             let curve = workload(&basis, n);
             let tolerance = matspline::Tolerance::World(tol);
-            let mut resident = tessellator.upload_adaptive(
-                &gpu.device,
-                std::slice::from_ref(&curve),
-                tolerance,
-            )?;
+            let batch = Batch::uniform(std::slice::from_ref(&curve), 1)?;
+            let mut resident =
+                tessellator.upload(&gpu.device, &batch, &UploadOptions::adaptive(tolerance))?;
             let mut produced = 0;
             let mut failure = None;
             let t = time(options.runs, || {
-                match tessellator.run_adaptive(&gpu.device, &gpu.queue, &mut resident) {
+                match tessellator.run(&gpu.device, &gpu.queue, &mut resident) {
                     Ok(v) => produced = v,
                     Err(e) => failure = Some(e),
                 }
@@ -785,11 +784,11 @@ fn hair_rows(
         ..Default::default()
     });
     let batch = Batch::uniform(&groom.strands, HAIR_SAMPLES)?;
-    let resident = tessellator.upload(&gpu.device, &batch)?;
+    let resident = tessellator.upload(&gpu.device, &batch, &UploadOptions::uniform())?;
     let ribbons = Ribbons::new(&gpu.device).map_err(gpu_error)?;
     let eye = Eye::Point(glam::Vec3::new(4.0, 1.5, -2.5));
     let built = ribbons
-        .upload(&gpu.device, &batch, &resident, Facing::Camera(eye))
+        .upload(&gpu.device, &resident, Facing::Camera(eye))
         .map_err(gpu_error)?;
     let (stamp, wall) = time_passes(gpu, stamps, runs, |pass| {
         tessellator.encode_pass(pass, &resident);
@@ -846,13 +845,17 @@ fn hair_adaptive_rows(
         .world_tolerances(&groom.strands)?
         .expect("the scene has a tolerance");
     let (device, queue) = (&gpu.device, &gpu.queue);
-    let mut resident =
-        tessellator.upload_adaptive_per_curve(device, &groom.strands, &tolerances, &[])?;
-    let vertices = tessellator.run_adaptive(device, queue, &mut resident)?;
+    let strands = Batch::uniform(&groom.strands, 1)?;
+    let mut resident = tessellator.upload(
+        device,
+        &strands,
+        &UploadOptions::adaptive_per_curve(&tolerances),
+    )?;
+    let vertices = tessellator.run(device, queue, &mut resident)?;
     let eye = Facing::Camera(Eye::Point(scene.camera.eye.as_vec3()));
     // The knots do not move, so the counts and the ribbons' buffers stay as they are.
     let built = ribbons
-        .upload_adaptive(device, queue, &resident, eye)
+        .upload_read_back(device, queue, &resident, eye)
         .map_err(gpu_error)?;
     // The ribbons of a run, and the wait for them.
     let expand = |built: &GpuRibbons| {
@@ -864,7 +867,7 @@ fn hair_adaptive_rows(
     let mut failure = None;
     let median_s = time(runs, || {
         let done = tessellator
-            .run_adaptive(device, queue, &mut resident)
+            .run(device, queue, &mut resident)
             .and_then(|_| expand(&built));
         if let Err(e) = done {
             failure = Some(e);
@@ -902,12 +905,10 @@ fn hair_adaptive_rows(
             counts(&groom.strands)?,
         ),
     ];
-    let animated = tessellator.upload_adaptive_with_options(
+    let animated = tessellator.upload(
         device,
-        &groom.strands,
-        &tolerances,
-        &[],
-        matspline::gpu::AdaptiveOptions::default().with_capacity(poses[0].1.max(poses[1].1)),
+        &strands,
+        &UploadOptions::adaptive_per_curve(&tolerances).with_capacity(poses[0].1.max(poses[1].1)),
     )?;
     let following = ribbons
         .upload_following(device, &animated, eye)
@@ -918,7 +919,7 @@ fn hair_adaptive_rows(
         let (knots, vertices) = cycle.next().expect("cycles");
         let done = animated.write_knots(queue, knots).and_then(|()| {
             let mut encoder = device.create_command_encoder(&Default::default());
-            tessellator.encode_adaptive(&mut encoder, &animated);
+            tessellator.encode(&mut encoder, &animated);
             ribbons.encode(&mut encoder, &following);
             queue.submit([encoder.finish()]);
             produced += vertices;
@@ -934,7 +935,7 @@ fn hair_adaptive_rows(
     }
     // The capacity held every frame (the GPU's counts are the CPU's): nothing was left out.
     let status = animated.read_status(device, queue)?;
-    if status.overflowed() || status.drawn_vertices as u64 != poses[(frames as usize + 1) % 2].1 {
+    if status.overflowed() || status.drawn_vertices != poses[(frames as usize + 1) % 2].1 {
         return Err(GpuError::Validation(format!(
             "the animated groom's last frame does not match the CPU's counts: {status:?}"
         )));

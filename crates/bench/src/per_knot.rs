@@ -9,7 +9,7 @@
 use super::{Row, SAMPLES, Timestamps, chunking, median, row, time_passes, workload};
 use matspline::gpu::headless::Headless;
 use matspline::spline::per_knot::KnotConditions;
-use matspline::{Basis, Batch, Curve, GpuError, Tessellator};
+use matspline::{Basis, Batch, Curve, GpuError, Tessellator, UploadOptions};
 
 /// Rounds of each, alternating.
 const ROUNDS: usize = 3;
@@ -47,8 +47,8 @@ pub fn rows(
         let uniform = Batch::uniform(&[workload(&Basis::catmull_rom(), chunk)], SAMPLES)?;
         let keyed = Batch::uniform(&[keyed(chunk)], SAMPLES)?;
         let resident = [
-            tessellator.upload(&gpu.device, &uniform)?,
-            tessellator.upload(&gpu.device, &keyed)?,
+            tessellator.upload(&gpu.device, &uniform, &UploadOptions::uniform())?,
+            tessellator.upload(&gpu.device, &keyed, &UploadOptions::uniform())?,
         ];
         let mut medians = [Vec::new(), Vec::new()];
         let mut stamped = [true, true];

@@ -12,7 +12,7 @@ use matspline::formats::UsdOptions;
 use matspline::formats::usd::{self, bezier_prim, stage_usda};
 use matspline::gpu::headless::Headless;
 use matspline::hair::{GroomOptions, procedural};
-use matspline::{Batch, Curve, GpuError, Tessellator, Vertex};
+use matspline::{Batch, Curve, GpuError, Tessellator, UploadOptions, Vertex};
 
 /// The two rows for a groom of `strands` strands.
 pub fn rows(
@@ -35,8 +35,9 @@ pub fn rows(
         std::fs::write(&path, &text).map_err(|e| fail(e.to_string()))?;
         let tessellate = |curves: &[Curve]| -> Result<u64, GpuError> {
             let batch = Batch::uniform(curves, HAIR_SAMPLES)?;
-            let resident = tessellator.upload(&gpu.device, &batch)?;
-            tessellator.run(&gpu.device, &gpu.queue, &resident)?;
+            let mut resident =
+                tessellator.upload(&gpu.device, &batch, &UploadOptions::uniform())?;
+            tessellator.run(&gpu.device, &gpu.queue, &mut resident)?;
             Ok(batch.vertex_count())
         };
         let read = || -> Result<Vec<Curve>, GpuError> {

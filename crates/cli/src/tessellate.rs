@@ -8,7 +8,7 @@
 use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
 use crate::{Failure, Input, Outcome, bad, budget, family, gpu_failure, io};
 use matspline::formats::knot_file;
-use matspline::gpu::{AdaptiveOptions, headless};
+use matspline::gpu::{UploadOptions, headless};
 use matspline::spline::{Tolerance, bezier, flatten, reference};
 use matspline::wgpu;
 use matspline::{Batch, Curve, GpuError, Tessellator, Vertex};
@@ -28,6 +28,14 @@ impl Sampling {
         match self {
             Sampling::Uniform(s) => format!("--samples {s}"),
             Sampling::Tolerance(t) => format!("--tolerance {}", t.world()),
+        }
+    }
+
+    /// The library's upload options for it, with adaptive buffers of `vertices`.
+    fn upload_options<'a>(self, vertices: u64) -> UploadOptions<'a> {
+        match self {
+            Sampling::Uniform(_) => UploadOptions::uniform(),
+            Sampling::Tolerance(t) => UploadOptions::adaptive(t).with_capacity(vertices),
         }
     }
 }
@@ -267,45 +275,24 @@ fn on_gpu(
                 going = consume(&range, chunk);
             }
         };
-        match sampling {
-            Sampling::Uniform(_) => {
-                let gpu = tessellator
-                    .upload(device, part)
-                    .map_err(|e| gpu_failure(e, true))?;
-                tessellator
-                    .run(device, queue, &gpu)
-                    .map_err(|e| gpu_failure(e, true))?;
-                gpu.read_vertices_with(device, queue, &mut each)
-                    .map_err(|e| gpu_failure(e, true))?;
-            }
-            Sampling::Tolerance(t) => {
-                let part_curves = &curves[range.clone()];
-                let vertices: u64 = counts[range.clone()]
-                    .iter()
-                    .map(|c| c.iter().map(|&n| n as u64).sum::<u64>() + 1)
-                    .sum();
-                let tolerances = vec![t; part_curves.len()];
-                let mut gpu = tessellator
-                    .upload_adaptive_with_options(
-                        device,
-                        part_curves,
-                        &tolerances,
-                        &[],
-                        AdaptiveOptions::default().with_capacity(vertices),
-                    )
-                    .map_err(|e| gpu_failure(e, true))?;
-                let total = tessellator
-                    .run_adaptive(device, queue, &mut gpu)
-                    .map_err(|e| gpu_failure(e, true))?;
-                if total != vertices {
-                    return Err(Failure::Other(format!(
-                        "the GPU counted {total} vertices where the CPU counts {vertices}; this is a bug"
-                    )));
-                }
-                gpu.read_vertices_with(device, queue, &mut each)
-                    .map_err(|e| gpu_failure(e, true))?;
-            }
+        // The CPU's count, which the GPU's must match (for a tolerance, the output's size).
+        let vertices: u64 = counts[range.clone()]
+            .iter()
+            .map(|c| c.iter().map(|&n| n as u64).sum::<u64>() + 1)
+            .sum();
+        let mut gpu = tessellator
+            .upload(device, part, &sampling.upload_options(vertices))
+            .map_err(|e| gpu_failure(e, true))?;
+        let total = tessellator
+            .run(device, queue, &mut gpu)
+            .map_err(|e| gpu_failure(e, true))?;
+        if total != vertices {
+            return Err(Failure::Other(format!(
+                "the GPU counted {total} vertices where the CPU counts {vertices}; this is a bug"
+            )));
         }
+        gpu.read_vertices_with(device, queue, &mut each)
+            .map_err(|e| gpu_failure(e, true))?;
         if !going {
             break;
         }

@@ -541,7 +541,7 @@ fn unwritable_output_paths_are_input_errors() {
 #[test]
 fn the_library_returns_errors_for_bad_arguments() {
     use glam::{DVec4, Vec4};
-    use matspline::gpu::{AdaptiveOptions, BatchLimits};
+    use matspline::gpu::{BatchLimits, UploadOptions};
     use matspline::render::{Picture, Renderer, RendererOptions};
     use matspline::spline::{Tolerance, lerp, reference};
     use matspline::{Basis, Batch, Curve, Ends};
@@ -583,7 +583,7 @@ fn the_library_returns_errors_for_bad_arguments() {
     assert!(Batch::split(std::slice::from_ref(&curve), 4, small.batch_limits()).is_err());
 
     let batch = Batch::uniform(std::slice::from_ref(&curve), 4).unwrap();
-    let up = t.upload(device, &batch).unwrap();
+    let up = t.upload(device, &batch, &UploadOptions::uniform()).unwrap();
     let k = batch.knots().len();
     assert!(up.write_knots(queue, &vec![Vec4::ONE; k + 1]).is_err());
     assert!(up.write_knots(queue, &vec![Vec4::NAN; k]).is_err());
@@ -605,24 +605,20 @@ fn the_library_returns_errors_for_bad_arguments() {
 
     // Adaptive runs.
     let one = std::slice::from_ref(&curve);
+    let per_curve = UploadOptions::adaptive_per_curve;
     let bad = [Tolerance::World(0.0)];
-    let opts = AdaptiveOptions::default();
-    assert!(
-        t.upload_adaptive_with_options(device, one, &bad, &[], opts)
-            .is_err()
-    );
-    assert!(
-        t.upload_adaptive_with_options(device, one, &[], &[], opts)
-            .is_err()
-    );
+    assert!(t.upload(device, &batch, &per_curve(&bad)).is_err());
+    assert!(t.upload(device, &batch, &per_curve(&[])).is_err());
     let shorter = Curve::new(knots[..5].to_vec(), Basis::catmull_rom(), Ends::Open);
     let good = [Tolerance::World(0.01)];
     let attrs: &[&[Curve]] = &[std::slice::from_ref(&shorter)];
     assert!(
-        t.upload_adaptive_with_options(device, one, &good, attrs, opts)
+        t.upload(device, &batch, &per_curve(&good).with_attributes(attrs))
             .is_err()
     );
-    let mut a = t.upload_adaptive(device, one, good[0]).unwrap();
+    let mut a = t
+        .upload(device, &batch, &UploadOptions::adaptive(good[0]))
+        .unwrap();
     assert!(a.write_tolerances(queue, &[]).is_err());
     assert!(
         a.write_tolerances(queue, &[Tolerance::World(f64::INFINITY)])
@@ -631,7 +627,7 @@ fn the_library_returns_errors_for_bad_arguments() {
     assert!(a.write_attribute_knots(queue, 0, &[Vec4::ONE]).is_err());
     assert!(a.read_attribute_vertices(device, queue, 7).is_err());
     assert!(a.attribute(7).is_none());
-    t.run_adaptive(device, queue, &mut a).unwrap();
+    t.run(device, queue, &mut a).unwrap();
     assert!(matspline::gpu::adaptive_vertex_count(one, &[Tolerance::World(f64::NAN)]).is_err());
 
     // Pictures of no pixels, and of more than any texture.
