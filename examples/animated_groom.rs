@@ -14,7 +14,7 @@
 
 use matspline::glam::{Mat4, Vec4};
 use matspline::gpu::ribbons::{Eye, Facing, RibbonVertex, Ribbons};
-use matspline::gpu::{AdaptiveOptions, AdaptiveStatus, StatusReadback, adaptive_vertex_count};
+use matspline::gpu::{AdaptiveStatus, StatusReadback, UploadOptions, adaptive_vertex_count};
 use matspline::hair::{GroomOptions, HairScene, procedural};
 use matspline::{Batch, Tessellator, wgpu};
 
@@ -83,12 +83,12 @@ pub fn run(
     let tessellator = Tessellator::new(device)?;
     let needed = adaptive_vertex_count(&groom.strands, &tolerances)?;
     let capacity = ((needed as f64 * capacity_share) as u64).max(1);
-    let mut batch = tessellator.upload_adaptive_with_options(
+    let mut batch = tessellator.upload(
         device,
-        &groom.strands,
-        &tolerances,
-        &[],
-        AdaptiveOptions::default().with_capacity(capacity),
+        &Batch::uniform(&groom.strands, 1).unwrap(),
+        &UploadOptions::adaptive_per_curve(&tolerances)
+            .with_attributes(&[])
+            .with_capacity(capacity),
     )?;
     let ribbons = Ribbons::new(device)?;
     let facing = Facing::Camera(Eye::Point(scene.camera.eye.as_vec3()));
@@ -172,7 +172,7 @@ pub fn run(
 
         // One encoder, one submission: the adaptive run, the ribbons, the draw, the status copy.
         let mut encoder = device.create_command_encoder(&Default::default());
-        tessellator.encode_adaptive(&mut encoder, &batch);
+        tessellator.encode(&mut encoder, &batch);
         ribbons.encode(&mut encoder, &built);
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -211,7 +211,7 @@ pub fn run(
             if status.overflowed() && status.needed as u64 > batch.capacity() {
                 // Room for this groom and a quarter more, and ribbons for the new buffers.
                 let room = status.needed as u64 + status.needed as u64 / 4;
-                tessellator.grow_adaptive(device, &mut batch, room)?;
+                tessellator.grow(device, &mut batch, room)?;
                 built = ribbons.upload_following(device, &batch, facing)?;
                 grown.push(room);
             }

@@ -7,7 +7,7 @@
 //! Run with `cargo run --example draw_in_your_pass`.
 
 use matspline::glam::DVec4;
-use matspline::{Basis, Batch, Curve, Ends, Tessellator, Vertex, wgpu};
+use matspline::{Basis, Batch, Curve, Ends, Tessellator, UploadOptions, Vertex, wgpu};
 
 const SIZE: u32 = 512;
 
@@ -60,7 +60,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // 3. matspline borrows the device: pipeline once, buffers once, one dispatch.
     let tessellator = Tessellator::new(&device)?;
     let batch = Batch::uniform(&curves, 32)?;
-    let gpu_batch = tessellator.upload(&device, &batch)?;
+    let gpu_batch = tessellator.upload(&device, &batch, &UploadOptions::uniform())?;
     let mut encoder = device.create_command_encoder(&Default::default());
     tessellator.encode(&mut encoder, &gpu_batch);
 
@@ -152,7 +152,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let view = target.create_view(&Default::default());
     {
         // The app's own pass: one line strip per curve, over that curve's vertex range
-        // (`GpuBatch::strip_indices` would draw them all in one indexed draw instead).
+        // (`GpuCurves::strip_indices` would draw them all in one indexed draw instead).
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("app pass"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -168,7 +168,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         });
         pass.set_pipeline(&pipeline);
         pass.set_vertex_buffer(0, gpu_batch.vertices().slice(..));
-        for (range, group) in gpu_batch.curve_ranges().iter().zip(&groups) {
+        for (range, group) in gpu_batch.curve_ranges().unwrap_or(&[]).iter().zip(&groups) {
             pass.set_bind_group(0, group, &[]);
             pass.draw(range.clone(), 0..1);
         }

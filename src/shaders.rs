@@ -449,7 +449,7 @@ mod twins {
             ("NO_CONDITIONS", NO_CONDITIONS, Some("tessellate.wgsl")),
             ("SEARCH_BLOCK", SEARCH_BLOCK as u32, None),
             ("THREADS", SCAN_THREADS, Some("scan.wgsl")),
-            ("RUN", crate::gpu::adaptive::SCAN_RUN, Some("scan.wgsl")),
+            ("RUN", crate::gpu::pipelines::SCAN_RUN, Some("scan.wgsl")),
         ];
         #[cfg(feature = "render")]
         expected.push(("NONE", crate::render::records::NONE, Some("lines.wgsl")));

@@ -7,16 +7,18 @@ mod common;
 
 use glam::{DVec4, Vec4};
 use matspline::spline::reference;
-use matspline::{Basis, Batch, Curve, Ends, Vertex};
+use matspline::{Basis, Batch, Curve, Ends, UploadOptions, Vertex};
 use proptest::prelude::*;
 
 /// Tessellates on the GPU after poisoning the output with NaN.
 fn gpu_vertices(gpu: &common::Gpu, tess: &matspline::Tessellator, batch: &Batch) -> Vec<Vertex> {
     let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
-    let up = tess.upload(device, batch).expect("upload");
+    let mut up = tess
+        .upload(device, batch, &UploadOptions::uniform())
+        .expect("upload");
     let poison = vec![0xFFu8; batch.output_bytes() as usize]; // all-ones f32 is a NaN
     queue.write_buffer(up.vertices(), 0, &poison);
-    tess.run(device, queue, &up).expect("dispatch");
+    tess.run(device, queue, &mut up).expect("dispatch");
     up.read_vertices(device, queue).expect("read back")
 }
 
@@ -205,12 +207,15 @@ fn write_knots_retessellates_in_place() {
         .collect();
     let mut curve = Curve::new(knots, Basis::catmull_rom(), Ends::Pinned);
     let batch = Batch::uniform(std::slice::from_ref(&curve), 4).unwrap();
-    let up = gpu.tessellator.upload(device, &batch).unwrap();
+    let mut up = gpu
+        .tessellator
+        .upload(device, &batch, &UploadOptions::uniform())
+        .unwrap();
     for frame in 0..3 {
         curve.knots.iter_mut().for_each(|k| k.y = frame as f64);
         let f32_knots: Vec<Vec4> = curve.knots.iter().map(|k| k.as_vec4()).collect();
         up.write_knots(queue, &f32_knots).unwrap();
-        gpu.tessellator.run(device, queue, &up).unwrap();
+        gpu.tessellator.run(device, queue, &mut up).unwrap();
         let v = up.read_vertices(device, queue).unwrap();
         assert!(
             v.iter()
@@ -327,7 +332,10 @@ fn knots_are_written_per_curve_and_per_range() {
         Curve::new(line(7, 6.0), Basis::bspline(), Ends::Closed),
     ];
     let batch = Batch::uniform(&curves, 6).unwrap();
-    let up = gpu.tessellator.upload(device, &batch).unwrap();
+    let up = gpu
+        .tessellator
+        .upload(device, &batch, &UploadOptions::uniform())
+        .unwrap();
     // Curve 1 moved up (DVec4, per curve); curve 2's first three knots moved right (Vec4, per
     // range); curve 0's last two knots moved down, recorded through a staging belt.
     let mut moved = curves.clone();
@@ -415,38 +423,68 @@ fn strip_indices_and_draw_args_describe_the_curves() {
         })
         .collect();
     let batch = Batch::uniform(&curves, 3).unwrap();
-    let up = gpu.tessellator.upload(device, &batch).unwrap();
-    assert_eq!(up.curve_ranges(), batch.curve_ranges().as_slice());
+    let mut up = gpu
+        .tessellator
+        .upload(
+            device,
+            &batch,
+            &UploadOptions::uniform().with_strip_indices(),
+        )
+        .unwrap();
+    assert_eq!(up.curve_ranges(), Some(batch.curve_ranges().as_slice()));
+    let ranges = up.curve_ranges().unwrap().to_vec();
     let mut first = 0;
-    for (c, r) in up.curve_ranges().iter().enumerate() {
+    for (c, r) in ranges.iter().enumerate() {
         let n = curves[c].segment_count().unwrap() as u32;
         assert_eq!(r.clone(), first..first + 3 * n + 1);
         first = r.end;
     }
-    let strips = up.strip_indices(device).unwrap();
-    let got: Vec<u32> = bytemuck::pod_collect_to_vec(&common::read_buffer(
-        device,
-        queue,
-        &strips.buffer,
-        strips.count as u64 * 4,
-    ));
-    let want: Vec<u32> = up
-        .curve_ranges()
+    // The draws a uniform batch has from its upload on, as an adaptive one after its run.
+    let draws = up.draws();
+    let want: Vec<u32> = ranges
         .iter()
         .flat_map(|r| r.clone().chain([matspline::gpu::RESTART]))
         .collect();
+    let strips: Vec<matspline::wgpu::util::DrawIndexedIndirectArgs> =
+        bytemuck::pod_collect_to_vec(&common::read_buffer(device, queue, draws.strips, 20));
+    assert_eq!(strips[0].index_count as usize, want.len());
+    let got: Vec<u32> = bytemuck::pod_collect_to_vec(&common::read_buffer(
+        device,
+        queue,
+        draws.strip_indices.expect("asked for"),
+        want.len() as u64 * 4,
+    ));
     assert_eq!(got, want);
-    assert_eq!(strips.count as usize, want.len());
-    let args = up.draw_args(device).unwrap();
     let got: Vec<matspline::wgpu::util::DrawIndirectArgs> = bytemuck::pod_collect_to_vec(
-        &common::read_buffer(device, queue, &args, 16 * curves.len() as u64),
+        &common::read_buffer(device, queue, draws.curves, 16 * curves.len() as u64),
     );
-    for (a, r) in got.iter().zip(up.curve_ranges()) {
+    for (a, r) in got.iter().zip(&ranges) {
         assert_eq!(
             (a.first_vertex, a.vertex_count, a.instance_count),
             (r.start, r.len() as u32, 1)
         );
     }
+    // The typed reader says the same, and the status that every run would write.
+    let typed = up.read_curve_draws(device, queue).unwrap();
+    assert!(
+        typed
+            .iter()
+            .zip(&ranges)
+            .all(|(d, r)| d.range() == (r.start as u64..r.end as u64))
+    );
+    let status = up.read_status(device, queue).unwrap();
+    assert_eq!(
+        (
+            status.drawn_vertices,
+            status.drawn_curves,
+            status.overflowed()
+        ),
+        (batch.vertex_count(), curves.len() as u64, false)
+    );
+    assert_eq!(
+        gpu.tessellator.run(device, queue, &mut up).unwrap(),
+        batch.vertex_count()
+    );
 }
 
 /// Curves a device could not take in one batch, split for its limits: every part is a batch the
@@ -493,8 +531,8 @@ fn split_batches_tessellate_like_one() {
 fn the_gpu_types_are_send_and_sync() {
     fn check<T: Send + Sync>() {}
     check::<matspline::Tessellator>();
-    check::<matspline::GpuBatch>();
-    check::<matspline::GpuAdaptive>();
+    check::<matspline::GpuCurves>();
+    check::<matspline::GpuCurves>();
     check::<matspline::gpu::StatusReadback>();
     check::<matspline::gpu::ribbons::Ribbons>();
     check::<matspline::gpu::ribbons::GpuRibbons>();
@@ -537,13 +575,15 @@ fn mapped_and_copied_read_backs_agree() {
     // 4.8 M vertices, 154 MB: several 128 MiB windows, three 64 MiB read-back pieces.
     let batch = Batch::uniform(&curves, 16).unwrap();
     let want = gpu_vertices(gpu, copied, &batch);
-    let up = mapped.upload(device, &batch).unwrap();
+    let mut up = mapped
+        .upload(device, &batch, &UploadOptions::uniform())
+        .unwrap();
     assert!(
         up.vertices()
             .usage()
             .contains(matspline::wgpu::BufferUsages::MAP_READ)
     );
-    mapped.run(device, queue, &up).unwrap();
+    mapped.run(device, queue, &mut up).unwrap();
     let got = up.read_vertices(device, queue).unwrap();
     assert!(got == want, "mapped read-back differs");
     let mut into = vec![Vertex::default(); want.len()];
@@ -558,14 +598,26 @@ fn mapped_and_copied_read_backs_agree() {
     .unwrap();
     assert!(streamed == want && pieces >= 3, "{pieces} pieces");
     // The batch can run again after being mapped (a mapped buffer is unmapped after each read).
-    mapped.run(device, queue, &up).unwrap();
+    mapped.run(device, queue, &mut up).unwrap();
     assert!(up.read_vertices(device, queue).unwrap() == want);
     // Adaptive outputs.
     let tolerance = matspline::Tolerance::World(1e-4);
-    let mut a = mapped.upload_adaptive(device, &curves, tolerance).unwrap();
-    let mut b = copied.upload_adaptive(device, &curves, tolerance).unwrap();
-    mapped.run_adaptive(device, queue, &mut a).unwrap();
-    copied.run_adaptive(device, queue, &mut b).unwrap();
+    let mut a = mapped
+        .upload(
+            device,
+            &Batch::uniform(&curves, 1).unwrap(),
+            &UploadOptions::adaptive(tolerance),
+        )
+        .unwrap();
+    let mut b = copied
+        .upload(
+            device,
+            &Batch::uniform(&curves, 1).unwrap(),
+            &UploadOptions::adaptive(tolerance),
+        )
+        .unwrap();
+    mapped.run(device, queue, &mut a).unwrap();
+    copied.run(device, queue, &mut b).unwrap();
     assert!(a.read_vertices(device, queue).unwrap() == b.read_vertices(device, queue).unwrap());
 }
 

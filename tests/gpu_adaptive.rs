@@ -6,7 +6,7 @@ mod common;
 use glam::{DVec4, Vec4};
 use matspline::spline::flatten::{self, Tolerance};
 use matspline::spline::reference;
-use matspline::{Basis, Curve, Ends};
+use matspline::{Basis, Batch, Curve, Ends, UploadOptions};
 use proptest::prelude::*;
 
 fn curve(which: usize, p: &[f64], ends: usize, m: usize, xs: &[f64]) -> Curve {
@@ -85,19 +85,20 @@ fn check(curves: &[Curve], tol: f64) {
     let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
     let mut batch = gpu
         .tessellator
-        .upload_adaptive_per_curve(device, curves, &tolerances, &[&attributes])
+        .upload(
+            device,
+            &Batch::uniform(curves, 1).unwrap(),
+            &UploadOptions::adaptive_per_curve(&tolerances).with_attributes(&[&attributes]),
+        )
         .unwrap();
-    let total = gpu
-        .tessellator
-        .run_adaptive(device, queue, &mut batch)
-        .unwrap();
+    let total = gpu.tessellator.run(device, queue, &mut batch).unwrap();
     compare(&batch, total, curves, &attributes, &tolerances);
 }
 
 /// Compares a run of `batch` (which wrote `total` vertices) with the CPU reference of `curves`
 /// (curve `c` within `tolerances[c]`) and their attribute 0.
 fn compare(
-    batch: &matspline::GpuAdaptive,
+    batch: &matspline::GpuCurves,
     total: u64,
     curves: &[Curve],
     attributes: &[Curve],
@@ -112,9 +113,9 @@ fn compare(
         .map(|(c, &t)| flatten::counts(c, t).unwrap())
         .collect();
     assert_eq!(got_counts, per_curve.concat(), "GPU and CPU counts differ");
-    let curve_vertices: Vec<u32> = per_curve
+    let curve_vertices: Vec<u64> = per_curve
         .iter()
-        .map(|c| c.iter().sum::<u32>() + 1)
+        .map(|c| c.iter().map(|&n| u64::from(n)).sum::<u64>() + 1)
         .collect();
     assert_eq!(
         batch.read_curve_vertex_counts(device, queue).unwrap(),
@@ -143,7 +144,7 @@ fn compare(
 }
 
 /// Gives `batch` the knots of `curves` and of their attribute 0 (same shapes) for its next run.
-fn move_knots(batch: &matspline::GpuAdaptive, curves: &[Curve], attributes: &[Curve]) {
+fn move_knots(batch: &matspline::GpuCurves, curves: &[Curve], attributes: &[Curve]) {
     let queue = &common::gpu().unwrap().headless.queue;
     let knots = |cs: &[Curve]| matspline::Batch::uniform(cs, 1).unwrap().knots().to_vec();
     batch.write_knots(queue, &knots(curves)).unwrap();
@@ -193,14 +194,18 @@ fn moving_knots_are_tessellated_afresh_each_run() {
         let first = wave(frames[0]);
         let attributes: Vec<Curve> = first.iter().map(attribute_of).collect();
         let mut batch = tessellator
-            .upload_adaptive_with(device, &first, tolerance, &[&attributes])
+            .upload(
+                device,
+                &Batch::uniform(&first, 1).unwrap(),
+                &UploadOptions::adaptive(tolerance).with_attributes(&[&attributes]),
+            )
             .unwrap();
         let mut totals = Vec::new();
         for amplitude in frames {
             let curves = wave(amplitude);
             let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
             move_knots(&batch, &curves, &attributes);
-            let total = tessellator.run_adaptive(device, queue, &mut batch).unwrap();
+            let total = tessellator.run(device, queue, &mut batch).unwrap();
             compare(&batch, total, &curves, &attributes, &[tolerance; 3]);
             totals.push(total);
         }
@@ -307,12 +312,13 @@ fn the_coarsest_and_finest_tolerances_count_as_on_the_cpu() {
     let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
     let mut batch = gpu
         .tessellator
-        .upload_adaptive_per_curve(device, &curves, &tolerances, &[&attributes])
+        .upload(
+            device,
+            &Batch::uniform(&curves, 1).unwrap(),
+            &UploadOptions::adaptive_per_curve(&tolerances).with_attributes(&[&attributes]),
+        )
         .unwrap();
-    let total = gpu
-        .tessellator
-        .run_adaptive(device, queue, &mut batch)
-        .unwrap();
+    let total = gpu.tessellator.run(device, queue, &mut batch).unwrap();
     compare(&batch, total, &curves, &attributes, &tolerances);
     let counts = batch.read_counts(device, queue).unwrap();
     assert!(counts.contains(&1) && counts.contains(&flatten::MAX_SAMPLES));
@@ -332,15 +338,16 @@ fn tolerances_change_between_runs() {
     let first = [1e-3, 1e-3, 1e-3].map(Tolerance::World);
     let mut batch = gpu
         .tessellator
-        .upload_adaptive_per_curve(device, &curves, &first, &[&attributes])
+        .upload(
+            device,
+            &Batch::uniform(&curves, 1).unwrap(),
+            &UploadOptions::adaptive_per_curve(&first).with_attributes(&[&attributes]),
+        )
         .unwrap();
     let mut totals = Vec::new();
     for tolerances in [first, [1e-5, 1e-2, 1e-4].map(Tolerance::World), first] {
         batch.write_tolerances(queue, &tolerances).unwrap();
-        let total = gpu
-            .tessellator
-            .run_adaptive(device, queue, &mut batch)
-            .unwrap();
+        let total = gpu.tessellator.run(device, queue, &mut batch).unwrap();
         compare(&batch, total, &curves, &attributes, &tolerances);
         totals.push(total);
     }
@@ -352,10 +359,7 @@ fn tolerances_change_between_runs() {
             matspline::BatchError::Tolerance(_)
         ))
     ));
-    let total = gpu
-        .tessellator
-        .run_adaptive(device, queue, &mut batch)
-        .unwrap();
+    let total = gpu.tessellator.run(device, queue, &mut batch).unwrap();
     compare(&batch, total, &curves, &attributes, &first);
 }
 
@@ -381,13 +385,17 @@ fn a_failed_run_is_forgotten_and_the_next_is_right() {
     let first = wave(0.1);
     let attributes: Vec<Curve> = first.iter().map(attribute_of).collect();
     let mut batch = small
-        .upload_adaptive_with(device, &first, tolerance, &[&attributes])
+        .upload(
+            device,
+            &Batch::uniform(&first, 1).unwrap(),
+            &UploadOptions::adaptive(tolerance).with_attributes(&[&attributes]),
+        )
         .unwrap();
     for (amplitude, fails) in [(0.1, false), (1e5, true), (0.2, false)] {
         let curves = wave(amplitude);
         let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
         move_knots(&batch, &curves, &attributes);
-        match small.run_adaptive(device, queue, &mut batch) {
+        match small.run(device, queue, &mut batch) {
             Ok(total) => {
                 assert!(!fails, "amplitude {amplitude}: {total} vertices");
                 compare(&batch, total, &curves, &attributes, &[tolerance]);
@@ -447,9 +455,13 @@ fn an_adaptive_total_past_u32_is_an_error() {
     );
     let mut batch = gpu
         .tessellator
-        .upload_adaptive(device, &[curve], tolerance)
+        .upload(
+            device,
+            &Batch::uniform(&[curve], 1).unwrap(),
+            &UploadOptions::adaptive(tolerance),
+        )
         .unwrap();
-    match gpu.tessellator.run_adaptive(device, queue, &mut batch) {
+    match gpu.tessellator.run(device, queue, &mut batch) {
         Err(matspline::GpuError::TooLarge { .. }) => {}
         other => panic!("expected TooLarge, got {other:?}"),
     }
@@ -484,8 +496,11 @@ fn attributes_of_another_shape_are_refused() {
     ] {
         assert!(
             matches!(
-                gpu.tessellator
-                    .upload_adaptive(device, &curves, Tolerance::World(bad)),
+                gpu.tessellator.upload(
+                    device,
+                    &Batch::uniform(&curves, 1).unwrap(),
+                    &UploadOptions::adaptive(Tolerance::World(bad))
+                ),
                 Err(matspline::GpuError::Batch(
                     matspline::BatchError::Tolerance(_)
                 ))
@@ -499,10 +514,11 @@ fn attributes_of_another_shape_are_refused() {
         (vec![&other_ends[..]], 0, 3),
         (vec![&missing[..]], 0, 3),
     ] {
-        match gpu
-            .tessellator
-            .upload_adaptive_with(device, &curves, tolerance, &attributes)
-        {
+        match gpu.tessellator.upload(
+            device,
+            &Batch::uniform(&curves, 1).unwrap(),
+            &UploadOptions::adaptive(tolerance).with_attributes(&attributes),
+        ) {
             Err(matspline::GpuError::AttributeShape {
                 attribute: a,
                 curve: c,
@@ -514,11 +530,11 @@ fn attributes_of_another_shape_are_refused() {
 
 /// Records one adaptive run of `batch` into an encoder of its own, submits it and waits: the
 /// recorded path, as an app's frame runs it (the wait is the test's, to read what it wrote).
-fn record(batch: &matspline::GpuAdaptive) {
+fn record(batch: &matspline::GpuCurves) {
     let gpu = common::gpu().unwrap();
     let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
     let mut encoder = device.create_command_encoder(&Default::default());
-    gpu.tessellator.encode_adaptive(&mut encoder, batch);
+    gpu.tessellator.encode(&mut encoder, batch);
     queue.submit([encoder.finish()]);
     device
         .poll(matspline::wgpu::PollType::wait_indefinitely())
@@ -527,7 +543,7 @@ fn record(batch: &matspline::GpuAdaptive) {
 
 /// The draws a recorded run writes for `batch`: per curve, for the whole batch, for its strips.
 fn draws(
-    batch: &matspline::GpuAdaptive,
+    batch: &matspline::GpuCurves,
 ) -> (
     Vec<matspline::wgpu::util::DrawIndirectArgs>,
     matspline::wgpu::util::DrawIndirectArgs,
@@ -577,12 +593,11 @@ fn a_recorded_run_writes_its_draws_indices_and_status() {
     let attributes: Vec<Curve> = curves.iter().map(attribute_of).collect();
     let batch = gpu
         .tessellator
-        .upload_adaptive_with_options(
+        .upload(
             device,
-            &curves,
-            &tolerances,
-            &[&attributes],
-            matspline::gpu::AdaptiveOptions::default()
+            &Batch::uniform(&curves, 1).unwrap(),
+            &UploadOptions::adaptive_per_curve(&tolerances)
+                .with_attributes(&[&attributes])
                 .with_capacity(total)
                 .with_strip_indices(),
         )
@@ -652,12 +667,11 @@ fn an_overflowing_recorded_run_is_reported_and_grows() {
     let capacity = prefix + counts[fitting] as u64 / 2;
     let mut batch = gpu
         .tessellator
-        .upload_adaptive_with_options(
+        .upload(
             device,
-            &curves,
-            &tolerances,
-            &[],
-            matspline::gpu::AdaptiveOptions::default()
+            &Batch::uniform(&curves, 1).unwrap(),
+            &UploadOptions::adaptive_per_curve(&tolerances)
+                .with_attributes(&[])
                 .with_capacity(capacity)
                 .with_strip_indices(),
         )
@@ -696,7 +710,7 @@ fn an_overflowing_recorded_run_is_reported_and_grows() {
     assert!(written[(prefix * 32) as usize..].iter().all(|&b| b == 0xFF));
     // The app acts on the status: buffers of the size needed, and the next run is whole.
     gpu.tessellator
-        .grow_adaptive(device, &mut batch, status.needed as u64)
+        .grow(device, &mut batch, status.needed as u64)
         .unwrap();
     assert_eq!(batch.capacity(), total);
     record(&batch);
@@ -706,8 +720,7 @@ fn an_overflowing_recorded_run_is_reported_and_grows() {
     assert_eq!(got.len() as u64, total);
     // Growing past the device is refused and leaves the batch as it was.
     assert!(matches!(
-        gpu.tessellator
-            .grow_adaptive(device, &mut batch, u64::MAX / 64),
+        gpu.tessellator.grow(device, &mut batch, u64::MAX / 64),
         Err(matspline::GpuError::TooLarge { .. })
     ));
     assert_eq!(batch.capacity(), total);
@@ -723,19 +736,19 @@ fn statuses_arrive_without_waiting_and_in_order() {
     let (curves, _) = mixed(tolerance);
     let batch = gpu
         .tessellator
-        .upload_adaptive_with_options(
+        .upload(
             device,
-            &curves,
-            &vec![tolerance; curves.len()],
-            &[],
-            matspline::gpu::AdaptiveOptions::default().with_capacity(1 << 16),
+            &Batch::uniform(&curves, 1).unwrap(),
+            &UploadOptions::adaptive_per_curve(&vec![tolerance; curves.len()])
+                .with_attributes(&[])
+                .with_capacity(1 << 16),
         )
         .unwrap();
     let mut readback = matspline::gpu::StatusReadback::new(device).unwrap();
     let mut seen = Vec::new();
     for _ in 0..20 {
         let mut encoder = device.create_command_encoder(&Default::default());
-        gpu.tessellator.encode_adaptive(&mut encoder, &batch);
+        gpu.tessellator.encode(&mut encoder, &batch);
         readback.encode(&mut encoder, &batch);
         queue.submit([encoder.finish()]);
         readback.map();

@@ -16,7 +16,7 @@ use matspline::hair::{self, Groom, GroomOptions};
 use matspline::hair::{HairRenderer, HairScene};
 use matspline::spline::flatten::{self, Tolerance};
 use matspline::spline::reference;
-use matspline::{Basis, Batch, Curve, Ends, Vertex};
+use matspline::{Basis, Batch, Curve, Ends, UploadOptions, Vertex};
 use std::ops::Range;
 use std::sync::OnceLock;
 
@@ -65,18 +65,19 @@ fn expand(
     let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
     let tess = &gpu.tessellator;
     let batch = Batch::uniform(strands, samples).expect("valid strands");
-    let up = tess.upload(device, &batch).expect("upload");
+    let up = tess
+        .upload(device, &batch, &UploadOptions::uniform())
+        .expect("upload");
     let normal_batch = normals.map(|ns| {
         let b = Batch::uniform(ns, samples).expect("valid normals");
-        tess.upload(device, &b).expect("upload")
+        tess.upload(device, &b, &UploadOptions::uniform())
+            .expect("upload")
     });
     let facing = match &normal_batch {
         Some(n) => Facing::Normals(n.tessellated()),
         None => Facing::Camera(eye),
     };
-    let gpu_ribbons = ribbons
-        .upload(device, &batch, &up, facing)
-        .expect("ribbons upload");
+    let gpu_ribbons = ribbons.upload(device, &up, facing).expect("ribbons upload");
     poison(queue, &gpu_ribbons);
     let mut encoder = device.create_command_encoder(&Default::default());
     tess.encode(&mut encoder, &up);
@@ -111,15 +112,19 @@ fn expand_adaptive(
     let tess = &gpu.tessellator;
     let attributes: Vec<&[Curve]> = normals.into_iter().collect();
     let mut up = tess
-        .upload_adaptive_with(device, strands, tolerance, &attributes)
+        .upload(
+            device,
+            &Batch::uniform(strands, 1).unwrap(),
+            &UploadOptions::adaptive(tolerance).with_attributes(&attributes),
+        )
         .expect("upload");
-    tess.run_adaptive(device, queue, &mut up).expect("runs");
+    tess.run(device, queue, &mut up).expect("runs");
     let facing = match normals {
         Some(_) => Facing::Normals(up.attribute(0).unwrap()),
         None => Facing::Camera(eye),
     };
     let gpu_ribbons = ribbons
-        .upload_adaptive(device, queue, &up, facing)
+        .upload_read_back(device, queue, &up, facing)
         .expect("ribbons upload");
     poison(queue, &gpu_ribbons);
     let mut encoder = device.create_command_encoder(&Default::default());
@@ -285,7 +290,7 @@ fn ribbon_vertices_lie_at_the_centre_plus_minus_half_the_width_across_tangent_an
 }
 
 /// Camera-facing ribbons, or ribbons oriented by the adaptive batch's attribute 0.
-fn facing_of(a: &matspline::GpuAdaptive, oriented: bool, eye: Vec3) -> Facing<'_> {
+fn facing_of(a: &matspline::GpuCurves, oriented: bool, eye: Vec3) -> Facing<'_> {
     match oriented {
         true => Facing::Normals(a.attribute(0).unwrap()),
         false => Facing::Camera(Eye::Point(eye)),
@@ -323,18 +328,24 @@ fn following_ribbons_track_moving_strands() {
         for oriented in [false, true] {
             let mut adaptive = gpu
                 .tessellator
-                .upload_adaptive_with(device, &strands, tolerance, &[&normals])
+                .upload(
+                    device,
+                    &Batch::uniform(&strands, 1).unwrap(),
+                    &UploadOptions::adaptive(tolerance).with_attributes(&[&normals]),
+                )
                 .unwrap();
-            gpu.tessellator
-                .run_adaptive(device, queue, &mut adaptive)
-                .unwrap();
+            gpu.tessellator.run(device, queue, &mut adaptive).unwrap();
             let mut built = ribbons
                 .upload_following(device, &adaptive, facing_of(&adaptive, oriented, eye))
                 .unwrap();
             // Normals that do not grow with the batch are refused.
             let foreign = gpu
                 .tessellator
-                .upload(device, &Batch::uniform(&normals, 4).unwrap())
+                .upload(
+                    device,
+                    &Batch::uniform(&normals, 4).unwrap(),
+                    &UploadOptions::uniform(),
+                )
                 .unwrap();
             assert!(matches!(
                 ribbons.upload_following(device, &adaptive, Facing::Normals(foreign.tessellated())),
@@ -350,9 +361,7 @@ fn following_ribbons_track_moving_strands() {
             ] {
                 let frame = moved(a, &strands);
                 adaptive.write_knots(queue, &knots(&frame)).unwrap();
-                gpu.tessellator
-                    .run_adaptive(device, queue, &mut adaptive)
-                    .unwrap();
+                gpu.tessellator.run(device, queue, &mut adaptive).unwrap();
                 match built.follow(queue, &adaptive) {
                     Err(RibbonError::Outgrown { .. }) if outgrows => {
                         // Nothing stale is drawn meanwhile.
@@ -414,13 +423,16 @@ fn strands_without_vertices_draw_nothing() {
     let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
     let strands = &mixed_strands()[..6];
     let batch = Batch::uniform(strands, 3).unwrap();
-    let up = gpu.tessellator.upload(device, &batch).unwrap();
+    let up = gpu
+        .tessellator
+        .upload(device, &batch, &UploadOptions::uniform())
+        .unwrap();
     let mut counts = vec![0];
     let mut ranges: Vec<Range<usize>> = Vec::new();
     ranges.push(0..0);
     for s in 0..strands.len() {
         let r = common::range(batch.curve_vertices(s));
-        counts.push(r.len() as u32);
+        counts.push(r.len() as u64);
         ranges.push(r.clone());
         if s % 2 == 1 {
             counts.extend([0, 0]);
@@ -465,12 +477,19 @@ fn ribbons_refuse_what_does_not_match_the_strands() {
     let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
     let (strands, normals) = waves();
     let batch = Batch::uniform(&strands, 4).unwrap();
-    let up = gpu.tessellator.upload(device, &batch).unwrap();
+    let up = gpu
+        .tessellator
+        .upload(device, &batch, &UploadOptions::uniform())
+        .unwrap();
     let denser = gpu
         .tessellator
-        .upload(device, &Batch::uniform(&normals, 5).unwrap())
+        .upload(
+            device,
+            &Batch::uniform(&normals, 5).unwrap(),
+            &UploadOptions::uniform(),
+        )
         .unwrap();
-    let refused = ribbons.upload(device, &batch, &up, Facing::Normals(denser.tessellated()));
+    let refused = ribbons.upload(device, &up, Facing::Normals(denser.tessellated()));
     assert!(
         matches!(
             refused,
@@ -492,9 +511,13 @@ fn ribbons_refuse_what_does_not_match_the_strands() {
     ));
     let adaptive = gpu
         .tessellator
-        .upload_adaptive(device, &strands, Tolerance::World(1e-3))
+        .upload(
+            device,
+            &Batch::uniform(&strands, 1).unwrap(),
+            &UploadOptions::adaptive(Tolerance::World(1e-3)),
+        )
         .unwrap();
-    let before_run = ribbons.upload_adaptive(device, queue, &adaptive, eye);
+    let before_run = ribbons.upload_read_back(device, queue, &adaptive, eye);
     assert!(
         matches!(
             before_run,
@@ -522,10 +545,10 @@ fn ribbons_split_across_bindings_match() {
     let batch = Batch::uniform(&strands, 5).unwrap();
     let up = gpu
         .tessellator
-        .upload(&gpu.headless.device, &batch)
+        .upload(&gpu.headless.device, &batch, &UploadOptions::uniform())
         .unwrap();
     let split = small
-        .upload(&gpu.headless.device, &batch, &up, Facing::Camera(eye))
+        .upload(&gpu.headless.device, &up, Facing::Camera(eye))
         .unwrap();
     assert!(split.dispatch_count() > 1);
 }

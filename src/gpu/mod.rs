@@ -31,7 +31,7 @@ mod inputs;
 mod knots;
 mod order;
 mod output;
-mod pipelines;
+pub(crate) mod pipelines;
 pub(crate) mod readback;
 pub(crate) mod records;
 pub mod ribbons;

@@ -172,10 +172,8 @@ mod tests {
         // App curves of 3, 2 and 4 knots, lying in the batch as 2, 0, 1.
         let order = CurveOrder::new(&[3, 2, 4], &[2, 0, 1]).unwrap();
         assert_eq!(order.knot_count(), 9);
-        assert_eq!(
-            (order.place(0), order.place(1), order.place(2)),
-            (Ok(1), Ok(2), Ok(0))
-        );
+        let places: Vec<usize> = (0..3).map(|a| order.place(a).unwrap()).collect();
+        assert_eq!(places, [1, 2, 0]);
         // Knots 2..7: the last of curve 0, all of curve 1, the first two of curve 2.
         let p = order.pieces(2, 5).unwrap();
         assert_eq!(

@@ -24,8 +24,7 @@ impl Vertex {
     pub const ATTRIBUTES: [wgpu::VertexAttribute; 2] =
         wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4];
 
-    /// The layout of a tessellated vertex buffer for a render pipeline (`GpuBatch::vertices`,
-    /// `GpuAdaptive::vertices`).
+    /// The layout of a tessellated vertex buffer for a render pipeline (`GpuCurves::vertices`).
     #[cfg(feature = "gpu")]
     pub const LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
         array_stride: Vertex::SIZE as u64,
