@@ -85,10 +85,8 @@ pub fn run(
     let capacity = ((needed as f64 * capacity_share) as u64).max(1);
     let mut batch = tessellator.upload(
         device,
-        &Batch::uniform(&groom.strands, 1).unwrap(),
-        &UploadOptions::adaptive_per_curve(&tolerances)
-            .with_attributes(&[])
-            .with_capacity(capacity),
+        &Batch::uniform(&groom.strands, 1)?,
+        &UploadOptions::adaptive_per_curve(&tolerances).with_capacity(capacity),
     )?;
     let ribbons = Ribbons::new(device)?;
     let facing = Facing::Camera(Eye::Point(scene.camera.eye.as_vec3()));
@@ -208,9 +206,9 @@ pub fn run(
         device.poll(wgpu::PollType::Poll)?;
         if let Some(status) = statuses.latest() {
             seen.push(status);
-            if status.overflowed() && status.needed as u64 > batch.capacity() {
+            if status.overflowed() && status.needed > batch.capacity() {
                 // Room for this groom and a quarter more, and ribbons for the new buffers.
-                let room = status.needed as u64 + status.needed as u64 / 4;
+                let room = status.needed + status.needed / 4;
                 tessellator.grow(device, &mut batch, room)?;
                 built = ribbons.upload_following(device, &batch, facing)?;
                 grown.push(room);

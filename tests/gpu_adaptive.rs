@@ -607,11 +607,7 @@ fn a_recorded_run_writes_its_draws_indices_and_status() {
     let status = batch.read_status(device, queue).unwrap();
     assert!(!status.overflowed(), "{status:?}");
     assert_eq!(
-        (
-            status.needed as u64,
-            status.capacity as u64,
-            status.drawn_vertices as u64
-        ),
+        (status.needed, status.capacity, status.drawn_vertices),
         (total, total, total)
     );
     assert_eq!(status.drawn_curves as usize, curves.len());
@@ -671,7 +667,6 @@ fn an_overflowing_recorded_run_is_reported_and_grows() {
             device,
             &Batch::uniform(&curves, 1).unwrap(),
             &UploadOptions::adaptive_per_curve(&tolerances)
-                .with_attributes(&[])
                 .with_capacity(capacity)
                 .with_strip_indices(),
         )
@@ -681,12 +676,9 @@ fn an_overflowing_recorded_run_is_reported_and_grows() {
     record(&batch);
     let status = batch.read_status(device, queue).unwrap();
     assert!(status.overflowed());
+    assert_eq!((status.needed, status.capacity), (total, capacity));
     assert_eq!(
-        (status.needed as u64, status.capacity as u64),
-        (total, capacity)
-    );
-    assert_eq!(
-        (status.drawn_curves as usize, status.drawn_vertices as u64),
+        (status.drawn_curves as usize, status.drawn_vertices),
         (fitting, prefix)
     );
     let (per_curve, all, strips) = draws(&batch);
@@ -710,7 +702,7 @@ fn an_overflowing_recorded_run_is_reported_and_grows() {
     assert!(written[(prefix * 32) as usize..].iter().all(|&b| b == 0xFF));
     // The app acts on the status: buffers of the size needed, and the next run is whole.
     gpu.tessellator
-        .grow(device, &mut batch, status.needed as u64)
+        .grow(device, &mut batch, status.needed)
         .unwrap();
     assert_eq!(batch.capacity(), total);
     record(&batch);
@@ -740,7 +732,6 @@ fn statuses_arrive_without_waiting_and_in_order() {
             device,
             &Batch::uniform(&curves, 1).unwrap(),
             &UploadOptions::adaptive_per_curve(&vec![tolerance; curves.len()])
-                .with_attributes(&[])
                 .with_capacity(1 << 16),
         )
         .unwrap();

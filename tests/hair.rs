@@ -1140,3 +1140,93 @@ fn occluding_meshes_hide_the_strands_inside_them() {
         "the cube is not drawn"
     );
 }
+
+/// A prepared groom moved through knot writes in the groom's own strand order (whole, per
+/// strand, per range across strands, recorded) tessellates every strand as a groom prepared
+/// from the moved knots does, although the renderer draws the strands back to front: the writes
+/// go through its permutation. Bad writes are refused and change nothing.
+#[test]
+fn a_prepared_groom_moves_in_its_own_strand_order() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let groom = hair::procedural(&GroomOptions {
+        strands: 300,
+        ..Default::default()
+    });
+    let mut moved = groom.clone();
+    for s in &mut moved.strands {
+        for k in &mut s.knots {
+            *k += DVec4::new(0.05 * (3.0 * k.y).sin(), 0.0, 0.03 * (2.0 * k.x).cos(), 0.0);
+        }
+    }
+    let scene = HairScene::framing(&groom, 160, 120, 4);
+    let r = HairRenderer::new(device, &gpu.tessellator, HairRenderer::png_options()).unwrap();
+    let a = r.prepare(device, queue, &groom, &scene).unwrap();
+    let b = r.prepare(device, queue, &moved, &scene).unwrap();
+    let order = a.drawing_order().to_vec();
+    assert!(
+        order.iter().enumerate().any(|(k, &s)| k != s),
+        "the renderer must sort for this test to mean anything"
+    );
+    // Each strand's tessellated vertices, in the groom's order.
+    let per_strand = |p: &hair::PreparedHair| -> Vec<Vec<[f32; 8]>> {
+        let mut encoder = device.create_command_encoder(&Default::default());
+        r.encode(&mut encoder, p);
+        queue.submit([encoder.finish()]);
+        let v = p.read_vertices(device, queue).unwrap();
+        let ranges = p.curves().curve_ranges().unwrap();
+        let mut out = vec![Vec::new(); p.strand_count()];
+        for (k, &s) in p.drawing_order().iter().enumerate() {
+            out[s] = v[common::range(Some(ranges[k].clone()))]
+                .iter()
+                .map(|x| bytemuck::cast(*x))
+                .collect();
+        }
+        out
+    };
+    let want_still = per_strand(&a);
+    let want_moved = per_strand(&b);
+    assert!(want_still != want_moved);
+    let knots: Vec<DVec4> = moved.strands.iter().flat_map(|s| s.knots.clone()).collect();
+    let still: Vec<DVec4> = groom.strands.iter().flat_map(|s| s.knots.clone()).collect();
+
+    // Whole, in the groom's order.
+    a.write_knots(queue, &knots).unwrap();
+    assert!(per_strand(&a) == want_moved);
+    // Per range, in odd runs that cross strands.
+    a.write_knots(queue, &still).unwrap();
+    for (i, run) in knots.chunks(37).enumerate() {
+        a.write_knot_range(queue, 37 * i, run).unwrap();
+    }
+    assert!(per_strand(&a) == want_moved);
+    // Per strand: strand 7 (drawn elsewhere) back where it was.
+    a.write_strand_knots(queue, 7, &groom.strands[7].knots)
+        .unwrap();
+    let got = per_strand(&a);
+    assert!(got[7] == want_still[7] && got[8] == want_moved[8]);
+    // Recorded through a staging belt.
+    let mut belt = wgpu::util::StagingBelt::new(device.clone(), 1 << 16);
+    let mut encoder = device.create_command_encoder(&Default::default());
+    a.encode_knot_range(&mut encoder, &mut belt, 0, &still)
+        .unwrap();
+    belt.finish();
+    queue.submit([encoder.finish()]);
+    belt.recall();
+    assert!(per_strand(&a) == want_still);
+
+    // Refused, with nothing written: wrong counts, past the end, a strand not there, NaN.
+    assert!(a.write_knots(queue, &knots[1..]).is_err());
+    assert!(
+        a.write_knot_range(queue, knots.len() - 2, &knots[..3])
+            .is_err()
+    );
+    assert!(a.write_strand_knots(queue, 300, &knots[..4]).is_err());
+    assert!(a.write_strand_knots(queue, 0, &knots[..3]).is_err());
+    let mut nan = knots.clone();
+    nan[500].x = f64::NAN;
+    assert!(matches!(
+        a.write_knot_range(queue, 0, &nan),
+        Err(matspline::GpuError::KnotNotFinite { knot: 500, .. })
+    ));
+    assert!(per_strand(&a) == want_still);
+}

@@ -232,3 +232,105 @@ fn the_renderer_is_send_and_sync() {
     check::<matspline::render::Renderer>();
     check::<matspline::render::Prepared>();
 }
+
+/// A picture of two curves, the second moved by `dy` where `moved`.
+fn two_curve_picture(tolerance: Option<f32>, dy: f64) -> Picture {
+    let mut picture = one_curve_picture(Basis::catmull_rom(), 3.0);
+    picture.tolerance = tolerance;
+    let mut second = picture.panels[0].curves[0].clone();
+    second.curve = Curve::new(
+        wavy_knots()
+            .iter()
+            .map(|k| *k + DVec4::new(0.3, 1.0 + dy * (0.7 * k.x).sin(), 0.0, 0.0))
+            .collect(),
+        Basis::bspline(),
+        Ends::Open,
+    );
+    picture.panels[0].curves.push(second);
+    picture.panels[0].rect = [0.0, 0.0, 480.0, 320.0];
+    picture
+}
+
+/// Every knot of a picture, curve after curve (panel after panel).
+fn picture_knots(picture: &Picture) -> Vec<DVec4> {
+    picture
+        .panels
+        .iter()
+        .flat_map(|p| &p.curves)
+        .flat_map(|c| c.curve.knots.clone())
+        .collect()
+}
+
+/// A prepared picture whose knots are rewritten (whole, per curve, per range, or recorded into an
+/// encoder) draws exactly what a picture prepared from the moved knots draws, without preparing
+/// it again; bad writes are refused and leave it as it was.
+#[test]
+fn a_prepared_picture_moves_like_one_prepared_at_its_new_knots() {
+    use matspline::render::RenderError;
+    let Some((gpu, r)) = renderer() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let still = two_curve_picture(None, 0.0);
+    let moved = two_curve_picture(None, 0.8);
+    let prepared = r.prepare(device, queue, &still).unwrap();
+    let want_still = r.image(device, queue, &prepared).unwrap();
+    let want_moved = r.render_image(device, queue, &moved).unwrap();
+    assert!(want_still != want_moved, "the move must show");
+    let knots = picture_knots(&moved);
+
+    // Whole.
+    prepared.write_knots(queue, &knots).unwrap();
+    assert!(r.image(device, queue, &prepared).unwrap() == want_moved);
+    // Per curve: curve 1 back where it was.
+    let back = &still.panels[0].curves[1].curve.knots;
+    prepared.write_curve_knots(queue, 1, back).unwrap();
+    assert!(r.image(device, queue, &prepared).unwrap() == want_still);
+    // Per range, across the two curves' boundary, in f32.
+    let f32_knots: Vec<glam::Vec4> = knots.iter().map(|k| k.as_vec4()).collect();
+    prepared
+        .write_knot_range(queue, 5, &f32_knots[5..])
+        .unwrap();
+    assert!(r.image(device, queue, &prepared).unwrap() == want_moved);
+    // Recorded into an encoder through a staging belt, ordered before the frame's work.
+    let still_knots = picture_knots(&still);
+    let mut belt = matspline::wgpu::util::StagingBelt::new(device.clone(), 1 << 12);
+    let mut encoder = device.create_command_encoder(&Default::default());
+    prepared
+        .encode_knot_range(&mut encoder, &mut belt, 0, &still_knots)
+        .unwrap();
+    belt.finish();
+    queue.submit([encoder.finish()]);
+    belt.recall();
+    assert!(r.image(device, queue, &prepared).unwrap() == want_still);
+
+    // Refused: wrong counts, knots outside the batch, NaN, a curve that is not there. Nothing
+    // of a refused write lands.
+    let gpu_err = |e| matches!(e, Err(RenderError::Gpu(_)));
+    assert!(gpu_err(prepared.write_knots(queue, &knots[1..])));
+    assert!(gpu_err(prepared.write_curve_knots(queue, 0, &knots)));
+    assert!(gpu_err(prepared.write_curve_knots(queue, 2, &knots[..4])));
+    assert!(gpu_err(prepared.write_knot_range(
+        queue,
+        knots.len(),
+        &knots[..1]
+    )));
+    let mut nan = knots.clone();
+    nan[9].y = f64::NAN;
+    assert!(matches!(
+        prepared.write_knots(queue, &nan),
+        Err(RenderError::Gpu(matspline::GpuError::KnotNotFinite {
+            knot: 9,
+            ..
+        }))
+    ));
+    assert!(r.image(device, queue, &prepared).unwrap() == want_still);
+
+    // A picture drawn to a pixel tolerance keeps the counts it was prepared with: it cannot move.
+    let adaptive = r
+        .prepare(device, queue, &two_curve_picture(Some(0.2), 0.0))
+        .unwrap();
+    assert!(adaptive.curves().is_some_and(|c| c.is_adaptive()));
+    assert!(matches!(
+        adaptive.write_knots(queue, &knots),
+        Err(RenderError::AdaptiveKnots)
+    ));
+}

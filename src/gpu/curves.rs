@@ -15,9 +15,9 @@
 //! let gpu = headless::device()?;
 //! let tessellator = Tessellator::new(&gpu.device)?;
 //! let knots: Vec<DVec4> = (0..6).map(|i| DVec4::new(i as f64, (i % 2) as f64, 0.0, 1.0)).collect();
-//! let curves = [Curve::new(Basis::catmull_rom(), knots, Ends::Open)];
+//! let curves = [Curve::new(knots, Basis::catmull_rom(), Ends::Open)];
 //! let batch = Batch::uniform(&curves, 8)?;
-//! for options in [UploadOptions::uniform(), UploadOptions::adaptive(Tolerance::new(0.01))] {
+//! for options in [UploadOptions::uniform(), UploadOptions::adaptive(Tolerance::World(0.01))] {
 //!     let mut gpu_curves = tessellator.upload(&gpu.device, &batch, &options)?;
 //!     let written = tessellator.run(&gpu.device, &gpu.queue, &mut gpu_curves)?;
 //!     let vertices = gpu_curves.read_vertices(&gpu.device, &gpu.queue)?;
@@ -29,118 +29,19 @@
 
 use super::adaptive::AdaptiveCurves;
 use super::batch::Batch;
-use super::dispatch::init;
 use super::inputs::Inputs;
 use super::knots::Knot;
+use super::options::{Sampling, Tolerances, UploadOptions};
 use super::output::{AdaptiveStatus, CurveDraw, Draws, Tessellated};
 use super::readback::{read_chunks, wait};
-use super::records::{RESTART, StatusRecord};
 use super::scope::scoped;
-use super::uniform::UniformCurves;
+use super::uniform::{FixedDraws, UniformCurves, fixed_draws};
 use super::{GpuError, Tessellator};
 use crate::spline::flatten::Tolerance;
 use crate::spline::{Curve, Vertex};
 use std::ops::Range;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-
-/// The tolerances of adaptive sampling: one for every curve, or one each.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Tolerances<'a> {
-    /// The same tolerance for every curve.
-    One(Tolerance),
-    /// `tolerances[c]` for curve `c` of the batch ([`crate::spline::flatten::counts`] with the
-    /// same tolerance is the CPU's count of that curve): a groom whose strands lie at different
-    /// depths from the camera.
-    PerCurve(&'a [Tolerance]),
-}
-
-/// How the curves' segments are sampled.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[non_exhaustive]
-pub enum Sampling<'a> {
-    /// Every segment at the batch's samples ([`Batch::samples`]).
-    #[default]
-    Uniform,
-    /// Each segment at the fewest samples that keep its polyline within the tolerance of the
-    /// curve, chosen on the GPU every run (the batch's samples are not used: lay it out with 1).
-    Adaptive {
-        /// Within what (each must be [`Tolerance::is_valid`]).
-        tolerances: Tolerances<'a>,
-        /// The vertices the output buffers hold. `None`: one, for [`Tessellator::run`] to grow on
-        /// its first run. An app that records runs into its own frames gives one
-        /// ([`crate::gpu::adaptive_vertex_count`] is the CPU's exact count), since a recorded
-        /// run cannot grow the buffers it is writing.
-        capacity: Option<u64>,
-    },
-}
-
-/// How [`Tessellator::upload`] makes a batch's buffers: the sampling, the attributes and the
-/// index options, in the manner of lyon's options structs.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[non_exhaustive]
-pub struct UploadOptions<'a> {
-    /// Uniform or adaptive.
-    pub sampling: Sampling<'a>,
-    /// Further sets of curves of the batch's shape (knot counts, bases and ends, curve by curve)
-    /// whose knots carry something else, such as a groom's normals. Each is tessellated at the
-    /// curves' own counts, so its vertex `k` lies at the same segment and `t` as the curves'
-    /// vertex `k` ([`GpuCurves::attribute`]); its own shape does not change the counts.
-    pub attributes: &'a [&'a [Curve]],
-    /// Also make an index buffer that draws every curve as one line strip, ended by
-    /// [`crate::gpu::RESTART`] ([`Draws::strip_indices`]).
-    pub strip_indices: bool,
-}
-
-impl<'a> UploadOptions<'a> {
-    /// Uniform sampling at the batch's samples, no attributes, no strip indices.
-    pub fn uniform() -> UploadOptions<'a> {
-        UploadOptions::default()
-    }
-
-    /// Adaptive sampling within `tolerance` for every curve.
-    pub fn adaptive(tolerance: Tolerance) -> UploadOptions<'a> {
-        UploadOptions {
-            sampling: Sampling::Adaptive {
-                tolerances: Tolerances::One(tolerance),
-                capacity: None,
-            },
-            ..UploadOptions::default()
-        }
-    }
-
-    /// Adaptive sampling within `tolerances[c]` for curve `c`.
-    pub fn adaptive_per_curve(tolerances: &'a [Tolerance]) -> UploadOptions<'a> {
-        UploadOptions {
-            sampling: Sampling::Adaptive {
-                tolerances: Tolerances::PerCurve(tolerances),
-                capacity: None,
-            },
-            ..UploadOptions::default()
-        }
-    }
-
-    /// These options with adaptive buffers of `vertices` vertices (uniform sampling ignores it:
-    /// its output holds the batch's vertices exactly).
-    pub fn with_capacity(mut self, vertices: u64) -> UploadOptions<'a> {
-        if let Sampling::Adaptive { capacity, .. } = &mut self.sampling {
-            *capacity = Some(vertices);
-        }
-        self
-    }
-
-    /// These options with `attributes` ([`UploadOptions::attributes`]).
-    pub fn with_attributes(mut self, attributes: &'a [&'a [Curve]]) -> UploadOptions<'a> {
-        self.attributes = attributes;
-        self
-    }
-
-    /// These options with strip indices.
-    pub fn with_strip_indices(mut self) -> UploadOptions<'a> {
-        self.strip_indices = true;
-        self
-    }
-}
 
 /// Curves resident on the GPU, sampled uniformly or adaptively ([`UploadOptions::sampling`]):
 /// input buffers, the output vertex buffer (and an attribute's each), the draws and the status.
@@ -165,15 +66,6 @@ struct Uniform {
     segments: u64,
     fixed: FixedDraws,
     ran: AtomicBool,
-}
-
-#[derive(Debug)]
-struct FixedDraws {
-    curves: wgpu::Buffer,
-    all: wgpu::Buffer,
-    strips: wgpu::Buffer,
-    status: wgpu::Buffer,
-    strip_indices: Option<wgpu::Buffer>,
 }
 
 /// The batches of `attributes`, checked against `batch`'s shape curve by curve.
@@ -342,109 +234,6 @@ impl Tessellator {
         self.run(device, queue, &mut gpu)?;
         gpu.read_vertices(device, queue)
     }
-}
-
-/// The draws and status of uniformly sampled curves: what an adaptive run writes on the GPU,
-/// written here once from the CPU's layout.
-fn fixed_draws(
-    device: &wgpu::Device,
-    tessellator: &Tessellator,
-    curves: &UniformCurves,
-    strip_indices: bool,
-) -> Result<FixedDraws, GpuError> {
-    let ranges = curves.curve_ranges();
-    let vertices = curves.vertex_count();
-    let count = |n: u64, what| {
-        u32::try_from(n).map_err(|_| GpuError::InputTooLarge {
-            what,
-            bytes: n.saturating_mul(4),
-            max: u32::MAX as u64 * 4,
-        })
-    };
-    let vertex_count = count(vertices, "vertices")?;
-    let curve_count = count(ranges.len() as u64, "curves")?;
-    let index_count = count(vertices + ranges.len() as u64, "strip indices")?;
-    let args: Vec<wgpu::util::DrawIndirectArgs> = ranges
-        .iter()
-        .map(|r| wgpu::util::DrawIndirectArgs {
-            vertex_count: r.len() as u32,
-            instance_count: 1,
-            first_vertex: r.start,
-            first_instance: 0,
-        })
-        .collect();
-    let status = StatusRecord {
-        needed: vertex_count,
-        capacity: vertex_count,
-        overflow: 0,
-        drawn_curves: curve_count,
-        drawn_vertices: vertex_count,
-        curves: curve_count,
-        generation: 0,
-        _pad: 0,
-    };
-    let indices = strip_indices.then(|| {
-        let mut indices = Vec::with_capacity(index_count as usize);
-        for r in ranges {
-            indices.extend(r.clone());
-            indices.push(RESTART);
-        }
-        indices
-    });
-    let indirect =
-        wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
-    scoped(device, tessellator.errors(), || FixedDraws {
-        // An empty batch still binds a record.
-        curves: init(
-            device,
-            "matspline curve draws",
-            if args.is_empty() {
-                &[0; 16]
-            } else {
-                bytemuck::cast_slice(&args)
-            },
-            indirect,
-        ),
-        all: init(
-            device,
-            "matspline batch draw",
-            bytemuck::bytes_of(&wgpu::util::DrawIndirectArgs {
-                vertex_count,
-                instance_count: 1,
-                first_vertex: 0,
-                first_instance: 0,
-            }),
-            indirect,
-        ),
-        strips: init(
-            device,
-            "matspline batch strips",
-            bytemuck::bytes_of(&wgpu::util::DrawIndexedIndirectArgs {
-                index_count,
-                instance_count: 1,
-                first_index: 0,
-                base_vertex: 0,
-                first_instance: 0,
-            }),
-            indirect,
-        ),
-        status: init(
-            device,
-            "matspline status",
-            bytemuck::bytes_of(&status),
-            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        ),
-        strip_indices: indices.map(|i| {
-            init(
-                device,
-                "matspline strip indices",
-                bytemuck::cast_slice(&i),
-                wgpu::BufferUsages::INDEX
-                    | wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::COPY_SRC,
-            )
-        }),
-    })
 }
 
 impl GpuCurves {

@@ -29,6 +29,8 @@ mod error;
 pub mod headless;
 mod inputs;
 mod knots;
+mod options;
+#[cfg(feature = "hair")]
 mod order;
 mod output;
 pub(crate) mod pipelines;
@@ -43,9 +45,11 @@ mod uniform;
 
 pub use adaptive::{adaptive_vertex_count, adaptive_vertex_counts};
 pub use batch::{Batch, BatchError, BatchLimits};
-pub use curves::{GpuCurves, Sampling, Tolerances, UploadOptions};
+pub use curves::GpuCurves;
 pub use error::GpuError;
 pub use knots::Knot;
+pub use options::{Sampling, Tolerances, UploadOptions};
+#[cfg(feature = "hair")]
 pub(crate) use order::CurveOrder;
 pub use output::{AdaptiveStatus, CurveDraw, Draws, Tessellated};
 pub use records::RESTART;

@@ -1,10 +1,10 @@
 //! Uniform sampling on the GPU: every segment at the batch's samples, one dispatch per output window, the output's layout known on the CPU.
 
 use super::batch::Batch;
-use super::dispatch::{Params, entry};
+use super::dispatch::{Params, entry, init};
 use super::inputs::Inputs;
 use super::output::Tessellated;
-use super::records::WORKGROUP;
+use super::records::{RESTART, StatusRecord, WORKGROUP};
 use super::scope::scoped;
 use super::{GpuError, Tessellator};
 use crate::spline::Vertex;
@@ -130,4 +130,117 @@ impl UniformCurves {
             pass.dispatch_workgroups(*x, *y, *z);
         }
     }
+}
+
+#[derive(Debug)]
+/// The draws and status of uniformly sampled curves ([`crate::gpu::Draws`]).
+pub(crate) struct FixedDraws {
+    pub(crate) curves: wgpu::Buffer,
+    pub(crate) all: wgpu::Buffer,
+    pub(crate) strips: wgpu::Buffer,
+    pub(crate) status: wgpu::Buffer,
+    pub(crate) strip_indices: Option<wgpu::Buffer>,
+}
+
+/// The draws and status of uniformly sampled curves: what an adaptive run writes on the GPU,
+/// written here once from the CPU's layout.
+pub(crate) fn fixed_draws(
+    device: &wgpu::Device,
+    tessellator: &Tessellator,
+    curves: &UniformCurves,
+    strip_indices: bool,
+) -> Result<FixedDraws, GpuError> {
+    let ranges = curves.curve_ranges();
+    let vertices = curves.vertex_count();
+    let count = |n: u64, what| {
+        u32::try_from(n).map_err(|_| GpuError::InputTooLarge {
+            what,
+            bytes: n.saturating_mul(4),
+            max: u32::MAX as u64 * 4,
+        })
+    };
+    let vertex_count = count(vertices, "vertices")?;
+    let curve_count = count(ranges.len() as u64, "curves")?;
+    let index_count = count(vertices + ranges.len() as u64, "strip indices")?;
+    let args: Vec<wgpu::util::DrawIndirectArgs> = ranges
+        .iter()
+        .map(|r| wgpu::util::DrawIndirectArgs {
+            vertex_count: r.len() as u32,
+            instance_count: 1,
+            first_vertex: r.start,
+            first_instance: 0,
+        })
+        .collect();
+    let status = StatusRecord {
+        needed: vertex_count,
+        capacity: vertex_count,
+        overflow: 0,
+        drawn_curves: curve_count,
+        drawn_vertices: vertex_count,
+        curves: curve_count,
+        generation: 0,
+        _pad: 0,
+    };
+    let indices = strip_indices.then(|| {
+        let mut indices = Vec::with_capacity(index_count as usize);
+        for r in ranges {
+            indices.extend(r.clone());
+            indices.push(RESTART);
+        }
+        indices
+    });
+    let indirect =
+        wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
+    scoped(device, tessellator.errors(), || FixedDraws {
+        // An empty batch still binds a record.
+        curves: init(
+            device,
+            "matspline curve draws",
+            if args.is_empty() {
+                &[0; 16]
+            } else {
+                bytemuck::cast_slice(&args)
+            },
+            indirect,
+        ),
+        all: init(
+            device,
+            "matspline batch draw",
+            bytemuck::bytes_of(&wgpu::util::DrawIndirectArgs {
+                vertex_count,
+                instance_count: 1,
+                first_vertex: 0,
+                first_instance: 0,
+            }),
+            indirect,
+        ),
+        strips: init(
+            device,
+            "matspline batch strips",
+            bytemuck::bytes_of(&wgpu::util::DrawIndexedIndirectArgs {
+                index_count,
+                instance_count: 1,
+                first_index: 0,
+                base_vertex: 0,
+                first_instance: 0,
+            }),
+            indirect,
+        ),
+        status: init(
+            device,
+            "matspline status",
+            bytemuck::bytes_of(&status),
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        ),
+        strip_indices: indices.map(|i| {
+            init(
+                device,
+                "matspline strip indices",
+                bytemuck::cast_slice(&i),
+                wgpu::BufferUsages::INDEX
+                    | wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC,
+            )
+        }),
+    })
 }

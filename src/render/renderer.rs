@@ -413,17 +413,28 @@ impl Renderer {
         queue: &wgpu::Queue,
         picture: &Picture,
     ) -> Result<image::RgbaImage, GpuError> {
-        let target = Target::new(device, self.options, (picture.width, picture.height))?;
         let prepared = self.prepare(device, queue, picture)?;
+        self.image(device, queue, &prepared)
+    }
+
+    /// [`Renderer::render_image`] of a picture already prepared (and perhaps moved since, by
+    /// knot writes). Blocks.
+    pub fn image(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &Prepared,
+    ) -> Result<image::RgbaImage, GpuError> {
+        let target = Target::new(device, self.options, prepared.size())?;
         render_offscreen_passes(
             device,
             queue,
             &self.errors,
             &target,
             prepared.background,
-            |encoder| self.encode(encoder, &prepared),
+            |encoder| self.encode(encoder, prepared),
             1,
-            |_, pass| self.render(pass, &prepared),
+            |_, pass| self.render(pass, prepared),
         )
     }
 }
