@@ -280,9 +280,9 @@ struct WindowPlanParams {
 
 // Per write window, the run of segments whose offsets start in it and its workgroup grid, written
 // by `plan_adaptive_windows` on the GPU from the scanned offsets (so that no window's dispatch
-// runs over the whole batch, and nothing is read back).
-@group(0) @binding(16) var<storage, read_write> windows: array<DispatchParams>;
-@group(0) @binding(17) var<storage, read_write> window_groups: array<u32>;  // x, y, z per window
+// runs over the whole batch, and nothing is read back). At 20 and 21: shared.wgsl holds 16 and 17.
+@group(0) @binding(20) var<storage, read_write> windows: array<DispatchParams>;
+@group(0) @binding(21) var<storage, read_write> window_groups: array<u32>;  // x, y, z per window
 @group(0) @binding(18) var<uniform> plan: WindowPlanParams;
 
 fn fits(q: f32, limit: f32, n: u32) -> bool {

@@ -468,27 +468,42 @@ mod twins {
         }
     }
 
-    /// The bindings `shaders/shared.wgsl` declares for several shaders are where the Rust side
-    /// binds them.
+    /// Every global a shader binds is where its named Rust twin (`src/gpu/bindings.rs`) binds it,
+    /// every bound global has a twin, and no two globals of one shader (with the shared ones
+    /// `shared.wgsl` gives every shader) share a binding.
     #[test]
-    fn shared_bindings_match_their_rust_twins() {
-        use crate::gpu::records::{CANVAS_BINDING, KNOT_CONDITIONS_BINDING, TESSELLATED_BINDING};
-        let module = parse("shared", TESSELLATE);
-        for (name, binding) in [
-            ("tessellated", TESSELLATED_BINDING),
-            ("canvas", CANVAS_BINDING),
-            ("knot_conditions", KNOT_CONDITIONS_BINDING),
-        ] {
-            let (_, g) = module
-                .global_variables
-                .iter()
-                .find(|(_, g)| g.name.as_deref() == Some(name))
-                .expect("declared in shared.wgsl");
-            assert_eq!(
-                g.binding,
-                Some(naga::ResourceBinding { group: 0, binding }),
-                "`{name}`"
-            );
+    fn bindings_match_their_rust_twins() {
+        let table = crate::gpu::bindings::table();
+        // `shared.wgsl` declares these in every shader, used or not.
+        let shared = [("tessellated", 16), ("canvas", 17)];
+        for (file, src) in sources() {
+            let module = parse(file, src);
+            let mut seen = std::collections::HashMap::new();
+            for (_, g) in module.global_variables.iter() {
+                let (Some(name), Some(binding)) = (g.name.as_deref(), g.binding.as_ref()) else {
+                    continue;
+                };
+                assert_eq!(binding.group, 0, "{file}: `{name}`");
+                if let Some(other) = seen.insert(binding.binding, name) {
+                    panic!(
+                        "{file}: `{name}` and `{other}` share binding {}",
+                        binding.binding
+                    );
+                }
+                let twin = table
+                    .iter()
+                    .find(|(f, n, _)| *f == file && *n == name)
+                    .map(|t| t.2)
+                    .or_else(|| shared.iter().find(|s| s.0 == name).map(|s| s.1));
+                assert_eq!(twin, Some(binding.binding), "{file}: `{name}`");
+            }
+            // Every twin names a global of its shader.
+            for (f, n, _) in table.iter().filter(|t| t.0 == file) {
+                assert!(
+                    seen.values().any(|v| v == n),
+                    "{f}: no global `{n}` for its Rust twin"
+                );
+            }
         }
     }
 

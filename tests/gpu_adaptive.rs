@@ -707,7 +707,7 @@ fn an_overflowing_recorded_run_is_reported_and_grows() {
     assert_eq!(batch.capacity(), total);
     record(&batch);
     let status = batch.read_status(device, queue).unwrap();
-    assert!(!status.overflowed() && status.drawn_curves as usize == curves.len());
+    assert!(!status.overflowed() && status.drawn_curves == curves.len() as u64);
     let got = batch.read_vertices(device, queue).unwrap();
     assert_eq!(got.len() as u64, total);
     // Growing past the device is refused and leaves the batch as it was.
@@ -764,4 +764,62 @@ fn statuses_arrive_without_waiting_and_in_order() {
     seen.extend(readback.latest());
     assert!(seen.windows(2).all(|w| w[1].generation > w[0].generation));
     assert_eq!(seen.last().expect("a status arrived").generation, 20);
+}
+
+/// Runs recorded into the app's frames report their counts through the status: the curves' vertex
+/// count is 0 until a status read-back of them arrives, then the GPU's (the CPU's exact count),
+/// and a ring of the app's depth serves as many frames in flight.
+#[test]
+fn recorded_runs_report_their_counts_through_the_status() {
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let tolerance = Tolerance::World(2e-3);
+    let (curves, _) = mixed(tolerance);
+    let tolerances = vec![tolerance; curves.len()];
+    let total = matspline::gpu::adaptive_vertex_count(&curves, &tolerances).unwrap();
+    let batch = gpu
+        .tessellator
+        .upload(
+            device,
+            &Batch::uniform(&curves, 1).unwrap(),
+            &UploadOptions::adaptive_per_curve(&tolerances).with_capacity(total),
+        )
+        .unwrap();
+    let mut readback = matspline::gpu::StatusReadback::with_depth(device, 5).unwrap();
+    assert_eq!(readback.depth(), 5);
+    // Five frames in flight, none waited for: each finds a slot.
+    for _ in 0..5 {
+        let mut encoder = device.create_command_encoder(&Default::default());
+        gpu.tessellator.encode(&mut encoder, &batch);
+        assert!(readback.encode(&mut encoder, &batch));
+        queue.submit([encoder.finish()]);
+        readback.map();
+    }
+    assert_eq!(batch.vertex_count(), 0, "no status has arrived yet");
+    device
+        .poll(matspline::wgpu::PollType::wait_indefinitely())
+        .unwrap();
+    let status = readback.latest().expect("arrived");
+    assert_eq!(
+        (status.drawn_vertices, status.needed, status.generation),
+        (total, total, 5)
+    );
+    assert_eq!(batch.vertex_count(), total);
+    assert_eq!(batch.tessellated().vertex_count, total);
+    assert_eq!(
+        batch.read_vertices(device, queue).unwrap().len() as u64,
+        total
+    );
+    // The per-curve draws, typed, lie curve after curve and hold every vertex.
+    let draws = batch.read_curve_draws(device, queue).unwrap();
+    assert_eq!(draws.len(), curves.len());
+    let mut next = 0;
+    for (d, want) in draws
+        .iter()
+        .zip(batch.read_curve_vertex_counts(device, queue).unwrap())
+    {
+        assert_eq!((d.first_vertex, d.vertex_count), (next, want));
+        next += want;
+    }
+    assert_eq!(next, total);
 }

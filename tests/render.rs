@@ -262,8 +262,9 @@ fn picture_knots(picture: &Picture) -> Vec<DVec4> {
 }
 
 /// A prepared picture whose knots are rewritten (whole, per curve, per range, or recorded into an
-/// encoder) draws exactly what a picture prepared from the moved knots draws, without preparing
-/// it again; bad writes are refused and leave it as it was.
+/// encoder) tessellates exactly as a picture prepared from the moved knots does, and draws as the
+/// picture did when moved back, without preparing it again; bad writes are refused and leave it
+/// as it was.
 #[test]
 fn a_prepared_picture_moves_like_one_prepared_at_its_new_knots() {
     use matspline::render::RenderError;

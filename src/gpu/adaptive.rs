@@ -26,6 +26,7 @@
 //! So the output is in order and identical from run to run, which golden images and the
 //! comparison with the CPU need.
 
+use super::bindings::tessellate as t;
 use super::dispatch::{Params, entry, init, storage};
 use super::inputs::Inputs;
 use super::output::{AdaptiveStatus, Draws, Tessellated};
@@ -258,14 +259,14 @@ impl Tessellator {
                 label: Some("matspline count"),
                 layout: &pipelines.count.get_bind_group_layout(0),
                 entries: &[
-                    entry(1, inputs.curves.as_entire_binding()),
-                    entry(2, inputs.bases.as_entire_binding()),
-                    entry(3, params.slot(&count_params, 0)),
-                    entry(6, inputs.points().as_entire_binding()),
-                    entry(7, counts.as_entire_binding()),
-                    entry(8, scan.values().as_entire_binding()),
-                    entry(9, count_adaptive.as_entire_binding()),
-                    entry(10, inputs.blocks.as_entire_binding()),
+                    entry(t::CURVES, inputs.curves.as_entire_binding()),
+                    entry(t::BASES, inputs.bases.as_entire_binding()),
+                    entry(t::PARAMS, params.slot(&count_params, 0)),
+                    entry(t::POINTS, inputs.points().as_entire_binding()),
+                    entry(t::SEG_COUNTS, counts.as_entire_binding()),
+                    entry(t::SPANS, scan.values().as_entire_binding()),
+                    entry(t::ADAPTIVE, count_adaptive.as_entire_binding()),
+                    entry(t::BLOCKS, inputs.blocks.as_entire_binding()),
                 ],
             });
             let indirect = wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_SRC;
@@ -369,10 +370,10 @@ impl Tessellator {
                 label: Some("matspline plan adaptive windows"),
                 layout: &p.plan.get_bind_group_layout(0),
                 entries: &[
-                    entry(8, batch.scan.values().as_entire_binding()),
-                    entry(16, window_records.as_entire_binding()),
-                    entry(17, window_groups.as_entire_binding()),
-                    entry(18, plan_params.as_entire_binding()),
+                    entry(t::SPANS, batch.scan.values().as_entire_binding()),
+                    entry(t::WINDOWS, window_records.as_entire_binding()),
+                    entry(t::WINDOW_GROUPS, window_groups.as_entire_binding()),
+                    entry(t::PLAN, plan_params.as_entire_binding()),
                 ],
             });
             let size = Vertex::SIZE as u64;
@@ -405,11 +406,11 @@ impl Tessellator {
                                 label: Some("matspline write adaptive"),
                                 layout: &layout,
                                 entries: &[
-                                    entry(1, inputs.curves.as_entire_binding()),
-                                    entry(2, inputs.bases.as_entire_binding()),
-                                    entry(3, params.slot(&buffer, k)),
+                                    entry(t::CURVES, inputs.curves.as_entire_binding()),
+                                    entry(t::BASES, inputs.bases.as_entire_binding()),
+                                    entry(t::PARAMS, params.slot(&buffer, k)),
                                     entry(
-                                        4,
+                                        t::OUT,
                                         wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                                             buffer: &target.vertices,
                                             offset: start * size,
@@ -417,13 +418,13 @@ impl Tessellator {
                                         }),
                                     ),
                                     // The curves' own points, or the attribute's.
-                                    entry(6, inputs.points().as_entire_binding()),
+                                    entry(t::POINTS, inputs.points().as_entire_binding()),
                                     // The offsets and the windows are always the curves'.
-                                    entry(8, batch.scan.values().as_entire_binding()),
-                                    entry(9, adaptive.as_entire_binding()),
-                                    entry(10, inputs.blocks.as_entire_binding()),
-                                    entry(11, indices.as_entire_binding()),
-                                    entry(16, window_records.as_entire_binding()),
+                                    entry(t::SPANS, batch.scan.values().as_entire_binding()),
+                                    entry(t::ADAPTIVE, adaptive.as_entire_binding()),
+                                    entry(t::BLOCKS, inputs.blocks.as_entire_binding()),
+                                    entry(t::STRIP_INDICES, indices.as_entire_binding()),
+                                    entry(t::WINDOWS, window_records.as_entire_binding()),
                                 ],
                             })
                         })
@@ -438,14 +439,14 @@ impl Tessellator {
                 label: Some("matspline finish adaptive"),
                 layout: &p.finish.get_bind_group_layout(0),
                 entries: &[
-                    entry(1, inputs.curves.as_entire_binding()),
-                    entry(3, params.slot(&buffer, windows.len())),
-                    entry(8, batch.scan.values().as_entire_binding()),
-                    entry(9, finish_adaptive.as_entire_binding()),
-                    entry(12, batch.curve_draws.as_entire_binding()),
-                    entry(13, batch.batch_draw.as_entire_binding()),
-                    entry(14, batch.batch_strips.as_entire_binding()),
-                    entry(15, batch.status.as_entire_binding()),
+                    entry(t::CURVES, inputs.curves.as_entire_binding()),
+                    entry(t::PARAMS, params.slot(&buffer, windows.len())),
+                    entry(t::SPANS, batch.scan.values().as_entire_binding()),
+                    entry(t::ADAPTIVE, finish_adaptive.as_entire_binding()),
+                    entry(t::CURVE_DRAWS, batch.curve_draws.as_entire_binding()),
+                    entry(t::BATCH_DRAW, batch.batch_draw.as_entire_binding()),
+                    entry(t::BATCH_STRIPS, batch.batch_strips.as_entire_binding()),
+                    entry(t::STATUS, batch.status.as_entire_binding()),
                 ],
             });
             kept.extend([

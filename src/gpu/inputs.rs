@@ -1,9 +1,10 @@
 //! A batch's inputs on the GPU (knots, curve and basis records, control points) and the knot writes that move them, for every sampling.
 
 use super::batch::Batch;
+use super::bindings::tessellate as t;
 use super::dispatch::{Params, entry, init, storage};
 use super::knots::{Knot, checked};
-use super::records::{EXTEND_WORKGROUP, KNOT_CONDITIONS_BINDING};
+use super::records::EXTEND_WORKGROUP;
 use super::scope::scoped;
 use super::{GpuError, Tessellator};
 use glam::Vec4;
@@ -226,14 +227,14 @@ impl Tessellator {
                         label: Some("matspline extend"),
                         layout: &self.extend_pipeline().get_bind_group_layout(0),
                         entries: &[
-                            entry(0, knots.as_entire_binding()),
-                            entry(1, curves.as_entire_binding()),
-                            entry(2, bases.as_entire_binding()),
-                            entry(3, params.slot(&params_buf, 0)),
-                            entry(5, points.as_entire_binding()),
-                            entry(10, blocks.as_entire_binding()),
+                            entry(t::KNOTS, knots.as_entire_binding()),
+                            entry(t::CURVES, curves.as_entire_binding()),
+                            entry(t::BASES, bases.as_entire_binding()),
+                            entry(t::PARAMS, params.slot(&params_buf, 0)),
+                            entry(t::POINTS_OUT, points.as_entire_binding()),
+                            entry(t::BLOCKS, blocks.as_entire_binding()),
                             entry(
-                                KNOT_CONDITIONS_BINDING,
+                                t::KNOT_CONDITIONS,
                                 conditions
                                     .as_ref()
                                     .unwrap_or(self.no_conditions())

@@ -23,6 +23,7 @@
 
 pub(crate) mod adaptive;
 mod batch;
+pub(crate) mod bindings;
 mod curves;
 pub(crate) mod dispatch;
 mod error;

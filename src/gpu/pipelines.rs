@@ -3,6 +3,7 @@
 //! They live apart from the passes that record them (`adaptive.rs`, `scan.rs`) so that each of
 //! those depends on this file and not on the other.
 
+use super::bindings::scan;
 use super::records::SCAN_THREADS;
 
 /// Values each scan invocation sums serially, by default; twin of `RUN` in `shaders/scan.wgsl`.
@@ -59,9 +60,9 @@ impl Pipelines {
         let scan_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("matspline scan"),
             entries: &[
-                buffer(0, rw),
-                buffer(1, rw),
-                buffer(2, wgpu::BufferBindingType::Uniform),
+                buffer(scan::DATA, rw),
+                buffer(scan::SUMS, rw),
+                buffer(scan::PARAMS, wgpu::BufferBindingType::Uniform),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -26,13 +26,6 @@ pub(crate) const RIBBON_WORKGROUP: u32 = 256;
 /// (`SEARCH_BLOCK` in `shaders/shared.wgsl`).
 pub(crate) const SEARCH_BLOCK: u64 = 256;
 
-/// Where `shaders/shared.wgsl` binds the tessellated vertices a pass reads.
-pub(crate) const TESSELLATED_BINDING: u32 = 16;
-
-/// Where `shaders/shared.wgsl` binds a picture's canvas (only pictures draw on one).
-#[cfg(any(feature = "render", test))]
-pub(crate) const CANVAS_BINDING: u32 = 17;
-
 /// The index that ends one strip of an indexed strip draw: WebGPU's restart index for `Uint32`
 /// (`RESTART` in `shaders/shared.wgsl`).
 pub const RESTART: u32 = u32::MAX;
@@ -73,9 +66,6 @@ pub(crate) struct CurveRecord {
 /// [`CurveRecord::conditions`] of a curve whose segments all take its basis's rows
 /// (`NO_CONDITIONS` in `shaders/tessellate.wgsl`).
 pub(crate) const NO_CONDITIONS: u32 = u32::MAX;
-
-/// Where `shaders/tessellate.wgsl` binds the knots' conditions that the extend pass reads.
-pub(crate) const KNOT_CONDITIONS_BINDING: u32 = 19;
 
 /// One distinct basis on the GPU, 112 bytes. Twin of `struct BasisRecord` in `shaders/tessellate.wgsl`.
 #[repr(C)]

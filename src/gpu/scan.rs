@@ -1,6 +1,7 @@
 //! An exclusive prefix sum of `u32`s on the GPU, for any length (`shaders/scan.wgsl`): the adaptive
 //! path's offsets, and [`crate::Tessellator::prefix_sum`] on its own.
 
+use super::bindings::scan as b;
 use super::dispatch::{entry, grid, init, storage};
 use super::pipelines::Pipelines;
 use super::records::{SCAN_THREADS, ScanParams};
@@ -60,10 +61,10 @@ impl Scan {
                     label: Some("matspline scan level"),
                     layout: &pipelines.scan_layout,
                     entries: &[
-                        entry(0, levels[l].as_entire_binding()),
-                        entry(1, levels[l + 1].as_entire_binding()),
+                        entry(b::DATA, levels[l].as_entire_binding()),
+                        entry(b::SUMS, levels[l + 1].as_entire_binding()),
                         entry(
-                            2,
+                            b::PARAMS,
                             wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                                 buffer: &params,
                                 offset: (l * stride) as u64,

@@ -1,6 +1,7 @@
 //! Uniform sampling on the GPU: every segment at the batch's samples, one dispatch per output window, the output's layout known on the CPU.
 
 use super::batch::Batch;
+use super::bindings::tessellate as t;
 use super::dispatch::{Params, entry, init};
 use super::inputs::Inputs;
 use super::output::Tessellated;
@@ -60,19 +61,19 @@ impl Tessellator {
                         label: Some("matspline dispatch"),
                         layout: &layout,
                         entries: &[
-                            entry(1, inputs.curves.as_entire_binding()),
-                            entry(2, inputs.bases.as_entire_binding()),
-                            entry(3, params.slot(&params_buf, n)),
+                            entry(t::CURVES, inputs.curves.as_entire_binding()),
+                            entry(t::BASES, inputs.bases.as_entire_binding()),
+                            entry(t::PARAMS, params.slot(&params_buf, n)),
                             entry(
-                                4,
+                                t::OUT,
                                 wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                                     buffer: &vertices,
                                     offset: d.window_vertex * size,
                                     size: wgpu::BufferSize::new(d.window_len * size),
                                 }),
                             ),
-                            entry(6, inputs.points().as_entire_binding()),
-                            entry(10, inputs.blocks.as_entire_binding()),
+                            entry(t::POINTS, inputs.points().as_entire_binding()),
+                            entry(t::BLOCKS, inputs.blocks.as_entire_binding()),
                         ],
                     });
                     (group, shape)

@@ -17,8 +17,8 @@ use super::offscreen::{Target, render_offscreen_passes};
 use super::picture::Picture;
 use super::records::{Canvas, Dot, Glyphs, LineVertex, PREP_WORKGROUP, StyleRecord};
 use super::text;
+use crate::gpu::bindings::{lines, marks, shared};
 use crate::gpu::dispatch::{entry, init};
-use crate::gpu::records::{CANVAS_BINDING, TESSELLATED_BINDING};
 use crate::gpu::scope::{Deferred, scoped};
 use crate::gpu::{Batch, BatchError, GpuCurves, GpuError, Knot, Tessellator, UploadOptions};
 
@@ -288,9 +288,9 @@ impl Renderer {
                     label: Some("matspline prep"),
                     layout: &self.prep.get_bind_group_layout(0),
                     entries: &[
-                        entry(TESSELLATED_BINDING, b.vertices().as_entire_binding()),
-                        entry(1, prep_buffer.as_entire_binding()),
-                        entry(2, line_buffer.as_entire_binding()),
+                        entry(shared::TESSELLATED, b.vertices().as_entire_binding()),
+                        entry(lines::PREP_CURVES, prep_buffer.as_entire_binding()),
+                        entry(lines::PREP_OUT, line_buffer.as_entire_binding()),
                     ],
                 })
             });
@@ -298,9 +298,9 @@ impl Renderer {
                 label: Some("matspline lines"),
                 layout: &self.lines.get_bind_group_layout(0),
                 entries: &[
-                    entry(3, line_buffer.as_entire_binding()),
-                    entry(4, styles.as_entire_binding()),
-                    entry(CANVAS_BINDING, canvas.as_entire_binding()),
+                    entry(lines::LINES, line_buffer.as_entire_binding()),
+                    entry(lines::STYLES, styles.as_entire_binding()),
+                    entry(shared::CANVAS, canvas.as_entire_binding()),
                 ],
             });
             let dots = storage(
@@ -333,18 +333,24 @@ impl Renderer {
                 label: Some("matspline text"),
                 layout: &self.text.get_bind_group_layout(0),
                 entries: &[
-                    entry(CANVAS_BINDING, canvas.as_entire_binding()),
-                    entry(2, labels.as_entire_binding()),
-                    entry(3, wgpu::BindingResource::TextureView(&atlas_view)),
-                    entry(4, wgpu::BindingResource::Sampler(&self.sampler)),
+                    entry(shared::CANVAS, canvas.as_entire_binding()),
+                    entry(marks::LABELS, labels.as_entire_binding()),
+                    entry(
+                        marks::ATLAS,
+                        wgpu::BindingResource::TextureView(&atlas_view),
+                    ),
+                    entry(
+                        marks::ATLAS_SAMPLER,
+                        wgpu::BindingResource::Sampler(&self.sampler),
+                    ),
                 ],
             });
             let dots_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("matspline dots"),
                 layout: &self.dots.get_bind_group_layout(0),
                 entries: &[
-                    entry(CANVAS_BINDING, canvas.as_entire_binding()),
-                    entry(1, dots.as_entire_binding()),
+                    entry(shared::CANVAS, canvas.as_entire_binding()),
+                    entry(marks::DOTS, dots.as_entire_binding()),
                 ],
             });
             (prep_group, line_group, text_group, dots_group)
@@ -457,8 +463,9 @@ impl Prepared {
     }
 
     /// Moves every curve: `knots` are the picture's knots, curve after curve (panel after panel)
-    /// with the same counts, written before the next [`Renderer::encode`]. The lines follow; the
-    /// CPU's overlays (control polygons, knot dots, frames, text) stay as prepared. Each knot must
+    /// with the same counts, written before the next [`Renderer::encode`]. The lines follow; each
+    /// panel's view (its map to pixels) and the CPU's overlays (control polygons, knot dots,
+    /// frames, text) stay as prepared. Each knot must
     /// be a finite `f32` within the batch's bound, and nothing is written unless all are.
     /// Adaptive pictures cannot move ([`RenderError::AdaptiveKnots`]).
     pub fn write_knots<K: Knot>(

@@ -14,6 +14,7 @@
 
 use super::plan::{Window, align_down, gcd};
 use super::{Bound, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons, WORKGROUP};
+use crate::gpu::bindings::ribbons as b;
 use crate::gpu::dispatch::{entry, grid, init, storage};
 use crate::gpu::records::{SEARCH_BLOCK, StrandRecord};
 use crate::gpu::scope::scoped;
@@ -179,13 +180,13 @@ impl Ribbons {
                 label: Some("matspline ribbon strands"),
                 layout: &self.strands_pipeline.get_bind_group_layout(0),
                 entries: &[
-                    entry(3, view.as_entire_binding()),
-                    entry(8, tessellated.offsets().as_entire_binding()),
-                    entry(9, first_segments.as_entire_binding()),
-                    entry(10, strand_buffer.as_entire_binding()),
-                    entry(11, search.as_entire_binding()),
-                    entry(12, draw.as_entire_binding()),
-                    entry(13, tessellated.status().as_entire_binding()),
+                    entry(b::VIEW, view.as_entire_binding()),
+                    entry(b::OFFSETS, tessellated.offsets().as_entire_binding()),
+                    entry(b::FIRST_SEGMENTS, first_segments.as_entire_binding()),
+                    entry(b::STRANDS_OUT, strand_buffer.as_entire_binding()),
+                    entry(b::BLOCKS_OUT, search.as_entire_binding()),
+                    entry(b::DRAW, draw.as_entire_binding()),
+                    entry(b::BATCH_STATUS, tessellated.status().as_entire_binding()),
                 ],
             });
             let normals = match facing {

@@ -26,6 +26,7 @@ mod following;
 mod plan;
 mod upload;
 
+use crate::gpu::bindings::ribbons as b;
 use crate::gpu::dispatch::window;
 use crate::gpu::readback::read_chunks;
 use crate::gpu::records::{RIBBON_WORKGROUP, RibbonView};
@@ -240,14 +241,14 @@ impl Bound<'_> {
             layout,
             entries: &[
                 entry(
-                    crate::gpu::records::TESSELLATED_BINDING,
+                    b::TESSELLATED,
                     window(self.tessellated, tess.0, tess.1, vertex),
                 ),
-                entry(1, window(self.normals, tess.0, tess.1, vertex)),
-                entry(2, self.strands.as_entire_binding()),
-                entry(3, self.view.as_entire_binding()),
+                entry(b::NORMALS, window(self.normals, tess.0, tess.1, vertex)),
+                entry(b::STRANDS, self.strands.as_entire_binding()),
+                entry(b::VIEW, self.view.as_entire_binding()),
                 entry(
-                    4,
+                    b::PARAMS,
                     wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                         buffer: self.params,
                         offset: (n * self.stride) as u64,
@@ -257,11 +258,11 @@ impl Bound<'_> {
                     }),
                 ),
                 entry(
-                    5,
+                    b::RIBBONS,
                     window(self.vertices, ribbon.0, ribbon.1, RibbonVertex::SIZE as u64),
                 ),
-                entry(6, window(self.indices, index.0, index.1, 4)),
-                entry(7, self.search.as_entire_binding()),
+                entry(b::INDICES, window(self.indices, index.0, index.1, 4)),
+                entry(b::BLOCKS, self.search.as_entire_binding()),
             ],
         })
     }
