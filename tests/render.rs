@@ -272,25 +272,40 @@ fn a_prepared_picture_moves_like_one_prepared_at_its_new_knots() {
     let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
     let still = two_curve_picture(None, 0.0);
     let moved = two_curve_picture(None, 0.8);
+    // The tessellated curves (world coordinates) of a prepared picture after its compute work.
+    let vertices = |p: &matspline::render::Prepared| {
+        let mut encoder = device.create_command_encoder(&Default::default());
+        r.encode(&mut encoder, p);
+        queue.submit([encoder.finish()]);
+        p.curves().unwrap().read_vertices(device, queue).unwrap()
+    };
     let prepared = r.prepare(device, queue, &still).unwrap();
     let want_still = r.image(device, queue, &prepared).unwrap();
-    let want_moved = r.render_image(device, queue, &moved).unwrap();
-    assert!(want_still != want_moved, "the move must show");
+    let still_vertices = vertices(&prepared);
+    // A picture prepared at the moved knots fits its view to them: compare the curves, and the
+    // pixels of a picture moved and moved back (the view stays as prepared).
+    let want_moved = vertices(&r.prepare(device, queue, &moved).unwrap());
+    assert!(still_vertices != want_moved, "the move must show");
     let knots = picture_knots(&moved);
 
     // Whole.
     prepared.write_knots(queue, &knots).unwrap();
-    assert!(r.image(device, queue, &prepared).unwrap() == want_moved);
+    assert!(vertices(&prepared) == want_moved);
+    assert!(r.image(device, queue, &prepared).unwrap() != want_still);
     // Per curve: curve 1 back where it was.
     let back = &still.panels[0].curves[1].curve.knots;
     prepared.write_curve_knots(queue, 1, back).unwrap();
-    assert!(r.image(device, queue, &prepared).unwrap() == want_still);
-    // Per range, across the two curves' boundary, in f32.
+    let one = prepared.curves().unwrap().curve_ranges().unwrap()[1].clone();
+    let one = one.start as usize..one.end as usize;
+    let v = vertices(&prepared);
+    assert!(v[one.clone()] == still_vertices[one.clone()]);
+    assert!(v[..one.start] == want_moved[..one.start]);
+    // Per range, across the two curves' boundary, in f32: moved again.
     let f32_knots: Vec<glam::Vec4> = knots.iter().map(|k| k.as_vec4()).collect();
     prepared
         .write_knot_range(queue, 5, &f32_knots[5..])
         .unwrap();
-    assert!(r.image(device, queue, &prepared).unwrap() == want_moved);
+    assert!(vertices(&prepared) == want_moved);
     // Recorded into an encoder through a staging belt, ordered before the frame's work.
     let still_knots = picture_knots(&still);
     let mut belt = matspline::wgpu::util::StagingBelt::new(device.clone(), 1 << 12);

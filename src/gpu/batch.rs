@@ -95,7 +95,26 @@ pub enum BatchError {
     },
 }
 
-/// Curves laid out for the GPU, with uniform sampling.
+/// Curves laid out for the GPU: knots as `f32`, curve and basis records as offsets, and the
+/// output's layout at `samples` samples a segment (for adaptive sampling, lay them out at 1: the
+/// GPU chooses each segment's samples, [`crate::UploadOptions::adaptive`]).
+///
+/// ```
+/// use matspline::gpu::{Batch, BatchLimits};
+/// use matspline::{Basis, Curve, Ends};
+/// use glam::DVec4;
+/// let knots: Vec<DVec4> = (0..6).map(|i| DVec4::new(i as f64, (i % 2) as f64, 0.0, 1.0)).collect();
+/// let curves = vec![Curve::new(knots, Basis::bspline(), Ends::Open); 3];
+/// let batch = Batch::uniform(&curves, 8)?;
+/// // Three segments a curve, eight samples each, and each curve's last vertex at t = 1.
+/// assert_eq!(batch.vertex_count(), 3 * (3 * 8 + 1));
+/// assert_eq!(batch.curve_vertices(1), Some(25..50));
+/// // A device that holds one curve's output per buffer gets one batch a curve.
+/// let limits = BatchLimits { binding: 1 << 20, buffer: 25 * 32 };
+/// let parts = Batch::split(&curves, 8, limits)?;
+/// assert_eq!(parts.iter().map(Batch::first_curve).collect::<Vec<_>>(), [0, 1, 2]);
+/// # Ok::<(), matspline::BatchError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Batch {
     knots: Vec<Vec4>,

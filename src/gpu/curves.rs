@@ -6,26 +6,6 @@
 //! ([`crate::spline::flatten`]), counted, summed and written on the GPU into buffers of a fixed
 //! capacity (`adaptive.rs` says how). Either way the draws ([`GpuCurves::draws`]) and the status
 //! ([`GpuCurves::status`]) are buffers of the same layout, so one frame loop serves both.
-//!
-//! ```
-//! # if std::env::var_os("MATSPLINE_SKIP_GPU_TESTS").is_some() { return Ok(()); }
-//! use matspline::gpu::{Batch, Tessellator, UploadOptions, headless};
-//! use matspline::{Basis, Curve, Ends, Tolerance};
-//! use glam::DVec4;
-//! let gpu = headless::device()?;
-//! let tessellator = Tessellator::new(&gpu.device)?;
-//! let knots: Vec<DVec4> = (0..6).map(|i| DVec4::new(i as f64, (i % 2) as f64, 0.0, 1.0)).collect();
-//! let curves = [Curve::new(knots, Basis::catmull_rom(), Ends::Open)];
-//! let batch = Batch::uniform(&curves, 8)?;
-//! for options in [UploadOptions::uniform(), UploadOptions::adaptive(Tolerance::World(0.01))] {
-//!     let mut gpu_curves = tessellator.upload(&gpu.device, &batch, &options)?;
-//!     let written = tessellator.run(&gpu.device, &gpu.queue, &mut gpu_curves)?;
-//!     let vertices = gpu_curves.read_vertices(&gpu.device, &gpu.queue)?;
-//!     assert_eq!(vertices.len() as u64, written);
-//!     assert_eq!(gpu_curves.read_curve_draws(&gpu.device, &gpu.queue)?[0].vertex_count, written);
-//! }
-//! # Ok::<(), Box<dyn std::error::Error>>(())
-//! ```
 
 use super::adaptive::AdaptiveCurves;
 use super::batch::Batch;
@@ -45,6 +25,27 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// Curves resident on the GPU, sampled uniformly or adaptively ([`UploadOptions::sampling`]):
 /// input buffers, the output vertex buffer (and an attribute's each), the draws and the status.
+/// One type encodes, takes knot writes, draws and reads back the same way whatever its sampling:
+///
+/// ```
+/// # if std::env::var_os("MATSPLINE_SKIP_GPU_TESTS").is_some() { return Ok(()); }
+/// use matspline::gpu::{Batch, Tessellator, UploadOptions, headless};
+/// use matspline::{Basis, Curve, Ends, Tolerance};
+/// use glam::DVec4;
+/// let gpu = headless::device()?;
+/// let tessellator = Tessellator::new(&gpu.device)?;
+/// let knots: Vec<DVec4> = (0..6).map(|i| DVec4::new(i as f64, (i % 2) as f64, 0.0, 1.0)).collect();
+/// let curves = [Curve::new(knots, Basis::catmull_rom(), Ends::Open)];
+/// let batch = Batch::uniform(&curves, 8)?;
+/// for options in [UploadOptions::uniform(), UploadOptions::adaptive(Tolerance::World(0.01))] {
+///     let mut gpu_curves = tessellator.upload(&gpu.device, &batch, &options)?;
+///     let written = tessellator.run(&gpu.device, &gpu.queue, &mut gpu_curves)?;
+///     let vertices = gpu_curves.read_vertices(&gpu.device, &gpu.queue)?;
+///     assert_eq!(vertices.len() as u64, written);
+///     assert_eq!(gpu_curves.read_curve_draws(&gpu.device, &gpu.queue)?[0].vertex_count, written);
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug)]
 pub struct GpuCurves {
     kind: Kind,

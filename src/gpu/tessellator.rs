@@ -7,17 +7,6 @@
 //! options, the specialised `main` pipelines and the adaptive ones. Nothing here blocks: wgpu's
 //! validation and out-of-memory errors are caught with error scopes that are never waited on,
 //! and reported as [`GpuError`]s at once, or by the next call where the backend reports late.
-//!
-//! ```
-//! # if std::env::var_os("MATSPLINE_SKIP_GPU_TESTS").is_some() { return Ok(()); }
-//! use matspline::gpu::{Batch, Tessellator, headless};
-//! let gpu = headless::device()?;
-//! let tessellator = Tessellator::new(&gpu.device)?;
-//! // What one batch may hold on this device: Batch::split cuts larger sets of curves.
-//! let limits = tessellator.batch_limits();
-//! assert!(limits.binding >= 128 << 20);
-//! # Ok::<(), Box<dyn std::error::Error>>(())
-//! ```
 
 use super::GpuError;
 #[cfg(doc)]
@@ -63,6 +52,17 @@ impl Default for TessellatorOptions {
 }
 
 /// The compute pipelines for tessellation on one device; cheap to clone (clones share them).
+///
+/// ```
+/// # if std::env::var_os("MATSPLINE_SKIP_GPU_TESTS").is_some() { return Ok(()); }
+/// use matspline::gpu::{Batch, Tessellator, headless};
+/// let gpu = headless::device()?;
+/// let tessellator = Tessellator::new(&gpu.device)?;
+/// // What one batch may hold on this device: Batch::split cuts larger sets of curves.
+/// let limits = tessellator.batch_limits();
+/// assert!(limits.binding >= 128 << 20);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug)]
 pub struct Tessellator {
     inner: Arc<Inner>,

@@ -47,6 +47,28 @@ use glam::DVec3;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// The pipelines, for one kind of render pass; create once per device.
+///
+/// ```
+/// # if std::env::var_os("MATSPLINE_SKIP_GPU_TESTS").is_some() { return Ok(()); }
+/// use matspline::hair::{GroomOptions, HairRenderer, HairScene, procedural};
+/// use matspline::{Tessellator, gpu::headless};
+/// use glam::DVec4;
+/// let gpu = headless::device()?;
+/// let tessellator = Tessellator::new(&gpu.device)?;
+/// let renderer = HairRenderer::new(&gpu.device, &tessellator, HairRenderer::png_options())?;
+/// let groom = procedural(&GroomOptions { strands: 200, ..Default::default() });
+/// let scene = HairScene::framing(&groom, 120, 90, 4);
+/// let prepared = renderer.prepare(&gpu.device, &gpu.queue, &groom, &scene)?;
+/// let still = renderer.image(&gpu.device, &gpu.queue, &prepared)?;
+/// // A gust: every strand's knots, in the groom's own order (the renderer draws them sorted).
+/// let blown: Vec<DVec4> = groom.strands.iter().flat_map(|s| &s.knots)
+///     .map(|k| *k + DVec4::new(0.1 * k.y, 0.0, 0.0, 0.0)).collect();
+/// prepared.write_knots(&gpu.queue, &blown)?;
+/// let moved = renderer.image(&gpu.device, &gpu.queue, &prepared)?;
+/// assert_eq!(still.dimensions(), (120, 90));
+/// assert!(still != moved);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug)]
 pub struct HairRenderer {
     tessellator: Tessellator,

@@ -63,6 +63,46 @@ impl RendererOptions {
 }
 
 /// The pipelines, for one kind of render pass; create once per device.
+///
+/// ```
+/// # if std::env::var_os("MATSPLINE_SKIP_GPU_TESTS").is_some() { return Ok(()); }
+/// use matspline::render::{LineStyle, Panel, Picture, PlotCurve, Renderer, RendererOptions};
+/// use matspline::{Basis, Curve, Ends, Tessellator, gpu::headless};
+/// use glam::DVec4;
+/// let gpu = headless::device()?;
+/// let tessellator = Tessellator::new(&gpu.device)?;
+/// let renderer = Renderer::new(&gpu.device, &tessellator, RendererOptions::png())?;
+/// let knots: Vec<DVec4> = (0..6).map(|i| DVec4::new(i as f64, (i % 2) as f64, 0.0, 1.0)).collect();
+/// let picture = Picture {
+///     width: 160,
+///     height: 120,
+///     background: [1.0; 4],
+///     samples: 16,
+///     tolerance: None,
+///     panels: vec![Panel {
+///         rect: [0.0, 0.0, 160.0, 120.0],
+///         title: None,
+///         curves: vec![PlotCurve {
+///             curve: Curve::new(knots.clone(), Basis::catmull_rom(), Ends::Pinned),
+///             style: LineStyle { colour: [0.0, 0.0, 0.0, 1.0], width: 2.0, dash: Vec::new() },
+///             label: None,
+///         }],
+///         show_knots: false,
+///         show_polygon: false,
+///         frame: false,
+///         ui_scale: 1.0,
+///     }],
+/// };
+/// let prepared = renderer.prepare(&gpu.device, &gpu.queue, &picture)?;
+/// let before = renderer.image(&gpu.device, &gpu.queue, &prepared)?;
+/// // Animate: move the curve's knots without preparing again.
+/// let moved: Vec<DVec4> = knots.iter().map(|k| *k + DVec4::new(0.0, 0.3 * k.x.sin(), 0.0, 0.0)).collect();
+/// prepared.write_knots(&gpu.queue, &moved)?;
+/// let after = renderer.image(&gpu.device, &gpu.queue, &prepared)?;
+/// assert_eq!(before.dimensions(), (160, 120));
+/// assert!(before != after);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug)]
 pub struct Renderer {
     tessellator: Tessellator,
