@@ -211,7 +211,13 @@ fn render_small(mut picture: matspline::render::Picture) -> Result<(), TestCaseE
     match renderer.render_image(&gpu.headless.device, &gpu.headless.queue, &picture) {
         Ok(image) => prop_assert_eq!(image.dimensions(), (w, h)),
         // A validation error is the renderer's fault: what a scene cannot be is an input error.
-        Err(e) => prop_assert!(!matches!(e, matspline::GpuError::Validation(_)), "{e}"),
+        Err(e) => prop_assert!(
+            !matches!(
+                e,
+                matspline::render::RenderError::Gpu(matspline::GpuError::Validation(_))
+            ),
+            "{e}"
+        ),
     }
     Ok(())
 }
@@ -251,7 +257,7 @@ fn render_groom(groom: &matspline::hair::Groom) -> Result<(), TestCaseError> {
         Err(e) => prop_assert!(
             !matches!(
                 e,
-                matspline::gpu::ribbons::RibbonError::Gpu(matspline::GpuError::Validation(_))
+                matspline::hair::HairError::Gpu(matspline::GpuError::Validation(_))
             ),
             "{e}"
         ),

@@ -68,9 +68,6 @@ pub enum BatchError {
         /// What overflows, such as `knot 3` or `the basis matrix`.
         what: String,
     },
-    /// A picture that cannot be laid out (a count past what the GPU's 32-bit indices address).
-    #[error("the picture cannot be laid out: {0}")]
-    Picture(String),
     /// One curve alone is larger than the device can take in one batch.
     #[error(
         "curve {index} alone needs {bytes} bytes of {what}, more than the device takes at once ({max} bytes)"

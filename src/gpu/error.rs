@@ -29,12 +29,6 @@ pub enum GpuError {
     /// The adapter lacks a capability the crate needs ([`crate::Tessellator::check_adapter`]).
     #[error("this device cannot {0}, which matspline needs")]
     Capability(&'static str),
-    /// A picture read back from a colour target that is not RGBA8 (`render_image` writes RGBA8
-    /// images; the renderer's options name another format).
-    #[error(
-        "render_image reads back RGBA8 pictures, but the renderer draws {0:?}; make it with Rgba8Unorm or Rgba8UnormSrgb (RendererOptions::png())"
-    )]
-    ImageFormat(wgpu::TextureFormat),
     /// wgpu reported a validation error.
     #[error("wgpu validation error: {0}")]
     Validation(String),

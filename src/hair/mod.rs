@@ -4,11 +4,13 @@
 //! strand file. A [`HairScene`] frames it (camera, light, colours, an optional pixel tolerance);
 //! a [`HairRenderer`] draws it into the app's render pass, or to PNG.
 
+mod error;
 mod groom;
 pub(crate) mod records;
 mod renderer;
 mod scene;
 
+pub use error::HairError;
 pub use groom::{
     Groom, GroomOptions, StrandFile, load, load_limited, load_with, parse, procedural,
 };

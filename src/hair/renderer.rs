@@ -24,6 +24,7 @@
 //! from root to tip by the curve parameter `u`.
 
 use super::Groom;
+use super::error::HairError;
 use super::records::{Frame, MeshVertex};
 use super::scene::HairScene;
 use crate::gpu::Knot;
@@ -130,7 +131,7 @@ impl HairRenderer {
         device: &wgpu::Device,
         tessellator: &Tessellator,
         options: RendererOptions,
-    ) -> Result<HairRenderer, RibbonError> {
+    ) -> Result<HairRenderer, HairError> {
         tessellator.check_errors()?;
         let ribbons = Ribbons::new(device)?;
         let errors = Deferred::default();
@@ -139,7 +140,7 @@ impl HairRenderer {
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("matspline hair frame"),
                 entries: &[wgpu::BindGroupLayoutEntry {
-                    binding: 0,
+                    binding: crate::gpu::bindings::hair::FRAME,
                     visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
                     ty: wgpu::BindingType::Buffer {
                         ty: wgpu::BufferBindingType::Uniform,
@@ -263,7 +264,7 @@ impl HairRenderer {
         queue: &wgpu::Queue,
         groom: &Groom,
         scene: &HairScene,
-    ) -> Result<PreparedHair, RibbonError> {
+    ) -> Result<PreparedHair, HairError> {
         self.errors.check()?;
         let order = back_to_front(groom, scene.camera.eye);
         let strands: Vec<Curve> = order.iter().map(|&n| groom.strands[n].clone()).collect();
@@ -328,7 +329,8 @@ impl HairRenderer {
             let ribbons = self.ribbons.upload(device, &curves, facing)?;
             Ok((curves, ribbons, counts))
         };
-        let (strands_on_gpu, ribbons, counts) = tessellated().map_err(in_groom)?;
+        let (strands_on_gpu, ribbons, counts) =
+            tessellated().map_err(|e| from_ribbons(in_groom(e)))?;
         let vertices = counts.iter().sum();
         let passes = index_runs(&counts);
         let samples = self.options.sample_count;
@@ -357,7 +359,7 @@ impl HairRenderer {
                 label: Some("matspline hair frame"),
                 layout: &self.hair.get_bind_group_layout(0),
                 entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
+                    binding: crate::gpu::bindings::hair::FRAME,
                     resource: frame_buffer.as_entire_binding(),
                 }],
             });
@@ -434,7 +436,7 @@ impl HairRenderer {
         queue: &wgpu::Queue,
         groom: &Groom,
         scene: &HairScene,
-    ) -> Result<image::RgbaImage, RibbonError> {
+    ) -> Result<image::RgbaImage, HairError> {
         let prepared = self.prepare(device, queue, groom, scene)?;
         self.image(device, queue, &prepared)
     }
@@ -446,7 +448,7 @@ impl HairRenderer {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         prepared: &PreparedHair,
-    ) -> Result<image::RgbaImage, RibbonError> {
+    ) -> Result<image::RgbaImage, HairError> {
         let target = Target::new(device, self.options, prepared.size())?;
         // The strands in runs of whole strands, a render pass each, in the order they are drawn.
         let runs = &prepared.passes;
@@ -471,12 +473,20 @@ impl HairRenderer {
     }
 }
 
+/// A ribbon error as the hair layer's: the GPU's own failures as [`HairError::Gpu`].
+fn from_ribbons(e: RibbonError) -> HairError {
+    match e {
+        RibbonError::Gpu(g) => HairError::Gpu(g),
+        other => HairError::Ribbon(other),
+    }
+}
+
 /// The occluders' triangles as vertices with their face normals (none: `None`), checked against
 /// what one vertex buffer of the device holds.
 fn occluder_vertices(
     device: &wgpu::Device,
     meshes: &[crate::formats::Triangles],
-) -> Result<Option<Vec<MeshVertex>>, RibbonError> {
+) -> Result<Option<Vec<MeshVertex>>, HairError> {
     let triangles: u64 = meshes.iter().map(|m| m.triangles.len() as u64).sum();
     if triangles == 0 {
         return Ok(None);
@@ -484,7 +494,7 @@ fn occluder_vertices(
     let bytes = triangles.saturating_mul(3 * size_of::<MeshVertex>() as u64);
     let max = device.limits().max_buffer_size;
     if bytes > max {
-        return Err(RibbonError::Gpu(GpuError::TooLarge { bytes, max }));
+        return Err(GpuError::TooLarge { bytes, max }.into());
     }
     let mut out = Vec::with_capacity(3 * triangles as usize);
     for (k, m) in meshes.iter().enumerate() {
@@ -494,12 +504,11 @@ fn occluder_vertices(
             .flatten()
             .find(|&&i| i as usize >= m.points.len())
         {
-            return Err(RibbonError::Gpu(GpuError::Batch(BatchError::Picture(
-                format!(
-                    "mesh {k}: a triangle indexes point {i} of {}",
-                    m.points.len()
-                ),
-            ))));
+            return Err(HairError::MeshIndex {
+                mesh: k,
+                index: *i,
+                points: m.points.len(),
+            });
         }
         for t in &m.triangles {
             let [a, b, c] = t.map(|i| m.points[i as usize]);

@@ -15,6 +15,7 @@ pub mod scene;
 mod text;
 
 pub use error::RenderError;
+#[cfg(feature = "hair")]
 pub(crate) use offscreen::{Target, render_offscreen_passes};
 pub use picture::{LineStyle, Panel, Picture, PlotCurve, View};
 pub use renderer::{Prepared, Renderer, RendererOptions};

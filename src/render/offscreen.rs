@@ -1,6 +1,7 @@
 //! The PNG path of both renderers: a texture of our own, rendered into and read back.
 
 use super::RendererOptions;
+use super::error::RenderError;
 use crate::gpu::GpuError;
 use crate::gpu::readback::read_mapped;
 use crate::gpu::scope::{Deferred, scoped};
@@ -20,25 +21,25 @@ impl Target {
         device: &wgpu::Device,
         options: RendererOptions,
         (w, h): (u32, u32),
-    ) -> Result<Target, GpuError> {
+    ) -> Result<Target, RenderError> {
         use wgpu::TextureFormat::{Rgba8Unorm, Rgba8UnormSrgb};
         if !matches!(options.format, Rgba8Unorm | Rgba8UnormSrgb) {
-            return Err(GpuError::ImageFormat(options.format));
+            return Err(RenderError::ImageFormat(options.format));
         }
         let limits = device.limits();
         let max = limits.max_texture_dimension_2d;
         if w == 0 || h == 0 || w > max || h > max {
-            return Err(GpuError::TooLarge {
+            return Err(RenderError::Gpu(GpuError::TooLarge {
                 bytes: w as u64 * h as u64 * 4,
                 max: max as u64 * max as u64 * 4,
-            });
+            }));
         }
         let readback = padded_row(w) as u64 * h as u64;
         if readback > limits.max_buffer_size {
-            return Err(GpuError::TooLarge {
+            return Err(RenderError::Gpu(GpuError::TooLarge {
                 bytes: readback,
                 max: limits.max_buffer_size,
-            });
+            }));
         }
         Ok(Target {
             options,

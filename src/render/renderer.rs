@@ -139,7 +139,7 @@ impl Renderer {
         device: &wgpu::Device,
         tessellator: &Tessellator,
         options: RendererOptions,
-    ) -> Result<Renderer, GpuError> {
+    ) -> Result<Renderer, RenderError> {
         tessellator.check_errors()?;
         let errors = Deferred::default();
         let (prep, lines, dots, text, sampler) = scoped(device, &errors, || {
@@ -229,7 +229,7 @@ impl Renderer {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         picture: &Picture,
-    ) -> Result<Prepared, GpuError> {
+    ) -> Result<Prepared, RenderError> {
         self.errors.check()?;
         // Every curve checked first, so that an error names it by its place in the picture
         // (panel after panel).
@@ -250,11 +250,10 @@ impl Renderer {
                 what: "line vertices (the curves at the picture's samples)",
                 bytes: line_bytes(uniform_vertices),
                 max: binding,
-            });
+            }
+            .into());
         }
-        let layout = picture
-            .layout()
-            .map_err(|source| GpuError::Batch(BatchError::Picture(source.to_string())))?;
+        let layout = picture.layout()?;
         let vertex_count: u64 = layout.prep.iter().map(|p| p.count as u64).sum();
         let lines = line_bytes(layout.overlay.len() as u64 + vertex_count);
         if lines > binding {
@@ -262,7 +261,8 @@ impl Renderer {
                 what: "line vertices (the curves, polygons and frames)",
                 bytes: lines,
                 max: binding,
-            });
+            }
+            .into());
         }
         let curves = match layout.curves.is_empty() {
             true => None,
@@ -278,13 +278,13 @@ impl Renderer {
                 } else {
                     picture.samples
                 };
-                let batch = Batch::uniform(&layout.curves, samples)?;
+                let batch = Batch::uniform(&layout.curves, samples).map_err(GpuError::from)?;
                 Some(self.tessellator.upload(device, &batch, &options)?)
             }
         };
         let max = device.limits().max_texture_dimension_2d;
-        let atlas = text::rasterise(&layout.labels, max)
-            .map_err(|e| GpuError::Batch(BatchError::Picture(e)))?;
+        let atlas =
+            text::rasterise(&layout.labels, max).map_err(|e| RenderError::Text(e.into()))?;
         let line_count = layout.overlay.len() as u64 + vertex_count;
         let glyphs: Vec<Glyphs> = atlas
             .quads
@@ -298,7 +298,7 @@ impl Renderer {
             b: b * a,
             a,
         };
-        scoped(device, &self.errors, || {
+        Ok(scoped(device, &self.errors, || {
             let storage =
                 |label, bytes: &[u8]| init(device, label, bytes, wgpu::BufferUsages::STORAGE);
             // The line buffer: the CPU's overlays first, then room for every tessellated vertex.
@@ -410,7 +410,7 @@ impl Renderer {
                 height: picture.height,
                 background,
             },
-        )
+        )?)
     }
 
     /// Records the picture's compute work into `encoder`, before the render pass that draws it:
@@ -458,7 +458,7 @@ impl Renderer {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         picture: &Picture,
-    ) -> Result<image::RgbaImage, GpuError> {
+    ) -> Result<image::RgbaImage, RenderError> {
         let prepared = self.prepare(device, queue, picture)?;
         self.image(device, queue, &prepared)
     }
@@ -470,9 +470,9 @@ impl Renderer {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         prepared: &Prepared,
-    ) -> Result<image::RgbaImage, GpuError> {
+    ) -> Result<image::RgbaImage, RenderError> {
         let target = Target::new(device, self.options, prepared.size())?;
-        render_offscreen_passes(
+        Ok(render_offscreen_passes(
             device,
             queue,
             &self.errors,
@@ -481,7 +481,7 @@ impl Renderer {
             |encoder| self.encode(encoder, prepared),
             1,
             |_, pass| self.render(pass, prepared),
-        )
+        )?)
     }
 }
 

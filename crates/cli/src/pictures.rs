@@ -48,19 +48,40 @@ fn canvas_failure(e: matspline::GpuError, picture: &str) -> crate::Failure {
     }
 }
 
+/// A render failure while drawing `picture`: the GPU's as [`canvas_failure`]'s, a picture that
+/// cannot be laid out (or its text drawn) bad input, the rest the machine's.
+fn render_failure(e: matspline::render::RenderError, picture: &str) -> crate::Failure {
+    use matspline::render::RenderError;
+    match e {
+        RenderError::Gpu(e) => canvas_failure(e, picture),
+        RenderError::Layout(_) | RenderError::Text(_) | RenderError::AdaptiveKnots => bad(e),
+        other => crate::Failure::Other(other.to_string()),
+    }
+}
+
+/// A hair renderer's failure while drawing `picture`: each layer's as its own.
+fn hair_failure(e: matspline::hair::HairError, picture: &str) -> crate::Failure {
+    use matspline::hair::HairError;
+    match e {
+        HairError::Gpu(e) => canvas_failure(e, picture),
+        HairError::Ribbon(e) => ribbon_failure(e),
+        HairError::Render(e) => render_failure(e, picture),
+        other => bad(other),
+    }
+}
+
 /// Renders `picture` on the headless device and writes the PNG.
 fn save_png(picture: &Picture, path: &Path, what: &str) -> Outcome {
     let gpu = headless::device().map_err(|e| gpu_failure(e, false))?;
     check_canvas(&gpu, picture.width, picture.height, false, what)?;
     let tessellator = Tessellator::new(&gpu.device).map_err(|e| gpu_failure(e, false))?;
+    let (w, h) = (picture.width, picture.height);
+    let canvas = format!("a picture of {w}×{h} pixels ({what})");
     let renderer = Renderer::new(&gpu.device, &tessellator, RendererOptions::png())
-        .map_err(|e| gpu_failure(e, false))?;
+        .map_err(|e| render_failure(e, &canvas))?;
     let image = renderer
         .render_image(&gpu.device, &gpu.queue, picture)
-        .map_err(|e| {
-            let (w, h) = (picture.width, picture.height);
-            canvas_failure(e, &format!("a picture of {w}×{h} pixels ({what})"))
-        })?;
+        .map_err(|e| render_failure(e, &canvas))?;
     io::write_png(path, &image)
 }
 
@@ -213,20 +234,15 @@ pub fn hair(a: HairArgs) -> Outcome {
     };
     check_strand_vertices(&gpu, vertices, &sampling)?;
     let tessellator = Tessellator::new(&gpu.device).map_err(|e| gpu_failure(e, false))?;
+    let canvas = format!(
+        "a picture of {}×{} pixels (--width/--height) with {vertices} ribbon vertices ({sampling})",
+        a.width, a.height
+    );
     let renderer = HairRenderer::new(&gpu.device, &tessellator, HairRenderer::png_options())
-        .map_err(ribbon_failure)?;
+        .map_err(|e| hair_failure(e, &canvas))?;
     let image = renderer
         .render_image(&gpu.device, &gpu.queue, &groom, &scene)
-        .map_err(|e| match e {
-            matspline::gpu::ribbons::RibbonError::Gpu(e) => canvas_failure(
-                e,
-                &format!(
-                    "a picture of {}×{} pixels (--width/--height) with {vertices} ribbon vertices ({sampling})",
-                    a.width, a.height
-                ),
-            ),
-            other => ribbon_failure(other),
-        })?;
+        .map_err(|e| hair_failure(e, &canvas))?;
     io::write_png(&a.output, &image)?;
     io::say(&format!(
         "wrote {} ({}×{}): {what}, {vertices} vertices at {sampling}, in {:.1} s",

@@ -651,6 +651,6 @@ fn the_library_returns_errors_for_bad_arguments() {
     let renderer = Renderer::new(device, t, bgra).unwrap();
     assert!(matches!(
         renderer.render_image(device, queue, &blank(32, 32)),
-        Err(matspline::GpuError::ImageFormat(_))
+        Err(matspline::render::RenderError::ImageFormat(_))
     ));
 }
