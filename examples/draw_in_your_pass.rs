@@ -2,7 +2,8 @@
 //!
 //! The app creates its own instance, adapter and device, asks matspline to tessellate a batch of
 //! curves into a vertex buffer on that device, and draws the buffer with its own pipeline, here as
-//! line strips into an offscreen texture that is saved as `draw_in_your_pass.png`.
+//! line strips into an offscreen texture that is saved as `draw_in_your_pass.ppm` (a
+//! binary PPM, written by hand: a `gpu`-only app has no image crate).
 //!
 //! Run with `cargo run --example draw_in_your_pass`.
 
@@ -152,7 +153,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let view = target.create_view(&Default::default());
     {
         // The app's own pass: one line strip per curve, over that curve's vertex range
-        // (`GpuCurves::strip_indices` would draw them all in one indexed draw instead).
+        // (`UploadOptions::with_strip_indices` and `GpuCurves::draws` would draw them all in one
+        // indexed draw instead).
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("app pass"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -201,19 +203,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map_async(wgpu::MapMode::Read, |r| r.expect("map"));
     device.poll(wgpu::PollType::wait_indefinitely())?;
     let data = readback.slice(..).get_mapped_range()?;
-    let mut pixels = Vec::with_capacity((SIZE * SIZE * 4) as usize);
+    // A binary PPM: a text header, then each pixel's red, green and blue.
+    let mut ppm = format!("P6\n{SIZE} {SIZE}\n255\n").into_bytes();
     for row in data.chunks(padded as usize) {
-        pixels.extend_from_slice(&row[..(SIZE * 4) as usize]);
+        for px in row[..(SIZE * 4) as usize].chunks_exact(4) {
+            ppm.extend_from_slice(&px[..3]);
+        }
     }
-    image::save_buffer(
-        "draw_in_your_pass.png",
-        &pixels,
-        SIZE,
-        SIZE,
-        image::ColorType::Rgba8,
-    )?;
+    std::fs::write("draw_in_your_pass.ppm", &ppm)?;
     println!(
-        "drew {} vertices of {} curves to draw_in_your_pass.png",
+        "drew {} vertices of {} curves to draw_in_your_pass.ppm",
         gpu_batch.vertex_count(),
         curves.len()
     );

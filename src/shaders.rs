@@ -57,6 +57,7 @@ mod twins {
 
     /// Every source, by file name.
     fn sources() -> Vec<(&'static str, &'static str)> {
+        #[cfg_attr(not(feature = "render"), allow(unused_mut))]
         let mut s = vec![
             ("tessellate.wgsl", TESSELLATE),
             ("scan.wgsl", SCAN),
@@ -444,6 +445,7 @@ mod twins {
     #[test]
     fn constants_match_their_rust_twins() {
         use crate::gpu::records::{NO_CONDITIONS, RESTART, SCAN_THREADS, SEARCH_BLOCK};
+        #[cfg_attr(not(feature = "render"), allow(unused_mut))]
         let mut expected: Vec<(&str, u32, Option<&str>)> = vec![
             ("RESTART", RESTART, None),
             ("NO_CONDITIONS", NO_CONDITIONS, Some("tessellate.wgsl")),

@@ -7,7 +7,7 @@
 //! capacity (`adaptive.rs` says how). Either way the draws ([`GpuCurves::draws`]) and the status
 //! ([`GpuCurves::status`]) are buffers of the same layout, so one frame loop serves both.
 
-use super::adaptive::AdaptiveCurves;
+use super::adaptive_state::AdaptiveCurves;
 use super::batch::Batch;
 use super::inputs::Inputs;
 use super::knots::Knot;

@@ -22,6 +22,8 @@
 //! Every error is a [`GpuError`], never a panic.
 
 pub(crate) mod adaptive;
+mod adaptive_bind;
+mod adaptive_state;
 mod batch;
 pub(crate) mod bindings;
 mod curves;
