@@ -274,63 +274,9 @@ impl HairRenderer {
             .map(|ns| order.iter().filter_map(|&n| ns.get(n).cloned()).collect());
         let eye = Facing::Camera(Eye::Point(scene.camera.eye.as_vec3()));
         // Errors name a strand by its place in the groom, not in the drawing order.
-        let in_groom = |e: RibbonError| match e {
-            RibbonError::Gpu(GpuError::Batch(BatchError::Curve { index, source })) => {
-                RibbonError::Gpu(GpuError::Batch(BatchError::Curve {
-                    index: order.get(index).copied().unwrap_or(index),
-                    source,
-                }))
-            }
-            RibbonError::Gpu(GpuError::Batch(BatchError::OutOfF32 { index, what })) => {
-                RibbonError::Gpu(GpuError::Batch(BatchError::OutOfF32 {
-                    index: order.get(index).copied().unwrap_or(index),
-                    what,
-                }))
-            }
-            RibbonError::StrandTooLong {
-                strand,
-                vertices,
-                max,
-            } => RibbonError::StrandTooLong {
-                strand: order.get(strand).copied().unwrap_or(strand),
-                vertices,
-                max,
-            },
-            other => other,
-        };
-        let tessellated = || -> Result<(GpuCurves, GpuRibbons, Vec<u64>), RibbonError> {
-            let tolerance = scene.world_tolerances(&strands).map_err(GpuError::from)?;
-            let attributes: Vec<&[Curve]> = normals.iter().map(|n| n.as_slice()).collect();
-            let (batch, counts, options) = match &tolerance {
-                None => {
-                    let batch = Batch::uniform(&strands, scene.samples).map_err(GpuError::from)?;
-                    let counts = batch
-                        .curve_ranges()
-                        .iter()
-                        .map(|r| r.len() as u64)
-                        .collect();
-                    (batch, counts, UploadOptions::uniform())
-                }
-                Some(t) => {
-                    // The CPU's counts are the GPU's: the buffers hold the groom exactly.
-                    let counts = adaptive_vertex_counts(&strands, t)?;
-                    let vertices = counts.iter().sum();
-                    let batch = Batch::uniform(&strands, 1).map_err(GpuError::from)?;
-                    let options = UploadOptions::adaptive_per_curve(t).with_capacity(vertices);
-                    (batch, counts, options)
-                }
-            };
-            let options = options.with_attributes(&attributes);
-            let curves = self.tessellator.upload(device, &batch, &options)?;
-            let facing = match curves.attribute(0) {
-                Some(n) => Facing::Normals(n),
-                None => eye,
-            };
-            let ribbons = self.ribbons.upload(device, &curves, facing)?;
-            Ok((curves, ribbons, counts))
-        };
-        let (strands_on_gpu, ribbons, counts) =
-            tessellated().map_err(|e| from_ribbons(in_groom(e)))?;
+        let (strands_on_gpu, ribbons, counts) = self
+            .upload_strands(device, &strands, normals.as_deref(), scene, eye)
+            .map_err(|e| from_ribbons(in_groom(&order, e)))?;
         let vertices = counts.iter().sum();
         let passes = index_runs(&counts);
         let samples = self.options.sample_count;
@@ -383,6 +329,47 @@ impl HairRenderer {
             strands: strands.len(),
             vertices,
         })
+    }
+
+    /// The strands (in drawing order) and their normals on the GPU, sampled as `scene` says,
+    /// their ribbons, and each strand's vertices.
+    fn upload_strands(
+        &self,
+        device: &wgpu::Device,
+        strands: &[Curve],
+        normals: Option<&[Curve]>,
+        scene: &HairScene,
+        eye: Facing<'static>,
+    ) -> Result<(GpuCurves, GpuRibbons, Vec<u64>), RibbonError> {
+        let tolerance = scene.world_tolerances(strands).map_err(GpuError::from)?;
+        let attributes: Vec<&[Curve]> = normals.into_iter().collect();
+        let (batch, counts, options) = match &tolerance {
+            None => {
+                let batch = Batch::uniform(strands, scene.samples).map_err(GpuError::from)?;
+                let counts = batch
+                    .curve_ranges()
+                    .iter()
+                    .map(|r| r.len() as u64)
+                    .collect();
+                (batch, counts, UploadOptions::uniform())
+            }
+            Some(t) => {
+                // The CPU's counts are the GPU's: the buffers hold the groom exactly.
+                let counts = adaptive_vertex_counts(strands, t)?;
+                let vertices = counts.iter().sum();
+                let batch = Batch::uniform(strands, 1).map_err(GpuError::from)?;
+                let options = UploadOptions::adaptive_per_curve(t).with_capacity(vertices);
+                (batch, counts, options)
+            }
+        };
+        let options = options.with_attributes(&attributes);
+        let curves = self.tessellator.upload(device, &batch, &options)?;
+        let facing = match curves.attribute(0) {
+            Some(n) => Facing::Normals(n),
+            None => eye,
+        };
+        let ribbons = self.ribbons.upload(device, &curves, facing)?;
+        Ok((curves, ribbons, counts))
     }
 
     /// Records the groom's compute work into `encoder`, before the render pass that draws it:
@@ -470,6 +457,35 @@ impl HairRenderer {
                 }
             },
         )?)
+    }
+}
+
+/// `e` naming a strand by its place in the groom, not in the drawing order (`order[k]` is the
+/// groom's strand drawn `k`th).
+fn in_groom(order: &[usize], e: RibbonError) -> RibbonError {
+    match e {
+        RibbonError::Gpu(GpuError::Batch(BatchError::Curve { index, source })) => {
+            RibbonError::Gpu(GpuError::Batch(BatchError::Curve {
+                index: order.get(index).copied().unwrap_or(index),
+                source,
+            }))
+        }
+        RibbonError::Gpu(GpuError::Batch(BatchError::OutOfF32 { index, what })) => {
+            RibbonError::Gpu(GpuError::Batch(BatchError::OutOfF32 {
+                index: order.get(index).copied().unwrap_or(index),
+                what,
+            }))
+        }
+        RibbonError::StrandTooLong {
+            strand,
+            vertices,
+            max,
+        } => RibbonError::StrandTooLong {
+            strand: order.get(strand).copied().unwrap_or(strand),
+            vertices,
+            max,
+        },
+        other => other,
     }
 }
 

@@ -14,7 +14,7 @@
 
 use super::error::RenderError;
 use super::offscreen::{Target, render_offscreen_passes};
-use super::picture::Picture;
+use super::picture::{Layout, Picture};
 use super::records::{Canvas, Dot, Glyphs, LineVertex, PREP_WORKGROUP, StyleRecord};
 use super::text;
 use crate::gpu::bindings::{lines, marks, shared};
@@ -231,30 +231,10 @@ impl Renderer {
         picture: &Picture,
     ) -> Result<Prepared, RenderError> {
         self.errors.check()?;
-        // Every curve checked first, so that an error names it by its place in the picture
-        // (panel after panel).
-        let mut uniform_vertices = 0u64;
-        for (index, pc) in picture.panels.iter().flat_map(|p| &p.curves).enumerate() {
-            let n = pc
-                .curve
-                .segment_count()
-                .map_err(|source| GpuError::Batch(BatchError::Curve { index, source }))?;
-            uniform_vertices += n as u64 * picture.samples as u64 + 1;
-        }
-        // The lines the curves become are read in one storage binding: refused before the layout
-        // and its uploads where they cannot be.
-        let binding = device.limits().max_storage_buffer_binding_size;
-        let line_bytes = |vertices: u64| vertices.saturating_mul(size_of::<LineVertex>() as u64);
-        if picture.tolerance.is_none() && line_bytes(uniform_vertices) > binding {
-            return Err(GpuError::InputTooLarge {
-                what: "line vertices (the curves at the picture's samples)",
-                bytes: line_bytes(uniform_vertices),
-                max: binding,
-            }
-            .into());
-        }
+        check_lines(device, picture)?;
         let layout = picture.layout()?;
         let vertex_count: u64 = layout.prep.iter().map(|p| p.count as u64).sum();
+        let binding = device.limits().max_storage_buffer_binding_size;
         let lines = line_bytes(layout.overlay.len() as u64 + vertex_count);
         if lines > binding {
             return Err(GpuError::InputTooLarge {
@@ -264,24 +244,7 @@ impl Renderer {
             }
             .into());
         }
-        let curves = match layout.curves.is_empty() {
-            true => None,
-            false => {
-                // Adaptive curves are laid out at one sample a segment (the GPU chooses theirs),
-                // in buffers of the CPU's exact count, which is the GPU's.
-                let options = match layout.world_tolerance {
-                    None => UploadOptions::uniform(),
-                    Some(t) => UploadOptions::adaptive(t).with_capacity(vertex_count),
-                };
-                let samples = if layout.world_tolerance.is_some() {
-                    1
-                } else {
-                    picture.samples
-                };
-                let batch = Batch::uniform(&layout.curves, samples).map_err(GpuError::from)?;
-                Some(self.tessellator.upload(device, &batch, &options)?)
-            }
-        };
+        let curves = self.upload_curves(device, &layout, picture.samples, vertex_count)?;
         let max = device.limits().max_texture_dimension_2d;
         let atlas =
             text::rasterise(&layout.labels, max).map_err(|e| RenderError::Text(e.into()))?;
@@ -343,56 +306,8 @@ impl Renderer {
                     entry(shared::CANVAS, canvas.as_entire_binding()),
                 ],
             });
-            let dots = storage(
-                "matspline dots",
-                bytemuck::cast_slice::<Dot, u8>(&layout.dots),
-            );
-            let labels = storage("matspline labels", bytemuck::cast_slice(&glyphs));
-            let atlas_texture = wgpu::util::DeviceExt::create_texture_with_data(
-                device,
-                queue,
-                &wgpu::TextureDescriptor {
-                    label: Some("matspline text atlas"),
-                    size: wgpu::Extent3d {
-                        width: atlas.width.max(1),
-                        height: atlas.height.max(1),
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::R8Unorm,
-                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
-                },
-                wgpu::util::TextureDataOrder::LayerMajor,
-                &atlas.coverage,
-            );
-            let atlas_view = atlas_texture.create_view(&Default::default());
-            let text_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("matspline text"),
-                layout: &self.text.get_bind_group_layout(0),
-                entries: &[
-                    entry(shared::CANVAS, canvas.as_entire_binding()),
-                    entry(marks::LABELS, labels.as_entire_binding()),
-                    entry(
-                        marks::ATLAS,
-                        wgpu::BindingResource::TextureView(&atlas_view),
-                    ),
-                    entry(
-                        marks::ATLAS_SAMPLER,
-                        wgpu::BindingResource::Sampler(&self.sampler),
-                    ),
-                ],
-            });
-            let dots_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("matspline dots"),
-                layout: &self.dots.get_bind_group_layout(0),
-                entries: &[
-                    entry(shared::CANVAS, canvas.as_entire_binding()),
-                    entry(marks::DOTS, dots.as_entire_binding()),
-                ],
-            });
+            let (text_group, dots_group) =
+                self.bind_marks(device, queue, &canvas, &layout.dots, &glyphs, &atlas);
             (prep_group, line_group, text_group, dots_group)
         })
         .map(
@@ -411,6 +326,97 @@ impl Renderer {
                 background,
             },
         )?)
+    }
+
+    /// Uploads the layout's curves, at `samples` (uniform) or for adaptive tessellation in
+    /// buffers of `vertex_count`, the CPU's exact count; `None` for a picture without curves.
+    fn upload_curves(
+        &self,
+        device: &wgpu::Device,
+        layout: &Layout,
+        samples: u32,
+        vertex_count: u64,
+    ) -> Result<Option<GpuCurves>, RenderError> {
+        Ok(match layout.curves.is_empty() {
+            true => None,
+            false => {
+                // Adaptive curves are laid out at one sample a segment (the GPU chooses theirs),
+                // in buffers of the CPU's exact count, which is the GPU's.
+                let options = match layout.world_tolerance {
+                    None => UploadOptions::uniform(),
+                    Some(t) => UploadOptions::adaptive(t).with_capacity(vertex_count),
+                };
+                let samples = if layout.world_tolerance.is_some() {
+                    1
+                } else {
+                    samples
+                };
+                let batch = Batch::uniform(&layout.curves, samples).map_err(GpuError::from)?;
+                Some(self.tessellator.upload(device, &batch, &options)?)
+            }
+        })
+    }
+
+    /// The text's and the knot dots' buffers and bind groups: the glyph quads and their atlas,
+    /// the dots, each over the picture's canvas.
+    fn bind_marks(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        canvas: &wgpu::Buffer,
+        dots: &[Dot],
+        glyphs: &[Glyphs],
+        atlas: &text::Atlas,
+    ) -> (wgpu::BindGroup, wgpu::BindGroup) {
+        let storage = |label, bytes: &[u8]| init(device, label, bytes, wgpu::BufferUsages::STORAGE);
+        let dots = storage("matspline dots", bytemuck::cast_slice::<Dot, u8>(dots));
+        let labels = storage("matspline labels", bytemuck::cast_slice(glyphs));
+        let atlas_texture = wgpu::util::DeviceExt::create_texture_with_data(
+            device,
+            queue,
+            &wgpu::TextureDescriptor {
+                label: Some("matspline text atlas"),
+                size: wgpu::Extent3d {
+                    width: atlas.width.max(1),
+                    height: atlas.height.max(1),
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::R8Unorm,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            &atlas.coverage,
+        );
+        let atlas_view = atlas_texture.create_view(&Default::default());
+        let text_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("matspline text"),
+            layout: &self.text.get_bind_group_layout(0),
+            entries: &[
+                entry(shared::CANVAS, canvas.as_entire_binding()),
+                entry(marks::LABELS, labels.as_entire_binding()),
+                entry(
+                    marks::ATLAS,
+                    wgpu::BindingResource::TextureView(&atlas_view),
+                ),
+                entry(
+                    marks::ATLAS_SAMPLER,
+                    wgpu::BindingResource::Sampler(&self.sampler),
+                ),
+            ],
+        });
+        let dots_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("matspline dots"),
+            layout: &self.dots.get_bind_group_layout(0),
+            entries: &[
+                entry(shared::CANVAS, canvas.as_entire_binding()),
+                entry(marks::DOTS, dots.as_entire_binding()),
+            ],
+        });
+        (text_group, dots_group)
     }
 
     /// Records the picture's compute work into `encoder`, before the render pass that draws it:
@@ -583,4 +589,37 @@ fn no_knots(first: usize, count: usize) -> GpuError {
         end: first.saturating_add(count),
         knots: 0,
     }
+}
+
+/// Checks every curve of `picture` (an error names it by its place in the picture, panel after
+/// panel) and, at uniform samples, that the lines they become fit one storage binding: refused
+/// before the layout and its uploads where they cannot be.
+fn check_lines(device: &wgpu::Device, picture: &Picture) -> Result<(), RenderError> {
+    let mut uniform_vertices = 0u64;
+    for (index, pc) in picture.panels.iter().flat_map(|p| &p.curves).enumerate() {
+        let n = pc
+            .curve
+            .segment_count()
+            .map_err(|source| GpuError::Batch(BatchError::Curve { index, source }))?;
+        uniform_vertices = uniform_vertices
+            .saturating_add((n as u64).saturating_mul(picture.samples as u64))
+            .saturating_add(1);
+    }
+    // The lines the curves become are read in one storage binding: refused before the layout
+    // and its uploads where they cannot be.
+    let binding = device.limits().max_storage_buffer_binding_size;
+    if picture.tolerance.is_none() && line_bytes(uniform_vertices) > binding {
+        return Err(GpuError::InputTooLarge {
+            what: "line vertices (the curves at the picture's samples)",
+            bytes: line_bytes(uniform_vertices),
+            max: binding,
+        }
+        .into());
+    }
+    Ok(())
+}
+
+/// The bytes of `vertices` line vertices (saturating: a count past memory is refused, not wrapped).
+fn line_bytes(vertices: u64) -> u64 {
+    vertices.saturating_mul(size_of::<LineVertex>() as u64)
 }
