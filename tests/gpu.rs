@@ -650,3 +650,92 @@ fn mapped_output_needs_mappable_buffers() {
         Err(matspline::GpuError::Capability(_))
     ));
 }
+
+/// Curves tessellated into a buffer of the app's, at an aligned offset, write there exactly what
+/// they write into a buffer of their own, and nothing outside their vertices; their draws count
+/// from the buffer's start; a buffer that cannot take them is refused before anything is made.
+#[test]
+fn curves_tessellate_into_a_buffer_of_the_apps() {
+    use matspline::GpuError;
+    use matspline::wgpu::BufferUsages;
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let knots = |n: usize, y: f64| -> Vec<DVec4> {
+        (0..n)
+            .map(|k| DVec4::new(k as f64, y + (k % 2) as f64, 0.0, 1.0))
+            .collect()
+    };
+    let curves = vec![
+        Curve::new(knots(6, 0.0), Basis::bspline(), Ends::Open),
+        Curve::new(knots(5, 3.0), Basis::catmull_rom(), Ends::Pinned),
+    ];
+    let batch = Batch::uniform(&curves, 7).unwrap();
+    let want = gpu.tessellator.tessellate(device, queue, &batch).unwrap();
+    let align = u64::from(device.limits().min_storage_buffer_offset_alignment).max(32);
+    let offset = 2 * align;
+    let size = offset + batch.output_bytes() + 512;
+    let buffer = |usage| {
+        device.create_buffer(&matspline::wgpu::BufferDescriptor {
+            label: Some("the app's vertices"),
+            size,
+            usage,
+            mapped_at_creation: false,
+        })
+    };
+    let app = buffer(
+        BufferUsages::STORAGE
+            | BufferUsages::VERTEX
+            | BufferUsages::COPY_SRC
+            | BufferUsages::COPY_DST,
+    );
+    queue.write_buffer(&app, 0, &vec![0xAB; size as usize]);
+    let t = &gpu.tessellator;
+    let mut up = t
+        .upload(
+            device,
+            &batch,
+            &UploadOptions::uniform().with_output(&app, offset),
+        )
+        .unwrap();
+    assert_eq!(up.vertex_offset(), offset);
+    assert_eq!(t.run(device, queue, &mut up).unwrap(), batch.vertex_count());
+    assert!(up.read_vertices(device, queue).unwrap() == want);
+    let bytes = common::read_buffer(device, queue, &app, size);
+    let end = (offset + batch.output_bytes()) as usize;
+    assert!(
+        bytes[..offset as usize].iter().all(|&b| b == 0xAB),
+        "written before"
+    );
+    assert!(bytes[end..].iter().all(|&b| b == 0xAB), "written after");
+    assert_eq!(
+        &bytes[offset as usize..end],
+        bytemuck::cast_slice::<_, u8>(&want)
+    );
+    // The draws count from the buffer's start, the ranges from the offset.
+    let base = offset / Vertex::SIZE as u64;
+    let draws = up.read_curve_draws(device, queue).unwrap();
+    for (d, r) in draws.iter().zip(up.curve_ranges().unwrap()) {
+        assert_eq!(d.range(), base + r.start as u64..base + r.end as u64);
+    }
+
+    // Refused: an offset off the alignment, no room past it, no STORAGE, adaptive sampling.
+    let into = |b, o| UploadOptions::uniform().with_output(b, o);
+    assert!(matches!(
+        t.upload(device, &batch, &into(&app, offset + 16)),
+        Err(GpuError::Output(_))
+    ));
+    assert!(matches!(
+        t.upload(device, &batch, &into(&app, size - align)),
+        Err(GpuError::TooLarge { .. })
+    ));
+    let drawn_only = buffer(BufferUsages::VERTEX | BufferUsages::COPY_DST);
+    assert!(matches!(
+        t.upload(device, &batch, &into(&drawn_only, 0)),
+        Err(GpuError::Output(_))
+    ));
+    let adaptive = UploadOptions::adaptive(matspline::Tolerance::World(1e-3)).with_output(&app, 0);
+    assert!(matches!(
+        t.upload(device, &batch, &adaptive),
+        Err(GpuError::Output(_))
+    ));
+}

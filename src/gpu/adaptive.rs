@@ -400,6 +400,7 @@ impl AdaptiveCurves {
         Tessellated {
             buffer: &self.targets[0].vertices,
             vertex_count: self.vertex_count(),
+            offset: 0,
         }
     }
 
@@ -410,6 +411,7 @@ impl AdaptiveCurves {
         Some(Tessellated {
             buffer: &t.vertices,
             vertex_count: self.vertex_count(),
+            offset: 0,
         })
     }
 

@@ -102,8 +102,13 @@ impl Tessellator {
                 device,
                 batch,
                 &attributes,
-                options.strip_indices,
+                options,
             )?)),
+            Sampling::Adaptive { .. } if options.output.is_some() => {
+                return Err(GpuError::Output(
+                    "adaptive sampling writes buffers of its own, which a run may grow",
+                ));
+            }
             Sampling::Adaptive {
                 tolerances,
                 capacity,
@@ -134,14 +139,15 @@ impl Tessellator {
         device: &wgpu::Device,
         batch: &Batch,
         attributes: &[Batch],
-        strip_indices: bool,
+        options: &UploadOptions<'_>,
     ) -> Result<Uniform, GpuError> {
-        let curves = self.upload_uniform(device, batch)?;
+        let curves = self.upload_uniform(device, batch, options.output)?;
+        // Attributes have buffers of their own: the app's holds the curves' vertices.
         let attributes = attributes
             .iter()
-            .map(|b| self.upload_uniform(device, b))
+            .map(|b| self.upload_uniform(device, b, None))
             .collect::<Result<Vec<_>, _>>()?;
-        let fixed = fixed_draws(device, self, &curves, strip_indices)?;
+        let fixed = fixed_draws(device, self, &curves, options.strip_indices)?;
         Ok(Uniform {
             curves,
             attributes,
@@ -278,6 +284,12 @@ impl GpuCurves {
     /// [`Vertex`] layout are the last run's, usable as a vertex buffer ([`Vertex::LAYOUT`]).
     pub fn vertices(&self) -> &wgpu::Buffer {
         self.tessellated().buffer
+    }
+
+    /// Where the vertices start in [`GpuCurves::vertices`], bytes: 0, but for curves tessellated
+    /// into a buffer of the app's ([`crate::gpu::OutputBuffer`]).
+    pub fn vertex_offset(&self) -> u64 {
+        self.tessellated().offset
     }
 
     /// How many vertices the last run wrote, as far as the CPU knows. Uniform: the batch's,
@@ -562,10 +574,18 @@ impl GpuCurves {
         let bytes: &mut [u8] = bytemuck::cast_slice_mut(out);
         let mut at = 0;
         let size = Vertex::SIZE as u64;
-        read_chunks(device, queue, t.buffer, 0, bytes.len() as u64, size, |b| {
-            bytes[at..at + b.len()].copy_from_slice(b);
-            at += b.len();
-        })
+        read_chunks(
+            device,
+            queue,
+            t.buffer,
+            t.offset,
+            bytes.len() as u64,
+            size,
+            |b| {
+                bytes[at..at + b.len()].copy_from_slice(b);
+                at += b.len();
+            },
+        )
     }
 
     /// Hands the last run's vertices to `f` in order, a piece at a time (whole vertices, at most
@@ -582,7 +602,7 @@ impl GpuCurves {
             device,
             queue,
             t.buffer,
-            0,
+            t.offset,
             t.vertex_count * size,
             size,
             |b| f(bytemuck::cast_slice(b)),
@@ -616,7 +636,7 @@ fn read_all(
         device,
         queue,
         t.buffer,
-        0,
+        t.offset,
         t.vertex_count * size,
         size,
         |b| out.extend_from_slice(bytemuck::cast_slice(b)),

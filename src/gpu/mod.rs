@@ -51,7 +51,7 @@ pub use batch::{Batch, BatchError, BatchLimits};
 pub use curves::GpuCurves;
 pub use error::GpuError;
 pub use knots::Knot;
-pub use options::{Sampling, Tolerances, UploadOptions};
+pub use options::{OutputBuffer, Sampling, Tolerances, UploadOptions};
 #[cfg(feature = "hair")]
 pub(crate) use order::CurveOrder;
 pub use output::{AdaptiveStatus, CurveDraw, Draws, Tessellated};

@@ -51,6 +51,26 @@ pub struct UploadOptions<'a> {
     /// Also make an index buffer that draws every curve as one line strip, ended by
     /// [`crate::gpu::RESTART`] ([`Draws::strip_indices`]).
     pub strip_indices: bool,
+    /// Tessellate uniformly sampled curves into a buffer of the app's, where they are drawn with
+    /// the app's own content and no copy: `None`, a buffer of their own.
+    pub output: Option<OutputBuffer<'a>>,
+}
+
+/// A buffer of the app's that uniformly sampled curves are tessellated into
+/// ([`UploadOptions::output`]): their vertices from byte `offset` on, every run.
+///
+/// It must have `STORAGE` usage (and whatever the app draws or copies it with), `offset` a
+/// multiple of the device's `min_storage_buffer_offset_alignment` (256 on most devices), and
+/// room for the batch's vertices past it ([`Batch::output_bytes`]); each is checked at upload
+/// ([`crate::GpuError::Output`], [`crate::GpuError::TooLarge`]). The draws
+/// ([`crate::GpuCurves::draws`]) count vertices from the buffer's start, so they draw with the
+/// whole buffer bound; [`crate::GpuCurves::curve_ranges`] count them from `offset`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OutputBuffer<'a> {
+    /// The buffer.
+    pub buffer: &'a wgpu::Buffer,
+    /// Where the vertices start, bytes.
+    pub offset: u64,
 }
 
 impl<'a> UploadOptions<'a> {
@@ -99,6 +119,12 @@ impl<'a> UploadOptions<'a> {
     /// These options with strip indices.
     pub fn with_strip_indices(mut self) -> UploadOptions<'a> {
         self.strip_indices = true;
+        self
+    }
+
+    /// These options tessellating into `buffer` from byte `offset` ([`OutputBuffer`]).
+    pub fn with_output(mut self, buffer: &'a wgpu::Buffer, offset: u64) -> UploadOptions<'a> {
+        self.output = Some(OutputBuffer { buffer, offset });
         self
     }
 }

@@ -9,8 +9,11 @@ use super::records::StatusRecord;
 pub struct Tessellated<'a> {
     /// The buffer, `STORAGE` (and `VERTEX`).
     pub buffer: &'a wgpu::Buffer,
-    /// How many vertices it holds from its start.
+    /// How many vertices it holds from [`Tessellated::offset`].
     pub vertex_count: u64,
+    /// The byte offset of its first vertex in the buffer: 0, but where the curves write into a
+    /// buffer of the app's ([`crate::gpu::OutputBuffer`]).
+    pub offset: u64,
 }
 
 /// Buffers an app draws tessellated curves with, whatever their sampling: all `INDIRECT` (and

@@ -4,6 +4,7 @@ use super::batch::Batch;
 use super::bindings::tessellate as t;
 use super::dispatch::{Params, entry, init};
 use super::inputs::Inputs;
+use super::options::OutputBuffer;
 use super::output::Tessellated;
 use super::records::{RESTART, StatusRecord, WORKGROUP};
 use super::scope::scoped;
@@ -17,6 +18,8 @@ use std::ops::Range;
 pub(crate) struct UniformCurves {
     pub(crate) inputs: Inputs,
     vertices: wgpu::Buffer,
+    /// Where the vertices start in `vertices`, bytes (0 unless it is the app's buffer).
+    offset: u64,
     vertex_count: u64,
     ranges: Vec<Range<u32>>,
     pipeline: wgpu::ComputePipeline,
@@ -31,24 +34,32 @@ impl Tessellator {
         &self,
         device: &wgpu::Device,
         batch: &Batch,
+        output: Option<OutputBuffer<'_>>,
     ) -> Result<UniformCurves, GpuError> {
         let bytes = batch.output_bytes();
         let max = self.limits().max_buffer_size;
         if bytes > max {
             return Err(GpuError::TooLarge { bytes, max });
         }
+        if let Some(o) = output {
+            self.check_output(o, bytes)?;
+        }
+        let offset = output.map_or(0, |o| o.offset);
         let (window, align) = self.window();
         let plan = batch.plan(window, align)?;
         let (params, shapes) = Params::for_plan(self.limits(), &plan, WORKGROUP);
         let inputs = self.upload_inputs(device, batch)?;
         scoped(device, self.errors(), || {
             let params_buf = params.buffer(device, "matspline dispatch params");
-            let vertices = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("matspline vertices"),
-                size: bytes.max(Vertex::SIZE as u64),
-                usage: self.output_usage(),
-                mapped_at_creation: false,
-            });
+            let vertices = match output {
+                Some(o) => o.buffer.clone(),
+                None => device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("matspline vertices"),
+                    size: bytes.max(Vertex::SIZE as u64),
+                    usage: self.output_usage(),
+                    mapped_at_creation: false,
+                }),
+            };
             let size = Vertex::SIZE as u64;
             let pipeline = self.main_pipeline(device, batch.samples());
             let layout = pipeline.get_bind_group_layout(0);
@@ -68,7 +79,7 @@ impl Tessellator {
                                 t::OUT,
                                 wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                                     buffer: &vertices,
-                                    offset: d.window_vertex * size,
+                                    offset: offset + d.window_vertex * size,
                                     size: wgpu::BufferSize::new(d.window_len * size),
                                 }),
                             ),
@@ -84,11 +95,35 @@ impl Tessellator {
         .map(|(vertices, pipeline, dispatches)| UniformCurves {
             inputs,
             vertices,
+            offset,
             vertex_count: batch.vertex_count(),
             ranges: batch.curve_ranges(),
             pipeline,
             dispatches,
         })
+    }
+}
+
+impl Tessellator {
+    /// Checks an app's output buffer for `bytes` of vertices: `STORAGE`, the offset aligned for a
+    /// storage binding (and to whole vertices), and room past it.
+    fn check_output(&self, o: OutputBuffer<'_>, bytes: u64) -> Result<(), GpuError> {
+        if !o.buffer.usage().contains(wgpu::BufferUsages::STORAGE) {
+            return Err(GpuError::Output("it has no STORAGE usage"));
+        }
+        let align = u64::from(self.limits().min_storage_buffer_offset_alignment).max(1);
+        if o.offset % align != 0 || o.offset % Vertex::SIZE as u64 != 0 {
+            return Err(GpuError::Output(
+                "its offset is not a multiple of min_storage_buffer_offset_alignment",
+            ));
+        }
+        match o.offset.checked_add(bytes) {
+            Some(end) if end <= o.buffer.size() => Ok(()),
+            end => Err(GpuError::TooLarge {
+                bytes: end.unwrap_or(u64::MAX),
+                max: o.buffer.size(),
+            }),
+        }
     }
 }
 
@@ -103,6 +138,7 @@ impl UniformCurves {
         Tessellated {
             buffer: &self.vertices,
             vertex_count: self.vertex_count,
+            offset: self.offset,
         }
     }
 
@@ -153,6 +189,8 @@ pub(crate) fn fixed_draws(
 ) -> Result<FixedDraws, GpuError> {
     let ranges = curves.curve_ranges();
     let vertices = curves.vertex_count();
+    // The draws count vertices from the buffer's start: an app's buffer is drawn bound whole.
+    let base = curves.offset / Vertex::SIZE as u64;
     let count = |n: u64, what| {
         u32::try_from(n).map_err(|_| GpuError::InputTooLarge {
             what,
@@ -163,12 +201,17 @@ pub(crate) fn fixed_draws(
     let vertex_count = count(vertices, "vertices")?;
     let curve_count = count(ranges.len() as u64, "curves")?;
     let index_count = count(vertices + ranges.len() as u64, "strip indices")?;
+    let first = count(base + vertices, "vertices before the output's end")?;
+    let base_vertex = i32::try_from(base).map_err(|_| {
+        GpuError::Output("its offset is past what an indexed draw's base vertex reaches")
+    })?;
+    let first = first - vertex_count;
     let args: Vec<wgpu::util::DrawIndirectArgs> = ranges
         .iter()
         .map(|r| wgpu::util::DrawIndirectArgs {
             vertex_count: r.len() as u32,
             instance_count: 1,
-            first_vertex: r.start,
+            first_vertex: first + r.start,
             first_instance: 0,
         })
         .collect();
@@ -210,7 +253,7 @@ pub(crate) fn fixed_draws(
             bytemuck::bytes_of(&wgpu::util::DrawIndirectArgs {
                 vertex_count,
                 instance_count: 1,
-                first_vertex: 0,
+                first_vertex: first,
                 first_instance: 0,
             }),
             indirect,
@@ -222,7 +265,7 @@ pub(crate) fn fixed_draws(
                 index_count,
                 instance_count: 1,
                 first_index: 0,
-                base_vertex: 0,
+                base_vertex,
                 first_instance: 0,
             }),
             indirect,

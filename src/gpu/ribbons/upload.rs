@@ -61,6 +61,13 @@ impl Ribbons {
         };
         for (what, t) in [("tessellated", Some(tessellated)), ("normals'", normals)] {
             let Some(t) = t else { continue };
+            // Ribbons read their strands from the buffer's start.
+            if t.offset != 0 {
+                return Err(crate::GpuError::Output(
+                    "ribbons read tessellated vertices from the start of their buffer",
+                )
+                .into());
+            }
             // The count must be the strands', and the buffer must hold it.
             let held = t.buffer.size() / crate::Vertex::SIZE as u64;
             if t.vertex_count != vertex_count || held < vertex_count {
