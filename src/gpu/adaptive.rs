@@ -76,6 +76,67 @@ pub fn adaptive_vertex_counts(
 }
 
 impl Tessellator {
+    /// Each batch's inputs and an output of `capacity` vertices: the curves' own, then each
+    /// attribute's. The counts and the scan's first level, one `u32` a segment, must each fit
+    /// one binding.
+    fn targets(
+        &self,
+        device: &wgpu::Device,
+        batches: &[Batch],
+        capacity: u64,
+    ) -> Result<Vec<Target>, GpuError> {
+        let n = batches.first().map_or(0, Batch::segment_count);
+        let binding = self.limits().max_storage_buffer_binding_size;
+        let bytes = n.saturating_add(1).saturating_mul(4);
+        if bytes > binding {
+            return Err(GpuError::InputTooLarge {
+                what: "segment counts",
+                bytes,
+                max: binding,
+            });
+        }
+        batches
+            .iter()
+            .map(|b| {
+                Ok(Target {
+                    inputs: self.upload_inputs(device, b)?,
+                    vertices: scoped(device, self.errors(), || {
+                        vertex_buffer(device, capacity, self.output_usage())
+                    })?,
+                })
+            })
+            .collect()
+    }
+
+    /// Checks adaptive uploads' arguments: a valid tolerance for each of `curves` curves, and a
+    /// capacity (`None`: one vertex, for the first blocking run to grow) that one buffer holds.
+    fn check_adaptive(
+        &self,
+        curves: usize,
+        tolerances: &[Tolerance],
+        capacity: Option<u64>,
+    ) -> Result<u64, GpuError> {
+        if tolerances.len() != curves {
+            return Err(GpuError::PerCurve {
+                what: "tolerances",
+                expected: curves,
+                found: tolerances.len(),
+            });
+        }
+        if let Some(t) = tolerances.iter().find(|t| !t.is_valid()) {
+            return Err(BatchError::Tolerance(t.world()).into());
+        }
+        let capacity = capacity.unwrap_or(1).max(1);
+        let max_vertices = self.limits().max_buffer_size / Vertex::SIZE as u64;
+        if capacity > max_vertices.min(u32::MAX as u64) {
+            return Err(GpuError::TooLarge {
+                bytes: capacity.saturating_mul(Vertex::SIZE as u64),
+                max: self.limits().max_buffer_size,
+            });
+        }
+        Ok(capacity)
+    }
+
     /// Uploads `batch` and its `attributes` (batches of the same shape, which `curves.rs`
     /// checks) for adaptive tessellation within `tolerances` (one per curve, checked here), into
     /// buffers of `capacity` vertices (`None`: one, for the first blocking run to grow).
@@ -91,61 +152,24 @@ impl Tessellator {
     ) -> Result<AdaptiveCurves, GpuError> {
         self.errors().check()?;
         let curve_count = batch.curve_count();
-        if tolerances.len() != curve_count {
-            return Err(GpuError::PerCurve {
-                what: "tolerances",
-                expected: curve_count,
-                found: tolerances.len(),
-            });
-        }
-        if let Some(t) = tolerances.iter().find(|t| !t.is_valid()) {
-            return Err(BatchError::Tolerance(t.world()).into());
-        }
+        let capacity = self.check_adaptive(curve_count, tolerances, capacity)?;
         // Every target reads its curve records, but only the curves' own are counted.
         batch.set_limits(tolerances.iter().map(|t| t.limit()));
         let mut batches = vec![batch];
         batches.extend(attributes);
-        // Without a capacity, one vertex: the first blocking run grows the buffers to the total.
-        let capacity = capacity.unwrap_or(1).max(1);
-        let max_vertices = self.limits().max_buffer_size / Vertex::SIZE as u64;
-        if capacity > max_vertices.min(u32::MAX as u64) {
-            return Err(GpuError::TooLarge {
-                bytes: capacity * Vertex::SIZE as u64,
-                max: self.limits().max_buffer_size,
-            });
-        }
         let curve_count = curve_count as u64;
         if strip_indices {
             self.check_strip_indices(capacity, curve_count)?;
         }
         let pipelines = self.adaptive_pipelines(device)?.clone();
         let n = batches[0].segment_count();
-        // The counts and the scan's first level are one u32 a segment, each in one binding.
-        let binding = self.limits().max_storage_buffer_binding_size;
-        if (n + 1) * 4 > binding {
-            return Err(GpuError::InputTooLarge {
-                what: "segment counts",
-                bytes: (n + 1) * 4,
-                max: binding,
-            });
-        }
         let mut curve_segments: Vec<u32> = batches[0]
             .curves()
             .iter()
             .map(|c| c.first_segment)
             .collect();
         curve_segments.push(n as u32);
-        let targets = batches
-            .iter()
-            .map(|b| {
-                Ok(Target {
-                    inputs: self.upload_inputs(device, b)?,
-                    vertices: scoped(device, self.errors(), || {
-                        vertex_buffer(device, capacity, self.output_usage())
-                    })?,
-                })
-            })
-            .collect::<Result<Vec<_>, GpuError>>()?;
+        let targets = self.targets(device, &batches, capacity)?;
         let mut params = Params::new(self.limits(), 1);
         let count_shape = params.put(0, 0, n, 0, WORKGROUP);
         let records = batches[0].curves().to_vec();

@@ -114,63 +114,14 @@ impl Tessellator {
                     entry(t::PLAN, plan_params.as_entire_binding()),
                 ],
             });
-            let size = Vertex::SIZE as u64;
-            let layout = p.write.get_bind_group_layout(0);
-            // Indices go with the curves' own writes; attributes write their vertices only.
-            let dummy_indices = storage(
+            let (writes, mut kept) = write_groups(
                 device,
-                "matspline no strip indices",
-                16,
-                wgpu::BufferUsages::empty(),
+                batch,
+                &windows,
+                stride,
+                (&params, &buffer),
+                &window_records,
             );
-            let mut kept = vec![];
-            let writes = batch
-                .targets
-                .iter()
-                .enumerate()
-                .map(|(t, target)| {
-                    let flags = u32::from(t == 0 && batch.strip_indices.is_some());
-                    let adaptive = adaptive_params(device, batch.capacity, stride, flags);
-                    let indices = match (&batch.strip_indices, t) {
-                        (Some(b), 0) => b,
-                        _ => &dummy_indices,
-                    };
-                    let inputs = &target.inputs;
-                    let groups = windows
-                        .iter()
-                        .enumerate()
-                        .map(|(k, &(start, len))| {
-                            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                                label: Some("matspline write adaptive"),
-                                layout: &layout,
-                                entries: &[
-                                    entry(t::CURVES, inputs.curves.as_entire_binding()),
-                                    entry(t::BASES, inputs.bases.as_entire_binding()),
-                                    entry(t::PARAMS, params.slot(&buffer, k)),
-                                    entry(
-                                        t::OUT,
-                                        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                                            buffer: &target.vertices,
-                                            offset: start * size,
-                                            size: wgpu::BufferSize::new(len.max(1) * size),
-                                        }),
-                                    ),
-                                    // The curves' own points, or the attribute's.
-                                    entry(t::POINTS, inputs.points().as_entire_binding()),
-                                    // The offsets and the windows are always the curves'.
-                                    entry(t::SPANS, batch.scan.values().as_entire_binding()),
-                                    entry(t::ADAPTIVE, adaptive.as_entire_binding()),
-                                    entry(t::BLOCKS, inputs.blocks.as_entire_binding()),
-                                    entry(t::STRIP_INDICES, indices.as_entire_binding()),
-                                    entry(t::WINDOWS, window_records.as_entire_binding()),
-                                ],
-                            })
-                        })
-                        .collect();
-                    kept.push(adaptive);
-                    groups
-                })
-                .collect();
             let inputs = &batch.targets[0].inputs;
             let finish_adaptive = adaptive_params(device, batch.capacity, stride, 0);
             let finish = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -187,13 +138,7 @@ impl Tessellator {
                     entry(t::STATUS, batch.status.as_entire_binding()),
                 ],
             });
-            kept.extend([
-                buffer,
-                finish_adaptive,
-                dummy_indices,
-                plan_params,
-                window_records,
-            ]);
+            kept.extend([buffer, finish_adaptive, plan_params, window_records]);
             Bound {
                 plan: (plan, plan_shape),
                 writes,
@@ -261,6 +206,77 @@ impl Tessellator {
         batch.capacity = capacity;
         self.bind(device, batch)
     }
+}
+
+/// The write pass's bind groups: per target (the curves, then each attribute), one per write
+/// window, and the buffers they need kept.
+fn write_groups(
+    device: &wgpu::Device,
+    batch: &AdaptiveCurves,
+    windows: &[(u64, u64)],
+    stride: u64,
+    (params, buffer): (&Params, &wgpu::Buffer),
+    window_records: &wgpu::Buffer,
+) -> (Vec<Vec<wgpu::BindGroup>>, Vec<wgpu::Buffer>) {
+    let size = Vertex::SIZE as u64;
+    let layout = batch.pipelines.write.get_bind_group_layout(0);
+    // Indices go with the curves' own writes; attributes write their vertices only.
+    let dummy_indices = storage(
+        device,
+        "matspline no strip indices",
+        16,
+        wgpu::BufferUsages::empty(),
+    );
+    let mut kept = vec![];
+    let writes = batch
+        .targets
+        .iter()
+        .enumerate()
+        .map(|(n, target)| {
+            let flags = u32::from(n == 0 && batch.strip_indices.is_some());
+            let adaptive = adaptive_params(device, batch.capacity, stride, flags);
+            let indices = match (&batch.strip_indices, n) {
+                (Some(b), 0) => b,
+                _ => &dummy_indices,
+            };
+            let inputs = &target.inputs;
+            let groups = windows
+                .iter()
+                .enumerate()
+                .map(|(k, &(start, len))| {
+                    device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("matspline write adaptive"),
+                        layout: &layout,
+                        entries: &[
+                            entry(t::CURVES, inputs.curves.as_entire_binding()),
+                            entry(t::BASES, inputs.bases.as_entire_binding()),
+                            entry(t::PARAMS, params.slot(buffer, k)),
+                            entry(
+                                t::OUT,
+                                wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                                    buffer: &target.vertices,
+                                    offset: start * size,
+                                    size: wgpu::BufferSize::new(len.max(1) * size),
+                                }),
+                            ),
+                            // The curves' own points, or the attribute's.
+                            entry(t::POINTS, inputs.points().as_entire_binding()),
+                            // The offsets and the windows are always the curves'.
+                            entry(t::SPANS, batch.scan.values().as_entire_binding()),
+                            entry(t::ADAPTIVE, adaptive.as_entire_binding()),
+                            entry(t::BLOCKS, inputs.blocks.as_entire_binding()),
+                            entry(t::STRIP_INDICES, indices.as_entire_binding()),
+                            entry(t::WINDOWS, window_records.as_entire_binding()),
+                        ],
+                    })
+                })
+                .collect();
+            kept.push(adaptive);
+            groups
+        })
+        .collect();
+    kept.push(dummy_indices);
+    (writes, kept)
 }
 
 /// A uniform buffer of adaptive parameters.

@@ -101,23 +101,8 @@ impl Ribbons {
         {
             return Err(RibbonError::ForeignNormals);
         }
-        let (ribbon_bytes, index_bytes) = (
-            2 * capacity * RibbonVertex::SIZE as u64,
-            (2 * capacity + strands) * 4,
-        );
-        let max = self.limits.max_buffer_size;
-        for bytes in [ribbon_bytes, index_bytes] {
-            if bytes > max {
-                return Err(RibbonError::TooLarge { bytes, max });
-            }
-        }
-        // Indices are u32 and the largest one is the restart index.
-        if 2 * capacity + strands >= RESTART as u64 {
-            return Err(RibbonError::TooLarge {
-                bytes: ribbon_bytes,
-                max: RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
-            });
-        }
+        let (ribbon_bytes, index_bytes) =
+            check_sizes(capacity, strands, self.limits.max_buffer_size)?;
         let (binding, align) = self.binding();
         let windows = plan(capacity, strands, binding, align)?;
         let view_record = facing.view(0, capacity);
@@ -314,4 +299,26 @@ mod tests {
         }
         assert!(plan(10, 5_000, 4_096, 256).is_err());
     }
+}
+
+/// Ribbons for `capacity` vertices of `strands` strands fit buffers of `max` bytes, and their
+/// indices `u32`s below the restart index: their ribbon and index bytes.
+fn check_sizes(capacity: u64, strands: u64, max: u64) -> Result<(u64, u64), RibbonError> {
+    let (ribbon_bytes, index_bytes) = (
+        2 * capacity * RibbonVertex::SIZE as u64,
+        (2 * capacity + strands) * 4,
+    );
+    for bytes in [ribbon_bytes, index_bytes] {
+        if bytes > max {
+            return Err(RibbonError::TooLarge { bytes, max });
+        }
+    }
+    // Indices are u32 and the largest one is the restart index.
+    if 2 * capacity + strands >= RESTART as u64 {
+        return Err(RibbonError::TooLarge {
+            bytes: ribbon_bytes,
+            max: RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
+        });
+    }
+    Ok((ribbon_bytes, index_bytes))
 }

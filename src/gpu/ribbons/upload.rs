@@ -54,63 +54,9 @@ impl Ribbons {
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
         self.errors.check()?;
-        let vertex_count: u64 = strand_vertices.iter().sum();
-        let normals = match facing {
-            Facing::Normals(n) => Some(n),
-            Facing::Camera(_) => None,
-        };
-        for (what, t) in [("tessellated", Some(tessellated)), ("normals'", normals)] {
-            let Some(t) = t else { continue };
-            // Ribbons read their strands from the buffer's start.
-            if t.offset != 0 {
-                return Err(crate::GpuError::Output(
-                    "ribbons read tessellated vertices from the start of their buffer",
-                )
-                .into());
-            }
-            // The count must be the strands', and the buffer must hold it.
-            let held = t.buffer.size() / crate::Vertex::SIZE as u64;
-            if t.vertex_count != vertex_count || held < vertex_count {
-                return Err(RibbonError::Mismatch {
-                    what,
-                    expected: vertex_count,
-                    found: t.vertex_count.min(held),
-                });
-            }
-        }
-        let drawn = strand_vertices.iter().filter(|&&c| c > 0).count() as u64;
-        let index_count = 2 * vertex_count + drawn;
-        let ribbon_bytes = 2 * vertex_count * RibbonVertex::SIZE as u64;
-        let max = self.limits.max_buffer_size;
-        for bytes in [ribbon_bytes, index_count * 4] {
-            if bytes > max {
-                return Err(RibbonError::TooLarge { bytes, max });
-            }
-        }
-        // Indices are u32 and the largest one is the restart index.
-        if index_count >= RESTART as u64 {
-            return Err(RibbonError::TooLarge {
-                bytes: ribbon_bytes,
-                max: RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
-            });
-        }
-        let (mut first_vertex, mut restarts) = (0u32, 0u32);
-        let strands: Vec<StrandRecord> = strand_vertices
-            .iter()
-            .map(|&count| {
-                // Every count fits: their total is below RESTART / 2, checked above.
-                let count = count as u32;
-                let r = StrandRecord {
-                    first_vertex,
-                    vertex_count: count,
-                    first_index: 2 * first_vertex + restarts,
-                    _pad: 0,
-                };
-                first_vertex += count;
-                restarts += u32::from(count > 0);
-                r
-            })
-            .collect();
+        let (vertex_count, index_count, ribbon_bytes) =
+            self.check_strands(tessellated, facing, strand_vertices)?;
+        let strands = strand_records(strand_vertices);
         let (binding, align) = self.binding();
         let plan = plan(&strands, binding, align)?;
         let uniform_count = match strands.first() {
@@ -212,4 +158,81 @@ impl Ribbons {
             }
         })?)
     }
+
+    /// Checks strands of `strand_vertices` vertices against their tessellated vertices (and
+    /// normals) and the device: their vertex, index and ribbon byte counts.
+    fn check_strands(
+        &self,
+        tessellated: Tessellated<'_>,
+        facing: Facing<'_>,
+        strand_vertices: &[u64],
+    ) -> Result<(u64, u64, u64), RibbonError> {
+        // Saturating: a sum past any buffer is refused below as a mismatch.
+        let vertex_count = strand_vertices
+            .iter()
+            .fold(0u64, |a, &c| a.saturating_add(c));
+        let normals = match facing {
+            Facing::Normals(n) => Some(n),
+            Facing::Camera(_) => None,
+        };
+        for (what, t) in [("tessellated", Some(tessellated)), ("normals'", normals)] {
+            let Some(t) = t else { continue };
+            // Ribbons read their strands from the buffer's start.
+            if t.offset != 0 {
+                return Err(crate::GpuError::Output(
+                    "ribbons read tessellated vertices from the start of their buffer",
+                )
+                .into());
+            }
+            // The count must be the strands', and the buffer must hold it.
+            let held = t.buffer.size() / crate::Vertex::SIZE as u64;
+            if t.vertex_count != vertex_count || held < vertex_count {
+                return Err(RibbonError::Mismatch {
+                    what,
+                    expected: vertex_count,
+                    found: t.vertex_count.min(held),
+                });
+            }
+        }
+        let drawn = strand_vertices.iter().filter(|&&c| c > 0).count() as u64;
+        let index_count = 2 * vertex_count + drawn;
+        let ribbon_bytes = 2 * vertex_count * RibbonVertex::SIZE as u64;
+        let max = self.limits.max_buffer_size;
+        for bytes in [ribbon_bytes, index_count * 4] {
+            if bytes > max {
+                return Err(RibbonError::TooLarge { bytes, max });
+            }
+        }
+        // Indices are u32 and the largest one is the restart index.
+        if index_count >= RESTART as u64 {
+            return Err(RibbonError::TooLarge {
+                bytes: ribbon_bytes,
+                max: RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
+            });
+        }
+        Ok((vertex_count, index_count, ribbon_bytes))
+    }
+}
+
+/// Each strand's record: its first vertex and first index, strand after strand (a strand without
+/// vertices has no restart). The counts' total is below `RESTART / 2` (checked by
+/// `check_strands`), so each fits a `u32`.
+fn strand_records(strand_vertices: &[u64]) -> Vec<StrandRecord> {
+    let (mut first_vertex, mut restarts) = (0u32, 0u32);
+    strand_vertices
+        .iter()
+        .map(|&count| {
+            // Every count fits: their total is below RESTART / 2, checked above.
+            let count = count as u32;
+            let r = StrandRecord {
+                first_vertex,
+                vertex_count: count,
+                first_index: 2 * first_vertex + restarts,
+                _pad: 0,
+            };
+            first_vertex += count;
+            restarts += u32::from(count > 0);
+            r
+        })
+        .collect()
 }
