@@ -23,9 +23,9 @@
 //!   loads and no arithmetic: what the adapter can store at all.
 //! - `cpu-reference`: our `f64` reference evaluator writing the same records, one thread.
 //! - with the `peers` feature, the peers (`bench_peers`), in host memory and `+upload`.
-//! - `hair`: a procedural groom ([`crate::hair::procedural`], 12 knots a strand, pinned
+//! - `hair`: a procedural groom ([`matspline::hair::procedural`], 12 knots a strand, pinned
 //!   Catmull-Rom) at [`HAIR_SAMPLES`] samples per segment, through tessellation and camera-facing
-//!   ribbon expansion ([`crate::ribbons`]) in one compute pass, as `matspline hair` runs them. Its
+//!   ribbon expansion ([`matspline::gpu::ribbons`]) in one compute pass, as `matspline hair` runs them. Its
 //!   `segments` are all the strands' segments, `strands` and `knots` say how many of each, and its
 //!   `bytes` are what it really writes: 32 bytes a vertex, two 48-byte ribbon vertices and two
 //!   4-byte indices, and a restart index a strand.
