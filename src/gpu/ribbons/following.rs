@@ -268,6 +268,28 @@ impl GpuRibbons {
     }
 }
 
+/// Ribbons for `capacity` vertices of `strands` strands fit buffers of `max` bytes, and their
+/// indices `u32`s below the restart index: their ribbon and index bytes.
+fn check_sizes(capacity: u64, strands: u64, max: u64) -> Result<(u64, u64), RibbonError> {
+    let (ribbon_bytes, index_bytes) = (
+        2 * capacity * RibbonVertex::SIZE as u64,
+        (2 * capacity + strands) * 4,
+    );
+    for bytes in [ribbon_bytes, index_bytes] {
+        if bytes > max {
+            return Err(RibbonError::TooLarge { bytes, max });
+        }
+    }
+    // Indices are u32 and the largest one is the restart index.
+    if 2 * capacity + strands >= RESTART as u64 {
+        return Err(RibbonError::TooLarge {
+            bytes: ribbon_bytes,
+            max: RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
+        });
+    }
+    Ok((ribbon_bytes, index_bytes))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -299,26 +321,4 @@ mod tests {
         }
         assert!(plan(10, 5_000, 4_096, 256).is_err());
     }
-}
-
-/// Ribbons for `capacity` vertices of `strands` strands fit buffers of `max` bytes, and their
-/// indices `u32`s below the restart index: their ribbon and index bytes.
-fn check_sizes(capacity: u64, strands: u64, max: u64) -> Result<(u64, u64), RibbonError> {
-    let (ribbon_bytes, index_bytes) = (
-        2 * capacity * RibbonVertex::SIZE as u64,
-        (2 * capacity + strands) * 4,
-    );
-    for bytes in [ribbon_bytes, index_bytes] {
-        if bytes > max {
-            return Err(RibbonError::TooLarge { bytes, max });
-        }
-    }
-    // Indices are u32 and the largest one is the restart index.
-    if 2 * capacity + strands >= RESTART as u64 {
-        return Err(RibbonError::TooLarge {
-            bytes: ribbon_bytes,
-            max: RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
-        });
-    }
-    Ok((ribbon_bytes, index_bytes))
 }
