@@ -26,97 +26,22 @@
 //! So the output is in order and identical from run to run, which golden images and the
 //! comparison with the CPU need.
 
-use super::dispatch::{Params, entry, init, storage};
-use super::knots::Knot;
+use super::adaptive_bind::adaptive_params;
+use super::adaptive_state::{AdaptiveCurves, Target, vertex_buffer};
+use super::bindings::tessellate as t;
+use super::dispatch::{Params, entry, storage};
+use super::inputs::Inputs;
+use super::output::{AdaptiveStatus, Draws, Tessellated};
 use super::readback::{read_chunks, read_mapped, read_u32s};
-use super::records::{
-    AdaptiveParams, CurveRecord, PLAN_WORKGROUP, SCAN_THREADS, WORKGROUP, WindowPlanParams,
-};
+use super::records::WORKGROUP;
 use super::scan::Scan;
-use super::scope::{Deferred, scoped};
-use super::tessellator::Inputs;
-use super::{Batch, BatchError, GpuError, Tessellated, Tessellator};
+use super::scope::scoped;
+use super::{Batch, BatchError, GpuError, Tessellator};
 use crate::spline::Curve;
 use crate::spline::Vertex;
-use crate::spline::flatten::{MAX_SAMPLES, Tolerance};
+use crate::spline::flatten::Tolerance;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, Ordering};
-
-/// Values each scan invocation sums serially, by default; twin of `RUN` in `shaders/scan.wgsl`.
-pub(crate) const SCAN_RUN: u32 = 32;
-
-/// The most vertices one segment writes: its samples and a curve's final vertex.
-const MAX_SPAN: u64 = MAX_SAMPLES as u64 + 1;
-
-/// What an adaptive run made, written by the GPU at the end of every run, 32 bytes.
-///
-/// Read it with [`StatusReadback`] (asynchronously, as a frame loop does), or
-/// [`GpuAdaptive::read_status`] (blocking). Twin of `struct AdaptiveStatus` in
-/// `shaders/tessellate.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct AdaptiveStatus {
-    /// The vertices the whole batch needed this run (`u32::MAX`: at least that many).
-    pub needed: u32,
-    /// The vertices the output buffers hold.
-    pub capacity: u32,
-    /// 1 where `needed > capacity`: the curves from `drawn_curves` on were not written.
-    pub overflow: u32,
-    /// The curves written and drawn: the first `drawn_curves` of the batch.
-    pub drawn_curves: u32,
-    /// Their vertices.
-    pub drawn_vertices: u32,
-    /// The curves of the batch.
-    pub curves: u32,
-    /// Runs so far, counting this one (wrapping), so that a read-back can tell a new status from
-    /// an old one.
-    pub generation: u32,
-    _pad: u32,
-}
-
-impl AdaptiveStatus {
-    /// The record's size in bytes.
-    pub const SIZE: u64 = size_of::<AdaptiveStatus>() as u64;
-
-    /// Whether the run needed more vertices than the buffers hold (and drew only a prefix of
-    /// its curves).
-    pub fn overflowed(&self) -> bool {
-        self.overflow != 0
-    }
-
-    /// The record from its bytes, as copied from [`GpuAdaptive::status`].
-    pub fn from_bytes(bytes: &[u8]) -> Option<AdaptiveStatus> {
-        bytemuck::try_pod_read_unaligned(bytes.get(..Self::SIZE as usize)?).ok()
-    }
-}
-
-/// How an adaptive batch is made.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[non_exhaustive]
-pub struct AdaptiveOptions {
-    /// The vertices every output buffer holds. `None`: one, for [`Tessellator::run_adaptive`]
-    /// to grow on its first run. An app that records runs into its
-    /// own frames gives one ([`adaptive_vertex_count`] is the CPU's exact count), since a
-    /// recorded run cannot grow the buffers it is writing.
-    pub capacity: Option<u64>,
-    /// Also write an index buffer that draws every curve as one line strip, ended by
-    /// [`crate::gpu::RESTART`] ([`AdaptiveDraws::strip_indices`]).
-    pub strip_indices: bool,
-}
-
-impl AdaptiveOptions {
-    /// These options with buffers of `vertices` vertices.
-    pub fn with_capacity(mut self, vertices: u64) -> AdaptiveOptions {
-        self.capacity = Some(vertices);
-        self
-    }
-
-    /// These options with strip indices.
-    pub fn with_strip_indices(mut self) -> AdaptiveOptions {
-        self.strip_indices = true;
-        self
-    }
-}
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// The vertices adaptive tessellation of `curves` within `tolerances` (one per curve, each
 /// [`Tolerance::is_valid`]) makes, counted on the CPU exactly as the GPU counts them
@@ -150,340 +75,27 @@ pub fn adaptive_vertex_counts(
     Ok(out)
 }
 
-/// The adaptive pipelines, made on the first adaptive upload of a [`Tessellator`].
-#[derive(Clone, Debug)]
-pub(crate) struct Pipelines {
-    pub(crate) extend: wgpu::ComputePipeline,
-    count: wgpu::ComputePipeline,
-    plan: wgpu::ComputePipeline,
-    write: wgpu::ComputePipeline,
-    finish: wgpu::ComputePipeline,
-    pub(crate) scan_blocks: wgpu::ComputePipeline,
-    pub(crate) add_offsets: wgpu::ComputePipeline,
-    pub(crate) scan_layout: wgpu::BindGroupLayout,
-    /// Values one `scan_blocks` workgroup scans.
-    pub(crate) scan_block: u64,
-}
-
-impl Pipelines {
-    pub(crate) fn new(
-        device: &wgpu::Device,
-        tessellate: &wgpu::ShaderModule,
-        extend: &wgpu::ComputePipeline,
-        scan_run: u32,
-    ) -> Pipelines {
-        let run = [("RUN", scan_run as f64)];
-        let compute = |label, module: &wgpu::ShaderModule, entry_point, layout, scan: bool| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(label),
-                layout,
-                module,
-                entry_point: Some(entry_point),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: if scan { &run } else { &[] },
-                    ..Default::default()
-                },
-                cache: None,
-            })
-        };
-        // The two scan entry points share one explicit layout, so one bind group serves both.
-        let buffer = |binding, ty| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let rw = wgpu::BufferBindingType::Storage { read_only: false };
-        let scan_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("matspline scan"),
-            entries: &[
-                buffer(0, rw),
-                buffer(1, rw),
-                buffer(2, wgpu::BufferBindingType::Uniform),
-            ],
-        });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("matspline scan"),
-            bind_group_layouts: &[Some(&scan_layout)],
-            immediate_size: 0,
-        });
-        let scan = crate::shaders::module(device, "matspline scan", crate::shaders::SCAN);
-        Pipelines {
-            extend: extend.clone(),
-            count: compute("matspline count", tessellate, "count", None, false),
-            plan: compute(
-                "matspline plan adaptive windows",
-                tessellate,
-                "plan_adaptive_windows",
-                None,
-                false,
-            ),
-            write: compute(
-                "matspline write adaptive",
-                tessellate,
-                "write_adaptive",
-                None,
-                false,
-            ),
-            finish: compute(
-                "matspline finish adaptive",
-                tessellate,
-                "finish_adaptive",
-                None,
-                false,
-            ),
-            scan_blocks: compute(
-                "matspline scan blocks",
-                &scan,
-                "scan_blocks",
-                Some(&layout),
-                true,
-            ),
-            add_offsets: compute(
-                "matspline add offsets",
-                &scan,
-                "add_offsets",
-                Some(&layout),
-                true,
-            ),
-            scan_layout,
-            scan_block: SCAN_THREADS as u64 * scan_run.max(1) as u64,
-        }
-    }
-}
-
-/// An adaptively tessellated batch resident on the GPU.
-#[derive(Debug)]
-pub struct GpuAdaptive {
-    pipelines: Pipelines,
-    errors: Deferred,
-    /// The curves' own output first, then each attribute's ([`Tessellator::upload_adaptive_with`]).
-    targets: Vec<Target>,
-    segments: u64,
-    /// Each curve's first segment, and the segment count after the last curve.
-    curve_segments: Vec<u32>,
-    /// The curves' records as uploaded, for rewriting their tolerances.
-    records: Vec<CurveRecord>,
-    counts: wgpu::Buffer,
-    /// Its level 0 holds the spans, then the offsets (`segments + 1` values: the last is the total).
-    scan: Scan,
-    count_group: wgpu::BindGroup,
-    count_shape: [u32; 3],
-    _count_params: wgpu::Buffer,
-    /// One `DrawIndirectArgs` per curve.
-    curve_draws: wgpu::Buffer,
-    /// One `DrawIndirectArgs` for every drawn vertex.
-    batch_draw: wgpu::Buffer,
-    /// One `DrawIndexedIndirectArgs` for the strip indices.
-    batch_strips: wgpu::Buffer,
-    status: wgpu::Buffer,
-    strip_indices: Option<wgpu::Buffer>,
-    capacity: u64,
-    /// The bindings of the write and finish passes for the current buffers.
-    bound: Option<Bound>,
-    /// The drawn vertices of the last run whose status the CPU has seen (0 before).
-    vertex_count: AtomicU64,
-    /// Whether a run was recorded since the buffers were made.
-    ran: AtomicBool,
-}
-
-/// Control points tessellated at the batch's counts into a vertex buffer of their own: the curves'
-/// positions, or an attribute's.
-#[derive(Debug)]
-struct Target {
-    inputs: Inputs,
-    vertices: wgpu::Buffer,
-}
-
-/// The bind groups of the write and finish passes, for one capacity.
-#[derive(Debug)]
-struct Bound {
-    /// The pass that plans the windows from the offsets, and its workgroups.
-    plan: (wgpu::BindGroup, [u32; 3]),
-    /// Per target, one bind group per write window.
-    writes: Vec<Vec<wgpu::BindGroup>>,
-    /// The windows' indirect workgroup grids (`x, y, z` each), written by the plan.
-    window_groups: wgpu::Buffer,
-    finish: (wgpu::BindGroup, [u32; 3]),
-    _params: Vec<wgpu::Buffer>,
-}
-
-/// Buffers an app draws an adaptive batch with: all `INDIRECT` (and `STORAGE`), written by the GPU
-/// at the end of every run.
-#[derive(Clone, Copy, Debug)]
-pub struct AdaptiveDraws<'a> {
-    /// One `wgpu::util::DrawIndirectArgs` per curve, 16 bytes apart: `draw_indirect(curves, 16·c)`
-    /// draws curve `c` (nothing where it did not fit).
-    pub curves: &'a wgpu::Buffer,
-    /// One `DrawIndirectArgs` for every vertex drawn (points, or a custom pipeline's own strips).
-    pub all: &'a wgpu::Buffer,
-    /// One `wgpu::util::DrawIndexedIndirectArgs` for [`AdaptiveDraws::strip_indices`]: every
-    /// drawn curve as a line strip.
-    pub strips: &'a wgpu::Buffer,
-    /// The strip indices, where the batch was made with them ([`AdaptiveOptions::strip_indices`]).
-    pub strip_indices: Option<&'a wgpu::Buffer>,
-}
-
-fn vertex_buffer(device: &wgpu::Device, vertices: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("matspline adaptive vertices"),
-        size: (vertices.max(1) * Vertex::SIZE as u64).next_multiple_of(256),
-        usage,
-        mapped_at_creation: false,
-    })
-}
-
-/// The write windows over `capacity` vertices for windows of at most `window` vertices aligned to
-/// `align`: `(start, length)` of each, and the stride between their starts. A segment is written by
-/// the window it starts in, which must then hold the longest segment past the stride.
-fn write_windows(
-    capacity: u64,
-    window: u64,
-    align: u64,
-) -> Result<(Vec<(u64, u64)>, u64), GpuError> {
-    let capacity = capacity.max(1);
-    if capacity <= window {
-        return Ok((vec![(0, capacity)], u32::MAX as u64));
-    }
-    let needed = MAX_SPAN + 2 * align;
-    if window < needed {
-        return Err(GpuError::BindingTooSmall {
-            bytes: window * Vertex::SIZE as u64,
-            needed: needed * Vertex::SIZE as u64,
-        });
-    }
-    let stride = (window - MAX_SPAN) / align * align;
-    let windows = (0..capacity.div_ceil(stride))
-        .map(|k| (k * stride, window.min(capacity - k * stride)))
-        .collect();
-    Ok((windows, stride))
-}
-
 impl Tessellator {
-    /// Uploads `curves` for adaptive tessellation within `tolerance` (see
-    /// [`crate::spline::flatten`]; a tolerance must be [`Tolerance::is_valid`]). Nothing is
-    /// dispatched until [`Tessellator::run_adaptive`] or [`Tessellator::encode_adaptive`].
-    pub fn upload_adaptive(
+    /// Each batch's inputs and an output of `capacity` vertices: the curves' own, then each
+    /// attribute's. The counts and the scan's first level, one `u32` a segment, must each fit
+    /// one binding.
+    fn targets(
         &self,
         device: &wgpu::Device,
-        curves: &[Curve],
-        tolerance: Tolerance,
-    ) -> Result<GpuAdaptive, GpuError> {
-        self.upload_adaptive_with(device, curves, tolerance, &[])
-    }
-
-    /// Uploads `curves` for adaptive tessellation within `tolerance`, and with them `attributes`:
-    /// further sets of curves of the same shape (knot counts, bases and ends, curve by curve) whose
-    /// knots carry something else, such as a groom's normals. Every attribute is tessellated at
-    /// the counts of `curves`, so its vertex `k` lies at the same segment and `t` as the curves'
-    /// vertex `k` ([`GpuAdaptive::attribute`]); its own shape does not change the counts.
-    pub fn upload_adaptive_with(
-        &self,
-        device: &wgpu::Device,
-        curves: &[Curve],
-        tolerance: Tolerance,
-        attributes: &[&[Curve]],
-    ) -> Result<GpuAdaptive, GpuError> {
-        let tolerances = vec![tolerance; curves.len()];
-        self.upload_adaptive_per_curve(device, curves, &tolerances, attributes)
-    }
-
-    /// [`Tessellator::upload_adaptive_with`] with a tolerance of its own for each curve
-    /// (`tolerances[c]` for `curves[c]`; [`crate::spline::flatten::counts`] with the same
-    /// tolerance is the CPU's count of that curve): a groom whose strands lie at different depths
-    /// from the camera.
-    pub fn upload_adaptive_per_curve(
-        &self,
-        device: &wgpu::Device,
-        curves: &[Curve],
-        tolerances: &[Tolerance],
-        attributes: &[&[Curve]],
-    ) -> Result<GpuAdaptive, GpuError> {
-        self.upload_adaptive_with_options(
-            device,
-            curves,
-            tolerances,
-            attributes,
-            AdaptiveOptions::default(),
-        )
-    }
-
-    /// [`Tessellator::upload_adaptive_per_curve`] with options: the output's capacity (an app
-    /// that records every run gives one) and strip indices.
-    pub fn upload_adaptive_with_options(
-        &self,
-        device: &wgpu::Device,
-        curves: &[Curve],
-        tolerances: &[Tolerance],
-        attributes: &[&[Curve]],
-        options: AdaptiveOptions,
-    ) -> Result<GpuAdaptive, GpuError> {
-        self.errors().check()?;
-        if tolerances.len() != curves.len() {
-            return Err(GpuError::PerCurve {
-                what: "tolerances",
-                expected: curves.len(),
-                found: tolerances.len(),
-            });
-        }
-        if let Some(t) = tolerances.iter().find(|t| !t.is_valid()) {
-            return Err(BatchError::Tolerance(t.world()).into());
-        }
-        let mut batch = Batch::uniform(curves, 1)?;
-        let mut batches = Vec::with_capacity(1 + attributes.len());
-        for (a, set) in attributes.iter().enumerate() {
-            let b = Batch::uniform(set, 1)?;
-            // Same records (knots, ends, segments) and the same basis, curve by curve.
-            let shape =
-                |b: &Batch, c: usize| b.curves().get(c).map(|r| (*r, b.bases()[r.basis as usize]));
-            let curve =
-                (0..curves.len().max(set.len())).find(|&c| shape(&batch, c) != shape(&b, c));
-            if let Some(curve) = curve {
-                return Err(GpuError::AttributeShape {
-                    attribute: a,
-                    curve,
-                });
-            }
-            batches.push(b);
-        }
-        // Every target reads its curve records, but only the curves' own are counted.
-        batch.set_limits(tolerances.iter().map(|t| t.limit()));
-        batches.insert(0, batch);
-        // Without a capacity, one vertex: the first blocking run grows the buffers to the total.
-        let capacity = options.capacity.unwrap_or(1).max(1);
-        let max_vertices = self.limits().max_buffer_size / Vertex::SIZE as u64;
-        if capacity > max_vertices.min(u32::MAX as u64) {
-            return Err(GpuError::TooLarge {
-                bytes: capacity * Vertex::SIZE as u64,
-                max: self.limits().max_buffer_size,
-            });
-        }
-        let curve_count = curves.len() as u64;
-        if options.strip_indices {
-            self.check_strip_indices(capacity, curve_count)?;
-        }
-        let pipelines = self.adaptive_pipelines(device)?.clone();
-        let n = batches[0].segment_count();
-        // The counts and the scan's first level are one u32 a segment, each in one binding.
+        batches: &[Batch],
+        capacity: u64,
+    ) -> Result<Vec<Target>, GpuError> {
+        let n = batches.first().map_or(0, Batch::segment_count);
         let binding = self.limits().max_storage_buffer_binding_size;
-        if (n + 1) * 4 > binding {
+        let bytes = n.saturating_add(1).saturating_mul(4);
+        if bytes > binding {
             return Err(GpuError::InputTooLarge {
                 what: "segment counts",
-                bytes: (n + 1) * 4,
+                bytes,
                 max: binding,
             });
         }
-        let mut curve_segments: Vec<u32> = batches[0]
-            .curves()
-            .iter()
-            .map(|c| c.first_segment)
-            .collect();
-        curve_segments.push(n as u32);
-        let targets = batches
+        batches
             .iter()
             .map(|b| {
                 Ok(Target {
@@ -493,7 +105,71 @@ impl Tessellator {
                     })?,
                 })
             })
-            .collect::<Result<Vec<_>, GpuError>>()?;
+            .collect()
+    }
+
+    /// Checks adaptive uploads' arguments: a valid tolerance for each of `curves` curves, and a
+    /// capacity (`None`: one vertex, for the first blocking run to grow) that one buffer holds.
+    fn check_adaptive(
+        &self,
+        curves: usize,
+        tolerances: &[Tolerance],
+        capacity: Option<u64>,
+    ) -> Result<u64, GpuError> {
+        if tolerances.len() != curves {
+            return Err(GpuError::PerCurve {
+                what: "tolerances",
+                expected: curves,
+                found: tolerances.len(),
+            });
+        }
+        if let Some(t) = tolerances.iter().find(|t| !t.is_valid()) {
+            return Err(BatchError::Tolerance(t.world()).into());
+        }
+        let capacity = capacity.unwrap_or(1).max(1);
+        let max_vertices = self.limits().max_buffer_size / Vertex::SIZE as u64;
+        if capacity > max_vertices.min(u32::MAX as u64) {
+            return Err(GpuError::TooLarge {
+                bytes: capacity.saturating_mul(Vertex::SIZE as u64),
+                max: self.limits().max_buffer_size,
+            });
+        }
+        Ok(capacity)
+    }
+
+    /// Uploads `batch` and its `attributes` (batches of the same shape, which `curves.rs`
+    /// checks) for adaptive tessellation within `tolerances` (one per curve, checked here), into
+    /// buffers of `capacity` vertices (`None`: one, for the first blocking run to grow).
+    /// Nothing is dispatched.
+    pub(crate) fn upload_adaptive(
+        &self,
+        device: &wgpu::Device,
+        mut batch: Batch,
+        attributes: Vec<Batch>,
+        tolerances: &[Tolerance],
+        capacity: Option<u64>,
+        strip_indices: bool,
+    ) -> Result<AdaptiveCurves, GpuError> {
+        self.errors().check()?;
+        let curve_count = batch.curve_count();
+        let capacity = self.check_adaptive(curve_count, tolerances, capacity)?;
+        // Every target reads its curve records, but only the curves' own are counted.
+        batch.set_limits(tolerances.iter().map(|t| t.limit()));
+        let mut batches = vec![batch];
+        batches.extend(attributes);
+        let curve_count = curve_count as u64;
+        if strip_indices {
+            self.check_strip_indices(capacity, curve_count)?;
+        }
+        let pipelines = self.adaptive_pipelines(device)?.clone();
+        let n = batches[0].segment_count();
+        let mut curve_segments: Vec<u32> = batches[0]
+            .curves()
+            .iter()
+            .map(|c| c.first_segment)
+            .collect();
+        curve_segments.push(n as u32);
+        let targets = self.targets(device, &batches, capacity)?;
         let mut params = Params::new(self.limits(), 1);
         let count_shape = params.put(0, 0, n, 0, WORKGROUP);
         let records = batches[0].curves().to_vec();
@@ -513,19 +189,19 @@ impl Tessellator {
                 label: Some("matspline count"),
                 layout: &pipelines.count.get_bind_group_layout(0),
                 entries: &[
-                    entry(1, inputs.curves.as_entire_binding()),
-                    entry(2, inputs.bases.as_entire_binding()),
-                    entry(3, params.slot(&count_params, 0)),
-                    entry(6, inputs.points().as_entire_binding()),
-                    entry(7, counts.as_entire_binding()),
-                    entry(8, scan.values().as_entire_binding()),
-                    entry(9, count_adaptive.as_entire_binding()),
-                    entry(10, inputs.blocks.as_entire_binding()),
+                    entry(t::CURVES, inputs.curves.as_entire_binding()),
+                    entry(t::BASES, inputs.bases.as_entire_binding()),
+                    entry(t::PARAMS, params.slot(&count_params, 0)),
+                    entry(t::POINTS, inputs.points().as_entire_binding()),
+                    entry(t::SEG_COUNTS, counts.as_entire_binding()),
+                    entry(t::SPANS, scan.values().as_entire_binding()),
+                    entry(t::ADAPTIVE, count_adaptive.as_entire_binding()),
+                    entry(t::BLOCKS, inputs.blocks.as_entire_binding()),
                 ],
             });
             let indirect = wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_SRC;
             let copy = wgpu::BufferUsages::COPY_SRC;
-            GpuAdaptive {
+            AdaptiveCurves {
                 pipelines: pipelines.clone(),
                 errors: self.errors().clone(),
                 targets,
@@ -546,7 +222,7 @@ impl Tessellator {
                     AdaptiveStatus::SIZE,
                     copy,
                 ),
-                strip_indices: options.strip_indices.then(|| {
+                strip_indices: strip_indices.then(|| {
                     storage(
                         device,
                         "matspline adaptive strip indices",
@@ -556,7 +232,7 @@ impl Tessellator {
                 }),
                 capacity,
                 bound: None,
-                vertex_count: AtomicU64::new(0),
+                seen: Arc::default(),
                 ran: AtomicBool::new(false),
             }
         })?;
@@ -565,233 +241,14 @@ impl Tessellator {
         Ok(batch)
     }
 
-    /// Strip indices must fit in one storage binding.
-    fn check_strip_indices(&self, capacity: u64, curves: u64) -> Result<(), GpuError> {
-        let bytes = (capacity + curves) * 4;
-        let max = self.binding();
-        if bytes > max || capacity + curves >= u32::MAX as u64 {
-            return Err(GpuError::InputTooLarge {
-                what: "strip indices",
-                bytes,
-                max,
-            });
-        }
-        Ok(())
-    }
-
-    /// Makes the write and finish passes' bind groups for the batch's current buffers.
-    fn bind(&self, device: &wgpu::Device, batch: &mut GpuAdaptive) -> Result<(), GpuError> {
-        batch.bound = None;
-        let n = batch.segments;
-        let (window, align) = self.window();
-        let (windows, stride) = write_windows(batch.capacity, window, align)?;
-        let limits = self.limits();
-        let mut params = Params::new(limits, windows.len() + 1);
-        // A window's slot says where it starts; its segments are planned on the GPU.
-        for (k, &(start, _)) in windows.iter().enumerate() {
-            params.put(k, 0, 0, start, WORKGROUP);
-        }
-        let curves = batch.records.len() as u64;
-        let finish_shape = params.put(windows.len(), 0, curves, 0, WORKGROUP);
-        let plan_shape = [(windows.len() as u32).div_ceil(PLAN_WORKGROUP), 1, 1];
-        let p = &batch.pipelines;
-        let bound = scoped(device, &batch.errors, || {
-            let buffer = params.buffer(device, "matspline write params");
-            let plan_params = init(
-                device,
-                "matspline window plan params",
-                bytemuck::bytes_of(&WindowPlanParams {
-                    segments: n as u32,
-                    windows: windows.len() as u32,
-                    stride: stride.min(u32::MAX as u64) as u32,
-                    per_row: limits.max_compute_workgroups_per_dimension.max(1),
-                }),
-                wgpu::BufferUsages::UNIFORM,
-            );
-            let window_records = storage(
-                device,
-                "matspline write windows",
-                windows.len() as u64 * size_of::<super::records::DispatchParams>() as u64,
-                wgpu::BufferUsages::empty(),
-            );
-            let window_groups = storage(
-                device,
-                "matspline write window grids",
-                windows.len() as u64 * 12,
-                wgpu::BufferUsages::INDIRECT,
-            );
-            let plan = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("matspline plan adaptive windows"),
-                layout: &p.plan.get_bind_group_layout(0),
-                entries: &[
-                    entry(8, batch.scan.values().as_entire_binding()),
-                    entry(16, window_records.as_entire_binding()),
-                    entry(17, window_groups.as_entire_binding()),
-                    entry(18, plan_params.as_entire_binding()),
-                ],
-            });
-            let size = Vertex::SIZE as u64;
-            let layout = p.write.get_bind_group_layout(0);
-            // Indices go with the curves' own writes; attributes write their vertices only.
-            let dummy_indices = storage(
-                device,
-                "matspline no strip indices",
-                16,
-                wgpu::BufferUsages::empty(),
-            );
-            let mut kept = vec![];
-            let writes = batch
-                .targets
-                .iter()
-                .enumerate()
-                .map(|(t, target)| {
-                    let flags = u32::from(t == 0 && batch.strip_indices.is_some());
-                    let adaptive = adaptive_params(device, batch.capacity, stride, flags);
-                    let indices = match (&batch.strip_indices, t) {
-                        (Some(b), 0) => b,
-                        _ => &dummy_indices,
-                    };
-                    let inputs = &target.inputs;
-                    let groups = windows
-                        .iter()
-                        .enumerate()
-                        .map(|(k, &(start, len))| {
-                            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                                label: Some("matspline write adaptive"),
-                                layout: &layout,
-                                entries: &[
-                                    entry(1, inputs.curves.as_entire_binding()),
-                                    entry(2, inputs.bases.as_entire_binding()),
-                                    entry(3, params.slot(&buffer, k)),
-                                    entry(
-                                        4,
-                                        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                                            buffer: &target.vertices,
-                                            offset: start * size,
-                                            size: wgpu::BufferSize::new(len.max(1) * size),
-                                        }),
-                                    ),
-                                    // The curves' own points, or the attribute's.
-                                    entry(6, inputs.points().as_entire_binding()),
-                                    // The offsets and the windows are always the curves'.
-                                    entry(8, batch.scan.values().as_entire_binding()),
-                                    entry(9, adaptive.as_entire_binding()),
-                                    entry(10, inputs.blocks.as_entire_binding()),
-                                    entry(11, indices.as_entire_binding()),
-                                    entry(16, window_records.as_entire_binding()),
-                                ],
-                            })
-                        })
-                        .collect();
-                    kept.push(adaptive);
-                    groups
-                })
-                .collect();
-            let inputs = &batch.targets[0].inputs;
-            let finish_adaptive = adaptive_params(device, batch.capacity, stride, 0);
-            let finish = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("matspline finish adaptive"),
-                layout: &p.finish.get_bind_group_layout(0),
-                entries: &[
-                    entry(1, inputs.curves.as_entire_binding()),
-                    entry(3, params.slot(&buffer, windows.len())),
-                    entry(8, batch.scan.values().as_entire_binding()),
-                    entry(9, finish_adaptive.as_entire_binding()),
-                    entry(12, batch.curve_draws.as_entire_binding()),
-                    entry(13, batch.batch_draw.as_entire_binding()),
-                    entry(14, batch.batch_strips.as_entire_binding()),
-                    entry(15, batch.status.as_entire_binding()),
-                ],
-            });
-            kept.extend([
-                buffer,
-                finish_adaptive,
-                dummy_indices,
-                plan_params,
-                window_records,
-            ]);
-            Bound {
-                plan: (plan, plan_shape),
-                writes,
-                window_groups,
-                finish: (finish, finish_shape),
-                _params: kept,
-            }
-        })?;
-        batch.bound = Some(bound);
-        Ok(())
-    }
-
-    /// Makes `batch`'s output buffers hold `capacity` vertices (new buffers, zeroed: record a
-    /// run before drawing them), and its strip indices as many. For an app whose
-    /// [`AdaptiveStatus`] reported an overflow: `needed` and some room to spare.
-    pub fn grow_adaptive(
-        &self,
-        device: &wgpu::Device,
-        batch: &mut GpuAdaptive,
-        capacity: u64,
-    ) -> Result<(), GpuError> {
-        batch.errors.check()?;
-        let capacity = capacity.max(1);
-        if capacity == batch.capacity {
-            return Ok(());
-        }
-        let max = self.limits().max_buffer_size;
-        if capacity > (max / Vertex::SIZE as u64).min(u32::MAX as u64) {
-            return Err(GpuError::TooLarge {
-                bytes: capacity.saturating_mul(Vertex::SIZE as u64),
-                max,
-            });
-        }
-        let curves = batch.records.len() as u64;
-        if batch.strip_indices.is_some() {
-            self.check_strip_indices(capacity, curves)?;
-        }
-        // Refused before anything changes: the batch stays as it was.
-        let (window, align) = self.window();
-        write_windows(capacity, window, align)?;
-        // Until the new buffers are bound and written there is nothing to draw.
-        batch.bound = None;
-        batch.vertex_count.store(0, Ordering::Relaxed);
-        batch.ran.store(false, Ordering::Relaxed);
-        let (targets, indices) = scoped(device, &batch.errors, || {
-            let targets: Vec<wgpu::Buffer> = batch
-                .targets
-                .iter()
-                .map(|_| vertex_buffer(device, capacity, self.output_usage()))
-                .collect();
-            let indices = batch.strip_indices.as_ref().map(|_| {
-                storage(
-                    device,
-                    "matspline adaptive strip indices",
-                    (capacity + curves) * 4,
-                    wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_SRC,
-                )
-            });
-            (targets, indices)
-        })?;
-        for (t, v) in batch.targets.iter_mut().zip(targets) {
-            t.vertices = v;
-        }
-        batch.strip_indices = indices;
-        batch.capacity = capacity;
-        self.bind(device, batch)
-    }
-
-    /// Records a whole adaptive run of `batch` into the caller's encoder, as one compute pass:
+    /// Records a whole adaptive run of `batch` into a compute pass the caller has begun:
     /// control points, counts, scan, the writes of the curves and every attribute, the draws and
-    /// the status. No CPU wait and no read-back: draw with [`GpuAdaptive::draws`], and read
-    /// [`GpuAdaptive::status`] later to learn whether the output fitted.
-    pub fn encode_adaptive(&self, encoder: &mut wgpu::CommandEncoder, batch: &GpuAdaptive) {
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("matspline adaptive"),
-            timestamp_writes: None,
-        });
-        self.encode_adaptive_pass(&mut pass, batch);
-    }
-
-    /// [`Tessellator::encode_adaptive`] into a compute pass the caller has begun.
-    pub fn encode_adaptive_pass(&self, pass: &mut wgpu::ComputePass<'_>, batch: &GpuAdaptive) {
+    /// the status. No CPU wait and no read-back.
+    pub(crate) fn encode_adaptive_pass(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        batch: &AdaptiveCurves,
+    ) {
         batch.encode_counts(pass);
         batch.encode_writes(pass);
         batch.ran.store(true, Ordering::Relaxed);
@@ -801,16 +258,16 @@ impl Tessellator {
     /// status read back, and where the output did not fit, the buffers grown (a quarter more
     /// than needed, so that a growing groom does not reallocate every frame) and the writes done
     /// again. Blocks: a convenience for tools and tests.
-    pub fn run_adaptive(
+    pub(crate) fn run_adaptive(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        batch: &mut GpuAdaptive,
+        batch: &mut AdaptiveCurves,
     ) -> Result<u64, GpuError> {
         let result = self.run_adaptive_once(device, queue, batch);
         if result.is_err() {
             // A failed run leaves no tessellation: nothing is drawn until a run succeeds.
-            batch.vertex_count.store(0, Ordering::Relaxed);
+            batch.seen = Arc::default();
             batch.ran.store(false, Ordering::Relaxed);
         }
         result
@@ -820,13 +277,13 @@ impl Tessellator {
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        batch: &mut GpuAdaptive,
+        batch: &mut AdaptiveCurves,
     ) -> Result<u64, GpuError> {
         batch.errors.check()?;
         if batch.bound.is_none() {
             self.bind(device, batch)?;
         }
-        let submit = |batch: &mut GpuAdaptive, counts: bool| {
+        let submit = |batch: &mut AdaptiveCurves, counts: bool| {
             // A 32-byte staging buffer for the status, made for the run.
             let staging = scoped(device, &batch.errors, || {
                 let staging = device.create_buffer(&wgpu::BufferDescriptor {
@@ -854,9 +311,9 @@ impl Tessellator {
         };
         let mut status = submit(batch, true)?;
         let max = self.limits().max_buffer_size;
-        let needed = status.needed as u64;
+        let needed = status.needed;
         // The scan saturates: u32::MAX means that many vertices or more, more than any buffer holds.
-        if status.needed == u32::MAX || needed * Vertex::SIZE as u64 > max {
+        if needed >= u32::MAX as u64 || needed * Vertex::SIZE as u64 > max {
             return Err(GpuError::TooLarge {
                 bytes: needed * Vertex::SIZE as u64,
                 max,
@@ -871,8 +328,8 @@ impl Tessellator {
             status = submit(batch, false)?;
             debug_assert!(!status.overflowed());
         }
-        let drawn = status.drawn_vertices as u64;
-        batch.vertex_count.store(drawn, Ordering::Relaxed);
+        let drawn = status.drawn_vertices;
+        batch.seen.store(drawn, Ordering::Relaxed);
         Ok(drawn)
     }
 
@@ -901,22 +358,7 @@ impl Tessellator {
     }
 }
 
-/// A uniform buffer of adaptive parameters.
-fn adaptive_params(device: &wgpu::Device, capacity: u64, stride: u64, flags: u32) -> wgpu::Buffer {
-    init(
-        device,
-        "matspline adaptive params",
-        bytemuck::bytes_of(&AdaptiveParams {
-            max_samples: MAX_SAMPLES,
-            capacity: capacity.min(u32::MAX as u64) as u32,
-            window_stride: stride.min(u32::MAX as u64) as u32,
-            flags,
-        }),
-        wgpu::BufferUsages::UNIFORM,
-    )
-}
-
-impl GpuAdaptive {
+impl AdaptiveCurves {
     /// Records control points, counts and the scan.
     fn encode_counts(&self, pass: &mut wgpu::ComputePass<'_>) {
         if self.segments == 0 {
@@ -961,64 +403,66 @@ impl GpuAdaptive {
 
     /// The output vertex buffer: its first [`AdaptiveStatus::drawn_vertices`] records are the
     /// last run's.
-    pub fn vertices(&self) -> &wgpu::Buffer {
+    pub(crate) fn vertices(&self) -> &wgpu::Buffer {
         &self.targets[0].vertices
     }
 
     /// The vertices the output buffers hold.
-    pub fn capacity(&self) -> u64 {
+    pub(crate) fn capacity(&self) -> u64 {
         self.capacity
     }
 
     /// How many vertices the last run wrote, as far as the CPU knows: from
-    /// [`Tessellator::run_adaptive`] or [`GpuAdaptive::read_status`]; 0 before either, and after
-    /// runs recorded since (the GPU's own count is in [`GpuAdaptive::status`]).
-    pub fn vertex_count(&self) -> u64 {
-        self.vertex_count.load(Ordering::Relaxed)
+    /// [`Tessellator::run_adaptive`] or [`AdaptiveCurves::read_status`]; 0 before either, and after
+    /// runs recorded since (the GPU's own count is in [`AdaptiveCurves::status`]).
+    pub(crate) fn vertex_count(&self) -> u64 {
+        self.seen.load(Ordering::Relaxed)
     }
 
-    /// The curves' vertices of the last run, with their count ([`GpuAdaptive::vertex_count`]).
-    pub fn tessellated(&self) -> Tessellated<'_> {
+    /// The curves' vertices of the last run, with their count ([`AdaptiveCurves::vertex_count`]).
+    pub(crate) fn tessellated(&self) -> Tessellated<'_> {
         Tessellated {
             buffer: &self.targets[0].vertices,
             vertex_count: self.vertex_count(),
+            offset: 0,
         }
     }
 
     /// Attribute `a`'s vertices of the last run, with their count; `None` where there is no
     /// attribute `a`.
-    pub fn attribute(&self, a: usize) -> Option<Tessellated<'_>> {
+    pub(crate) fn attribute(&self, a: usize) -> Option<Tessellated<'_>> {
         let t = self.targets.get(1 + a)?;
         Some(Tessellated {
             buffer: &t.vertices,
             vertex_count: self.vertex_count(),
+            offset: 0,
         })
     }
 
     /// How many segments the curves have.
-    pub fn segment_count(&self) -> u64 {
+    pub(crate) fn segment_count(&self) -> u64 {
         self.segments
     }
 
     /// How many curves the batch has.
-    pub fn curve_count(&self) -> usize {
+    pub(crate) fn curve_count(&self) -> usize {
         self.curve_segments.len() - 1
     }
 
     /// How many attributes were uploaded with the curves.
-    pub fn attribute_count(&self) -> usize {
+    pub(crate) fn attribute_count(&self) -> usize {
         self.targets.len() - 1
     }
 
-    /// Attribute `a`'s vertex buffer, laid out like [`GpuAdaptive::vertices`]: vertex `k` is the
+    /// Attribute `a`'s vertex buffer, laid out like [`AdaptiveCurves::vertices`]: vertex `k` is the
     /// attribute's curve (value and derivative) at the segment and `t` of the curves' vertex `k`.
-    pub fn attribute_vertices(&self, a: usize) -> Option<&wgpu::Buffer> {
+    pub(crate) fn attribute_vertices(&self, a: usize) -> Option<&wgpu::Buffer> {
         self.targets.get(1 + a).map(|t| &t.vertices)
     }
 
     /// The buffers to draw the last run with, written by the GPU.
-    pub fn draws(&self) -> AdaptiveDraws<'_> {
-        AdaptiveDraws {
+    pub(crate) fn draws(&self) -> Draws<'_> {
+        Draws {
             curves: &self.curve_draws,
             all: &self.batch_draw,
             strips: &self.batch_strips,
@@ -1028,12 +472,12 @@ impl GpuAdaptive {
 
     /// The [`AdaptiveStatus`] of the last run (`STORAGE | COPY_SRC`, 32 bytes): copy it into a
     /// mappable buffer of your own, or use [`StatusReadback`].
-    pub fn status(&self) -> &wgpu::Buffer {
+    pub(crate) fn status(&self) -> &wgpu::Buffer {
         &self.status
     }
 
     /// Whether a run has been recorded since the buffers were made.
-    pub fn has_run(&self) -> bool {
+    pub(crate) fn has_run(&self) -> bool {
         self.ran.load(Ordering::Relaxed)
     }
 
@@ -1053,48 +497,10 @@ impl GpuAdaptive {
         self.targets[0].vertices == *buffer
     }
 
-    /// Replaces the knots (same counts) before the next run.
-    pub fn write_knots<K: Knot>(&self, queue: &wgpu::Queue, knots: &[K]) -> Result<(), GpuError> {
-        self.targets[0].inputs.write_all(queue, knots)
-    }
-
-    /// Replaces curve `curve`'s knots (its own count) before the next run.
-    pub fn write_curve_knots<K: Knot>(
-        &self,
-        queue: &wgpu::Queue,
-        curve: usize,
-        knots: &[K],
-    ) -> Result<(), GpuError> {
-        self.targets[0].inputs.write_curve(queue, curve, knots)
-    }
-
-    /// Replaces `knots.len()` knots from knot `first` (numbered curve after curve).
-    pub fn write_knot_range<K: Knot>(
-        &self,
-        queue: &wgpu::Queue,
-        first: usize,
-        knots: &[K],
-    ) -> Result<(), GpuError> {
-        self.targets[0].inputs.write_range(queue, first, knots)
-    }
-
-    /// Records the same write into the caller's encoder through its staging belt.
-    pub fn encode_knot_range<K: Knot>(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        belt: &mut wgpu::util::StagingBelt,
-        first: usize,
-        knots: &[K],
-    ) -> Result<(), GpuError> {
-        self.targets[0]
-            .inputs
-            .encode_range(encoder, belt, first, knots)
-    }
-
     /// Replaces every curve's tolerance (`tolerances[c]` for curve `c`, each
     /// [`Tolerance::is_valid`]) before the next run: a camera that moved, for a groom's
     /// tolerances in pixels.
-    pub fn write_tolerances(
+    pub(crate) fn write_tolerances(
         &mut self,
         queue: &wgpu::Queue,
         tolerances: &[Tolerance],
@@ -1122,14 +528,9 @@ impl GpuAdaptive {
         Ok(())
     }
 
-    /// Replaces attribute `a`'s knots (same counts) before the next run.
-    pub fn write_attribute_knots<K: Knot>(
-        &self,
-        queue: &wgpu::Queue,
-        a: usize,
-        knots: &[K],
-    ) -> Result<(), GpuError> {
-        self.target(1 + a)?.inputs.write_all(queue, knots)
+    /// Attribute `a`'s inputs, for its knot writes.
+    pub(crate) fn attribute_inputs(&self, a: usize) -> Result<&Inputs, GpuError> {
+        Ok(&self.target(a.wrapping_add(1))?.inputs)
     }
 
     fn target(&self, t: usize) -> Result<&Target, GpuError> {
@@ -1139,8 +540,8 @@ impl GpuAdaptive {
         })
     }
 
-    /// The last run's status. Blocks; sets [`GpuAdaptive::vertex_count`].
-    pub fn read_status(
+    /// The last run's status. Blocks; sets [`AdaptiveCurves::vertex_count`].
+    pub(crate) fn read_status(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -1158,14 +559,13 @@ impl GpuAdaptive {
             },
         )?;
         if self.has_run() {
-            self.vertex_count
-                .store(status.drawn_vertices as u64, Ordering::Relaxed);
+            self.seen.store(status.drawn_vertices, Ordering::Relaxed);
         }
         Ok(status)
     }
 
     /// The last run's sample count of every segment, in batch order. Blocks.
-    pub fn read_counts(
+    pub(crate) fn read_counts(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -1175,11 +575,11 @@ impl GpuAdaptive {
 
     /// The last run's vertex count of every curve, in batch order: curve `c`'s vertices follow
     /// those of the curves before it. [`GpuError::NotRun`] before the first run. Blocks.
-    pub fn read_curve_vertex_counts(
+    pub(crate) fn read_curve_vertex_counts(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-    ) -> Result<Vec<u32>, GpuError> {
+    ) -> Result<Vec<u64>, GpuError> {
         if self.segments == 0 {
             return Ok(vec![0; self.curve_count()]);
         }
@@ -1190,218 +590,12 @@ impl GpuAdaptive {
         Ok(self
             .curve_segments
             .windows(2)
-            .map(|w| offsets[w[1] as usize].saturating_sub(offsets[w[0] as usize]))
+            .map(|w| u64::from(offsets[w[1] as usize].saturating_sub(offsets[w[0] as usize])))
             .collect())
     }
 
-    /// The last run's vertices (the first [`GpuAdaptive::vertex_count`]), copied to the host.
-    /// Blocks.
-    pub fn read_vertices(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-    ) -> Result<Vec<Vertex>, GpuError> {
-        self.read_target(device, queue, 0)
-    }
-
-    /// Hands the last run's vertices (the first [`GpuAdaptive::vertex_count`]) to `f` in order,
-    /// a piece at a time (whole vertices, at most 64 MiB at once). Blocks.
-    pub fn read_vertices_with(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        mut f: impl FnMut(&[Vertex]),
-    ) -> Result<(), GpuError> {
-        let bytes = self.vertex_count() * Vertex::SIZE as u64;
-        read_chunks(
-            device,
-            queue,
-            &self.targets[0].vertices,
-            0,
-            bytes,
-            Vertex::SIZE as u64,
-            |b| f(bytemuck::cast_slice(b)),
-        )
-    }
-
-    /// The last run's vertices of attribute `a`, copied to the host. Blocks.
-    pub fn read_attribute_vertices(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        a: usize,
-    ) -> Result<Vec<Vertex>, GpuError> {
-        self.target(1 + a)?;
-        self.read_target(device, queue, 1 + a)
-    }
-
-    fn read_target(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        t: usize,
-    ) -> Result<Vec<Vertex>, GpuError> {
-        let n = self.vertex_count();
-        let mut out = Vec::with_capacity(n as usize);
-        read_chunks(
-            device,
-            queue,
-            &self.targets[t].vertices,
-            0,
-            n * Vertex::SIZE as u64,
-            Vertex::SIZE as u64,
-            |b| out.extend_from_slice(bytemuck::cast_slice(b)),
-        )?;
-        Ok(out)
-    }
-}
-
-/// Reads [`AdaptiveStatus`]es back without blocking, for a frame loop: a few small mappable
-/// buffers used in turn.
-///
-/// Each frame: [`StatusReadback::encode`] after the adaptive run (in the same encoder), submit,
-/// [`StatusReadback::map`]; then, whenever the app polls its device (`PollType::Poll` does not
-/// block), [`StatusReadback::latest`] gives the newest status that has arrived. A frame whose
-/// buffers are all still in flight records no copy; later frames catch up.
-#[derive(Debug)]
-pub struct StatusReadback {
-    slots: Vec<Slot>,
-    /// The newest generation handed out, so that an older status is never returned after a newer.
-    newest: Option<u32>,
-}
-
-#[derive(Debug)]
-struct Slot {
-    buffer: wgpu::Buffer,
-    /// [`FREE`], [`COPIED`], [`MAPPING`], [`READY`] or [`FAILED`].
-    state: Arc<AtomicU8>,
-    /// The order in which slots were copied, to hand out the newest.
-    sequence: u64,
-}
-
-const FREE: u8 = 0;
-const COPIED: u8 = 1;
-const MAPPING: u8 = 2;
-const READY: u8 = 3;
-const FAILED: u8 = 4;
-
-impl StatusReadback {
-    /// Three slots: enough for a status a frame with two frames in flight.
-    pub fn new(device: &wgpu::Device) -> Result<StatusReadback, GpuError> {
-        let slots = scoped(device, &Deferred::default(), || {
-            (0..3)
-                .map(|_| Slot {
-                    buffer: device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("matspline status read-back"),
-                        size: AdaptiveStatus::SIZE,
-                        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    }),
-                    state: Arc::new(AtomicU8::new(FREE)),
-                    sequence: 0,
-                })
-                .collect()
-        })?;
-        Ok(StatusReadback {
-            slots,
-            newest: None,
-        })
-    }
-
-    /// Records a copy of `batch`'s status into a free slot; `false` where every slot is still in
-    /// flight (nothing is recorded).
-    pub fn encode(&mut self, encoder: &mut wgpu::CommandEncoder, batch: &GpuAdaptive) -> bool {
-        let next = self.slots.iter().map(|s| s.sequence).max().unwrap_or(0) + 1;
-        let Some(slot) = self
-            .slots
-            .iter_mut()
-            .find(|s| s.state.load(Ordering::Acquire) == FREE)
-        else {
-            return false;
-        };
-        encoder.copy_buffer_to_buffer(batch.status(), 0, &slot.buffer, 0, AdaptiveStatus::SIZE);
-        slot.state.store(COPIED, Ordering::Release);
-        slot.sequence = next;
-        true
-    }
-
-    /// Starts mapping the slots copied into since the last call; call it after submitting the
-    /// encoder [`StatusReadback::encode`] recorded into.
-    pub fn map(&mut self) {
-        for slot in &self.slots {
-            if slot.state.load(Ordering::Acquire) != COPIED {
-                continue;
-            }
-            slot.state.store(MAPPING, Ordering::Release);
-            let state = slot.state.clone();
-            slot.buffer
-                .slice(..)
-                .map_async(wgpu::MapMode::Read, move |r| {
-                    state.store(if r.is_ok() { READY } else { FAILED }, Ordering::Release);
-                });
-        }
-    }
-
-    /// The newest status that has arrived since the last call, if any (never older than one
-    /// returned before). Does not block; the device must be polled for mappings to complete.
-    pub fn latest(&mut self) -> Option<AdaptiveStatus> {
-        let mut best: Option<(u64, AdaptiveStatus)> = None;
-        for slot in &mut self.slots {
-            match slot.state.load(Ordering::Acquire) {
-                READY => {
-                    let status = slot
-                        .buffer
-                        .slice(..)
-                        .get_mapped_range()
-                        .ok()
-                        .and_then(|v| AdaptiveStatus::from_bytes(&v));
-                    slot.buffer.unmap();
-                    slot.state.store(FREE, Ordering::Release);
-                    if let Some(s) = status
-                        && best.is_none_or(|(q, _)| slot.sequence > q)
-                    {
-                        best = Some((slot.sequence, s));
-                    }
-                }
-                FAILED => slot.state.store(FREE, Ordering::Release),
-                _ => {}
-            }
-        }
-        let (_, status) = best?;
-        // Generations wrap; an older one than already returned is dropped.
-        if let Some(n) = self.newest
-            && status.generation.wrapping_sub(n) as i32 <= 0
-        {
-            return None;
-        }
-        self.newest = Some(status.generation);
-        Some(status)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn windows_cover_the_capacity_and_hold_any_segment() {
-        let (w, s) = write_windows(100, 4096, 8).unwrap();
-        assert_eq!((w, s), (vec![(0, 100)], u32::MAX as u64));
-        let (window, align) = (4096, 8);
-        let (w, stride) = write_windows(20_000, window, align).unwrap();
-        assert_eq!(stride % align, 0);
-        assert!(stride + MAX_SPAN <= window);
-        for (k, &(start, len)) in w.iter().enumerate() {
-            assert_eq!(start, k as u64 * stride);
-            assert!(len <= window);
-            // A segment starting anywhere in the window's stride ends inside the window, or at
-            // the buffer's end.
-            assert!(start + len >= (start + stride + MAX_SPAN).min(20_000));
-        }
-        assert!(w.last().unwrap().0 + w.last().unwrap().1 == 20_000);
-        assert!(matches!(
-            write_windows(20_000, 1000, 8),
-            Err(GpuError::BindingTooSmall { .. })
-        ));
+    /// The count a status read-back updates.
+    pub(crate) fn seen(&self) -> &Arc<AtomicU64> {
+        &self.seen
     }
 }

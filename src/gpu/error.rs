@@ -29,12 +29,6 @@ pub enum GpuError {
     /// The adapter lacks a capability the crate needs ([`crate::Tessellator::check_adapter`]).
     #[error("this device cannot {0}, which matspline needs")]
     Capability(&'static str),
-    /// A picture read back from a colour target that is not RGBA8 (`render_image` writes RGBA8
-    /// images; the renderer's options name another format).
-    #[error(
-        "render_image reads back RGBA8 pictures, but the renderer draws {0:?}; make it with Rgba8Unorm or Rgba8UnormSrgb (RendererOptions::png())"
-    )]
-    ImageFormat(wgpu::TextureFormat),
     /// wgpu reported a validation error.
     #[error("wgpu validation error: {0}")]
     Validation(String),
@@ -169,6 +163,13 @@ pub enum GpuError {
     /// An adaptive batch was asked for what its first run makes.
     #[error("the adaptive batch has not been tessellated yet; run or encode it first")]
     NotRun,
+    /// Something only adaptive sampling has (tolerances, a capacity to grow) asked of curves
+    /// uploaded for uniform sampling.
+    #[error("curves sampled uniformly have no {0}; upload them with Sampling::Adaptive")]
+    NotAdaptive(&'static str),
+    /// An output buffer of the app's that cannot take the tessellation.
+    #[error("the output buffer cannot take the tessellation: {0}")]
+    Output(&'static str),
     /// The curves do not make a batch.
     #[error(transparent)]
     Batch(#[from] BatchError),

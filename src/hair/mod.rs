@@ -4,6 +4,7 @@
 //! strand file. A [`HairScene`] frames it (camera, light, colours, an optional pixel tolerance);
 //! a [`HairRenderer`] draws it into the app's render pass, or to PNG.
 
+mod error;
 mod groom;
 mod procedural;
 pub(crate) mod records;
@@ -11,6 +12,7 @@ mod renderer;
 mod scene;
 mod strand_file;
 
+pub use error::HairError;
 pub use groom::Groom;
 pub use procedural::{GroomOptions, procedural};
 pub use renderer::{DEPTH_FORMAT, HairRenderer, PASS_INDICES, PreparedHair, back_to_front};

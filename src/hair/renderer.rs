@@ -24,12 +24,14 @@
 //! from root to tip by the curve parameter `u`.
 
 use super::Groom;
+use super::error::HairError;
 use super::records::{Frame, MeshVertex};
 use super::scene::HairScene;
+use crate::gpu::Knot;
 use crate::gpu::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex, Ribbons};
 use crate::gpu::scope::{Deferred, scoped};
 use crate::gpu::{
-    AdaptiveOptions, Batch, BatchError, GpuAdaptive, GpuBatch, GpuError, Tessellator,
+    Batch, BatchError, CurveOrder, GpuCurves, GpuError, Tessellator, UploadOptions,
     adaptive_vertex_counts,
 };
 use crate::render::{RendererOptions, Target, render_offscreen_passes};
@@ -46,6 +48,28 @@ use glam::DVec3;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// The pipelines, for one kind of render pass; create once per device.
+///
+/// ```
+/// # if std::env::var_os("MATSPLINE_SKIP_GPU_TESTS").is_some() { return Ok(()); }
+/// use matspline::hair::{GroomOptions, HairRenderer, HairScene, procedural};
+/// use matspline::{Tessellator, gpu::headless};
+/// use glam::DVec4;
+/// let gpu = headless::device()?;
+/// let tessellator = Tessellator::new(&gpu.device)?;
+/// let renderer = HairRenderer::new(&gpu.device, &tessellator, HairRenderer::png_options())?;
+/// let groom = procedural(&GroomOptions { strands: 200, ..Default::default() });
+/// let scene = HairScene::framing(&groom, 120, 90, 4);
+/// let prepared = renderer.prepare(&gpu.device, &gpu.queue, &groom, &scene)?;
+/// let still = renderer.image(&gpu.device, &gpu.queue, &prepared)?;
+/// // A gust: every strand's knots, in the groom's own order (the renderer draws them sorted).
+/// let blown: Vec<DVec4> = groom.strands.iter().flat_map(|s| &s.knots)
+///     .map(|k| *k + DVec4::new(0.1 * k.y, 0.0, 0.0, 0.0)).collect();
+/// prepared.write_knots(&gpu.queue, &blown)?;
+/// let moved = renderer.image(&gpu.device, &gpu.queue, &prepared)?;
+/// assert_eq!(still.dimensions(), (120, 90));
+/// assert!(still != moved);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug)]
 pub struct HairRenderer {
     tessellator: Tessellator,
@@ -60,7 +84,14 @@ pub struct HairRenderer {
 /// A groom uploaded for a scene, ready to draw any number of times.
 #[derive(Debug)]
 pub struct PreparedHair {
-    strands_on_gpu: Strands,
+    /// The strands (and normals, as attribute 0) in drawing order, retessellated by every
+    /// [`HairRenderer::encode`]: uniformly, or adaptively at counts the CPU knows (the buffers
+    /// hold them exactly, and the ribbons follow the batch on the GPU).
+    strands_on_gpu: GpuCurves,
+    /// The groom's strand drawn `k`th ([`back_to_front`]).
+    drawn: Vec<usize>,
+    /// Where each groom strand lies in the drawing order, for knot writes in the groom's order.
+    places: CurveOrder,
     ribbons: GpuRibbons,
     frame_buffer: wgpu::Buffer,
     group: wgpu::BindGroup,
@@ -74,19 +105,6 @@ pub struct PreparedHair {
     passes: Vec<Range<u32>>,
     strands: usize,
     vertices: u64,
-}
-
-/// The tessellated strands (and normals) behind a [`PreparedHair`].
-#[derive(Debug)]
-enum Strands {
-    /// Retessellated by every [`HairRenderer::encode`].
-    Uniform {
-        batch: Box<GpuBatch>,
-        normals: Option<Box<GpuBatch>>,
-    },
-    /// Also retessellated by every [`HairRenderer::encode`], at counts the CPU knows: the buffers
-    /// hold them exactly, and the ribbons follow the batch on the GPU.
-    Adaptive(Box<GpuAdaptive>),
 }
 
 /// The strands' order from the farthest to the nearest (by the distance of their middle knot).
@@ -113,7 +131,7 @@ impl HairRenderer {
         device: &wgpu::Device,
         tessellator: &Tessellator,
         options: RendererOptions,
-    ) -> Result<HairRenderer, RibbonError> {
+    ) -> Result<HairRenderer, HairError> {
         tessellator.check_errors()?;
         let ribbons = Ribbons::new(device)?;
         let errors = Deferred::default();
@@ -122,7 +140,7 @@ impl HairRenderer {
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("matspline hair frame"),
                 entries: &[wgpu::BindGroupLayoutEntry {
-                    binding: 0,
+                    binding: crate::gpu::bindings::hair::FRAME,
                     visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
                     ty: wgpu::BindingType::Buffer {
                         ty: wgpu::BufferBindingType::Uniform,
@@ -246,7 +264,7 @@ impl HairRenderer {
         queue: &wgpu::Queue,
         groom: &Groom,
         scene: &HairScene,
-    ) -> Result<PreparedHair, RibbonError> {
+    ) -> Result<PreparedHair, HairError> {
         self.errors.check()?;
         let order = back_to_front(groom, scene.camera.eye);
         let strands: Vec<Curve> = order.iter().map(|&n| groom.strands[n].clone()).collect();
@@ -256,86 +274,9 @@ impl HairRenderer {
             .map(|ns| order.iter().filter_map(|&n| ns.get(n).cloned()).collect());
         let eye = Facing::Camera(Eye::Point(scene.camera.eye.as_vec3()));
         // Errors name a strand by its place in the groom, not in the drawing order.
-        let in_groom = |e: RibbonError| match e {
-            RibbonError::Gpu(GpuError::Batch(BatchError::Curve { index, source })) => {
-                RibbonError::Gpu(GpuError::Batch(BatchError::Curve {
-                    index: order.get(index).copied().unwrap_or(index),
-                    source,
-                }))
-            }
-            RibbonError::Gpu(GpuError::Batch(BatchError::OutOfF32 { index, what })) => {
-                RibbonError::Gpu(GpuError::Batch(BatchError::OutOfF32 {
-                    index: order.get(index).copied().unwrap_or(index),
-                    what,
-                }))
-            }
-            RibbonError::StrandTooLong {
-                strand,
-                vertices,
-                max,
-            } => RibbonError::StrandTooLong {
-                strand: order.get(strand).copied().unwrap_or(strand),
-                vertices,
-                max,
-            },
-            other => other,
-        };
-        let tessellated = || -> Result<(Strands, GpuRibbons, Vec<u64>), RibbonError> {
-            let tolerance = scene.world_tolerances(&strands).map_err(GpuError::from)?;
-            Ok(match tolerance {
-                None => {
-                    let batch = Batch::uniform(&strands, scene.samples).map_err(GpuError::from)?;
-                    let gpu_batch = self.tessellator.upload(device, &batch)?;
-                    let normals = match &normals {
-                        Some(ns) => {
-                            let nb = Batch::uniform(ns, scene.samples).map_err(GpuError::from)?;
-                            Some(Box::new(self.tessellator.upload(device, &nb)?))
-                        }
-                        None => None,
-                    };
-                    let facing = match &normals {
-                        Some(n) => Facing::Normals(n.tessellated()),
-                        None => eye,
-                    };
-                    let ribbons = self.ribbons.upload(device, &batch, &gpu_batch, facing)?;
-                    let uniform = Strands::Uniform {
-                        batch: Box::new(gpu_batch),
-                        normals,
-                    };
-                    let counts = batch
-                        .curve_ranges()
-                        .iter()
-                        .map(|r| r.len() as u64)
-                        .collect();
-                    (uniform, ribbons, counts)
-                }
-                Some(t) => {
-                    // The CPU's counts are the GPU's: the buffers hold the groom exactly.
-                    let counts = adaptive_vertex_counts(&strands, &t)?;
-                    let vertices = counts.iter().sum();
-                    let attributes: Vec<&[Curve]> = normals.iter().map(|n| n.as_slice()).collect();
-                    let a = self.tessellator.upload_adaptive_with_options(
-                        device,
-                        &strands,
-                        &t,
-                        &attributes,
-                        AdaptiveOptions::default().with_capacity(vertices),
-                    )?;
-                    let facing = match normals {
-                        Some(_) => {
-                            Facing::Normals(a.attribute(0).ok_or(GpuError::NoAttribute {
-                                attribute: 0,
-                                attributes: 0,
-                            })?)
-                        }
-                        None => eye,
-                    };
-                    let ribbons = self.ribbons.upload_following(device, &a, facing)?;
-                    (Strands::Adaptive(Box::new(a)), ribbons, counts)
-                }
-            })
-        };
-        let (strands_on_gpu, ribbons, counts) = tessellated().map_err(in_groom)?;
+        let (strands_on_gpu, ribbons, counts) = self
+            .upload_strands(device, &strands, normals.as_deref(), scene, eye)
+            .map_err(|e| from_ribbons(in_groom(&order, e)))?;
         let vertices = counts.iter().sum();
         let passes = index_runs(&counts);
         let samples = self.options.sample_count;
@@ -364,14 +305,19 @@ impl HairRenderer {
                 label: Some("matspline hair frame"),
                 layout: &self.hair.get_bind_group_layout(0),
                 entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
+                    binding: crate::gpu::bindings::hair::FRAME,
                     resource: frame_buffer.as_entire_binding(),
                 }],
             });
             (frame_buffer, group)
         })?;
+        let knot_counts: Vec<usize> = groom.strands.iter().map(|s| s.knots.len()).collect();
+        // back_to_front orders every strand once: a permutation.
+        let places = CurveOrder::new(&knot_counts, &order).unwrap_or_default();
         Ok(PreparedHair {
             strands_on_gpu,
+            drawn: order,
+            places,
             ribbons,
             frame_buffer,
             group,
@@ -385,6 +331,47 @@ impl HairRenderer {
         })
     }
 
+    /// The strands (in drawing order) and their normals on the GPU, sampled as `scene` says,
+    /// their ribbons, and each strand's vertices.
+    fn upload_strands(
+        &self,
+        device: &wgpu::Device,
+        strands: &[Curve],
+        normals: Option<&[Curve]>,
+        scene: &HairScene,
+        eye: Facing<'static>,
+    ) -> Result<(GpuCurves, GpuRibbons, Vec<u64>), RibbonError> {
+        let tolerance = scene.world_tolerances(strands).map_err(GpuError::from)?;
+        let attributes: Vec<&[Curve]> = normals.into_iter().collect();
+        let (batch, counts, options) = match &tolerance {
+            None => {
+                let batch = Batch::uniform(strands, scene.samples).map_err(GpuError::from)?;
+                let counts = batch
+                    .curve_ranges()
+                    .iter()
+                    .map(|r| r.len() as u64)
+                    .collect();
+                (batch, counts, UploadOptions::uniform())
+            }
+            Some(t) => {
+                // The CPU's counts are the GPU's: the buffers hold the groom exactly.
+                let counts = adaptive_vertex_counts(strands, t)?;
+                let vertices = counts.iter().sum();
+                let batch = Batch::uniform(strands, 1).map_err(GpuError::from)?;
+                let options = UploadOptions::adaptive_per_curve(t).with_capacity(vertices);
+                (batch, counts, options)
+            }
+        };
+        let options = options.with_attributes(&attributes);
+        let curves = self.tessellator.upload(device, &batch, &options)?;
+        let facing = match curves.attribute(0) {
+            Some(n) => Facing::Normals(n),
+            None => eye,
+        };
+        let ribbons = self.ribbons.upload(device, &curves, facing)?;
+        Ok((curves, ribbons, counts))
+    }
+
     /// Records the groom's compute work into `encoder`, before the render pass that draws it:
     /// the strands' tessellation (uniform or adaptive) and the ribbons.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, prepared: &PreparedHair) {
@@ -392,15 +379,8 @@ impl HairRenderer {
             label: Some("matspline hair"),
             timestamp_writes: None,
         });
-        match &prepared.strands_on_gpu {
-            Strands::Uniform { batch, normals } => {
-                self.tessellator.encode_pass(&mut pass, batch);
-                if let Some(n) = normals {
-                    self.tessellator.encode_pass(&mut pass, n);
-                }
-            }
-            Strands::Adaptive(a) => self.tessellator.encode_adaptive_pass(&mut pass, a),
-        }
+        self.tessellator
+            .encode_pass(&mut pass, &prepared.strands_on_gpu);
         self.ribbons.encode_pass(&mut pass, &prepared.ribbons);
     }
 
@@ -443,7 +423,7 @@ impl HairRenderer {
         queue: &wgpu::Queue,
         groom: &Groom,
         scene: &HairScene,
-    ) -> Result<image::RgbaImage, RibbonError> {
+    ) -> Result<image::RgbaImage, HairError> {
         let prepared = self.prepare(device, queue, groom, scene)?;
         self.image(device, queue, &prepared)
     }
@@ -455,7 +435,7 @@ impl HairRenderer {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         prepared: &PreparedHair,
-    ) -> Result<image::RgbaImage, RibbonError> {
+    ) -> Result<image::RgbaImage, HairError> {
         let target = Target::new(device, self.options, prepared.size())?;
         // The strands in runs of whole strands, a render pass each, in the order they are drawn.
         let runs = &prepared.passes;
@@ -480,12 +460,49 @@ impl HairRenderer {
     }
 }
 
+/// `e` naming a strand by its place in the groom, not in the drawing order (`order[k]` is the
+/// groom's strand drawn `k`th).
+fn in_groom(order: &[usize], e: RibbonError) -> RibbonError {
+    match e {
+        RibbonError::Gpu(GpuError::Batch(BatchError::Curve { index, source })) => {
+            RibbonError::Gpu(GpuError::Batch(BatchError::Curve {
+                index: order.get(index).copied().unwrap_or(index),
+                source,
+            }))
+        }
+        RibbonError::Gpu(GpuError::Batch(BatchError::OutOfF32 { index, what })) => {
+            RibbonError::Gpu(GpuError::Batch(BatchError::OutOfF32 {
+                index: order.get(index).copied().unwrap_or(index),
+                what,
+            }))
+        }
+        RibbonError::StrandTooLong {
+            strand,
+            vertices,
+            max,
+        } => RibbonError::StrandTooLong {
+            strand: order.get(strand).copied().unwrap_or(strand),
+            vertices,
+            max,
+        },
+        other => other,
+    }
+}
+
+/// A ribbon error as the hair layer's: the GPU's own failures as [`HairError::Gpu`].
+fn from_ribbons(e: RibbonError) -> HairError {
+    match e {
+        RibbonError::Gpu(g) => HairError::Gpu(g),
+        other => HairError::Ribbon(other),
+    }
+}
+
 /// The occluders' triangles as vertices with their face normals (none: `None`), checked against
 /// what one vertex buffer of the device holds.
 fn occluder_vertices(
     device: &wgpu::Device,
     meshes: &[crate::formats::Triangles],
-) -> Result<Option<Vec<MeshVertex>>, RibbonError> {
+) -> Result<Option<Vec<MeshVertex>>, HairError> {
     let triangles: u64 = meshes.iter().map(|m| m.triangles.len() as u64).sum();
     if triangles == 0 {
         return Ok(None);
@@ -493,7 +510,7 @@ fn occluder_vertices(
     let bytes = triangles.saturating_mul(3 * size_of::<MeshVertex>() as u64);
     let max = device.limits().max_buffer_size;
     if bytes > max {
-        return Err(RibbonError::Gpu(GpuError::TooLarge { bytes, max }));
+        return Err(GpuError::TooLarge { bytes, max }.into());
     }
     let mut out = Vec::with_capacity(3 * triangles as usize);
     for (k, m) in meshes.iter().enumerate() {
@@ -503,12 +520,11 @@ fn occluder_vertices(
             .flatten()
             .find(|&&i| i as usize >= m.points.len())
         {
-            return Err(RibbonError::Gpu(GpuError::Batch(BatchError::Picture(
-                format!(
-                    "mesh {k}: a triangle indexes point {i} of {}",
-                    m.points.len()
-                ),
-            ))));
+            return Err(HairError::MeshIndex {
+                mesh: k,
+                index: *i,
+                points: m.points.len(),
+            });
         }
         for t in &m.triangles {
             let [a, b, c] = t.map(|i| m.points[i as usize]);
@@ -564,10 +580,7 @@ impl PreparedHair {
     /// them), strand after strand in the back-to-front order of [`back_to_front`]: written by
     /// each [`HairRenderer::encode`].
     pub fn vertices(&self) -> &wgpu::Buffer {
-        match &self.strands_on_gpu {
-            Strands::Uniform { batch, .. } => batch.vertices(),
-            Strands::Adaptive(a) => a.vertices(),
-        }
+        self.strands_on_gpu.vertices()
     }
 
     /// Copies the tessellated strands back to host memory (they are written by
@@ -577,13 +590,84 @@ impl PreparedHair {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
     ) -> Result<Vec<crate::Vertex>, GpuError> {
-        match &self.strands_on_gpu {
-            Strands::Uniform { batch, .. } => batch.read_vertices(device, queue),
-            Strands::Adaptive(a) => {
-                a.read_status(device, queue)?;
-                a.read_vertices(device, queue)
-            }
+        self.strands_on_gpu.read_status(device, queue)?;
+        self.strands_on_gpu.read_vertices(device, queue)
+    }
+
+    /// The strands on the GPU, in drawing order ([`PreparedHair::drawing_order`]): their
+    /// draws, status and vertices, for an app's own passes.
+    pub fn curves(&self) -> &GpuCurves {
+        &self.strands_on_gpu
+    }
+
+    /// The groom's strand drawn `k`th, for each `k`: the renderer's own back-to-front order.
+    /// Knot writes take the groom's order and need none of this.
+    pub fn drawing_order(&self) -> &[usize] {
+        &self.drawn
+    }
+
+    /// Moves every strand: `knots` are the groom's knots, strand after strand in the groom's own
+    /// order (the same counts), written before the next [`HairRenderer::encode`]. Each must be a
+    /// finite `f32` within the groom's bound; nothing is written unless all are.
+    pub fn write_knots<K: Knot>(&self, queue: &wgpu::Queue, knots: &[K]) -> Result<(), GpuError> {
+        let expected = self.places.knot_count();
+        if knots.len() != expected {
+            return Err(GpuError::KnotCount {
+                expected,
+                found: knots.len(),
+            });
         }
+        self.write_knot_range(queue, 0, knots)
+    }
+
+    /// Moves groom strand `strand` (its own knot count).
+    pub fn write_strand_knots<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        strand: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        let place = self.places.place(strand)?;
+        self.strands_on_gpu.write_curve_knots(queue, place, knots)
+    }
+
+    /// Replaces `knots.len()` knots from knot `first`, numbered strand after strand in the
+    /// groom's own order (a run may span strands).
+    pub fn write_knot_range<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        self.strands_on_gpu
+            .write_ordered(queue, &self.places, first, knots)
+    }
+
+    /// Records the same write into the caller's encoder through its staging belt, ordered with
+    /// its other commands (finish the belt before submitting).
+    pub fn encode_knot_range<K: Knot>(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        belt: &mut wgpu::util::StagingBelt,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), GpuError> {
+        self.strands_on_gpu
+            .encode_ordered(encoder, belt, &self.places, first, knots)
+    }
+
+    /// Replaces the groom's normals' knots (one per strand knot, in the groom's order), where
+    /// it was prepared with normals ([`GpuError::NoAttribute`] otherwise).
+    pub fn write_normals<K: Knot>(&self, queue: &wgpu::Queue, knots: &[K]) -> Result<(), GpuError> {
+        let expected = self.places.knot_count();
+        if knots.len() != expected {
+            return Err(GpuError::KnotCount {
+                expected,
+                found: knots.len(),
+            });
+        }
+        self.strands_on_gpu
+            .write_attribute_ordered(queue, 0, &self.places, 0, knots)
     }
 
     /// The ribbons, for reading back or drawing elsewhere.

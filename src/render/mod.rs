@@ -5,6 +5,7 @@
 //! `prepare` uploads, `encode` records the compute work into the app's encoder, `render` the draws
 //! into the app's render pass; `render_image` is the PNG path.
 
+mod error;
 pub mod figure1;
 mod offscreen;
 mod picture;
@@ -13,8 +14,10 @@ mod renderer;
 pub mod scene;
 mod text;
 
+pub use error::RenderError;
 // The PNG path in passes, which the hair renderer shares.
 #[cfg(feature = "hair")]
 pub(crate) use offscreen::{Target, render_offscreen_passes};
 pub use picture::{LineStyle, Panel, Picture, PlotCurve, View};
 pub use renderer::{Prepared, Renderer, RendererOptions};
+pub use text::TextError;

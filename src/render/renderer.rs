@@ -12,16 +12,15 @@
 //! The picture's pixel coordinates fill the pass's viewport: set a viewport of the picture's size
 //! to place it 1:1 ([`Prepared::size`]).
 
+use super::error::RenderError;
 use super::offscreen::{Target, render_offscreen_passes};
-use super::picture::Picture;
+use super::picture::{Layout, Picture};
 use super::records::{Canvas, Dot, Glyphs, LineVertex, PREP_WORKGROUP, StyleRecord};
 use super::text;
+use crate::gpu::bindings::{lines, marks, shared};
 use crate::gpu::dispatch::{entry, init};
-use crate::gpu::records::{CANVAS_BINDING, TESSELLATED_BINDING};
 use crate::gpu::scope::{Deferred, scoped};
-use crate::gpu::{
-    AdaptiveOptions, Batch, BatchError, GpuAdaptive, GpuBatch, GpuError, Tessellator,
-};
+use crate::gpu::{Batch, BatchError, GpuCurves, GpuError, Knot, Tessellator, UploadOptions};
 
 /// The render pass a renderer draws into.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -64,6 +63,46 @@ impl RendererOptions {
 }
 
 /// The pipelines, for one kind of render pass; create once per device.
+///
+/// ```
+/// # if std::env::var_os("MATSPLINE_SKIP_GPU_TESTS").is_some() { return Ok(()); }
+/// use matspline::render::{LineStyle, Panel, Picture, PlotCurve, Renderer, RendererOptions};
+/// use matspline::{Basis, Curve, Ends, Tessellator, gpu::headless};
+/// use glam::DVec4;
+/// let gpu = headless::device()?;
+/// let tessellator = Tessellator::new(&gpu.device)?;
+/// let renderer = Renderer::new(&gpu.device, &tessellator, RendererOptions::png())?;
+/// let knots: Vec<DVec4> = (0..6).map(|i| DVec4::new(i as f64, (i % 2) as f64, 0.0, 1.0)).collect();
+/// let picture = Picture {
+///     width: 160,
+///     height: 120,
+///     background: [1.0; 4],
+///     samples: 16,
+///     tolerance: None,
+///     panels: vec![Panel {
+///         rect: [0.0, 0.0, 160.0, 120.0],
+///         title: None,
+///         curves: vec![PlotCurve {
+///             curve: Curve::new(knots.clone(), Basis::catmull_rom(), Ends::Pinned),
+///             style: LineStyle { colour: [0.0, 0.0, 0.0, 1.0], width: 2.0, dash: Vec::new() },
+///             label: None,
+///         }],
+///         show_knots: false,
+///         show_polygon: false,
+///         frame: false,
+///         ui_scale: 1.0,
+///     }],
+/// };
+/// let prepared = renderer.prepare(&gpu.device, &gpu.queue, &picture)?;
+/// let before = renderer.image(&gpu.device, &gpu.queue, &prepared)?;
+/// // Animate: move the curve's knots without preparing again.
+/// let moved: Vec<DVec4> = knots.iter().map(|k| *k + DVec4::new(0.0, 0.3 * k.x.sin(), 0.0, 0.0)).collect();
+/// prepared.write_knots(&gpu.queue, &moved)?;
+/// let after = renderer.image(&gpu.device, &gpu.queue, &prepared)?;
+/// assert_eq!(before.dimensions(), (160, 120));
+/// assert!(before != after);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug)]
 pub struct Renderer {
     tessellator: Tessellator,
@@ -76,26 +115,10 @@ pub struct Renderer {
     errors: Deferred,
 }
 
-/// A picture's curves on the GPU.
-#[derive(Debug)]
-enum Curves {
-    Uniform(Box<GpuBatch>),
-    Adaptive(Box<GpuAdaptive>),
-}
-
-impl Curves {
-    fn vertices(&self) -> &wgpu::Buffer {
-        match self {
-            Curves::Uniform(b) => b.vertices(),
-            Curves::Adaptive(b) => b.vertices(),
-        }
-    }
-}
-
 /// A picture uploaded and ready to draw, any number of times.
 #[derive(Debug)]
 pub struct Prepared {
-    curves: Option<Curves>,
+    curves: Option<GpuCurves>,
     prep_group: Option<wgpu::BindGroup>,
     prep_curves: u32,
     line_group: wgpu::BindGroup,
@@ -116,7 +139,7 @@ impl Renderer {
         device: &wgpu::Device,
         tessellator: &Tessellator,
         options: RendererOptions,
-    ) -> Result<Renderer, GpuError> {
+    ) -> Result<Renderer, RenderError> {
         tessellator.check_errors()?;
         let errors = Deferred::default();
         let (prep, lines, dots, text, sampler) = scoped(device, &errors, || {
@@ -206,63 +229,24 @@ impl Renderer {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         picture: &Picture,
-    ) -> Result<Prepared, GpuError> {
+    ) -> Result<Prepared, RenderError> {
         self.errors.check()?;
-        // Every curve checked first, so that an error names it by its place in the picture
-        // (panel after panel).
-        let mut uniform_vertices = 0u64;
-        for (index, pc) in picture.panels.iter().flat_map(|p| &p.curves).enumerate() {
-            let n = pc
-                .curve
-                .segment_count()
-                .map_err(|source| GpuError::Batch(BatchError::Curve { index, source }))?;
-            uniform_vertices += n as u64 * picture.samples as u64 + 1;
-        }
-        // The lines the curves become are read in one storage binding: refused before the layout
-        // and its uploads where they cannot be.
-        let binding = device.limits().max_storage_buffer_binding_size;
-        let line_bytes = |vertices: u64| vertices.saturating_mul(size_of::<LineVertex>() as u64);
-        if picture.tolerance.is_none() && line_bytes(uniform_vertices) > binding {
-            return Err(GpuError::InputTooLarge {
-                what: "line vertices (the curves at the picture's samples)",
-                bytes: line_bytes(uniform_vertices),
-                max: binding,
-            });
-        }
-        let layout = picture
-            .layout()
-            .map_err(|source| GpuError::Batch(BatchError::Picture(source.to_string())))?;
+        check_lines(device, picture)?;
+        let layout = picture.layout()?;
         let vertex_count: u64 = layout.prep.iter().map(|p| p.count as u64).sum();
+        let binding = device.limits().max_storage_buffer_binding_size;
         let lines = line_bytes(layout.overlay.len() as u64 + vertex_count);
         if lines > binding {
             return Err(GpuError::InputTooLarge {
                 what: "line vertices (the curves, polygons and frames)",
                 bytes: lines,
                 max: binding,
-            });
+            }
+            .into());
         }
-        let curves = match (layout.curves.is_empty(), layout.world_tolerance) {
-            (true, _) => None,
-            (false, None) => {
-                let batch = Batch::uniform(&layout.curves, picture.samples)?;
-                let resident = self.tessellator.upload(device, &batch)?;
-                Some(Curves::Uniform(Box::new(resident)))
-            }
-            (false, Some(t)) => {
-                let tolerances = vec![t; layout.curves.len()];
-                let batch = self.tessellator.upload_adaptive_with_options(
-                    device,
-                    &layout.curves,
-                    &tolerances,
-                    &[],
-                    AdaptiveOptions::default().with_capacity(vertex_count),
-                )?;
-                Some(Curves::Adaptive(Box::new(batch)))
-            }
-        };
+        let curves = self.upload_curves(device, &layout, picture.samples, vertex_count)?;
         let max = device.limits().max_texture_dimension_2d;
-        let atlas = text::rasterise(&layout.labels, max)
-            .map_err(|e| GpuError::Batch(BatchError::Picture(e.to_string())))?;
+        let atlas = text::rasterise(&layout.labels, max).map_err(RenderError::Text)?;
         let line_count = layout.overlay.len() as u64 + vertex_count;
         let glyphs: Vec<Glyphs> = atlas
             .quads
@@ -276,7 +260,7 @@ impl Renderer {
             b: b * a,
             a,
         };
-        scoped(device, &self.errors, || {
+        Ok(scoped(device, &self.errors, || {
             let storage =
                 |label, bytes: &[u8]| init(device, label, bytes, wgpu::BufferUsages::STORAGE);
             // The line buffer: the CPU's overlays first, then room for every tessellated vertex.
@@ -306,9 +290,9 @@ impl Renderer {
                     label: Some("matspline prep"),
                     layout: &self.prep.get_bind_group_layout(0),
                     entries: &[
-                        entry(TESSELLATED_BINDING, b.vertices().as_entire_binding()),
-                        entry(1, prep_buffer.as_entire_binding()),
-                        entry(2, line_buffer.as_entire_binding()),
+                        entry(shared::TESSELLATED, b.vertices().as_entire_binding()),
+                        entry(lines::PREP_CURVES, prep_buffer.as_entire_binding()),
+                        entry(lines::PREP_OUT, line_buffer.as_entire_binding()),
                     ],
                 })
             });
@@ -316,55 +300,13 @@ impl Renderer {
                 label: Some("matspline lines"),
                 layout: &self.lines.get_bind_group_layout(0),
                 entries: &[
-                    entry(3, line_buffer.as_entire_binding()),
-                    entry(4, styles.as_entire_binding()),
-                    entry(CANVAS_BINDING, canvas.as_entire_binding()),
+                    entry(lines::LINES, line_buffer.as_entire_binding()),
+                    entry(lines::STYLES, styles.as_entire_binding()),
+                    entry(shared::CANVAS, canvas.as_entire_binding()),
                 ],
             });
-            let dots = storage(
-                "matspline dots",
-                bytemuck::cast_slice::<Dot, u8>(&layout.dots),
-            );
-            let labels = storage("matspline labels", bytemuck::cast_slice(&glyphs));
-            let atlas_texture = wgpu::util::DeviceExt::create_texture_with_data(
-                device,
-                queue,
-                &wgpu::TextureDescriptor {
-                    label: Some("matspline text atlas"),
-                    size: wgpu::Extent3d {
-                        width: atlas.width.max(1),
-                        height: atlas.height.max(1),
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::R8Unorm,
-                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
-                },
-                wgpu::util::TextureDataOrder::LayerMajor,
-                &atlas.coverage,
-            );
-            let atlas_view = atlas_texture.create_view(&Default::default());
-            let text_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("matspline text"),
-                layout: &self.text.get_bind_group_layout(0),
-                entries: &[
-                    entry(CANVAS_BINDING, canvas.as_entire_binding()),
-                    entry(2, labels.as_entire_binding()),
-                    entry(3, wgpu::BindingResource::TextureView(&atlas_view)),
-                    entry(4, wgpu::BindingResource::Sampler(&self.sampler)),
-                ],
-            });
-            let dots_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("matspline dots"),
-                layout: &self.dots.get_bind_group_layout(0),
-                entries: &[
-                    entry(CANVAS_BINDING, canvas.as_entire_binding()),
-                    entry(1, dots.as_entire_binding()),
-                ],
-            });
+            let (text_group, dots_group) =
+                self.bind_marks(device, queue, &canvas, &layout.dots, &glyphs, &atlas);
             (prep_group, line_group, text_group, dots_group)
         })
         .map(
@@ -382,7 +324,98 @@ impl Renderer {
                 height: picture.height,
                 background,
             },
-        )
+        )?)
+    }
+
+    /// Uploads the layout's curves, at `samples` (uniform) or for adaptive tessellation in
+    /// buffers of `vertex_count`, the CPU's exact count; `None` for a picture without curves.
+    fn upload_curves(
+        &self,
+        device: &wgpu::Device,
+        layout: &Layout,
+        samples: u32,
+        vertex_count: u64,
+    ) -> Result<Option<GpuCurves>, RenderError> {
+        Ok(match layout.curves.is_empty() {
+            true => None,
+            false => {
+                // Adaptive curves are laid out at one sample a segment (the GPU chooses theirs),
+                // in buffers of the CPU's exact count, which is the GPU's.
+                let options = match layout.world_tolerance {
+                    None => UploadOptions::uniform(),
+                    Some(t) => UploadOptions::adaptive(t).with_capacity(vertex_count),
+                };
+                let samples = if layout.world_tolerance.is_some() {
+                    1
+                } else {
+                    samples
+                };
+                let batch = Batch::uniform(&layout.curves, samples).map_err(GpuError::from)?;
+                Some(self.tessellator.upload(device, &batch, &options)?)
+            }
+        })
+    }
+
+    /// The text's and the knot dots' buffers and bind groups: the glyph quads and their atlas,
+    /// the dots, each over the picture's canvas.
+    fn bind_marks(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        canvas: &wgpu::Buffer,
+        dots: &[Dot],
+        glyphs: &[Glyphs],
+        atlas: &text::Atlas,
+    ) -> (wgpu::BindGroup, wgpu::BindGroup) {
+        let storage = |label, bytes: &[u8]| init(device, label, bytes, wgpu::BufferUsages::STORAGE);
+        let dots = storage("matspline dots", bytemuck::cast_slice::<Dot, u8>(dots));
+        let labels = storage("matspline labels", bytemuck::cast_slice(glyphs));
+        let atlas_texture = wgpu::util::DeviceExt::create_texture_with_data(
+            device,
+            queue,
+            &wgpu::TextureDescriptor {
+                label: Some("matspline text atlas"),
+                size: wgpu::Extent3d {
+                    width: atlas.width.max(1),
+                    height: atlas.height.max(1),
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::R8Unorm,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            &atlas.coverage,
+        );
+        let atlas_view = atlas_texture.create_view(&Default::default());
+        let text_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("matspline text"),
+            layout: &self.text.get_bind_group_layout(0),
+            entries: &[
+                entry(shared::CANVAS, canvas.as_entire_binding()),
+                entry(marks::LABELS, labels.as_entire_binding()),
+                entry(
+                    marks::ATLAS,
+                    wgpu::BindingResource::TextureView(&atlas_view),
+                ),
+                entry(
+                    marks::ATLAS_SAMPLER,
+                    wgpu::BindingResource::Sampler(&self.sampler),
+                ),
+            ],
+        });
+        let dots_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("matspline dots"),
+            layout: &self.dots.get_bind_group_layout(0),
+            entries: &[
+                entry(shared::CANVAS, canvas.as_entire_binding()),
+                entry(marks::DOTS, dots.as_entire_binding()),
+            ],
+        });
+        (text_group, dots_group)
     }
 
     /// Records the picture's compute work into `encoder`, before the render pass that draws it:
@@ -392,10 +425,7 @@ impl Renderer {
         let (Some(curves), Some(group)) = (&prepared.curves, &prepared.prep_group) else {
             return;
         };
-        match curves {
-            Curves::Uniform(batch) => self.tessellator.encode(encoder, batch),
-            Curves::Adaptive(batch) => self.tessellator.encode_adaptive(encoder, batch),
-        }
+        self.tessellator.encode(encoder, curves);
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("matspline line prep"),
             timestamp_writes: None,
@@ -433,23 +463,113 @@ impl Renderer {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         picture: &Picture,
-    ) -> Result<image::RgbaImage, GpuError> {
-        let target = Target::new(device, self.options, (picture.width, picture.height))?;
+    ) -> Result<image::RgbaImage, RenderError> {
         let prepared = self.prepare(device, queue, picture)?;
-        render_offscreen_passes(
+        self.image(device, queue, &prepared)
+    }
+
+    /// [`Renderer::render_image`] of a picture already prepared (and perhaps moved since, by
+    /// knot writes). Blocks.
+    pub fn image(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &Prepared,
+    ) -> Result<image::RgbaImage, RenderError> {
+        let target = Target::new(device, self.options, prepared.size())?;
+        Ok(render_offscreen_passes(
             device,
             queue,
             &self.errors,
             &target,
             prepared.background,
-            |encoder| self.encode(encoder, &prepared),
+            |encoder| self.encode(encoder, prepared),
             1,
-            |_, pass| self.render(pass, &prepared),
-        )
+            |_, pass| self.render(pass, prepared),
+        )?)
     }
 }
 
 impl Prepared {
+    /// The picture's curves on the GPU (`None` for a picture without curves): their vertices,
+    /// draws and status, for an app's own passes. Curve `c` is the picture's `c`th, panel after
+    /// panel.
+    pub fn curves(&self) -> Option<&GpuCurves> {
+        self.curves.as_ref()
+    }
+
+    /// The curves, where knot writes may move them: uniform sampling (whose vertex layout does
+    /// not depend on the knots).
+    fn movable(&self) -> Result<Option<&GpuCurves>, RenderError> {
+        match &self.curves {
+            Some(c) if c.is_adaptive() => Err(RenderError::AdaptiveKnots),
+            c => Ok(c.as_ref()),
+        }
+    }
+
+    /// Moves every curve: `knots` are the picture's knots, curve after curve (panel after panel)
+    /// with the same counts, written before the next [`Renderer::encode`]. The lines follow; each
+    /// panel's view (its map to pixels) and the CPU's overlays (control polygons, knot dots,
+    /// frames, text) stay as prepared. Each knot must
+    /// be a finite `f32` within the batch's bound, and nothing is written unless all are.
+    /// Adaptive pictures cannot move ([`RenderError::AdaptiveKnots`]).
+    pub fn write_knots<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        knots: &[K],
+    ) -> Result<(), RenderError> {
+        match self.movable()? {
+            Some(c) => Ok(c.write_knots(queue, knots)?),
+            None if knots.is_empty() => Ok(()),
+            None => Err(GpuError::KnotCount {
+                expected: 0,
+                found: knots.len(),
+            }
+            .into()),
+        }
+    }
+
+    /// Moves curve `curve` (its own knot count).
+    pub fn write_curve_knots<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        curve: usize,
+        knots: &[K],
+    ) -> Result<(), RenderError> {
+        match self.movable()? {
+            Some(c) => Ok(c.write_curve_knots(queue, curve, knots)?),
+            None => Err(GpuError::NoCurve { curve, curves: 0 }.into()),
+        }
+    }
+
+    /// Replaces `knots.len()` knots from knot `first` (numbered curve after curve).
+    pub fn write_knot_range<K: Knot>(
+        &self,
+        queue: &wgpu::Queue,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), RenderError> {
+        match self.movable()? {
+            Some(c) => Ok(c.write_knot_range(queue, first, knots)?),
+            None => Err(no_knots(first, knots.len()).into()),
+        }
+    }
+
+    /// Records the same write into the caller's encoder through its staging belt, ordered with
+    /// its other commands (finish the belt before submitting).
+    pub fn encode_knot_range<K: Knot>(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        belt: &mut wgpu::util::StagingBelt,
+        first: usize,
+        knots: &[K],
+    ) -> Result<(), RenderError> {
+        match self.movable()? {
+            Some(c) => Ok(c.encode_knot_range(encoder, belt, first, knots)?),
+            None => Err(no_knots(first, knots.len()).into()),
+        }
+    }
+
     /// The picture's size in pixels: the viewport it is drawn for.
     pub fn size(&self) -> (u32, u32) {
         (self.width, self.height)
@@ -459,4 +579,46 @@ impl Prepared {
     pub fn background(&self) -> wgpu::Color {
         self.background
     }
+}
+
+/// The error of a knot range written to a picture without curves.
+fn no_knots(first: usize, count: usize) -> GpuError {
+    GpuError::KnotRange {
+        first,
+        end: first.saturating_add(count),
+        knots: 0,
+    }
+}
+
+/// Checks every curve of `picture` (an error names it by its place in the picture, panel after
+/// panel) and, at uniform samples, that the lines they become fit one storage binding: refused
+/// before the layout and its uploads where they cannot be.
+fn check_lines(device: &wgpu::Device, picture: &Picture) -> Result<(), RenderError> {
+    let mut uniform_vertices = 0u64;
+    for (index, pc) in picture.panels.iter().flat_map(|p| &p.curves).enumerate() {
+        let n = pc
+            .curve
+            .segment_count()
+            .map_err(|source| GpuError::Batch(BatchError::Curve { index, source }))?;
+        uniform_vertices = uniform_vertices
+            .saturating_add((n as u64).saturating_mul(picture.samples as u64))
+            .saturating_add(1);
+    }
+    // The lines the curves become are read in one storage binding: refused before the layout
+    // and its uploads where they cannot be.
+    let binding = device.limits().max_storage_buffer_binding_size;
+    if picture.tolerance.is_none() && line_bytes(uniform_vertices) > binding {
+        return Err(GpuError::InputTooLarge {
+            what: "line vertices (the curves at the picture's samples)",
+            bytes: line_bytes(uniform_vertices),
+            max: binding,
+        }
+        .into());
+    }
+    Ok(())
+}
+
+/// The bytes of `vertices` line vertices (saturating: a count past memory is refused, not wrapped).
+fn line_bytes(vertices: u64) -> u64 {
+    vertices.saturating_mul(size_of::<LineVertex>() as u64)
 }

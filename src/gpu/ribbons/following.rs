@@ -14,10 +14,11 @@
 
 use super::plan::{Window, align_down, gcd};
 use super::{Bound, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons, WORKGROUP};
-use crate::gpu::GpuAdaptive;
+use crate::gpu::bindings::ribbons as b;
 use crate::gpu::dispatch::{entry, grid, init, storage};
 use crate::gpu::records::{SEARCH_BLOCK, StrandRecord};
 use crate::gpu::scope::scoped;
+use crate::gpu::{GpuCurves, GpuError};
 use crate::spline::Vertex;
 
 /// What following ribbons keep between runs.
@@ -74,19 +75,22 @@ fn plan(capacity: u64, strands: u64, binding: u64, align: u64) -> Result<Vec<Win
 
 impl Ribbons {
     /// Creates ribbons that follow `tessellated` from run to run: record [`Ribbons::encode`]
-    /// after every run of the batch ([`crate::Tessellator::encode_adaptive`] or
-    /// [`crate::Tessellator::run_adaptive`]) and draw with [`GpuRibbons::draw`]; nothing is read
+    /// after every run of the batch ([`crate::Tessellator::encode`] or
+    /// [`crate::Tessellator::run`]) and draw with [`GpuRibbons::draw`]; nothing is read
     /// back and nothing made anew. They are sized for the batch's buffers as they are: after the
-    /// batch grows ([`crate::Tessellator::grow_adaptive`]) they must be made again
+    /// batch grows ([`crate::Tessellator::grow`]) they must be made again
     /// ([`GpuRibbons::follow`] says so). Normals, for [`Facing::Normals`], must be one of the
-    /// batch's attributes ([`GpuAdaptive::attribute`]), which grow with it.
+    /// batch's attributes ([`GpuCurves::attribute`]), which grow with it.
     pub fn upload_following(
         &self,
         device: &wgpu::Device,
-        tessellated: &GpuAdaptive,
+        tessellated: &GpuCurves,
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
         self.errors.check()?;
+        let tessellated = tessellated
+            .as_adaptive()
+            .ok_or(GpuError::NotAdaptive("runs for ribbons to follow"))?;
         let source = tessellated.vertices();
         let capacity = tessellated.capacity();
         let strands = tessellated.curve_count() as u64;
@@ -97,23 +101,8 @@ impl Ribbons {
         {
             return Err(RibbonError::ForeignNormals);
         }
-        let (ribbon_bytes, index_bytes) = (
-            2 * capacity * RibbonVertex::SIZE as u64,
-            (2 * capacity + strands) * 4,
-        );
-        let max = self.limits.max_buffer_size;
-        for bytes in [ribbon_bytes, index_bytes] {
-            if bytes > max {
-                return Err(RibbonError::TooLarge { bytes, max });
-            }
-        }
-        // Indices are u32 and the largest one is the restart index.
-        if 2 * capacity + strands >= RESTART as u64 {
-            return Err(RibbonError::TooLarge {
-                bytes: ribbon_bytes,
-                max: RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
-            });
-        }
+        let (ribbon_bytes, index_bytes) =
+            check_sizes(capacity, strands, self.limits.max_buffer_size)?;
         let (binding, align) = self.binding();
         let windows = plan(capacity, strands, binding, align)?;
         let view_record = facing.view(0, capacity);
@@ -176,13 +165,13 @@ impl Ribbons {
                 label: Some("matspline ribbon strands"),
                 layout: &self.strands_pipeline.get_bind_group_layout(0),
                 entries: &[
-                    entry(3, view.as_entire_binding()),
-                    entry(8, tessellated.offsets().as_entire_binding()),
-                    entry(9, first_segments.as_entire_binding()),
-                    entry(10, strand_buffer.as_entire_binding()),
-                    entry(11, search.as_entire_binding()),
-                    entry(12, draw.as_entire_binding()),
-                    entry(13, tessellated.status().as_entire_binding()),
+                    entry(b::VIEW, view.as_entire_binding()),
+                    entry(b::OFFSETS, tessellated.offsets().as_entire_binding()),
+                    entry(b::FIRST_SEGMENTS, first_segments.as_entire_binding()),
+                    entry(b::STRANDS_OUT, strand_buffer.as_entire_binding()),
+                    entry(b::BLOCKS_OUT, search.as_entire_binding()),
+                    entry(b::DRAW, draw.as_entire_binding()),
+                    entry(b::BATCH_STATUS, tessellated.status().as_entire_binding()),
                 ],
             });
             let normals = match facing {
@@ -243,15 +232,18 @@ impl Following {
 impl GpuRibbons {
     /// For ribbons made by [`Ribbons::upload_following`]: checks that they still fit `tessellated`,
     /// the batch they follow, and takes its last run's total as the CPU knows it
-    /// ([`GpuAdaptive::vertex_count`]) for [`GpuRibbons::vertex_count`] and
+    /// ([`GpuCurves::vertex_count`]) for [`GpuRibbons::vertex_count`] and
     /// [`GpuRibbons::index_count`]. Drawing needs none of this: the GPU writes
     /// [`GpuRibbons::draw`] itself. After the batch grew, [`RibbonError::Outgrown`]: the ribbons
     /// stop (no dispatches, an empty draw, so nothing stale is drawn) and must be made again.
     pub fn follow(
         &mut self,
         queue: &wgpu::Queue,
-        tessellated: &GpuAdaptive,
+        tessellated: &GpuCurves,
     ) -> Result<(), RibbonError> {
+        let tessellated = tessellated
+            .as_adaptive()
+            .ok_or(GpuError::NotAdaptive("runs for ribbons to follow"))?;
         let f = self.following.as_ref().ok_or(RibbonError::NotFollowing)?;
         self.vertex_count = 0;
         self.index_count = 0;
@@ -274,6 +266,28 @@ impl GpuRibbons {
         self.index_count = if total > 0 { 2 * total + f.strands } else { 0 };
         Ok(())
     }
+}
+
+/// Ribbons for `capacity` vertices of `strands` strands fit buffers of `max` bytes, and their
+/// indices `u32`s below the restart index: their ribbon and index bytes.
+fn check_sizes(capacity: u64, strands: u64, max: u64) -> Result<(u64, u64), RibbonError> {
+    let (ribbon_bytes, index_bytes) = (
+        2 * capacity * RibbonVertex::SIZE as u64,
+        (2 * capacity + strands) * 4,
+    );
+    for bytes in [ribbon_bytes, index_bytes] {
+        if bytes > max {
+            return Err(RibbonError::TooLarge { bytes, max });
+        }
+    }
+    // Indices are u32 and the largest one is the restart index.
+    if 2 * capacity + strands >= RESTART as u64 {
+        return Err(RibbonError::TooLarge {
+            bytes: ribbon_bytes,
+            max: RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
+        });
+    }
+    Ok((ribbon_bytes, index_bytes))
 }
 
 #[cfg(test)]

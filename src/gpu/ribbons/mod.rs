@@ -1,7 +1,7 @@
 //! Ribbons: strips built on the GPU around tessellated strands, camera-facing or oriented by normals, ready to draw.
 //!
 //! [`Ribbons`] holds the compute pipelines of `shaders/ribbons.wgsl`; [`Ribbons::upload`] binds
-//! them to a tessellated batch ([`crate::GpuBatch`]) and makes the outputs once, a [`GpuRibbons`]:
+//! them to tessellated curves ([`crate::GpuCurves`]) and makes the outputs once, a [`GpuRibbons`]:
 //!
 //! - a vertex buffer (`VERTEX | STORAGE | COPY_SRC | COPY_DST`) of two [`RibbonVertex`] records per
 //!   tessellated vertex `k`: record `2k` is the centre − ½·w·side, record `2k + 1` the centre +
@@ -26,6 +26,7 @@ mod following;
 mod plan;
 mod upload;
 
+use crate::gpu::bindings::ribbons as b;
 use crate::gpu::dispatch::window;
 use crate::gpu::readback::read_chunks;
 use crate::gpu::records::{RIBBON_WORKGROUP, RibbonView};
@@ -96,9 +97,9 @@ pub enum Facing<'a> {
     /// The camera: `side = normalize(cross(tangent, view))`.
     Camera(Eye),
     /// The normals, tessellated from one normal per knot (in `x, y, z`) by curves of the same
-    /// shape, vertex for vertex: `side = normalize(cross(tangent, normal))`. For a uniform
-    /// batch, the [`crate::GpuBatch::tessellated`] normals' batch at the same samples; for an adaptive
-    /// one, the [`crate::GpuAdaptive::attribute`] of the normals uploaded with it. Their vertex
+    /// shape, vertex for vertex: `side = normalize(cross(tangent, normal))`. Best the
+    /// [`crate::GpuCurves::attribute`] of the normals uploaded with the strands (for ribbons
+    /// that follow adaptive runs it must be). Their vertex
     /// count must be the strands'.
     Normals(Tessellated<'a>),
 }
@@ -157,7 +158,7 @@ pub enum RibbonError {
     },
     /// Ribbons that follow an adaptive batch were given normals that are not its attribute.
     #[error(
-        "the normals of ribbons that follow an adaptive batch must be one of its attributes (GpuAdaptive::attribute)"
+        "the normals of ribbons that follow an adaptive batch must be one of its attributes (GpuCurves::attribute)"
     )]
     ForeignNormals,
     /// [`GpuRibbons::follow`] on ribbons that do not follow a batch.
@@ -240,14 +241,14 @@ impl Bound<'_> {
             layout,
             entries: &[
                 entry(
-                    crate::gpu::records::TESSELLATED_BINDING,
+                    b::TESSELLATED,
                     window(self.tessellated, tess.0, tess.1, vertex),
                 ),
-                entry(1, window(self.normals, tess.0, tess.1, vertex)),
-                entry(2, self.strands.as_entire_binding()),
-                entry(3, self.view.as_entire_binding()),
+                entry(b::NORMALS, window(self.normals, tess.0, tess.1, vertex)),
+                entry(b::STRANDS, self.strands.as_entire_binding()),
+                entry(b::VIEW, self.view.as_entire_binding()),
                 entry(
-                    4,
+                    b::PARAMS,
                     wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                         buffer: self.params,
                         offset: (n * self.stride) as u64,
@@ -257,11 +258,11 @@ impl Bound<'_> {
                     }),
                 ),
                 entry(
-                    5,
+                    b::RIBBONS,
                     window(self.vertices, ribbon.0, ribbon.1, RibbonVertex::SIZE as u64),
                 ),
-                entry(6, window(self.indices, index.0, index.1, 4)),
-                entry(7, self.search.as_entire_binding()),
+                entry(b::INDICES, window(self.indices, index.0, index.1, 4)),
+                entry(b::BLOCKS, self.search.as_entire_binding()),
             ],
         })
     }

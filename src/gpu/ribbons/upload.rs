@@ -5,35 +5,37 @@ use super::{Bound, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbo
 use crate::gpu::dispatch::init;
 use crate::gpu::records::StrandRecord;
 use crate::gpu::scope::scoped;
-use crate::gpu::{Batch, GpuAdaptive, GpuBatch, Tessellated};
+use crate::gpu::{GpuCurves, Tessellated};
 
 impl Ribbons {
-    /// Creates the ribbon and index buffers for `batch`, tessellated into `tessellated`, and the
-    /// bind groups of its dispatches. Nothing is dispatched yet.
+    /// Creates the ribbon and index buffers for the strands tessellated in `tessellated`, and the
+    /// bind groups of its dispatches. Nothing is dispatched yet. For uniform sampling the
+    /// strands' vertex counts are the batch's; adaptive curves get ribbons that follow their
+    /// runs on the GPU ([`Ribbons::upload_following`]).
     pub fn upload(
         &self,
         device: &wgpu::Device,
-        batch: &Batch,
-        tessellated: &GpuBatch,
+        tessellated: &GpuCurves,
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
-        let counts: Vec<u32> = batch
-            .curve_ranges()
-            .iter()
-            .map(|r| r.len() as u32)
-            .collect();
-        self.upload_strands(device, tessellated.tessellated(), &counts, facing)
+        match tessellated.curve_ranges() {
+            Some(ranges) => {
+                let counts: Vec<u64> = ranges.iter().map(|r| r.len() as u64).collect();
+                self.upload_strands(device, tessellated.tessellated(), &counts, facing)
+            }
+            None => self.upload_following(device, tessellated, facing),
+        }
     }
 
-    /// Creates the ribbons of an adaptively tessellated groom after a run
-    /// ([`crate::Tessellator::run_adaptive`]): the strands' vertex counts are read back from it
-    /// (this blocks). Run it again after a run that changes the counts (the ribbons' buffers
-    /// depend on them), or use [`Ribbons::upload_following`], which reads nothing back.
-    pub fn upload_adaptive(
+    /// Creates the ribbons of tessellated strands after a run ([`crate::Tessellator::run`]):
+    /// the strands' vertex counts are read back from it (this blocks). Run it again after a run
+    /// that changes the counts (the ribbons' buffers depend on them), or use
+    /// [`Ribbons::upload_following`], which reads nothing back.
+    pub fn upload_read_back(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        tessellated: &GpuAdaptive,
+        tessellated: &GpuCurves,
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
         let counts = tessellated.read_curve_vertex_counts(device, queue)?;
@@ -42,64 +44,19 @@ impl Ribbons {
 
     /// Creates the ribbons of strands whose tessellated vertices lie one strand after another in
     /// `tessellated`: strand `s` has `strand_vertices[s]` of them, and together they are all of
-    /// its vertices. A strand without vertices draws nothing. [`Ribbons::upload`] and
-    /// [`Ribbons::upload_adaptive`] are this for a uniform and an adaptive batch.
+    /// its vertices. A strand without vertices draws nothing. [`Ribbons::upload`] (uniform)
+    /// and [`Ribbons::upload_read_back`] are this for tessellated curves.
     pub fn upload_strands(
         &self,
         device: &wgpu::Device,
         tessellated: Tessellated<'_>,
-        strand_vertices: &[u32],
+        strand_vertices: &[u64],
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
         self.errors.check()?;
-        let vertex_count: u64 = strand_vertices.iter().map(|&c| c as u64).sum();
-        let normals = match facing {
-            Facing::Normals(n) => Some(n),
-            Facing::Camera(_) => None,
-        };
-        for (what, t) in [("tessellated", Some(tessellated)), ("normals'", normals)] {
-            let Some(t) = t else { continue };
-            // The count must be the strands', and the buffer must hold it.
-            let held = t.buffer.size() / crate::Vertex::SIZE as u64;
-            if t.vertex_count != vertex_count || held < vertex_count {
-                return Err(RibbonError::Mismatch {
-                    what,
-                    expected: vertex_count,
-                    found: t.vertex_count.min(held),
-                });
-            }
-        }
-        let drawn = strand_vertices.iter().filter(|&&c| c > 0).count() as u64;
-        let index_count = 2 * vertex_count + drawn;
-        let ribbon_bytes = 2 * vertex_count * RibbonVertex::SIZE as u64;
-        let max = self.limits.max_buffer_size;
-        for bytes in [ribbon_bytes, index_count * 4] {
-            if bytes > max {
-                return Err(RibbonError::TooLarge { bytes, max });
-            }
-        }
-        // Indices are u32 and the largest one is the restart index.
-        if index_count >= RESTART as u64 {
-            return Err(RibbonError::TooLarge {
-                bytes: ribbon_bytes,
-                max: RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
-            });
-        }
-        let (mut first_vertex, mut restarts) = (0u32, 0u32);
-        let strands: Vec<StrandRecord> = strand_vertices
-            .iter()
-            .map(|&count| {
-                let r = StrandRecord {
-                    first_vertex,
-                    vertex_count: count,
-                    first_index: 2 * first_vertex + restarts,
-                    _pad: 0,
-                };
-                first_vertex += count;
-                restarts += u32::from(count > 0);
-                r
-            })
-            .collect();
+        let (vertex_count, index_count, ribbon_bytes) =
+            self.check_strands(tessellated, facing, strand_vertices)?;
+        let strands = strand_records(strand_vertices);
         let (binding, align) = self.binding();
         let plan = plan(&strands, binding, align)?;
         let uniform_count = match strands.first() {
@@ -201,4 +158,81 @@ impl Ribbons {
             }
         })?)
     }
+
+    /// Checks strands of `strand_vertices` vertices against their tessellated vertices (and
+    /// normals) and the device: their vertex, index and ribbon byte counts.
+    fn check_strands(
+        &self,
+        tessellated: Tessellated<'_>,
+        facing: Facing<'_>,
+        strand_vertices: &[u64],
+    ) -> Result<(u64, u64, u64), RibbonError> {
+        // Saturating: a sum past any buffer is refused below as a mismatch.
+        let vertex_count = strand_vertices
+            .iter()
+            .fold(0u64, |a, &c| a.saturating_add(c));
+        let normals = match facing {
+            Facing::Normals(n) => Some(n),
+            Facing::Camera(_) => None,
+        };
+        for (what, t) in [("tessellated", Some(tessellated)), ("normals'", normals)] {
+            let Some(t) = t else { continue };
+            // Ribbons read their strands from the buffer's start.
+            if t.offset != 0 {
+                return Err(crate::GpuError::Output(
+                    "ribbons read tessellated vertices from the start of their buffer",
+                )
+                .into());
+            }
+            // The count must be the strands', and the buffer must hold it.
+            let held = t.buffer.size() / crate::Vertex::SIZE as u64;
+            if t.vertex_count != vertex_count || held < vertex_count {
+                return Err(RibbonError::Mismatch {
+                    what,
+                    expected: vertex_count,
+                    found: t.vertex_count.min(held),
+                });
+            }
+        }
+        let drawn = strand_vertices.iter().filter(|&&c| c > 0).count() as u64;
+        let index_count = 2 * vertex_count + drawn;
+        let ribbon_bytes = 2 * vertex_count * RibbonVertex::SIZE as u64;
+        let max = self.limits.max_buffer_size;
+        for bytes in [ribbon_bytes, index_count * 4] {
+            if bytes > max {
+                return Err(RibbonError::TooLarge { bytes, max });
+            }
+        }
+        // Indices are u32 and the largest one is the restart index.
+        if index_count >= RESTART as u64 {
+            return Err(RibbonError::TooLarge {
+                bytes: ribbon_bytes,
+                max: RESTART as u64 / 2 * RibbonVertex::SIZE as u64,
+            });
+        }
+        Ok((vertex_count, index_count, ribbon_bytes))
+    }
+}
+
+/// Each strand's record: its first vertex and first index, strand after strand (a strand without
+/// vertices has no restart). The counts' total is below `RESTART / 2` (checked by
+/// `check_strands`), so each fits a `u32`.
+fn strand_records(strand_vertices: &[u64]) -> Vec<StrandRecord> {
+    let (mut first_vertex, mut restarts) = (0u32, 0u32);
+    strand_vertices
+        .iter()
+        .map(|&count| {
+            // Every count fits: their total is below RESTART / 2, checked above.
+            let count = count as u32;
+            let r = StrandRecord {
+                first_vertex,
+                vertex_count: count,
+                first_index: 2 * first_vertex + restarts,
+                _pad: 0,
+            };
+            first_vertex += count;
+            restarts += u32::from(count > 0);
+            r
+        })
+        .collect()
 }
