@@ -67,7 +67,7 @@ pub fn measure(text: &str, size: f32) -> [f32; 2] {
     [width, scaled.ascent() - scaled.descent()]
 }
 
-/// Why labels cannot be rasterised into one atlas ([`rasterise`]).
+/// Why a picture's labels cannot be rasterised into one atlas of glyphs.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum TextError {
