@@ -139,14 +139,8 @@ impl Inputs {
 }
 
 impl Tessellator {
-    /// Uploads a batch's inputs and prepares its extend pass: shared by uniform and adaptive
-    /// tessellation. Inputs larger than one storage binding are an error ([`Batch::split`]
-    /// makes batches that are not).
-    pub(crate) fn upload_inputs(
-        &self,
-        device: &wgpu::Device,
-        batch: &Batch,
-    ) -> Result<Inputs, GpuError> {
+    /// Every input of `batch` fits one storage binding ([`Batch::split`] makes batches that do).
+    fn check_inputs(&self, batch: &Batch) -> Result<(), GpuError> {
         let binding = self.limits().max_storage_buffer_binding_size;
         for (what, bytes) in [
             ("knots", batch.knots().len() as u64 * 16),
@@ -168,6 +162,18 @@ impl Tessellator {
                 });
             }
         }
+        Ok(())
+    }
+
+    /// Uploads a batch's inputs and prepares its extend pass: shared by uniform and adaptive
+    /// tessellation. Inputs larger than one storage binding are an error ([`Batch::split`]
+    /// makes batches that are not).
+    pub(crate) fn upload_inputs(
+        &self,
+        device: &wgpu::Device,
+        batch: &Batch,
+    ) -> Result<Inputs, GpuError> {
+        self.check_inputs(batch)?;
         let mut params = Params::new(self.limits(), 1);
         let shape = params.put(0, 0, batch.point_count(), 0, EXTEND_WORKGROUP);
         scoped(device, self.errors(), || {
