@@ -68,6 +68,11 @@ pub mod hair;
 #[cfg(feature = "gpu")]
 pub(crate) mod shaders;
 
+/// GPU internals for the benchmark (hidden: not a stable API).
+#[cfg(feature = "gpu")]
+#[doc(hidden)]
+pub mod low_level;
+
 pub use glam;
 #[cfg(feature = "gpu")]
 pub use wgpu;

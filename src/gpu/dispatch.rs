@@ -6,7 +6,7 @@ use wgpu::util::DeviceExt;
 /// The workgroup grid for `invocations` invocations in workgroups of `workgroup`: one row, or
 /// several of `per_row` workgroups where one dimension cannot hold them all (a shader finds its
 /// invocation as `id.x + id.y · per_row · workgroup`).
-pub(crate) fn grid(invocations: u64, workgroup: u32, per_row: u32) -> [u32; 3] {
+pub fn grid(invocations: u64, workgroup: u32, per_row: u32) -> [u32; 3] {
     let groups = invocations.div_ceil(workgroup as u64) as u32;
     let per_row = per_row.max(1);
     if groups <= per_row {

@@ -87,7 +87,7 @@ pub(crate) struct BasisRecord {
 /// `shaders/shared.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
-pub(crate) struct DispatchParams {
+pub struct DispatchParams {
     /// Batch segment (or point, or vertex) of invocation 0.
     pub first_segment: u32,
     /// How many invocations the dispatch covers.

@@ -44,6 +44,7 @@
 use matspline::gpu::headless::Headless;
 use matspline::gpu::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex, Ribbons};
 use matspline::hair::{GroomOptions, HairScene, procedural};
+use matspline::low_level;
 use matspline::spline::reference;
 use matspline::wgpu;
 use matspline::{Basis, Batch, GpuError, Tessellator, UploadOptions, Vertex};
@@ -438,25 +439,17 @@ struct StoreShape {
     _pad: [u32; 2],
 }
 
-/// The store-ceiling kernel, after the crate's shared records (`shaders/shared.wgsl`).
-const STORE_CEILING: &str = concat!(
-    include_str!("../../../shaders/shared.wgsl"),
-    "\n",
-    include_str!("store_ceiling.wgsl")
-);
+/// The store-ceiling kernel's own source; it runs after the crate's shared records
+/// ([`low_level::compose`]), as the crate's shaders do.
+const STORE_CEILING: &str = include_str!("store_ceiling.wgsl");
 
-/// Invocations per workgroup of the store-ceiling kernel; twin of its `@workgroup_size`.
-const STORE_WORKGROUP: u32 = 256;
-
-/// Twin of `struct DispatchParams` in `shaders/shared.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
-struct StoreParams {
-    first_segment: u32,
-    segment_count: u32,
-    window_vertex: u32,
-    row_pitch: u32,
+/// The store-ceiling kernel composed after the shared records.
+fn store_ceiling_source() -> String {
+    low_level::compose(STORE_CEILING)
 }
+
+/// The store-ceiling kernel's bindings: its own shape, and the tessellator's parameters and output.
+const SHAPE_BINDING: u32 = 0;
 
 /// One store-ceiling dispatch: a run of segments of the benchmark's one open curve and the window
 /// of the output they write, as the tessellator plans them (each window within one binding, its
@@ -492,16 +485,6 @@ fn store_windows(segments: u64, binding: u64, align: u64) -> Vec<StoreWindow> {
     out
 }
 
-/// The workgroup grid for `invocations` invocations: one row, or rows of `per_row` workgroups.
-fn grid(invocations: u64, workgroup: u32, per_row: u32) -> [u32; 3] {
-    let groups = invocations.div_ceil(workgroup as u64) as u32;
-    if groups <= per_row {
-        [groups, 1, 1]
-    } else {
-        [per_row, groups.div_ceil(per_row), 1]
-    }
-}
-
 /// The store-ceiling kernel over the same windows as the tessellator's plan for `batch`.
 struct StoreCeiling {
     groups: Vec<(wgpu::BindGroup, [u32; 3])>,
@@ -515,7 +498,7 @@ impl StoreCeiling {
         let limits = device.limits();
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("store_ceiling.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(STORE_CEILING.into()),
+            source: wgpu::ShaderSource::Wgsl(store_ceiling_source().into()),
         });
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("matspline store ceiling"),
@@ -544,14 +527,14 @@ impl StoreCeiling {
         let mut groups = vec![];
         let per_row = limits.max_compute_workgroups_per_dimension;
         for d in &plan {
-            let [x, y, _] = grid(d.segment_count, STORE_WORKGROUP, per_row);
+            let [x, y, _] = low_level::grid(d.segment_count, low_level::WORKGROUP, per_row);
             let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: None,
-                contents: bytemuck::bytes_of(&StoreParams {
+                contents: bytemuck::bytes_of(&low_level::DispatchParams {
                     first_segment: d.first_segment as u32,
                     segment_count: d.segment_count as u32,
                     window_vertex: d.window_vertex as u32,
-                    row_pitch: x * STORE_WORKGROUP,
+                    row_pitch: x * low_level::WORKGROUP,
                 }),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
@@ -560,15 +543,15 @@ impl StoreCeiling {
                 layout: &pipeline.get_bind_group_layout(0),
                 entries: &[
                     wgpu::BindGroupEntry {
-                        binding: 0,
+                        binding: SHAPE_BINDING,
                         resource: shape.as_entire_binding(),
                     },
                     wgpu::BindGroupEntry {
-                        binding: 3,
+                        binding: low_level::PARAMS_BINDING,
                         resource: params.as_entire_binding(),
                     },
                     wgpu::BindGroupEntry {
-                        binding: 4,
+                        binding: low_level::OUT_BINDING,
                         resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                             buffer: output,
                             offset: d.window_vertex * size,
@@ -990,14 +973,15 @@ mod tests {
     /// The kernel validates with naga, and its records are the Rust twins' size.
     #[test]
     fn the_store_ceiling_validates() {
-        let module = naga::front::wgsl::parse_str(STORE_CEILING)
-            .unwrap_or_else(|e| panic!("{}", e.emit_to_string(STORE_CEILING)));
+        let source = store_ceiling_source();
+        let module = naga::front::wgsl::parse_str(&source)
+            .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&source)));
         naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
             naga::valid::Capabilities::default(),
         )
         .validate(&module)
-        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(STORE_CEILING)));
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&source)));
         let size = |name: &str| {
             module.types.iter().find_map(|(_, t)| match &t.inner {
                 naga::TypeInner::Struct { span, .. } if t.name.as_deref() == Some(name) => {
@@ -1006,13 +990,25 @@ mod tests {
                 _ => None,
             })
         };
-        assert_eq!(size("DispatchParams"), Some(size_of::<StoreParams>()));
+        assert_eq!(
+            size("DispatchParams"),
+            Some(size_of::<low_level::DispatchParams>())
+        );
         assert_eq!(size("StoreShape"), Some(size_of::<StoreShape>()));
+        // The tessellator's dispatch shape: its workgroup and its parameter and output bindings.
         let main = module.entry_points.iter().find(|e| e.name == "main");
         assert_eq!(
             main.map(|e| e.workgroup_size),
-            Some([STORE_WORKGROUP, 1, 1])
+            Some([low_level::WORKGROUP, 1, 1])
         );
+        let binding = |name: &str| {
+            module.global_variables.iter().find_map(|(_, g)| {
+                (g.name.as_deref() == Some(name)).then(|| g.binding.as_ref().map(|b| b.binding))
+            })
+        };
+        assert_eq!(binding("shape"), Some(Some(SHAPE_BINDING)));
+        assert_eq!(binding("params"), Some(Some(low_level::PARAMS_BINDING)));
+        assert_eq!(binding("out"), Some(Some(low_level::OUT_BINDING)));
     }
 
     #[test]

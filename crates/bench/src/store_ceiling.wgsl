@@ -4,7 +4,8 @@
 // lavapipe, this loop shape stored faster than one invocation per vertex and than interleaving
 // neighbouring invocations' vertices (BENCHMARKS.md).
 
-// Twin of `StoreShape` in the benchmark crate's `src/lib.rs`.
+// Twin of `StoreShape` in the benchmark crate's `src/lib.rs`; `params` and `out` are bound where
+// the tessellator binds them (`matspline::low_level`), its workgroup is the tessellator's.
 struct StoreShape {
     samples: u32,
     segments: u32,  // of the whole curve
