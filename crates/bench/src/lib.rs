@@ -430,7 +430,7 @@ fn time_passes(
     Ok((stamp, median(&mut wall)))
 }
 
-/// Twin of `struct StoreShape` in `shaders/store_ceiling.wgsl`.
+/// Twin of `struct StoreShape` in `store_ceiling.wgsl` beside this file.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
 struct StoreShape {
