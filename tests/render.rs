@@ -1,5 +1,5 @@
-//! Pictures on lavapipe: golden images compared perceptually, ink where the CPU reference puts the
-//! curve, and bad scene files refused.
+//! Pictures on lavapipe: golden images compared perceptually, and ink where the CPU reference puts
+//! the curve (bad scene files are the command line's tests: `crates/cli/tests/pictures_cli.rs`).
 //!
 //! Golden images live in `assets/golden/` and are compared by [`common::golden`] (NVIDIA's FLIP,
 //! mean error below [`common::FLIP_MEAN`]). `MATSPLINE_BLESS=1 cargo test --test render` rewrites
