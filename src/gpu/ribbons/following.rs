@@ -14,9 +14,10 @@
 
 use super::plan::{Window, align_down, gcd};
 use super::{Bound, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons, WORKGROUP};
+use crate::gpu::adaptive_state::AdaptiveCurves;
 use crate::gpu::bindings::ribbons as b;
 use crate::gpu::dispatch::{entry, grid, init, storage};
-use crate::gpu::records::{SEARCH_BLOCK, StrandRecord};
+use crate::gpu::records::{RibbonView, SEARCH_BLOCK, StrandRecord};
 use crate::gpu::scope::scoped;
 use crate::gpu::{GpuCurves, GpuError};
 use crate::spline::Vertex;
@@ -88,19 +89,10 @@ impl Ribbons {
         facing: Facing<'_>,
     ) -> Result<GpuRibbons, RibbonError> {
         self.errors.check()?;
-        let tessellated = tessellated
-            .as_adaptive()
-            .ok_or(GpuError::NotAdaptive("runs for ribbons to follow"))?;
+        let tessellated = followable(tessellated, facing)?;
         let source = tessellated.vertices();
         let capacity = tessellated.capacity();
         let strands = tessellated.curve_count() as u64;
-        // Normals must grow with the batch: they are one of its attributes.
-        if let Facing::Normals(n) = facing
-            && !(0..tessellated.attribute_count())
-                .any(|a| tessellated.attribute_vertices(a) == Some(n.buffer))
-        {
-            return Err(RibbonError::ForeignNormals);
-        }
         let (ribbon_bytes, index_bytes) =
             check_sizes(capacity, strands, self.limits.max_buffer_size)?;
         let (binding, align) = self.binding();
@@ -112,94 +104,43 @@ impl Ribbons {
         // Every window is dispatched whole; the shader skips the vertices this run did not make.
         let (params, shapes) = self.dispatch_params(&windows);
         Ok(scoped(device, &self.errors, || {
-            let copy = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
-            let strand_buffer = storage(
+            let buffers = FollowingBuffers::new(
                 device,
-                "matspline ribbon strands",
-                strands * size_of::<StrandRecord>() as u64,
-                wgpu::BufferUsages::empty(),
-            );
-            let search = storage(
-                device,
-                "matspline ribbon strand search",
-                (capacity.div_ceil(SEARCH_BLOCK) + 1) * 4,
-                wgpu::BufferUsages::empty(),
-            );
-            let first_segments = init(
-                device,
-                "matspline ribbon first segments",
-                bytemuck::cast_slice(tessellated.curve_first_segments()),
-                wgpu::BufferUsages::STORAGE,
-            );
-            let view = init(
-                device,
-                "matspline ribbon view",
-                bytemuck::bytes_of(&view_record),
-                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            );
-            let params = init(
-                device,
-                "matspline ribbon dispatches",
+                tessellated,
+                &view_record,
                 &params,
-                wgpu::BufferUsages::UNIFORM,
-            );
-            let vertices = storage(
-                device,
-                "matspline ribbon vertices",
                 ribbon_bytes,
-                wgpu::BufferUsages::VERTEX | copy,
-            );
-            let indices = storage(
-                device,
-                "matspline ribbon indices",
                 index_bytes,
-                wgpu::BufferUsages::INDEX | copy,
             );
-            let draw = storage(
-                device,
-                "matspline ribbon draw",
-                size_of::<wgpu::util::DrawIndexedIndirectArgs>() as u64,
-                wgpu::BufferUsages::INDIRECT | copy,
-            );
-            let strand_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("matspline ribbon strands"),
-                layout: &self.strands_pipeline.get_bind_group_layout(0),
-                entries: &[
-                    entry(b::VIEW, view.as_entire_binding()),
-                    entry(b::OFFSETS, tessellated.offsets().as_entire_binding()),
-                    entry(b::FIRST_SEGMENTS, first_segments.as_entire_binding()),
-                    entry(b::STRANDS_OUT, strand_buffer.as_entire_binding()),
-                    entry(b::BLOCKS_OUT, search.as_entire_binding()),
-                    entry(b::DRAW, draw.as_entire_binding()),
-                    entry(b::BATCH_STATUS, tessellated.status().as_entire_binding()),
-                ],
-            });
+            let strand_group = self.strand_group(device, tessellated, &buffers);
             let normals = match facing {
                 Facing::Normals(n) => n.buffer,
                 // Bound but never read: the layout wants a buffer there.
                 Facing::Camera(_) => source,
             };
             let layout = self.pipeline.get_bind_group_layout(0);
-            let bound = Bound {
+            let dispatches = Bound {
                 tessellated: source,
                 normals,
-                strands: &strand_buffer,
-                view: &view,
-                params: &params,
+                strands: &buffers.strands,
+                view: &buffers.view,
+                params: &buffers.params,
                 stride,
-                vertices: &vertices,
-                indices: &indices,
-                search: &search,
-            };
-            let dispatches = windows
-                .iter()
-                .zip(shapes)
-                .enumerate()
-                .map(|(n, (w, shape))| {
-                    let group = bound.group(device, &layout, n, w.tess, w.ribbon, w.index);
-                    (group, shape)
-                })
-                .collect();
+                vertices: &buffers.vertices,
+                indices: &buffers.indices,
+                search: &buffers.search,
+            }
+            .dispatches(device, &layout, &windows, shapes);
+            let FollowingBuffers {
+                strands: strand_buffer,
+                search,
+                first_segments,
+                view,
+                params,
+                vertices,
+                indices,
+                draw,
+            } = buffers;
             GpuRibbons {
                 following: Some(Box::new(Following {
                     source: source.clone(),
@@ -219,6 +160,129 @@ impl Ribbons {
                 dispatches,
             }
         })?)
+    }
+
+    /// The strand pass's bind group: it rebuilds the strands, their search table and the draw
+    /// from the batch's offsets every run.
+    fn strand_group(
+        &self,
+        device: &wgpu::Device,
+        tessellated: &AdaptiveCurves,
+        buffers: &FollowingBuffers,
+    ) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("matspline ribbon strands"),
+            layout: &self.strands_pipeline.get_bind_group_layout(0),
+            entries: &[
+                entry(b::VIEW, buffers.view.as_entire_binding()),
+                entry(b::OFFSETS, tessellated.offsets().as_entire_binding()),
+                entry(
+                    b::FIRST_SEGMENTS,
+                    buffers.first_segments.as_entire_binding(),
+                ),
+                entry(b::STRANDS_OUT, buffers.strands.as_entire_binding()),
+                entry(b::BLOCKS_OUT, buffers.search.as_entire_binding()),
+                entry(b::DRAW, buffers.draw.as_entire_binding()),
+                entry(b::BATCH_STATUS, tessellated.status().as_entire_binding()),
+            ],
+        })
+    }
+}
+
+/// The adaptive batch of `tessellated`, if ribbons can follow it with `facing`: normals must
+/// grow with the batch, so they must be one of its attributes.
+fn followable<'a>(
+    tessellated: &'a GpuCurves,
+    facing: Facing<'_>,
+) -> Result<&'a AdaptiveCurves, RibbonError> {
+    let tessellated = tessellated
+        .as_adaptive()
+        .ok_or(GpuError::NotAdaptive("runs for ribbons to follow"))?;
+    if let Facing::Normals(n) = facing
+        && !(0..tessellated.attribute_count())
+            .any(|a| tessellated.attribute_vertices(a) == Some(n.buffer))
+    {
+        return Err(RibbonError::ForeignNormals);
+    }
+    Ok(tessellated)
+}
+
+/// The buffers following ribbons make, sized for the batch's capacity: grouped so that making
+/// them reads apart from binding them.
+struct FollowingBuffers {
+    strands: wgpu::Buffer,
+    search: wgpu::Buffer,
+    first_segments: wgpu::Buffer,
+    view: wgpu::Buffer,
+    params: wgpu::Buffer,
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    draw: wgpu::Buffer,
+}
+
+impl FollowingBuffers {
+    /// Creates them, in the order the upload always has, for `tessellated`'s capacity and strands.
+    fn new(
+        device: &wgpu::Device,
+        tessellated: &AdaptiveCurves,
+        view_record: &RibbonView,
+        params: &[u8],
+        ribbon_bytes: u64,
+        index_bytes: u64,
+    ) -> FollowingBuffers {
+        let capacity = tessellated.capacity();
+        let strands = tessellated.curve_count() as u64;
+        let copy = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+        FollowingBuffers {
+            strands: storage(
+                device,
+                "matspline ribbon strands",
+                strands * size_of::<StrandRecord>() as u64,
+                wgpu::BufferUsages::empty(),
+            ),
+            search: storage(
+                device,
+                "matspline ribbon strand search",
+                (capacity.div_ceil(SEARCH_BLOCK) + 1) * 4,
+                wgpu::BufferUsages::empty(),
+            ),
+            first_segments: init(
+                device,
+                "matspline ribbon first segments",
+                bytemuck::cast_slice(tessellated.curve_first_segments()),
+                wgpu::BufferUsages::STORAGE,
+            ),
+            view: init(
+                device,
+                "matspline ribbon view",
+                bytemuck::bytes_of(view_record),
+                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            ),
+            params: init(
+                device,
+                "matspline ribbon dispatches",
+                params,
+                wgpu::BufferUsages::UNIFORM,
+            ),
+            vertices: storage(
+                device,
+                "matspline ribbon vertices",
+                ribbon_bytes,
+                wgpu::BufferUsages::VERTEX | copy,
+            ),
+            indices: storage(
+                device,
+                "matspline ribbon indices",
+                index_bytes,
+                wgpu::BufferUsages::INDEX | copy,
+            ),
+            draw: storage(
+                device,
+                "matspline ribbon draw",
+                size_of::<wgpu::util::DrawIndexedIndirectArgs>() as u64,
+                wgpu::BufferUsages::INDIRECT | copy,
+            ),
+        }
     }
 }
 

@@ -266,6 +266,25 @@ impl Bound<'_> {
             ],
         })
     }
+
+    /// Every dispatch's bind group and shape, one per window: shared by both kinds of upload.
+    fn dispatches(
+        &self,
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        windows: &[plan::Window],
+        shapes: Vec<[u32; 3]>,
+    ) -> Vec<(wgpu::BindGroup, [u32; 3])> {
+        windows
+            .iter()
+            .zip(shapes)
+            .enumerate()
+            .map(|(n, (w, shape))| {
+                let group = self.group(device, layout, n, w.tess, w.ribbon, w.index);
+                (group, shape)
+            })
+            .collect()
+    }
 }
 
 impl Ribbons {

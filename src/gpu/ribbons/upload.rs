@@ -3,7 +3,7 @@
 use super::plan::{plan, search_blocks};
 use super::{Bound, Facing, GpuRibbons, RESTART, RibbonError, RibbonVertex, Ribbons};
 use crate::gpu::dispatch::init;
-use crate::gpu::records::StrandRecord;
+use crate::gpu::records::{RibbonView, StrandRecord};
 use crate::gpu::scope::scoped;
 use crate::gpu::{GpuCurves, Tessellated};
 
@@ -59,65 +59,17 @@ impl Ribbons {
         let strands = strand_records(strand_vertices);
         let (binding, align) = self.binding();
         let plan = plan(&strands, binding, align)?;
-        let uniform_count = match strands.first() {
-            Some(f) if strands.iter().all(|s| s.vertex_count == f.vertex_count) => f.vertex_count,
-            _ => 0,
-        };
-        let view_record = facing.view(uniform_count, vertex_count);
+        let view_record = facing.view(uniform_count(&strands), vertex_count);
         let stride = self.params_stride();
         let (params, shapes) = self.dispatch_params(&plan);
-        let draw_args = wgpu::util::DrawIndexedIndirectArgs {
-            index_count: index_count as u32,
-            instance_count: 1,
-            first_index: 0,
-            base_vertex: 0,
-            first_instance: 0,
-        };
         Ok(scoped(device, &self.errors, || {
-            let strand_buffer = init(
+            let buffers = StrandBuffers::new(
                 device,
-                "matspline ribbon strands",
-                bytemuck::cast_slice(&strands),
-                wgpu::BufferUsages::STORAGE,
-            );
-            let search = init(
-                device,
-                "matspline ribbon strand search",
-                bytemuck::cast_slice(&search_blocks(&strands, vertex_count)),
-                wgpu::BufferUsages::STORAGE,
-            );
-            let view = init(
-                device,
-                "matspline ribbon view",
-                bytemuck::bytes_of(&view_record),
-                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            );
-            let params = init(
-                device,
-                "matspline ribbon dispatches",
+                &strands,
+                vertex_count,
+                &view_record,
                 &params,
-                wgpu::BufferUsages::UNIFORM,
-            );
-            let copy = wgpu::BufferUsages::STORAGE
-                | wgpu::BufferUsages::COPY_SRC
-                | wgpu::BufferUsages::COPY_DST;
-            let vertices = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("matspline ribbon vertices"),
-                size: ribbon_bytes.max(RibbonVertex::SIZE as u64),
-                usage: wgpu::BufferUsages::VERTEX | copy,
-                mapped_at_creation: false,
-            });
-            let indices = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("matspline ribbon indices"),
-                size: (index_count * 4).max(4).next_multiple_of(4),
-                usage: wgpu::BufferUsages::INDEX | copy,
-                mapped_at_creation: false,
-            });
-            let draw = init(
-                device,
-                "matspline ribbon draw",
-                bytemuck::bytes_of(&draw_args),
-                wgpu::BufferUsages::INDIRECT | copy,
+                (ribbon_bytes, index_count),
             );
             let normals = match facing {
                 Facing::Normals(n) => n.buffer,
@@ -125,31 +77,23 @@ impl Ribbons {
                 Facing::Camera(_) => tessellated.buffer,
             };
             let layout = self.pipeline.get_bind_group_layout(0);
-            let bound = Bound {
+            let dispatches = Bound {
                 tessellated: tessellated.buffer,
                 normals,
-                strands: &strand_buffer,
-                view: &view,
-                params: &params,
+                strands: &buffers.strands,
+                view: &buffers.view,
+                params: &buffers.params,
                 stride,
-                vertices: &vertices,
-                indices: &indices,
-                search: &search,
-            };
-            let dispatches = plan
-                .iter()
-                .zip(shapes)
-                .enumerate()
-                .map(|(n, (w, shape))| {
-                    let group = bound.group(device, &layout, n, w.tess, w.ribbon, w.index);
-                    (group, shape)
-                })
-                .collect();
+                vertices: &buffers.vertices,
+                indices: &buffers.indices,
+                search: &buffers.search,
+            }
+            .dispatches(device, &layout, &plan, shapes);
             GpuRibbons {
-                vertices,
-                indices,
-                draw,
-                view,
+                vertices: buffers.vertices,
+                indices: buffers.indices,
+                draw: buffers.draw,
+                view: buffers.view,
                 view_record,
                 vertex_count: 2 * vertex_count,
                 index_count,
@@ -235,4 +179,93 @@ fn strand_records(strand_vertices: &[u64]) -> Vec<StrandRecord> {
             r
         })
         .collect()
+}
+
+/// The vertex count every strand shares, or 0 where they differ (or there are none): the view
+/// record tells the shader so.
+fn uniform_count(strands: &[StrandRecord]) -> u32 {
+    match strands.first() {
+        Some(f) if strands.iter().all(|s| s.vertex_count == f.vertex_count) => f.vertex_count,
+        _ => 0,
+    }
+}
+
+/// The buffers of ribbons over strands the CPU knows: grouped so that making them reads apart
+/// from binding them.
+struct StrandBuffers {
+    strands: wgpu::Buffer,
+    search: wgpu::Buffer,
+    view: wgpu::Buffer,
+    params: wgpu::Buffer,
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    draw: wgpu::Buffer,
+}
+
+impl StrandBuffers {
+    /// Creates them, in the order the upload always has, with the draw of `index_count` indices
+    /// written already (`sizes` is the ribbons' bytes and their index count).
+    fn new(
+        device: &wgpu::Device,
+        strands: &[StrandRecord],
+        vertex_count: u64,
+        view_record: &RibbonView,
+        params: &[u8],
+        (ribbon_bytes, index_count): (u64, u64),
+    ) -> StrandBuffers {
+        let draw_args = wgpu::util::DrawIndexedIndirectArgs {
+            index_count: index_count as u32,
+            instance_count: 1,
+            first_index: 0,
+            base_vertex: 0,
+            first_instance: 0,
+        };
+        let copy = wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_SRC
+            | wgpu::BufferUsages::COPY_DST;
+        StrandBuffers {
+            strands: init(
+                device,
+                "matspline ribbon strands",
+                bytemuck::cast_slice(strands),
+                wgpu::BufferUsages::STORAGE,
+            ),
+            search: init(
+                device,
+                "matspline ribbon strand search",
+                bytemuck::cast_slice(&search_blocks(strands, vertex_count)),
+                wgpu::BufferUsages::STORAGE,
+            ),
+            view: init(
+                device,
+                "matspline ribbon view",
+                bytemuck::bytes_of(view_record),
+                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            ),
+            params: init(
+                device,
+                "matspline ribbon dispatches",
+                params,
+                wgpu::BufferUsages::UNIFORM,
+            ),
+            vertices: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("matspline ribbon vertices"),
+                size: ribbon_bytes.max(RibbonVertex::SIZE as u64),
+                usage: wgpu::BufferUsages::VERTEX | copy,
+                mapped_at_creation: false,
+            }),
+            indices: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("matspline ribbon indices"),
+                size: (index_count * 4).max(4).next_multiple_of(4),
+                usage: wgpu::BufferUsages::INDEX | copy,
+                mapped_at_creation: false,
+            }),
+            draw: init(
+                device,
+                "matspline ribbon draw",
+                bytemuck::bytes_of(&draw_args),
+                wgpu::BufferUsages::INDIRECT | copy,
+            ),
+        }
+    }
 }
