@@ -234,16 +234,7 @@ impl Renderer {
         check_lines(device, picture)?;
         let layout = picture.layout()?;
         let vertex_count: u64 = layout.prep.iter().map(|p| p.count as u64).sum();
-        let binding = device.limits().max_storage_buffer_binding_size;
-        let lines = line_bytes(layout.overlay.len() as u64 + vertex_count);
-        if lines > binding {
-            return Err(GpuError::InputTooLarge {
-                what: "line vertices (the curves, polygons and frames)",
-                bytes: lines,
-                max: binding,
-            }
-            .into());
-        }
+        check_line_bytes(device, &layout, vertex_count)?;
         let curves = self.upload_curves(device, &layout, picture.samples, vertex_count)?;
         let max = device.limits().max_texture_dimension_2d;
         let atlas = text::rasterise(&layout.labels, max).map_err(RenderError::Text)?;
@@ -253,58 +244,10 @@ impl Renderer {
             .iter()
             .map(|&(rect, uv, colour)| Glyphs { rect, uv, colour })
             .collect();
-        let [r, g, b, a] = picture.background.map(f64::from);
-        let background = wgpu::Color {
-            r: r * a,
-            g: g * a,
-            b: b * a,
-            a,
-        };
+        let background = premultiplied(picture.background);
         Ok(scoped(device, &self.errors, || {
-            let storage =
-                |label, bytes: &[u8]| init(device, label, bytes, wgpu::BufferUsages::STORAGE);
-            // The line buffer: the CPU's overlays first, then room for every tessellated vertex.
-            let line_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("matspline line vertices"),
-                size: (line_count.max(1) * size_of::<LineVertex>() as u64).max(64),
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            queue.write_buffer(&line_buffer, 0, bytemuck::cast_slice(&layout.overlay));
-            let styles = storage(
-                "matspline styles",
-                bytemuck::cast_slice::<StyleRecord, u8>(&layout.styles),
-            );
-            let canvas = init(
-                device,
-                "matspline canvas",
-                bytemuck::bytes_of(&Canvas {
-                    size: [picture.width as f32, picture.height as f32],
-                    _pad: [0.0; 2],
-                }),
-                wgpu::BufferUsages::UNIFORM,
-            );
-            let prep_buffer = storage("matspline prep curves", bytemuck::cast_slice(&layout.prep));
-            let prep_group = curves.as_ref().map(|b| {
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("matspline prep"),
-                    layout: &self.prep.get_bind_group_layout(0),
-                    entries: &[
-                        entry(shared::TESSELLATED, b.vertices().as_entire_binding()),
-                        entry(lines::PREP_CURVES, prep_buffer.as_entire_binding()),
-                        entry(lines::PREP_OUT, line_buffer.as_entire_binding()),
-                    ],
-                })
-            });
-            let line_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("matspline lines"),
-                layout: &self.lines.get_bind_group_layout(0),
-                entries: &[
-                    entry(lines::LINES, line_buffer.as_entire_binding()),
-                    entry(lines::STYLES, styles.as_entire_binding()),
-                    entry(shared::CANVAS, canvas.as_entire_binding()),
-                ],
-            });
+            let (prep_group, line_group, canvas) =
+                self.bind_lines(device, queue, picture, &layout, curves.as_ref(), line_count);
             let (text_group, dots_group) =
                 self.bind_marks(device, queue, &canvas, &layout.dots, &glyphs, &atlas);
             (prep_group, line_group, text_group, dots_group)
@@ -325,6 +268,63 @@ impl Renderer {
                 background,
             },
         )?)
+    }
+
+    /// The line buffer (the CPU's overlays first, then room for every tessellated vertex), its
+    /// styles and canvas, and the bind groups of the prep pass (where there are curves) and the
+    /// line draw; the canvas is returned for the marks to bind too.
+    fn bind_lines(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        picture: &Picture,
+        layout: &Layout,
+        curves: Option<&GpuCurves>,
+        line_count: u64,
+    ) -> (Option<wgpu::BindGroup>, wgpu::BindGroup, wgpu::Buffer) {
+        let storage = |label, bytes: &[u8]| init(device, label, bytes, wgpu::BufferUsages::STORAGE);
+        let line_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("matspline line vertices"),
+            size: (line_count.max(1) * size_of::<LineVertex>() as u64).max(64),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        queue.write_buffer(&line_buffer, 0, bytemuck::cast_slice(&layout.overlay));
+        let styles = storage(
+            "matspline styles",
+            bytemuck::cast_slice::<StyleRecord, u8>(&layout.styles),
+        );
+        let canvas = init(
+            device,
+            "matspline canvas",
+            bytemuck::bytes_of(&Canvas {
+                size: [picture.width as f32, picture.height as f32],
+                _pad: [0.0; 2],
+            }),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let prep_buffer = storage("matspline prep curves", bytemuck::cast_slice(&layout.prep));
+        let prep_group = curves.map(|b| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("matspline prep"),
+                layout: &self.prep.get_bind_group_layout(0),
+                entries: &[
+                    entry(shared::TESSELLATED, b.vertices().as_entire_binding()),
+                    entry(lines::PREP_CURVES, prep_buffer.as_entire_binding()),
+                    entry(lines::PREP_OUT, line_buffer.as_entire_binding()),
+                ],
+            })
+        });
+        let line_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("matspline lines"),
+            layout: &self.lines.get_bind_group_layout(0),
+            entries: &[
+                entry(lines::LINES, line_buffer.as_entire_binding()),
+                entry(lines::STYLES, styles.as_entire_binding()),
+                entry(shared::CANVAS, canvas.as_entire_binding()),
+            ],
+        });
+        (prep_group, line_group, canvas)
     }
 
     /// Uploads the layout's curves, at `samples` (uniform) or for adaptive tessellation in
@@ -587,6 +587,37 @@ fn no_knots(first: usize, count: usize) -> GpuError {
         first,
         end: first.saturating_add(count),
         knots: 0,
+    }
+}
+
+/// Refuses a picture whose line vertices (overlays and tessellated curves) would not fit one
+/// storage binding.
+fn check_line_bytes(
+    device: &wgpu::Device,
+    layout: &Layout,
+    vertex_count: u64,
+) -> Result<(), RenderError> {
+    let binding = device.limits().max_storage_buffer_binding_size;
+    let lines = line_bytes(layout.overlay.len() as u64 + vertex_count);
+    if lines > binding {
+        return Err(GpuError::InputTooLarge {
+            what: "line vertices (the curves, polygons and frames)",
+            bytes: lines,
+            max: binding,
+        }
+        .into());
+    }
+    Ok(())
+}
+
+/// The clear colour: the picture's background, premultiplied by its alpha as the pass blends.
+fn premultiplied(background: [f32; 4]) -> wgpu::Color {
+    let [r, g, b, a] = background.map(f64::from);
+    wgpu::Color {
+        r: r * a,
+        g: g * a,
+        b: b * a,
+        a,
     }
 }
 
