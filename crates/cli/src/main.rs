@@ -376,7 +376,12 @@ fn main() -> ExitCode {
         height: 900,
         tolerance: None,
     });
-    let result = match command {
+    exit_code(run(command))
+}
+
+/// Runs one command: each to the module or function that does it.
+fn run(command: Command) -> Outcome {
+    match command {
         Command::Figure1 {
             output,
             width,
@@ -423,16 +428,8 @@ fn main() -> ExitCode {
             curves,
             segment,
             json,
-        } => match curves.load(spec.as_deref()) {
-            Ok(Some(curves)) => per_knot::matrices(&curves, segment, json),
-            Ok(None) => matrix(spec.as_deref().unwrap_or_default(), as_m, json),
-            Err(e) => Err(e),
-        },
-        Command::Analyze { spec, curves, json } => match curves.load(spec.as_deref()) {
-            Ok(Some(curves)) => per_knot::joints(&curves, json),
-            Ok(None) => analyze(spec.as_deref().unwrap_or_default(), json),
-            Err(e) => Err(e),
-        },
+        } => matrix_command(spec, as_m, curves, segment, json),
+        Command::Analyze { spec, curves, json } => analyze_command(spec, curves, json),
         Command::Tessellate {
             input,
             samples,
@@ -440,25 +437,63 @@ fn main() -> ExitCode {
             cpu,
             format,
             output,
-        } => {
-            let sampling = match tolerance {
-                Some(t) => Sampling::Tolerance(matspline::Tolerance::World(t)),
-                None => Sampling::Uniform(samples),
-            };
-            match format {
-                OutFormat::Csv => Some(Format::Csv),
-                OutFormat::Json => Some(Format::Json),
-                OutFormat::Bin => Some(Format::Bin),
-                OutFormat::Usda => None,
-            }
-            .map_or_else(
-                || tessellate::tessellate_usda(&input, sampling, cpu, output.as_deref()),
-                |f| tessellate::tessellate(&input, sampling, cpu, f, output.as_deref()),
-            )
-        }
+        } => tessellate_command(&input, samples, tolerance, cpu, format, output),
         Command::Usd { input, output } => tessellate::usd(&input, &output),
         Command::Svg { input, output } => tessellate::svg(&input, output.as_deref()),
+    }
+}
+
+/// `matspline matrix`: the per-knot matrices of curves, or one basis's matrix.
+fn matrix_command(
+    spec: Option<String>,
+    as_m: bool,
+    curves: CurvesOf,
+    segment: Option<usize>,
+    json: bool,
+) -> Outcome {
+    match curves.load(spec.as_deref()) {
+        Ok(Some(curves)) => per_knot::matrices(&curves, segment, json),
+        Ok(None) => matrix(spec.as_deref().unwrap_or_default(), as_m, json),
+        Err(e) => Err(e),
+    }
+}
+
+/// `matspline analyze`: the joints of curves, or one basis's analysis.
+fn analyze_command(spec: Option<String>, curves: CurvesOf, json: bool) -> Outcome {
+    match curves.load(spec.as_deref()) {
+        Ok(Some(curves)) => per_knot::joints(&curves, json),
+        Ok(None) => analyze(spec.as_deref().unwrap_or_default(), json),
+        Err(e) => Err(e),
+    }
+}
+
+/// `matspline tessellate`: samples or a tolerance, written as vertices or as USDA.
+fn tessellate_command(
+    input: &Input,
+    samples: u32,
+    tolerance: Option<f64>,
+    cpu: bool,
+    format: OutFormat,
+    output: Option<PathBuf>,
+) -> Outcome {
+    let sampling = match tolerance {
+        Some(t) => Sampling::Tolerance(matspline::Tolerance::World(t)),
+        None => Sampling::Uniform(samples),
     };
+    match format {
+        OutFormat::Csv => Some(Format::Csv),
+        OutFormat::Json => Some(Format::Json),
+        OutFormat::Bin => Some(Format::Bin),
+        OutFormat::Usda => None,
+    }
+    .map_or_else(
+        || tessellate::tessellate_usda(input, sampling, cpu, output.as_deref()),
+        |f| tessellate::tessellate(input, sampling, cpu, f, output.as_deref()),
+    )
+}
+
+/// The exit status of `result`, its failure warned on standard error first.
+fn exit_code(result: Outcome) -> ExitCode {
     let (code, msg) = match result {
         Ok(()) => return ExitCode::SUCCESS,
         Err(Failure::Input(msg)) => (2, msg),
