@@ -17,6 +17,7 @@ use matspline::gpu::ribbons::{Eye, Facing, RibbonVertex, Ribbons};
 use matspline::gpu::{AdaptiveStatus, StatusReadback, UploadOptions, adaptive_vertex_count};
 use matspline::hair::{GroomOptions, HairScene, procedural};
 use matspline::{Batch, Tessellator, wgpu};
+use std::io::Write as _;
 
 /// The frame's size.
 pub const SIZE: (u32, u32) = (480, 360);
@@ -277,7 +278,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let run = run(&device, &queue, 3_000, 24, 0.9)?;
     let image = image::RgbaImage::from_raw(SIZE.0, SIZE.1, run.pixels).ok_or("a whole frame")?;
     image.save("animated_groom.png")?;
-    println!(
+    let _ = writeln!(
+        std::io::stdout().lock(),
         "wrote animated_groom.png: {} frames, buffers grown {} times, the last frame drew {} of {} strands",
         run.frames,
         run.grown.len(),

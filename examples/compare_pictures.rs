@@ -5,21 +5,25 @@
 //! Prints the mean FLIP error (0: the same picture; `assets/golden/` pictures are compared at
 //! 0.005) and, with a third path, writes the error map there.
 
+use std::io::Write as _;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if !(2..=3).contains(&args.len()) {
-        eprintln!("usage: compare_pictures REFERENCE.png TEST.png [ERROR-MAP.png]");
+        let _ = writeln!(
+            std::io::stderr().lock(),
+            "usage: compare_pictures REFERENCE.png TEST.png [ERROR-MAP.png]"
+        );
         return ExitCode::from(2);
     }
     match compare(&args[0], &args[1], args.get(2)) {
         Ok(mean) => {
-            println!("{mean:.6}");
+            let _ = writeln!(std::io::stdout().lock(), "{mean:.6}");
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("compare_pictures: {e}");
+            let _ = writeln!(std::io::stderr().lock(), "compare_pictures: {e}");
             ExitCode::from(2)
         }
     }

@@ -9,6 +9,7 @@
 
 use matspline::glam::DVec4;
 use matspline::{Basis, Batch, Curve, Ends, Tessellator, UploadOptions, Vertex, wgpu};
+use std::io::Write as _;
 
 const SIZE: u32 = 512;
 
@@ -211,7 +212,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     std::fs::write("draw_in_your_pass.ppm", &ppm)?;
-    println!(
+    let _ = writeln!(
+        std::io::stdout().lock(),
         "drew {} vertices of {} curves to draw_in_your_pass.ppm",
         gpu_batch.vertex_count(),
         curves.len()

@@ -11,6 +11,7 @@
 use matspline::glam::DVec4;
 use matspline::render::{LineStyle, Panel, Picture, PlotCurve, Renderer, RendererOptions};
 use matspline::{Basis, Curve, Ends, Tessellator, wgpu};
+use std::io::Write as _;
 
 /// The frame's size.
 pub const SIZE: (u32, u32) = (640, 400);
@@ -231,6 +232,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let pixels = frame(&device, &queue)?;
     let image = image::RgbaImage::from_raw(SIZE.0, SIZE.1, pixels).ok_or("a whole frame")?;
     image.save("draw_over_your_scene.png")?;
-    println!("wrote draw_over_your_scene.png");
+    let _ = writeln!(std::io::stdout().lock(), "wrote draw_over_your_scene.png");
     Ok(())
 }
