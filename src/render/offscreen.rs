@@ -98,10 +98,72 @@ pub(crate) fn render_offscreen_passes(
 ) -> Result<image::RgbaImage, GpuError> {
     let passes = passes.max(1);
     let (w, h) = target.size;
-    let o = target.options;
     let row = w * 4;
     let padded = padded_row(w);
     let readback = scoped(device, errors, || {
+        let attachments = Attachments::new(device, target);
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("matspline picture read-back"),
+            size: padded as u64 * h as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = device.create_command_encoder(&Default::default());
+        compute(&mut encoder);
+        for k in 0..passes {
+            let last = k + 1 == passes;
+            let mut pass = attachments.begin_pass(&mut encoder, k, passes, clear);
+            draw(k, &mut pass);
+            drop(pass);
+            if !last {
+                // Each pass its own submission, so that the rasteriser lets go of its triangles.
+                queue.submit([std::mem::replace(
+                    &mut encoder,
+                    device.create_command_encoder(&Default::default()),
+                )
+                .finish()]);
+            }
+        }
+        encoder.copy_texture_to_buffer(
+            attachments.resolved.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: None,
+                },
+            },
+            attachments.resolved.size(),
+        );
+        queue.submit([encoder.finish()]);
+        readback
+    })?;
+    let pixels = read_mapped(device, &readback, 0..padded as u64 * h as u64, |data| {
+        let mut pixels = Vec::with_capacity((row * h) as usize);
+        for line in data.chunks(padded as usize) {
+            pixels.extend_from_slice(&line[..row as usize]);
+        }
+        pixels
+    })?;
+    image::RgbaImage::from_raw(w, h, pixels)
+        .ok_or_else(|| GpuError::Map("the picture's pixels are not w·h·4 bytes".into()))
+}
+
+/// The textures the passes draw into: the resolved picture that is read back, and where the
+/// pass wants them its multisampled colour and its depth, kept from pass to pass.
+struct Attachments {
+    resolved: wgpu::Texture,
+    resolved_view: wgpu::TextureView,
+    msaa: Option<wgpu::TextureView>,
+    depth: Option<wgpu::TextureView>,
+}
+
+impl Attachments {
+    /// Creates them for `target`'s size and pass options.
+    fn new(device: &wgpu::Device, target: &Target) -> Attachments {
+        let (w, h) = target.size;
+        let o = target.options;
         let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
         let resolved = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("matspline picture"),
@@ -138,90 +200,64 @@ pub(crate) fn render_offscreen_passes(
                 attachment,
             )
         });
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("matspline picture read-back"),
-            size: padded as u64 * h as u64,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut encoder = device.create_command_encoder(&Default::default());
-        compute(&mut encoder);
-        for k in 0..passes {
-            let (first, last) = (k == 0, k + 1 == passes);
-            // Multisampled samples and depth are kept for the next pass; the last one resolves.
-            let keep = if last {
-                wgpu::StoreOp::Discard
-            } else {
-                wgpu::StoreOp::Store
-            };
-            let (view, resolve_target, store) = match &msaa {
-                Some(m) => (m, last.then_some(&resolved_view), keep),
-                None => (&resolved_view, None, wgpu::StoreOp::Store),
-            };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("matspline picture"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+        Attachments {
+            resolved,
+            resolved_view,
+            msaa,
+            depth,
+        }
+    }
+
+    /// Begins pass `k` of `passes`: the first clears (colour to `clear`, depth to 1), the others
+    /// load what the one before stored; only the last resolves.
+    fn begin_pass<'e>(
+        &self,
+        encoder: &'e mut wgpu::CommandEncoder,
+        k: usize,
+        passes: usize,
+        clear: wgpu::Color,
+    ) -> wgpu::RenderPass<'e> {
+        let (first, last) = (k == 0, k + 1 == passes);
+        // Multisampled samples and depth are kept for the next pass; the last one resolves.
+        let keep = if last {
+            wgpu::StoreOp::Discard
+        } else {
+            wgpu::StoreOp::Store
+        };
+        let (view, resolve_target, store) = match &self.msaa {
+            Some(m) => (m, last.then_some(&self.resolved_view), keep),
+            None => (&self.resolved_view, None, wgpu::StoreOp::Store),
+        };
+        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("matspline picture"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target,
+                ops: wgpu::Operations {
+                    load: if first {
+                        wgpu::LoadOp::Clear(clear)
+                    } else {
+                        wgpu::LoadOp::Load
+                    },
+                    store,
+                },
+            })],
+            depth_stencil_attachment: self.depth.as_ref().map(|view| {
+                wgpu::RenderPassDepthStencilAttachment {
                     view,
-                    depth_slice: None,
-                    resolve_target,
-                    ops: wgpu::Operations {
+                    depth_ops: Some(wgpu::Operations {
                         load: if first {
-                            wgpu::LoadOp::Clear(clear)
+                            wgpu::LoadOp::Clear(1.0)
                         } else {
                             wgpu::LoadOp::Load
                         },
-                        store,
-                    },
-                })],
-                depth_stencil_attachment: depth.as_ref().map(|view| {
-                    wgpu::RenderPassDepthStencilAttachment {
-                        view,
-                        depth_ops: Some(wgpu::Operations {
-                            load: if first {
-                                wgpu::LoadOp::Clear(1.0)
-                            } else {
-                                wgpu::LoadOp::Load
-                            },
-                            store: keep,
-                        }),
-                        stencil_ops: None,
-                    }
-                }),
-                ..Default::default()
-            });
-            draw(k, &mut pass);
-            drop(pass);
-            if !last {
-                // Each pass its own submission, so that the rasteriser lets go of its triangles.
-                queue.submit([std::mem::replace(
-                    &mut encoder,
-                    device.create_command_encoder(&Default::default()),
-                )
-                .finish()]);
-            }
-        }
-        encoder.copy_texture_to_buffer(
-            resolved.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded),
-                    rows_per_image: None,
-                },
-            },
-            resolved.size(),
-        );
-        queue.submit([encoder.finish()]);
-        readback
-    })?;
-    let pixels = read_mapped(device, &readback, 0..padded as u64 * h as u64, |data| {
-        let mut pixels = Vec::with_capacity((row * h) as usize);
-        for line in data.chunks(padded as usize) {
-            pixels.extend_from_slice(&line[..row as usize]);
-        }
-        pixels
-    })?;
-    image::RgbaImage::from_raw(w, h, pixels)
-        .ok_or_else(|| GpuError::Map("the picture's pixels are not w·h·4 bytes".into()))
+                        store: keep,
+                    }),
+                    stencil_ops: None,
+                }
+            }),
+            ..Default::default()
+        })
+    }
 }
