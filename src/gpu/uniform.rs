@@ -188,24 +188,13 @@ pub(crate) fn fixed_draws(
     strip_indices: bool,
 ) -> Result<FixedDraws, GpuError> {
     let ranges = curves.curve_ranges();
-    let vertices = curves.vertex_count();
-    // The draws count vertices from the buffer's start: an app's buffer is drawn bound whole.
-    let base = curves.offset / Vertex::SIZE as u64;
-    let count = |n: u64, what| {
-        u32::try_from(n).map_err(|_| GpuError::InputTooLarge {
-            what,
-            bytes: n.saturating_mul(4),
-            max: u32::MAX as u64 * 4,
-        })
-    };
-    let vertex_count = count(vertices, "vertices")?;
-    let curve_count = count(ranges.len() as u64, "curves")?;
-    let index_count = count(vertices + ranges.len() as u64, "strip indices")?;
-    let first = count(base + vertices, "vertices before the output's end")?;
-    let base_vertex = i32::try_from(base).map_err(|_| {
-        GpuError::Output("its offset is past what an indexed draw's base vertex reaches")
-    })?;
-    let first = first - vertex_count;
+    let DrawCounts {
+        vertex_count,
+        curve_count,
+        index_count,
+        first,
+        base_vertex,
+    } = draw_counts(curves)?;
     let args: Vec<wgpu::util::DrawIndirectArgs> = ranges
         .iter()
         .map(|r| wgpu::util::DrawIndirectArgs {
@@ -225,14 +214,7 @@ pub(crate) fn fixed_draws(
         generation: 0,
         _pad: 0,
     };
-    let indices = strip_indices.then(|| {
-        let mut indices = Vec::with_capacity(index_count as usize);
-        for r in ranges {
-            indices.extend(r.clone());
-            indices.push(RESTART);
-        }
-        indices
-    });
+    let indices = strip_indices.then(|| strip_index_list(ranges, index_count));
     let indirect =
         wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
     scoped(device, tessellator.errors(), || FixedDraws {
@@ -287,4 +269,53 @@ pub(crate) fn fixed_draws(
             )
         }),
     })
+}
+
+/// The counts of uniformly sampled curves' draws, each checked to fit its `u32` (or `i32`).
+struct DrawCounts {
+    vertex_count: u32,
+    curve_count: u32,
+    index_count: u32,
+    /// The first vertex of the batch, counted from the output buffer's start.
+    first: u32,
+    base_vertex: i32,
+}
+
+/// The draws' counts of `curves`, refused where one does not fit its draw's field.
+fn draw_counts(curves: &UniformCurves) -> Result<DrawCounts, GpuError> {
+    let ranges = curves.curve_ranges();
+    let vertices = curves.vertex_count();
+    // The draws count vertices from the buffer's start: an app's buffer is drawn bound whole.
+    let base = curves.offset / Vertex::SIZE as u64;
+    let count = |n: u64, what| {
+        u32::try_from(n).map_err(|_| GpuError::InputTooLarge {
+            what,
+            bytes: n.saturating_mul(4),
+            max: u32::MAX as u64 * 4,
+        })
+    };
+    let vertex_count = count(vertices, "vertices")?;
+    let curve_count = count(ranges.len() as u64, "curves")?;
+    let index_count = count(vertices + ranges.len() as u64, "strip indices")?;
+    let first = count(base + vertices, "vertices before the output's end")?;
+    let base_vertex = i32::try_from(base).map_err(|_| {
+        GpuError::Output("its offset is past what an indexed draw's base vertex reaches")
+    })?;
+    Ok(DrawCounts {
+        vertex_count,
+        curve_count,
+        index_count,
+        first: first - vertex_count,
+        base_vertex,
+    })
+}
+
+/// The strips' index list: each curve's vertices, then a restart.
+fn strip_index_list(ranges: &[Range<u32>], index_count: u32) -> Vec<u32> {
+    let mut indices = Vec::with_capacity(index_count as usize);
+    for r in ranges {
+        indices.extend(r.clone());
+        indices.push(RESTART);
+    }
+    indices
 }
