@@ -587,7 +587,7 @@ pub fn run(
     mut progress: impl FnMut(&Row),
 ) -> Result<Report, GpuError> {
     let mut rows = Vec::new();
-    let mut push = |r: Row, rows: &mut Vec<Row>| {
+    let mut push = |r: Row| {
         progress(&r);
         rows.push(r);
     };
@@ -596,32 +596,94 @@ pub fn run(
     let tessellator = gpu.tessellator()?;
     let stamps = Timestamps::new(gpu);
     let limits = gpu.device.limits();
-    let max_output = limits.max_buffer_size.min(1 << 30);
+    let bench = Bench {
+        gpu,
+        tessellator: &tessellator,
+        stamps: stamps.as_ref(),
+        options,
+        max_output: limits.max_buffer_size.min(1 << 30),
+    };
     for (name, basis) in bases() {
+        bench.uniform_rows(name, &basis, &mut push)?;
+        bench.adaptive_rows(name, &basis, &mut push)?;
+        bench.cpu_rows(name, &basis, &mut push)?;
+    }
+    for r in per_knot::rows(
+        gpu,
+        &tessellator,
+        stamps.as_ref(),
+        &options.per_knot_sizes,
+        options.runs,
+    )? {
+        push(r);
+    }
+    for &strands in &options.hair_strands {
+        for r in hair_rows(gpu, &tessellator, stamps.as_ref(), strands, options.runs)? {
+            push(r);
+        }
+    }
+    for &strands in &options.usd_strands {
+        for r in usd::rows(gpu, &tessellator, strands, options.runs)? {
+            push(r);
+        }
+    }
+    for r in cli::rows(options)? {
+        push(r);
+    }
+    Ok(Report {
+        adapter: gpu.info.name.clone(),
+        driver: format!("{} {}", gpu.info.driver, gpu.info.driver_info),
+        memory_write_bytes_per_s: memory,
+        memory_write_bytes_per_s_one_thread: memory_one,
+        rows,
+    })
+}
+
+/// What every measurement of one benchmark run shares.
+struct Bench<'a> {
+    gpu: &'a Headless,
+    tessellator: &'a Tessellator,
+    stamps: Option<&'a Timestamps>,
+    options: &'a Options,
+    /// The largest output one pass writes; larger sizes are chunked into several passes.
+    max_output: u64,
+}
+
+impl Bench<'_> {
+    /// The uniform rows of one basis at every GPU size: the passes, the store ceiling
+    /// (B-spline) and, at read-back sizes, the runs with their read-backs.
+    fn uniform_rows(
+        &self,
+        name: &'static str,
+        basis: &Basis,
+        push: &mut impl FnMut(Row),
+    ) -> Result<(), GpuError> {
+        let (gpu, tessellator, options) = (self.gpu, self.tessellator, self.options);
+        let (stamps, max_output) = (self.stamps, self.max_output);
         for &n in &options.gpu_sizes {
             let (chunk, passes) = chunking(n, max_output);
-            let batch = Batch::uniform(&[workload(&basis, chunk)], SAMPLES)?;
+            let batch = Batch::uniform(&[workload(basis, chunk)], SAMPLES)?;
             let mut resident =
                 tessellator.upload(&gpu.device, &batch, &UploadOptions::uniform())?;
-            let (stamp, wall) = time_passes(gpu, stamps.as_ref(), options.runs, |pass| {
+            let (stamp, wall) = time_passes(gpu, stamps, options.runs, |pass| {
                 for _ in 0..passes {
                     tessellator.encode_pass(pass, &resident);
                 }
             })?;
             let segments = chunk * passes;
             if let Some(s) = stamp {
-                push(row("gpu", name, segments, s, "timestamp"), &mut rows);
+                push(row("gpu", name, segments, s, "timestamp"));
             }
-            push(row("gpu", name, segments, wall, "wall"), &mut rows);
+            push(row("gpu", name, segments, wall, "wall"));
             if name == "bspline" {
                 let ceiling = StoreCeiling::new(gpu, &batch, resident.vertices())?;
-                let (stamp, wall) = time_passes(gpu, stamps.as_ref(), options.runs, |pass| {
+                let (stamp, wall) = time_passes(gpu, stamps, options.runs, |pass| {
                     for _ in 0..passes {
                         ceiling.record(pass);
                     }
                 })?;
                 let (t, how) = stamp.map_or((wall, "wall"), |s| (s, "timestamp"));
-                push(row("gpu-store-ceiling", name, segments, t, how), &mut rows);
+                push(row("gpu-store-ceiling", name, segments, t, how));
             }
             if options.readback_sizes.contains(&n) && passes == 1 {
                 // Into a Vec the caller keeps from run to run, as an app would.
@@ -639,7 +701,7 @@ pub fn run(
                 if let Some(e) = failure {
                     return Err(e);
                 }
-                push(row("gpu+readback", name, n, t, "wall"), &mut rows);
+                push(row("gpu+readback", name, n, t, "wall"));
                 // Handed over where they lie: mapped in place on a host-memory adapter.
                 let t = time(options.runs, || {
                     let run = tessellator
@@ -654,12 +716,23 @@ pub fn run(
                 if let Some(e) = failure {
                     return Err(e);
                 }
-                push(row("gpu+mapped", name, n, t, "wall"), &mut rows);
+                push(row("gpu+mapped", name, n, t, "wall"));
             }
         }
+        Ok(())
+    }
+
+    /// The adaptive rows of one basis: the whole adaptive path each run, and its peers.
+    fn adaptive_rows(
+        &self,
+        name: &'static str,
+        basis: &Basis,
+        push: &mut impl FnMut(Row),
+    ) -> Result<(), GpuError> {
+        let (gpu, tessellator, options) = (self.gpu, self.tessellator, self.options);
         for &(n, tol) in &options.adaptive {
             // Count, scan, read the total back, write: the whole adaptive path, each run.
-            let curve = workload(&basis, n);
+            let curve = workload(basis, n);
             let tolerance = matspline::Tolerance::World(tol);
             let batch = Batch::uniform(std::slice::from_ref(&curve), 1)?;
             let mut resident =
@@ -675,24 +748,32 @@ pub fn run(
             if let Some(e) = failure {
                 return Err(e);
             }
-            push(
-                adaptive_row(
-                    "gpu-adaptive",
-                    name,
-                    n,
-                    tol,
-                    produced,
-                    Vertex::SIZE as u64,
-                    t,
-                ),
-                &mut rows,
-            );
+            push(adaptive_row(
+                "gpu-adaptive",
+                name,
+                n,
+                tol,
+                produced,
+                Vertex::SIZE as u64,
+                t,
+            ));
             for r in peers::flatten_rows(name, &curve, tol, options.runs) {
-                push(r, &mut rows);
+                push(r);
             }
         }
+        Ok(())
+    }
+
+    /// The CPU rows of one basis: the reference (where it is quick enough) and the peers.
+    fn cpu_rows(
+        &self,
+        name: &'static str,
+        basis: &Basis,
+        push: &mut impl FnMut(Row),
+    ) -> Result<(), GpuError> {
+        let (gpu, options) = (self.gpu, self.options);
         for &n in &options.cpu_sizes {
-            let curve = workload(&basis, n);
+            let curve = workload(basis, n);
             let mut out: Vec<Vertex> = Vec::with_capacity((n * SAMPLES as u64 + 1) as usize);
             // The reference costs the same per vertex at every size (it is written to be obviously
             // right, not fast): measured where a run takes well under a second.
@@ -706,42 +787,14 @@ pub fn run(
                     );
                     std::hint::black_box(&out);
                 });
-                push(row("cpu-reference", name, n, t, "wall"), &mut rows);
+                push(row("cpu-reference", name, n, t, "wall"));
             }
-            for r in peers::rows(gpu, name, &basis, n, options.runs)? {
-                push(r, &mut rows);
+            for r in peers::rows(gpu, name, basis, n, options.runs)? {
+                push(r);
             }
         }
+        Ok(())
     }
-    for r in per_knot::rows(
-        gpu,
-        &tessellator,
-        stamps.as_ref(),
-        &options.per_knot_sizes,
-        options.runs,
-    )? {
-        push(r, &mut rows);
-    }
-    for &strands in &options.hair_strands {
-        for r in hair_rows(gpu, &tessellator, stamps.as_ref(), strands, options.runs)? {
-            push(r, &mut rows);
-        }
-    }
-    for &strands in &options.usd_strands {
-        for r in usd::rows(gpu, &tessellator, strands, options.runs)? {
-            push(r, &mut rows);
-        }
-    }
-    for r in cli::rows(options)? {
-        push(r, &mut rows);
-    }
-    Ok(Report {
-        adapter: gpu.info.name.clone(),
-        driver: format!("{} {}", gpu.info.driver, gpu.info.driver_info),
-        memory_write_bytes_per_s: memory,
-        memory_write_bytes_per_s_one_thread: memory_one,
-        rows,
-    })
 }
 
 /// The ribbon errors a fixed, valid groom can meet are the GPU's own.
