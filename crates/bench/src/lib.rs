@@ -912,9 +912,46 @@ fn hair_adaptive_rows(
     if let Some(e) = failure.take() {
         return Err(e);
     }
-    // Two poses: the groom, and the groom swayed along x by its height. The CPU's counts of
-    // both are the GPU's: the buffers hold the larger, and every frame is recorded whole, with
-    // nothing read back (the wait is the timing's).
+    let poses = sway_poses(groom, &tolerances)?;
+    let options =
+        UploadOptions::adaptive_per_curve(&tolerances).with_capacity(poses[0].1.max(poses[1].1));
+    let (produced, frames, animated_s) = time_animated(
+        gpu,
+        tessellator,
+        ribbons,
+        &strands,
+        &options,
+        &poses,
+        eye,
+        runs,
+    )?;
+    let finest = tolerances
+        .iter()
+        .map(|t| t.world())
+        .fold(f64::INFINITY, f64::min);
+    let segments = resident.segment_count();
+    let row = |name: &str, vertices: u64, median_s: f64| {
+        hair_adaptive_row(name, groom, segments, finest, vertices, median_s)
+    };
+    Ok(vec![
+        row("hair-adaptive", vertices, median_s),
+        row(
+            "hair-adaptive-animated",
+            produced / frames.max(1),
+            animated_s,
+        ),
+    ])
+}
+
+/// A pose of the groom: its knots and the CPU's count of its vertices (which is the GPU's).
+type Pose = (Vec<matspline::glam::Vec4>, u64);
+
+/// Two poses: the groom swayed along x by its height, and the groom. The CPU's counts of both
+/// are the GPU's: the buffers hold the larger.
+fn sway_poses(
+    groom: &matspline::hair::Groom,
+    tolerances: &[matspline::Tolerance],
+) -> Result<[Pose; 2], GpuError> {
     let swayed: Vec<matspline::Curve> = groom
         .strands
         .iter()
@@ -928,10 +965,10 @@ fn hair_adaptive_rows(
         })
         .collect();
     let counts = |cs: &[matspline::Curve]| {
-        matspline::gpu::adaptive_vertex_count(cs, &tolerances)
+        matspline::gpu::adaptive_vertex_count(cs, tolerances)
             .map_err(|e| GpuError::Validation(e.to_string()))
     };
-    let poses = [
+    Ok([
         (
             Batch::uniform(&swayed, 1)?.knots().to_vec(),
             counts(&swayed)?,
@@ -940,17 +977,31 @@ fn hair_adaptive_rows(
             Batch::uniform(&groom.strands, 1)?.knots().to_vec(),
             counts(&groom.strands)?,
         ),
-    ];
-    let animated = tessellator.upload(
-        device,
-        &strands,
-        &UploadOptions::adaptive_per_curve(&tolerances).with_capacity(poses[0].1.max(poses[1].1)),
-    )?;
+    ])
+}
+
+/// Times frames of the groom swaying between `poses`, each recorded whole in one submission with
+/// ribbons that follow the batch and nothing read back (the wait is the timing's), then checks
+/// the last frame against the CPU's counts: the vertices produced, the frames and the median.
+#[allow(clippy::too_many_arguments)]
+fn time_animated(
+    gpu: &Headless,
+    tessellator: &Tessellator,
+    ribbons: &Ribbons,
+    strands: &Batch,
+    options: &UploadOptions<'_>,
+    poses: &[Pose; 2],
+    eye: Facing<'_>,
+    runs: usize,
+) -> Result<(u64, u64, f64), GpuError> {
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let animated = tessellator.upload(device, strands, options)?;
     let following = ribbons
         .upload_following(device, &animated, eye)
         .map_err(gpu_error)?;
     let mut cycle = poses.iter().cycle();
     let (mut produced, mut frames) = (0u64, 0u64);
+    let mut failure = None;
     let animated_s = time(runs, || {
         let (knots, vertices) = cycle.next().expect("cycles");
         let done = animated.write_knots(queue, knots).and_then(|()| {
@@ -976,39 +1027,37 @@ fn hair_adaptive_rows(
             "the animated groom's last frame does not match the CPU's counts: {status:?}"
         )));
     }
-    let finest = tolerances
-        .iter()
-        .map(|t| t.world())
-        .fold(f64::INFINITY, f64::min);
-    let row = |name: &str, vertices: u64, median_s: f64| {
-        let bytes = vertices * (Vertex::SIZE as u64 + 2 * RibbonVertex::SIZE as u64)
-            + (2 * vertices + groom.strands.len() as u64) * 4;
-        Row {
-            name: name.into(),
-            basis: "catmull-rom",
-            segments: resident.segment_count(),
-            samples: 0,
-            vertices,
-            bytes,
-            median_s,
-            vertices_per_s: vertices as f64 / median_s,
-            bytes_per_s: bytes as f64 / median_s,
-            timing: "wall",
-            // Each strand has its own; the rows give the nearest strand's (the finest).
-            tolerance: Some(finest),
-            strands: Some(groom.strands.len() as u64),
-            knots: Some(groom.knot_count() as u64),
-            peak_rss_bytes: None,
-        }
-    };
-    Ok(vec![
-        row("hair-adaptive", vertices, median_s),
-        row(
-            "hair-adaptive-animated",
-            produced / frames.max(1),
-            animated_s,
-        ),
-    ])
+    Ok((produced, frames, animated_s))
+}
+
+/// One `hair-adaptive` row: `vertices` tessellated and expanded into ribbons in `median_s`.
+fn hair_adaptive_row(
+    name: &str,
+    groom: &matspline::hair::Groom,
+    segments: u64,
+    finest: f64,
+    vertices: u64,
+    median_s: f64,
+) -> Row {
+    let bytes = vertices * (Vertex::SIZE as u64 + 2 * RibbonVertex::SIZE as u64)
+        + (2 * vertices + groom.strands.len() as u64) * 4;
+    Row {
+        name: name.into(),
+        basis: "catmull-rom",
+        segments,
+        samples: 0,
+        vertices,
+        bytes,
+        median_s,
+        vertices_per_s: vertices as f64 / median_s,
+        bytes_per_s: bytes as f64 / median_s,
+        timing: "wall",
+        // Each strand has its own; the rows give the nearest strand's (the finest).
+        tolerance: Some(finest),
+        strands: Some(groom.strands.len() as u64),
+        knots: Some(groom.knot_count() as u64),
+        peak_rss_bytes: None,
+    }
 }
 
 #[cfg(test)]
