@@ -61,6 +61,66 @@ fn lyon_segments(beziers: &[[glam::DVec4; 4]]) -> Vec<lyon_geom::CubicBezierSegm
         .collect()
 }
 
+/// The Béziers as kurbo's `f64` segments (2D).
+fn kurbo_segments(beziers: &[[glam::DVec4; 4]]) -> Vec<kurbo::CubicBez> {
+    beziers
+        .iter()
+        .map(|b| {
+            let p = |k: usize| kurbo::Point::new(b[k].x, b[k].y);
+            kurbo::CubicBez::new(p(0), p(1), p(2), p(3))
+        })
+        .collect()
+}
+
+/// Bevy's curve of `knots` for the basis `name`, checked to make `segments` segments as ours do.
+fn bevy_curve(
+    name: &str,
+    knots: &[bevy_math::Vec3],
+    segments: usize,
+) -> bevy_math::cubic_splines::CubicCurve<bevy_math::Vec3> {
+    let bevy_curve = if name == "bspline" {
+        CubicBSpline::new(knots.to_vec())
+            .to_curve()
+            .expect("enough knots")
+    } else {
+        // Bevy mirrors the end points: m knots give m − 1 segments, so drop the outer two.
+        CubicCardinalSpline::new_catmull_rom(knots[1..knots.len() - 1].to_vec())
+            .to_curve()
+            .expect("enough knots")
+    };
+    assert_eq!(
+        bevy_curve.segments().len(),
+        segments,
+        "bevy makes the same segments"
+    );
+    bevy_curve
+}
+
+/// The `splines` crate's Catmull-Rom spline of `knots`, for Catmull-Rom at up to 100 000 segments
+/// only (it is about 30× slower than the others).
+fn splines_spline(
+    name: &str,
+    n: u64,
+    knots: &[bevy_math::Vec3],
+) -> Option<splines::Spline<f32, glam_for_splines::Vec3>> {
+    // Key k at t = k; Catmull-Rom needs a key on each side, so segment i runs from key i + 1.
+    (name == "catmull-rom" && n <= 100_000).then(|| {
+        splines::Spline::from_vec(
+            knots
+                .iter()
+                .enumerate()
+                .map(|(k, p)| {
+                    let p = glam_for_splines::Vec3::new(p.x, p.y, p.z);
+                    splines::Key::new(k as f32, p, splines::Interpolation::CatmullRom)
+                })
+                .collect(),
+        )
+    })
+}
+
+/// A peer: its name and what writes its vertices into a `Vec`.
+type Peer<'a> = (&'static str, Box<dyn FnMut(&mut Vec<Vertex>) + 'a>);
+
 /// The rows of every peer for `basis` at `n` segments.
 pub fn rows(
     gpu: &Headless,
@@ -77,45 +137,10 @@ pub fn rows(
         .map(|k| bevy_math::Vec3::new(k.x as f32, k.y as f32, k.z as f32))
         .collect();
     let segments = n as usize;
-    let mut out: Vec<Vertex> = Vec::with_capacity(segments * SAMPLES as usize + 1);
-    let bevy_curve = if name == "bspline" {
-        CubicBSpline::new(knots.clone())
-            .to_curve()
-            .expect("enough knots")
-    } else {
-        // Bevy mirrors the end points: m knots give m − 1 segments, so drop the outer two.
-        CubicCardinalSpline::new_catmull_rom(knots[1..knots.len() - 1].to_vec())
-            .to_curve()
-            .expect("enough knots")
-    };
-    assert_eq!(
-        bevy_curve.segments().len(),
-        segments,
-        "bevy makes the same segments"
-    );
+    let bevy_curve = bevy_curve(name, &knots, segments);
     let lyon = lyon_segments(&beziers);
-    let kurbo: Vec<kurbo::CubicBez> = beziers
-        .iter()
-        .map(|b| {
-            let p = |k: usize| kurbo::Point::new(b[k].x, b[k].y);
-            kurbo::CubicBez::new(p(0), p(1), p(2), p(3))
-        })
-        .collect();
-
-    // Key k at t = k; Catmull-Rom needs a key on each side, so segment i runs from key i + 1.
-    let spline = (name == "catmull-rom" && n <= 100_000).then(|| {
-        splines::Spline::from_vec(
-            knots
-                .iter()
-                .enumerate()
-                .map(|(k, p)| {
-                    let p = glam_for_splines::Vec3::new(p.x, p.y, p.z);
-                    splines::Key::new(k as f32, p, splines::Interpolation::CatmullRom)
-                })
-                .collect(),
-        )
-    });
-    type Peer<'a> = (&'static str, Box<dyn FnMut(&mut Vec<Vertex>) + 'a>);
+    let kurbo = kurbo_segments(&beziers);
+    let spline = splines_spline(name, n, &knots);
     let mut peers: Vec<Peer<'_>> = vec![
         (
             "bevy",
@@ -161,7 +186,20 @@ pub fn rows(
             }),
         ));
     }
+    measure(gpu, &mut peers, name, n, runs)
+}
 
+/// Times each peer into host memory and `+upload`, delivering its vertices into a wgpu buffer
+/// as a wgpu app would.
+fn measure(
+    gpu: &Headless,
+    peers: &mut [Peer<'_>],
+    name: &'static str,
+    n: u64,
+    runs: usize,
+) -> Result<Vec<Row>, GpuError> {
+    let segments = n as usize;
+    let mut out: Vec<Vertex> = Vec::with_capacity(segments * SAMPLES as usize + 1);
     let bytes = (segments * SAMPLES as usize + 1) * Vertex::SIZE;
     let target = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("matspline bench peer upload"),
@@ -172,7 +210,7 @@ pub fn rows(
         mapped_at_creation: false,
     });
     let mut rows = Vec::new();
-    for (peer, f) in &mut peers {
+    for (peer, f) in peers {
         let host = time(runs, || {
             f(&mut out);
             std::hint::black_box(&out);
