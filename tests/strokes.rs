@@ -274,13 +274,20 @@ fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
 /// draw the pixel).
 struct Outline {
     width: u32,
+    height: u32,
     inside: Vec<bool>,
     self_overlap: Vec<bool>,
 }
 
 impl Outline {
-    fn new(picture: &Picture) -> Outline {
-        let (w, h) = (picture.width as usize, picture.height as usize);
+    /// The picture drawn 1:1 into an image of its own size.
+    fn of(picture: &Picture) -> Outline {
+        Outline::new(picture, (picture.width, picture.height), DVec2::ZERO)
+    }
+
+    /// The picture drawn 1:1 into an image of `size`, its origin at `shift` (pixels).
+    fn new(picture: &Picture, size: (u32, u32), shift: DVec2) -> Outline {
+        let (w, h) = (size.0 as usize, size.1 as usize);
         let mut inside = vec![false; w * h];
         // Per pixel, the first and last piece whose distance is a local minimum.
         let mut minima: Vec<Option<(usize, usize)>> = vec![None; w * h];
@@ -288,7 +295,10 @@ impl Outline {
             let view = panel.view().expect("the shapes have views");
             for pc in &panel.curves {
                 let half = 0.5 * pc.style.width as f64;
-                let line = drawn_polyline(&pc.curve, picture.samples, &view);
+                let line: Vec<DVec2> = drawn_polyline(&pc.curve, picture.samples, &view)
+                    .iter()
+                    .map(|&p| p + shift)
+                    .collect();
                 let pieces = line.len() - 1;
                 let dist = |k: usize, c: DVec2| segment_distance(c, line[k], line[k + 1]);
                 for k in 0..pieces {
@@ -322,7 +332,8 @@ impl Outline {
             }
         }
         Outline {
-            width: picture.width,
+            width: size.0,
+            height: size.1,
             inside,
             self_overlap: minima
                 .iter()
@@ -333,6 +344,25 @@ impl Outline {
 
     fn at(&self, x: u32, y: u32) -> usize {
         (y * self.width + x) as usize
+    }
+
+    /// The pixels inside the outline that are not fully inked with opaque black, and how many
+    /// pixels are inside.
+    fn holes(&self, img: &image::RgbaImage) -> (usize, usize) {
+        assert_eq!(img.dimensions(), (self.width, self.height));
+        let (mut inside, mut holes) = (0, 0);
+        for (x, y, px) in img.enumerate_pixels() {
+            if self.inside[self.at(x, y)] {
+                inside += 1;
+                if px[0] > 2 {
+                    holes += 1;
+                    if holes <= 3 {
+                        eprintln!("  hole at ({x}, {y}): {px:?}");
+                    }
+                }
+            }
+        }
+        (holes, inside)
     }
 }
 
@@ -380,21 +410,9 @@ fn thick_strokes_have_no_holes() {
     for (set, shapes, samples) in shape_sets() {
         for width in WIDTHS {
             let picture = picture(&shapes, samples, width, [0.0, 0.0, 0.0, 1.0]);
-            let outline = Outline::new(&picture);
+            let outline = Outline::of(&picture);
             for (msaa, r) in &renderers {
-                let img = render(gpu, r, &picture);
-                let (mut inside, mut holes) = (0, 0);
-                for (x, y, px) in img.enumerate_pixels() {
-                    if outline.inside[outline.at(x, y)] {
-                        inside += 1;
-                        if px[0] > 2 {
-                            holes += 1;
-                            if holes <= 3 {
-                                eprintln!("  hole at ({x}, {y}): {px:?}");
-                            }
-                        }
-                    }
-                }
+                let (holes, inside) = outline.holes(&render(gpu, r, &picture));
                 eprintln!("{set}, width {width}, {msaa}× MSAA: {holes} holes in {inside} pixels");
                 assert!(inside > 1000, "{set}: only {inside} pixels inside");
                 holes_total += holes;
@@ -422,7 +440,7 @@ fn translucent_strokes_blend_each_pixel_once() {
     for (set, shapes, samples) in shape_sets() {
         for width in WIDTHS {
             let picture = picture(&shapes, samples, width, [0.0, 0.0, 0.0, 0.5]);
-            let outline = Outline::new(&picture);
+            let outline = Outline::of(&picture);
             let overlaps = outline.self_overlap.iter().filter(|&&o| o).count();
             if set.starts_with("polylines") {
                 assert_eq!(overlaps, 0, "the polylines must not overlap themselves");
@@ -456,5 +474,126 @@ fn translucent_strokes_blend_each_pixel_once() {
     assert_eq!(
         failures, 0,
         "{failures} translucent pixels are not one coverage"
+    );
+}
+
+/// `picture` drawn as an app draws it: `encode` into its encoder, `render` into its own
+/// single-sampled pass over a target of `size` cleared to white, through a viewport of the
+/// picture's size at `shift`; read back.
+fn render_in_app_pass(
+    gpu: &common::Gpu,
+    r: &Renderer,
+    picture: &Picture,
+    (w, h): (u32, u32),
+    shift: DVec2,
+) -> image::RgbaImage {
+    use matspline::wgpu;
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let prepared = r.prepare(device, queue, picture).expect("prepares");
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("app target"),
+        size: wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8Unorm,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&Default::default());
+    let row = (w * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+    let readback = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("app read-back"),
+        size: row as u64 * h as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    r.encode(&mut encoder, &prepared);
+    {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("app pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            ..Default::default()
+        });
+        let (pw, ph) = prepared.size();
+        pass.set_viewport(
+            shift.x as f32,
+            shift.y as f32,
+            pw as f32,
+            ph as f32,
+            0.0,
+            1.0,
+        );
+        r.render(&mut pass, &prepared);
+    }
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &readback,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: None,
+            },
+        },
+        texture.size(),
+    );
+    queue.submit([encoder.finish()]);
+    let slice = readback.slice(..);
+    slice.map_async(wgpu::MapMode::Read, |r| r.expect("maps"));
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .expect("the device finishes");
+    let pixels = slice
+        .get_mapped_range()
+        .expect("mapped")
+        .chunks(row as usize)
+        .flat_map(|r| r[..w as usize * 4].to_vec())
+        .collect();
+    image::RgbaImage::from_raw(w, h, pixels).expect("the read-back has the image's size")
+}
+
+/// Drawn into an app's own pass with the picture's viewport at a whole-pixel offset and at a
+/// fractional one, the strokes have no holes either: the tie does not depend on where the
+/// picture lands.
+#[test]
+fn strokes_in_an_offset_viewport_have_no_holes() {
+    let Some((gpu, renderers)) = renderers() else {
+        return;
+    };
+    let r = &renderers[0].1;
+    let mut holes_total = 0;
+    for shift in [DVec2::new(7.0, 3.0), DVec2::new(2.3, 5.6)] {
+        for (set, shapes, samples) in shape_sets() {
+            for width in WIDTHS {
+                let picture = picture(&shapes, samples, width, [0.0, 0.0, 0.0, 1.0]);
+                let size = (picture.width + 10, picture.height + 10);
+                let outline = Outline::new(&picture, size, shift);
+                let img = render_in_app_pass(gpu, r, &picture, size, shift);
+                let (holes, inside) = outline.holes(&img);
+                eprintln!(
+                    "{set}, width {width}, viewport at {shift}: {holes} holes in {inside} pixels"
+                );
+                assert!(inside > 1000, "{set}: only {inside} pixels inside");
+                holes_total += holes;
+            }
+        }
+    }
+    assert_eq!(
+        holes_total, 0,
+        "{holes_total} pixels inside the strokes show the background"
     );
 }
