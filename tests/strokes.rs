@@ -9,7 +9,9 @@
 //! computed on the CPU in f64 from the vertices the renderer draws: the reference tessellation,
 //! mapped to pixels and thinned exactly as `prep` in `shaders/lines.wgsl` does (in f32).
 //!
-//! - Opaque: every pixel centre farther than [`MARGIN`] inside the outline is ink (0 holes).
+//! - Opaque: every pixel centre farther than [`MARGIN`] inside the outline is ink (0 holes), in
+//!   the renderer's own image and in an app's pass whose viewport puts the picture at a whole or
+//!   a fractional pixel offset.
 //! - Half transparent: every pixel inside is one coverage of the colour (neither background nor
 //!   twice blended), and no pixel anywhere is darker than one coverage, except where the stroke
 //!   overlaps itself through pieces that are not neighbours (a curve turning tighter than its
