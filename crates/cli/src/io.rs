@@ -42,24 +42,101 @@ pub fn warn(text: &str) -> bool {
     writeln!(err, "{text}").and_then(|()| err.flush()).is_ok()
 }
 
-/// A temporary file's name beside `path`: unique to this process and call.
-fn temporary(path: &Path) -> PathBuf {
+/// A temporary file's name beside `path`: hidden, unique to this process and call, and with 64
+/// random bits, so that nobody can plant a file or link at it beforehand.
+fn temporary_name(path: &Path) -> PathBuf {
+    use std::hash::{BuildHasher, Hasher};
     static COUNTER: AtomicU32 = AtomicU32::new(0);
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    // `RandomState` is seeded from the operating system's randomness, differently per process.
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    h.write_u32(n);
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "output".into());
-    path.with_file_name(format!(".{name}.{}.{n}.tmp", std::process::id()))
+    path.with_file_name(format!(
+        ".{name}.{}.{n}.{:016x}.tmp",
+        std::process::id(),
+        h.finish()
+    ))
+}
+
+/// The temporaries this process has open: what a SIGINT or SIGTERM removes before it ends the
+/// process ([`remove_temporaries_on_signal`]).
+static LIVE: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Removes every live temporary on SIGINT and SIGTERM, then exits with status 130 (the shell's
+/// status for an interrupted command). Installed once, at the start of `main`.
+pub fn remove_temporaries_on_signal() {
+    // Without a handler the signal still ends the process; only the clean-up is lost, so a
+    // failure to install one is not worth refusing to run.
+    let _ = ctrlc::set_handler(|| {
+        let live = LIVE.lock().unwrap_or_else(|e| e.into_inner());
+        for p in live.iter() {
+            let _ = std::fs::remove_file(p);
+        }
+        std::process::exit(130);
+    });
+}
+
+/// A temporary file beside `path`, created exclusively (`create_new`: it never opens an existing
+/// file, nor follows a link planted at its name), registered for removal on a signal.
+fn create_temporary(path: &Path) -> io::Result<(File, Temporary)> {
+    loop {
+        let name = temporary_name(path);
+        // Registered before it exists, so that a signal between the two cannot leave it behind.
+        LIVE.lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(name.clone());
+        let temporary = Temporary(Some(name));
+        let opened = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(temporary.path());
+        match opened {
+            Ok(file) => return Ok((file, temporary)),
+            // Someone else's file at a random name: take another (dropping this one must not
+            // remove theirs).
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => temporary.forget(),
+            Err(e) => {
+                temporary.forget();
+                return Err(e);
+            }
+        }
+    }
 }
 
 /// A temporary file that is removed when dropped, unless it was renamed into place.
 pub struct Temporary(Option<PathBuf>);
 
+impl Temporary {
+    /// The temporary's path (until it is renamed or removed).
+    fn path(&self) -> &Path {
+        self.0.as_deref().expect("a live temporary")
+    }
+
+    /// No longer ours to remove: renamed into place, or never created.
+    fn forget(mut self) {
+        if let Some(p) = self.0.take() {
+            unregister(&p);
+        }
+    }
+}
+
+/// Takes `p` off the list a signal removes.
+fn unregister(p: &Path) {
+    let mut live = LIVE.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(i) = live.iter().position(|q| q == p) {
+        live.swap_remove(i);
+    }
+}
+
 impl Drop for Temporary {
     fn drop(&mut self) {
         if let Some(p) = self.0.take() {
-            let _ = std::fs::remove_file(p);
+            let _ = std::fs::remove_file(&p);
+            unregister(&p);
         }
     }
 }
@@ -135,9 +212,7 @@ impl Output {
             Err(e) => return Err(cannot(e)),
         };
         let target = target(path);
-        let temporary = temporary(&target);
-        let file = File::create(&temporary).map_err(cannot)?;
-        let temporary = Temporary(Some(temporary));
+        let (file, temporary) = create_temporary(&target).map_err(cannot)?;
         if let Some(permissions) = &existing {
             file.set_permissions(permissions.clone()).map_err(cannot)?;
         }
@@ -179,7 +254,7 @@ impl Output {
             },
             Output::File {
                 writer,
-                mut temporary,
+                temporary,
                 target,
                 path,
                 replaces,
@@ -191,9 +266,8 @@ impl Output {
                         file.sync_all()?;
                     }
                     drop(file);
-                    let from = temporary.0.as_deref().expect("not yet renamed");
-                    std::fs::rename(from, &target)?;
-                    temporary.0 = None;
+                    std::fs::rename(temporary.path(), &target)?;
+                    temporary.forget();
                     Ok(())
                 });
                 // On failure `temporary` goes with its file.

@@ -366,6 +366,7 @@ fn one_paragraph(msg: &str) -> String {
 }
 
 fn main() -> ExitCode {
+    io::remove_temporaries_on_signal();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => return usage_error(e),

@@ -654,3 +654,72 @@ fn the_library_returns_errors_for_bad_arguments() {
         Err(matspline::render::RenderError::ImageFormat(_))
     ));
 }
+
+/// SIGINT and SIGTERM mid-write: the run ends with status 130, its temporary is removed, and the
+/// file it would have replaced is as it was. A link planted at a temporary-looking name beside
+/// the output is never followed (temporaries are created exclusively, at unpredictable names).
+#[test]
+fn signals_mid_write_leave_no_temporary_and_planted_links_are_not_followed() {
+    let d = dir("signals");
+    let knots: String = (0..300_000)
+        .map(|k| format!("{},{}\n", k as f64 * 0.01, (k as f64 * 0.1).sin()))
+        .collect();
+    let knots = write(&d, "many.csv", &knots);
+    let victim = d.join("victim.txt");
+    std::fs::write(&victim, "untouched").unwrap();
+    // Names an earlier build would have used for this run's temporary, planted as links.
+    for n in 0..4 {
+        let planted = d.join(format!(".out.csv.{}.{n}.tmp", std::process::id() + 1));
+        std::os::unix::fs::symlink(&victim, planted).unwrap();
+    }
+    for signal in ["INT", "TERM"] {
+        let out = d.join("out.csv");
+        std::fs::write(&out, "old").unwrap();
+        let mut child = Command::new(bin())
+            .args([
+                "tessellate",
+                "--cpu",
+                "--basis",
+                "bspline",
+                "--knots",
+                &knots,
+                "-o",
+            ])
+            .arg(&out)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait until the temporary exists: the run is writing.
+        let started = std::time::Instant::now();
+        let writing = || {
+            std::fs::read_dir(&d).unwrap().any(|e| {
+                let e = e.unwrap();
+                let name = e.file_name().to_string_lossy().into_owned();
+                name.ends_with(".tmp") && !e.file_type().unwrap().is_symlink()
+            })
+        };
+        while !writing() {
+            assert!(
+                child.try_wait().unwrap().is_none(),
+                "the run ended before writing"
+            );
+            assert!(started.elapsed().as_secs() < 60, "no temporary appeared");
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        let killed = Command::new("kill")
+            .args([format!("-{signal}"), child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(130), "SIG{signal}: {status:?}");
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), "old", "SIG{signal}");
+        let left: Vec<String> = leftovers(&d, &["many.csv", "victim.txt", "out.csv"])
+            .into_iter()
+            .filter(|n| !std::fs::symlink_metadata(d.join(n)).unwrap().is_symlink())
+            .collect();
+        assert!(left.is_empty(), "SIG{signal} left {left:?}");
+    }
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "untouched");
+}
