@@ -3,7 +3,10 @@
 // `prep` (compute, one invocation per curve) maps the curve's vertices to pixels, drops vertices
 // closer than a quarter pixel to the previous kept one, links each kept vertex to its kept
 // neighbours and accumulates arc length in pixels, so dashes have equal length wherever the curve
-// is fast or slow.
+// is fast or slow. Where the curve's vertices are is read from its draw, as the tessellation
+// wrote it this run: an adaptive run moves them whenever the knots move. Invocation 0 also writes
+// the line draw's instance count (overlays and this run's vertices), so nothing past them, left
+// from a run that made more, is drawn.
 //
 // `vs_line`/`fs_line` draw one quad per kept vertex: the capsule from it to its next kept vertex.
 // A pixel is drawn only by the segment nearest to it among its neighbours, so consecutive
@@ -29,12 +32,13 @@ struct LineVertex {
 
 // Twin of `PrepCurve` in src/render/records.rs.
 struct PrepCurve {
-    first_vertex: u32,  // in the tessellated vertex buffer
-    count: u32,
+    curve: u32,         // the curve's draw in `curve_draws`
     style: u32,
-    out_first: u32,     // in the line-vertex buffer
+    line_base: u32,     // the line vertex of tessellated vertex 0 (after the overlays)
+    _pad: u32,
     transform: vec4<f32>, // pixel = (x·t.x + t.z, y·t.y + t.w)
 }
+
 
 // Twin of `StyleRecord` in src/render/records.rs.
 struct Style {
@@ -61,20 +65,30 @@ const SNAP: f32 = 64.0;
 
 @group(0) @binding(1) var<storage, read> prep_curves: array<PrepCurve>;
 @group(0) @binding(2) var<storage, read_write> prep_out: array<LineVertex>;
+@group(0) @binding(5) var<storage, read> curve_draws: array<DrawArgs>;  // the tessellation's, per curve
+@group(0) @binding(6) var<storage, read> all_draw: DrawArgs;            // the tessellation's, every vertex
+@group(0) @binding(7) var<storage, read_write> line_draw: DrawArgs;     // the line draw's
+// (`DrawArgs`, a `DrawIndirectArgs`, is shared.wgsl's.)
 
 @compute @workgroup_size(64)
 fn prep(@builtin(global_invocation_id) id: vec3<u32>) {
+    if (id.x == 0u) {
+        // The curves' vertices are the first `all_draw.vertex_count` (the drawn curves are a
+        // prefix of the batch, contiguous from vertex 0), after the overlays.
+        line_draw = DrawArgs(6u, prep_curves[0].line_base + all_draw.vertex_count, 0u, 0u);
+    }
     if (id.x >= arrayLength(&prep_curves)) {
         return;
     }
     let c = prep_curves[id.x];
+    let d = curve_draws[c.curve];
     var last = NONE;
     var last_pos = vec2<f32>(0.0);
     var s = 0.0;
-    for (var k = 0u; k < c.count; k++) {
-        let p = tessellated[c.first_vertex + k].position.xy * c.transform.xy + c.transform.zw;
-        let o = c.out_first + k;
-        let is_last = k + 1u == c.count;
+    for (var k = 0u; k < d.vertex_count; k++) {
+        let p = tessellated[d.first_vertex + k].position.xy * c.transform.xy + c.transform.zw;
+        let o = c.line_base + d.first_vertex + k;
+        let is_last = k + 1u == d.vertex_count;
         if (last != NONE && distance(p, last_pos) < 0.25 && !is_last) {
             prep_out[o] = LineVertex(p, s, c.style, NONE, NONE, 0u, 0u);
             continue;

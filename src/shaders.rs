@@ -330,16 +330,19 @@ mod twins {
             1
         );
         assert_eq!(
-            twin!(
-                PrepCurve,
-                "PrepCurve",
-                first_vertex,
-                count,
-                style,
-                out_first,
-                transform
-            ),
+            twin!(PrepCurve, "PrepCurve", curve, style, line_base, transform),
             1
+        );
+        assert_eq!(
+            twin!(
+                DrawArgs,
+                "DrawArgs",
+                vertex_count,
+                instance_count,
+                first_vertex,
+                first_instance
+            ),
+            sources().len()
         );
         assert_eq!(twin!(StyleRecord, "Style", colour, dash, width), 1);
         assert_eq!(twin!(Dot, "Dot", centre, radius, colour), 1);

@@ -279,8 +279,8 @@ fn a_prepared_picture_moves_like_one_prepared_at_its_new_knots() {
         queue.submit([encoder.finish()]);
         p.curves().unwrap().read_vertices(device, queue).unwrap()
     };
-    let prepared = r.prepare(device, queue, &still).unwrap();
-    let want_still = r.image(device, queue, &prepared).unwrap();
+    let mut prepared = r.prepare(device, queue, &still).unwrap();
+    let want_still = r.image(device, queue, &mut prepared).unwrap();
     let still_vertices = vertices(&prepared);
     // A picture prepared at the moved knots fits its view to them: compare the curves, and the
     // pixels of a picture moved and moved back (the view stays as prepared).
@@ -291,7 +291,7 @@ fn a_prepared_picture_moves_like_one_prepared_at_its_new_knots() {
     // Whole.
     prepared.write_knots(queue, &knots).unwrap();
     assert!(vertices(&prepared) == want_moved);
-    assert!(r.image(device, queue, &prepared).unwrap() != want_still);
+    assert!(r.image(device, queue, &mut prepared).unwrap() != want_still);
     // Per curve: curve 1 back where it was.
     let back = &still.panels[0].curves[1].curve.knots;
     prepared.write_curve_knots(queue, 1, back).unwrap();
@@ -316,7 +316,7 @@ fn a_prepared_picture_moves_like_one_prepared_at_its_new_knots() {
     belt.finish();
     queue.submit([encoder.finish()]);
     belt.recall();
-    assert!(r.image(device, queue, &prepared).unwrap() == want_still);
+    assert!(r.image(device, queue, &mut prepared).unwrap() == want_still);
 
     // Refused: wrong counts, knots outside the batch, NaN, a curve that is not there. Nothing
     // of a refused write lands.
@@ -338,15 +338,78 @@ fn a_prepared_picture_moves_like_one_prepared_at_its_new_knots() {
             ..
         }))
     ));
-    assert!(r.image(device, queue, &prepared).unwrap() == want_still);
+    assert!(r.image(device, queue, &mut prepared).unwrap() == want_still);
 
-    // A picture drawn to a pixel tolerance keeps the counts it was prepared with: it cannot move.
-    let adaptive = r
-        .prepare(device, queue, &two_curve_picture(Some(0.2), 0.0))
-        .unwrap();
-    assert!(adaptive.curves().is_some_and(|c| c.is_adaptive()));
+    // Sampled uniformly, a picture holds its vertices exactly: nothing to grow.
     assert!(matches!(
-        adaptive.write_knots(queue, &knots),
-        Err(RenderError::AdaptiveKnots)
+        r.grow(device, queue, &mut prepared, 1 << 20),
+        Err(RenderError::Gpu(matspline::GpuError::NotAdaptive(_)))
     ));
+}
+
+/// A picture drawn to a pixel tolerance moves too: its curves are tessellated again on the GPU at
+/// their new knots and the lines follow the GPU's own draws, so a prepared picture moved draws
+/// exactly as one prepared at the moved knots (a large frame curve keeps the two views the same).
+/// A move that needs more vertices than the picture was prepared with draws the curves that fit
+/// and reports the overflow in the status, until the picture grows (`image` grows it itself).
+#[test]
+fn an_adaptive_picture_moves_and_grows_to_what_its_new_knots_need() {
+    let Some((gpu, r)) = renderer() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let framed = |dy: f64| {
+        let mut picture = two_curve_picture(Some(0.05), dy);
+        let mut frame = picture.panels[0].curves[0].clone();
+        frame.curve = Curve::new(
+            [(-4.0, -8.0), (14.0, -8.0), (14.0, 10.0), (-4.0, 10.0)]
+                .iter()
+                .map(|&(x, y)| DVec4::new(x, y, 0.0, 1.0))
+                .collect(),
+            Basis::bspline(),
+            Ends::Open,
+        );
+        picture.panels[0].curves.insert(0, frame);
+        picture
+    };
+    let (still, moved) = (framed(0.0), framed(6.0));
+    let mut prepared = r.prepare(device, queue, &still).unwrap();
+    assert!(prepared.curves().is_some_and(|c| c.is_adaptive()));
+    let want_still = r.image(device, queue, &mut prepared).unwrap();
+    let mut fresh = r.prepare(device, queue, &moved).unwrap();
+    let want_moved = r.image(device, queue, &mut fresh).unwrap();
+    assert!(want_moved != want_still, "the move must show");
+    let fresh_curves = fresh.curves().unwrap();
+    let needed = fresh_curves.capacity();
+    let prepared_for = prepared.curves().unwrap().capacity();
+    assert!(
+        needed > prepared_for,
+        "the move must need more vertices than the picture was prepared with: {needed} vs {prepared_for}"
+    );
+
+    // An app's frame after the move: the status reports the overflow; the curves that fit are
+    // tessellated at their new knots, exactly as in the picture prepared at them.
+    prepared.write_knots(queue, &picture_knots(&moved)).unwrap();
+    let mut encoder = device.create_command_encoder(&Default::default());
+    r.encode(&mut encoder, &prepared);
+    queue.submit([encoder.finish()]);
+    let curves = prepared.curves().unwrap();
+    let status = curves.read_status(device, queue).unwrap();
+    assert!(status.overflowed());
+    assert_eq!(status.needed, needed);
+    let want_draws = fresh_curves.read_curve_draws(device, queue).unwrap();
+    let draws = curves.read_curve_draws(device, queue).unwrap();
+    let fitted = status.drawn_curves as usize;
+    assert!(fitted < draws.len());
+    assert_eq!(draws[..fitted], want_draws[..fitted]);
+    assert!(draws[fitted..].iter().all(|d| d.vertex_count == 0));
+
+    // Drawn as an image: grown to fit, then the same pixels as the picture prepared moved.
+    assert!(r.image(device, queue, &mut prepared).unwrap() == want_moved);
+    let curves = prepared.curves().unwrap();
+    assert!(curves.capacity() >= needed);
+    assert_eq!(curves.read_curve_draws(device, queue).unwrap(), want_draws);
+    // Moved back, in pieces: the picture as prepared.
+    let back = picture_knots(&still);
+    prepared.write_knot_range(queue, 0, &back[..6]).unwrap();
+    prepared.write_knot_range(queue, 6, &back[6..]).unwrap();
+    assert!(r.image(device, queue, &mut prepared).unwrap() == want_still);
 }

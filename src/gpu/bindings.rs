@@ -111,6 +111,12 @@ pub(crate) mod lines {
     pub(crate) const LINES: u32 = 3;
     /// `styles`.
     pub(crate) const STYLES: u32 = 4;
+    /// `curve_draws`: the tessellation's draw of each curve, which `prep` reads.
+    pub(crate) const CURVE_DRAWS: u32 = 5;
+    /// `all_draw`: the tessellation's draw of every vertex.
+    pub(crate) const ALL_DRAW: u32 = 6;
+    /// `line_draw`: the indirect line draw `prep` writes.
+    pub(crate) const LINE_DRAW: u32 = 7;
 }
 
 /// `shaders/marks.wgsl`.
@@ -195,6 +201,9 @@ pub(crate) fn table() -> Vec<(&'static str, &'static str, u32)> {
             ("prep_out", lines::PREP_OUT),
             ("lines", lines::LINES),
             ("styles", lines::STYLES),
+            ("curve_draws", lines::CURVE_DRAWS),
+            ("all_draw", lines::ALL_DRAW),
+            ("line_draw", lines::LINE_DRAW),
         ] {
             t.push(("lines.wgsl", name, b));
         }

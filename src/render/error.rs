@@ -24,11 +24,4 @@ pub enum RenderError {
     /// The picture's text cannot be rasterised into an atlas this device holds.
     #[error("the picture's text cannot be drawn: {0}")]
     Text(#[from] TextError),
-    /// Knot writes on a picture whose curves are sampled adaptively: the line pass reads each
-    /// curve's vertices where the counts of [`crate::render::Renderer::prepare`] put them, so
-    /// moved knots (new counts) need the picture prepared again.
-    #[error(
-        "the picture's curves are sampled adaptively, at counts fixed when it was prepared; prepare it again to move them, or draw it with uniform samples"
-    )]
-    AdaptiveKnots,
 }

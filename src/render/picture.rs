@@ -147,8 +147,11 @@ impl View {
 pub(crate) struct Layout {
     /// The curves to tessellate, in order.
     pub curves: Vec<Curve>,
-    /// One per curve, in the same order; `out_first` is after the overlays.
+    /// One per curve, in the same order; their lines come after the overlays.
     pub prep: Vec<PrepCurve>,
+    /// The curves' tessellated vertices at the layout's knots: `samples` per segment, or the
+    /// adaptive counts of [`Layout::world_tolerance`] (which are the GPU's).
+    pub vertices: u64,
     /// The styles.
     pub styles: Vec<StyleRecord>,
     /// Lines made on the CPU (polygons, frames, legend samples), before the curves' lines.
@@ -440,10 +443,11 @@ impl Layout {
             what: what.to_string(),
             count: n,
         };
-        let mut out_first = self.overlay.len() as u64;
+        let line_base = self.overlay.len() as u64;
         let mut first_vertex = 0u64;
         for (curve, style, view) in tessellated {
-            // The GPU's adaptive counts are the CPU's, so each curve's vertex range is known here.
+            // The GPU's adaptive counts are the CPU's, so the picture's vertices are known here
+            // (until its knots move: then the GPU's own draws say where each curve is).
             let count: u64 = match self.world_tolerance {
                 Some(t) => {
                     crate::spline::flatten::counts(&curve, t)?
@@ -455,17 +459,14 @@ impl Layout {
                 None => curve.segment_count()? as u64 * samples as u64 + 1,
             };
             let end = first_vertex + count;
-            if out_first + count > u32::MAX as u64 {
-                return Err(too_many("line vertices", out_first + count));
-            }
-            if end > u32::MAX as u64 {
-                return Err(too_many("vertices", end));
+            if line_base + end > u32::MAX as u64 {
+                return Err(too_many("line vertices", line_base + end));
             }
             self.prep.push(PrepCurve {
-                first_vertex: first_vertex as u32,
-                count: count as u32,
+                curve: self.prep.len() as u32,
                 style,
-                out_first: out_first as u32,
+                line_base: line_base as u32,
+                _pad: 0,
                 transform: [
                     view.scale as f32,
                     -view.scale as f32,
@@ -475,8 +476,8 @@ impl Layout {
             });
             self.curves.push(curve);
             first_vertex = end;
-            out_first += count;
         }
+        self.vertices = first_vertex;
         Ok(())
     }
 }
@@ -537,8 +538,8 @@ mod tests {
         assert_eq!(l.overlay.len(), 11);
         assert_eq!(l.overlay[4].next, NONE);
         assert_eq!(l.overlay[5].prev, NONE);
-        assert_eq!(l.prep[0].out_first, 11);
-        assert_eq!(l.prep[0].count, 3 * 8 + 1);
+        assert_eq!(l.prep[0].line_base, 11);
+        assert_eq!(l.vertices, 3 * 8 + 1);
         assert_eq!(l.dots.len(), 4);
         assert_eq!(l.labels.len(), 2);
     }

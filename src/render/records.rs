@@ -50,20 +50,38 @@ pub(crate) const NONE: u32 = u32::MAX;
 
 /// The pixel transform and style of one tessellated curve, 32 bytes.
 ///
-/// Twin of `struct PrepCurve` in `shaders/lines.wgsl`.
+/// Its vertices are not here: `prep` reads them from the curve's draw (`Draws::curves`), which an
+/// adaptive run rewrites whenever the knots move. Twin of `struct PrepCurve` in
+/// `shaders/lines.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub(crate) struct PrepCurve {
-    /// First vertex in the tessellated buffer.
-    pub first_vertex: u32,
-    /// Vertex count.
-    pub count: u32,
+    /// The curve's index in the batch: its draw record.
+    pub curve: u32,
     /// Style index.
     pub style: u32,
-    /// First vertex in the line buffer.
-    pub out_first: u32,
+    /// The line vertex of tessellated vertex 0: the overlays come first.
+    pub line_base: u32,
+    /// Padding.
+    pub _pad: u32,
     /// `(scale_x, scale_y, offset_x, offset_y)`.
     pub transform: [f32; 4],
+}
+
+/// One `wgpu::util::DrawIndirectArgs`, as the shaders read and write it (16 bytes).
+///
+/// Twin of `struct DrawArgs` in `shaders/shared.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct DrawArgs {
+    /// Vertices per instance.
+    pub vertex_count: u32,
+    /// Instances.
+    pub instance_count: u32,
+    /// First vertex.
+    pub first_vertex: u32,
+    /// First instance.
+    pub first_instance: u32,
 }
 
 /// A stroke style on the GPU, 48 bytes.

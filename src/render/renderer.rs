@@ -15,7 +15,7 @@
 use super::error::RenderError;
 use super::offscreen::{Target, render_offscreen_passes};
 use super::picture::{Layout, Picture};
-use super::records::{Canvas, Dot, Glyphs, LineVertex, PREP_WORKGROUP, StyleRecord};
+use super::records::{Canvas, Dot, DrawArgs, Glyphs, LineVertex, PREP_WORKGROUP, StyleRecord};
 use super::text;
 use crate::gpu::bindings::{lines, marks, shared};
 use crate::gpu::dispatch::{entry, init};
@@ -93,12 +93,12 @@ impl RendererOptions {
 ///         ui_scale: 1.0,
 ///     }],
 /// };
-/// let prepared = renderer.prepare(&gpu.device, &gpu.queue, &picture)?;
-/// let before = renderer.image(&gpu.device, &gpu.queue, &prepared)?;
+/// let mut prepared = renderer.prepare(&gpu.device, &gpu.queue, &picture)?;
+/// let before = renderer.image(&gpu.device, &gpu.queue, &mut prepared)?;
 /// // Animate: move the curve's knots without preparing again.
 /// let moved: Vec<DVec4> = knots.iter().map(|k| *k + DVec4::new(0.0, 0.3 * k.x.sin(), 0.0, 0.0)).collect();
 /// prepared.write_knots(&gpu.queue, &moved)?;
-/// let after = renderer.image(&gpu.device, &gpu.queue, &prepared)?;
+/// let after = renderer.image(&gpu.device, &gpu.queue, &mut prepared)?;
 /// assert_eq!(before.dimensions(), (160, 120));
 /// assert!(before != after);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -115,14 +115,14 @@ pub struct Renderer {
     errors: Deferred,
 }
 
-/// A picture uploaded and ready to draw, any number of times.
+/// A picture uploaded and ready to draw, any number of times, and moved by knot writes between
+/// draws.
 #[derive(Debug)]
 pub struct Prepared {
     curves: Option<GpuCurves>,
-    prep_group: Option<wgpu::BindGroup>,
+    lines: Lines,
+    inputs: LineInputs,
     prep_curves: u32,
-    line_group: wgpu::BindGroup,
-    line_count: u32,
     text_group: wgpu::BindGroup,
     dots_group: wgpu::BindGroup,
     dot_count: u32,
@@ -130,6 +130,26 @@ pub struct Prepared {
     width: u32,
     height: u32,
     background: wgpu::Color,
+}
+
+/// What the line buffer is made from, kept so that it can be made again for adaptive curves that
+/// grew ([`Renderer::grow`]): the CPU's overlays, the curves' prep records, styles and canvas.
+#[derive(Debug)]
+struct LineInputs {
+    overlay: Vec<LineVertex>,
+    prep: wgpu::Buffer,
+    styles: wgpu::Buffer,
+    canvas: wgpu::Buffer,
+}
+
+/// The line buffer (overlays, then room for every vertex the curves' buffers hold), the bind
+/// groups of the prep pass (where there are curves) and of the line draw, and the line draw's
+/// indirect arguments, which prep writes every run (where there are curves).
+#[derive(Debug)]
+struct Lines {
+    prep_group: Option<wgpu::BindGroup>,
+    line_group: wgpu::BindGroup,
+    line_draw: Option<wgpu::Buffer>,
 }
 
 impl Renderer {
@@ -233,85 +253,81 @@ impl Renderer {
         self.errors.check()?;
         check_lines(device, picture)?;
         let layout = picture.layout()?;
-        let vertex_count: u64 = layout.prep.iter().map(|p| p.count as u64).sum();
-        check_line_bytes(device, &layout, vertex_count)?;
-        let curves = self.upload_curves(device, &layout, picture.samples, vertex_count)?;
+        check_line_bytes(device, layout.overlay.len(), layout.vertices)?;
+        let curves = self.upload_curves(device, &layout, picture.samples)?;
         let max = device.limits().max_texture_dimension_2d;
         let atlas = text::rasterise(&layout.labels, max).map_err(RenderError::Text)?;
-        let line_count = layout.overlay.len() as u64 + vertex_count;
         let glyphs: Vec<Glyphs> = atlas
             .quads
             .iter()
             .map(|&(rect, uv, colour)| Glyphs { rect, uv, colour })
             .collect();
         let background = premultiplied(picture.background);
-        Ok(scoped(device, &self.errors, || {
-            let (prep_group, line_group, canvas) =
-                self.bind_lines(device, queue, picture, &layout, curves.as_ref(), line_count);
+        let (inputs, lines, text_group, dots_group) = scoped(device, &self.errors, || {
+            let inputs = line_inputs(device, picture, &layout);
+            let lines = self.bind_lines(device, queue, &inputs, curves.as_ref());
             let (text_group, dots_group) =
-                self.bind_marks(device, queue, &canvas, &layout.dots, &glyphs, &atlas);
-            (prep_group, line_group, text_group, dots_group)
+                self.bind_marks(device, queue, &inputs.canvas, &layout.dots, &glyphs, &atlas);
+            (inputs, lines, text_group, dots_group)
+        })?;
+        Ok(Prepared {
+            curves,
+            lines,
+            inputs,
+            prep_curves: layout.prep.len() as u32,
+            text_group,
+            dots_group,
+            dot_count: layout.dots.len() as u32,
+            label_count: glyphs.len() as u32,
+            width: picture.width,
+            height: picture.height,
+            background,
         })
-        .map(
-            |(prep_group, line_group, text_group, dots_group)| Prepared {
-                curves,
-                prep_group,
-                prep_curves: layout.prep.len() as u32,
-                line_group,
-                line_count: line_count as u32,
-                text_group,
-                dots_group,
-                dot_count: layout.dots.len() as u32,
-                label_count: glyphs.len() as u32,
-                width: picture.width,
-                height: picture.height,
-                background,
-            },
-        )?)
     }
 
-    /// The line buffer (the CPU's overlays first, then room for every tessellated vertex), its
-    /// styles and canvas, and the bind groups of the prep pass (where there are curves) and the
-    /// line draw; the canvas is returned for the marks to bind too.
+    /// The line buffer, with the overlays written at its start and room after them for every
+    /// vertex `curves` can hold, and its bind groups.
     fn bind_lines(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        picture: &Picture,
-        layout: &Layout,
+        inputs: &LineInputs,
         curves: Option<&GpuCurves>,
-        line_count: u64,
-    ) -> (Option<wgpu::BindGroup>, wgpu::BindGroup, wgpu::Buffer) {
-        let storage = |label, bytes: &[u8]| init(device, label, bytes, wgpu::BufferUsages::STORAGE);
+    ) -> Lines {
+        let line_count = inputs.overlay.len() as u64 + curves.map_or(0, GpuCurves::capacity);
         let line_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("matspline line vertices"),
             size: (line_count.max(1) * size_of::<LineVertex>() as u64).max(64),
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        queue.write_buffer(&line_buffer, 0, bytemuck::cast_slice(&layout.overlay));
-        let styles = storage(
-            "matspline styles",
-            bytemuck::cast_slice::<StyleRecord, u8>(&layout.styles),
-        );
-        let canvas = init(
-            device,
-            "matspline canvas",
-            bytemuck::bytes_of(&Canvas {
-                size: [picture.width as f32, picture.height as f32],
-                _pad: [0.0; 2],
-            }),
-            wgpu::BufferUsages::UNIFORM,
-        );
-        let prep_buffer = storage("matspline prep curves", bytemuck::cast_slice(&layout.prep));
-        let prep_group = curves.map(|b| {
+        queue.write_buffer(&line_buffer, 0, bytemuck::cast_slice(&inputs.overlay));
+        // Until the first prep, the lines are the overlays alone.
+        let line_draw = curves.map(|_| {
+            let overlays = DrawArgs {
+                vertex_count: 6,
+                instance_count: inputs.overlay.len() as u32,
+                ..Default::default()
+            };
+            init(
+                device,
+                "matspline line draw",
+                bytemuck::bytes_of(&overlays),
+                wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
+            )
+        });
+        let prep_group = curves.zip(line_draw.as_ref()).map(|(c, line_draw)| {
+            let draws = c.draws();
             device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("matspline prep"),
                 layout: &self.prep.get_bind_group_layout(0),
                 entries: &[
-                    entry(shared::TESSELLATED, b.vertices().as_entire_binding()),
-                    entry(lines::PREP_CURVES, prep_buffer.as_entire_binding()),
+                    entry(shared::TESSELLATED, c.vertices().as_entire_binding()),
+                    entry(lines::PREP_CURVES, inputs.prep.as_entire_binding()),
                     entry(lines::PREP_OUT, line_buffer.as_entire_binding()),
+                    entry(lines::CURVE_DRAWS, draws.curves.as_entire_binding()),
+                    entry(lines::ALL_DRAW, draws.all.as_entire_binding()),
+                    entry(lines::LINE_DRAW, line_draw.as_entire_binding()),
                 ],
             })
         });
@@ -320,40 +336,37 @@ impl Renderer {
             layout: &self.lines.get_bind_group_layout(0),
             entries: &[
                 entry(lines::LINES, line_buffer.as_entire_binding()),
-                entry(lines::STYLES, styles.as_entire_binding()),
-                entry(shared::CANVAS, canvas.as_entire_binding()),
+                entry(lines::STYLES, inputs.styles.as_entire_binding()),
+                entry(shared::CANVAS, inputs.canvas.as_entire_binding()),
             ],
         });
-        (prep_group, line_group, canvas)
+        Lines {
+            prep_group,
+            line_group,
+            line_draw,
+        }
     }
 
     /// Uploads the layout's curves, at `samples` (uniform) or for adaptive tessellation in
-    /// buffers of `vertex_count`, the CPU's exact count; `None` for a picture without curves.
+    /// buffers of the layout's vertices, the CPU's exact count; `None` for a picture without
+    /// curves.
     fn upload_curves(
         &self,
         device: &wgpu::Device,
         layout: &Layout,
         samples: u32,
-        vertex_count: u64,
     ) -> Result<Option<GpuCurves>, RenderError> {
-        Ok(match layout.curves.is_empty() {
-            true => None,
-            false => {
-                // Adaptive curves are laid out at one sample a segment (the GPU chooses theirs),
-                // in buffers of the CPU's exact count, which is the GPU's.
-                let options = match layout.world_tolerance {
-                    None => UploadOptions::uniform(),
-                    Some(t) => UploadOptions::adaptive(t).with_capacity(vertex_count),
-                };
-                let samples = if layout.world_tolerance.is_some() {
-                    1
-                } else {
-                    samples
-                };
-                let batch = Batch::uniform(&layout.curves, samples).map_err(GpuError::from)?;
-                Some(self.tessellator.upload(device, &batch, &options)?)
-            }
-        })
+        if layout.curves.is_empty() {
+            return Ok(None);
+        }
+        // Adaptive curves are laid out at one sample a segment (the GPU chooses theirs), in
+        // buffers of the CPU's exact count, which is the GPU's.
+        let (options, samples) = match layout.world_tolerance {
+            None => (UploadOptions::uniform(), samples),
+            Some(t) => (UploadOptions::adaptive(t).with_capacity(layout.vertices), 1),
+        };
+        let batch = Batch::uniform(&layout.curves, samples).map_err(GpuError::from)?;
+        Ok(Some(self.tessellator.upload(device, &batch, &options)?))
     }
 
     /// The text's and the knot dots' buffers and bind groups: the glyph quads and their atlas,
@@ -422,7 +435,7 @@ impl Renderer {
     /// the curves' tessellation (adaptive curves too: every run the same, with no CPU wait), then
     /// their pixel positions and arc lengths.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, prepared: &Prepared) {
-        let (Some(curves), Some(group)) = (&prepared.curves, &prepared.prep_group) else {
+        let (Some(curves), Some(group)) = (&prepared.curves, &prepared.lines.prep_group) else {
             return;
         };
         self.tessellator.encode(encoder, curves);
@@ -438,10 +451,16 @@ impl Renderer {
     /// Records the picture's draws into the caller's render pass (of [`Renderer::options`]):
     /// lines, then knot dots, then text, blended over what the pass holds.
     pub fn render(&self, pass: &mut wgpu::RenderPass<'_>, prepared: &Prepared) {
-        if prepared.line_count > 1 {
+        let lines = &prepared.lines;
+        let overlays = prepared.inputs.overlay.len() as u32;
+        if lines.line_draw.is_some() || overlays > 1 {
             pass.set_pipeline(&self.lines);
-            pass.set_bind_group(0, &prepared.line_group, &[]);
-            pass.draw(0..6, 0..prepared.line_count);
+            pass.set_bind_group(0, &lines.line_group, &[]);
+            match &lines.line_draw {
+                // As many lines as this run's curves made (prep writes the count).
+                Some(args) => pass.draw_indirect(args, 0),
+                None => pass.draw(0..6, 0..overlays),
+            }
         }
         if prepared.dot_count > 0 {
             pass.set_pipeline(&self.dots);
@@ -455,6 +474,34 @@ impl Renderer {
         }
     }
 
+    /// Makes adaptive curves' buffers, and the lines drawn from them, hold `capacity` vertices:
+    /// for a picture whose moved knots need more vertices than it was prepared with (its
+    /// [`GpuCurves::status`] reports the overflow, and until it grows only the curves that fit
+    /// are drawn). New buffers: record [`Renderer::encode`] before drawing it again. Uniformly
+    /// sampled pictures hold their vertices exactly ([`GpuError::NotAdaptive`]).
+    pub fn grow(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &mut Prepared,
+        capacity: u64,
+    ) -> Result<(), RenderError> {
+        self.errors.check()?;
+        let Some(curves) = prepared.curves.as_mut() else {
+            return Err(GpuError::NotAdaptive("capacity to grow").into());
+        };
+        if !curves.is_adaptive() {
+            return Err(GpuError::NotAdaptive("capacity to grow").into());
+        }
+        check_line_bytes(device, prepared.inputs.overlay.len(), capacity)?;
+        self.tessellator.grow(device, curves, capacity)?;
+        let curves = prepared.curves.as_ref();
+        prepared.lines = scoped(device, &self.errors, || {
+            self.bind_lines(device, queue, &prepared.inputs, curves)
+        })?;
+        Ok(())
+    }
+
     /// Renders `picture` into a texture of its own, on its background, and reads it back as an
     /// RGBA image. Blocks. The renderer's options must be a single-sampled or multisampled
     /// `Rgba8Unorm` pass without depth ([`RendererOptions::png`]).
@@ -464,13 +511,35 @@ impl Renderer {
         queue: &wgpu::Queue,
         picture: &Picture,
     ) -> Result<image::RgbaImage, RenderError> {
-        let prepared = self.prepare(device, queue, picture)?;
-        self.image(device, queue, &prepared)
+        let mut prepared = self.prepare(device, queue, picture)?;
+        self.image(device, queue, &mut prepared)
     }
 
     /// [`Renderer::render_image`] of a picture already prepared (and perhaps moved since, by
-    /// knot writes). Blocks.
+    /// knot writes). Blocks. Where moved adaptive curves need more vertices than the picture's
+    /// buffers hold, it grows them (a quarter more than needed) and draws again, so the image
+    /// always holds every curve.
     pub fn image(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &mut Prepared,
+    ) -> Result<image::RgbaImage, RenderError> {
+        let image = self.draw_image(device, queue, prepared)?;
+        let Some(curves) = prepared.curves.as_ref().filter(|c| c.is_adaptive()) else {
+            return Ok(image);
+        };
+        let status = curves.read_status(device, queue)?;
+        if !status.overflowed() {
+            return Ok(image);
+        }
+        let capacity = status.needed.saturating_add(status.needed / 4);
+        self.grow(device, queue, prepared, capacity)?;
+        self.draw_image(device, queue, prepared)
+    }
+
+    /// One offscreen frame of `prepared`: its compute work and draws, read back. Blocks.
+    fn draw_image(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -498,21 +567,19 @@ impl Prepared {
         self.curves.as_ref()
     }
 
-    /// The curves, where knot writes may move them: uniform sampling (whose vertex layout does
-    /// not depend on the knots).
+    /// The curves knot writes move: `None` for a picture without curves.
     fn movable(&self) -> Result<Option<&GpuCurves>, RenderError> {
-        match &self.curves {
-            Some(c) if c.is_adaptive() => Err(RenderError::AdaptiveKnots),
-            c => Ok(c.as_ref()),
-        }
+        Ok(self.curves.as_ref())
     }
 
     /// Moves every curve: `knots` are the picture's knots, curve after curve (panel after panel)
     /// with the same counts, written before the next [`Renderer::encode`]. The lines follow; each
     /// panel's view (its map to pixels) and the CPU's overlays (control polygons, knot dots,
-    /// frames, text) stay as prepared. Each knot must
-    /// be a finite `f32` within the batch's bound, and nothing is written unless all are.
-    /// Adaptive pictures cannot move ([`RenderError::AdaptiveKnots`]).
+    /// frames, text) stay as prepared. Each knot must be a finite `f32` within the batch's
+    /// bound, and nothing is written unless all are. A picture drawn to a pixel tolerance is
+    /// tessellated again on the GPU at its new knots, to the same tolerance in world units; where
+    /// that needs more vertices than it was prepared with, only the curves that fit are drawn
+    /// until it grows ([`Renderer::grow`]; [`Renderer::image`] grows it itself).
     pub fn write_knots<K: Knot>(
         &self,
         queue: &wgpu::Queue,
@@ -590,16 +657,17 @@ fn no_knots(first: usize, count: usize) -> GpuError {
     }
 }
 
-/// Refuses a picture whose line vertices (overlays and tessellated curves) would not fit one
-/// storage binding.
+/// Refuses a picture whose line vertices (`overlays` and `vertices` tessellated) would not fit
+/// one storage binding, or be more than 32-bit indices address.
 fn check_line_bytes(
     device: &wgpu::Device,
-    layout: &Layout,
-    vertex_count: u64,
+    overlays: usize,
+    vertices: u64,
 ) -> Result<(), RenderError> {
     let binding = device.limits().max_storage_buffer_binding_size;
-    let lines = line_bytes(layout.overlay.len() as u64 + vertex_count);
-    if lines > binding {
+    let count = (overlays as u64).saturating_add(vertices);
+    let lines = line_bytes(count);
+    if lines > binding || count > u32::MAX as u64 {
         return Err(GpuError::InputTooLarge {
             what: "line vertices (the curves, polygons and frames)",
             bytes: lines,
@@ -608,6 +676,29 @@ fn check_line_bytes(
         .into());
     }
     Ok(())
+}
+
+/// The inputs of the line buffer: the overlays, the prep records, the styles and the canvas.
+fn line_inputs(device: &wgpu::Device, picture: &Picture, layout: &Layout) -> LineInputs {
+    let storage = |label, bytes: &[u8]| init(device, label, bytes, wgpu::BufferUsages::STORAGE);
+    LineInputs {
+        overlay: layout.overlay.clone(),
+        // An empty storage binding is not allowed: `init` pads to a record.
+        prep: storage("matspline prep curves", bytemuck::cast_slice(&layout.prep)),
+        styles: storage(
+            "matspline styles",
+            bytemuck::cast_slice::<StyleRecord, u8>(&layout.styles),
+        ),
+        canvas: init(
+            device,
+            "matspline canvas",
+            bytemuck::bytes_of(&Canvas {
+                size: [picture.width as f32, picture.height as f32],
+                _pad: [0.0; 2],
+            }),
+            wgpu::BufferUsages::UNIFORM,
+        ),
+    }
 }
 
 /// The clear colour: the picture's background, premultiplied by its alpha as the pass blends.

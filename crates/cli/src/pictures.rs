@@ -54,7 +54,7 @@ fn render_failure(e: matspline::render::RenderError, picture: &str) -> crate::Fa
     use matspline::render::RenderError;
     match e {
         RenderError::Gpu(e) => canvas_failure(e, picture),
-        RenderError::Layout(_) | RenderError::Text(_) | RenderError::AdaptiveKnots => bad(e),
+        RenderError::Layout(_) | RenderError::Text(_) => bad(e),
         other => crate::Failure::Other(other.to_string()),
     }
 }
