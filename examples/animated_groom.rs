@@ -13,7 +13,7 @@
 //! Run with `cargo run --example animated_groom`.
 
 use matspline::glam::{Mat4, Vec4};
-use matspline::gpu::ribbons::{Eye, Facing, RibbonVertex, Ribbons};
+use matspline::gpu::ribbons::{Eye, Facing, GpuRibbons, RibbonVertex, Ribbons};
 use matspline::gpu::{AdaptiveStatus, StatusReadback, UploadOptions, adaptive_vertex_count};
 use matspline::hair::{GroomOptions, HairScene, procedural};
 use matspline::{Batch, Tessellator, wgpu};
@@ -94,12 +94,69 @@ pub fn run(
     let mut built = ribbons.upload_following(device, &batch, facing)?;
     let mut statuses = StatusReadback::new(device)?;
 
-    // The app's pipeline, drawing matspline's ribbon vertices.
+    // The app's side: its pipeline, the camera it draws through, the frame it draws into.
+    let pipeline = app_pipeline(device);
+    let aspect = SIZE.0 as f64 / SIZE.1 as f64;
+    let group = view_group(device, &pipeline, scene.camera.view_proj(aspect).as_mat4());
+    let target = frame_target(device);
+    let view = target.create_view(&Default::default());
+
+    let (mut seen, mut grown) = (Vec::new(), Vec::new());
+    for frame in 0..frames {
+        batch.write_knots(queue, &swayed(&rest, frame))?;
+
+        // One encoder, one submission: the adaptive run, the ribbons, the draw, the status copy.
+        let mut encoder = device.create_command_encoder(&Default::default());
+        tessellator.encode(&mut encoder, &batch);
+        ribbons.encode(&mut encoder, &built);
+        draw_ribbons(&mut encoder, &view, &pipeline, &group, &built);
+        statuses.encode(&mut encoder, &batch);
+        queue.submit([encoder.finish()]);
+        statuses.map();
+
+        // Whatever statuses have arrived, without waiting for any.
+        device.poll(wgpu::PollType::Poll)?;
+        if let Some(status) = statuses.latest() {
+            seen.push(status);
+            if status.overflowed() && status.needed > batch.capacity() {
+                // Room for this groom and a quarter more, and ribbons for the new buffers.
+                let room = status.needed + status.needed / 4;
+                tessellator.grow(device, &mut batch, room)?;
+                built = ribbons.upload_following(device, &batch, facing)?;
+                grown.push(room);
+            }
+        }
+    }
+
+    // The loop is over: read the last frame and its status back (here the app may wait).
+    let pixels = read_frame(device, queue, &target)?;
+    let last = batch.read_status(device, queue)?;
+    Ok(Run {
+        frames,
+        statuses: seen,
+        grown,
+        last,
+        pixels,
+    })
+}
+
+/// The knots of frame `frame`: the groom sways, every knot moving sideways with its height,
+/// more further down.
+fn swayed(rest: &[Vec4], frame: usize) -> Vec<Vec4> {
+    let phase = (frame as f32 * 0.6).sin();
+    rest.iter()
+        .map(|k| *k + Vec4::new(0.25 * phase * (1.0 - k.y).max(0.0).powi(2), 0.0, 0.0, 0.0))
+        .collect()
+}
+
+/// The app's own pipeline, drawing matspline's ribbon vertices (`RibbonVertex::LAYOUT`) as
+/// restart-separated triangle strips into a `FORMAT` target.
+fn app_pipeline(device: &wgpu::Device) -> wgpu::RenderPipeline {
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("app ribbons"),
         source: wgpu::ShaderSource::Wgsl(SHADER.into()),
     });
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("app ribbons"),
         layout: None,
         vertex: wgpu::VertexState {
@@ -123,9 +180,16 @@ pub fn run(
         }),
         multiview_mask: None,
         cache: None,
-    });
-    let aspect = SIZE.0 as f64 / SIZE.1 as f64;
-    let view_proj: Mat4 = scene.camera.view_proj(aspect).as_mat4();
+    })
+}
+
+/// The bind group of the pipeline's one uniform, the camera's `view_proj`; the group keeps the
+/// uniform buffer alive.
+fn view_group(
+    device: &wgpu::Device,
+    pipeline: &wgpu::RenderPipeline,
+    view_proj: Mat4,
+) -> wgpu::BindGroup {
     let uniform = wgpu::util::DeviceExt::create_buffer_init(
         device,
         &wgpu::util::BufferInitDescriptor {
@@ -134,90 +198,80 @@ pub fn run(
             usage: wgpu::BufferUsages::UNIFORM,
         },
     );
-    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("app view"),
         layout: &pipeline.get_bind_group_layout(0),
         entries: &[wgpu::BindGroupEntry {
             binding: 0,
             resource: uniform.as_entire_binding(),
         }],
-    });
-    let size = wgpu::Extent3d {
+    })
+}
+
+/// The frame's extent, `SIZE` by one layer.
+fn extent() -> wgpu::Extent3d {
+    wgpu::Extent3d {
         width: SIZE.0,
         height: SIZE.1,
         depth_or_array_layers: 1,
-    };
-    let target = device.create_texture(&wgpu::TextureDescriptor {
+    }
+}
+
+/// The texture every frame is drawn into: a render target the last frame is copied out of.
+fn frame_target(device: &wgpu::Device) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
         label: Some("app frame"),
-        size,
+        size: extent(),
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format: FORMAT,
         usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
+    })
+}
+
+/// Records the app's draw of the ribbons into `view`, cleared first. How many strands were made
+/// is on the GPU, so the draw is too: indexed and indirect, from the draw the ribbons wrote.
+fn draw_ribbons(
+    encoder: &mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    pipeline: &wgpu::RenderPipeline,
+    group: &wgpu::BindGroup,
+    built: &GpuRibbons,
+) {
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("app frame"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color {
+                    r: 0.1,
+                    g: 0.1,
+                    b: 0.12,
+                    a: 1.0,
+                }),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        ..Default::default()
     });
-    let view = target.create_view(&Default::default());
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, group, &[]);
+    pass.set_vertex_buffer(0, built.vertices().slice(..));
+    pass.set_index_buffer(built.indices().slice(..), wgpu::IndexFormat::Uint32);
+    pass.draw_indexed_indirect(built.draw(), 0);
+}
 
-    let (mut seen, mut grown) = (Vec::new(), Vec::new());
-    for frame in 0..frames {
-        // The groom sways: every knot moves sideways with its height, more further down.
-        let phase = (frame as f32 * 0.6).sin();
-        let knots: Vec<Vec4> = rest
-            .iter()
-            .map(|k| *k + Vec4::new(0.25 * phase * (1.0 - k.y).max(0.0).powi(2), 0.0, 0.0, 0.0))
-            .collect();
-        batch.write_knots(queue, &knots)?;
-
-        // One encoder, one submission: the adaptive run, the ribbons, the draw, the status copy.
-        let mut encoder = device.create_command_encoder(&Default::default());
-        tessellator.encode(&mut encoder, &batch);
-        ribbons.encode(&mut encoder, &built);
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("app frame"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: 0.1,
-                            g: 0.1,
-                            b: 0.12,
-                            a: 1.0,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                ..Default::default()
-            });
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &group, &[]);
-            pass.set_vertex_buffer(0, built.vertices().slice(..));
-            pass.set_index_buffer(built.indices().slice(..), wgpu::IndexFormat::Uint32);
-            // How many strands were made is on the GPU: the draw is too.
-            pass.draw_indexed_indirect(built.draw(), 0);
-        }
-        statuses.encode(&mut encoder, &batch);
-        queue.submit([encoder.finish()]);
-        statuses.map();
-
-        // Whatever statuses have arrived, without waiting for any.
-        device.poll(wgpu::PollType::Poll)?;
-        if let Some(status) = statuses.latest() {
-            seen.push(status);
-            if status.overflowed() && status.needed > batch.capacity() {
-                // Room for this groom and a quarter more, and ribbons for the new buffers.
-                let room = status.needed + status.needed / 4;
-                tessellator.grow(device, &mut batch, room)?;
-                built = ribbons.upload_following(device, &batch, facing)?;
-                grown.push(room);
-            }
-        }
-    }
-
-    // The loop is over: read the last frame and its status back (here the app may wait).
+/// Copies `target` out and waits for it: the frame's RGBA rows, without the row padding the copy
+/// needs.
+fn read_frame(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    target: &wgpu::Texture,
+) -> Result<Vec<u8>, Box<dyn std::error::Error>> {
     let row = SIZE.0 * 4;
     let padded =
         row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
@@ -238,28 +292,18 @@ pub fn run(
                 rows_per_image: None,
             },
         },
-        size,
+        extent(),
     );
     queue.submit([encoder.finish()]);
     let slice = readback.slice(..);
     slice.map_async(wgpu::MapMode::Read, |_| {});
     device.poll(wgpu::PollType::wait_indefinitely())?;
-    let pixels = {
-        let data = slice.get_mapped_range()?;
-        let mut pixels = Vec::with_capacity((row * SIZE.1) as usize);
-        for line in data.chunks(padded as usize) {
-            pixels.extend_from_slice(&line[..row as usize]);
-        }
-        pixels
-    };
-    let last = batch.read_status(device, queue)?;
-    Ok(Run {
-        frames,
-        statuses: seen,
-        grown,
-        last,
-        pixels,
-    })
+    let data = slice.get_mapped_range()?;
+    let mut pixels = Vec::with_capacity((row * SIZE.1) as usize);
+    for line in data.chunks(padded as usize) {
+        pixels.extend_from_slice(&line[..row as usize]);
+    }
+    Ok(pixels)
 }
 
 #[allow(dead_code)]

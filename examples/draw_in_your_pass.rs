@@ -8,7 +8,7 @@
 //! Run with `cargo run --example draw_in_your_pass`.
 
 use matspline::glam::DVec4;
-use matspline::{Basis, Batch, Curve, Ends, Tessellator, UploadOptions, Vertex, wgpu};
+use matspline::{Basis, Batch, Curve, Ends, GpuCurves, Tessellator, UploadOptions, Vertex, wgpu};
 use std::io::Write as _;
 
 const SIZE: u32 = 512;
@@ -29,16 +29,57 @@ fn fs() -> @location(0) vec4<f32> {
 }
 "#;
 
+/// The target's format, which the app's pipeline draws in.
+const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // 1. The app's own device (any adapter; lavapipe works).
+    let (device, queue) = app_device()?;
+
+    // 2. Curves: the same five knots through three bases.
+    let curves = curves()?;
+
+    // 3. matspline borrows the device: pipeline once, buffers once, one dispatch.
+    let tessellator = Tessellator::new(&device)?;
+    let batch = Batch::uniform(&curves, 32)?;
+    let gpu_batch = tessellator.upload(&device, &batch, &UploadOptions::uniform())?;
+    let mut encoder = device.create_command_encoder(&Default::default());
+    tessellator.encode(&mut encoder, &gpu_batch);
+
+    // 4. The app's render pipeline reads the output buffer as a vertex buffer, in its own pass.
+    let pipeline = app_pipeline(&device);
+    let groups = curve_groups(&device, &pipeline, curves.len());
+    let target = app_target(&device);
+    let view = target.create_view(&Default::default());
+    draw_curves(&mut encoder, &view, &pipeline, &gpu_batch, &groups);
+
+    // 5. Read the picture back and save it.
+    let ppm = read_back_ppm(&device, &queue, encoder, &target)?;
+    std::fs::write("draw_in_your_pass.ppm", &ppm)?;
+    let _ = writeln!(
+        std::io::stdout().lock(),
+        "drew {} vertices of {} curves to draw_in_your_pass.ppm",
+        gpu_batch.vertex_count(),
+        curves.len()
+    );
+    Ok(())
+}
+
+/// The app's own instance, adapter and device; matspline only borrows them.
+fn app_device() -> Result<(wgpu::Device, wgpu::Queue), Box<dyn std::error::Error>> {
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
         backends: wgpu::Backends::PRIMARY,
         ..wgpu::InstanceDescriptor::new_without_display_handle_from_env()
     });
     let adapter = pollster::block_on(instance.request_adapter(&Default::default()))?;
-    let (device, queue) = pollster::block_on(adapter.request_device(&Default::default()))?;
+    Ok(pollster::block_on(
+        adapter.request_device(&Default::default()),
+    )?)
+}
 
-    // 2. Curves: the same five knots through three bases.
+/// The curves: the same five knots through three bases (B-spline, Catmull-Rom, a t-spline), so
+/// that the picture shows how the basis alone changes the shape.
+fn curves() -> Result<Vec<Curve>, Box<dyn std::error::Error>> {
     let knots: Vec<DVec4> = [
         (-0.8, -0.6),
         (-0.4, 0.7),
@@ -54,25 +95,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Basis::catmull_rom(),
         Basis::tspline(0.2, 1.0)?,
     ];
-    let curves: Vec<Curve> = bases
+    Ok(bases
         .iter()
         .map(|b| Curve::new(knots.clone(), *b, Ends::Pinned))
-        .collect();
+        .collect())
+}
 
-    // 3. matspline borrows the device: pipeline once, buffers once, one dispatch.
-    let tessellator = Tessellator::new(&device)?;
-    let batch = Batch::uniform(&curves, 32)?;
-    let gpu_batch = tessellator.upload(&device, &batch, &UploadOptions::uniform())?;
-    let mut encoder = device.create_command_encoder(&Default::default());
-    tessellator.encode(&mut encoder, &gpu_batch);
-
-    // 4. The app's render pipeline reads the output buffer as a vertex buffer.
+/// The app's line-strip pipeline, reading matspline's output buffer as its vertex buffer.
+fn app_pipeline(device: &wgpu::Device) -> wgpu::RenderPipeline {
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("app shader"),
         source: wgpu::ShaderSource::Wgsl(SHADER.into()),
     });
-    let format = wgpu::TextureFormat::Rgba8Unorm;
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("app lines"),
         layout: None,
         vertex: wgpu::VertexState {
@@ -92,20 +127,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             module: &module,
             entry_point: Some("fs"),
             compilation_options: Default::default(),
-            targets: &[Some(format.into())],
+            targets: &[Some(FORMAT.into())],
         }),
         multiview_mask: None,
         cache: None,
-    });
+    })
+}
 
-    // One uniform slot per curve (scale, offset, colour), at the device's offset alignment.
+/// One bind group per curve over one uniform buffer: a slot per curve (scale, offset, colour) at
+/// the device's offset alignment, so that each curve is drawn in its own colour.
+fn curve_groups(
+    device: &wgpu::Device,
+    pipeline: &wgpu::RenderPipeline,
+    count: usize,
+) -> Vec<wgpu::BindGroup> {
     let stride = device.limits().min_uniform_buffer_offset_alignment as usize;
     let colours = [
         [0.1, 0.3, 0.9, 1.0],
         [0.9, 0.2, 0.1, 1.0],
         [0.1, 0.6, 0.2, 1.0],
     ];
-    let mut uniforms = vec![0u8; stride * curves.len()];
+    let mut uniforms = vec![0u8; stride * count];
     for (n, colour) in colours.iter().enumerate() {
         let view: [f32; 8] = [
             1.0, 1.0, 0.0, 0.0, colour[0], colour[1], colour[2], colour[3],
@@ -113,14 +155,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         uniforms[n * stride..][..32].copy_from_slice(bytemuck::cast_slice(&view));
     }
     let uniform_buffer = wgpu::util::DeviceExt::create_buffer_init(
-        &device,
+        device,
         &wgpu::util::BufferInitDescriptor {
             label: Some("app views"),
             contents: &uniforms,
             usage: wgpu::BufferUsages::UNIFORM,
         },
     );
-    let groups: Vec<wgpu::BindGroup> = (0..curves.len())
+    (0..count)
         .map(|n| {
             device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: None,
@@ -135,9 +177,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 }],
             })
         })
-        .collect();
+        .collect()
+}
 
-    let target = device.create_texture(&wgpu::TextureDescriptor {
+/// The offscreen texture the app draws into and copies the picture out of.
+fn app_target(device: &wgpu::Device) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
         label: Some("app target"),
         size: wgpu::Extent3d {
             width: SIZE,
@@ -147,37 +192,52 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
-        format,
+        format: FORMAT,
         usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
-    });
-    let view = target.create_view(&Default::default());
-    {
-        // The app's own pass: one line strip per curve, over that curve's vertex range
-        // (`UploadOptions::with_strip_indices` and `GpuCurves::draws` would draw them all in one
-        // indexed draw instead).
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("app pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            ..Default::default()
-        });
-        pass.set_pipeline(&pipeline);
-        pass.set_vertex_buffer(0, gpu_batch.vertices().slice(..));
-        for (range, group) in gpu_batch.curve_ranges().unwrap_or(&[]).iter().zip(&groups) {
-            pass.set_bind_group(0, group, &[]);
-            pass.draw(range.clone(), 0..1);
-        }
-    }
+    })
+}
 
-    // 5. Read the picture back (rows padded to 256 bytes) and save it.
+/// The app's own pass: one line strip per curve, over that curve's vertex range
+/// (`UploadOptions::with_strip_indices` and `GpuCurves::draws` would draw them all in one
+/// indexed draw instead).
+fn draw_curves(
+    encoder: &mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    pipeline: &wgpu::RenderPipeline,
+    gpu_batch: &GpuCurves,
+    groups: &[wgpu::BindGroup],
+) {
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("app pass"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        ..Default::default()
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_vertex_buffer(0, gpu_batch.vertices().slice(..));
+    for (range, group) in gpu_batch.curve_ranges().unwrap_or(&[]).iter().zip(groups) {
+        pass.set_bind_group(0, group, &[]);
+        pass.draw(range.clone(), 0..1);
+    }
+}
+
+/// Copies `target` out at the end of `encoder`'s work (rows padded to 256 bytes), submits it all
+/// once, waits, and returns the picture as a binary PPM: a text header, then each pixel's red,
+/// green and blue.
+fn read_back_ppm(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    mut encoder: wgpu::CommandEncoder,
+    target: &wgpu::Texture,
+) -> Result<Vec<u8>, Box<dyn std::error::Error>> {
     let padded = (SIZE * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
         * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let readback = device.create_buffer(&wgpu::BufferDescriptor {
@@ -204,19 +264,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map_async(wgpu::MapMode::Read, |r| r.expect("map"));
     device.poll(wgpu::PollType::wait_indefinitely())?;
     let data = readback.slice(..).get_mapped_range()?;
-    // A binary PPM: a text header, then each pixel's red, green and blue.
     let mut ppm = format!("P6\n{SIZE} {SIZE}\n255\n").into_bytes();
     for row in data.chunks(padded as usize) {
         for px in row[..(SIZE * 4) as usize].chunks_exact(4) {
             ppm.extend_from_slice(&px[..3]);
         }
     }
-    std::fs::write("draw_in_your_pass.ppm", &ppm)?;
-    let _ = writeln!(
-        std::io::stdout().lock(),
-        "drew {} vertices of {} curves to draw_in_your_pass.ppm",
-        gpu_batch.vertex_count(),
-        curves.len()
-    );
-    Ok(())
+    Ok(ppm)
 }

@@ -9,7 +9,9 @@
 //! Run with `cargo run --example draw_over_your_scene`.
 
 use matspline::glam::DVec4;
-use matspline::render::{LineStyle, Panel, Picture, PlotCurve, Renderer, RendererOptions};
+use matspline::render::{
+    LineStyle, Panel, Picture, PlotCurve, Prepared, Renderer, RendererOptions,
+};
 use matspline::{Basis, Curve, Ends, Tessellator, wgpu};
 use std::io::Write as _;
 
@@ -98,12 +100,36 @@ pub fn frame(
     let renderer = Renderer::new(device, &tessellator, options)?;
     let prepared = renderer.prepare(device, queue, &picture())?;
 
-    // 2. The app's own pipeline and targets.
+    // 2. The app's own pipeline and targets: a multisampled one drawn into, a plain one it
+    //    resolves to and the frame is copied out of.
+    let triangle = triangle_pipeline(device);
+    let msaa = app_target(device, SAMPLES, wgpu::TextureUsages::RENDER_ATTACHMENT);
+    let resolved = app_target(
+        device,
+        1,
+        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+    );
+    let msaa_view = msaa.create_view(&Default::default());
+    let resolved_view = resolved.create_view(&Default::default());
+
+    // 3. One encoder: matspline's compute work first, then the app's pass, which holds the app's
+    //    clear, the app's triangle and matspline's curves, in that order.
+    let mut encoder = device.create_command_encoder(&Default::default());
+    renderer.encode(&mut encoder, &prepared);
+    let views = (&msaa_view, &resolved_view);
+    draw_pass(&mut encoder, views, &triangle, &renderer, &prepared);
+
+    // 4. Read the frame back, the app's own business.
+    read_back(device, queue, encoder, &resolved)
+}
+
+/// The app's pipeline for its own shape: one triangle, multisampled as the pass is.
+fn triangle_pipeline(device: &wgpu::Device) -> wgpu::RenderPipeline {
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("app triangle"),
         source: wgpu::ShaderSource::Wgsl(SHADER.into()),
     });
-    let triangle = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("app triangle"),
         layout: None,
         vertex: wgpu::VertexState {
@@ -126,58 +152,68 @@ pub fn frame(
         }),
         multiview_mask: None,
         cache: None,
-    });
-    let size = wgpu::Extent3d {
+    })
+}
+
+/// The frame's extent, `SIZE` by one layer.
+fn extent() -> wgpu::Extent3d {
+    wgpu::Extent3d {
         width: SIZE.0,
         height: SIZE.1,
         depth_or_array_layers: 1,
-    };
-    let target = |samples, usage| {
-        device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("app target"),
-            size,
-            mip_level_count: 1,
-            sample_count: samples,
-            dimension: wgpu::TextureDimension::D2,
-            format: FORMAT,
-            usage,
-            view_formats: &[],
-        })
-    };
-    let msaa = target(SAMPLES, wgpu::TextureUsages::RENDER_ATTACHMENT);
-    let resolved = target(
-        1,
-        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-    );
-    let msaa_view = msaa.create_view(&Default::default());
-    let resolved_view = resolved.create_view(&Default::default());
-
-    // 3. One encoder: matspline's compute work first, then the app's pass, which holds the app's
-    //    clear, the app's triangle and matspline's curves, in that order.
-    let mut encoder = device.create_command_encoder(&Default::default());
-    renderer.encode(&mut encoder, &prepared);
-    {
-        let [r, g, b, a] = CLEAR;
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("app pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &msaa_view,
-                depth_slice: None,
-                resolve_target: Some(&resolved_view),
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
-                    store: wgpu::StoreOp::Discard,
-                },
-            })],
-            ..Default::default()
-        });
-        pass.set_pipeline(&triangle);
-        pass.draw(0..3, 0..1);
-        // The curves fill the pass's viewport (the picture's size here), over the triangle.
-        renderer.render(&mut pass, &prepared);
     }
+}
 
-    // 4. Read the frame back (rows padded to 256 bytes), the app's own business.
+/// A frame-sized `FORMAT` texture of `samples` samples per pixel, for `usage`.
+fn app_target(device: &wgpu::Device, samples: u32, usage: wgpu::TextureUsages) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("app target"),
+        size: extent(),
+        mip_level_count: 1,
+        sample_count: samples,
+        dimension: wgpu::TextureDimension::D2,
+        format: FORMAT,
+        usage,
+        view_formats: &[],
+    })
+}
+
+/// Records the app's pass into `views` (multisampled, resolved): the app's clear, its triangle,
+/// then matspline's curves over both, which fill the pass's viewport (the picture's size here).
+fn draw_pass(
+    encoder: &mut wgpu::CommandEncoder,
+    (msaa_view, resolved_view): (&wgpu::TextureView, &wgpu::TextureView),
+    triangle: &wgpu::RenderPipeline,
+    renderer: &Renderer,
+    prepared: &Prepared,
+) {
+    let [r, g, b, a] = CLEAR;
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("app pass"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: msaa_view,
+            depth_slice: None,
+            resolve_target: Some(resolved_view),
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                store: wgpu::StoreOp::Discard,
+            },
+        })],
+        ..Default::default()
+    });
+    pass.set_pipeline(triangle);
+    pass.draw(0..3, 0..1);
+    renderer.render(&mut pass, prepared);
+}
+
+/// Copies `resolved` out at the end of `encoder`'s work (rows padded to 256 bytes), submits it
+/// all once, waits, and returns the frame's RGBA rows without the padding.
+fn read_back(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    mut encoder: wgpu::CommandEncoder,
+    resolved: &wgpu::Texture,
+) -> Result<Vec<u8>, Box<dyn std::error::Error>> {
     let row = SIZE.0 * 4;
     let padded =
         row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
@@ -197,7 +233,7 @@ pub fn frame(
                 rows_per_image: None,
             },
         },
-        size,
+        extent(),
     );
     queue.submit([encoder.finish()]);
     let slice = readback.slice(..);

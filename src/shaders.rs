@@ -172,8 +172,10 @@ mod twins {
         (@name $rust:ident $w:ident) => { stringify!($w) };
     }
 
+    /// The records several shaders declare (the vertex, the dispatch window, the adaptive status)
+    /// match their Rust twins wherever they are declared.
     #[test]
-    fn gpu_records_match_their_wgsl_twins() {
+    fn shared_records_match_their_wgsl_twins() {
         use crate::gpu::records::*;
         use crate::spline::Vertex;
         // The shared records are in every shader: each must still match in all of them.
@@ -188,6 +190,26 @@ mod twins {
                 row_pitch
             ) >= 1
         );
+        assert_eq!(
+            twin!(
+                StatusRecord,
+                "AdaptiveStatus",
+                needed,
+                capacity,
+                overflow,
+                drawn_curves,
+                drawn_vertices,
+                curves,
+                generation,
+            ),
+            sources().len()
+        );
+    }
+
+    /// The tessellation pass's per-curve and per-basis records.
+    #[test]
+    fn tessellation_records_match_their_wgsl_twins() {
+        use crate::gpu::records::*;
         let curve = twin!(
             CurveRecord,
             "CurveRecord",
@@ -209,6 +231,12 @@ mod twins {
             twin!(BasisRecord, "BasisRecord", rows, pin_start, pin_end, step),
             1
         );
+    }
+
+    /// The adaptive run's records: its parameters, the scan's and the window plan's.
+    #[test]
+    fn adaptive_records_match_their_wgsl_twins() {
+        use crate::gpu::records::*;
         assert_eq!(
             twin!(
                 AdaptiveParams,
@@ -219,20 +247,6 @@ mod twins {
                 flags
             ),
             1
-        );
-        assert_eq!(
-            twin!(
-                StatusRecord,
-                "AdaptiveStatus",
-                needed,
-                capacity,
-                overflow,
-                drawn_curves,
-                drawn_vertices,
-                curves,
-                generation,
-            ),
-            sources().len()
         );
         assert_eq!(
             twin!(ScanParams, "ScanParams", length, groups_x, add_groups_x),
@@ -249,6 +263,13 @@ mod twins {
             ),
             1
         );
+    }
+
+    /// The ribbon passes' records: the vertex they write, the per-strand record, the view and
+    /// the dispatch.
+    #[test]
+    fn ribbon_records_match_their_wgsl_twins() {
+        use crate::gpu::records::*;
         assert_eq!(
             twin!(
                 RibbonVertex,
@@ -294,7 +315,11 @@ mod twins {
             ),
             1
         );
-        // Indirect draw arguments the GPU writes: wgpu's own layouts.
+    }
+
+    /// The indirect draw arguments the GPU writes, in wgpu's own layouts.
+    #[test]
+    fn indirect_draw_args_match_their_wgsl_twins() {
         assert_eq!(
             twin!(
                 wgpu::util::DrawIndirectArgs,

@@ -534,25 +534,27 @@ fn unwritable_output_paths_are_input_errors() {
     }
 }
 
+/// Six knots zigzagging along x, the curves of the library tests below.
+fn six_knots() -> Vec<glam::DVec4> {
+    (0..6)
+        .map(|i| glam::DVec4::new(i as f64, (i % 2) as f64, 0.0, 1.0))
+        .collect()
+}
+
 /// Also: a library user gets errors, not panics, for bad arguments: no samples, mismatched steps,
 /// non-finite parameters and knots, writes of the wrong size or out of range (sizes near
 /// `usize::MAX` too), slices of the wrong length, attributes that do not exist, tolerances that
-/// are not tolerances, limits of zero, and canvases of no pixels.
+/// are not tolerances, limits of zero, and canvases of no pixels. First the mathematics.
 #[test]
-fn the_library_returns_errors_for_bad_arguments() {
-    use glam::{DVec4, Vec4};
-    use matspline::gpu::{BatchLimits, UploadOptions};
-    use matspline::render::{Picture, Renderer, RendererOptions};
+fn the_library_returns_errors_for_bad_mathematics() {
+    use glam::DVec4;
     use matspline::spline::{Tolerance, lerp, reference};
-    use matspline::{Basis, Batch, Curve, Ends};
+    use matspline::{Basis, Curve, Ends};
 
-    // The mathematics.
     assert!(lerp(&Basis::bspline(), &Basis::bezier(), 0.5).is_err());
     assert!(Basis::cardinal(f64::NAN).is_err());
     assert!(Basis::cardinal(f64::INFINITY).is_err());
-    let knots: Vec<DVec4> = (0..6)
-        .map(|i| DVec4::new(i as f64, (i % 2) as f64, 0.0, 1.0))
-        .collect();
+    let knots = six_knots();
     let curve = Curve::new(knots.clone(), Basis::catmull_rom(), Ends::Open);
     assert!(reference::uniform(&curve, 0).is_err());
     assert!(reference::adaptive(&curve, Tolerance::World(f64::NAN)).is_err());
@@ -566,8 +568,18 @@ fn the_library_returns_errors_for_bad_arguments() {
             .segment_count()
             .is_err()
     );
+}
 
-    // Batches.
+/// Batches of no samples, of non-finite knots, or under limits of zero.
+#[test]
+fn the_library_returns_errors_for_bad_batches() {
+    use matspline::gpu::BatchLimits;
+    use matspline::{Basis, Batch, Curve, Ends};
+
+    let curve = Curve::new(six_knots(), Basis::catmull_rom(), Ends::Open);
+    let mut nan = six_knots();
+    nan[2].y = f64::NAN;
+    let nan = Curve::new(nan, Basis::bspline(), Ends::Pinned);
     assert!(Batch::uniform(std::slice::from_ref(&curve), 0).is_err());
     assert!(Batch::uniform(std::slice::from_ref(&nan), 4).is_err());
     let none = BatchLimits {
@@ -577,10 +589,23 @@ fn the_library_returns_errors_for_bad_arguments() {
     assert!(Batch::split(std::slice::from_ref(&curve), 4, none).is_err());
 
     let Some(gpu) = common::gpu() else { return };
-    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
     let t = &gpu.tessellator;
     let small = t.clone().with_binding_limit(0);
     assert!(Batch::split(std::slice::from_ref(&curve), 4, small.batch_limits()).is_err());
+}
+
+/// Knot writes of the wrong size, non-finite or out of range, and read-backs into slices of the
+/// wrong length, all refused without harm to the uploaded batch.
+#[test]
+fn the_library_returns_errors_for_bad_writes() {
+    use glam::{DVec4, Vec4};
+    use matspline::gpu::UploadOptions;
+    use matspline::{Basis, Batch, Curve, Ends};
+
+    let curve = Curve::new(six_knots(), Basis::catmull_rom(), Ends::Open);
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let t = &gpu.tessellator;
 
     let batch = Batch::uniform(std::slice::from_ref(&curve), 4).unwrap();
     let up = t.upload(device, &batch, &UploadOptions::uniform()).unwrap();
@@ -602,8 +627,24 @@ fn the_library_returns_errors_for_bad_arguments() {
         back.iter()
             .all(|v| v.position.iter().all(|x| x.is_finite()))
     );
+}
 
-    // Adaptive runs.
+/// Adaptive runs: tolerances that are not tolerances or of the wrong count, attributes of another
+/// shape, and attributes that do not exist.
+#[test]
+fn the_library_returns_errors_for_bad_adaptive_arguments() {
+    use glam::Vec4;
+    use matspline::gpu::UploadOptions;
+    use matspline::spline::Tolerance;
+    use matspline::{Basis, Batch, Curve, Ends};
+
+    let knots = six_knots();
+    let curve = Curve::new(knots.clone(), Basis::catmull_rom(), Ends::Open);
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let t = &gpu.tessellator;
+    let batch = Batch::uniform(std::slice::from_ref(&curve), 4).unwrap();
+
     let one = std::slice::from_ref(&curve);
     let per_curve = UploadOptions::adaptive_per_curve;
     let bad = [Tolerance::World(0.0)];
@@ -629,8 +670,16 @@ fn the_library_returns_errors_for_bad_arguments() {
     assert!(a.attribute(7).is_none());
     t.run(device, queue, &mut a).unwrap();
     assert!(matspline::gpu::adaptive_vertex_count(one, &[Tolerance::World(f64::NAN)]).is_err());
+}
 
-    // Pictures of no pixels, and of more than any texture.
+/// Pictures of no pixels, and of more than any texture.
+#[test]
+fn the_library_returns_errors_for_pictures_it_cannot_make() {
+    use matspline::render::{Picture, Renderer, RendererOptions};
+
+    let Some(gpu) = common::gpu() else { return };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let t = &gpu.tessellator;
     let blank = |width, height| Picture {
         width,
         height,

@@ -103,9 +103,12 @@ fn hair_command_writes_a_png_of_a_groom_or_a_strand_file() {
     }
 }
 
+/// A strand file that is not one (counts and points that disagree, short points, widths of
+/// the wrong count or sign, curves too short, text where numbers go, a cut-off file) exits 2,
+/// naming the fault and the file, and writes nothing.
 #[test]
-fn bad_strand_files_and_flags_exit_2_naming_the_fault() {
-    let d = dir("bad");
+fn bad_strand_files_exit_2_naming_the_fault() {
+    let d = dir("bad-files");
     let never = d.join("never.png");
     let files = [
         (
@@ -160,6 +163,15 @@ fn bad_strand_files_and_flags_exit_2_naming_the_fault() {
         assert!(err.contains(&format!("bad{n}.json")), "{err}");
         assert!(!err.contains("panicked"), "{err}");
     }
+    assert!(!never.exists());
+}
+
+/// Bad `hair` flags (counts of zero, tolerances that are not, flags that exclude each other,
+/// unknown bases and ends, a missing strand file) exit 2, naming the flag, and write nothing.
+#[test]
+fn bad_hair_flags_exit_2_naming_the_flag() {
+    let d = dir("bad-flags");
+    let never = d.join("never.png");
     let flags: [(&[&str], &str); 12] = [
         (&["--strands", "0"], "--strands"),
         (&["--strands", "many"], "--strands"),
@@ -192,6 +204,14 @@ fn bad_strand_files_and_flags_exit_2_naming_the_fault() {
         assert!(err.contains(want), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{err}");
     }
+    assert!(!never.exists());
+}
+
+/// A groom too big for memory exits 2 at once, before anything is grown or allocated.
+#[test]
+fn a_groom_too_big_exits_2_at_once() {
+    let d = dir("too-big");
+    let never = d.join("never.png");
     // Too much for memory: refused at once, before anything is grown or allocated.
     let started = std::time::Instant::now();
     let out = run(&[
