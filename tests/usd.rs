@@ -554,8 +554,9 @@ fn every_family_written_as_bezier_curves_reads_back_equal() {
             if curve.segment_count().is_err() {
                 continue;
             }
-            let text = stage_usda(&[bezier_prim("family", std::slice::from_ref(&curve)).unwrap()])
-                .unwrap();
+            // The Bézier alone (no record), as any USD reader sees it.
+            let prim = bezier_prim("family", std::slice::from_ref(&curve)).unwrap();
+            let text = stage_usda(&[prim.without_record()]).unwrap();
             let path = dir.join("family.usda");
             std::fs::write(&path, text).unwrap();
             let back = usd::read(&path, &UsdOptions::default()).unwrap();
@@ -584,7 +585,9 @@ fn every_family_written_as_bezier_curves_reads_back_equal() {
         .parse()
         .unwrap();
     let curve = Curve::new(knots.clone(), jumps, Ends::Open);
-    let prim = bezier_prim("jumps", std::slice::from_ref(&curve)).unwrap();
+    let prim = bezier_prim("jumps", std::slice::from_ref(&curve))
+        .unwrap()
+        .without_record();
     let n = curve.segment_count().unwrap();
     let path = dir.join("jumps.usda");
     std::fs::write(&path, stage_usda(&[prim]).unwrap()).unwrap();

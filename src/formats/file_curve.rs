@@ -1,6 +1,7 @@
 //! One curve as a file gives it ([`FileCurve`]): its knots and whatever the file says of its basis, ends and per-knot parameters.
 
 use super::error::{Problem, field, refused};
+use crate::spline::per_knot::KnotConditions;
 use crate::spline::spec::Parsed;
 use crate::spline::{Basis, Curve, Ends};
 use glam::DVec4;
@@ -25,6 +26,12 @@ pub struct FileCurve {
     pub params: Option<Vec<KnotParams>>,
     /// Where each knot's parameters are, for messages (`curves[0].params[3]`, `line 7`).
     pub param_origins: Vec<String>,
+    /// Each knot's conditions themselves, where the file gives them so (the round-trip record of
+    /// a stage matspline wrote): the curve is then [`Curve::per_knot`] of them, `params` unused.
+    pub conditions: Option<Vec<KnotConditions>>,
+    /// The USD prim the curve comes from (`/World/groom`), where it comes from a stage: what a
+    /// USD output names its prims after (`origin` is for messages only).
+    pub prim: Option<String>,
 }
 
 impl FileCurve {
@@ -35,6 +42,10 @@ impl FileCurve {
     /// curve is not yet checked for segments ([`Curve::segment_count`]).
     pub fn into_curve(self, default: Option<&Parsed>, ends: Ends) -> Result<Curve, Problem> {
         let ends = self.ends.unwrap_or(ends);
+        if let Some(conditions) = self.conditions {
+            return Curve::per_knot(self.knots, conditions, ends)
+                .map_err(|e| refused(&self.origin, e));
+        }
         let family = self
             .family
             .as_ref()

@@ -203,6 +203,7 @@ pub(crate) fn json_curve(value: &Value, at: &str, extra: &[&str]) -> Result<File
         family,
         params,
         param_origins,
+        ..FileCurve::default()
     })
 }
 

@@ -20,8 +20,9 @@ pub struct Triangles {
 /// What a USD stage gives the crate's loaders ([`usd_curves`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct UsdFile {
-    /// The curves in world space, each with its basis and ends; its origin is its prim and curve,
-    /// `/World/groom, curve 3`.
+    /// The curves in world space, each with its basis and ends (and, from matspline's round-trip
+    /// record, its family and per-knot conditions) and its prim; its origin is its prim and
+    /// curve, `/World/groom, curve 3`.
     pub curves: Vec<FileCurve>,
     /// Where every curve prim has normals, the normal at each knot of each curve.
     pub normals: Option<Vec<Vec<glam::DVec3>>>,
@@ -63,14 +64,19 @@ pub(crate) fn usd_file(
         }
         // Curves are named by their `curveVertexCounts` entry: those USD draws nothing of are
         // left out of `p.curves`, not out of the numbering.
+        // A prim with matspline's record numbers the curves as they were written.
         let mut entries = (0..).filter(|e| p.empty.binary_search(e).is_err());
-        for c in p.curves {
+        for (k, c) in p.curves.into_iter().enumerate() {
             let i = entries.next().expect("an entry for every curve");
+            let family = p.families.get(k).cloned().flatten();
             curves.push(FileCurve {
                 knots: c.knots,
                 basis: Some(c.basis),
                 ends: Some(c.ends),
                 origin: format!("{}, curve {i}", p.path),
+                family: family.and_then(|f| crate::spline::spec::parse_family(&f).ok()),
+                conditions: c.conditions,
+                prim: Some(p.path.clone()),
                 ..FileCurve::default()
             });
         }

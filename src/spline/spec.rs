@@ -421,6 +421,19 @@ impl Parsed {
             Parsed::Matrix(b) => Ok(*b),
         }
     }
+
+    /// The spec string that parses back to these exact values: `name(key=value, …)` with every
+    /// key (each value printed to round-trip), or the matrix as `matrix(…, step=N)`.
+    pub fn to_spec(&self) -> String {
+        match self {
+            Parsed::Matrix(b) => b.to_string(),
+            Parsed::Family(f) if f.values.is_empty() => f.name().to_string(),
+            Parsed::Family(f) => {
+                let keys: Vec<String> = f.values().map(|(k, v)| format!("{k}={v:?}")).collect();
+                format!("{}({})", f.name(), keys.join(", "))
+            }
+        }
+    }
 }
 
 /// A family of the table with one value for each of its parameters: what a per-knot parameter

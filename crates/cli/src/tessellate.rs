@@ -54,30 +54,42 @@ pub fn curves(input: &Input) -> Result<Vec<Curve>, Failure> {
         .collect())
 }
 
-/// [`curves`] in runs of the prim each came from (a USD stage's prim path's last name), or one
-/// run, `curves`, for a knot file: what a USD output writes one prim each.
-fn curves_by_prim(input: &Input) -> Result<Vec<(String, Vec<Curve>)>, Failure> {
-    let usd = matspline::formats::is_usd(&input.knots);
-    let mut out: Vec<(String, String, Vec<Curve>)> = Vec::new();
-    for (curve, origin) in curves_with_origins(input)? {
-        let prim = if usd {
-            origin
-                .split(", curve ")
-                .next()
-                .unwrap_or("curves")
-                .to_string()
-        } else {
-            "curves".to_string()
-        };
+/// One prim's worth of curves for a USD output: its name, the curves and each one's family spec.
+struct PrimCurves {
+    name: String,
+    curves: Vec<Curve>,
+    families: Vec<Option<String>>,
+}
+
+/// [`curves`] in runs of the prim each came from (the last name of the prim path a USD stage's
+/// reader gives each curve), or one run, `curves`, for a knot file: what a USD output writes one
+/// prim each.
+fn curves_by_prim(input: &Input) -> Result<Vec<PrimCurves>, Failure> {
+    let mut out: Vec<(Option<String>, PrimCurves)> = Vec::new();
+    for l in load(input)? {
         match out.last_mut() {
-            Some((p, _, cs)) if *p == prim => cs.push(curve),
+            Some((p, run)) if *p == l.prim => {
+                run.curves.push(l.curve);
+                run.families.push(l.family);
+            }
             _ => {
-                let name = prim.rsplit('/').next().unwrap_or("curves").to_string();
-                out.push((prim, name, vec![curve]));
+                let name = l
+                    .prim
+                    .as_deref()
+                    .and_then(|p| p.rsplit('/').next())
+                    .filter(|n| !n.is_empty())
+                    .unwrap_or("curves")
+                    .to_string();
+                let run = PrimCurves {
+                    name,
+                    curves: vec![l.curve],
+                    families: vec![l.family],
+                };
+                out.push((l.prim, run));
             }
         }
     }
-    Ok(out.into_iter().map(|(_, name, cs)| (name, cs)).collect())
+    Ok(out.into_iter().map(|(_, run)| run).collect())
 }
 
 /// `--time` and `--prim` are for USD stages only: an input error on any other file.
@@ -93,6 +105,23 @@ pub fn usd_flags(path: &Path, usd: &matspline::formats::UsdOptions) -> Result<()
 
 /// [`curves`], each with where the file has it (`line 14`, `/World/groom, curve 3`).
 pub fn curves_with_origins(input: &Input) -> Result<Vec<(Curve, String)>, Failure> {
+    Ok(load(input)?
+        .into_iter()
+        .map(|l| (l.curve, l.origin))
+        .collect())
+}
+
+/// One curve as loaded: where the file has it, the USD prim it comes from (none for a knot
+/// file) and its family's spec (its own, or `--basis` where it names none).
+struct Loaded {
+    curve: Curve,
+    origin: String,
+    prim: Option<String>,
+    family: Option<String>,
+}
+
+/// The knot file's curves ([`curves_with_origins`]), each with its prim and family.
+fn load(input: &Input) -> Result<Vec<Loaded>, Failure> {
     let usd = matspline::formats::UsdOptions {
         time: input.time,
         prim: input.prim.clone(),
@@ -104,6 +133,12 @@ pub fn curves_with_origins(input: &Input) -> Result<Vec<(Curve, String)>, Failur
     file.into_iter()
         .map(|fc| {
             let origin = fc.origin.clone();
+            let prim = fc.prim.clone();
+            let family = match (&fc.family, fc.basis) {
+                (Some(f), _) => Some(f.to_spec()),
+                (None, None) => default.as_ref().map(|d| d.to_spec()),
+                (None, Some(_)) => None,
+            };
             if fc.basis.is_none() && default.is_none() {
                 return Err(bad(format!(
                     "{name}: {origin} names no basis and --basis is not given"
@@ -115,7 +150,12 @@ pub fn curves_with_origins(input: &Input) -> Result<Vec<(Curve, String)>, Failur
             curve
                 .segment_count()
                 .map_err(|e| bad(format!("{name}: {origin}: {e}")))?;
-            Ok((curve, origin))
+            Ok(Loaded {
+                curve,
+                origin,
+                prim,
+                family,
+            })
         })
         .collect()
 }
@@ -316,7 +356,7 @@ pub fn tessellate_usda(
     let groups = curves_by_prim(input)?;
     let curves: Vec<Curve> = groups
         .iter()
-        .flat_map(|(_, cs)| cs.iter().cloned())
+        .flat_map(|g| g.curves.iter().cloned())
         .collect();
     let (counts, total) = plan_counts(&curves, sampling)?;
     // Held as vertices and as text (about 100 bytes a vertex).
@@ -371,10 +411,10 @@ pub fn tessellate_usda(
     // One prim per input prim, its curves' polylines in order.
     let mut prims = Vec::with_capacity(groups.len());
     let mut first = 0;
-    for (name, cs) in &groups {
-        let lines = &polylines[first..first + cs.len()];
-        prims.push(linear_prim(name, lines, None).map_err(bad)?);
-        first += cs.len();
+    for g in &groups {
+        let lines = &polylines[first..first + g.curves.len()];
+        prims.push(linear_prim(&g.name, lines, None).map_err(bad)?);
+        first += g.curves.len();
     }
     write_stage(path, &prims)
 }
@@ -404,9 +444,10 @@ fn write_stage(path: Option<&Path>, prims: &[matspline::formats::usd::PrimOut]) 
 }
 
 /// `matspline usd`: the curves as exact Bézier `BasisCurves`, one prim per input prim (or one,
-/// `curves`, for a knot file).
+/// `curves`, for a knot file), each with matspline's round-trip record of its curves and their
+/// families.
 pub fn usd(input: &Input, path: &Path) -> Outcome {
-    use matspline::formats::usd::bezier_prim;
+    use matspline::formats::usd::bezier_prim_with;
     no_usdc(path)?;
     if !matspline::formats::is_usd(path) {
         return Err(bad(format!(
@@ -416,7 +457,7 @@ pub fn usd(input: &Input, path: &Path) -> Outcome {
     }
     let prims = curves_by_prim(input)?
         .iter()
-        .map(|(name, cs)| bezier_prim(name, cs).map_err(bad))
+        .map(|g| bezier_prim_with(&g.name, &g.curves, &g.families).map_err(bad))
         .collect::<Result<Vec<_>, _>>()?;
     write_stage(Some(path), &prims)
 }

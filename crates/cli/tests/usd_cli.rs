@@ -251,3 +251,107 @@ fn tessellated_vertices_are_written_as_linear_curves() {
         assert_eq!(k, rows.len());
     }
 }
+
+/// `matspline usd` then `tessellate` of the stage is `tessellate` of the knot file itself, vertex
+/// for vertex, CPU and GPU: every family at every end mode it draws, per-knot Kochanek–Bartels
+/// keys, a curve taking `--basis`, widths a family overshoots below 0 on. And the stage's prims
+/// are named after the input's, `tessellate --format usda`'s linear prims have no `basis`.
+#[test]
+fn a_stage_matspline_wrote_tessellates_as_its_knot_file() {
+    use matspline::spline::spec;
+    use serde_json::json;
+    let dir = common::scratch("usd", "round_trip");
+    let knots: Vec<[f64; 4]> = (0..10)
+        .map(|k| {
+            let a = k as f64 * 0.7;
+            let w = [0.1, 0.1, 0.05, 1.0, 0.02, 0.3, 0.0, 0.6, 0.1, 0.25][k];
+            [a.cos() * 2.0, a.sin() / 3.0, 0.3 * a, w]
+        })
+        .collect();
+    let specs = [
+        "bspline",
+        "beta(b1=1.5, b2=2)",
+        "beta-gamma(g1=0.3, g2=0.7)",
+        "tense-bspline(g2=4)",
+        "cardinal(c=0.3)",
+        "catmull-rom",
+        "ease",
+        "skew-left",
+        "skew-right",
+        "left",
+        "right",
+        "tspline(t1=0.2, t2=0.6)",
+        "dspline(d1=0.4, d2=0.1)",
+        "mspline(i=0.1, s=0.4, g=0.6, t=0.9, d=0.3)",
+        "kochanek-bartels(tension=0.3, continuity=-0.2, bias=0.1)",
+        "bezier",
+        "matrix(0.1, 0.2, 0.3, 0.4, -1, 3, -3, 1, 3, -6, 3, 0, 1, 4, 1, 0, step=2)",
+    ];
+    let mut curves = Vec::new();
+    for s in specs {
+        let basis = spec::parse(s).unwrap();
+        for ends in [matspline::Ends::Open, matspline::Ends::Pinned, matspline::Ends::Closed] {
+            let k: Vec<DVec4> = knots.iter().map(|&k| DVec4::from_array(k)).collect();
+            if Curve::new(k, basis, ends).segment_count().is_ok() {
+                curves.push(json!({"knots": knots, "basis": s, "ends": ends.name()}));
+            }
+        }
+    }
+    for ends in ["open", "pinned", "closed"] {
+        curves.push(json!({"knots": [[0,0,0,0.1],[1,1,0,0.1],[2,0,1,0.05],[3,1,0,1],[4,0,0,0.2]],
+            "basis": "tcb(bias=0.5)", "ends": ends,
+            "params": [{}, {"tension": 0.5}, {"continuity": -0.3, "bias": 0}, {"tension": -0.25}, {}]}));
+    }
+    // No basis of its own: `--basis`, per-knot keys of that family.
+    curves.push(json!({"knots": knots, "params": [{"c": 0.1}, {}, {}, {}, {"c": 0.9}, {}, {}, {}, {}, {}]}));
+    let file = dir.join("k.json");
+    std::fs::write(&file, json!({ "curves": curves }).to_string()).unwrap();
+    let stage = dir.join("s.usda");
+    let run = |args: &[&str]| {
+        let o = common::matspline(args);
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (file_s, stage_s) = (file.to_str().unwrap(), stage.to_str().unwrap());
+    let basis = ["--basis", "cardinal(c=0.2)", "--ends", "pinned"];
+    run(&[&["usd", "--knots", file_s, "-o", stage_s][..], &basis[..]].concat());
+    let mut modes = vec![true];
+    if common::gpu().is_some() {
+        modes.push(false);
+    }
+    for cpu in modes {
+        let out = |name: &str, knots: &str, extra: &[&str]| {
+            let path = dir.join(format!("{name}-{cpu}.csv"));
+            let mut args = vec!["tessellate", "--knots", knots, "--samples", "5"];
+            args.extend(extra);
+            args.extend(["-o", path.to_str().unwrap()]);
+            if cpu {
+                args.push("--cpu");
+            }
+            run(&args);
+            std::fs::read_to_string(path).unwrap()
+        };
+        let want = out("file", file_s, &basis);
+        let got = out("stage", stage_s, &[]);
+        assert!(want.lines().count() > 1000, "{}", want.lines().count());
+        assert!(want == got, "cpu {cpu}: the stage's vertices are not the knot file's");
+    }
+    // The stage's curves as the library reads them: those the file made, exactly.
+    let back = usd::read(&stage, &UsdOptions::default()).unwrap();
+    assert_eq!(back.len(), 1);
+    assert_eq!(back[0].curves.len(), curves.len());
+    assert_eq!(back[0].families[0].as_deref(), Some("bspline"));
+    assert_eq!(
+        back[0].families.last().unwrap().as_deref(),
+        Some("cardinal(c=0.2)")
+    );
+    // Tessellated as linear curves: one prim, named as the input's, and no basis.
+    let linear = dir.join("linear.usda");
+    run(&["tessellate", "--knots", stage_s, "--samples", "5", "--cpu", "--format", "usda", "-o", linear.to_str().unwrap()]);
+    let text = std::fs::read_to_string(&linear).unwrap();
+    assert!(text.contains("def BasisCurves \"curves\""), "{text:.400}");
+    assert!(text.contains("uniform token type = \"linear\""));
+    assert!(!text.contains("basis"), "a linear prim with a basis");
+    let lines = usd::read(&linear, &UsdOptions::default()).unwrap();
+    assert_eq!(lines[0].path, "/World/curves");
+    assert_eq!(lines[0].curves.len(), curves.len());
+}

@@ -19,6 +19,9 @@ pub struct UsdCurves {
     /// Where the prim has `normals`: curves of the same knot counts, bases and ends as
     /// [`UsdCurves::curves`], whose knots carry the world-space normals (`w` 0).
     pub normals: Option<Vec<Curve>>,
+    /// Where the prim holds matspline's round-trip record ([`super::record`]): each curve's
+    /// family spec as the record names it (`None` where it names none); otherwise empty.
+    pub families: Vec<Option<String>>,
 }
 
 /// A `Mesh` prim as triangles in world space (each polygon a fan from its first vertex), for

@@ -35,6 +35,12 @@
 //!   transforms are evaluated at the start time code (an op with only a default has it at every
 //!   time).
 //!
+//! - matspline's own stages: a `BasisCurves` prim that holds matspline's round-trip record (the
+//!   `matspline:` custom attributes of [`record`]) is read from the record, once its exact Bézier
+//!   is checked to be what the record makes: the curves come back as they were written (basis,
+//!   family, knots, ends, per-knot conditions), not as their Bézier form. A record that does not
+//!   hold together is an error naming the attribute.
+//!
 //! Every value is checked: counts must add up to the points, arrays must have the length their
 //! interpolation asks for, tokens must be known, numbers finite. Errors name the prim and the
 //! attribute (`/World/groom.widths: 3 values, uniform data needs one per curve (2)`).
@@ -47,17 +53,21 @@
 //! use matspline::{Basis, Curve, Ends};
 //! use glam::DVec4;
 //!
-//! // A Catmull-Rom curve written as an exact Bézier prim, then read back from the file.
+//! // A Catmull-Rom curve written as an exact Bézier prim, then read back from the file: through
+//! // matspline's record, the very same curve; as the Bézier alone, the same curve to f32.
 //! let knots: Vec<DVec4> = [(0.0, 0.0), (1.0, 2.0), (3.0, 2.0), (4.0, 0.0), (5.0, 1.0)]
 //!     .map(|(x, y)| DVec4::new(x, y, 0.0, 0.5))
 //!     .to_vec();
 //! let curve = Curve::new(knots, Basis::catmull_rom(), Ends::Open);
-//! let text = usd::stage_usda(&[usd::bezier_prim("strokes", &[curve.clone()])?])?;
+//! let prim = usd::bezier_prim("strokes", &[curve.clone()])?;
 //! let path = std::env::temp_dir().join(format!("matspline-doc-{}.usda", std::process::id()));
-//! std::fs::write(&path, text)?;
+//! std::fs::write(&path, usd::stage_usda(&[prim.clone()])?)?;
+//! let prims = usd::read(&path, &UsdOptions::default())?;
+//! assert_eq!(prims[0].path, "/World/strokes");
+//! assert_eq!(prims[0].curves, [curve.clone()]);
+//! std::fs::write(&path, usd::stage_usda(&[prim.without_record()])?)?;
 //! let prims = usd::read(&path, &UsdOptions::default())?;
 //! std::fs::remove_file(&path)?;
-//! assert_eq!(prims[0].path, "/World/strokes");
 //! let back = &prims[0].curves[0];
 //! assert_eq!((back.basis, back.ends), (Basis::bezier(), Ends::Open));
 //! // The same curve, to f32 precision: compare the two at the start of their last segment.
@@ -73,6 +83,7 @@ mod error;
 mod mesh;
 mod prim;
 mod primvar;
+pub mod record;
 mod stage;
 mod values;
 
@@ -82,4 +93,4 @@ pub use super::UsdOptions;
 pub use curves::{UsdCurves, UsdMesh};
 pub use error::UsdError;
 pub use stage::{read, read_stage, read_with_meshes};
-pub use write::{NO_USDC, PrimOut, bezier_prim, linear_prim, stage_usda};
+pub use write::{NO_USDC, PrimOut, bezier_prim, bezier_prim_with, linear_prim, stage_usda};

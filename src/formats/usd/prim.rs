@@ -4,6 +4,7 @@ use super::build::build;
 use super::curves::UsdCurves;
 use super::error::{UsdError, fault, fault_of};
 use super::primvar::{Along, Shape, along, map_along, primvar};
+use super::record;
 use super::values::{When, kind, local_to_world, numbers, token, vectors};
 use crate::formats::tokens::{UsdBasis, UsdWrap};
 use crate::spline::{Basis, Ends};
@@ -53,6 +54,11 @@ pub(super) fn read_prim(
     } else {
         curve_kind(prim, at, when)?
     };
+    if !kind.hermite {
+        if let Some(r) = record::read(prim, at, when)? {
+            return recorded(prim, at, when, kind, r);
+        }
+    }
     let points = read_vectors(prim, at, "points", when)?;
     let counts = read_counts(prim, at, when, points.len())?;
     finite(at, "points", &points)?;
@@ -109,6 +115,70 @@ pub(super) fn read_prim(
         curves,
         empty,
         normals,
+        families: Vec::new(),
+    })
+}
+
+/// A prim's curves from matspline's record ([`record`]), once its own Bézier is checked to be
+/// exactly what the record makes, taken to world space (knots by the transform, widths by its
+/// scale: exact where the transform is the identity).
+fn recorded(
+    prim: &Prim,
+    at: &str,
+    when: &When,
+    kind: Kind,
+    r: record::Recorded,
+) -> Result<UsdCurves, UsdError> {
+    let name = at.rsplit('/').next().unwrap_or(at);
+    let want = super::write::bezier_geometry(name, &r.curves)
+        .map_err(|e| fault(at, "matspline:knots", e.to_string()))?;
+    let stale = |what: &str| {
+        fault(
+            at,
+            what,
+            "not the exact Bézier of matspline's record (edited since matspline wrote it? \
+             remove the matspline: attributes to read the curves as drawn)",
+        )
+    };
+    if kind.linear || kind.basis != Basis::bezier() || kind.ends != Ends::Open {
+        return Err(stale("type"));
+    }
+    let points = read_vectors(prim, at, "points", when)?;
+    let counts = read_counts(prim, at, when, points.len())?;
+    if !counts.iter().map(|&n| n as i64).eq(want.counts().iter().map(|&n| n as i64)) {
+        return Err(stale("curveVertexCounts"));
+    }
+    let exact = |v: &DVec3, p: &openusd::gf::Vec3f| {
+        *v == DVec3::new(p.x as f64, p.y as f64, p.z as f64)
+    };
+    if points.len() != want.points().len() || !points.iter().zip(want.points()).all(|(v, p)| exact(v, p)) {
+        return Err(stale("points"));
+    }
+    let widths = match when.value(&prim.attribute("widths")).map_err(fault_of(at, "widths"))? {
+        Some(v) => numbers(v).map_err(fault_of(at, "widths"))?,
+        None => Vec::new(),
+    };
+    if !widths.iter().copied().eq(want.widths().iter().map(|&w| w as f64)) {
+        return Err(stale("widths"));
+    }
+    let normals = when.value(&prim.attribute("normals")).map_err(fault_of(at, "normals"))?;
+    if normals.is_some() {
+        return Err(fault(at, "normals", "matspline's record holds no normals"));
+    }
+    let space = Space::of(prim, at, when)?;
+    let mut curves = r.curves;
+    if space.world != glam::DMat4::IDENTITY {
+        for k in curves.iter_mut().flat_map(|c| c.knots.iter_mut()) {
+            *k = space.world.transform_point3(k.truncate()).extend(k.w * space.scale);
+        }
+    }
+    Ok(UsdCurves {
+        path: at.to_string(),
+        schema: "BasisCurves",
+        curves,
+        empty: Vec::new(),
+        normals: None,
+        families: r.families,
     })
 }
 
