@@ -5,7 +5,9 @@
 use glam::DVec4;
 use matspline::formats::UsdOptions;
 use matspline::formats::knot_file::{self, Format};
-use matspline::formats::usd::{self, PrimOut, UsdError, bezier_prim, bezier_prim_with, linear_prim};
+use matspline::formats::usd::{
+    self, PrimOut, UsdError, bezier_prim, bezier_prim_with, linear_prim,
+};
 use matspline::spline::{bezier, reference, spec};
 use matspline::{Curve, Ends};
 use std::path::{Path, PathBuf};
@@ -104,7 +106,11 @@ fn every_family_every_end_mode_and_per_knot_curves_come_back_exactly() {
         }
     }
     // And a curve the writer is given no family for.
-    curves.push(Curve::new(knots(), spec::parse("bspline").unwrap(), Ends::Open));
+    curves.push(Curve::new(
+        knots(),
+        spec::parse("bspline").unwrap(),
+        Ends::Open,
+    ));
     families.push(None);
     let dir = scratch("families");
     for &writer in WRITERS {
@@ -196,7 +202,10 @@ fn widths_are_never_written_negative_and_read_back() {
 /// A linear prim is written with no `basis`; a cubic one with `bezier`.
 #[test]
 fn linear_prims_have_no_basis() {
-    let line = vec![DVec4::new(0.0, 0.0, 0.0, 1.0), DVec4::new(1.0, 0.0, 0.0, 1.0)];
+    let line = vec![
+        DVec4::new(0.0, 0.0, 0.0, 1.0),
+        DVec4::new(1.0, 0.0, 0.0, 1.0),
+    ];
     let text = usd::stage_usda(&[linear_prim("lines", &[line], None).unwrap()]).unwrap();
     assert!(text.contains("uniform token type = \"linear\""), "{text}");
     assert!(!text.contains("basis"), "{text}");
@@ -219,7 +228,9 @@ fn a_record_that_does_not_hold_together_is_refused_by_name() {
         assert_ne!(edited, text, "the edit for {attribute} changed nothing");
         let path = dir.join("bad.usda");
         std::fs::write(&path, edited).unwrap();
-        let e = usd::read(&path, &UsdOptions::default()).unwrap_err().to_string();
+        let e = usd::read(&path, &UsdOptions::default())
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains(&format!("/World/c.{attribute}")),
             "{attribute}: {e}"
@@ -233,16 +244,28 @@ fn a_record_that_does_not_hold_together_is_refused_by_name() {
     };
     let edit = |name: &str, f: &dyn Fn(&str) -> String| text.replace(&line(name), &f(&line(name)));
     let knot_counts = "matspline:knotCounts";
-    refused(&edit(knot_counts, &|l| l.replace("10, 10", "10, 9")), knot_counts);
-    refused(&edit(knot_counts, &|l| l.replace("10, 10", "10, -1")), knot_counts);
-    refused(&edit(knot_counts, &|l| l.replace("int[]", "float[]")), knot_counts);
+    refused(
+        &edit(knot_counts, &|l| l.replace("10, 10", "10, 9")),
+        knot_counts,
+    );
+    refused(
+        &edit(knot_counts, &|l| l.replace("10, 10", "10, -1")),
+        knot_counts,
+    );
+    refused(
+        &edit(knot_counts, &|l| l.replace("int[]", "float[]")),
+        knot_counts,
+    );
     let ends = "matspline:ends";
     refused(&edit(ends, &|l| l.replace("closed", "loop")), ends);
     refused(&edit(ends, &|l| l.replace("\"pinned\", ", "")), ends);
     let basis = "matspline:basis";
     refused(&edit(basis, &|l| l.replace("step=1", "step=9")), basis);
     let family = "matspline:family";
-    refused(&edit(family, &|l| l.replace("catmull-rom", "nurbs")), family);
+    refused(
+        &edit(family, &|l| l.replace("catmull-rom", "nurbs")),
+        family,
+    );
     refused(&text.replace(&line(family), ""), family);
     let conditions = "matspline:conditionCounts";
     refused(
@@ -252,15 +275,21 @@ fn a_record_that_does_not_hold_together_is_refused_by_name() {
     // The record or the Bézier moved (another tool edited one): the stale record is not read.
     let knots = "matspline:knots";
     refused(
-        &edit(knots, &|l| l.replacen("(2.0, 0.0, 0.0, 0.1)", "(2.5, 0.0, 0.0, 0.1)", 1)),
+        &edit(knots, &|l| {
+            l.replacen("(2.0, 0.0, 0.0, 0.1)", "(2.5, 0.0, 0.0, 0.1)", 1)
+        }),
         "points",
     );
     refused(
-        &edit("points", &|l| l.replacen("(2.0, 0.0, 0.0)", "(123.25, 0.0, 0.0)", 1)),
+        &edit("points", &|l| {
+            l.replacen("(2.0, 0.0, 0.0)", "(123.25, 0.0, 0.0)", 1)
+        }),
         "points",
     );
     refused(
-        &edit("widths", &|l| l.replacen("[0.10000000149011612, ", "[0.5, ", 1)),
+        &edit("widths", &|l| {
+            l.replacen("[0.10000000149011612, ", "[0.5, ", 1)
+        }),
         "widths",
     );
     refused(

@@ -290,7 +290,11 @@ fn a_stage_matspline_wrote_tessellates_as_its_knot_file() {
     let mut curves = Vec::new();
     for s in specs {
         let basis = spec::parse(s).unwrap();
-        for ends in [matspline::Ends::Open, matspline::Ends::Pinned, matspline::Ends::Closed] {
+        for ends in [
+            matspline::Ends::Open,
+            matspline::Ends::Pinned,
+            matspline::Ends::Closed,
+        ] {
             let k: Vec<DVec4> = knots.iter().map(|&k| DVec4::from_array(k)).collect();
             if Curve::new(k, basis, ends).segment_count().is_ok() {
                 curves.push(json!({"knots": knots, "basis": s, "ends": ends.name()}));
@@ -303,13 +307,19 @@ fn a_stage_matspline_wrote_tessellates_as_its_knot_file() {
             "params": [{}, {"tension": 0.5}, {"continuity": -0.3, "bias": 0}, {"tension": -0.25}, {}]}));
     }
     // No basis of its own: `--basis`, per-knot keys of that family.
-    curves.push(json!({"knots": knots, "params": [{"c": 0.1}, {}, {}, {}, {"c": 0.9}, {}, {}, {}, {}, {}]}));
+    curves.push(
+        json!({"knots": knots, "params": [{"c": 0.1}, {}, {}, {}, {"c": 0.9}, {}, {}, {}, {}, {}]}),
+    );
     let file = dir.join("k.json");
     std::fs::write(&file, json!({ "curves": curves }).to_string()).unwrap();
     let stage = dir.join("s.usda");
     let run = |args: &[&str]| {
         let o = common::matspline(args);
-        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
     };
     let (file_s, stage_s) = (file.to_str().unwrap(), stage.to_str().unwrap());
     let basis = ["--basis", "cardinal(c=0.2)", "--ends", "pinned"];
@@ -333,7 +343,10 @@ fn a_stage_matspline_wrote_tessellates_as_its_knot_file() {
         let want = out("file", file_s, &basis);
         let got = out("stage", stage_s, &[]);
         assert!(want.lines().count() > 1000, "{}", want.lines().count());
-        assert!(want == got, "cpu {cpu}: the stage's vertices are not the knot file's");
+        assert!(
+            want == got,
+            "cpu {cpu}: the stage's vertices are not the knot file's"
+        );
     }
     // The stage's curves as the library reads them: those the file made, exactly.
     let back = usd::read(&stage, &UsdOptions::default()).unwrap();
@@ -346,7 +359,18 @@ fn a_stage_matspline_wrote_tessellates_as_its_knot_file() {
     );
     // Tessellated as linear curves: one prim, named as the input's, and no basis.
     let linear = dir.join("linear.usda");
-    run(&["tessellate", "--knots", stage_s, "--samples", "5", "--cpu", "--format", "usda", "-o", linear.to_str().unwrap()]);
+    run(&[
+        "tessellate",
+        "--knots",
+        stage_s,
+        "--samples",
+        "5",
+        "--cpu",
+        "--format",
+        "usda",
+        "-o",
+        linear.to_str().unwrap(),
+    ]);
     let text = std::fs::read_to_string(&linear).unwrap();
     assert!(text.contains("def BasisCurves \"curves\""), "{text:.400}");
     assert!(text.contains("uniform token type = \"linear\""));

@@ -145,23 +145,37 @@ fn recorded(
     }
     let points = read_vectors(prim, at, "points", when)?;
     let counts = read_counts(prim, at, when, points.len())?;
-    if !counts.iter().map(|&n| n as i64).eq(want.counts().iter().map(|&n| n as i64)) {
+    if !counts
+        .iter()
+        .map(|&n| n as i64)
+        .eq(want.counts().iter().map(|&n| n as i64))
+    {
         return Err(stale("curveVertexCounts"));
     }
-    let exact = |v: &DVec3, p: &openusd::gf::Vec3f| {
-        *v == DVec3::new(p.x as f64, p.y as f64, p.z as f64)
-    };
-    if points.len() != want.points().len() || !points.iter().zip(want.points()).all(|(v, p)| exact(v, p)) {
+    let exact =
+        |v: &DVec3, p: &openusd::gf::Vec3f| *v == DVec3::new(p.x as f64, p.y as f64, p.z as f64);
+    if points.len() != want.points().len()
+        || !points.iter().zip(want.points()).all(|(v, p)| exact(v, p))
+    {
         return Err(stale("points"));
     }
-    let widths = match when.value(&prim.attribute("widths")).map_err(fault_of(at, "widths"))? {
+    let widths = match when
+        .value(&prim.attribute("widths"))
+        .map_err(fault_of(at, "widths"))?
+    {
         Some(v) => numbers(v).map_err(fault_of(at, "widths"))?,
         None => Vec::new(),
     };
-    if !widths.iter().copied().eq(want.widths().iter().map(|&w| w as f64)) {
+    if !widths
+        .iter()
+        .copied()
+        .eq(want.widths().iter().map(|&w| w as f64))
+    {
         return Err(stale("widths"));
     }
-    let normals = when.value(&prim.attribute("normals")).map_err(fault_of(at, "normals"))?;
+    let normals = when
+        .value(&prim.attribute("normals"))
+        .map_err(fault_of(at, "normals"))?;
     if normals.is_some() {
         return Err(fault(at, "normals", "matspline's record holds no normals"));
     }
@@ -169,7 +183,10 @@ fn recorded(
     let mut curves = r.curves;
     if space.world != glam::DMat4::IDENTITY {
         for k in curves.iter_mut().flat_map(|c| c.knots.iter_mut()) {
-            *k = space.world.transform_point3(k.truncate()).extend(k.w * space.scale);
+            *k = space
+                .world
+                .transform_point3(k.truncate())
+                .extend(k.w * space.scale);
         }
     }
     Ok(UsdCurves {

@@ -288,7 +288,10 @@ impl Raw {
             return Err(fault(
                 at,
                 KNOT_COUNTS,
-                format!("the counts add up to {knots} knots, {KNOTS} has {}", self.knots.len()),
+                format!(
+                    "the counts add up to {knots} knots, {KNOTS} has {}",
+                    self.knots.len()
+                ),
             ));
         }
         let (condition_counts, with) = counts(at, CONDITION_COUNTS, &self.condition_counts)?;
