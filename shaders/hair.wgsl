@@ -39,10 +39,18 @@ struct Frame {
     sky_bottom: vec4<f32>,  // rgb: the background at the bottom
     head: vec4<f32>,        // xyz: the head's centre; w: its radius, 0 for none
     skin: vec4<f32>,        // rgb: the head's colour
-    viewport: vec4<f32>,    // xy: the target's size in pixels; z: the head's edge filter, pixels (0: none)
+    viewport: vec4<f32>,    // xy: the target's size in pixels; z: the head's edge filter, pixels (0: none);
+                            // w: 1 where the strands have their own colours (`colours`)
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
+
+// The strands' own colours where the groom has them (`viewport.w` = 1): its colour curves
+// tessellated with the strands, one `Vertex` record (value, derivative) per strand vertex, so
+// vertex k's colour is `colours[2k]`: linear RGB and opacity, interpolated by the strand's basis
+// like its width (a USD stage's displayColor and displayOpacity). Without them, a buffer the
+// shader does not read.
+@group(0) @binding(1) var<storage, read> colours: array<vec4<f32>>;
 
 // ---------------------------------------------------------------------------------------------
 // The backdrop
@@ -139,8 +147,14 @@ fn vs_hair(in: RibbonIn, @builtin(vertex_index) index: u32) -> HairOut {
     // changes, and along it the vertices are a few pixels apart, so interpolating the colour
     // costs nothing visible and spares every fragment the lighting (and the rasteriser the
     // attributes it would need).
-    let alpha = select(1.0, half / drawn, drawn > 0.0);
-    let colour = shade(p, in.tangent.xyz, in.position.w, in.strand);
+    var alpha = select(1.0, half / drawn, drawn > 0.0);
+    // Ribbon records 2k and 2k + 1 are strand vertex k's edges.
+    var own = vec4<f32>(-1.0);
+    if (frame.viewport.w > 0.5) {
+        own = clamp(colours[2u * (index / 2u)], vec4<f32>(0.0), vec4<f32>(1.0));
+        alpha *= own.a;
+    }
+    let colour = shade(p, in.tangent.xyz, in.position.w, in.strand, own.rgb);
     out.colour = vec4<f32>(colour * alpha, alpha);
     return out;
 }
@@ -178,8 +192,9 @@ fn head_shadow(p: vec3<f32>) -> f32 {
     return mix(0.2, 1.0, smoothstep(0.85 * r, 1.1 * r, closest));
 }
 
-// The strand's colour at the world point p, of unit tangent t, curve parameter u.
-fn shade(p: vec3<f32>, tangent: vec3<f32>, u: f32, strand: u32) -> vec3<f32> {
+// The strand's colour at the world point p, of unit tangent t, curve parameter u: its own
+// colour `own` where it has one (its components not negative), else the style's root to tip.
+fn shade(p: vec3<f32>, tangent: vec3<f32>, u: f32, strand: u32, own: vec3<f32>) -> vec3<f32> {
     let t = normalize(tangent);
     let v = normalize(frame.eye.xyz - p);
     let l = frame.light.xyz;
@@ -189,6 +204,9 @@ fn shade(p: vec3<f32>, tangent: vec3<f32>, u: f32, strand: u32) -> vec3<f32> {
     var base = mix(frame.root.rgb, frame.tip.rgb, smoothstep(0.0, 1.0, u));
     // Strands differ, and more of them are darker than lighter: the layers beneath show through.
     base *= 0.5 + 0.8 * rnd.x * rnd.x + 0.2 * rnd.x;
+    if (own.r >= 0.0) {
+        base = own;  // the file's colour, as it says
+    }
     let diffuse = sin_between(t, l);
     let h = normalize(l + v);
     // Highlights about tangents tilted towards the root and the tip, jittered per strand.

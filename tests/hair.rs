@@ -1117,6 +1117,7 @@ fn occluding_meshes_hide_the_strands_inside_them() {
     let groom = |strands: Vec<Curve>, meshes: Vec<matspline::formats::Triangles>| Groom {
         strands,
         normals: None,
+        colours: None,
         head: None,
         meshes,
     };

@@ -25,6 +25,9 @@ pub struct FileCurve {
     pub params: Option<Vec<KnotParams>>,
     /// Where each knot's parameters are, for messages (`curves[0].params[3]`, `line 7`).
     pub param_origins: Vec<String>,
+    /// The curve's colour, where the file gives one (a knot file's `color`, a USD stage's
+    /// `displayColor` and `displayOpacity`).
+    pub colour: Option<super::colour::Colour>,
 }
 
 impl FileCurve {

@@ -1,6 +1,7 @@
 //! The JSON knot file: an array of points, or `{"curves": [{"knots": …, "basis": …}, …]}`, read strictly (a repeated key is an error) with the JSON path of every fault.
 
 use super::error::{Problem, field, refused};
+use super::colour::Colour;
 use super::file_curve::{FileCurve, KnotParams, point};
 use super::read::excerpt;
 use crate::spline::Ends;
@@ -121,7 +122,7 @@ pub(crate) fn json_curve(value: &Value, at: &str, extra: &[&str]) -> Result<File
     let Value::Object(obj) = value else {
         return Err(field(at, "expected an object with `knots`"));
     };
-    const KEYS: [&str; 5] = ["knots", "widths", "basis", "ends", "params"];
+    const KEYS: [&str; 6] = ["knots", "widths", "basis", "ends", "params", "color"];
     for k in obj.keys() {
         if !KEYS.contains(&k.as_str()) && !extra.contains(&k.as_str()) {
             let mut keys = KEYS.to_vec();
@@ -189,6 +190,10 @@ pub(crate) fn json_curve(value: &Value, at: &str, extra: &[&str]) -> Result<File
             (Some(p), o)
         }
     };
+    let colour = obj
+        .get("color")
+        .map(|v| json_colour(v, &format!("{at}.color"), knots.len()))
+        .transpose()?;
     let ends = text("ends")?
         .map(|s| {
             s.parse::<Ends>()
@@ -203,6 +208,7 @@ pub(crate) fn json_curve(value: &Value, at: &str, extra: &[&str]) -> Result<File
         family,
         params,
         param_origins,
+        colour,
     })
 }
 
@@ -249,6 +255,59 @@ fn json_params(
         origins.push(here);
     }
     Ok((params, origins))
+}
+
+/// A curve's `color` at `at`: `[r, g, b]` or `[r, g, b, a]` for the whole curve, or an array of
+/// those, one per knot (of `knots`); every component a number from 0 to 1 (the opacity 1 where it
+/// is not given).
+fn json_colour(v: &Value, at: &str, knots: usize) -> Result<Colour, Problem> {
+    const EXPECTED: &str = "expected [r, g, b] or [r, g, b, a] for the curve, or one of those per knot";
+    let Value::Array(items) = v else {
+        return Err(field(at, EXPECTED));
+    };
+    let one = |xs: &[Value], at: &str| -> Result<DVec4, Problem> {
+        if xs.len() != 3 && xs.len() != 4 {
+            return Err(field(
+                at,
+                format!("a colour has 3 or 4 numbers (r, g, b[, a]), found {}", xs.len()),
+            ));
+        }
+        let mut c = DVec4::ONE;
+        for (k, x) in xs.iter().enumerate() {
+            let here = format!("{at}[{k}]");
+            match json_number(x, &here)? {
+                x if (0.0..=1.0).contains(&x) => c[k] = x,
+                x => return Err(field(here, format!("{x} is not from 0 to 1"))),
+            }
+        }
+        Ok(c)
+    };
+    match items.first() {
+        Some(Value::Array(_)) => {
+            if items.len() != knots {
+                return Err(field(
+                    at,
+                    format!(
+                        "{} colours for {knots} knots; give one per knot, or one for the curve",
+                        items.len()
+                    ),
+                ));
+            }
+            let colours = items
+                .iter()
+                .enumerate()
+                .map(|(n, c)| {
+                    let here = format!("{at}[{n}]");
+                    match c {
+                        Value::Array(xs) => one(xs, &here),
+                        _ => Err(field(here, "expected a colour, [r, g, b] or [r, g, b, a]")),
+                    }
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(Colour::Knots(colours))
+        }
+        _ => one(items, at).map(Colour::Curve),
+    }
 }
 
 /// A finite JSON number at `at`.

@@ -12,6 +12,7 @@
 //! | --- | --- |
 //! | [`knot_file`] | the loaders and [`knot_file::Format`]; the JSON and CSV readers are `json.rs` and `csv.rs` |
 //! | `file_curve.rs` | [`FileCurve`], one curve as a file gives it |
+//! | `colour.rs` | [`Colour`], a curve's colour as a file gives it |
 //! | `error.rs` | [`Problem`] and [`KnotFileError`] |
 //! | `read.rs`, `options.rs` | [`read_text`], [`excerpt`], [`is_usd`]; [`READ_LIMIT`] and [`UsdOptions`] |
 //! | `stage.rs` | what a USD stage gives the loaders ([`UsdFile`], [`Triangles`]) |
@@ -19,6 +20,7 @@
 //! | [`tokens`] | USD's `basis` and `wrap` tokens, both ways |
 //! | `usd` | USD stages, read and written with `openusd` (feature `usd`) |
 
+mod colour;
 mod csv;
 pub(crate) mod error;
 mod file_curve;
@@ -33,6 +35,7 @@ pub mod tokens;
 #[cfg(feature = "usd")]
 pub mod usd;
 
+pub use colour::{Colour, NO_COLOUR};
 pub use error::{KnotFileError, Problem};
 pub use file_curve::{FileCurve, KnotParams};
 pub use options::{READ_LIMIT, UsdOptions};

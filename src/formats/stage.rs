@@ -64,6 +64,7 @@ pub(crate) fn usd_file(
         // Curves are named by their `curveVertexCounts` entry: those USD draws nothing of are
         // left out of `p.curves`, not out of the numbering.
         let mut entries = (0..).filter(|e| p.empty.binary_search(e).is_err());
+        let mut colours = p.colours.map(Vec::into_iter);
         for c in p.curves {
             let i = entries.next().expect("an entry for every curve");
             curves.push(FileCurve {
@@ -71,6 +72,7 @@ pub(crate) fn usd_file(
                 basis: Some(c.basis),
                 ends: Some(c.ends),
                 origin: format!("{}, curve {i}", p.path),
+                colour: colours.as_mut().and_then(Iterator::next),
                 ..FileCurve::default()
             });
         }

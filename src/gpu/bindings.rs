@@ -131,6 +131,8 @@ pub(crate) mod marks {
 pub(crate) mod hair {
     /// `frame`: the camera, light and colours.
     pub(crate) const FRAME: u32 = 0;
+    /// `colours`: the strands' tessellated colours (a [`crate::Vertex`] per strand vertex).
+    pub(crate) const COLOURS: u32 = 1;
 }
 
 /// Every binding: the shader file, the WGSL global and its Rust twin, for the naga check.
@@ -210,5 +212,7 @@ pub(crate) fn table() -> Vec<(&'static str, &'static str, u32)> {
     }
     #[cfg(feature = "hair")]
     t.push(("hair.wgsl", "frame", hair::FRAME));
+    #[cfg(feature = "hair")]
+    t.push(("hair.wgsl", "colours", hair::COLOURS));
     t
 }

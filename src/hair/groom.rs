@@ -34,6 +34,7 @@ use glam::DVec3;
 /// let groom = Groom {
 ///     strands: vec![Curve::new(knots, Basis::catmull_rom(), Ends::Pinned)],
 ///     normals: None,
+///     colours: None,
 ///     head: None,
 ///     meshes: Vec::new(),
 /// };
@@ -48,6 +49,11 @@ pub struct Groom {
     /// (normal in `x, y, z`, `w = 0`): tessellated like them, they give the spline-interpolated
     /// normal at every vertex (the spline is linear in its knots).
     pub normals: Option<Vec<Curve>>,
+    /// One colour per knot, as curves of the same shape as the strands (linear RGB in `x, y, z`,
+    /// opacity in `w`, [`crate::formats::Colour::curve_like`]): where given, the strands are
+    /// drawn in the colour they interpolate (clamped to `[0, 1]`) instead of the
+    /// [`super::HairStyle`]'s root-to-tip colours.
+    pub colours: Option<Vec<Curve>>,
     /// The head the strands grow from, `(centre, radius)`, if there is one to draw.
     pub head: Option<(DVec3, f64)>,
     /// Meshes that hide strands behind them (a USD stage's `Mesh` prims, such as a head), drawn
@@ -56,21 +62,34 @@ pub struct Groom {
 }
 
 impl Groom {
-    /// All knots' bounding box, `(min, max)`; the head's too where there is one.
+    /// All knots' bounding box, `(min, max)`; the head's and the meshes' points too.
     pub fn bounds(&self) -> (DVec3, DVec3) {
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for k in self.strands.iter().flat_map(|c| &c.knots) {
-            lo = lo.min(k.truncate());
-            hi = hi.max(k.truncate());
-        }
-        if let Some((c, r)) = self.head {
-            lo = lo.min(c - r);
-            hi = hi.max(c + r);
+        for p in self.framed_points() {
+            lo = lo.min(p);
+            hi = hi.max(p);
         }
         if !lo.is_finite() {
             (lo, hi) = (DVec3::ZERO, DVec3::ONE);
         }
         (lo, hi)
+    }
+
+    /// The points a camera keeps in view to frame the groom: every strand's knots, the meshes'
+    /// points, and the head's extremes along each axis.
+    pub fn framed_points(&self) -> impl Iterator<Item = DVec3> + '_ {
+        let knots = self
+            .strands
+            .iter()
+            .flat_map(|c| &c.knots)
+            .map(|k| k.truncate());
+        let meshes = self.meshes.iter().flat_map(|m| m.points.iter().copied());
+        let head = self.head.into_iter().flat_map(|(c, r)| {
+            [DVec3::X, DVec3::Y, DVec3::Z]
+                .into_iter()
+                .flat_map(move |a| [c + a * r, c - a * r])
+        });
+        knots.chain(meshes).chain(head)
     }
 
     /// The total number of knots.

@@ -6,6 +6,7 @@
 
 mod error;
 mod groom;
+mod pipelines;
 mod procedural;
 pub(crate) mod records;
 mod renderer;

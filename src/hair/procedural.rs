@@ -287,6 +287,7 @@ pub fn procedural(o: &GroomOptions) -> Groom {
     Groom {
         strands,
         normals: None,
+        colours: None,
         head: Some((DVec3::ZERO, r)),
         meshes: Vec::new(),
     }

@@ -27,7 +27,8 @@ pub(crate) struct Frame {
     /// The head's colour.
     pub skin: [f32; 4],
     /// `x, y`: the target's size in pixels; `z`: the width of the head's edge filter, pixels (0 in
-    /// a multisampled pass).
+    /// a multisampled pass); `w`: 1 where the strands are drawn in their own colours (`colours`
+    /// in `shaders/hair.wgsl`), 0 for the root-to-tip style.
     pub viewport: [f32; 4],
 }
 

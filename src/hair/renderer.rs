@@ -25,10 +25,11 @@
 
 use super::Groom;
 use super::error::HairError;
+use super::pipelines::pipelines;
 use super::records::{Frame, MeshVertex};
 use super::scene::HairScene;
 use crate::gpu::Knot;
-use crate::gpu::ribbons::{Eye, Facing, GpuRibbons, RibbonError, RibbonVertex, Ribbons};
+use crate::gpu::ribbons::{Eye, Facing, GpuRibbons, RibbonError, Ribbons};
 use crate::gpu::scope::{Deferred, scoped};
 use crate::gpu::{
     Batch, BatchError, CurveOrder, GpuCurves, GpuError, Tessellator, UploadOptions,
@@ -97,6 +98,8 @@ pub struct PreparedHair {
     group: wgpu::BindGroup,
     /// The occluding meshes' triangles (three vertices each), and how many vertices.
     meshes: Option<(wgpu::Buffer, u32)>,
+    /// Whether the strands are drawn in the groom's own colours.
+    coloured: bool,
     width: u32,
     height: u32,
     samples: u32,
@@ -174,19 +177,31 @@ impl HairRenderer {
         self.errors.check()?;
         let order = back_to_front(groom, scene.camera.eye);
         let strands: Vec<Curve> = order.iter().map(|&n| groom.strands[n].clone()).collect();
-        let normals: Option<Vec<Curve>> = groom
-            .normals
-            .as_ref()
-            .map(|ns| order.iter().filter_map(|&n| ns.get(n).cloned()).collect());
+        let in_order = |cs: &Vec<Curve>| -> Vec<Curve> {
+            order.iter().filter_map(|&n| cs.get(n).cloned()).collect()
+        };
+        let normals: Option<Vec<Curve>> = groom.normals.as_ref().map(in_order);
+        let colours: Option<Vec<Curve>> = groom.colours.as_ref().map(in_order);
         let eye = Facing::Camera(Eye::Point(scene.camera.eye.as_vec3()));
         // Errors name a strand by its place in the groom, not in the drawing order.
         let (strands_on_gpu, ribbons, counts) = self
-            .upload_strands(device, &strands, normals.as_deref(), scene, eye)
+            .upload_strands(
+                device,
+                &strands,
+                [normals.as_deref(), colours.as_deref()],
+                scene,
+                eye,
+            )
             .map_err(|e| from_ribbons(in_groom(&order, e)))?;
+        // The colours are the last attribute, after the normals where there are any.
+        let colour_attribute = colours
+            .is_some()
+            .then(|| strands_on_gpu.attribute_count() - 1);
         let vertices = counts.iter().sum();
         let passes = index_runs(&counts);
         let samples = self.options.sample_count;
-        let frame = scene.frame(groom.head, samples);
+        let coloured = colour_attribute.is_some();
+        let frame = scene.frame(groom.head, samples, coloured);
         let meshes = occluder_vertices(device, &groom.meshes)?;
         let meshes = scoped(device, &self.errors, || {
             meshes.map(|v| {
@@ -207,13 +222,34 @@ impl HairRenderer {
                 mapped_at_creation: false,
             });
             queue.write_buffer(&frame_buffer, 0, bytemuck::bytes_of(&frame));
+            // Without colours the shader reads none, but the binding must hold a buffer.
+            let none = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("matspline hair no colours"),
+                size: size_of::<crate::Vertex>() as u64,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            });
+            let colours = match colour_attribute.and_then(|a| strands_on_gpu.attribute(a)) {
+                Some(t) if t.vertex_count > 0 => wgpu::BufferBinding {
+                    buffer: t.buffer,
+                    offset: t.offset,
+                    size: None,
+                },
+                _ => none.as_entire_buffer_binding(),
+            };
             let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("matspline hair frame"),
                 layout: &self.hair.get_bind_group_layout(0),
-                entries: &[wgpu::BindGroupEntry {
-                    binding: crate::gpu::bindings::hair::FRAME,
-                    resource: frame_buffer.as_entire_binding(),
-                }],
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: crate::gpu::bindings::hair::FRAME,
+                        resource: frame_buffer.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: crate::gpu::bindings::hair::COLOURS,
+                        resource: wgpu::BindingResource::Buffer(colours),
+                    },
+                ],
             });
             (frame_buffer, group)
         })?;
@@ -228,6 +264,7 @@ impl HairRenderer {
             frame_buffer,
             group,
             meshes,
+            coloured,
             width: scene.width,
             height: scene.height,
             samples,
@@ -237,18 +274,19 @@ impl HairRenderer {
         })
     }
 
-    /// The strands (in drawing order) and their normals on the GPU, sampled as `scene` says,
-    /// their ribbons, and each strand's vertices.
+    /// The strands (in drawing order), their normals and their colours on the GPU (attributes
+    /// in that order, those given), sampled as `scene` says, their ribbons, and each strand's
+    /// vertices.
     fn upload_strands(
         &self,
         device: &wgpu::Device,
         strands: &[Curve],
-        normals: Option<&[Curve]>,
+        [normals, colours]: [Option<&[Curve]>; 2],
         scene: &HairScene,
         eye: Facing<'static>,
     ) -> Result<(GpuCurves, GpuRibbons, Vec<u64>), RibbonError> {
         let tolerance = scene.world_tolerances(strands).map_err(GpuError::from)?;
-        let attributes: Vec<&[Curve]> = normals.into_iter().collect();
+        let attributes: Vec<&[Curve]> = normals.into_iter().chain(colours).collect();
         let (batch, counts, options) = match &tolerance {
             None => {
                 let batch = Batch::uniform(strands, scene.samples).map_err(GpuError::from)?;
@@ -270,7 +308,7 @@ impl HairRenderer {
         };
         let options = options.with_attributes(&attributes);
         let curves = self.tessellator.upload(device, &batch, &options)?;
-        let facing = match curves.attribute(0) {
+        let facing = match normals.and_then(|_| curves.attribute(0)) {
             Some(n) => Facing::Normals(n),
             None => eye,
         };
@@ -364,106 +402,6 @@ impl HairRenderer {
             },
         )?)
     }
-}
-
-/// The backdrop's, the occluding meshes' and the hair's render pipelines, for passes `options`
-/// describes, sharing one layout (the frame's uniform).
-fn pipelines(
-    device: &wgpu::Device,
-    options: RendererOptions,
-) -> (
-    wgpu::RenderPipeline,
-    wgpu::RenderPipeline,
-    wgpu::RenderPipeline,
-) {
-    let module = crate::shaders::module(device, "matspline hair", crate::shaders::HAIR);
-    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("matspline hair frame"),
-        entries: &[wgpu::BindGroupLayoutEntry {
-            binding: crate::gpu::bindings::hair::FRAME,
-            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: wgpu::BufferSize::new(size_of::<Frame>() as u64),
-            },
-            count: None,
-        }],
-    });
-    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("matspline hair"),
-        bind_group_layouts: &[Some(&layout)],
-        immediate_size: 0,
-    });
-    let pipeline =
-        |label, vs, fs, buffers: &[Option<wgpu::VertexBufferLayout>], primitive, compare, blend| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some(vs),
-                    compilation_options: Default::default(),
-                    buffers,
-                },
-                primitive,
-                depth_stencil: options.depth_stencil.map(|format| wgpu::DepthStencilState {
-                    format,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(compare),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: wgpu::MultisampleState {
-                    count: options.sample_count,
-                    ..Default::default()
-                },
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some(fs),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: options.format,
-                        blend,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-    let backdrop = pipeline(
-        "matspline hair backdrop",
-        "vs_backdrop",
-        "fs_backdrop",
-        &[],
-        wgpu::PrimitiveState::default(),
-        wgpu::CompareFunction::Always,
-        None,
-    );
-    let mesh = pipeline(
-        "matspline hair occluders",
-        "vs_mesh",
-        "fs_mesh",
-        &[Some(MeshVertex::LAYOUT)],
-        wgpu::PrimitiveState::default(),
-        wgpu::CompareFunction::Less,
-        None,
-    );
-    let hair = pipeline(
-        "matspline hair ribbons",
-        "vs_hair",
-        "fs_hair",
-        &[Some(RibbonVertex::LAYOUT)],
-        wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleStrip,
-            strip_index_format: Some(wgpu::IndexFormat::Uint32),
-            ..Default::default()
-        },
-        wgpu::CompareFunction::Less,
-        Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
-    );
-    (backdrop, mesh, hair)
 }
 
 /// `e` naming a strand by its place in the groom, not in the drawing order (`order[k]` is the
@@ -694,7 +632,7 @@ impl PreparedHair {
         queue.write_buffer(
             &self.frame_buffer,
             0,
-            bytemuck::bytes_of(&scene.frame(head, self.samples)),
+            bytemuck::bytes_of(&scene.frame(head, self.samples, self.coloured)),
         );
         self.ribbons
             .set_eye(queue, Eye::Point(scene.camera.eye.as_vec3()));

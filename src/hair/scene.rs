@@ -157,24 +157,16 @@ pub struct HairScene {
 }
 
 impl HairScene {
-    /// A scene that frames `groom` on a `width × height` canvas from behind on the right, slightly
-    /// above (the procedural groom's face is towards `+z`), lit from the upper left of the camera.
+    /// A scene that frames `groom` (its strands, its meshes and its head) on a `width × height`
+    /// canvas from behind on the right, slightly above (the procedural groom's face is towards
+    /// `+z`), lit from the upper left of the camera.
     pub fn framing(groom: &Groom, width: u32, height: u32, samples: u32) -> HairScene {
         let (lo, hi) = groom.bounds();
         let aspect = width as f64 / height.max(1) as f64;
-        // Fitted to the knots (and the head), which fill the picture better than their box.
+        // Fitted to the knots, the meshes and the head, which fill the picture better than their
+        // box.
         let direction = DVec3::new(1.0, 0.35, -0.55);
-        let knots = groom
-            .strands
-            .iter()
-            .flat_map(|c| &c.knots)
-            .map(|k| k.truncate());
-        let head = groom.head.into_iter().flat_map(|(c, r)| {
-            [DVec3::X, DVec3::Y, DVec3::Z]
-                .into_iter()
-                .flat_map(move |a| [c + a * r, c - a * r])
-        });
-        let camera = Camera::fit(lo, hi, knots.chain(head), direction, aspect);
+        let camera = Camera::fit(lo, hi, groom.framed_points(), direction, aspect);
         let forward = (camera.target - camera.eye).normalize();
         let right = forward.cross(camera.up).normalize();
         let light = (-0.55 * right + 0.75 * camera.up - 0.55 * forward).normalize();
@@ -247,8 +239,8 @@ impl HairScene {
     }
 
     /// The uniforms for a pass of `samples` samples a pixel (one: the head's edge is filtered in
-    /// the shader).
-    pub(crate) fn frame(&self, head: Option<(DVec3, f64)>, samples: u32) -> Frame {
+    /// the shader), the strands drawn in their own colours where `coloured`.
+    pub(crate) fn frame(&self, head: Option<(DVec3, f64)>, samples: u32, coloured: bool) -> Frame {
         let aspect = self.width as f64 / self.height.max(1) as f64;
         let vp = self.camera.view_proj(aspect);
         let m = |m: DMat4| m.as_mat4().to_cols_array_2d();
@@ -276,7 +268,7 @@ impl HairScene {
                 self.width as f32,
                 self.height as f32,
                 if samples > 1 { 0.0 } else { 1.0 },
-                0.0,
+                if coloured { 1.0 } else { 0.0 },
             ],
         }
     }

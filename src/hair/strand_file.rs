@@ -18,6 +18,7 @@ use crate::formats::Triangles;
 use crate::formats::error::field;
 use crate::formats::json::{json_number, strict_json};
 use crate::formats::knot_file::{self, FileCurve, Format, KnotFileError, Problem};
+use crate::formats::{Colour, NO_COLOUR};
 use crate::formats::tokens::{UsdBasis, UsdWrap};
 use crate::spline::spec::Parsed;
 use crate::spline::{Basis, Curve, Ends};
@@ -370,12 +371,28 @@ impl StrandFile {
     /// segments is an error naming it (`curves[3]`, `curveVertexCounts[3]`).
     pub fn into_groom(self, basis: &Parsed, ends: Ends) -> Result<Groom, Problem> {
         let mut strands = Vec::with_capacity(self.curves.len());
+        let coloured = self.curves.iter().any(|c| c.colour.is_some());
+        let mut colours = Vec::with_capacity(if coloured { self.curves.len() } else { 0 });
         for fc in self.curves {
             let origin = fc.origin.clone();
+            let colour = fc.colour.clone();
             let curve = fc.into_curve(Some(basis), ends)?;
             curve
                 .segment_count()
                 .map_err(|e| crate::formats::error::refused(origin.as_str(), e))?;
+            if coloured {
+                // A strand without a colour among coloured ones is grey, as USD viewers draw it.
+                let colour = colour.unwrap_or(Colour::Curve(NO_COLOUR));
+                colours.push(colour.curve_like(&curve).ok_or_else(|| {
+                    crate::formats::error::field(
+                        origin.as_str(),
+                        format!(
+                            "its colour has not one value per knot ({} knots)",
+                            curve.knots.len()
+                        ),
+                    )
+                })?);
+            }
             strands.push(curve);
         }
         let normals = self.normals.map(|ns| {
@@ -393,6 +410,7 @@ impl StrandFile {
         Ok(Groom {
             strands,
             normals,
+            colours: coloured.then_some(colours),
             head: None,
             meshes: self.meshes,
         })

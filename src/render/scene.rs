@@ -26,8 +26,11 @@
 //!
 //! A scene with a single panel may put `title`, `show` and `curves` at the top level instead of
 //! `panels`. A `knot_file` entry adds every curve of that file with the entry's style (and its
-//! `basis`/`ends` for curves the file leaves open). Unknown and repeated keys are errors, and every
-//! error names the field at fault, such as `panels[0].curves[2].colour`.
+//! `basis`/`ends` for curves the file leaves open); an entry without a `colour` draws each curve
+//! in the file's own colour where it has one (a knot file's `color`, a USD stage's
+//! `displayColor` and `displayOpacity`; one per knot: the colour at the middle of the curve).
+//! Unknown and repeated keys are errors, and every error names the field at fault, such as
+//! `panels[0].curves[2].colour`.
 //!
 //! ```
 //! use matspline::render::scene;
@@ -50,6 +53,7 @@
 use crate::formats::error::{field, refused};
 use crate::formats::json::{json_curve, json_number, strict_json};
 use crate::formats::knot_file::{self, FileCurve, KnotFileError, Problem};
+use crate::formats::{Colour, NO_COLOUR};
 use crate::render::picture::{LineStyle, Panel, Picture, PlotCurve};
 use crate::spline::Ends;
 use serde_json::{Map, Value};
@@ -298,8 +302,17 @@ fn curves(
                 }
                 loaded
             }
-            None => vec![json_curve(item, &at, &CURVE_STYLE_KEYS)?],
+            None => {
+                if obj.contains_key("color") {
+                    return Err(field(
+                        join(&at, "color"),
+                        "unknown key; a scene's curve is coloured by `colour`",
+                    ));
+                }
+                vec![json_curve(item, &at, &CURVE_STYLE_KEYS)?]
+            }
         };
+        let own_colour = obj.contains_key("colour");
         for fc in file_curves {
             if fc.basis.is_none() && defaults.basis.is_none() {
                 return Err(field(
@@ -308,7 +321,13 @@ fn curves(
                 ));
             }
             let origin = fc.origin.clone();
+            let file_colour = fc.colour.clone();
             let curve = fc.into_curve(defaults.basis.as_ref(), defaults.ends)?;
+            // A knot file's own colour, where the scene gives the entry none.
+            let mut style = style.clone();
+            if let (false, Some(c)) = (own_colour, file_colour) {
+                style.colour = line_colour(&c, &curve);
+            }
             // A curve of the scene's own is named by its place; one of a knot file by its place there.
             curve.segment_count().map_err(|e| match origin == at {
                 true => refused(&at, e),
@@ -316,12 +335,31 @@ fn curves(
             })?;
             out.push(PlotCurve {
                 curve,
-                style: style.clone(),
+                style,
                 label: label.clone(),
             });
         }
     }
     Ok(out)
+}
+
+/// The one colour a line is drawn in from a file's colour: the curve's, or for a colour per knot
+/// the colour at the middle of the curve (the middle of its middle segment), clamped to `[0, 1]`.
+fn line_colour(colour: &Colour, curve: &crate::spline::Curve) -> [f32; 4] {
+    let c = match colour {
+        Colour::Curve(c) => *c,
+        Colour::Knots(_) => colour
+            .curve_like(curve)
+            .and_then(|cc| crate::spline::bezier::curve_to_beziers(&cc).ok())
+            .and_then(|segments| {
+                let [a, b, c, d] = *segments.get(segments.len() / 2)?;
+                Some((a + 3.0 * b + 3.0 * c + d) / 8.0)
+            })
+            .unwrap_or(NO_COLOUR),
+    };
+    c.clamp(glam::DVec4::ZERO, glam::DVec4::ONE)
+        .as_vec4()
+        .to_array()
 }
 
 const SHOW: [&str; 3] = ["knots", "polygon", "frame"];

@@ -7,7 +7,7 @@
 
 use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
 use crate::{Failure, Input, Outcome, bad, budget, family, gpu_failure, io};
-use matspline::formats::knot_file;
+use matspline::formats::{Colour, knot_file};
 use matspline::gpu::{UploadOptions, headless};
 use matspline::spline::{Tolerance, bezier, flatten, reference};
 use matspline::wgpu;
@@ -54,12 +54,15 @@ pub fn curves(input: &Input) -> Result<Vec<Curve>, Failure> {
         .collect())
 }
 
+/// A prim's worth of curves: its name, the curves and each one's colour.
+type PrimCurves = (String, Vec<Curve>, Vec<Option<Colour>>);
+
 /// [`curves`] in runs of the prim each came from (a USD stage's prim path's last name), or one
-/// run, `curves`, for a knot file: what a USD output writes one prim each.
-fn curves_by_prim(input: &Input) -> Result<Vec<(String, Vec<Curve>)>, Failure> {
+/// run, `curves`, for a knot file, with their colours: what a USD output writes one prim each.
+fn curves_by_prim(input: &Input) -> Result<Vec<PrimCurves>, Failure> {
     let usd = matspline::formats::is_usd(&input.knots);
-    let mut out: Vec<(String, String, Vec<Curve>)> = Vec::new();
-    for (curve, origin) in curves_with_origins(input)? {
+    let mut out: Vec<(String, String, Vec<Curve>, Vec<Option<Colour>>)> = Vec::new();
+    for (curve, origin, colour) in curves_with_colours(input)? {
         let prim = if usd {
             origin
                 .split(", curve ")
@@ -70,14 +73,20 @@ fn curves_by_prim(input: &Input) -> Result<Vec<(String, Vec<Curve>)>, Failure> {
             "curves".to_string()
         };
         match out.last_mut() {
-            Some((p, _, cs)) if *p == prim => cs.push(curve),
+            Some((p, _, cs, colours)) if *p == prim => {
+                cs.push(curve);
+                colours.push(colour);
+            }
             _ => {
                 let name = prim.rsplit('/').next().unwrap_or("curves").to_string();
-                out.push((prim, name, vec![curve]));
+                out.push((prim, name, vec![curve], vec![colour]));
             }
         }
     }
-    Ok(out.into_iter().map(|(_, name, cs)| (name, cs)).collect())
+    Ok(out
+        .into_iter()
+        .map(|(_, name, cs, colours)| (name, cs, colours))
+        .collect())
 }
 
 /// `--time` and `--prim` are for USD stages only: an input error on any other file.
@@ -93,6 +102,14 @@ pub fn usd_flags(path: &Path, usd: &matspline::formats::UsdOptions) -> Result<()
 
 /// [`curves`], each with where the file has it (`line 14`, `/World/groom, curve 3`).
 pub fn curves_with_origins(input: &Input) -> Result<Vec<(Curve, String)>, Failure> {
+    Ok(curves_with_colours(input)?
+        .into_iter()
+        .map(|(c, origin, _)| (c, origin))
+        .collect())
+}
+
+/// [`curves_with_origins`], and each curve's colour where the file gives one.
+fn curves_with_colours(input: &Input) -> Result<Vec<(Curve, String, Option<Colour>)>, Failure> {
     let usd = matspline::formats::UsdOptions {
         time: input.time,
         prim: input.prim.clone(),
@@ -104,6 +121,7 @@ pub fn curves_with_origins(input: &Input) -> Result<Vec<(Curve, String)>, Failur
     file.into_iter()
         .map(|fc| {
             let origin = fc.origin.clone();
+            let colour = fc.colour.clone();
             if fc.basis.is_none() && default.is_none() {
                 return Err(bad(format!(
                     "{name}: {origin} names no basis and --basis is not given"
@@ -115,7 +133,7 @@ pub fn curves_with_origins(input: &Input) -> Result<Vec<(Curve, String)>, Failur
             curve
                 .segment_count()
                 .map_err(|e| bad(format!("{name}: {origin}: {e}")))?;
-            Ok((curve, origin))
+            Ok((curve, origin, colour))
         })
         .collect()
 }
@@ -316,7 +334,7 @@ pub fn tessellate_usda(
     let groups = curves_by_prim(input)?;
     let curves: Vec<Curve> = groups
         .iter()
-        .flat_map(|(_, cs)| cs.iter().cloned())
+        .flat_map(|(_, cs, _)| cs.iter().cloned())
         .collect();
     let (counts, total) = plan_counts(&curves, sampling)?;
     // Held as vertices and as text (about 100 bytes a vertex).
@@ -371,7 +389,7 @@ pub fn tessellate_usda(
     // One prim per input prim, its curves' polylines in order.
     let mut prims = Vec::with_capacity(groups.len());
     let mut first = 0;
-    for (name, cs) in &groups {
+    for (name, cs, _) in &groups {
         let lines = &polylines[first..first + cs.len()];
         prims.push(linear_prim(name, lines, None).map_err(bad)?);
         first += cs.len();
@@ -416,7 +434,11 @@ pub fn usd(input: &Input, path: &Path) -> Outcome {
     }
     let prims = curves_by_prim(input)?
         .iter()
-        .map(|(name, cs)| bezier_prim(name, cs).map_err(bad))
+        .map(|(name, cs, colours)| {
+            bezier_prim(name, cs)
+                .and_then(|p| p.with_colours(cs, colours))
+                .map_err(bad)
+        })
         .collect::<Result<Vec<_>, _>>()?;
     write_stage(Some(path), &prims)
 }

@@ -119,16 +119,47 @@ impl Form<'_> {
     }
 }
 
-/// One curve and its normals' curve from world-space points (and Hermite tangents).
+/// A per-knot value of three channels and a fourth (a normal and 0, a colour and its opacity),
+/// each by its own interpolation.
+pub(super) struct Channels {
+    pub(super) xyz: Along<DVec3>,
+    pub(super) w: Along<f64>,
+}
+
+impl Channels {
+    fn varying(&self) -> bool {
+        matches!(self.xyz, Along::Ends(_)) || matches!(self.w, Along::Ends(_))
+    }
+
+    fn at(&self, k: usize) -> (DVec3, f64) {
+        (
+            at_knot(&self.xyz, k).unwrap_or(DVec3::ZERO),
+            at_knot(&self.w, k).unwrap_or(0.0),
+        )
+    }
+}
+
+/// What [`build`] makes: the curve, and where asked for, its normals' and its colour's curves of
+/// the same shape.
+pub(super) struct Built {
+    pub(super) curve: Curve,
+    pub(super) normals: Option<Curve>,
+    pub(super) colour: Option<Curve>,
+}
+
+/// One curve, its normals' curve and its colour's curve from world-space points (and Hermite
+/// tangents).
+#[allow(clippy::too_many_arguments)]
 pub(super) fn build(
     points: &[DVec3],
     tangents: &[DVec3],
     width: Along<f64>,
     normal: Option<Along<DVec3>>,
+    colour: Option<Channels>,
     linear: bool,
     basis: Basis,
     ends: Ends,
-) -> Result<(Curve, Option<Curve>), String> {
+) -> Result<Built, String> {
     let form = Form {
         points,
         tangents,
@@ -136,20 +167,25 @@ pub(super) fn build(
         basis,
         ends,
     };
-    let varying = matches!(width, Along::Ends(_)) || matches!(normal, Some(Along::Ends(_)));
+    let normal = normal.map(|xyz| Channels {
+        xyz,
+        w: Along::Constant(0.0),
+    });
+    let varying = matches!(width, Along::Ends(_))
+        || normal.as_ref().is_some_and(Channels::varying)
+        || colour.as_ref().is_some_and(Channels::varying);
     if !linear && !varying {
         let w = |k| (points[k], at_knot(&width, k).unwrap_or(1.0));
         let curve = Curve::new(form.knots(&w, Slopes::File), basis, ends);
-        let normals = normal.map(|n| {
-            let v = |k| (at_knot(&n, k).unwrap_or(DVec3::ZERO), 0.0);
-            let knots: Vec<DVec4> = form
-                .knots(&v, Slopes::Central)
-                .into_iter()
-                .map(|k| k.truncate().extend(0.0))
-                .collect();
+        let channel = |c: Channels| {
+            let knots = form.knots(&|k| c.at(k), Slopes::Central);
             Curve::new(knots, basis, ends)
+        };
+        return Ok(Built {
+            curve,
+            normals: normal.map(channel),
+            colour: colour.map(channel),
         });
-        return Ok((curve, normals));
     }
     // The exact Bézier form, segment by segment; values per segment end are then linear across
     // each segment, and values per point go through the curve's own basis.
@@ -160,27 +196,22 @@ pub(super) fn build(
     if let Along::Ends(v) = &width {
         form.spread(&mut bez, v, |p, x| p.w = x)?;
     }
-    let normals = match normal {
-        None => None,
-        Some(n) => {
-            let mut nb = form.segments(
-                &|k| (at_knot(&n, k).unwrap_or(DVec3::ZERO), 0.0),
-                Slopes::Central,
-            )?;
-            if let Along::Ends(v) = &n {
-                for axis in 0..3 {
-                    let comp: Vec<f64> = v.iter().map(|d| d[axis]).collect();
-                    form.spread(&mut nb, &comp, |p, x| p[axis] = x)?;
-                }
+    let channel = |c: Channels| -> Result<Curve, String> {
+        let mut nb = form.segments(&|k| c.at(k), Slopes::Central)?;
+        if let Along::Ends(v) = &c.xyz {
+            for axis in 0..3 {
+                let comp: Vec<f64> = v.iter().map(|d| d[axis]).collect();
+                form.spread(&mut nb, &comp, |p, x| p[axis] = x)?;
             }
-            for p in nb.iter_mut().flatten() {
-                p.w = 0.0;
-            }
-            Some(Curve::new(bezier::join(&nb), Basis::bezier(), Ends::Open))
         }
+        if let Along::Ends(v) = &c.w {
+            form.spread(&mut nb, v, |p, x| p.w = x)?;
+        }
+        Ok(Curve::new(bezier::join(&nb), Basis::bezier(), Ends::Open))
     };
-    Ok((
-        Curve::new(bezier::join(&bez), Basis::bezier(), Ends::Open),
-        normals,
-    ))
+    Ok(Built {
+        curve: Curve::new(bezier::join(&bez), Basis::bezier(), Ends::Open),
+        normals: normal.map(channel).transpose()?,
+        colour: colour.map(channel).transpose()?,
+    })
 }

@@ -1,5 +1,6 @@
 //! What a stage gives: the curves of each curve prim ([`UsdCurves`]) and each mesh prim as triangles ([`UsdMesh`]), in world space.
 
+use crate::formats::Colour;
 use crate::spline::Curve;
 use glam::DVec3;
 
@@ -19,6 +20,11 @@ pub struct UsdCurves {
     /// Where the prim has `normals`: curves of the same knot counts, bases and ends as
     /// [`UsdCurves::curves`], whose knots carry the world-space normals (`w` 0).
     pub normals: Option<Vec<Curve>>,
+    /// Where the prim has `primvars:displayColor` or `primvars:displayOpacity`, each curve's
+    /// colour (one for the curve where both are `constant` or `uniform`; else one per knot of
+    /// [`UsdCurves::curves`]' curve, see [`Colour::Knots`]). Without `displayColor` the colour is
+    /// grey ([`crate::formats::NO_COLOUR`]), without `displayOpacity` the opacity 1.
+    pub colours: Option<Vec<Colour>>,
 }
 
 /// A `Mesh` prim as triangles in world space (each polygon a fan from its first vertex), for

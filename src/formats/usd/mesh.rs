@@ -3,6 +3,7 @@
 use super::curves::UsdMesh;
 use super::error::UsdError;
 use super::values::{When, kind, local_to_world, vectors};
+use glam::DVec3;
 use openusd::sdf;
 use openusd::usd::Prim;
 
@@ -33,9 +34,7 @@ pub(super) fn read_mesh(prim: &Prim, at: &str, when: &When) -> Result<UsdMesh, U
         Some(v) => vectors(v).map_err(|e| fail("points", format!("{e:#}")))?,
         None => Vec::new(),
     };
-    if let Some(i) = points.iter().position(|p| !p.is_finite()) {
-        return Err(fail("points", format!("[{i}] is not finite")));
-    }
+    in_f32(&points).map_err(|problem| fail("points", problem))?;
     let counts = ints("faceVertexCounts")?;
     let indices = ints("faceVertexIndices")?;
     let mut triangles = Vec::new();
@@ -84,12 +83,34 @@ pub(super) fn read_mesh(prim: &Prim, at: &str, when: &When) -> Result<UsdMesh, U
     if !world.is_finite() {
         return Err(fail("xformOpOrder", "the transform is not finite".into()));
     }
+    let points: Vec<DVec3> = points
+        .into_iter()
+        .map(|p| world.transform_point3(p))
+        .collect();
+    in_f32(&points).map_err(|problem| fail("points", format!("in world space, {problem}")))?;
     Ok(UsdMesh {
         path: at.to_string(),
-        points: points
-            .into_iter()
-            .map(|p| world.transform_point3(p))
-            .collect(),
+        points,
         triangles,
     })
+}
+
+/// Every point finite and within `f32`'s range, as the GPU draws it (a `point3d` or `double3`
+/// array may hold more); else which is not.
+fn in_f32(points: &[DVec3]) -> Result<(), String> {
+    for (i, p) in points.iter().enumerate() {
+        if !p.is_finite() {
+            return Err(format!("[{i}] is not finite"));
+        }
+        if p.abs().max_element() > f32::MAX as f64 {
+            return Err(format!(
+                "[{i}] is ({}, {}, {}), beyond the range of f32 (±{:e})",
+                p.x,
+                p.y,
+                p.z,
+                f32::MAX
+            ));
+        }
+    }
+    Ok(())
 }

@@ -3,7 +3,9 @@
 use super::build::build;
 use super::curves::UsdCurves;
 use super::error::{UsdError, fault, fault_of};
-use super::primvar::{Along, Shape, along, map_along, primvar};
+use super::build::Channels;
+use super::primvar::{Along, Primvar, Shape, along, map_along, primvar};
+use crate::formats::{Colour, NO_COLOUR};
 use super::values::{When, kind, local_to_world, numbers, token, vectors};
 use crate::formats::tokens::{UsdBasis, UsdWrap};
 use crate::spline::{Basis, Ends};
@@ -95,20 +97,24 @@ pub(super) fn read_prim(
     if let Some(n) = &normals {
         finite(at, "normals", &n.values)?;
     }
+    let (colours, opacities) = display(prim, at, &shape, when)?;
     let space = Space::of(prim, at, when)?;
     let vertex = Vertex {
         points: &points,
         tangents: &tangents,
         widths: widths.as_ref(),
         normals: normals.as_ref(),
+        colours: colours.as_ref(),
+        opacities: opacities.as_ref(),
     };
-    let (curves, normals, empty) = curves(at, &shape, kind, &vertex, &space)?;
+    let built = curves(at, &shape, kind, &vertex, &space)?;
     Ok(UsdCurves {
         path: at.to_string(),
         schema,
-        curves,
-        empty,
-        normals,
+        curves: built.curves,
+        empty: built.empty,
+        normals: built.normals,
+        colours: built.colours,
     })
 }
 
@@ -279,17 +285,45 @@ impl Space {
 struct Vertex<'a> {
     points: &'a [DVec3],
     tangents: &'a [DVec3],
-    widths: Option<&'a super::primvar::Primvar<f64>>,
-    normals: Option<&'a super::primvar::Primvar<DVec3>>,
+    widths: Option<&'a Primvar<f64>>,
+    normals: Option<&'a Primvar<DVec3>>,
+    colours: Option<&'a Primvar<DVec3>>,
+    opacities: Option<&'a Primvar<f64>>,
 }
 
-/// The curves, their normals' curves where the prim has normals, and the curves left out (USD
-/// counts no segments in them), each curve in world space.
-type Built = (
-    Vec<crate::spline::Curve>,
-    Option<Vec<crate::spline::Curve>>,
-    Vec<usize>,
-);
+/// A prim's curves in world space, their normals' curves where the prim has normals, their
+/// colours where it has `displayColor` or `displayOpacity`, and the curves left out (USD counts no
+/// segments in them).
+struct Built {
+    curves: Vec<crate::spline::Curve>,
+    normals: Option<Vec<crate::spline::Curve>>,
+    colours: Option<Vec<Colour>>,
+    empty: Vec<usize>,
+}
+
+/// `primvars:displayColor` (RGB) and `primvars:displayOpacity`, each by its own interpolation,
+/// every value finite (any finite value: a picture clamps to `[0, 1]` where it draws, see
+/// [`Colour`]).
+fn display(
+    prim: &Prim,
+    at: &str,
+    shape: &Shape,
+    when: &When,
+) -> Result<(Option<Primvar<DVec3>>, Option<Primvar<f64>>), UsdError> {
+    const COLOUR: &str = "primvars:displayColor";
+    const OPACITY: &str = "primvars:displayOpacity";
+    let colours = primvar(prim, at, COLOUR, shape, when, vectors)?;
+    if let Some(c) = &colours {
+        finite(at, COLOUR, &c.values)?;
+    }
+    let opacities = primvar(prim, at, OPACITY, shape, when, numbers)?;
+    if let Some(o) = &opacities
+        && let Some(i) = o.values.iter().position(|x| !x.is_finite())
+    {
+        return Err(fault(at, OPACITY, format!("[{i}] is not finite")));
+    }
+    Ok((colours, opacities))
+}
 
 /// Each `curveVertexCounts` entry as a curve in world space ([`build`]).
 fn curves(
@@ -302,6 +336,8 @@ fn curves(
     let counts = shape.counts;
     let mut curves = Vec::with_capacity(counts.len());
     let mut normal_curves = v.normals.map(|_| Vec::with_capacity(counts.len()));
+    let coloured = v.colours.is_some() || v.opacities.is_some();
+    let mut colours = coloured.then(|| Vec::with_capacity(counts.len()));
     let (mut first, mut first_varying) = (0usize, 0usize);
     let mut empty = Vec::new();
     for (c, &m) in counts.iter().enumerate() {
@@ -331,6 +367,19 @@ fn curves(
             let a = along(n, c, range.start, m, start_varying, n_varying);
             map_along(a, |x| space.normal * x)
         });
+        let colour = coloured.then(|| Channels {
+            xyz: v.colours.map_or(Along::Constant(NO_COLOUR.truncate()), |x| {
+                along(x, c, range.start, m, start_varying, n_varying)
+            }),
+            w: v.opacities.map_or(Along::Constant(1.0), |x| {
+                along(x, c, range.start, m, start_varying, n_varying)
+            }),
+        });
+        // Constant along the curve: one colour for it, whatever its knots.
+        let one = colour.as_ref().and_then(|ch| match (&ch.xyz, &ch.w) {
+            (Along::Constant(rgb), Along::Constant(a)) => Some(rgb.extend(*a)),
+            _ => None,
+        });
         let tans: Vec<DVec3> = if kind.hermite {
             v.tangents[range]
                 .iter()
@@ -339,20 +388,32 @@ fn curves(
         } else {
             Vec::new()
         };
-        let (curve, normal_curve) = build(
+        let built = build(
             &pts,
             &tans,
             width,
             normal,
+            colour,
             kind.linear,
             kind.basis,
             kind.ends,
         )
         .map_err(|problem| fault(at, "", format!("curve {c}: {problem}")))?;
-        curves.push(curve);
-        if let (Some(list), Some(nc)) = (normal_curves.as_mut(), normal_curve) {
+        curves.push(built.curve);
+        if let (Some(list), Some(nc)) = (normal_curves.as_mut(), built.normals) {
             list.push(nc);
         }
+        if let (Some(list), Some(cc)) = (colours.as_mut(), built.colour) {
+            list.push(match one {
+                Some(rgba) => Colour::Curve(rgba),
+                None => Colour::Knots(cc.knots),
+            });
+        }
     }
-    Ok((curves, normal_curves, empty))
+    Ok(Built {
+        curves,
+        normals: normal_curves,
+        colours,
+        empty,
+    })
 }

@@ -11,6 +11,8 @@
 //! 26.11) refuses to open ("Invalid children found in primChildren field", even for the crate's own
 //! example), so a `.usdc` is not written at all; Pixar's `usdcat x.usda -o x.usdc` converts.
 
+mod colour_out;
+
 use super::error::UsdError;
 use crate::formats::tokens::{UsdBasis, UsdWrap};
 use crate::spline::{Curve, CurveError, bezier};
@@ -34,6 +36,8 @@ pub struct PrimOut {
     points: Vec<gf::Vec3f>,
     widths: Vec<f32>,
     normals: Option<Vec<gf::Vec3f>>,
+    /// `primvars:displayColor` and `displayOpacity` ([`PrimOut::with_colours`]).
+    colours: Option<colour_out::ColoursOut>,
 }
 
 fn f3(p: DVec3) -> gf::Vec3f {
@@ -62,6 +66,7 @@ pub fn bezier_prim(name: &str, curves: &[Curve]) -> Result<PrimOut, UsdError> {
         points: Vec::new(),
         widths: Vec::new(),
         normals: None,
+        colours: None,
     };
     for (index, c) in curves.iter().enumerate() {
         let segments = bezier::curve_to_beziers(c).map_err(|e: CurveError| UsdError::Prim {
@@ -96,6 +101,7 @@ pub fn linear_prim(
         points: Vec::new(),
         widths: Vec::new(),
         normals: normals.map(|_| Vec::new()),
+        colours: None,
     };
     for (c, v) in curves.iter().enumerate() {
         out.counts.push(count(v.len(), name)?);
@@ -186,6 +192,9 @@ fn write_prim(data: &mut sdf::Data, path: &sdf::Path, p: &PrimOut) -> Result<(),
     if p.normals.is_some() {
         properties.push("normals");
     }
+    if let Some(c) = &p.colours {
+        properties.extend(c.properties());
+    }
     let spec = data.create_spec(path.clone(), SpecType::Prim);
     spec.add(FieldKey::Specifier, Value::Specifier(Specifier::Def));
     spec.add(FieldKey::TypeName, Value::Token("BasisCurves".into()));
@@ -226,6 +235,11 @@ fn write_prim(data: &mut sdf::Data, path: &sdf::Path, p: &PrimOut) -> Result<(),
     if let Some(n) = &p.normals {
         let normals = Value::Vec3fVec(n.clone());
         attribute("normals", "normal3f[]", normals, false, Some("vertex"))?;
+    }
+    if let Some(c) = &p.colours {
+        for (name, ty, value, interpolation) in c.attributes() {
+            attribute(name, ty, value, false, Some(interpolation))?;
+        }
     }
     Ok(())
 }
