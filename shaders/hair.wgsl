@@ -23,7 +23,8 @@
 // Shading is Kajiya–Kay, from the tangent alone: diffuse sin(T, L), and two specular lobes
 // sin(T', H)^p = sqrt(1 − (T'·H)²)^p about tangents T' shifted along the ribbon's normal
 // (Scheuermann's two highlights: a bright one of the light's colour and a broader one tinted by
-// the hair). The colour runs from the root to the tip by u; strands vary a little each; the head
+// the hair). The colour runs from the root to the tip by u (or is the groom's own, `colours`, clamped
+// to [0, 1], its opacity scaling the alpha); the style's strands vary a little each; the head
 // shadows the light; roots and strands near the scalp are darker, as the hair around them hides
 // them from the light.
 

@@ -21,7 +21,9 @@
 //! the head's silhouette is filtered in its shader. In an app's multisampled pass the samples
 //! smooth every edge. Shading is Kajiya–Kay from the tangent, per vertex (see
 //! `shaders/hair.wgsl`): diffuse `sin(T, L)`, two specular lobes `sqrt(1 − (T'·H)²)^p`, colour
-//! from root to tip by the curve parameter `u`.
+//! from root to tip by the curve parameter `u`, or, where the groom has colours
+//! ([`Groom::colours`]), the strand's own: its colour curves are tessellated with the strands
+//! (the last attribute) and the vertex shader reads each vertex's colour and opacity.
 
 use super::Groom;
 use super::error::HairError;

@@ -267,3 +267,66 @@ fn bad_scene_files_exit_2_naming_the_field() {
         .unwrap();
     assert_eq!(missing.status.code(), Some(2));
 }
+
+/// The colour fixtures of the library (`tests/fixtures/usd/colour/`).
+fn colour_fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/usd/colour").join(name)
+}
+
+/// Pixels of `png` that are mostly red, and mostly blue.
+fn red_and_blue(png: &std::path::Path) -> (usize, usize) {
+    let img = image::open(png).unwrap().to_rgba8();
+    let mostly = |p: &image::Rgba<u8>, c: usize| {
+        let v = p.0.map(|x| x as i32);
+        (0..3).all(|o| o == c || v[c] > v[o] + 40)
+    };
+    (
+        img.pixels().filter(|p| mostly(p, 0)).count(),
+        img.pixels().filter(|p| mostly(p, 2)).count(),
+    )
+}
+
+/// `hair` draws a stage's `displayColor` (two strands, red and blue), and `render` draws a scene's
+/// `knot_file` curves in the knot file's `color` (red, blue, grey) where the entry has no `colour`
+/// of its own, and in the entry's where it has.
+#[test]
+fn pictures_draw_the_files_colours() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let d = dir("colour");
+    let png = d.join("two.png");
+    let stage = colour_fixture("two_strands.usda");
+    let out = run(&[
+        "hair",
+        "--strands-file",
+        stage.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "--width",
+        "160",
+        "--height",
+        "120",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (red, blue) = red_and_blue(&png);
+    assert!(red > 30 && blue > 30, "{red} red and {blue} blue pixels");
+    for (style, want_red) in [("", true), (r##", "colour": "#00ff00""##, false)] {
+        let scene = d.join("scene.json");
+        let knots = colour_fixture("knots_uniform.json");
+        std::fs::write(
+            &scene,
+            format!(
+                r#"{{"width": 200, "height": 150, "curves": [{{"knot_file": {}{style}}}]}}"#,
+                serde_json::to_string(knots.to_str().unwrap()).unwrap()
+            ),
+        )
+        .unwrap();
+        let png = d.join("scene.png");
+        let out = run(&["render", scene.to_str().unwrap(), "-o", png.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let (red, blue) = red_and_blue(&png);
+        assert_eq!(red > 50, want_red, "{style}: {red} red pixels");
+        assert_eq!(blue > 50, want_red, "{style}: {blue} blue pixels");
+    }
+}

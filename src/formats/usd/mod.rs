@@ -25,6 +25,13 @@
 //!   value closing the loop. Without `widths` every width is 1.
 //! - `normals`, likewise, into [`UsdCurves::normals`]: curves of the same shape whose knots carry
 //!   the normals (the hair ribbons face along them).
+//! - `primvars:displayColor` and `primvars:displayOpacity`, each by its own interpolation (the
+//!   lengths are the widths'), into [`UsdCurves::colours`]: one
+//!   [`Colour`](crate::formats::Colour) per curve where both are `constant` or `uniform`, else one
+//!   per knot (`varying` makes the curve its exact Bézier form, as for widths). Any finite values
+//!   (pictures clamp to `[0, 1]`); grey without `displayColor`, opaque without `displayOpacity`.
+//! - `Mesh` points ([`read_with_meshes`]) must be finite and within `f32`'s range, in the file
+//!   and in world space.
 //! - Space: each point is taken to world space by its prim's local-to-world transform (every
 //!   `xformOp` of the prim and its ancestors, `!resetXformStack!` honoured); tangents by its
 //!   linear part, normals by the inverse transpose; widths are scaled by the cube root of |det| of
