@@ -147,8 +147,7 @@ fn every_interpolation_reads_as_pixar_reads_it() {
                         // The exact Bézier form: 3n + 1 control colours.
                         let segments = (knots.len() - 1) / 3;
                         assert_eq!(3 * segments + 1, knots.len(), "{what}");
-                        for (name, pv, channel) in [("colour", &cv, 0..3), ("opacity", &ov, 3..4)]
-                        {
+                        for (name, pv, channel) in [("colour", &cv, 0..3), ("opacity", &ov, 3..4)] {
                             let Some((i, v)) = pv else { continue };
                             if i != "varying" {
                                 continue;
@@ -157,8 +156,9 @@ fn every_interpolation_reads_as_pixar_reads_it() {
                                 "colour" => v.clone(),
                                 _ => v.iter().map(|x| DVec4::new(0.0, 0.0, 0.0, x.x)).collect(),
                             };
-                            for (s, (a, b)) in
-                                varying_pairs(&v, segments, linear, wrap).into_iter().enumerate()
+                            for (s, (a, b)) in varying_pairs(&v, segments, linear, wrap)
+                                .into_iter()
+                                .enumerate()
                             {
                                 for j in 0..4 {
                                     let want = a + (b - a) * (j as f64 / 3.0);
@@ -322,9 +322,9 @@ fn knot_file_colours_are_written_as_pixar_reads_them() {
             .flat_map(|(c, colour)| {
                 let colour = colour.clone().unwrap_or(Colour::Curve(NO_COLOUR));
                 match (interpolation, &colour) {
-                    ("vertex", _) => {
-                        bezier::join(&bezier::curve_to_beziers(&colour.curve_like(c).unwrap()).unwrap())
-                    }
+                    ("vertex", _) => bezier::join(
+                        &bezier::curve_to_beziers(&colour.curve_like(c).unwrap()).unwrap(),
+                    ),
                     (_, Colour::Curve(rgba)) => vec![*rgba],
                     _ => unreachable!(),
                 }
@@ -340,7 +340,10 @@ fn knot_file_colours_are_written_as_pixar_reads_them() {
         let (i, got) = primvar(p, "displayColor").unwrap();
         assert_eq!(i, interpolation, "{w}");
         assert_eq!(got.len(), meant.len(), "{w}");
-        assert_eq!(p["displayColor"]["pixarSize"].as_u64().unwrap() as usize, meant.len());
+        assert_eq!(
+            p["displayColor"]["pixarSize"].as_u64().unwrap() as usize,
+            meant.len()
+        );
         for (k, (g, m)) in got.iter().zip(&meant).enumerate() {
             let what = format!("{w}: displayColor[{k}]");
             close(g.truncate().extend(0.0), m.truncate().extend(0.0), &what);
@@ -355,7 +358,12 @@ fn knot_file_colours_are_written_as_pixar_reads_them() {
                 }
             }
         }
-        assert!(pixar["colourValidationErrors"].as_array().unwrap().is_empty());
+        assert!(
+            pixar["colourValidationErrors"]
+                .as_array()
+                .unwrap()
+                .is_empty()
+        );
         // And matspline reads its own stage back into the same colours.
         let back = usd::read(&written, &UsdOptions::default()).unwrap();
         let back = back[0].colours.as_ref().unwrap();
@@ -363,7 +371,11 @@ fn knot_file_colours_are_written_as_pixar_reads_them() {
         for (c, colour) in back.iter().enumerate() {
             match colour {
                 Colour::Curve(rgba) => {
-                    close(*rgba, meant[k.min(meant.len() - 1)], &format!("{w}: curve {c}"));
+                    close(
+                        *rgba,
+                        meant[k.min(meant.len() - 1)],
+                        &format!("{w}: curve {c}"),
+                    );
                     k += 1;
                 }
                 Colour::Knots(knots) => {
@@ -467,7 +479,10 @@ fn a_colour_runs_along_a_strand() {
     let knots = &groom.strands[0].knots;
     let root = pixels_at(&img, &scene, knots[1].truncate());
     let tip = pixels_at(&img, &scene, knots[5].truncate());
-    assert!(count(&root, true) >= 5 && count(&root, false) == 0, "{root:?}");
+    assert!(
+        count(&root, true) >= 5 && count(&root, false) == 0,
+        "{root:?}"
+    );
     assert!(count(&tip, false) >= 5 && count(&tip, true) == 0, "{tip:?}");
 }
 
@@ -498,7 +513,10 @@ fn the_hair_camera_frames_meshes_too() {
         }],
     };
     let (lo, hi) = groom.bounds();
-    assert_eq!((lo, hi), (DVec3::new(-5.0, -1.0, -3.0), DVec3::new(6.0, 4.0, 5.0)));
+    assert_eq!(
+        (lo, hi),
+        (DVec3::new(-5.0, -1.0, -3.0), DVec3::new(6.0, 4.0, 5.0))
+    );
     let scene = HairScene::framing(&groom, 200, 100, 4);
     let vp: Mat4 = scene.camera.view_proj(2.0).as_mat4();
     for p in points {

@@ -64,10 +64,9 @@ fn constant_knots(curve: &Curve, value: DVec4) -> Vec<DVec4> {
             conditions: curve.conditions.clone(),
         };
         bezier::curve_to_beziers(&probe).is_ok_and(|segments| {
-            segments
-                .iter()
-                .flatten()
-                .all(|p| (*p - value).abs().max_element() <= 1e-9 * (1.0 + value.abs().max_element()))
+            segments.iter().flatten().all(|p| {
+                (*p - value).abs().max_element() <= 1e-9 * (1.0 + value.abs().max_element())
+            })
         })
     };
     if constant(&same) || curve.basis.step() != 2 || !constant(&slopes) {
@@ -102,7 +101,9 @@ mod tests {
             (hermite, Ends::Open),
         ] {
             let n = if basis.step() == 2 { 8 } else { 7 };
-            let knots = (0..n).map(|k| DVec4::new(k as f64, 0.0, 0.0, 1.0)).collect();
+            let knots = (0..n)
+                .map(|k| DVec4::new(k as f64, 0.0, 0.0, 1.0))
+                .collect();
             let curve = Curve::new(knots, basis, ends);
             let colour = Colour::Curve(c).curve_like(&curve).unwrap();
             for p in bezier::curve_to_beziers(&colour).unwrap().iter().flatten() {

@@ -1,7 +1,7 @@
 //! The JSON knot file: an array of points, or `{"curves": [{"knots": …, "basis": …}, …]}`, read strictly (a repeated key is an error) with the JSON path of every fault.
 
-use super::error::{Problem, field, refused};
 use super::colour::Colour;
+use super::error::{Problem, field, refused};
 use super::file_curve::{FileCurve, KnotParams, point};
 use super::read::excerpt;
 use crate::spline::Ends;
@@ -261,7 +261,8 @@ fn json_params(
 /// those, one per knot (of `knots`); every component a number from 0 to 1 (the opacity 1 where it
 /// is not given).
 fn json_colour(v: &Value, at: &str, knots: usize) -> Result<Colour, Problem> {
-    const EXPECTED: &str = "expected [r, g, b] or [r, g, b, a] for the curve, or one of those per knot";
+    const EXPECTED: &str =
+        "expected [r, g, b] or [r, g, b, a] for the curve, or one of those per knot";
     let Value::Array(items) = v else {
         return Err(field(at, EXPECTED));
     };
@@ -269,7 +270,10 @@ fn json_colour(v: &Value, at: &str, knots: usize) -> Result<Colour, Problem> {
         if xs.len() != 3 && xs.len() != 4 {
             return Err(field(
                 at,
-                format!("a colour has 3 or 4 numbers (r, g, b[, a]), found {}", xs.len()),
+                format!(
+                    "a colour has 3 or 4 numbers (r, g, b[, a]), found {}",
+                    xs.len()
+                ),
             ));
         }
         let mut c = DVec4::ONE;

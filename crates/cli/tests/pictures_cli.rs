@@ -270,7 +270,9 @@ fn bad_scene_files_exit_2_naming_the_field() {
 
 /// The colour fixtures of the library (`tests/fixtures/usd/colour/`).
 fn colour_fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/usd/colour").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/fixtures/usd/colour")
+        .join(name)
 }
 
 /// Pixels of `png` that are mostly red, and mostly blue.
@@ -308,7 +310,11 @@ fn pictures_draw_the_files_colours() {
         "--height",
         "120",
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let (red, blue) = red_and_blue(&png);
     assert!(red > 30 && blue > 30, "{red} red and {blue} blue pixels");
     for (style, want_red) in [("", true), (r##", "colour": "#00ff00""##, false)] {
@@ -323,8 +329,17 @@ fn pictures_draw_the_files_colours() {
         )
         .unwrap();
         let png = d.join("scene.png");
-        let out = run(&["render", scene.to_str().unwrap(), "-o", png.to_str().unwrap()]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let out = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            png.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let (red, blue) = red_and_blue(&png);
         assert_eq!(red > 50, want_red, "{style}: {red} red pixels");
         assert_eq!(blue > 50, want_red, "{style}: {blue} blue pixels");

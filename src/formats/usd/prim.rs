@@ -1,13 +1,13 @@
 //! One `BasisCurves` or `HermiteCurves` prim read as the crate's curves: its type, basis and wrap, points and counts, checked against USD's rules.
 
+use super::build::Channels;
 use super::build::build;
 use super::curves::UsdCurves;
 use super::error::{UsdError, fault, fault_of};
-use super::build::Channels;
 use super::primvar::{Along, Primvar, Shape, along, map_along, primvar};
-use crate::formats::{Colour, NO_COLOUR};
 use super::values::{When, kind, local_to_world, numbers, token, vectors};
 use crate::formats::tokens::{UsdBasis, UsdWrap};
+use crate::formats::{Colour, NO_COLOUR};
 use crate::spline::{Basis, Ends};
 use glam::{DMat3, DVec3};
 use openusd::sdf;
@@ -368,9 +368,11 @@ fn curves(
             map_along(a, |x| space.normal * x)
         });
         let colour = coloured.then(|| Channels {
-            xyz: v.colours.map_or(Along::Constant(NO_COLOUR.truncate()), |x| {
-                along(x, c, range.start, m, start_varying, n_varying)
-            }),
+            xyz: v
+                .colours
+                .map_or(Along::Constant(NO_COLOUR.truncate()), |x| {
+                    along(x, c, range.start, m, start_varying, n_varying)
+                }),
             w: v.opacities.map_or(Along::Constant(1.0), |x| {
                 along(x, c, range.start, m, start_varying, n_varying)
             }),

@@ -119,10 +119,7 @@ impl PrimOut {
                 ),
             });
         }
-        if let Some(k) = values
-            .iter()
-            .position(|v| !v.as_vec4().is_finite())
-        {
+        if let Some(k) = values.iter().position(|v| !v.as_vec4().is_finite()) {
             return Err(UsdError::Prim {
                 at: at(COLOUR),
                 problem: format!("[{k}] is not a finite f32"),
