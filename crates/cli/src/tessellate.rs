@@ -61,7 +61,8 @@ type PrimCurves = (String, Vec<Curve>, Vec<Option<Colour>>);
 /// run, `curves`, for a knot file, with their colours: what a USD output writes one prim each.
 fn curves_by_prim(input: &Input) -> Result<Vec<PrimCurves>, Failure> {
     let usd = matspline::formats::is_usd(&input.knots);
-    let mut out: Vec<(String, String, Vec<Curve>, Vec<Option<Colour>>)> = Vec::new();
+    // Each run's prim path, and its curves.
+    let mut out: Vec<(String, PrimCurves)> = Vec::new();
     for (curve, origin, colour) in curves_with_colours(input)? {
         let prim = if usd {
             origin
@@ -73,20 +74,17 @@ fn curves_by_prim(input: &Input) -> Result<Vec<PrimCurves>, Failure> {
             "curves".to_string()
         };
         match out.last_mut() {
-            Some((p, _, cs, colours)) if *p == prim => {
+            Some((p, (_, cs, colours))) if *p == prim => {
                 cs.push(curve);
                 colours.push(colour);
             }
             _ => {
                 let name = prim.rsplit('/').next().unwrap_or("curves").to_string();
-                out.push((prim, name, vec![curve], vec![colour]));
+                out.push((prim, (name, vec![curve], vec![colour])));
             }
         }
     }
-    Ok(out
-        .into_iter()
-        .map(|(_, name, cs, colours)| (name, cs, colours))
-        .collect())
+    Ok(out.into_iter().map(|(_, run)| run).collect())
 }
 
 /// `--time` and `--prim` are for USD stages only: an input error on any other file.

@@ -301,15 +301,13 @@ struct Built {
     empty: Vec<usize>,
 }
 
+/// A prim's `displayColor` and `displayOpacity`, where authored.
+type Display = (Option<Primvar<DVec3>>, Option<Primvar<f64>>);
+
 /// `primvars:displayColor` (RGB) and `primvars:displayOpacity`, each by its own interpolation,
 /// every value finite (any finite value: a picture clamps to `[0, 1]` where it draws, see
 /// [`Colour`]).
-fn display(
-    prim: &Prim,
-    at: &str,
-    shape: &Shape,
-    when: &When,
-) -> Result<(Option<Primvar<DVec3>>, Option<Primvar<f64>>), UsdError> {
+fn display(prim: &Prim, at: &str, shape: &Shape, when: &When) -> Result<Display, UsdError> {
     const COLOUR: &str = "primvars:displayColor";
     const OPACITY: &str = "primvars:displayOpacity";
     let colours = primvar(prim, at, COLOUR, shape, when, vectors)?;
