@@ -467,6 +467,98 @@ fn strands_are_drawn_in_the_stages_colours() {
     }
 }
 
+/// The same strands tessellated to a pixel tolerance (adaptive: the colours are an attribute of
+/// the adaptive batch), and with normals too (the colours come after them): still their colours.
+#[test]
+fn adaptive_and_oriented_strands_keep_their_colours() {
+    let groom = groom_of("two_strands.usda");
+    let mut scene = HairScene::framing(&groom, 160, 120, 8);
+    scene.tolerance = Some(0.5);
+    let mut oriented = groom.clone();
+    oriented.normals = Some(
+        groom
+            .strands
+            .iter()
+            .map(|s| Curve {
+                knots: vec![DVec4::new(0.0, 0.0, 1.0, 0.0); s.knots.len()],
+                ..s.clone()
+            })
+            .collect(),
+    );
+    for (g, what) in [(&groom, "adaptive"), (&oriented, "adaptive, oriented")] {
+        let Some(img) = render(g, &scene) else {
+            return;
+        };
+        for (s, red) in [(0, true), (1, false)] {
+            let mut hits = 0;
+            for k in 1..4 {
+                let px = pixels_at(&img, &scene, g.strands[s].knots[k].truncate());
+                hits += count(&px, red);
+                assert_eq!(count(&px, !red), 0, "{what}: strand {s}, knot {k}");
+            }
+            assert!(
+                hits >= 15,
+                "{what}: strand {s}: {hits} pixels of its colour"
+            );
+        }
+    }
+}
+
+/// A knot file's `color` is checked as hostile input: every fault named by its JSON path.
+#[test]
+fn knot_file_colours_are_checked() {
+    let curve = |color: &str| {
+        format!(
+            r#"{{"curves": [{{"knots": [[0,0],[1,1],[2,0],[3,1]], "basis": "bspline", "color": {color}}}]}}"#
+        )
+    };
+    let parse = |text: &str| knot_file::parse(text, knot_file::Format::Json);
+    for (color, starts) in [
+        ("\"red\"", "curves[0].color: expected [r, g, b]"),
+        ("[1, 0]", "curves[0].color: a colour has 3 or 4 numbers"),
+        (
+            "[1, 0, 0, 1, 1]",
+            "curves[0].color: a colour has 3 or 4 numbers",
+        ),
+        ("[1, 0, 1.5]", "curves[0].color[2]: 1.5 is not from 0 to 1"),
+        (
+            "[1, -0.5, 1]",
+            "curves[0].color[1]: -0.5 is not from 0 to 1",
+        ),
+        ("[1, \"x\", 1]", "curves[0].color[1]: expected a number"),
+        (
+            "[[1, 0, 0], [0, 1, 0]]",
+            "curves[0].color: 2 colours for 4 knots",
+        ),
+        (
+            "[[1, 0, 0], [0, 1, 0], 3, [0, 0, 1]]",
+            "curves[0].color[2]: expected a colour",
+        ),
+        (
+            "[[1, 0, 0], [0, 1, 0], [0, 2, 0], [0, 0, 1]]",
+            "curves[0].color[2][1]: 2 is not from 0 to 1",
+        ),
+    ] {
+        let e = parse(&curve(color)).unwrap_err().to_string();
+        assert!(e.starts_with(starts), "{color}: {e}");
+    }
+    let ok = parse(&curve("[[1, 0, 0], [0, 1, 0, 0.5], [0, 0, 1], [1, 1, 1]]")).unwrap();
+    assert_eq!(
+        ok[0].colour,
+        Some(Colour::Knots(vec![
+            DVec4::new(1.0, 0.0, 0.0, 1.0),
+            DVec4::new(0.0, 1.0, 0.0, 0.5),
+            DVec4::new(0.0, 0.0, 1.0, 1.0),
+            DVec4::ONE,
+        ]))
+    );
+    let ok = parse(&curve("[0.25, 0.5, 0.75]")).unwrap();
+    assert_eq!(
+        ok[0].colour,
+        Some(Colour::Curve(DVec4::new(0.25, 0.5, 0.75, 1.0)))
+    );
+}
+
 /// A `vertex` colour from red at the root to blue at the tip: red near the root, blue near the
 /// tip, along one strand.
 #[test]

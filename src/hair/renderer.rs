@@ -224,19 +224,24 @@ impl HairRenderer {
                 mapped_at_creation: false,
             });
             queue.write_buffer(&frame_buffer, 0, bytemuck::bytes_of(&frame));
+            let record = size_of::<crate::Vertex>() as u64;
             // Without colours the shader reads none, but the binding must hold a buffer.
             let none = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("matspline hair no colours"),
-                size: size_of::<crate::Vertex>() as u64,
+                size: record,
                 usage: wgpu::BufferUsages::STORAGE,
                 mapped_at_creation: false,
             });
+            // The whole buffer from its first vertex: an adaptive batch counts its vertices
+            // only when it runs, after this.
             let colours = match colour_attribute.and_then(|a| strands_on_gpu.attribute(a)) {
-                Some(t) if t.vertex_count > 0 => wgpu::BufferBinding {
-                    buffer: t.buffer,
-                    offset: t.offset,
-                    size: None,
-                },
+                Some(t) if t.buffer.size().saturating_sub(t.offset) >= record => {
+                    wgpu::BufferBinding {
+                        buffer: t.buffer,
+                        offset: t.offset,
+                        size: None,
+                    }
+                }
                 _ => none.as_entire_buffer_binding(),
             };
             let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
