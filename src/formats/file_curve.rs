@@ -32,6 +32,9 @@ pub struct FileCurve {
     /// The USD prim the curve comes from (`/World/groom`), where it comes from a stage: what a
     /// USD output names its prims after (`origin` is for messages only).
     pub prim: Option<String>,
+    /// The curve's colour, where the file gives one (a knot file's `color`, a USD stage's
+    /// `displayColor` and `displayOpacity`).
+    pub colour: Option<super::colour::Colour>,
 }
 
 impl FileCurve {

@@ -66,6 +66,7 @@ pub(crate) fn usd_file(
         // left out of `p.curves`, not out of the numbering.
         // A prim with matspline's record numbers the curves as they were written.
         let mut entries = (0..).filter(|e| p.empty.binary_search(e).is_err());
+        let mut colours = p.colours.map(Vec::into_iter);
         for (k, c) in p.curves.into_iter().enumerate() {
             let i = entries.next().expect("an entry for every curve");
             let family = p.families.get(k).cloned().flatten();
@@ -77,6 +78,7 @@ pub(crate) fn usd_file(
                 family: family.and_then(|f| crate::spline::spec::parse_family(&f).ok()),
                 conditions: c.conditions,
                 prim: Some(p.path.clone()),
+                colour: colours.as_mut().and_then(Iterator::next),
                 ..FileCurve::default()
             });
         }

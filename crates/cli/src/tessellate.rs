@@ -7,7 +7,7 @@
 
 use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
 use crate::{Failure, Input, Outcome, bad, budget, family, gpu_failure, io};
-use matspline::formats::knot_file;
+use matspline::formats::{Colour, knot_file};
 use matspline::gpu::{UploadOptions, headless};
 use matspline::spline::{Tolerance, bezier, flatten, reference};
 use matspline::wgpu;
@@ -54,11 +54,13 @@ pub fn curves(input: &Input) -> Result<Vec<Curve>, Failure> {
         .collect())
 }
 
-/// One prim's worth of curves for a USD output: its name, the curves and each one's family spec.
+/// One prim's worth of curves for a USD output: its name, the curves, each one's family spec and
+/// colour.
 struct PrimCurves {
     name: String,
     curves: Vec<Curve>,
     families: Vec<Option<String>>,
+    colours: Vec<Option<Colour>>,
 }
 
 /// [`curves`] in runs of the prim each came from (the last name of the prim path a USD stage's
@@ -71,6 +73,7 @@ fn curves_by_prim(input: &Input) -> Result<Vec<PrimCurves>, Failure> {
             Some((p, run)) if *p == l.prim => {
                 run.curves.push(l.curve);
                 run.families.push(l.family);
+                run.colours.push(l.colour);
             }
             _ => {
                 let name = l
@@ -84,6 +87,7 @@ fn curves_by_prim(input: &Input) -> Result<Vec<PrimCurves>, Failure> {
                     name,
                     curves: vec![l.curve],
                     families: vec![l.family],
+                    colours: vec![l.colour],
                 };
                 out.push((l.prim, run));
             }
@@ -112,12 +116,14 @@ pub fn curves_with_origins(input: &Input) -> Result<Vec<(Curve, String)>, Failur
 }
 
 /// One curve as loaded: where the file has it, the USD prim it comes from (none for a knot
-/// file) and its family's spec (its own, or `--basis` where it names none).
+/// file), its family's spec (its own, or `--basis` where it names none) and its colour, where the
+/// file gives one.
 struct Loaded {
     curve: Curve,
     origin: String,
     prim: Option<String>,
     family: Option<String>,
+    colour: Option<Colour>,
 }
 
 /// The knot file's curves ([`curves_with_origins`]), each with its prim and family.
@@ -139,6 +145,7 @@ fn load(input: &Input) -> Result<Vec<Loaded>, Failure> {
                 (None, None) => default.as_ref().map(|d| d.to_spec()),
                 (None, Some(_)) => None,
             };
+            let colour = fc.colour.clone();
             if fc.basis.is_none() && default.is_none() {
                 return Err(bad(format!(
                     "{name}: {origin} names no basis and --basis is not given"
@@ -155,6 +162,7 @@ fn load(input: &Input) -> Result<Vec<Loaded>, Failure> {
                 origin,
                 prim,
                 family,
+                colour,
             })
         })
         .collect()
@@ -457,7 +465,11 @@ pub fn usd(input: &Input, path: &Path) -> Outcome {
     }
     let prims = curves_by_prim(input)?
         .iter()
-        .map(|g| bezier_prim_with(&g.name, &g.curves, &g.families).map_err(bad))
+        .map(|g| {
+            bezier_prim_with(&g.name, &g.curves, &g.families)
+                .and_then(|p| p.with_colours(&g.curves, &g.colours))
+                .map_err(bad)
+        })
         .collect::<Result<Vec<_>, _>>()?;
     write_stage(Some(path), &prims)
 }

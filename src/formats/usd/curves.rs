@@ -1,5 +1,6 @@
 //! What a stage gives: the curves of each curve prim ([`UsdCurves`]) and each mesh prim as triangles ([`UsdMesh`]), in world space.
 
+use crate::formats::Colour;
 use crate::spline::Curve;
 use glam::DVec3;
 
@@ -22,6 +23,11 @@ pub struct UsdCurves {
     /// Where the prim holds matspline's round-trip record ([`super::record`]): each curve's
     /// family spec as the record names it (`None` where it names none); otherwise empty.
     pub families: Vec<Option<String>>,
+    /// Where the prim has `primvars:displayColor` or `primvars:displayOpacity`, each curve's
+    /// colour (one for the curve where both are `constant` or `uniform`; else one per knot of
+    /// [`UsdCurves::curves`]' curve, see [`Colour::Knots`]). Without `displayColor` the colour is
+    /// grey ([`crate::formats::NO_COLOUR`]), without `displayOpacity` the opacity 1.
+    pub colours: Option<Vec<Colour>>,
 }
 
 /// A `Mesh` prim as triangles in world space (each polygon a fan from its first vertex), for

@@ -1,12 +1,14 @@
 //! One `BasisCurves` or `HermiteCurves` prim read as the crate's curves: its type, basis and wrap, points and counts, checked against USD's rules.
 
+use super::build::Channels;
 use super::build::build;
 use super::curves::UsdCurves;
 use super::error::{UsdError, fault, fault_of};
-use super::primvar::{Along, Shape, along, map_along, primvar};
+use super::primvar::{Along, Primvar, Shape, along, map_along, primvar};
 use super::record;
 use super::values::{When, kind, local_to_world, numbers, token, vectors};
 use crate::formats::tokens::{UsdBasis, UsdWrap};
+use crate::formats::{Colour, NO_COLOUR};
 use crate::spline::{Basis, Ends};
 use glam::{DMat3, DVec3};
 use openusd::sdf;
@@ -54,11 +56,10 @@ pub(super) fn read_prim(
     } else {
         curve_kind(prim, at, when)?
     };
-    if !kind.hermite {
-        if let Some(r) = record::read(prim, at, when)? {
-            return recorded(prim, at, when, kind, r);
-        }
-    }
+    let record = match kind.hermite {
+        true => None,
+        false => record::read(prim, at, when)?,
+    };
     let points = read_vectors(prim, at, "points", when)?;
     let counts = read_counts(prim, at, when, points.len())?;
     finite(at, "points", &points)?;
@@ -101,33 +102,46 @@ pub(super) fn read_prim(
     if let Some(n) = &normals {
         finite(at, "normals", &n.values)?;
     }
+    let (colours, opacities) = display(prim, at, &shape, when)?;
     let space = Space::of(prim, at, when)?;
     let vertex = Vertex {
         points: &points,
         tangents: &tangents,
         widths: widths.as_ref(),
         normals: normals.as_ref(),
+        colours: colours.as_ref(),
+        opacities: opacities.as_ref(),
     };
-    let (curves, normals, empty) = curves(at, &shape, kind, &vertex, &space)?;
-    Ok(UsdCurves {
+    let built = curves(at, &shape, kind, &vertex, &space)?;
+    let ordinary = UsdCurves {
         path: at.to_string(),
         schema,
-        curves,
-        empty,
-        normals,
+        curves: built.curves,
+        empty: built.empty,
+        normals: built.normals,
+        colours: built.colours,
         families: Vec::new(),
-    })
+    };
+    match record {
+        None => Ok(ordinary),
+        Some(r) => recorded(prim, at, when, kind, r, ordinary),
+    }
 }
 
 /// A prim's curves from matspline's record ([`record`]), once its own Bézier is checked to be
 /// exactly what the record makes, taken to world space (knots by the transform, widths by its
-/// scale: exact where the transform is the identity).
+/// scale: exact where the transform is the identity). `ordinary` is the prim read as any USD
+/// reader reads it: its colours go with the recorded curves where they are one per curve and the
+/// Bézier has a curve for each recorded one; colours along the curves belong to the Bézier's
+/// control points, so such a prim is read as its Bézier, `ordinary` itself (the same shape and
+/// colours, without the family).
 fn recorded(
     prim: &Prim,
     at: &str,
     when: &When,
     kind: Kind,
     r: record::Recorded,
+    ordinary: UsdCurves,
 ) -> Result<UsdCurves, UsdError> {
     let name = at.rsplit('/').next().unwrap_or(at);
     let want = super::write::bezier_geometry(name, &r.curves)
@@ -179,6 +193,14 @@ fn recorded(
     if normals.is_some() {
         return Err(fault(at, "normals", "matspline's record holds no normals"));
     }
+    let per_curve = |cs: &[Colour]| {
+        cs.len() == r.curves.len() && cs.iter().all(|c| matches!(c, Colour::Curve(_)))
+    };
+    let colours = match ordinary.colours {
+        None => None,
+        Some(ref cs) if per_curve(cs) => ordinary.colours.clone(),
+        Some(_) => return Ok(ordinary),
+    };
     let space = Space::of(prim, at, when)?;
     let mut curves = r.curves;
     if space.world != glam::DMat4::IDENTITY {
@@ -196,6 +218,7 @@ fn recorded(
         empty: Vec::new(),
         normals: None,
         families: r.families,
+        colours,
     })
 }
 
@@ -366,17 +389,43 @@ impl Space {
 struct Vertex<'a> {
     points: &'a [DVec3],
     tangents: &'a [DVec3],
-    widths: Option<&'a super::primvar::Primvar<f64>>,
-    normals: Option<&'a super::primvar::Primvar<DVec3>>,
+    widths: Option<&'a Primvar<f64>>,
+    normals: Option<&'a Primvar<DVec3>>,
+    colours: Option<&'a Primvar<DVec3>>,
+    opacities: Option<&'a Primvar<f64>>,
 }
 
-/// The curves, their normals' curves where the prim has normals, and the curves left out (USD
-/// counts no segments in them), each curve in world space.
-type Built = (
-    Vec<crate::spline::Curve>,
-    Option<Vec<crate::spline::Curve>>,
-    Vec<usize>,
-);
+/// A prim's curves in world space, their normals' curves where the prim has normals, their
+/// colours where it has `displayColor` or `displayOpacity`, and the curves left out (USD counts no
+/// segments in them).
+struct Built {
+    curves: Vec<crate::spline::Curve>,
+    normals: Option<Vec<crate::spline::Curve>>,
+    colours: Option<Vec<Colour>>,
+    empty: Vec<usize>,
+}
+
+/// A prim's `displayColor` and `displayOpacity`, where authored.
+type Display = (Option<Primvar<DVec3>>, Option<Primvar<f64>>);
+
+/// `primvars:displayColor` (RGB) and `primvars:displayOpacity`, each by its own interpolation,
+/// every value finite (any finite value: a picture clamps to `[0, 1]` where it draws, see
+/// [`Colour`]).
+fn display(prim: &Prim, at: &str, shape: &Shape, when: &When) -> Result<Display, UsdError> {
+    const COLOUR: &str = "primvars:displayColor";
+    const OPACITY: &str = "primvars:displayOpacity";
+    let colours = primvar(prim, at, COLOUR, shape, when, vectors)?;
+    if let Some(c) = &colours {
+        finite(at, COLOUR, &c.values)?;
+    }
+    let opacities = primvar(prim, at, OPACITY, shape, when, numbers)?;
+    if let Some(o) = &opacities
+        && let Some(i) = o.values.iter().position(|x| !x.is_finite())
+    {
+        return Err(fault(at, OPACITY, format!("[{i}] is not finite")));
+    }
+    Ok((colours, opacities))
+}
 
 /// Each `curveVertexCounts` entry as a curve in world space ([`build`]).
 fn curves(
@@ -389,6 +438,8 @@ fn curves(
     let counts = shape.counts;
     let mut curves = Vec::with_capacity(counts.len());
     let mut normal_curves = v.normals.map(|_| Vec::with_capacity(counts.len()));
+    let coloured = v.colours.is_some() || v.opacities.is_some();
+    let mut colours = coloured.then(|| Vec::with_capacity(counts.len()));
     let (mut first, mut first_varying) = (0usize, 0usize);
     let mut empty = Vec::new();
     for (c, &m) in counts.iter().enumerate() {
@@ -418,6 +469,21 @@ fn curves(
             let a = along(n, c, range.start, m, start_varying, n_varying);
             map_along(a, |x| space.normal * x)
         });
+        let colour = coloured.then(|| Channels {
+            xyz: v
+                .colours
+                .map_or(Along::Constant(NO_COLOUR.truncate()), |x| {
+                    along(x, c, range.start, m, start_varying, n_varying)
+                }),
+            w: v.opacities.map_or(Along::Constant(1.0), |x| {
+                along(x, c, range.start, m, start_varying, n_varying)
+            }),
+        });
+        // Constant along the curve: one colour for it, whatever its knots.
+        let one = colour.as_ref().and_then(|ch| match (&ch.xyz, &ch.w) {
+            (Along::Constant(rgb), Along::Constant(a)) => Some(rgb.extend(*a)),
+            _ => None,
+        });
         let tans: Vec<DVec3> = if kind.hermite {
             v.tangents[range]
                 .iter()
@@ -426,20 +492,32 @@ fn curves(
         } else {
             Vec::new()
         };
-        let (curve, normal_curve) = build(
+        let built = build(
             &pts,
             &tans,
             width,
             normal,
+            colour,
             kind.linear,
             kind.basis,
             kind.ends,
         )
         .map_err(|problem| fault(at, "", format!("curve {c}: {problem}")))?;
-        curves.push(curve);
-        if let (Some(list), Some(nc)) = (normal_curves.as_mut(), normal_curve) {
+        curves.push(built.curve);
+        if let (Some(list), Some(nc)) = (normal_curves.as_mut(), built.normals) {
             list.push(nc);
         }
+        if let (Some(list), Some(cc)) = (colours.as_mut(), built.colour) {
+            list.push(match one {
+                Some(rgba) => Colour::Curve(rgba),
+                None => Colour::Knots(cc.knots),
+            });
+        }
     }
-    Ok((curves, normal_curves, empty))
+    Ok(Built {
+        curves,
+        normals: normal_curves,
+        colours,
+        empty,
+    })
 }

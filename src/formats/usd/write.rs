@@ -20,6 +20,8 @@
 //! 26.11) refuses to open ("Invalid children found in primChildren field", even for the crate's own
 //! example), so a `.usdc` is not written at all; Pixar's `usdcat x.usda -o x.usdc` converts.
 
+mod colour_out;
+
 use super::error::UsdError;
 use super::record::{self, Record};
 use crate::formats::tokens::{UsdBasis, UsdWrap};
@@ -46,6 +48,8 @@ pub struct PrimOut {
     normals: Option<Vec<gf::Vec3f>>,
     /// matspline's record of the curves (Bézier prims only).
     record: Option<Record>,
+    /// `primvars:displayColor` and `displayOpacity` ([`PrimOut::with_colours`]).
+    colours: Option<colour_out::ColoursOut>,
 }
 
 impl PrimOut {
@@ -121,6 +125,7 @@ pub(super) fn bezier_geometry(name: &str, curves: &[Curve]) -> Result<PrimOut, U
         widths: Vec::new(),
         normals: None,
         record: None,
+        colours: None,
     };
     for (index, c) in curves.iter().enumerate() {
         let segments = bezier::curve_to_beziers(c).map_err(|e: CurveError| UsdError::Prim {
@@ -156,6 +161,7 @@ pub fn linear_prim(
         widths: Vec::new(),
         normals: normals.map(|_| Vec::new()),
         record: None,
+        colours: None,
     };
     for (c, v) in curves.iter().enumerate() {
         out.counts.push(count(v.len(), name)?);
@@ -246,6 +252,9 @@ fn write_prim(data: &mut sdf::Data, path: &sdf::Path, p: &PrimOut) -> Result<(),
     if p.record.is_some() {
         properties.extend(record::NAMES);
     }
+    if let Some(c) = &p.colours {
+        properties.extend(c.properties());
+    }
     let spec = data.create_spec(path.clone(), SpecType::Prim);
     spec.add(FieldKey::Specifier, Value::Specifier(Specifier::Def));
     spec.add(FieldKey::TypeName, Value::Token("BasisCurves".into()));
@@ -296,6 +305,11 @@ fn write_prim(data: &mut sdf::Data, path: &sdf::Path, p: &PrimOut) -> Result<(),
     if let Some(r) = &p.record {
         for (name, ty, value, uniform) in r.attributes() {
             attribute(name, ty, value, uniform, None)?;
+        }
+    }
+    if let Some(c) = &p.colours {
+        for (name, ty, value, interpolation) in c.attributes() {
+            attribute(name, ty, value, false, Some(interpolation))?;
         }
     }
     Ok(())
