@@ -7,6 +7,7 @@ mod output;
 mod per_knot;
 mod pictures;
 mod tessellate;
+mod usd_out;
 mod vertices;
 
 use clap::{Parser, Subcommand};
@@ -159,9 +160,12 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value_t = OutFormat::Csv)]
         format: OutFormat,
-        /// Output file (standard output if absent).
+        /// Output file (standard output if absent; a binary USD stage is not written to a
+        /// terminal).
         #[arg(short, long)]
         output: Option<PathBuf>,
+        #[command(flatten)]
+        stage: usd_out::StageFlags,
     },
     /// Write the curves as exact cubic Bézier SVG paths.
     Svg {
@@ -176,9 +180,12 @@ enum Command {
     Usd {
         #[command(flatten)]
         input: Input,
-        /// The stage to write, `.usda` text (see `docs/file-formats.md` on `.usdc`).
+        /// The stage to write: `.usda` (text), `.usdc` or `.usd` (binary), `.usdz` (a package
+        /// holding one `.usdc`).
         #[arg(short, long)]
         output: PathBuf,
+        #[command(flatten)]
+        stage: usd_out::StageFlags,
     },
 }
 
@@ -191,8 +198,12 @@ enum OutFormat {
     Json,
     /// The 32-byte GPU records, nothing else.
     Bin,
-    /// A USD stage: the vertices as `linear` BasisCurves with their widths.
+    /// A USD stage, text: the vertices as `linear` BasisCurves with their widths.
     Usda,
+    /// The same USD stage, binary (a crate file).
+    Usdc,
+    /// The same USD stage as a `.usdz` package holding one `.usdc`.
+    Usdz,
 }
 
 /// `matrix` and `analyze` of the curves in a knot file.
@@ -438,8 +449,13 @@ fn run(command: Command) -> Outcome {
             cpu,
             format,
             output,
-        } => tessellate_command(&input, samples, tolerance, cpu, format, output),
-        Command::Usd { input, output } => tessellate::usd(&input, &output),
+            stage,
+        } => tessellate_command(&input, samples, tolerance, cpu, format, output, stage),
+        Command::Usd {
+            input,
+            output,
+            stage,
+        } => tessellate::usd(&input, &output, &stage),
         Command::Svg { input, output } => tessellate::svg(&input, output.as_deref()),
     }
 }
@@ -476,21 +492,30 @@ fn tessellate_command(
     cpu: bool,
     format: OutFormat,
     output: Option<PathBuf>,
+    stage: usd_out::StageFlags,
 ) -> Outcome {
+    use matspline::formats::usd::StageFormat;
     let sampling = match tolerance {
         Some(t) => Sampling::Tolerance(matspline::Tolerance::World(t)),
         None => Sampling::Uniform(samples),
     };
+    let vertices = |f| {
+        if stage.given() {
+            return Err(bad(
+                "--up-axis and --meters-per-unit are for USD stages (--format usda, usdc or usdz)",
+            ));
+        }
+        tessellate::tessellate(input, sampling, cpu, f, output.as_deref())
+    };
+    let usd = |f| tessellate::tessellate_usd(input, sampling, cpu, output.as_deref(), f, &stage);
     match format {
-        OutFormat::Csv => Some(Format::Csv),
-        OutFormat::Json => Some(Format::Json),
-        OutFormat::Bin => Some(Format::Bin),
-        OutFormat::Usda => None,
+        OutFormat::Csv => vertices(Format::Csv),
+        OutFormat::Json => vertices(Format::Json),
+        OutFormat::Bin => vertices(Format::Bin),
+        OutFormat::Usda => usd(StageFormat::Usda),
+        OutFormat::Usdc => usd(StageFormat::Usdc),
+        OutFormat::Usdz => usd(StageFormat::Usdz),
     }
-    .map_or_else(
-        || tessellate::tessellate_usda(input, sampling, cpu, output.as_deref()),
-        |f| tessellate::tessellate(input, sampling, cpu, f, output.as_deref()),
-    )
 }
 
 /// The exit status of `result`, its failure warned on standard error first.

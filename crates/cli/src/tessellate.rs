@@ -6,7 +6,9 @@
 //! twice. The CPU path writes the `f64` reference's vertices one by one.
 
 use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
+use crate::usd_out::{self, StageFlags};
 use crate::{Failure, Input, Outcome, bad, budget, family, gpu_failure, io};
+use matspline::formats::usd::StageFormat;
 use matspline::formats::knot_file;
 use matspline::gpu::{UploadOptions, headless};
 use matspline::spline::{Tolerance, bezier, flatten, reference};
@@ -300,19 +302,19 @@ fn on_gpu(
     Ok(())
 }
 
-/// `tessellate --format usda`: the vertices as `linear` BasisCurves, one prim per input prim (or
-/// one, `curves`, for a knot file), each curve's vertices a polyline with their widths. The whole
-/// output is held (as the stage's text).
-pub fn tessellate_usda(
+/// `tessellate --format usda|usdc|usdz`: the vertices as `linear` BasisCurves, one prim per input
+/// prim (or one, `curves`, for a knot file), each curve's vertices a polyline with their widths.
+/// The whole output is held (as the stage's bytes).
+pub fn tessellate_usd(
     input: &Input,
     sampling: Sampling,
     cpu: bool,
     path: Option<&Path>,
+    format: StageFormat,
+    stage: &StageFlags,
 ) -> Outcome {
     use matspline::formats::usd::linear_prim;
-    if let Some(p) = path {
-        no_usdc(p)?;
-    }
+    let format = usd_out::format_for(path, Some(format))?;
     let groups = curves_by_prim(input)?;
     let curves: Vec<Curve> = groups
         .iter()
@@ -376,49 +378,19 @@ pub fn tessellate_usda(
         prims.push(linear_prim(name, lines, None).map_err(bad)?);
         first += cs.len();
     }
-    write_stage(path, &prims)
-}
-
-/// Refuses a USD path that is not text, saying why ([`matspline::formats::usd::NO_USDC`]).
-fn no_usdc(path: &Path) -> Result<(), Failure> {
-    let text = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("usda"));
-    if matspline::formats::is_usd(path) && !text {
-        return Err(bad(format!(
-            "-o {}: {}",
-            path.display(),
-            matspline::formats::usd::NO_USDC
-        )));
-    }
-    Ok(())
-}
-
-/// `prims` as a `.usda` stage, written like every output (to `path`, or standard output).
-fn write_stage(path: Option<&Path>, prims: &[matspline::formats::usd::PrimOut]) -> Outcome {
-    let text =
-        matspline::formats::usd::stage_usda(prims).map_err(|e| Failure::Other(e.to_string()))?;
-    let mut out = io::Output::open(path)?;
-    let written = out.writer().write_all(text.as_bytes());
-    out.finish(written)
+    usd_out::write_stage(path, &prims, format, stage)
 }
 
 /// `matspline usd`: the curves as exact Bézier `BasisCurves`, one prim per input prim (or one,
-/// `curves`, for a knot file).
-pub fn usd(input: &Input, path: &Path) -> Outcome {
+/// `curves`, for a knot file), as the stage format `path`'s extension names.
+pub fn usd(input: &Input, path: &Path, stage: &StageFlags) -> Outcome {
     use matspline::formats::usd::bezier_prim;
-    no_usdc(path)?;
-    if !matspline::formats::is_usd(path) {
-        return Err(bad(format!(
-            "-o {}: a USD stage is written as .usda",
-            path.display()
-        )));
-    }
+    let format = usd_out::format_for(Some(path), None)?;
     let prims = curves_by_prim(input)?
         .iter()
         .map(|(name, cs)| bezier_prim(name, cs).map_err(bad))
         .collect::<Result<Vec<_>, _>>()?;
-    write_stage(Some(path), &prims)
+    usd_out::write_stage(Some(path), &prims, format, stage)
 }
 
 /// `matspline svg`.

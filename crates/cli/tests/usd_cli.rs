@@ -146,7 +146,8 @@ fn hair_draws_usd_stages_and_hair_files() {
     }
 }
 
-/// `matspline usd` writes a `.usda` stage that reads back, and refuses a `.usdc` saying why.
+/// `matspline usd` writes `.usda`, `.usdc`, `.usd` and `.usdz` stages that read back as the same
+/// curves, and refuses another extension saying why.
 
 #[test]
 fn the_usd_command_writes_text_stages() {
@@ -175,10 +176,80 @@ fn the_usd_command_writes_text_stages() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let back = usd::read(&out, &UsdOptions::default()).unwrap();
     assert_eq!(back[0].curves[0].segment_count().unwrap(), 4);
-    let o = args(&dir.join("t.usdc"));
+    for ext in ["usdc", "usd", "usdz"] {
+        let path = dir.join(format!("t.{ext}"));
+        let o = args(&path);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let bytes = std::fs::read(&path).unwrap();
+        let magic: &[u8] = if ext == "usdz" { b"PK" } else { b"PXR-USDC" };
+        assert!(bytes.starts_with(magic), "{ext}");
+        let binary = usd::read(&path, &UsdOptions::default()).unwrap();
+        assert_eq!(binary, back, "{ext}");
+    }
+    let o = args(&dir.join("t.txt"));
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("Pixar's USD refuses"));
-    assert!(!dir.join("t.usdc").exists());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("a USD stage is written as .usda"));
+    assert!(!dir.join("t.txt").exists());
+}
+
+/// The stage metadata flags: written where given, USD's fallbacks otherwise; a bad value, a
+/// format that disagrees with the extension, the flags on vertex formats and a binary stage to a
+/// terminal-less standard output.
+
+#[test]
+fn stage_metadata_flags_and_binary_standard_output() {
+    let dir = common::scratch("usd", "metadata");
+    let knots = dir.join("k.csv");
+    std::fs::write(&knots, "0,0,0,0.1\n1,1,0,0.2\n2,0,0.5,0.3\n3,1,0,0.2\n").unwrap();
+    let k = knots.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut a = vec!["tessellate", "--cpu", "--basis", "bspline", "--knots", k];
+        a.extend_from_slice(extra);
+        common::matspline(&a)
+    };
+    let text = |path: &Path| String::from_utf8_lossy(&std::fs::read(path).unwrap()).into_owned();
+    let a = dir.join("d.usda");
+    let o = run(&["--format", "usda", "-o", a.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = text(&a);
+    assert!(t.contains("upAxis = \"Y\""), "{t}");
+    assert!(t.contains("metersPerUnit = 0.01"), "{t}");
+    assert!(t.contains("defaultPrim = \"World\""), "{t}");
+    let o = run(&[
+        "--format",
+        "usda",
+        "--up-axis",
+        "Z",
+        "--meters-per-unit",
+        "1",
+        "-o",
+        a.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = text(&a);
+    assert!(t.contains("upAxis = \"Z\"") && t.contains("metersPerUnit = 1"), "{t}");
+    for bad in ["0", "-1", "nan", "inf", "x"] {
+        let o = run(&["--format", "usda", "--meters-per-unit", bad, "-o", "x.usda"]);
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+    }
+    let o = run(&["--format", "usda", "--up-axis", "X", "-o", "x.usda"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = run(&["--format", "csv", "--up-axis", "Z"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("for USD stages"));
+    let c = dir.join("c.usda");
+    let o = run(&["--format", "usdc", "-o", c.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--format says .usdc"));
+    assert!(!c.exists());
+    // Standard output is a pipe here, not a terminal: the crate file goes there whole.
+    let o = run(&["--format", "usdc"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.stdout.starts_with(b"PXR-USDC"));
+    let piped = dir.join("piped.usdc");
+    std::fs::write(&piped, &o.stdout).unwrap();
+    let back = usd::read(&piped, &UsdOptions::default()).unwrap();
+    assert_eq!(back[0].curves.len(), 1);
 }
 
 /// `tessellate --format usda` writes the vertices as linear curves that read back through their

@@ -74,6 +74,7 @@ mod mesh;
 mod prim;
 mod primvar;
 mod stage;
+mod stage_write;
 mod values;
 
 pub mod write;
@@ -82,4 +83,5 @@ pub use super::UsdOptions;
 pub use curves::{UsdCurves, UsdMesh};
 pub use error::UsdError;
 pub use stage::{read, read_stage, read_with_meshes};
-pub use write::{NO_USDC, PrimOut, bezier_prim, linear_prim, stage_usda};
+pub use stage_write::{StageFormat, StageOptions, UpAxis, stage, stage_usda};
+pub use write::{PrimOut, bezier_prim, linear_prim};

@@ -1,4 +1,4 @@
-//! USD out: curves written as `BasisCurves` prims of a new stage, as `.usda` text with openusd's writer.
+//! USD out: curves as `BasisCurves` prims ([`PrimOut`]) for a new stage (written by [`stage`](super::stage)).
 //!
 //! Two kinds of prim: exact cubic Bézier curves ([`bezier_prim`]: any matrix spline, each segment
 //! converted to its Bézier control points exactly as `svg` does, the widths too, so that every
@@ -6,10 +6,6 @@
 //! vertices ([`linear_prim`]). Points are `point3f` (USD's type for them: `f32`), widths `float`
 //! with `vertex` interpolation, normals `normal3f`. Prims go under `/World`, the stage's default
 //! prim, with the names given (made valid USD identifiers).
-//!
-//! Text only: openusd 0.6's binary (`.usdc`) writer makes files that Pixar's own library (usd-core
-//! 26.11) refuses to open ("Invalid children found in primChildren field", even for the crate's own
-//! example), so a `.usdc` is not written at all; Pixar's `usdcat x.usda -o x.usdc` converts.
 
 use super::error::UsdError;
 use crate::formats::tokens::{UsdBasis, UsdWrap};
@@ -17,11 +13,6 @@ use crate::spline::{Curve, CurveError, bezier};
 use glam::{DVec3, DVec4};
 use openusd::gf;
 use openusd::sdf::{self, ChildrenKey, FieldKey, SpecType, Specifier, Value, Variability};
-
-/// Why a `.usdc` is not written (see the module's documentation).
-pub const NO_USDC: &str = "matspline writes USD as .usda text: openusd 0.6's .usdc writer makes \
-                           files that Pixar's USD refuses to open (convert with Pixar's `usdcat \
-                           x.usda -o x.usdc`)";
 
 /// One `BasisCurves` prim to write.
 #[derive(Clone, Debug, PartialEq)]
@@ -115,66 +106,8 @@ pub fn linear_prim(
     Ok(out)
 }
 
-/// A valid USD prim name from `name`: letters, digits and `_`, not starting with a digit.
-fn identifier(name: &str) -> String {
-    let mut s: String = name
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
-        .collect();
-    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
-        s.insert(0, '_');
-    }
-    s
-}
-
-/// A new stage holding `prims` under `/World`, as the text of a `.usda` file.
-pub fn stage_usda(prims: &[PrimOut]) -> Result<String, UsdError> {
-    let fail = UsdError::Write;
-    let names = unique_names(prims);
-    let mut data = sdf::Data::new();
-    let root = data.create_spec(sdf::Path::abs_root(), SpecType::PseudoRoot);
-    root.add(
-        ChildrenKey::PrimChildren,
-        Value::TokenVec(vec!["World".into()]),
-    );
-    root.add(FieldKey::DefaultPrim, Value::Token("World".into()));
-    root.add(
-        FieldKey::Documentation,
-        Value::String("Written by matspline".into()),
-    );
-    let world = sdf::path("/World").map_err(fail)?;
-    let spec = data.create_spec(world.clone(), SpecType::Prim);
-    spec.add(FieldKey::Specifier, Value::Specifier(Specifier::Def));
-    spec.add(FieldKey::TypeName, Value::Token("Xform".into()));
-    spec.add(
-        ChildrenKey::PrimChildren,
-        Value::TokenVec(names.iter().map(|n| n.as_str().into()).collect()),
-    );
-    for (p, name) in prims.iter().zip(&names) {
-        let path = world.append_path(name.as_str()).map_err(fail)?;
-        write_prim(&mut data, &path, p)?;
-    }
-    openusd::usda::TextWriter::write_to_string(&data).map_err(fail)
-}
-
-/// The prims' names as valid USD identifiers, a repeated one numbered (`strokes`, `strokes_1`).
-fn unique_names(prims: &[PrimOut]) -> Vec<String> {
-    let mut names: Vec<String> = Vec::with_capacity(prims.len());
-    for p in prims {
-        let base = identifier(&p.name);
-        let mut name = base.clone();
-        let mut k = 1;
-        while names.contains(&name) {
-            name = format!("{base}_{k}");
-            k += 1;
-        }
-        names.push(name);
-    }
-    names
-}
-
 /// One `BasisCurves` prim at `path`, its attributes and their values.
-fn write_prim(data: &mut sdf::Data, path: &sdf::Path, p: &PrimOut) -> Result<(), UsdError> {
+pub(super) fn write_prim(data: &mut sdf::Data, path: &sdf::Path, p: &PrimOut) -> Result<(), UsdError> {
     let mut properties = vec![
         "type",
         "basis",
