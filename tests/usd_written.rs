@@ -1,9 +1,10 @@
 //! The stages matspline writes (`tests/fixtures/usd/written/`, made by `make_written.py`) against Pixar's view of them: today's writer writes the same values, openusd reads back what Pixar's library saw, and Pixar-written stages of the same curves hold what matspline writes.
 //!
-//! The committed `.usdc` files were written by the patched openusd (vendor/openusd/PATCHED.md);
-//! `some*` holds int arrays of 8 items, which openusd 0.6.0 as released writes compressed and
-//! Pixar reads raw. Without the patch these tests fail: the committed files, and Pixar's, are then
-//! read as compressed.
+//! The committed `.usdc` files were written by the patched openusd (vendor/openusd/PATCHED.md):
+//! today's writer must write them byte for byte, and `some*` holds int arrays of 8 items, which
+//! openusd 0.6.0 as released writes compressed and Pixar reads raw. Without the patch
+//! (`[patch.crates-io]` removed) `todays_writer_writes_the_committed_values` and
+//! `eight_curve_counts_cross_both_ways` fail.
 
 use matspline::formats::knot_file;
 use matspline::formats::usd::{self, PrimOut, StageFormat, StageOptions, UpAxis};
@@ -151,6 +152,12 @@ fn todays_writer_writes_the_committed_values() {
     for (file, prim, options) in cases() {
         let format = StageFormat::of_path(Path::new(file)).unwrap();
         let bytes = usd::stage(&[prim], &options, format).unwrap();
+        // The binary files byte for byte: what Pixar's library read and validated is what the
+        // writer writes today (regenerate with make_written.py when the writer changes).
+        if format != StageFormat::Usda {
+            let committed = std::fs::read(written(file)).unwrap();
+            assert!(bytes == committed, "{file}: not the bytes Pixar's library checked");
+        }
         let path = temp(file);
         std::fs::write(&path, bytes).unwrap();
         let now = seen(&path);
@@ -278,6 +285,18 @@ fn eight_curve_counts_cross_both_ways() {
     assert_eq!(want.len(), 8);
     assert_eq!(seen(&written("pixar_some.usdc")).prims[0].counts, want);
     assert_eq!(seen(&written("some.usdc")).prims[0].counts, want);
+    // Pixar's reader takes an int array of fewer than 16 items raw, whatever its compressed bit
+    // says (openusd's reader honours the bit, so reading back alone cannot see this): the
+    // counts must be in today's file as Pixar wrote them, a u64 length and the raw i32s.
+    let mut raw = 8u64.to_le_bytes().to_vec();
+    raw.extend(want.iter().flat_map(|c| c.to_le_bytes()));
+    let ours = usd::stage(&[bezier("some.json")], &StageOptions::default(), StageFormat::Usdc)
+        .unwrap();
+    let pixar = std::fs::read(written("pixar_some.usdc")).unwrap();
+    for (who, bytes) in [("Pixar's", &pixar), ("today's", &ours)] {
+        let found = bytes.windows(raw.len()).any(|w| w == raw.as_slice());
+        assert!(found, "{who} .usdc does not hold the 8 counts raw");
+    }
 }
 
 /// Pixar's validators (all 30 registered in usd-core 26.11) found no error on any stage
