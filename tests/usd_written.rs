@@ -156,7 +156,10 @@ fn todays_writer_writes_the_committed_values() {
         // writer writes today (regenerate with make_written.py when the writer changes).
         if format != StageFormat::Usda {
             let committed = std::fs::read(written(file)).unwrap();
-            assert!(bytes == committed, "{file}: not the bytes Pixar's library checked");
+            assert!(
+                bytes == committed,
+                "{file}: not the bytes Pixar's library checked"
+            );
         }
         let path = temp(file);
         std::fs::write(&path, bytes).unwrap();
@@ -250,8 +253,11 @@ fn pixar_written_stages_hold_what_matspline_writes() {
     for (file, prim) in cases {
         let path = temp(file);
         let format = StageFormat::of_path(Path::new(file)).unwrap();
-        std::fs::write(&path, usd::stage(&[prim], &StageOptions::default(), format).unwrap())
-            .unwrap();
+        std::fs::write(
+            &path,
+            usd::stage(&[prim], &StageOptions::default(), format).unwrap(),
+        )
+        .unwrap();
         let ours = seen(&path);
         std::fs::remove_file(&path).unwrap();
         let pixar = seen(&written(file));
@@ -290,8 +296,12 @@ fn eight_curve_counts_cross_both_ways() {
     // counts must be in today's file as Pixar wrote them, a u64 length and the raw i32s.
     let mut raw = 8u64.to_le_bytes().to_vec();
     raw.extend(want.iter().flat_map(|c| c.to_le_bytes()));
-    let ours = usd::stage(&[bezier("some.json")], &StageOptions::default(), StageFormat::Usdc)
-        .unwrap();
+    let ours = usd::stage(
+        &[bezier("some.json")],
+        &StageOptions::default(),
+        StageFormat::Usdc,
+    )
+    .unwrap();
     let pixar = std::fs::read(written("pixar_some.usdc")).unwrap();
     for (who, bytes) in [("Pixar's", &pixar), ("today's", &ours)] {
         let found = bytes.windows(raw.len()).any(|w| w == raw.as_slice());

@@ -5,11 +5,11 @@
 //! holds one batch's output on the device and a 64 MiB piece on the host, never the whole output
 //! twice. The CPU path writes the `f64` reference's vertices one by one.
 
-use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
 use crate::usd_out::{self, StageFlags};
+use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
 use crate::{Failure, Input, Outcome, bad, budget, family, gpu_failure, io};
-use matspline::formats::usd::StageFormat;
 use matspline::formats::knot_file;
+use matspline::formats::usd::StageFormat;
 use matspline::gpu::{UploadOptions, headless};
 use matspline::spline::{Tolerance, bezier, flatten, reference};
 use matspline::wgpu;

@@ -37,7 +37,9 @@ fn parse_up_axis(s: &str) -> Result<UpAxis, String> {
     match s {
         "Y" | "y" => Ok(UpAxis::Y),
         "Z" | "z" => Ok(UpAxis::Z),
-        _ => Err(format!("`{s}` is not an up axis: Y or Z (USD allows no other)")),
+        _ => Err(format!(
+            "`{s}` is not an up axis: Y or Z (USD allows no other)"
+        )),
     }
 }
 

@@ -227,7 +227,10 @@ fn stage_metadata_flags_and_binary_standard_output() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let t = text(&a);
-    assert!(t.contains("upAxis = \"Z\"") && t.contains("metersPerUnit = 1"), "{t}");
+    assert!(
+        t.contains("upAxis = \"Z\"") && t.contains("metersPerUnit = 1"),
+        "{t}"
+    );
     for bad in ["0", "-1", "nan", "inf", "x"] {
         let o = run(&["--format", "usda", "--meters-per-unit", bad, "-o", "x.usda"]);
         assert_eq!(o.status.code(), Some(2), "{bad}");

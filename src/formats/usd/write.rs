@@ -107,7 +107,11 @@ pub fn linear_prim(
 }
 
 /// One `BasisCurves` prim at `path`, its attributes and their values.
-pub(super) fn write_prim(data: &mut sdf::Data, path: &sdf::Path, p: &PrimOut) -> Result<(), UsdError> {
+pub(super) fn write_prim(
+    data: &mut sdf::Data,
+    path: &sdf::Path,
+    p: &PrimOut,
+) -> Result<(), UsdError> {
     let mut properties = vec![
         "type",
         "basis",
