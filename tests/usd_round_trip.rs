@@ -17,7 +17,13 @@ type Writer = (fn(&[PrimOut]) -> Result<Vec<u8>, UsdError>, &'static str);
 
 /// Every writer the round trip is checked through. (`.usdc`: `stage_usdc` is added on another
 /// branch; its line here is one entry.)
-const WRITERS: &[Writer] = &[(|p| usd::stage_usda(p).map(String::into_bytes), "usda")];
+const WRITERS: &[Writer] = &[
+    (|p| usd::stage_usda(p).map(String::into_bytes), "usda"),
+    (
+        |p| usd::stage(p, &usd::StageOptions::default(), usd::StageFormat::Usdc),
+        "usdc",
+    ),
+];
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("matspline-trip-{}-{name}", std::process::id()));
