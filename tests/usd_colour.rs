@@ -281,15 +281,15 @@ fn mesh_points_beyond_f32_are_refused() {
 }
 
 /// The curves of knot file `name` and their colours.
-fn knot_curves(name: &str) -> (Vec<Curve>, Vec<Option<Colour>>) {
-    knot_file::load(&fixture(name))
-        .unwrap()
-        .into_iter()
-        .map(|fc| {
-            let colour = fc.colour.clone();
-            (fc.into_curve(None, Ends::Open).unwrap(), colour)
-        })
-        .unzip()
+/// A knot file's curves, their colours, and their families' specs (what `matspline usd` records).
+fn knot_curves(name: &str) -> (Vec<Curve>, Vec<Option<Colour>>, Vec<Option<String>>) {
+    let mut out = (Vec::new(), Vec::new(), Vec::new());
+    for fc in knot_file::load(&fixture(name)).unwrap() {
+        out.1.push(fc.colour.clone());
+        out.2.push(fc.family.as_ref().map(|f| f.to_spec()));
+        out.0.push(fc.into_curve(None, Ends::Open).unwrap());
+    }
+    out
 }
 
 /// A knot file's colours, written: the stage is the committed one (`matspline usd` wrote it,
@@ -303,8 +303,8 @@ fn knot_file_colours_are_written_as_pixar_reads_them() {
         ("uniform", "uniform"),
         ("vertex", "vertex"),
     ] {
-        let (curves, colours) = knot_curves(&format!("knots_{w}.json"));
-        let prim = usd::bezier_prim("curves", &curves)
+        let (curves, colours, families) = knot_curves(&format!("knots_{w}.json"));
+        let prim = usd::bezier_prim_with("curves", &curves, &families)
             .unwrap()
             .with_colours(&curves, &colours)
             .unwrap();

@@ -26,7 +26,8 @@ fn written(name: &str) -> PathBuf {
 struct Prim {
     path: String,
     ty: String,
-    basis: String,
+    /// `None` on linear prims, which have none.
+    basis: Option<String>,
     wrap: String,
     counts: Vec<i32>,
     points: Vec<[f32; 3]>,
@@ -74,7 +75,7 @@ fn seen(path: &Path) -> Seen {
         prims.push(Prim {
             path: p.to_string(),
             ty: token(get("type")),
-            basis: token(get("basis")),
+            basis: get("basis").map(|b| token(Some(b))),
             wrap: token(get("wrap")),
             counts,
             points: points.iter().map(|v| [v.x, v.y, v.z]).collect(),
@@ -102,9 +103,15 @@ fn curves(name: &str) -> Vec<Curve> {
         .collect()
 }
 
-/// The prim `matspline usd` writes for a knot file.
+/// The prim `matspline usd` writes for a knot file: the exact Bézier with matspline's record of
+/// the curves and the families the file names.
 fn bezier(name: &str) -> PrimOut {
-    usd::bezier_prim("curves", &curves(name)).unwrap()
+    let families: Vec<Option<String>> = knot_file::load(&written(name))
+        .unwrap()
+        .iter()
+        .map(|fc| fc.family.as_ref().map(|f| f.to_spec()))
+        .collect();
+    usd::bezier_prim_with("curves", &curves(name), &families).unwrap()
 }
 
 /// The prim `matspline tessellate --cpu --samples 4 --format usd*` writes for a knot file.
@@ -199,7 +206,13 @@ fn openusd_reads_what_pixar_read() {
             assert_eq!(p["type"], o.ty.as_str(), "{file}");
             assert_eq!(p["wrap"], o.wrap.as_str(), "{file}");
             if o.ty == "cubic" {
-                assert_eq!(p["basis"], o.basis.as_str(), "{file}");
+                assert_eq!(
+                    Some(p["basis"].as_str().unwrap()),
+                    o.basis.as_deref(),
+                    "{file}"
+                );
+            } else {
+                assert_eq!(o.basis, None, "{file}: a linear prim has no basis");
             }
             let counts: Vec<i64> = o.counts.iter().map(|&c| c as i64).collect();
             let pc: Vec<i64> = p["curveVertexCounts"]

@@ -102,6 +102,13 @@ pub struct PreparedHair {
     meshes: Option<(wgpu::Buffer, u32)>,
     /// Whether the strands are drawn in the groom's own colours.
     coloured: bool,
+    /// The attributes' roles: whether attribute 0 is the normals (the ribbons face along
+    /// them) and which attribute is the colours, to make the ribbons and bindings again when the
+    /// strands grow.
+    normals: bool,
+    colour_attribute: Option<usize>,
+    /// The camera the ribbons face (where there are no normals): the scene's, as last set.
+    eye: glam::Vec3,
     width: u32,
     height: u32,
     samples: u32,
@@ -224,40 +231,7 @@ impl HairRenderer {
                 mapped_at_creation: false,
             });
             queue.write_buffer(&frame_buffer, 0, bytemuck::bytes_of(&frame));
-            let record = size_of::<crate::Vertex>() as u64;
-            // Without colours the shader reads none, but the binding must hold a buffer.
-            let none = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("matspline hair no colours"),
-                size: record,
-                usage: wgpu::BufferUsages::STORAGE,
-                mapped_at_creation: false,
-            });
-            // The whole buffer from its first vertex: an adaptive batch counts its vertices
-            // only when it runs, after this.
-            let colours = match colour_attribute.and_then(|a| strands_on_gpu.attribute(a)) {
-                Some(t) if t.buffer.size().saturating_sub(t.offset) >= record => {
-                    wgpu::BufferBinding {
-                        buffer: t.buffer,
-                        offset: t.offset,
-                        size: None,
-                    }
-                }
-                _ => none.as_entire_buffer_binding(),
-            };
-            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("matspline hair frame"),
-                layout: &self.hair.get_bind_group_layout(0),
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: crate::gpu::bindings::hair::FRAME,
-                        resource: frame_buffer.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: crate::gpu::bindings::hair::COLOURS,
-                        resource: wgpu::BindingResource::Buffer(colours),
-                    },
-                ],
-            });
+            let group = self.frame_group(device, &frame_buffer, &strands_on_gpu, colour_attribute);
             (frame_buffer, group)
         })?;
         let knot_counts: Vec<usize> = groom.strands.iter().map(|s| s.knots.len()).collect();
@@ -272,6 +246,9 @@ impl HairRenderer {
             group,
             meshes,
             coloured,
+            normals: normals.is_some(),
+            colour_attribute,
+            eye: scene.camera.eye.as_vec3(),
             width: scene.width,
             height: scene.height,
             samples,
@@ -380,7 +357,9 @@ impl HairRenderer {
     }
 
     /// Renders a prepared groom into a texture of its own and reads it back as an RGBA image.
-    /// Blocks.
+    /// Blocks. An adaptive groom is run once first, to learn where this pose's strands lie
+    /// among the ribbons' indices (moved knots change its counts); as in every frame, a pose that
+    /// needs more vertices than the groom was prepared with draws the strands that fit.
     pub fn image(
         &self,
         device: &wgpu::Device,
@@ -389,7 +368,14 @@ impl HairRenderer {
     ) -> Result<image::RgbaImage, HairError> {
         let target = Target::new(device, self.options, prepared.size())?;
         // The strands in runs of whole strands, a render pass each, in the order they are drawn.
-        let runs = &prepared.passes;
+        let posed;
+        let runs = match prepared.strands_on_gpu.is_adaptive() {
+            false => &prepared.passes,
+            true => {
+                posed = self.posed_runs(device, queue, prepared)?;
+                &posed
+            }
+        };
         Ok(render_offscreen_passes(
             device,
             queue,
@@ -408,6 +394,104 @@ impl HairRenderer {
                 }
             },
         )?)
+    }
+
+    /// The hair pipelines' bind group: the frame's uniform and the strands' colour attribute
+    /// (or a stand-in where there is none).
+    fn frame_group(
+        &self,
+        device: &wgpu::Device,
+        frame_buffer: &wgpu::Buffer,
+        strands: &GpuCurves,
+        colour_attribute: Option<usize>,
+    ) -> wgpu::BindGroup {
+        let record = size_of::<crate::Vertex>() as u64;
+        // Without colours the shader reads none, but the binding must hold a buffer.
+        let none = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("matspline hair no colours"),
+            size: record,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        // The whole buffer from its first vertex: an adaptive batch counts its vertices
+        // only when it runs, after this.
+        let colours = match colour_attribute.and_then(|a| strands.attribute(a)) {
+            Some(t) if t.buffer.size().saturating_sub(t.offset) >= record => wgpu::BufferBinding {
+                buffer: t.buffer,
+                offset: t.offset,
+                size: None,
+            },
+            _ => none.as_entire_buffer_binding(),
+        };
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("matspline hair frame"),
+            layout: &self.hair.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: crate::gpu::bindings::hair::FRAME,
+                    resource: frame_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: crate::gpu::bindings::hair::COLOURS,
+                    resource: wgpu::BindingResource::Buffer(colours),
+                },
+            ],
+        })
+    }
+
+    /// Makes an adaptive groom's buffers hold `capacity` vertices, and its ribbons and bindings
+    /// follow them: for a pose that needs more vertices than it was prepared with (its
+    /// [`GpuCurves::status`] reports the overflow, and until it grows only the strands that fit
+    /// are drawn). New buffers: record [`HairRenderer::encode`] before drawing it again.
+    /// Uniformly sampled strands hold their vertices exactly ([`GpuError::NotAdaptive`]).
+    pub fn grow(
+        &self,
+        device: &wgpu::Device,
+        prepared: &mut PreparedHair,
+        capacity: u64,
+    ) -> Result<(), HairError> {
+        self.errors.check()?;
+        self.tessellator
+            .grow(device, &mut prepared.strands_on_gpu, capacity)?;
+        let strands = &prepared.strands_on_gpu;
+        let facing = match strands.attribute(0).filter(|_| prepared.normals) {
+            Some(n) => Facing::Normals(n),
+            None => Facing::Camera(Eye::Point(prepared.eye)),
+        };
+        prepared.ribbons = self.ribbons.upload(device, strands, facing)?;
+        prepared.group = scoped(device, &self.errors, || {
+            self.frame_group(
+                device,
+                &prepared.frame_buffer,
+                strands,
+                prepared.colour_attribute,
+            )
+        })?;
+        Ok(())
+    }
+
+    /// The index runs of an adaptive groom's strands as its knots are now: one run recorded and
+    /// waited for, its per-strand counts read back. The strands that did not fit (a zero count,
+    /// from the first of them on) are left out: their indices were not written.
+    fn posed_runs(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &PreparedHair,
+    ) -> Result<Vec<Range<u32>>, HairError> {
+        scoped(device, &self.errors, || {
+            let mut encoder = device.create_command_encoder(&Default::default());
+            self.encode(&mut encoder, prepared);
+            queue.submit([encoder.finish()]);
+        })?;
+        let counts: Vec<u64> = prepared
+            .strands_on_gpu
+            .read_curve_draws(device, queue)?
+            .iter()
+            .map(|d| d.vertex_count)
+            .take_while(|&n| n > 0)
+            .collect();
+        Ok(index_runs(&counts))
     }
 }
 
@@ -641,82 +725,11 @@ impl PreparedHair {
             0,
             bytemuck::bytes_of(&scene.frame(head, self.samples, self.coloured)),
         );
-        self.ribbons
-            .set_eye(queue, Eye::Point(scene.camera.eye.as_vec3()));
+        self.eye = scene.camera.eye.as_vec3();
+        self.ribbons.set_eye(queue, Eye::Point(self.eye));
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::hair::{GroomOptions, procedural};
-
-    #[test]
-    fn index_runs_are_whole_strands_within_the_limit() {
-        let vertices = [45, 45, 3, 2_000_000, 1, 45];
-        let runs = index_runs(&vertices);
-        // Strand starts: 2·(vertices before) + strands before.
-        let mut starts = vec![0u64];
-        for &v in &vertices {
-            starts.push(starts.last().unwrap() + 2 * v + 1);
-        }
-        assert_eq!(runs.first().unwrap().start, 0);
-        assert_eq!(runs.last().unwrap().end as u64, *starts.last().unwrap());
-        for pair in runs.windows(2) {
-            assert_eq!(pair[0].end, pair[1].start);
-        }
-        for r in &runs {
-            assert!(starts.contains(&(r.start as u64)) && starts.contains(&(r.end as u64)));
-            // Within the limit, unless a strand alone is larger.
-            let strands = starts
-                .iter()
-                .filter(|&&s| s > r.start as u64 && s <= r.end as u64)
-                .count();
-            assert!(r.len() as u64 <= PASS_INDICES || strands == 1, "{r:?}");
-        }
-        // The 2 000 000-vertex strand is a run of its own; the small ones share theirs.
-        assert_eq!(runs.len(), 3, "{runs:?}");
-        assert!(index_runs(&[]).is_empty());
-    }
-
-    /// A groom of more indices than one pass draws: the passes make the picture one pass makes.
-    #[test]
-    fn a_picture_in_several_passes_is_the_picture_in_one() {
-        let gpu = match crate::gpu::headless::device() {
-            Ok(gpu) => gpu,
-            Err(_) if std::env::var("MATSPLINE_SKIP_GPU_TESTS").as_deref() == Ok("1") => return,
-            Err(e) => panic!("no GPU adapter (MATSPLINE_SKIP_GPU_TESTS=1 skips): {e}"),
-        };
-        let groom = procedural(&GroomOptions {
-            strands: 30_000,
-            ..Default::default()
-        });
-        let tessellator = Tessellator::new(&gpu.device).unwrap();
-        let r = HairRenderer::new(&gpu.device, &tessellator, HairRenderer::png_options()).unwrap();
-        let scene = HairScene::framing(&groom, 160, 120, 4);
-        let prepared = r.prepare(&gpu.device, &gpu.queue, &groom, &scene).unwrap();
-        assert!(prepared.passes.len() > 1, "{:?}", prepared.passes);
-        let several = r.image(&gpu.device, &gpu.queue, &prepared).unwrap();
-        let target = Target::new(&gpu.device, r.options, prepared.size()).unwrap();
-        let one = render_offscreen_passes(
-            &gpu.device,
-            &gpu.queue,
-            &r.errors,
-            &target,
-            wgpu::Color::BLACK,
-            |encoder| r.encode(encoder, &prepared),
-            1,
-            |_, pass| {
-                r.render_backdrop(pass, &prepared);
-                r.render(pass, &prepared);
-            },
-        )
-        .unwrap();
-        let differ = one
-            .pixels()
-            .zip(several.pixels())
-            .filter(|(a, b)| a != b)
-            .count();
-        assert_eq!(differ, 0, "{differ} pixels differ");
-    }
-}
+#[path = "renderer_tests.rs"]
+mod tests;
