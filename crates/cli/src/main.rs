@@ -22,7 +22,9 @@ use vertices::Format;
 
 /// Duff's local matrix splines: bases, analysis and tessellation.
 #[derive(Parser)]
-#[command(version, about)]
+// clap's own `help` command takes every word after it for a command name, so that
+// `matspline help --help` was an error (status 2); ours has help of its own, as every command does.
+#[command(version, about, disable_help_subcommand = true)]
 struct Cli {
     /// Without a command: `figure1 -o figure1.png`.
     #[command(subcommand)]
@@ -186,6 +188,11 @@ enum Command {
         output: PathBuf,
         #[command(flatten)]
         stage: usd_out::StageFlags,
+    },
+    /// Print this message or the help of the given command.
+    Help {
+        /// The command whose help to print.
+        command: Option<String>,
     },
 }
 
@@ -457,7 +464,28 @@ fn run(command: Command) -> Outcome {
             stage,
         } => tessellate::usd(&input, &output, &stage),
         Command::Svg { input, output } => tessellate::svg(&input, output.as_deref()),
+        Command::Help { command } => help(command.as_deref()),
     }
+}
+
+/// `matspline help [COMMAND]`: what `--help` prints, of the program or of one command.
+fn help(command: Option<&str>) -> Outcome {
+    // Named as the binary is (the package is `matspline-cli`), and built, so that a command's
+    // usage line reads `matspline COMMAND`.
+    let mut cli = <Cli as clap::CommandFactory>::command().bin_name("matspline");
+    cli.build();
+    let text = match command {
+        None => cli.render_long_help(),
+        Some(name) => match cli.find_subcommand_mut(name) {
+            Some(c) => c.render_long_help(),
+            None => {
+                return Err(bad(format!(
+                    "`{name}` is not a command; see `matspline --help`"
+                )));
+            }
+        },
+    };
+    io::say(text.to_string().trim_end())
 }
 
 /// `matspline matrix`: the per-knot matrices of curves, or one basis's matrix.

@@ -3,6 +3,9 @@
 //! scratch folder of its own.
 
 mod common;
+// The second round's classes (issue 24), in a file of their own to keep this one short.
+#[path = "hostile/round2.rs"]
+mod round2;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
