@@ -31,6 +31,9 @@ struct Cli {
     command: Option<Command>,
 }
 
+// Every flag that takes a number takes a negative one as its value (`--time -5`), not as a flag:
+// `allow_negative_numbers` on the whole numbers, `allow_hyphen_values` on the reals (clap's number
+// test knows neither `-inf` nor `-.5`), so that their parsers say what is wrong with them.
 #[derive(Subcommand)]
 enum Command {
     /// Render the memo's Figure 1 (four spline families through six knots) to PNG.
@@ -39,13 +42,13 @@ enum Command {
         #[arg(short, long, default_value = "figure1.png")]
         output: PathBuf,
         /// Width in pixels.
-        #[arg(long, default_value_t = 1200, value_parser = parse_pixels)]
+        #[arg(long, default_value_t = 1200, allow_negative_numbers = true, value_parser = parse_pixels)]
         width: u32,
         /// Height in pixels.
-        #[arg(long, default_value_t = 900, value_parser = parse_pixels)]
+        #[arg(long, default_value_t = 900, allow_negative_numbers = true, value_parser = parse_pixels)]
         height: u32,
         /// Adaptive sampling within this many pixels, instead of 48 samples per segment.
-        #[arg(long, value_name = "PIXELS", value_parser = parse_tolerance)]
+        #[arg(long, value_name = "PIXELS", allow_hyphen_values = true, value_parser = parse_tolerance)]
         tolerance: Option<f64>,
     },
     /// Render a scene file (curves, styles, panels: see README) to PNG.
@@ -63,10 +66,10 @@ enum Command {
         #[arg(short, long, default_value = "hair.png")]
         output: PathBuf,
         /// How many strands the procedural groom grows.
-        #[arg(long, default_value_t = DEFAULT_STRANDS, value_parser = parse_strands, conflicts_with = "strands_file")]
+        #[arg(long, default_value_t = DEFAULT_STRANDS, allow_negative_numbers = true, value_parser = parse_strands, conflicts_with = "strands_file")]
         strands: usize,
         /// The procedural groom's seed: the same seed gives the same picture.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
         seed: u64,
         /// Draw the strands of this file instead: a USD stage (.usd, .usda, .usdc, .usdz, its Mesh
         /// prims drawn as what hides the hair), a .hair file, a JSON or CSV knot file, or the
@@ -74,7 +77,7 @@ enum Command {
         #[arg(long)]
         strands_file: Option<PathBuf>,
         /// USD strand files only: evaluate time-sampled values at this time code.
-        #[arg(long, value_parser = parse_time, requires = "strands_file")]
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_time, requires = "strands_file")]
         time: Option<f64>,
         /// USD strand files only: read only the prims at or below this path.
         #[arg(long, value_name = "PATH", requires = "strands_file")]
@@ -86,20 +89,20 @@ enum Command {
         #[arg(long, default_value = "pinned", value_parser = parse_ends)]
         ends: Ends,
         /// Samples per segment.
-        #[arg(long, default_value_t = 4, value_parser = parse_hair_samples)]
+        #[arg(long, default_value_t = 4, allow_negative_numbers = true, value_parser = parse_hair_samples)]
         samples: u32,
         /// Adaptive sampling instead: every strand within this many pixels of its curve on screen.
-        #[arg(long, value_name = "PIXELS", conflicts_with = "samples", value_parser = parse_tolerance)]
+        #[arg(long, value_name = "PIXELS", conflicts_with = "samples", allow_hyphen_values = true, value_parser = parse_tolerance)]
         tolerance: Option<f64>,
         /// Width in pixels.
-        #[arg(long, default_value_t = 1200, value_parser = parse_pixels)]
+        #[arg(long, default_value_t = 1200, allow_negative_numbers = true, value_parser = parse_pixels)]
         width: u32,
         /// Height in pixels.
-        #[arg(long, default_value_t = 900, value_parser = parse_pixels)]
+        #[arg(long, default_value_t = 900, allow_negative_numbers = true, value_parser = parse_pixels)]
         height: u32,
         /// The procedural groom's stiffness at the root, 0 to 1: Kochanek–Bartels tension from
         /// this at the root to 0 at the tip, on the basis's own knot conditions.
-        #[arg(long, default_value_t = 0.0, value_parser = parse_stiffness, conflicts_with = "strands_file")]
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_stiffness, conflicts_with = "strands_file")]
         root_stiffness: f64,
     },
     /// Run the throughput benchmark and print its table (see BENCHMARKS.md).
@@ -127,7 +130,12 @@ enum Command {
         #[command(flatten)]
         curves: CurvesOf,
         /// With --knots: only this segment's matrix (of every curve that has it).
-        #[arg(long, value_name = "N", requires = "knots")]
+        #[arg(
+            long,
+            allow_negative_numbers = true,
+            value_name = "N",
+            requires = "knots"
+        )]
         segment: Option<usize>,
         /// Print JSON.
         #[arg(long)]
@@ -150,11 +158,11 @@ enum Command {
         #[command(flatten)]
         input: Input,
         /// Samples per segment.
-        #[arg(long, default_value_t = 16, value_parser = parse_samples)]
+        #[arg(long, default_value_t = 16, allow_negative_numbers = true, value_parser = parse_samples)]
         samples: u32,
         /// Instead of --samples: as many samples per segment as keep the polyline within TOL of
         /// the curve (world units).
-        #[arg(long, value_name = "TOL", conflicts_with = "samples", value_parser = parse_tolerance)]
+        #[arg(long, value_name = "TOL", conflicts_with = "samples", allow_hyphen_values = true, value_parser = parse_tolerance)]
         tolerance: Option<f64>,
         /// Use the f64 CPU reference instead of the GPU.
         #[arg(long)]
@@ -257,7 +265,7 @@ struct Input {
     ends: Ends,
     /// USD only: evaluate time-sampled values at this time code (without it: default values, or
     /// the stage's start time where there are only time samples).
-    #[arg(long, value_parser = parse_time)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_time)]
     time: Option<f64>,
     /// USD only: read only the prims at or below this path, such as `/World/groom`.
     #[arg(long, value_name = "PATH")]

@@ -13,7 +13,7 @@ pub struct StageFlags {
     pub up_axis: Option<UpAxis>,
     /// The stage's `metersPerUnit`: what one unit of the knots measures, in metres, finite and
     /// above 0 [default: 0.01, USD's fallback (centimetres)].
-    #[arg(long, value_name = "F", value_parser = parse_meters_per_unit)]
+    #[arg(long, value_name = "F", allow_hyphen_values = true, value_parser = parse_meters_per_unit)]
     pub meters_per_unit: Option<f64>,
 }
 

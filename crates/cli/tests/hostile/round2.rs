@@ -1,7 +1,7 @@
 //! The command line's classes of the second hostile round: each test runs the built binary as a
 //! user would and checks its status and standard error.
 
-use super::{input_error, run, stderr};
+use super::{cpu_tessellate, dir, input_error, run, stderr, write};
 
 /// Class 20: `matspline help --help` prints the help command's help, status 0, as every other
 /// `--help` does; `help COMMAND` prints that command's, and an unknown one is an input error.
@@ -22,4 +22,37 @@ fn help_of_help_is_help() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("tessellate"));
     input_error(&run(&["help", "nosuch"]), &["`nosuch` is not a command"]);
+}
+
+/// Class 16: a flag that takes a number takes a negative one (`--time -5`, `--time -inf`): its
+/// value reaches the flag's own check instead of reading as an unknown flag.
+#[test]
+fn negative_numbers_are_values_not_flags() {
+    let d = dir("negative");
+    let stage = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/fixtures/usd/xforms.usda"
+    );
+    let spaced = run(&["tessellate", "--cpu", "--knots", stage, "--time", "-5"]);
+    assert_eq!(spaced.status.code(), Some(0), "{}", stderr(&spaced));
+    let joined = run(&["tessellate", "--cpu", "--knots", stage, "--time=-5"]);
+    assert_eq!(spaced.stdout, joined.stdout);
+    for t in ["-inf", "-nan"] {
+        let o = run(&["tessellate", "--cpu", "--knots", stage, "--time", t]);
+        input_error(&o, &[&format!("`{t}` is not a finite time code")]);
+    }
+    let knots = write(&d, "k.csv", "0,0\n1,1\n2,0\n3,1\n");
+    let o = cpu_tessellate(&knots, &["--time", "-5"]);
+    input_error(&o, &["--time and --prim are for USD stages"]);
+    let o = cpu_tessellate(&knots, &["--tolerance", "-.5"]);
+    input_error(&o, &["`-.5` is not a tolerance"]);
+    let o = cpu_tessellate(&knots, &["--samples", "-3"]);
+    input_error(&o, &["`-3` is not a whole number of samples"]);
+    let o = run(&["matrix", "bspline", "--knots", &knots, "--segment", "-1"]);
+    input_error(&o, &["'-1'", "--segment"]);
+    assert!(
+        !stderr(&o).contains("unexpected argument"),
+        "{}",
+        stderr(&o)
+    );
 }
