@@ -163,6 +163,30 @@ pub enum Output {
     Stdout(BufWriter<io::StdoutLock<'static>>),
 }
 
+/// Whether `path` names a folder rather than a file: empty, ending in a separator, `.` or `..`
+/// (`trail.csv/`, which `Path` would read as `trail.csv`), or a folder that exists.
+fn names_a_folder(path: &Path) -> bool {
+    let bytes = path.as_os_str().as_encoded_bytes();
+    let last = bytes
+        .rsplit(|&b| std::path::is_separator(b as char))
+        .next()
+        .unwrap_or_default();
+    matches!(last, b"" | b"." | b"..") || path.is_dir()
+}
+
+/// `-o PATH` as the command line reads it: a path that names a folder is refused there, before
+/// any work (status 2), not by the rename at the end of it.
+pub fn output_parser() -> impl clap::builder::TypedValueParser<Value = PathBuf> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PathBufValueParser::new().try_map(|p| {
+        if names_a_folder(&p) {
+            Err("it names a folder; name a file to write")
+        } else {
+            Ok(p)
+        }
+    })
+}
+
 /// The file a path names once symbolic links are followed (a dangling link: where it points), so
 /// that the temporary goes beside it and the rename replaces it, not the link.
 fn target(path: &Path) -> PathBuf {
@@ -190,6 +214,12 @@ impl Output {
         let cannot = |e: io::Error| {
             Failure::Input(format!("-o {}: cannot write there: {e}", path.display()))
         };
+        if names_a_folder(path) {
+            return Err(Failure::Input(format!(
+                "-o {}: is a folder; name a file to write",
+                path.display()
+            )));
+        }
         let existing = match std::fs::metadata(path) {
             Ok(m) if m.is_dir() => {
                 return Err(Failure::Input(format!(

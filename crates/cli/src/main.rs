@@ -39,7 +39,7 @@ enum Command {
     /// Render the memo's Figure 1 (four spline families through six knots) to PNG.
     Figure1 {
         /// The PNG to write.
-        #[arg(short, long, default_value = "figure1.png")]
+        #[arg(short, long, default_value = "figure1.png", value_parser = io::output_parser())]
         output: PathBuf,
         /// Width in pixels.
         #[arg(long, default_value_t = 1200, allow_negative_numbers = true, value_parser = parse_pixels)]
@@ -56,14 +56,14 @@ enum Command {
         /// The scene, JSON.
         scene: PathBuf,
         /// The PNG to write (default: the scene's name with `.png`, in the current folder).
-        #[arg(short, long)]
+        #[arg(short, long, value_parser = io::output_parser())]
         output: Option<PathBuf>,
     },
     /// Render hair to PNG: a procedural groom (or a strand file) tessellated on the GPU into
     /// ribbons, drawn in perspective with depth and Kajiya–Kay highlights.
     Hair {
         /// The PNG to write.
-        #[arg(short, long, default_value = "hair.png")]
+        #[arg(short, long, default_value = "hair.png", value_parser = io::output_parser())]
         output: PathBuf,
         /// How many strands the procedural groom grows.
         #[arg(long, default_value_t = DEFAULT_STRANDS, allow_negative_numbers = true, value_parser = parse_strands, conflicts_with = "strands_file")]
@@ -172,7 +172,7 @@ enum Command {
         format: OutFormat,
         /// Output file (standard output if absent; a binary USD stage is not written to a
         /// terminal).
-        #[arg(short, long)]
+        #[arg(short, long, value_parser = io::output_parser())]
         output: Option<PathBuf>,
         #[command(flatten)]
         stage: usd_out::StageFlags,
@@ -182,7 +182,7 @@ enum Command {
         #[command(flatten)]
         input: Input,
         /// Output file (standard output if absent).
-        #[arg(short, long)]
+        #[arg(short, long, value_parser = io::output_parser())]
         output: Option<PathBuf>,
     },
     /// Write the curves as a USD stage of exact cubic Bézier BasisCurves (widths included), for
@@ -192,7 +192,7 @@ enum Command {
         input: Input,
         /// The stage to write: `.usda` (text), `.usdc` or `.usd` (binary), `.usdz` (a package
         /// holding one `.usdc`).
-        #[arg(short, long)]
+        #[arg(short, long, value_parser = io::output_parser())]
         output: PathBuf,
         #[command(flatten)]
         stage: usd_out::StageFlags,

@@ -56,3 +56,24 @@ fn negative_numbers_are_values_not_flags() {
         stderr(&o)
     );
 }
+
+/// Class 18: an `-o` that names a folder (`trail.csv/`, `x/.`, an empty path) is an input error,
+/// status 2, found before any work: even before the knot file is read, and nothing is written.
+#[test]
+fn an_output_that_names_a_folder_is_refused_first() {
+    let d = dir("trailing");
+    let knots = write(&d, "k.csv", "0,0\n1,1\n2,0\n3,1\n");
+    let trail = d.join("trail.csv/");
+    let dot = d.join("x/.");
+    for path in [trail.to_str().unwrap(), dot.to_str().unwrap()] {
+        let o = cpu_tessellate(&knots, &["-o", path]);
+        input_error(&o, &["names a folder", &format!("'{path}'")]);
+        // Before any work: a knot file that is not there is not even looked at.
+        let o = cpu_tessellate("/no/such/knots.csv", &["-o", path]);
+        input_error(&o, &["names a folder"]);
+        let o = run(&["svg", "--knots", &knots, "--basis", "bspline", "-o", path]);
+        input_error(&o, &["names a folder"]);
+    }
+    input_error(&cpu_tessellate(&knots, &["-o", ""]), &["--output"]);
+    assert_eq!(super::leftovers(&d, &["k.csv"]), Vec::<String>::new());
+}
