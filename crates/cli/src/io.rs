@@ -35,11 +35,33 @@ pub fn say(text: &str) -> Result<(), Failure> {
     }
 }
 
-/// Writes `text` and a newline to standard error; `false` where that failed (a closed pipe
-/// included: whoever reads the errors should see them).
+/// Writes `text` and a newline to standard error, its control characters escaped
+/// ([`escape_controls`]); `false` where that failed (a closed pipe included: whoever reads the
+/// errors should see them).
 pub fn warn(text: &str) -> bool {
     let mut err = io::stderr().lock();
-    writeln!(err, "{text}").and_then(|()| err.flush()).is_ok()
+    writeln!(err, "{}", escape_controls(text))
+        .and_then(|()| err.flush())
+        .is_ok()
+}
+
+/// `text` with every control character but the newline written as Rust writes it in a string
+/// (`\u{1b}`, `\t`): a message quotes file names, keys and values from files, and a terminal must
+/// not take an escape sequence from one for an instruction. Other text, non-ASCII included, is
+/// kept as it is.
+pub fn escape_controls(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.chars().any(|c| c.is_control() && c != '\n') {
+        return text.into();
+    }
+    let mut out = String::with_capacity(text.len() + 16);
+    for c in text.chars() {
+        if c.is_control() && c != '\n' {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out.into()
 }
 
 /// A temporary file's name beside `path`: hidden, unique to this process and call, and with 64

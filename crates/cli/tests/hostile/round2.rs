@@ -77,3 +77,25 @@ fn an_output_that_names_a_folder_is_refused_first() {
     input_error(&cpu_tessellate(&knots, &["-o", ""]), &["--output"]);
     assert_eq!(super::leftovers(&d, &["k.csv"]), Vec::<String>::new());
 }
+
+/// Class 7: a message never carries a raw control character from a file: a knot file's basis
+/// holding ESC and BEL is quoted escaped (`\u{1b}`), and non-ASCII text is kept as it is.
+#[test]
+fn messages_escape_control_characters() {
+    let d = dir("controls");
+    let knots = write(
+        &d,
+        "evil.json",
+        r#"{"curves": [{"knots": [[0, 0], [1, 1], [2, 0], [3, 1]],
+            "basis": "\u001b[2J\u001b[31mEVIL\u0007 été"}]}"#,
+    );
+    for o in [
+        run(&["tessellate", "--cpu", "--knots", &knots]),
+        run(&["analyze", "--knots", &knots]),
+        run(&["svg", "--knots", &knots]),
+    ] {
+        input_error(&o, &["\\u{1b}[2J\\u{1b}[31mEVIL\\u{7} été"]);
+        let raw: Vec<u8> = o.stderr.iter().copied().filter(|&b| b < 0x20).collect();
+        assert_eq!(raw, b"\n", "raw control bytes in: {:?}", stderr(&o));
+    }
+}
