@@ -26,6 +26,7 @@ pub fn closed_pipe(e: &io::Error) -> bool {
 
 /// Writes `text` and a newline to standard output.
 pub fn say(text: &str) -> Result<(), Failure> {
+    closed_at_start()?;
     let mut out = io::stdout().lock();
     match writeln!(out, "{text}").and_then(|()| out.flush()) {
         Err(e) if !closed_pipe(&e) => Err(Failure::Other(format!(
@@ -33,6 +34,17 @@ pub fn say(text: &str) -> Result<(), Failure> {
         ))),
         _ => Ok(()),
     }
+}
+
+/// A failure where standard output was closed when the process started (`>&-`): what is written
+/// there would be lost, so it is an error as any write that fails is (status 1).
+fn closed_at_start() -> Result<(), Failure> {
+    if crate::closed_stdout::closed() {
+        return Err(Failure::Other(
+            "cannot write to standard output: it was closed when the command started".into(),
+        ));
+    }
+    Ok(())
 }
 
 /// Writes `text` and a newline to standard error, its control characters escaped
@@ -231,6 +243,7 @@ impl Output {
     /// Opens `path` for writing (through a temporary beside it), or standard output.
     pub fn open(path: Option<&Path>) -> Result<Output, Failure> {
         let Some(path) = path else {
+            closed_at_start()?;
             return Ok(Output::Stdout(BufWriter::new(io::stdout().lock())));
         };
         let cannot = |e: io::Error| {

@@ -2,6 +2,7 @@
 
 use matspline_bench as bench;
 mod budget;
+mod closed_stdout;
 mod io;
 mod output;
 mod per_knot;
@@ -339,9 +340,10 @@ fn usage_error(e: clap::Error) -> ExitCode {
             | ErrorKind::DisplayVersion
             | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
     ) {
-        // Help goes to standard output; a closed or full one is no reason to panic.
-        if io::say(e.render().to_string().trim_end()).is_err() {
-            return ExitCode::from(1);
+        // Help goes to standard output; a closed or full one is no reason to panic, but a
+        // failure (status 1) that says so.
+        if let Err(f) = io::say(e.render().to_string().trim_end()) {
+            return exit_code(Err(f));
         }
         return ExitCode::from(
             if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {

@@ -1,7 +1,7 @@
 //! The command line's classes of the second hostile round: each test runs the built binary as a
 //! user would and checks its status and standard error.
 
-use super::{cpu_tessellate, dir, input_error, run, stderr, write};
+use super::{cpu_tessellate, dir, input_error, run, shell, stderr, write};
 
 /// Class 20: `matspline help --help` prints the help command's help, status 0, as every other
 /// `--help` does; `help COMMAND` prints that command's, and an unknown one is an input error.
@@ -98,4 +98,39 @@ fn messages_escape_control_characters() {
         let raw: Vec<u8> = o.stderr.iter().copied().filter(|&b| b < 0x20).collect();
         assert_eq!(raw, b"\n", "raw control bytes in: {:?}", stderr(&o));
     }
+}
+
+/// Class 15: a standard output closed when the command starts (`>&-`) is a failure, status 1,
+/// for every command that writes there; one redirected to `/dev/null` is not, nor is a command
+/// that writes only its `-o` file.
+#[test]
+fn a_closed_standard_output_is_a_failure() {
+    let d = dir("closed");
+    let knots = write(&d, "k.csv", "0,0\n1,1\n2,0\n3,1\n");
+    let out = d.join("v.csv");
+    let cases = [
+        format!("tessellate --cpu --basis bspline --knots {knots}"),
+        format!("svg --basis bspline --knots {knots}"),
+        "matrix catmull-rom".to_string(),
+        "--help".to_string(),
+    ];
+    for args in &cases {
+        let o = shell(&format!("exec \"$M\" {args} >&-"));
+        assert_eq!(o.status.code(), Some(1), "{args}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("standard output"),
+            "{args}: {}",
+            stderr(&o)
+        );
+        let o = shell(&format!("exec \"$M\" {args} > /dev/null"));
+        assert_eq!(o.status.code(), Some(0), "{args}: {}", stderr(&o));
+        let o = shell(&format!("exec \"$M\" {args} 1<> /dev/null"));
+        assert_eq!(o.status.code(), Some(0), "{args}: {}", stderr(&o));
+    }
+    let o = shell(&format!(
+        "exec \"$M\" tessellate --cpu --basis bspline --knots {knots} -o {} >&-",
+        out.display()
+    ));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(&out).unwrap().starts_with("curve,"));
 }
