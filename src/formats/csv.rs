@@ -40,10 +40,19 @@ fn csv_header(body: &str, line: usize) -> Result<Option<Header>, Problem> {
                 excerpt(name)
             )));
         }
-        if params[..k].contains(name) || ["x", "y", "z", "w"].contains(&name.as_str()) {
+        let column = coordinates + k + 1;
+        let axes = ["x", "y", "z", "w"];
+        if params[..k].contains(name) || axes[..coordinates].contains(&name.as_str()) {
+            return Err(bad(format!("column {column}: `{name}` is named twice")));
+        }
+        // A coordinate the header skipped to: coordinates are positional (a line of three
+        // numbers is `x,y,z`), so `w` needs `z` before it.
+        if let Some(a) = axes.iter().position(|a| *a == name.as_str()) {
+            let wanted = axes[..=a].join(",");
             return Err(bad(format!(
-                "column {}: `{name}` is named twice",
-                coordinates + k + 1
+                "column {column}: `{name}` is out of place: the coordinates come first, in the \
+                 order x,y,z,w, so `{name}` needs the ones before it (`{wanted}`, then the \
+                 parameters; a `z` of 0 is a flat curve)"
             )));
         }
     }
