@@ -1,6 +1,15 @@
 //! Hostile input to the library, one test per class of issue 24 that the library owns: a CSV header with a coordinate out of place, a malformed `--prim`, joints of huge per-knot parameters, normals under singular and tiny transforms.
 
+use matspline::formats::UsdOptions;
 use matspline::formats::knot_file::{Format, parse};
+use matspline::formats::usd::{self, UsdError};
+use std::path::{Path, PathBuf};
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/usd")
+        .join(name)
+}
 
 /// Class 19: `x,y,w,tension` skips `z`; coordinates are positional (a line of three numbers is
 /// `x,y,z`), so the header is refused for what it is, not as a name given twice.
@@ -30,4 +39,49 @@ fn a_csv_width_without_z_is_out_of_place_not_named_twice() {
         c[0].params.as_ref().unwrap()[0],
         vec![("tension".to_string(), 0.5)]
     );
+}
+
+/// Class 17: a `--prim` that is not an absolute prim path is an error naming the flag; it once
+/// selected the whole stage (`//`, the empty path) or nothing.
+#[test]
+fn a_malformed_prim_path_is_refused_naming_the_flag() {
+    let stage = fixture("curves.usda");
+    let with = |p: &str| {
+        usd::read(
+            &stage,
+            &UsdOptions {
+                prim: Some(p.into()),
+                ..UsdOptions::default()
+            },
+        )
+    };
+    for bad in [
+        "",
+        "//",
+        "/World/",
+        "World",
+        "/World//x",
+        "/Wor ld",
+        "/1x",
+        "/a.b",
+        "/../x",
+        "/\u{1b}[2J",
+    ] {
+        match with(bad) {
+            Err(UsdError::Prim { at, problem }) => {
+                assert_eq!(at, "--prim", "{bad:?}: {problem}");
+                assert!(problem.contains("not an absolute prim path"), "{problem}");
+                assert!(!problem.contains('\u{1b}'), "{problem}");
+            }
+            other => panic!("--prim {bad:?}: {other:?}"),
+        }
+    }
+    let all = usd::read(&stage, &UsdOptions::default()).unwrap().len();
+    assert!(all > 1);
+    assert_eq!(with("/").unwrap().len(), all);
+    let first = usd::read(&stage, &UsdOptions::default()).unwrap()[0]
+        .path
+        .clone();
+    let one = with(&first).unwrap();
+    assert!(one.iter().all(|p| p.path == first), "{first}");
 }

@@ -772,3 +772,19 @@ fn signals_mid_write_leave_no_temporary_and_planted_links_are_not_followed() {
     }
     assert_eq!(std::fs::read_to_string(&victim).unwrap(), "untouched");
 }
+
+/// Class 17: a `--prim` that is not an absolute prim path is an input error naming the flag (it
+/// once selected the whole stage and exited 0).
+#[test]
+fn a_malformed_prim_is_an_input_error() {
+    let stage = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/usd/curves.usda");
+    let stage = stage.to_str().unwrap();
+    for prim in ["//", "", "/World/", "World"] {
+        let o = cpu_tessellate(stage, &["--prim", prim]);
+        assert_eq!(o.status.code(), Some(2), "--prim {prim:?}: {}", stderr(&o));
+        assert!(o.stdout.is_empty(), "--prim {prim:?}");
+        assert!(stderr(&o).contains("--prim"), "{}", stderr(&o));
+    }
+    let o = cpu_tessellate(stage, &["--prim", "/"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}

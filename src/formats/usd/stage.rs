@@ -52,12 +52,12 @@ fn read_prims(
             });
         }
     }
-    let within = |p: &str| match &options.prim {
-        None => true,
-        Some(root) => {
-            let root = root.trim_end_matches('/');
-            root.is_empty() || p == root || p.starts_with(&format!("{root}/"))
-        }
+    if let Some(root) = &options.prim {
+        prim_path(root)?;
+    }
+    let within = |p: &str| match options.prim.as_deref() {
+        None | Some("/") => true,
+        Some(root) => p == root || p.starts_with(&format!("{root}/")),
     };
     let mut paths = Vec::new();
     stage
@@ -110,4 +110,39 @@ fn read_prims(
         }
     }
     Ok((out, meshes))
+}
+
+/// Checks that `--prim` is an absolute prim path: `/`, or `/` and identifiers (a letter or `_`,
+/// then letters, digits and `_`) joined by `/`, with no empty element and no trailing `/`. Any
+/// other text would select no prim or, as `//` and the empty path once did, the whole stage.
+fn prim_path(path: &str) -> Result<(), UsdError> {
+    let bad = |why: &str| {
+        Err(UsdError::Prim {
+            at: "--prim".into(),
+            problem: format!(
+                "`{}` is not an absolute prim path such as /World/groom: {why}",
+                path.escape_debug()
+            ),
+        })
+    };
+    if path == "/" {
+        return Ok(());
+    }
+    let Some(rest) = path.strip_prefix('/') else {
+        return bad("it does not start with /");
+    };
+    for name in rest.split('/') {
+        let mut chars = name.chars();
+        match chars.next() {
+            None => return bad("it has an empty name (`//`, or a trailing `/`)"),
+            Some(c) if !(c.is_ascii_alphabetic() || c == '_') => {
+                return bad("a name starts with a letter or `_`");
+            }
+            _ if !chars.all(|c| c.is_ascii_alphanumeric() || c == '_') => {
+                return bad("a name holds only letters, digits and `_`");
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
