@@ -1,8 +1,10 @@
 //! Hostile input to the library, one test per class of issue 24 that the library owns: a CSV header with a coordinate out of place, a malformed `--prim`, joints of huge per-knot parameters, normals under singular and tiny transforms.
 
+use matspline::Ends;
 use matspline::formats::UsdOptions;
 use matspline::formats::knot_file::{Format, parse};
 use matspline::formats::usd::{self, UsdError};
+use matspline::spline::{per_knot, spec};
 use std::path::{Path, PathBuf};
 
 fn fixture(name: &str) -> PathBuf {
@@ -84,4 +86,33 @@ fn a_malformed_prim_path_is_refused_naming_the_flag() {
         .clone();
     let one = with(&first).unwrap();
     assert!(one.iter().all(|p| p.path == first), "{first}");
+}
+
+/// Class 10: tension −1e12 at knot 2 of a Kochanek–Bartels curve. With continuity 0 the curve is
+/// C1 at every knot, with derivatives that are not zero: C1 there must be G1 with ratio 1 (the
+/// numbers of the huge matrix once made knot 3 "C1 yes, G1 no").
+#[test]
+fn joints_of_huge_parameters_keep_c1_implying_g1() {
+    let csv = "x,y,tension\n0,0,0\n1,2,0\n3,2.5,-1e12\n4,0,0\n6,1,0\n7,3,0\n";
+    let tcb = spec::parse_family("tcb").unwrap();
+    for ends in [Ends::Open, Ends::Pinned, Ends::Closed] {
+        let curve = parse(csv, Format::Csv)
+            .unwrap()
+            .remove(0)
+            .into_curve(Some(&tcb), ends)
+            .unwrap();
+        let joints = per_knot::joints(&curve).unwrap();
+        assert!(joints.iter().any(|j| j.knot == 3), "{joints:?}");
+        for j in &joints {
+            assert!(j.c0, "{ends:?}: {j:?}");
+            if j.c1 {
+                let r =
+                    j.g1.unwrap_or_else(|| panic!("{ends:?}: C1 but not G1: {j:?}"));
+                assert!((r - 1.0).abs() <= 1e-6, "{ends:?}: {j:?}");
+            }
+            if let Some(r) = j.g1 {
+                assert!(r.is_finite() && r > 0.0, "{ends:?}: {j:?}");
+            }
+        }
+    }
 }

@@ -86,31 +86,52 @@ pub fn joints(curve: &Curve) -> Result<Vec<Joint>, CurveError> {
                 spread(a.d1_weights(1.0), false),
                 spread(b.d1_weights(0.0), true),
             );
-            let scale = 1.0 + a.magnitude().max(b.magnitude());
-            let tol = 1e-12 * scale;
-            let same = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(u, v)| (u - v).abs() <= tol);
-            // S'(1) = ρ·S'(0) with ρ > 0: the ratio from the largest weight.
-            let big = (0..db.len())
-                .max_by(|&i, &k| db[i].abs().total_cmp(&db[k].abs()))
-                .unwrap_or(0);
-            let ratio = (db[big].abs() > tol)
-                .then(|| da[big] / db[big])
-                .filter(|r| {
-                    *r > 0.0
+            // Tolerances of the values compared, plus what rounding in matrices of this
+            // magnitude can leave (a tension of −1e12 makes entries of 1e12 whose sums cancel
+            // to O(1): 1e-12 of the matrix's magnitude would exceed the weights themselves).
+            let rounding = 64.0 * f64::EPSILON * a.magnitude().max(b.magnitude());
+            let tol_of =
+                |x: &[f64], y: &[f64]| 1e-12 * (1.0 + max_abs(x).max(max_abs(y))) + rounding;
+            let (tp, td) = (tol_of(&pa, &pb), tol_of(&da, &db));
+            let same =
+                |x: &[f64], y: &[f64], tol: f64| x.iter().zip(y).all(|(u, v)| (u - v).abs() <= tol);
+            let c1 = same(&da, &db, td);
+            // G1 needs a tangent that is not (numerically) zero; C1 with one is G1 with ratio 1.
+            // Otherwise S'(1) = ρ·S'(0) with ρ > 0: the least-squares ρ, then checked.
+            let moving = max_abs(&db) > td && max_abs(&da) > td;
+            let ratio = if !moving {
+                None
+            } else if c1 {
+                Some(1.0)
+            } else {
+                Some(dot(&da, &db) / dot(&db, &db)).filter(|&r| {
+                    r > 0.0
+                        && r.is_finite()
                         && da
                             .iter()
                             .zip(&db)
-                            .all(|(u, v)| (u - r * v).abs() <= tol * (1.0 + r))
-                });
+                            .all(|(u, v)| (u - r * v).abs() <= td * (1.0 + r))
+                })
+            };
             let point = if step == 1 { j + 2 } else { (j + 1) * step };
             Joint {
                 knot: knot_of(point),
-                c0: same(&pa, &pb),
-                c1: same(&da, &db),
+                c0: same(&pa, &pb, tp),
+                c1,
                 g1: ratio,
             }
         })
         .collect())
+}
+
+/// The largest |x| of `v`.
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// The dot product of `a` and `b`.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 #[cfg(test)]

@@ -788,3 +788,26 @@ fn a_malformed_prim_is_an_input_error() {
     let o = cpu_tessellate(stage, &["--prim", "/"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+/// Class 10: `analyze --knots` with tension −1e12 at knot 2 never reports a joint C1 but not G1
+/// (knot 3 once read "C1 yes, G1 no").
+#[test]
+fn analyze_of_a_huge_tension_keeps_c1_implying_g1() {
+    let d = dir("huge-tension");
+    let f = d.join("k.csv");
+    std::fs::write(
+        &f,
+        "x,y,tension\n0,0,0\n1,2,0\n3,2.5,-1e12\n4,0,0\n6,1,0\n7,3,0\n",
+    )
+    .unwrap();
+    let o = run(&["analyze", "--knots", f.to_str().unwrap(), "tcb", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let joints = v["curves"][0]["joints"].as_array().unwrap();
+    assert!(joints.iter().any(|j| j["knot"] == 3), "{v}");
+    for j in joints {
+        if j["c1"] == true {
+            assert_eq!(j["g1"], true, "{j}");
+        }
+    }
+}
