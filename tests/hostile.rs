@@ -116,3 +116,52 @@ fn joints_of_huge_parameters_keep_c1_implying_g1() {
         }
     }
 }
+
+/// Class 9: normals go to world space by the inverse transpose. A singular transform has none: an
+/// error naming the prim's normals and the transform, never NaN normals. A tiny scale (1e-150,
+/// det 1e-450 underflows) is invertible and reads; normals keep their own lengths.
+#[test]
+fn normals_under_singular_and_tiny_transforms() {
+    let read = |f: &str| usd::read(&fixture(&format!("singular/{f}")), &UsdOptions::default());
+    for f in ["scale_zero.usda", "scale_flat.usda"] {
+        let e = read(f).unwrap_err();
+        let text = e.to_string();
+        assert!(matches!(e, UsdError::Prim { .. }), "{f}: {e:?}");
+        assert!(
+            text.starts_with("/World/groom.normals: ") && text.contains("singular"),
+            "{f}: {text}"
+        );
+        assert!(
+            text.contains("linear part ["),
+            "{f}: names the transform: {text}"
+        );
+    }
+    let normals = |f: &str| {
+        let prims = read(f).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let ns = prims[0].normals.clone().expect("normals");
+        let curve = &prims[0].curves[0];
+        assert!(
+            curve.knots.iter().all(|k| k.is_finite() && k.w > 0.0),
+            "{f}: {:?}",
+            curve.knots
+        );
+        ns[0].knots.iter().map(|k| k.truncate()).collect::<Vec<_>>()
+    };
+    let tiny = normals("scale_tiny.usda");
+    let authored = [
+        glam::DVec3::Z,
+        glam::DVec3::Z,
+        glam::DVec3::new(0.0, 1.0, 1.0),
+        glam::DVec3::new(0.0, 0.0, 2.0),
+    ];
+    for (n, a) in tiny.iter().zip(&authored) {
+        assert!((*n - *a).length() <= 1e-12, "{tiny:?}");
+    }
+    // Mirror and stretch: diag(−2, 3, 0.5)⁻ᵀ = diag(−1/2, 1/3, 2), each normal its own length.
+    let mirror = normals("scale_mirror.usda");
+    for (n, a) in mirror.iter().zip(&authored) {
+        let t = glam::DVec3::new(-0.5 * a.x, a.y / 3.0, 2.0 * a.z);
+        let want = t.normalize() * a.length();
+        assert!((*n - want).length() <= 1e-12, "{n} vs {want}");
+    }
+}

@@ -91,6 +91,7 @@ mod mesh;
 mod prim;
 mod primvar;
 pub mod record;
+mod space;
 mod stage;
 mod stage_write;
 mod values;

@@ -6,11 +6,12 @@ use super::curves::UsdCurves;
 use super::error::{UsdError, fault, fault_of};
 use super::primvar::{Along, Primvar, Shape, along, map_along, primvar};
 use super::record;
-use super::values::{When, kind, local_to_world, numbers, token, vectors};
+use super::space::Space;
+use super::values::{When, kind, numbers, token, vectors};
 use crate::formats::tokens::{UsdBasis, UsdWrap};
 use crate::formats::{Colour, NO_COLOUR};
 use crate::spline::{Basis, Ends};
-use glam::{DMat3, DVec3};
+use glam::DVec3;
 use openusd::sdf;
 use openusd::usd::Prim;
 
@@ -358,33 +359,6 @@ fn check_counts(at: &str, counts: &[usize], kind: Kind) -> Result<(), UsdError> 
     Ok(())
 }
 
-/// A prim's local-to-world transform and what it does to points, tangents, normals and widths.
-struct Space {
-    world: glam::DMat4,
-    /// The linear part: tangents.
-    linear: DMat3,
-    /// The inverse transpose: normals.
-    normal: DMat3,
-    /// The cube root of |det|: widths (the scale, where it is uniform).
-    scale: f64,
-}
-
-impl Space {
-    fn of(prim: &Prim, at: &str, when: &When) -> Result<Space, UsdError> {
-        let world = local_to_world(prim, when.transforms()).map_err(fault_of(at, ""))?;
-        if !world.is_finite() {
-            return Err(fault(at, "", "its local-to-world transform is not finite"));
-        }
-        let linear = DMat3::from_mat4(world);
-        Ok(Space {
-            world,
-            linear,
-            normal: linear.inverse().transpose(),
-            scale: linear.determinant().abs().cbrt(),
-        })
-    }
-}
-
 /// A prim's per-point data, as read and checked.
 struct Vertex<'a> {
     points: &'a [DVec3],
@@ -438,6 +412,7 @@ fn curves(
     let counts = shape.counts;
     let mut curves = Vec::with_capacity(counts.len());
     let mut normal_curves = v.normals.map(|_| Vec::with_capacity(counts.len()));
+    let to_world = v.normals.map(|_| space.normals(at)).transpose()?;
     let coloured = v.colours.is_some() || v.opacities.is_some();
     let mut colours = coloured.then(|| Vec::with_capacity(counts.len()));
     let (mut first, mut first_varying) = (0usize, 0usize);
@@ -465,9 +440,9 @@ fn curves(
             along(w, c, range.start, m, start_varying, n_varying)
         });
         let width = map_along(width, |w| w * space.scale);
-        let normal = v.normals.map(|n| {
+        let normal = v.normals.zip(to_world).map(|(n, to)| {
             let a = along(n, c, range.start, m, start_varying, n_varying);
-            map_along(a, |x| space.normal * x)
+            map_along(a, |x| to.apply(x))
         });
         let colour = coloured.then(|| Channels {
             xyz: v
