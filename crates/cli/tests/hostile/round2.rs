@@ -2,6 +2,7 @@
 //! user would and checks its status and standard error.
 
 use super::{cpu_tessellate, dir, input_error, run, shell, stderr, write};
+use std::path::Path;
 
 /// Class 20: `matspline help --help` prints the help command's help, status 0, as every other
 /// `--help` does; `help COMMAND` prints that command's, and an unknown one is an input error.
@@ -133,4 +134,43 @@ fn a_closed_standard_output_is_a_failure() {
     ));
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(std::fs::read_to_string(&out).unwrap().starts_with("curve,"));
+}
+
+/// Class 17: a `--prim` that is not an absolute prim path is an input error naming the flag (it
+/// once selected the whole stage and exited 0).
+#[test]
+fn a_malformed_prim_is_an_input_error() {
+    let stage = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/usd/curves.usda");
+    let stage = stage.to_str().unwrap();
+    for prim in ["//", "", "/World/", "World"] {
+        let o = cpu_tessellate(stage, &["--prim", prim]);
+        assert_eq!(o.status.code(), Some(2), "--prim {prim:?}: {}", stderr(&o));
+        assert!(o.stdout.is_empty(), "--prim {prim:?}");
+        assert!(stderr(&o).contains("--prim"), "{}", stderr(&o));
+    }
+    let o = cpu_tessellate(stage, &["--prim", "/"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+/// Class 10: `analyze --knots` with tension −1e12 at knot 2 never reports a joint C1 but not G1
+/// (knot 3 once read "C1 yes, G1 no").
+#[test]
+fn analyze_of_a_huge_tension_keeps_c1_implying_g1() {
+    let d = dir("huge-tension");
+    let f = d.join("k.csv");
+    std::fs::write(
+        &f,
+        "x,y,tension\n0,0,0\n1,2,0\n3,2.5,-1e12\n4,0,0\n6,1,0\n7,3,0\n",
+    )
+    .unwrap();
+    let o = run(&["analyze", "--knots", f.to_str().unwrap(), "tcb", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let joints = v["curves"][0]["joints"].as_array().unwrap();
+    assert!(joints.iter().any(|j| j["knot"] == 3), "{v}");
+    for j in joints {
+        if j["c1"] == true {
+            assert_eq!(j["g1"], true, "{j}");
+        }
+    }
 }
