@@ -3,6 +3,44 @@
 use super::*;
 use crate::hair::{GroomOptions, procedural};
 
+/// The headless device, or `None` where there is no adapter and `MATSPLINE_SKIP_GPU_TESTS=1`.
+fn gpu() -> Option<crate::gpu::headless::Headless> {
+    match crate::gpu::headless::device() {
+        Ok(gpu) => Some(gpu),
+        Err(_) if std::env::var("MATSPLINE_SKIP_GPU_TESTS").as_deref() == Ok("1") => None,
+        Err(e) => panic!("no GPU adapter (MATSPLINE_SKIP_GPU_TESTS=1 skips): {e}"),
+    }
+}
+
+/// The picture the app's path makes of `prepared`: its compute work, then the backdrop and one
+/// indirect draw of the ribbons, in one render pass.
+fn app_image(
+    gpu: &crate::gpu::headless::Headless,
+    r: &HairRenderer,
+    prepared: &PreparedHair,
+) -> image::RgbaImage {
+    let target = Target::new(&gpu.device, r.options, prepared.size()).unwrap();
+    render_offscreen_passes(
+        &gpu.device,
+        &gpu.queue,
+        &r.errors,
+        &target,
+        wgpu::Color::BLACK,
+        |encoder| r.encode(encoder, prepared),
+        1,
+        |_, pass| {
+            r.render_backdrop(pass, prepared);
+            r.render(pass, prepared);
+        },
+    )
+    .unwrap()
+}
+
+/// How many pixels of `a` and `b` differ.
+fn differing(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
+    a.pixels().zip(b.pixels()).filter(|(x, y)| x != y).count()
+}
+
 #[test]
 fn index_runs_are_whole_strands_within_the_limit() {
     let vertices = [45, 45, 3, 2_000_000, 1, 45];
@@ -34,11 +72,7 @@ fn index_runs_are_whole_strands_within_the_limit() {
 /// A groom of more indices than one pass draws: the passes make the picture one pass makes.
 #[test]
 fn a_picture_in_several_passes_is_the_picture_in_one() {
-    let gpu = match crate::gpu::headless::device() {
-        Ok(gpu) => gpu,
-        Err(_) if std::env::var("MATSPLINE_SKIP_GPU_TESTS").as_deref() == Ok("1") => return,
-        Err(e) => panic!("no GPU adapter (MATSPLINE_SKIP_GPU_TESTS=1 skips): {e}"),
-    };
+    let Some(gpu) = gpu() else { return };
     let groom = procedural(&GroomOptions {
         strands: 30_000,
         ..Default::default()
@@ -49,26 +83,7 @@ fn a_picture_in_several_passes_is_the_picture_in_one() {
     let prepared = r.prepare(&gpu.device, &gpu.queue, &groom, &scene).unwrap();
     assert!(prepared.passes.len() > 1, "{:?}", prepared.passes);
     let several = r.image(&gpu.device, &gpu.queue, &prepared).unwrap();
-    let target = Target::new(&gpu.device, r.options, prepared.size()).unwrap();
-    let one = render_offscreen_passes(
-        &gpu.device,
-        &gpu.queue,
-        &r.errors,
-        &target,
-        wgpu::Color::BLACK,
-        |encoder| r.encode(encoder, &prepared),
-        1,
-        |_, pass| {
-            r.render_backdrop(pass, &prepared);
-            r.render(pass, &prepared);
-        },
-    )
-    .unwrap();
-    let differ = one
-        .pixels()
-        .zip(several.pixels())
-        .filter(|(a, b)| a != b)
-        .count();
+    let differ = differing(&app_image(&gpu, &r, &prepared), &several);
     assert_eq!(differ, 0, "{differ} pixels differ");
 }
 
@@ -78,11 +93,7 @@ fn a_picture_in_several_passes_is_the_picture_in_one() {
 /// total) shows: the picture is the one the app's path (one indirect draw) makes.
 #[test]
 fn a_moved_adaptive_groom_is_drawn_as_its_new_pose() {
-    let gpu = match crate::gpu::headless::device() {
-        Ok(gpu) => gpu,
-        Err(_) if std::env::var("MATSPLINE_SKIP_GPU_TESTS").as_deref() == Ok("1") => return,
-        Err(e) => panic!("no GPU adapter (MATSPLINE_SKIP_GPU_TESTS=1 skips): {e}"),
-    };
+    let Some(gpu) = gpu() else { return };
     let (device, queue) = (&gpu.device, &gpu.queue);
     let groom = procedural(&GroomOptions {
         strands: 400,
@@ -120,26 +131,7 @@ fn a_moved_adaptive_groom_is_drawn_as_its_new_pose() {
         prepared.vertex_count()
     );
     assert!(image != curled, "the move must show");
-    let target = Target::new(device, r.options, prepared.size()).unwrap();
-    let app = render_offscreen_passes(
-        device,
-        queue,
-        &r.errors,
-        &target,
-        wgpu::Color::BLACK,
-        |encoder| r.encode(encoder, &prepared),
-        1,
-        |_, pass| {
-            r.render_backdrop(pass, &prepared);
-            r.render(pass, &prepared);
-        },
-    )
-    .unwrap();
-    let differ = app
-        .pixels()
-        .zip(image.pixels())
-        .filter(|(a, b)| a != b)
-        .count();
+    let differ = differing(&app_image(&gpu, &r, &prepared), &image);
     assert_eq!(
         differ, 0,
         "{differ} pixels differ from the app's draw of the pose"
@@ -151,11 +143,7 @@ fn a_moved_adaptive_groom_is_drawn_as_its_new_pose() {
 /// does. Uniform strands have nothing to grow.
 #[test]
 fn an_adaptive_groom_grows_to_a_pose_that_needs_more() {
-    let gpu = match crate::gpu::headless::device() {
-        Ok(gpu) => gpu,
-        Err(_) if std::env::var("MATSPLINE_SKIP_GPU_TESTS").as_deref() == Ok("1") => return,
-        Err(e) => panic!("no GPU adapter (MATSPLINE_SKIP_GPU_TESTS=1 skips): {e}"),
-    };
+    let Some(gpu) = gpu() else { return };
     let (device, queue) = (&gpu.device, &gpu.queue);
     let groom = procedural(&GroomOptions {
         strands: 300,
@@ -189,26 +177,7 @@ fn an_adaptive_groom_grows_to_a_pose_that_needs_more() {
         !grown.overflowed() && grown.drawn_curves == 300,
         "{grown:?}"
     );
-    let target = Target::new(device, r.options, prepared.size()).unwrap();
-    let app = render_offscreen_passes(
-        device,
-        queue,
-        &r.errors,
-        &target,
-        wgpu::Color::BLACK,
-        |encoder| r.encode(encoder, &prepared),
-        1,
-        |_, pass| {
-            r.render_backdrop(pass, &prepared);
-            r.render(pass, &prepared);
-        },
-    )
-    .unwrap();
-    let differ = app
-        .pixels()
-        .zip(image.pixels())
-        .filter(|(a, b)| a != b)
-        .count();
+    let differ = differing(&app_image(&gpu, &r, &prepared), &image);
     assert_eq!(
         differ, 0,
         "{differ} pixels differ from the app's draw of the grown pose"
