@@ -1,4 +1,4 @@
-//! matspline's round-trip record of a prim's curves: custom `matspline:` attributes beside the exact Bézier, written by [`Record::of`] and read back, checked, by [`read`].
+//! matspline's round-trip record of a prim's curves: custom `matspline:` attributes beside the exact Bézier, written by `Record::of` and read back, checked, by `read`.
 //!
 //! Other USD readers ignore custom attributes and draw the exact Bézier; matspline, reading a
 //! prim that holds the record, takes its curves from it instead, so that a stage it wrote gives
