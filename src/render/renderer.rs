@@ -567,11 +567,6 @@ impl Prepared {
         self.curves.as_ref()
     }
 
-    /// The curves knot writes move: `None` for a picture without curves.
-    fn movable(&self) -> Result<Option<&GpuCurves>, RenderError> {
-        Ok(self.curves.as_ref())
-    }
-
     /// Moves every curve: `knots` are the picture's knots, curve after curve (panel after panel)
     /// with the same counts, written before the next [`Renderer::encode`]. The lines follow; each
     /// panel's view (its map to pixels) and the CPU's overlays (control polygons, knot dots,
@@ -585,7 +580,7 @@ impl Prepared {
         queue: &wgpu::Queue,
         knots: &[K],
     ) -> Result<(), RenderError> {
-        match self.movable()? {
+        match &self.curves {
             Some(c) => Ok(c.write_knots(queue, knots)?),
             None if knots.is_empty() => Ok(()),
             None => Err(GpuError::KnotCount {
@@ -603,7 +598,7 @@ impl Prepared {
         curve: usize,
         knots: &[K],
     ) -> Result<(), RenderError> {
-        match self.movable()? {
+        match &self.curves {
             Some(c) => Ok(c.write_curve_knots(queue, curve, knots)?),
             None => Err(GpuError::NoCurve { curve, curves: 0 }.into()),
         }
@@ -616,7 +611,7 @@ impl Prepared {
         first: usize,
         knots: &[K],
     ) -> Result<(), RenderError> {
-        match self.movable()? {
+        match &self.curves {
             Some(c) => Ok(c.write_knot_range(queue, first, knots)?),
             None => Err(no_knots(first, knots.len()).into()),
         }
@@ -631,7 +626,7 @@ impl Prepared {
         first: usize,
         knots: &[K],
     ) -> Result<(), RenderError> {
-        match self.movable()? {
+        match &self.curves {
             Some(c) => Ok(c.encode_knot_range(encoder, belt, first, knots)?),
             None => Err(no_knots(first, knots.len()).into()),
         }
