@@ -15,13 +15,21 @@ pub struct Headless {
 
 /// Creates a device on the best adapter: a high-performance GPU first, then any fallback (CPU)
 /// adapter. `WGPU_BACKEND` selects the backends, as in wgpu's examples. Blocks (a tool's
-/// convenience: an app makes its own device).
+/// convenience: an app makes its own device). It is [`adapter`], then [`device_on`] it.
 ///
 /// The adapter must pass [`crate::Tessellator::check_adapter`]. The device asks for the adapter's
 /// full limits, for `TIMESTAMP_QUERY` where the adapter has it (for tools that time passes), and
 /// for `MAPPABLE_PRIMARY_BUFFERS` where the adapter's memory is the host's (a CPU or integrated
 /// GPU that offers it; [`Headless::tessellator_options`]).
 pub fn device() -> Result<Headless, GpuError> {
+    device_on(adapter()?)
+}
+
+/// The adapter [`device`] would create its device on, checked by
+/// [`crate::Tessellator::check_adapter`]: a caller can look at it (its [`wgpu::AdapterInfo`])
+/// before the driver is asked for a device, which is where a driver short of memory can crash
+/// the process instead of returning an error.
+pub fn adapter() -> Result<wgpu::Adapter, GpuError> {
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
         backends: wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY),
         ..wgpu::InstanceDescriptor::new_without_display_handle_from_env()
@@ -38,6 +46,11 @@ pub fn device() -> Result<Headless, GpuError> {
         .or_else(|_| request(true))
         .map_err(|_| GpuError::NoAdapter)?;
     crate::Tessellator::check_adapter(&adapter)?;
+    Ok(adapter)
+}
+
+/// [`device`]'s device and queue on `adapter` (from [`adapter`]).
+pub fn device_on(adapter: wgpu::Adapter) -> Result<Headless, GpuError> {
     // Timestamps where the adapter has them, for tools that time their passes; mappable outputs
     // where the adapter's memory is the host's, so that outputs are read in place.
     let info = adapter.get_info();

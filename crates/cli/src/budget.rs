@@ -24,6 +24,14 @@ pub fn available() -> u64 {
     if budget == u64::MAX { 4 << 30 } else { budget }
 }
 
+/// What this process's address-space limit (`RLIMIT_AS`, `ulimit -v`) leaves it: the limit and
+/// what is left of it (less what it has mapped), `None` where there is no limit.
+pub fn address_space() -> Option<(u64, u64)> {
+    let limit = address_space_limit()?;
+    let mapped = status_kib("VmSize:").unwrap_or(0);
+    Some((limit, limit.saturating_sub(mapped)))
+}
+
 /// A `key: N kB` line of `/proc/meminfo`, in bytes.
 fn meminfo(key: &str) -> Option<u64> {
     kib_line(&std::fs::read_to_string("/proc/meminfo").ok()?, key)

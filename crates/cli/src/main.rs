@@ -3,7 +3,9 @@
 use matspline_bench as bench;
 mod budget;
 mod closed_stdout;
+mod gpu_start;
 mod io;
+mod origins;
 mod output;
 mod per_knot;
 mod pictures;
@@ -12,7 +14,6 @@ mod usd_out;
 mod vertices;
 
 use clap::{Parser, Subcommand};
-use matspline::gpu::headless;
 use matspline::gpu::ribbons::RibbonError;
 use matspline::spline::analysis::{self, Analysis};
 use matspline::{Basis, Curve, Ends, GpuError};
@@ -644,7 +645,7 @@ fn ribbon_failure(e: RibbonError) -> Failure {
 }
 
 fn bench(json: bool, quick: bool, baseline: Option<std::path::PathBuf>) -> Outcome {
-    let gpu = headless::device().map_err(|e| gpu_failure(e, false))?;
+    let gpu = gpu_start::device(false)?;
     let mut options = if quick {
         bench::Options::quick()
     } else {

@@ -5,9 +5,10 @@
 //! run may take; what cannot be done is an input error naming the flag or key. The PNG is written
 //! atomically ([`io::write_png`]).
 
-use crate::{Outcome, bad, basis, budget, family, gpu_failure, io, ribbon_failure};
+use crate::origins::Origins;
+use crate::{Outcome, bad, basis, budget, family, gpu_start, io};
 use matspline::formats::knot_file;
-use matspline::gpu::headless::{self, Headless};
+use matspline::gpu::headless::Headless;
 use matspline::gpu::ribbons::RibbonVertex;
 use matspline::hair::{self, HairRenderer, HairScene};
 use matspline::render::{Picture, Renderer, RendererOptions};
@@ -38,50 +39,56 @@ fn check_canvas(gpu: &Headless, w: u32, h: u32, depth: bool, what: &str) -> Outc
 }
 
 /// A GPU failure while rendering `picture` (such as `a picture of 800×600 pixels
-/// (--width/--height)`): one the device could not hold is an input error naming it.
-fn canvas_failure(e: matspline::GpuError, picture: &str) -> crate::Failure {
+/// (--width/--height)`): one the device could not hold is an input error naming it; one that
+/// names a curve names it by `origins`.
+fn canvas_failure(e: matspline::GpuError, picture: &str, origins: &Origins) -> crate::Failure {
     match e {
         matspline::GpuError::OutOfMemory(_) | matspline::GpuError::TooLarge { .. } => bad(format!(
             "{picture} is more than this GPU can hold ({e}); ask for less"
         )),
-        other => gpu_failure(other, false),
+        other => origins.gpu(other, false),
     }
 }
 
 /// A render failure while drawing `picture`: the GPU's as [`canvas_failure`]'s, a picture that
 /// cannot be laid out (or its text drawn) bad input, the rest the machine's.
-fn render_failure(e: matspline::render::RenderError, picture: &str) -> crate::Failure {
+fn render_failure(
+    e: matspline::render::RenderError,
+    picture: &str,
+    origins: &Origins,
+) -> crate::Failure {
     use matspline::render::RenderError;
     match e {
-        RenderError::Gpu(e) => canvas_failure(e, picture),
+        RenderError::Gpu(e) => canvas_failure(e, picture, origins),
         RenderError::Layout(_) | RenderError::Text(_) => bad(e),
         other => crate::Failure::Other(other.to_string()),
     }
 }
 
 /// A hair renderer's failure while drawing `picture`: each layer's as its own.
-fn hair_failure(e: matspline::hair::HairError, picture: &str) -> crate::Failure {
+fn hair_failure(e: matspline::hair::HairError, picture: &str, origins: &Origins) -> crate::Failure {
     use matspline::hair::HairError;
     match e {
-        HairError::Gpu(e) => canvas_failure(e, picture),
-        HairError::Ribbon(e) => ribbon_failure(e),
-        HairError::Render(e) => render_failure(e, picture),
+        HairError::Gpu(e) => canvas_failure(e, picture, origins),
+        HairError::Ribbon(e) => origins.ribbon(e),
+        HairError::Render(e) => render_failure(e, picture, origins),
         other => bad(other),
     }
 }
 
-/// Renders `picture` on the headless device and writes the PNG.
-fn save_png(picture: &Picture, path: &Path, what: &str) -> Outcome {
-    let gpu = headless::device().map_err(|e| gpu_failure(e, false))?;
+/// Renders `picture` on the headless device and writes the PNG; errors name a curve by
+/// `origins`.
+fn save_png(picture: &Picture, path: &Path, what: &str, origins: &Origins) -> Outcome {
+    let gpu = gpu_start::device(false)?;
     check_canvas(&gpu, picture.width, picture.height, false, what)?;
-    let tessellator = Tessellator::new(&gpu.device).map_err(|e| gpu_failure(e, false))?;
+    let tessellator = Tessellator::new(&gpu.device).map_err(|e| origins.gpu(e, false))?;
     let (w, h) = (picture.width, picture.height);
     let canvas = format!("a picture of {w}×{h} pixels ({what})");
     let renderer = Renderer::new(&gpu.device, &tessellator, RendererOptions::png())
-        .map_err(|e| render_failure(e, &canvas))?;
+        .map_err(|e| render_failure(e, &canvas, origins))?;
     let image = renderer
         .render_image(&gpu.device, &gpu.queue, picture)
-        .map_err(|e| render_failure(e, &canvas))?;
+        .map_err(|e| render_failure(e, &canvas, origins))?;
     io::write_png(path, &image)
 }
 
@@ -89,7 +96,7 @@ fn save_png(picture: &Picture, path: &Path, what: &str) -> Outcome {
 pub fn figure1(path: &Path, width: u32, height: u32, tolerance: Option<f64>) -> Outcome {
     let mut picture = matspline::render::figure1::picture(width, height);
     picture.tolerance = tolerance.map(|t| t as f32);
-    save_png(&picture, path, "--width/--height")?;
+    save_png(&picture, path, "--width/--height", &Origins::unknown())?;
     io::say(&format!(
         "wrote {} ({width}×{height}): Duff's Figure 1",
         path.display()
@@ -107,6 +114,7 @@ pub fn render(scene: &Path, output: Option<PathBuf>) -> Outcome {
         &picture,
         &path,
         &format!("{}: width/height", scene.display()),
+        &scene_origins(scene, &picture),
     )?;
     io::say(&format!(
         "wrote {} ({}×{}) from {}",
@@ -115,6 +123,25 @@ pub fn render(scene: &Path, output: Option<PathBuf>) -> Outcome {
         picture.height,
         scene.display()
     ))
+}
+
+/// The curves of a scene's picture as the renderer numbers them (panel after panel), each named
+/// by its panel and its place there (a knot file's curves each one place).
+fn scene_origins(scene: &Path, picture: &Picture) -> Origins {
+    let names = picture
+        .panels
+        .iter()
+        .enumerate()
+        .flat_map(|(p, panel)| {
+            let title = panel
+                .title
+                .as_deref()
+                .map(|t| format!(" (`{t}`)"))
+                .unwrap_or_default();
+            (0..panel.curves.len()).map(move |c| format!("panel {p}{title}, curve {c}"))
+        })
+        .collect();
+    Origins::listed(scene.display().to_string(), names)
 }
 
 /// `matspline hair`'s arguments.
@@ -160,13 +187,16 @@ pub fn hair(a: HairArgs) -> Outcome {
     let started = std::time::Instant::now();
     let b = basis(&a.basis)?;
     // The device first: its limits decide what a groom may be before anything is grown.
-    let gpu = headless::device().map_err(|e| gpu_failure(e, false))?;
+    let gpu = gpu_start::device(false)?;
     check_canvas(&gpu, a.width, a.height, true, "--width/--height")?;
-    let (groom, what) = match &a.strands_file {
+    let (groom, what, origins) = match &a.strands_file {
         Some(path) => {
             let limit = (budget::available() / 4).min(matspline::formats::READ_LIMIT);
             crate::tessellate::usd_flags(path, &a.usd)?;
             let file = hair::load_with(path, limit, &a.usd).map_err(bad)?;
+            // The groom's strands are the file's curves, in order.
+            let names = file.curves.iter().map(|c| c.origin.clone()).collect();
+            let origins = Origins::listed(path.display().to_string(), names);
             let groom = file
                 .into_groom(&family(&a.basis)?, a.ends)
                 .map_err(|problem| {
@@ -176,7 +206,7 @@ pub fn hair(a: HairArgs) -> Outcome {
                     })
                 })?;
             let what = format!("{} strands from {}", groom.strands.len(), path.display());
-            (groom, what)
+            (groom, what, origins)
         }
         None => {
             let options = hair::GroomOptions {
@@ -207,7 +237,10 @@ pub fn hair(a: HairArgs) -> Outcome {
                 &format!("{flag} (the groom itself)"),
             )?;
             let groom = hair::procedural(&options);
-            (groom, format!("{} strands, seed {}", a.strands, a.seed))
+            let what = format!("{} strands, seed {}", a.strands, a.seed);
+            let origins =
+                Origins::numbered(format!("{flag}, seed {}", a.seed), "strand", a.strands);
+            (groom, what, origins)
         }
     };
     let mut scene = HairScene::framing(&groom, a.width, a.height, a.samples);
@@ -233,16 +266,16 @@ pub fn hair(a: HairArgs) -> Outcome {
         }
     };
     check_strand_vertices(&gpu, vertices, &sampling)?;
-    let tessellator = Tessellator::new(&gpu.device).map_err(|e| gpu_failure(e, false))?;
+    let tessellator = Tessellator::new(&gpu.device).map_err(|e| origins.gpu(e, false))?;
     let canvas = format!(
         "a picture of {}×{} pixels (--width/--height) with {vertices} ribbon vertices ({sampling})",
         a.width, a.height
     );
     let renderer = HairRenderer::new(&gpu.device, &tessellator, HairRenderer::png_options())
-        .map_err(|e| hair_failure(e, &canvas))?;
+        .map_err(|e| hair_failure(e, &canvas, &origins))?;
     let image = renderer
         .render_image(&gpu.device, &gpu.queue, &groom, &scene)
-        .map_err(|e| hair_failure(e, &canvas))?;
+        .map_err(|e| hair_failure(e, &canvas, &origins))?;
     io::write_png(&a.output, &image)?;
     io::say(&format!(
         "wrote {} ({}×{}): {what}, {vertices} vertices at {sampling}, in {:.1} s",

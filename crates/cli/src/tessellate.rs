@@ -5,12 +5,13 @@
 //! holds one batch's output on the device and a 64 MiB piece on the host, never the whole output
 //! twice. The CPU path writes the `f64` reference's vertices one by one.
 
+use crate::origins::Origins;
 use crate::usd_out::{self, StageFlags};
 use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
-use crate::{Failure, Input, Outcome, bad, budget, family, gpu_failure, io};
+use crate::{Failure, Input, Outcome, bad, budget, family, gpu_start, io};
 use matspline::formats::usd::StageFormat;
 use matspline::formats::{Colour, knot_file};
-use matspline::gpu::{UploadOptions, headless};
+use matspline::gpu::UploadOptions;
 use matspline::spline::{Tolerance, bezier, flatten, reference};
 use matspline::wgpu;
 use matspline::{Batch, Curve, GpuError, Tessellator, Vertex};
@@ -61,6 +62,7 @@ pub fn curves(input: &Input) -> Result<Vec<Curve>, Failure> {
 struct PrimCurves {
     name: String,
     curves: Vec<Curve>,
+    origins: Vec<String>,
     families: Vec<Option<String>>,
     colours: Vec<Option<Colour>>,
 }
@@ -74,6 +76,7 @@ fn curves_by_prim(input: &Input) -> Result<Vec<PrimCurves>, Failure> {
         match out.last_mut() {
             Some((p, run)) if *p == l.prim => {
                 run.curves.push(l.curve);
+                run.origins.push(l.origin);
                 run.families.push(l.family);
                 run.colours.push(l.colour);
             }
@@ -88,6 +91,7 @@ fn curves_by_prim(input: &Input) -> Result<Vec<PrimCurves>, Failure> {
                 let run = PrimCurves {
                     name,
                     curves: vec![l.curve],
+                    origins: vec![l.origin],
                     families: vec![l.family],
                     colours: vec![l.colour],
                 };
@@ -198,7 +202,9 @@ pub fn tessellate(
     format: Format,
     path: Option<&Path>,
 ) -> Outcome {
-    let curves = curves(input)?;
+    let (curves, origins): (Vec<Curve>, Vec<String>) =
+        curves_with_origins(input)?.into_iter().unzip();
+    let origins = Origins::listed(input.knots.display().to_string(), origins);
     let (counts, total) = plan_counts(&curves, sampling)?;
     let output_bytes = total * Vertex::SIZE as u128;
     // An output larger than the memory the run may take is refused before anything is made
@@ -211,8 +217,8 @@ pub fn tessellate(
     let written = if cpu {
         write_cpu(format, out.writer(), &curves, sampling)
     } else {
-        let gpu = headless::device().map_err(|e| gpu_failure(e, true))?;
-        let tessellator = gpu.tessellator().map_err(|e| gpu_failure(e, true))?;
+        let gpu = gpu_start::device(true)?;
+        let tessellator = gpu.tessellator().map_err(|e| origins.gpu(e, true))?;
         let limits = tessellator.batch_limits();
         // The device holds one batch's output at a time, the host a 64 MiB piece of it.
         let held = output_bytes.min(limits.buffer as u128) + (64 << 20);
@@ -223,13 +229,16 @@ pub fn tessellate(
                 .sum::<u128>(),
             &format!("{} ({total} vertices)", sampling.flag()),
         )?;
+        // Batched before anything is written: a curve the GPU cannot take is refused, naming
+        // its file and origin, with nothing on standard output.
+        let parts = split(&curves, sampling, &tessellator, &origins)?;
         write_gpu(
             format,
             &mut out,
-            &curves,
-            &counts,
+            (&parts, &counts),
             sampling,
             (&gpu.device, &gpu.queue, &tessellator),
+            &origins,
         )?
     };
     out.finish(written)
@@ -267,10 +276,10 @@ fn write_cpu(
 fn write_gpu(
     format: Format,
     out: &mut io::Output,
-    curves: &[Curve],
-    counts: &[Vec<u32>],
+    (parts, counts): (&[Batch], &[Vec<u32>]),
     sampling: Sampling,
     gpu: (&wgpu::Device, &wgpu::Queue, &Tessellator),
+    origins: &Origins,
 ) -> Result<std::io::Result<()>, Failure> {
     let sink = out.writer();
     if let Err(e) = vertices::begin(format, sink) {
@@ -279,7 +288,7 @@ fn write_gpu(
     let mut chunks = Chunks::new(format);
     let mut sites: Option<(Range<usize>, Sites)> = None;
     let mut failed: Option<std::io::Error> = None;
-    on_gpu(curves, counts, sampling, gpu, |range, chunk| {
+    on_gpu((parts, counts), sampling, gpu, origins, |range, chunk| {
         if sites.as_ref().is_none_or(|(r, _)| r != range) {
             sites = Some((
                 range.clone(),
@@ -298,26 +307,36 @@ fn write_gpu(
     Ok(vertices::end(format, sink))
 }
 
-/// Tessellates `curves` on the GPU batch by batch (as many curves as one buffer of the device
-/// holds), handing each batch's vertices to `consume(curves of the batch, piece)` as they come
-/// back, in order; stops after the batch in which `consume` returns `false`. For a tolerance, each
-/// batch's output is sized from the CPU's `counts`, which the GPU must match.
-fn on_gpu(
+/// `curves` cut into batches the device takes whole (as many curves as one buffer of the device
+/// holds); a curve the GPU cannot take is an error naming it by `origins`.
+fn split(
     curves: &[Curve],
-    counts: &[Vec<u32>],
     sampling: Sampling,
-    (device, queue, tessellator): (&wgpu::Device, &wgpu::Queue, &Tessellator),
-    mut consume: impl FnMut(&Range<usize>, &[Vertex]) -> bool,
-) -> Result<(), Failure> {
+    tessellator: &Tessellator,
+    origins: &Origins,
+) -> Result<Vec<Batch>, Failure> {
     let samples = match sampling {
         Sampling::Uniform(s) => s,
         // The parts of an adaptive run are cut like a uniform batch of one sample a segment:
-        // the inputs are the same; each part's output is sized from the CPU's counts below.
+        // the inputs are the same; each part's output is sized from the CPU's counts.
         Sampling::Tolerance(_) => 1,
     };
-    let parts = Batch::split(curves, samples, tessellator.batch_limits())
-        .map_err(|e| gpu_failure(GpuError::Batch(e), true))?;
-    for part in &parts {
+    Batch::split(curves, samples, tessellator.batch_limits())
+        .map_err(|e| origins.gpu(GpuError::Batch(e), true))
+}
+
+/// Tessellates the `parts` ([`split`]) on the GPU batch by batch, handing each batch's vertices to
+/// `consume(curves of the batch, piece)` as they come back, in order; stops after the batch in
+/// which `consume` returns `false`. For a tolerance, each batch's output is sized from the CPU's
+/// `counts`, which the GPU must match.
+fn on_gpu(
+    (parts, counts): (&[Batch], &[Vec<u32>]),
+    sampling: Sampling,
+    (device, queue, tessellator): (&wgpu::Device, &wgpu::Queue, &Tessellator),
+    origins: &Origins,
+    mut consume: impl FnMut(&Range<usize>, &[Vertex]) -> bool,
+) -> Result<(), Failure> {
+    for part in parts {
         let range = part.first_curve()..part.first_curve() + part.curve_count();
         let mut going = true;
         let mut each = |chunk: &[Vertex]| {
@@ -332,23 +351,47 @@ fn on_gpu(
             .sum();
         let mut gpu = tessellator
             .upload(device, part, &sampling.upload_options(vertices))
-            .map_err(|e| gpu_failure(e, true))?;
+            .map_err(|e| origins.gpu(e, true))?;
         let total = tessellator
             .run(device, queue, &mut gpu)
-            .map_err(|e| gpu_failure(e, true))?;
+            .map_err(|e| origins.gpu(e, true))?;
         if total != vertices {
             return Err(Failure::Other(format!(
                 "the GPU counted {total} vertices where the CPU counts {vertices}; this is a bug"
             )));
         }
         gpu.read_vertices_with(device, queue, &mut each)
-            .map_err(|e| gpu_failure(e, true))?;
+            .map_err(|e| origins.gpu(e, true))?;
         if !going {
             break;
         }
     }
     Ok(())
 }
+
+/// Bytes a vertex of `tessellate --format usda|usdc|usdz` takes at the run's peak: the prims'
+/// points and widths, the stage openusd builds of them, and its bytes, whose buffer grows by
+/// doubling. Measured as the process's `VmPeak` less its start, at 1.6 M, 6.4 M and 16 M
+/// vertices: `.usda` 87, 119 and 150 bytes a vertex (its text is 44 bytes a vertex: a buffer
+/// doubled at the worst moment holds 44 more), `.usdc` 58 at most (16 bytes of file a vertex),
+/// `.usdz` 86; each with a margin for the doubling and a quarter more.
+fn usd_bytes_per_vertex(format: StageFormat) -> u128 {
+    match format {
+        StageFormat::Usda => USDA_BYTES_PER_VERTEX,
+        StageFormat::Usdc => USDC_BYTES_PER_VERTEX,
+        StageFormat::Usdz => USDZ_BYTES_PER_VERTEX,
+    }
+}
+
+const USDA_BYTES_PER_VERTEX: u128 = 200;
+const USDC_BYTES_PER_VERTEX: u128 = 100;
+const USDZ_BYTES_PER_VERTEX: u128 = 140;
+
+/// Bytes a knot of `matspline usd` takes at the run's peak: its Bézier control points, widths and
+/// round-trip record, as values and as the stage's bytes. Measured by bisecting `ulimit -v` at
+/// 100 000 and 400 000 knots: 800 bytes a knot for `.usda`, 630 for `.usdc`, 700 for `.usdz`;
+/// rounded up by a quarter.
+const USD_BYTES_PER_KNOT: u128 = 1024;
 
 /// `tessellate --format usda|usdc|usdz`: the vertices as `linear` BasisCurves, one prim per input
 /// prim (or one, `curves`, for a knot file), each curve's vertices a polyline with their widths.
@@ -369,55 +412,19 @@ pub fn tessellate_usd(
         .flat_map(|g| g.curves.iter().cloned())
         .collect();
     let (counts, total) = plan_counts(&curves, sampling)?;
-    // Held as vertices and as text (about 100 bytes a vertex).
-    budget::check(
-        total * (Vertex::SIZE as u128 + 128),
-        &format!("{} ({total} vertices as a USD stage)", sampling.flag()),
-    )?;
-    let per_curve: Vec<usize> = counts
-        .iter()
-        .map(|c| c.iter().map(|&n| n as usize).sum::<usize>() + 1)
-        .collect();
-    let polylines: Vec<Vec<glam::DVec4>> = if cpu {
-        curves
-            .iter()
-            .map(|c| {
-                match sampling {
-                    Sampling::Uniform(s) => {
-                        reference::uniform(c, s).map(|vs| vs.map(|v| v.position).collect())
-                    }
-                    Sampling::Tolerance(t) => reference::adaptive(c, t)
-                        .map(|vs| vs.into_iter().map(|v| v.position).collect()),
-                }
-                .map_err(bad)
-            })
-            .collect::<Result<_, _>>()?
+    // Held as polylines, as prims, as openusd's stage and as its bytes: refused before any of it
+    // is made where the run cannot hold it.
+    let need = total * usd_bytes_per_vertex(format);
+    let what = format!("{} ({total} vertices as a USD stage)", sampling.flag());
+    budget::check(need, &what)?;
+    let polylines = if cpu {
+        cpu_polylines(&curves, sampling)?
     } else {
-        let gpu = headless::device().map_err(|e| gpu_failure(e, true))?;
-        let tessellator = gpu.tessellator().map_err(|e| gpu_failure(e, true))?;
-        let mut all: Vec<Vertex> = Vec::new();
-        let device = (&gpu.device, &gpu.queue, &tessellator);
-        on_gpu(&curves, &counts, sampling, device, |_, chunk| {
-            all.extend_from_slice(chunk);
-            true
-        })?;
-        let mut at = 0;
-        per_curve
-            .iter()
-            .map(|&n| {
-                let line = all
-                    .get(at..at + n)
-                    .map(|vs| {
-                        vs.iter()
-                            .map(|v| glam::Vec4::from_array(v.position).as_dvec4())
-                            .collect()
-                    })
-                    .ok_or_else(|| Failure::Other("the GPU returned too few vertices".into()));
-                at += n;
-                line
-            })
-            .collect::<Result<_, _>>()?
+        let origins = groups.iter().flat_map(|g| g.origins.iter().cloned());
+        let origins = Origins::listed(input.knots.display().to_string(), origins.collect());
+        gpu_polylines(&curves, &counts, sampling, &origins, (need, &what))?
     };
+    drop(curves);
     // One prim per input prim, its curves' polylines in order.
     let mut prims = Vec::with_capacity(groups.len());
     let mut first = 0;
@@ -426,7 +433,67 @@ pub fn tessellate_usd(
         prims.push(linear_prim(&g.name, lines, None).map_err(bad)?);
         first += g.curves.len();
     }
+    // The prims hold what the stage needs: the polylines go before openusd makes its copy.
+    drop(polylines);
     usd_out::write_stage(path, &prims, format, stage)
+}
+
+/// Each curve's vertices as the `f64` reference makes them.
+fn cpu_polylines(curves: &[Curve], sampling: Sampling) -> Result<Vec<Vec<glam::DVec4>>, Failure> {
+    curves
+        .iter()
+        .map(|c| {
+            match sampling {
+                Sampling::Uniform(s) => {
+                    reference::uniform(c, s).map(|vs| vs.map(|v| v.position).collect())
+                }
+                Sampling::Tolerance(t) => {
+                    reference::adaptive(c, t).map(|vs| vs.into_iter().map(|v| v.position).collect())
+                }
+            }
+            .map_err(bad)
+        })
+        .collect()
+}
+
+/// Each curve's vertices as the GPU makes them, `counts` the CPU's (which the GPU's must match);
+/// errors name the curve by `origins`. The run's memory `need` (for `what`) is checked again
+/// once the driver has started.
+fn gpu_polylines(
+    curves: &[Curve],
+    counts: &[Vec<u32>],
+    sampling: Sampling,
+    origins: &Origins,
+    (need, what): (u128, &str),
+) -> Result<Vec<Vec<glam::DVec4>>, Failure> {
+    let gpu = gpu_start::device(true)?;
+    // Again with the driver started, which maps hundreds of MB (lavapipe): the stage must still fit.
+    budget::check(need, what)?;
+    let tessellator = gpu.tessellator().map_err(|e| origins.gpu(e, true))?;
+    let parts = split(curves, sampling, &tessellator, origins)?;
+    let mut all: Vec<Vertex> = Vec::new();
+    let device = (&gpu.device, &gpu.queue, &tessellator);
+    on_gpu((&parts, counts), sampling, device, origins, |_, chunk| {
+        all.extend_from_slice(chunk);
+        true
+    })?;
+    let mut at = 0;
+    counts
+        .iter()
+        .map(|c| {
+            let n = c.iter().map(|&n| n as usize).sum::<usize>() + 1;
+            let line = all
+                .get(at..at + n)
+                .map(|vs| {
+                    vs.iter()
+                        .map(|v| glam::Vec4::from_array(v.position).as_dvec4())
+                        .collect()
+                })
+                .ok_or_else(|| Failure::Other("the GPU returned too few vertices".into()));
+            at += n;
+            line
+        })
+        .collect()
 }
 
 /// `matspline usd`: the curves as exact Bézier `BasisCurves`, one prim per input prim (or one,
@@ -435,7 +502,17 @@ pub fn tessellate_usd(
 pub fn usd(input: &Input, path: &Path, stage: &StageFlags) -> Outcome {
     use matspline::formats::usd::bezier_prim_with;
     let format = usd_out::format_for(Some(path), None)?;
-    let prims = curves_by_prim(input)?
+    let groups = curves_by_prim(input)?;
+    let knots: u128 = groups
+        .iter()
+        .flat_map(|g| &g.curves)
+        .map(|c| c.knots.len() as u128)
+        .sum();
+    budget::check(
+        knots * USD_BYTES_PER_KNOT,
+        &format!("{knots} knots as a USD stage of exact Bézier curves"),
+    )?;
+    let prims = groups
         .iter()
         .map(|g| {
             bezier_prim_with(&g.name, &g.curves, &g.families)

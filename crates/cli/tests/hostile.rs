@@ -6,6 +6,9 @@ mod common;
 // The second round's classes (issue 24), in a file of their own to keep this one short.
 #[path = "hostile/round2.rs"]
 mod round2;
+// The command line's own classes of that round (8, 13, 14).
+#[path = "hostile/round2_cli.rs"]
+mod round2_cli;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
