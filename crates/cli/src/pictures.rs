@@ -182,6 +182,30 @@ fn check_strand_vertices(gpu: &Headless, vertices: u128, what: &str) -> Outcome 
     )
 }
 
+/// The groom of `--strands-file path`, what it is (for the closing line), and its strands' origins
+/// in the file.
+fn groom_of_file(
+    path: &Path,
+    a: &HairArgs,
+) -> Result<(hair::Groom, String, Origins), crate::Failure> {
+    let limit = (budget::available() / 4).min(matspline::formats::READ_LIMIT);
+    crate::tessellate::usd_flags(path, &a.usd)?;
+    let file = hair::load_with(path, limit, &a.usd).map_err(bad)?;
+    // The groom's strands are the file's curves, in order.
+    let names = file.curves.iter().map(|c| c.origin.clone()).collect();
+    let origins = Origins::listed(path.display().to_string(), names);
+    let groom = file
+        .into_groom(&family(&a.basis)?, a.ends)
+        .map_err(|problem| {
+            bad(knot_file::KnotFileError {
+                path: path.display().to_string(),
+                problem,
+            })
+        })?;
+    let what = format!("{} strands from {}", groom.strands.len(), path.display());
+    Ok((groom, what, origins))
+}
+
 /// `matspline hair`.
 pub fn hair(a: HairArgs) -> Outcome {
     let started = std::time::Instant::now();
@@ -190,24 +214,7 @@ pub fn hair(a: HairArgs) -> Outcome {
     let gpu = gpu_start::device(false)?;
     check_canvas(&gpu, a.width, a.height, true, "--width/--height")?;
     let (groom, what, origins) = match &a.strands_file {
-        Some(path) => {
-            let limit = (budget::available() / 4).min(matspline::formats::READ_LIMIT);
-            crate::tessellate::usd_flags(path, &a.usd)?;
-            let file = hair::load_with(path, limit, &a.usd).map_err(bad)?;
-            // The groom's strands are the file's curves, in order.
-            let names = file.curves.iter().map(|c| c.origin.clone()).collect();
-            let origins = Origins::listed(path.display().to_string(), names);
-            let groom = file
-                .into_groom(&family(&a.basis)?, a.ends)
-                .map_err(|problem| {
-                    bad(knot_file::KnotFileError {
-                        path: path.display().to_string(),
-                        problem,
-                    })
-                })?;
-            let what = format!("{} strands from {}", groom.strands.len(), path.display());
-            (groom, what, origins)
-        }
+        Some(path) => groom_of_file(path, &a)?,
         None => {
             let options = hair::GroomOptions {
                 strands: a.strands,
