@@ -9,6 +9,7 @@
 //! ([`crate::io::warn`]).
 
 use crate::{Failure, bad, gpu_failure, ribbon_failure};
+use matspline::formats::usd::UsdError;
 use matspline::gpu::ribbons::RibbonError;
 use matspline::{BatchError, GpuError};
 
@@ -117,6 +118,30 @@ impl Origins {
     }
 }
 
+impl Origins {
+    /// A USD output's error about one of the curves of the prim it was making (`/World/curves:
+    /// curve 3: …`, the prim's curves being `self`'s) with the curve named by file and origin and
+    /// the output prim after; any other is an input error as it is.
+    pub fn usd(&self, e: UsdError) -> Failure {
+        if let UsdError::Prim { at, problem } = &e
+            && let Some(index) = leading_curve(problem)
+            && let Some(message) = self.renamed("curve", index, problem)
+        {
+            return bad(format!("{message} (writing {at})"));
+        }
+        bad(e)
+    }
+}
+
+/// The `N` of a message that begins `curve N`.
+fn leading_curve(message: &str) -> Option<usize> {
+    let rest = message.strip_prefix("curve ")?;
+    let digits = rest
+        .find(|c: char| !c.is_ascii_digit())
+        .unwrap_or(rest.len());
+    rest[..digits].parse().ok()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,5 +171,18 @@ mod tests {
         assert_eq!(Origins::unknown().name(0), None);
         let r = n.renamed("strand", 1, "strand 1 has 9 vertices").unwrap();
         assert_eq!(r, "--strands 3, seed 1: strand 1 has 9 vertices");
+        let e = UsdError::Prim {
+            at: "/World/curves".into(),
+            problem: "curve 0: no segments".into(),
+        };
+        let crate::Failure::Input(m) = o.usd(e) else {
+            panic!("not an input error")
+        };
+        assert_eq!(
+            m,
+            "g.usda: /World/a, curve 0: no segments (writing /World/curves)"
+        );
+        assert_eq!(leading_curve("curve 12: x"), Some(12));
+        assert_eq!(leading_curve("curves"), None);
     }
 }

@@ -67,6 +67,13 @@ struct PrimCurves {
     colours: Vec<Option<Colour>>,
 }
 
+impl PrimCurves {
+    /// Its curves' origins in `file`, for messages.
+    fn named(&self, file: &Path) -> Origins {
+        Origins::listed(file.display().to_string(), self.origins.clone())
+    }
+}
+
 /// [`curves`] in runs of the prim each came from (the last name of the prim path a USD stage's
 /// reader gives each curve), or one run, `curves`, for a knot file: what a USD output writes one
 /// prim each.
@@ -430,7 +437,8 @@ pub fn tessellate_usd(
     let mut first = 0;
     for g in &groups {
         let lines = &polylines[first..first + g.curves.len()];
-        prims.push(linear_prim(&g.name, lines, None).map_err(bad)?);
+        let prim = linear_prim(&g.name, lines, None);
+        prims.push(prim.map_err(|e| g.named(&input.knots).usd(e))?);
         first += g.curves.len();
     }
     // The prims hold what the stage needs: the polylines go before openusd makes its copy.
@@ -517,7 +525,7 @@ pub fn usd(input: &Input, path: &Path, stage: &StageFlags) -> Outcome {
         .map(|g| {
             bezier_prim_with(&g.name, &g.curves, &g.families)
                 .and_then(|p| p.with_colours(&g.curves, &g.colours))
-                .map_err(bad)
+                .map_err(|e| g.named(&input.knots).usd(e))
         })
         .collect::<Result<Vec<_>, _>>()?;
     usd_out::write_stage(Some(path), &prims, format, stage)
