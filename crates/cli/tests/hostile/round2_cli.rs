@@ -191,9 +191,10 @@ fn usd_outputs_fit_their_memory_estimate() {
         );
         assert!(started.elapsed().as_secs_f64() < 5.0, "not refused at once");
         assert!(!out.exists());
-        // Nine tenths of what the estimate lets through (the budget the refusal names): it runs
-        // to the end, never an allocation abort (status 134) or a refusal.
-        let fits = budget_of(&stderr(&o)) / per_vertex * 9 / 10;
+        // Nine tenths of what the estimate lets through (the budget the refusal names, less
+        // 96 MB: what the process has mapped varies from run to run by a malloc arena, 64 MB): it
+        // runs to the end, never an allocation abort (status 134) or a refusal.
+        let fits = (budget_of(&stderr(&o)) - (96 << 20)) / per_vertex * 9 / 10;
         let o = tess(fits);
         assert_eq!(
             o.status.code(),
