@@ -165,6 +165,19 @@ mod tests {
             }),
             None
         );
+        // The hair path's NaN knot (normals through a transform): named as the file has it.
+        let nan = BatchError::Curve {
+            index: 0,
+            source: matspline::CurveError::NotFinite {
+                knot: 0,
+                value: glam::DVec4::NAN,
+            },
+        };
+        let m = o.batch(&nan).unwrap();
+        assert!(
+            m.starts_with("g.usda: /World/a, curve 0: knot 0 is not finite"),
+            "{m}"
+        );
         let n = Origins::numbered("--strands 3, seed 1", "strand", 3);
         assert_eq!(n.name(2).as_deref(), Some("--strands 3, seed 1: strand 2"));
         assert_eq!(n.name(3), None);
