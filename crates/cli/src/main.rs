@@ -3,6 +3,7 @@
 use matspline_bench as bench;
 mod budget;
 mod closed_stdout;
+mod edit;
 mod io;
 mod output;
 mod per_knot;
@@ -197,6 +198,16 @@ enum Command {
         output: PathBuf,
         #[command(flatten)]
         stage: usd_out::StageFlags,
+    },
+    /// Edit a knot file in the browser: serve a page on 127.0.0.1 and print its URL (with its
+    /// secret token) as the first line; Ctrl-C ends it (status 130). See docs/editor.md.
+    Edit {
+        /// The JSON knot file to edit; Save writes it (created on the first save if missing).
+        #[arg(default_value = "knots.json")]
+        path: PathBuf,
+        /// The port on 127.0.0.1 (default: a free one).
+        #[arg(long, default_value_t = 0)]
+        port: u16,
     },
     /// Print this message or the help of the given command.
     Help {
@@ -474,6 +485,7 @@ fn run(command: Command) -> Outcome {
             stage,
         } => tessellate::usd(&input, &output, &stage),
         Command::Svg { input, output } => tessellate::svg(&input, output.as_deref()),
+        Command::Edit { path, port } => edit::edit(path, port),
         Command::Help { command } => help(command.as_deref()),
     }
 }

@@ -58,6 +58,19 @@ pub fn matrices(curves: &[(Curve, String)], only: Option<usize>, as_json: bool) 
 /// `analyze --knots FILE`: at each knot where two segments of a curve meet, whether they are C0,
 /// C1 and G1 (and its ratio), and the first knot where each fails.
 pub fn joints(curves: &[(Curve, String)], as_json: bool) -> Outcome {
+    let (text, objects) = joints_report(curves)?;
+    let out = if as_json {
+        serde_json::to_string_pretty(&json!({"curves": objects}))
+            .map_err(|e| Failure::Other(e.to_string()))?
+    } else {
+        text.join("\n\n")
+    };
+    io::say(&out)
+}
+
+/// What [`joints`] prints, one curve at a time: each curve's table as text and as JSON (what
+/// `matspline edit`'s analysis panel shows, so that it says what `analyze --knots` says).
+pub fn joints_report(curves: &[(Curve, String)]) -> Result<(Vec<String>, Vec<Value>), Failure> {
     let mut text = Vec::new();
     let mut objects = Vec::new();
     for (curve, origin) in curves {
@@ -123,11 +136,5 @@ pub fn joints(curves: &[(Curve, String)], as_json: bool) -> Outcome {
             "g1_fails_at": g1,
         }));
     }
-    let out = if as_json {
-        serde_json::to_string_pretty(&json!({"curves": objects}))
-            .map_err(|e| Failure::Other(e.to_string()))?
-    } else {
-        text.join("\n\n")
-    };
-    io::say(&out)
+    Ok((text, objects))
 }

@@ -72,6 +72,12 @@ fn hair_failure(e: matspline::hair::HairError, picture: &str) -> crate::Failure 
 
 /// Renders `picture` on the headless device and writes the PNG.
 fn save_png(picture: &Picture, path: &Path, what: &str) -> Outcome {
+    io::write_png(path, &render_image(picture, what)?)
+}
+
+/// `picture` rendered on the headless device, as every picture command renders it (`what`: the
+/// flags or keys that sized it, for messages).
+pub fn render_image(picture: &Picture, what: &str) -> Result<image::RgbaImage, crate::Failure> {
     let gpu = headless::device().map_err(|e| gpu_failure(e, false))?;
     check_canvas(&gpu, picture.width, picture.height, false, what)?;
     let tessellator = Tessellator::new(&gpu.device).map_err(|e| gpu_failure(e, false))?;
@@ -79,10 +85,9 @@ fn save_png(picture: &Picture, path: &Path, what: &str) -> Outcome {
     let canvas = format!("a picture of {w}×{h} pixels ({what})");
     let renderer = Renderer::new(&gpu.device, &tessellator, RendererOptions::png())
         .map_err(|e| render_failure(e, &canvas))?;
-    let image = renderer
+    renderer
         .render_image(&gpu.device, &gpu.queue, picture)
-        .map_err(|e| render_failure(e, &canvas))?;
-    io::write_png(path, &image)
+        .map_err(|e| render_failure(e, &canvas))
 }
 
 /// `matspline figure1`.

@@ -1,0 +1,481 @@
+//! `matspline edit` in a real browser: headless Chromium driven over WebDriver (chromedriver).
+//!
+//! One browser for the whole file (Chromium is heavy on a small machine), one server per scenario:
+//! a knot dragged with pointer actions moves exactly the segments the family's locality predicts;
+//! a parameter changed makes the analysis panel say what `matspline analyze` says; a family
+//! switched; a save that `matspline tessellate --knots PATH` reads as the curve the page drew; the
+//! sweep view against a golden screenshot (FLIP). Chromium or chromedriver missing fails the test
+//! unless `MATSPLINE_SKIP_BROWSER_TESTS=1`; `MATSPLINE_BLESS=1` rewrites the golden
+//! (`assets/golden/editor_sweep.png`) and the README's screenshot (`docs/editor.png`).
+
+use fantoccini::actions::{InputSource, MOUSE_BUTTON_LEFT, MouseActions, PointerAction};
+use fantoccini::{Client, ClientBuilder, Locator};
+use std::io::BufRead;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
+/// The mean FLIP error a golden screenshot may differ by (the library's goldens' bound).
+const FLIP_MEAN: f32 = 0.005;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn fixture(name: &str) -> PathBuf {
+    root().join("tests/fixtures/edit").join(name)
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("edit_browser")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn matspline(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_matspline"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "matspline {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// A process killed when dropped: chromedriver, or `matspline edit`.
+struct Killed(Child);
+
+impl Drop for Killed {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// `matspline edit PATH`, and the URL it printed.
+fn serve(path: &Path) -> (Killed, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_matspline"))
+        .arg("edit")
+        .arg(path)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut url = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut url)
+        .unwrap();
+    (Killed(child), url.trim().to_string())
+}
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+/// chromedriver on a free port and a headless Chromium session of a fixed window size, or `None`
+/// where `MATSPLINE_SKIP_BROWSER_TESTS=1`.
+async fn browser() -> Option<(Killed, Client)> {
+    if std::env::var("MATSPLINE_SKIP_BROWSER_TESTS").as_deref() == Ok("1") {
+        eprintln!("MATSPLINE_SKIP_BROWSER_TESTS=1: skipping the browser tests");
+        return None;
+    }
+    for program in [CHROMIUM, CHROMEDRIVER] {
+        assert!(
+            Path::new(program).exists(),
+            "{program} is missing: install Debian's `chromium` and `chromium-driver` (.ci/run does), \
+             or set MATSPLINE_SKIP_BROWSER_TESTS=1 to skip the browser tests deliberately"
+        );
+    }
+    let port = free_port();
+    let driver = Killed(
+        Command::new(CHROMEDRIVER)
+            .arg(format!("--port={port}"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
+    let caps: serde_json::Map<String, serde_json::Value> = serde_json::from_value(serde_json::json!({
+        "goog:chromeOptions": {
+            "binary": CHROMIUM,
+            "args": ["--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1400,1000",
+                     "--force-device-scale-factor=1", "--hide-scrollbars", "--font-render-hinting=none"],
+        }
+    }))
+    .unwrap();
+    let connector = hyper_util::client::legacy::connect::HttpConnector::new();
+    let started = Instant::now();
+    loop {
+        let client = ClientBuilder::new(connector.clone())
+            .capabilities(caps.clone())
+            .connect(&format!("http://127.0.0.1:{port}"))
+            .await;
+        match client {
+            Ok(c) => return Some((driver, c)),
+            Err(e) if started.elapsed() > Duration::from_secs(60) => {
+                panic!("chromedriver did not start a Chromium session: {e}")
+            }
+            Err(_) => tokio::time::sleep(Duration::from_millis(200)).await,
+        }
+    }
+}
+
+/// Waits until the page has no request in flight (`body[data-pending="0"]`).
+async fn settled(c: &Client) {
+    let started = Instant::now();
+    loop {
+        let pending = c
+            .execute("return document.body.dataset.pending", vec![])
+            .await
+            .unwrap();
+        if pending == "0" {
+            return;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the page never settled"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+}
+
+/// Waits until the analysis panel is of the basis `spec`, and the page has settled.
+async fn panel_of(c: &Client, spec: &str) {
+    let started = Instant::now();
+    loop {
+        let now = c
+            .execute("return document.querySelector('[data-analysis]').dataset.spec", vec![])
+            .await
+            .unwrap();
+        if now == spec {
+            return settled(c).await;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "the panel shows {now}, not {spec}"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+}
+
+async fn open(c: &Client, url: &str) {
+    c.goto(url).await.unwrap();
+    c.wait()
+        .at_most(Duration::from_secs(60))
+        .for_element(Locator::Css("[data-curve-path=\"0\"]"))
+        .await
+        .unwrap();
+    settled(c).await;
+}
+
+/// Each segment's drawn path of curve `k`, in order.
+async fn segment_paths(c: &Client, k: usize) -> Vec<String> {
+    let script = format!(
+        "return [...document.querySelectorAll('path[data-curve=\"{k}\"][data-segment]')].map(p => p.getAttribute('d'))"
+    );
+    serde_json::from_value(c.execute(&script, vec![]).await.unwrap()).unwrap()
+}
+
+async fn text(c: &Client, css: &str) -> String {
+    let v = c
+        .execute(
+            &format!("return document.querySelector('{css}').textContent"),
+            vec![],
+        )
+        .await
+        .unwrap();
+    v.as_str().unwrap().to_string()
+}
+
+/// Drags knot `i` of curve 0 by `(dx, dy)` pixels; returns the segments highlighted as moving
+/// while it was held.
+async fn drag(c: &Client, i: usize, (dx, dy): (f64, f64)) -> Vec<usize> {
+    let handle = c
+        .find(Locator::Css(&format!("circle[data-curve=\"0\"][data-knot=\"{i}\"]")))
+        .await
+        .unwrap();
+    let step = Some(Duration::from_millis(100));
+    let press = MouseActions::new("mouse".into())
+        .then(PointerAction::MoveToElement {
+            element: handle,
+            duration: None,
+            x: 0.0,
+            y: 0.0,
+        })
+        .then(PointerAction::Down {
+            button: MOUSE_BUTTON_LEFT,
+        })
+        .then(PointerAction::MoveBy {
+            duration: step,
+            x: dx / 2.0,
+            y: dy / 2.0,
+        });
+    c.perform_actions(press).await.unwrap();
+    let started = Instant::now();
+    let moved = loop {
+        let v = c
+            .execute(
+                "return [...document.querySelectorAll('path[data-curve=\"0\"][data-moved=\"yes\"]')].map(p => Number(p.dataset.segment))",
+                vec![],
+            )
+            .await
+            .unwrap();
+        let moved: Vec<usize> = serde_json::from_value(v).unwrap();
+        if !moved.is_empty() || started.elapsed() > Duration::from_secs(30) {
+            break moved;
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    let release = MouseActions::new("mouse".into())
+        .then(PointerAction::MoveBy {
+            duration: step,
+            x: dx / 2.0,
+            y: dy / 2.0,
+        })
+        .then(PointerAction::Up {
+            button: MOUSE_BUTTON_LEFT,
+        });
+    c.perform_actions(release).await.unwrap();
+    settled(c).await;
+    moved
+}
+
+async fn drag_moves_only_the_segments_locality_predicts(c: &Client) {
+    let d = scratch("drag");
+    let path = d.join("k.json");
+    std::fs::copy(fixture("bspline.json"), &path).unwrap();
+    let (_server, url) = serve(&path);
+    open(c, &url).await;
+    let before = segment_paths(c, 0).await;
+    assert_eq!(before.len(), 5, "8 knots of an open B-spline: 5 segments");
+    for knot in [3usize, 0, 7] {
+        let before = segment_paths(c, 0).await;
+        // A uniform B-spline's segment j is its knots j..j+3: knot i moves segments i-3..=i.
+        let predicted: Vec<usize> = (knot.saturating_sub(3)..=knot.min(4)).collect();
+        let highlighted = drag(c, knot, (30.0, -40.0)).await;
+        assert_eq!(highlighted, predicted, "knot {knot}: highlighted while dragged");
+        let after = segment_paths(c, 0).await;
+        let changed: Vec<usize> = (0..5).filter(|&j| before[j] != after[j]).collect();
+        assert_eq!(changed, predicted, "knot {knot}: segments whose geometry changed");
+    }
+    // The dragged knot moved in the document, the others not.
+    let doc = c
+        .execute("return window.matsplineEditor.doc", vec![])
+        .await
+        .unwrap();
+    let start: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fixture("bspline.json")).unwrap()).unwrap();
+    for i in 0..8 {
+        let same = doc["curves"][0]["knots"][i] == start["curves"][0]["knots"][i];
+        assert_eq!(same, ![0, 3, 7].contains(&i), "knot {i}");
+    }
+}
+
+async fn parameter_and_family_match_analyze(c: &Client) {
+    let d = scratch("params");
+    let path = d.join("k.json");
+    std::fs::copy(fixture("two_curves.json"), &path).unwrap();
+    let (_server, url) = serve(&path);
+    open(c, &url).await;
+    // The slider `c` to 0.25, as a person's drag of it ends.
+    c.execute(
+        "const s = document.querySelector('input[data-param=\"c\"]'); s.value = '0.25'; \
+         s.dispatchEvent(new Event('input', {bubbles: true}));",
+        vec![],
+    )
+    .await
+    .unwrap();
+    panel_of(c, "cardinal(c=0.25)").await;
+    let panel = text(c, "[data-analysis-text]").await;
+    assert_eq!(panel, matspline(&["analyze", "cardinal(c=0.25)"]).trim_end());
+    // The per-knot curve: its joints, knot by knot, as `analyze --knots` says them.
+    let curve = c.find(Locator::Css("select[name=\"curve\"]")).await.unwrap();
+    curve.select_by_value("1").await.unwrap();
+    panel_of(c, "kochanek-bartels(tension=0.0, continuity=0.0, bias=0.0)").await;
+    let joints = text(c, "[data-joints-text]").await;
+    assert!(joints.contains("knots with their own parameters"), "{joints}");
+    let by_file = matspline(&["analyze", "--knots", fixture("two_curves.json").to_str().unwrap()]);
+    assert!(by_file.contains(&joints), "{joints}\nnot in\n{by_file}");
+    // Back to curve 0, another family: its own sliders, its own analysis, another curve.
+    curve.select_by_value("0").await.unwrap();
+    panel_of(c, "cardinal(c=0.25)").await;
+    let before = segment_paths(c, 0).await;
+    let basis = c.find(Locator::Css("select[name=\"basis\"]")).await.unwrap();
+    basis.select_by_value("tspline").await.unwrap();
+    panel_of(c, "tspline(t1=0.5, t2=1.0)").await;
+    for p in ["t1", "t2"] {
+        c.find(Locator::Css(&format!("input[data-param=\"{p}\"]")))
+            .await
+            .unwrap();
+    }
+    assert!(
+        c.find_all(Locator::Css("input[data-param=\"c\"]"))
+            .await
+            .unwrap()
+            .is_empty()
+    );
+    assert_eq!(
+        text(c, "[data-analysis-text]").await,
+        matspline(&["analyze", "tspline(t1=0.5, t2=1.0)"]).trim_end()
+    );
+    assert_ne!(before, segment_paths(c, 0).await, "the curve is redrawn");
+}
+
+/// A cubic Bézier at `t`.
+fn bezier(p: &[[f64; 4]; 4], t: f64) -> [f64; 2] {
+    let s = 1.0 - t;
+    let w = [s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t];
+    let mut out = [0.0; 2];
+    for (wk, pk) in w.iter().zip(p) {
+        out[0] += wk * pk[0];
+        out[1] += wk * pk[1];
+    }
+    out
+}
+
+async fn save_is_read_by_tessellate(c: &Client) {
+    let d = scratch("save");
+    let path = d.join("edited.json");
+    std::fs::copy(fixture("two_curves.json"), &path).unwrap();
+    let (_server, url) = serve(&path);
+    open(c, &url).await;
+    drag(c, 2, (-25.0, 35.0)).await;
+    c.find(Locator::Css("[data-action=\"save\"]"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+    let started = Instant::now();
+    while c
+        .execute("return document.body.dataset.saved", vec![])
+        .await
+        .unwrap()
+        != "1"
+    {
+        assert!(started.elapsed() < Duration::from_secs(30), "no save");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let drawn = c
+        .execute("return window.matsplineEditor.result", vec![])
+        .await
+        .unwrap();
+    let csv = matspline(&[
+        "tessellate",
+        "--knots",
+        path.to_str().unwrap(),
+        "--cpu",
+        "--samples",
+        "8",
+    ]);
+    let mut checked = 0;
+    for line in csv.lines().skip(1) {
+        let f: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let (k, j, t) = (f[0] as usize, f[1] as usize, f[2]);
+        let seg: [[f64; 4]; 4] =
+            serde_json::from_value(drawn["curves"][k]["segments"][j].clone()).unwrap();
+        let p = bezier(&seg, t);
+        assert!(
+            (p[0] - f[3]).abs() < 1e-9 && (p[1] - f[4]).abs() < 1e-9,
+            "{line}: the page drew {p:?}"
+        );
+        checked += 1;
+    }
+    assert!(checked > 40, "{checked} vertices");
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let start: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fixture("two_curves.json")).unwrap())
+            .unwrap();
+    assert_ne!(saved["curves"][0]["knots"][2], start["curves"][0]["knots"][2]);
+    assert_eq!(saved["curves"][1], start["curves"][1], "the other curve is as it was");
+}
+
+fn flip_mean(a: &image::RgbaImage, b: &image::RgbaImage) -> f32 {
+    let rgb = |i: &image::RgbaImage| {
+        let raw = image::DynamicImage::ImageRgba8(i.clone()).to_rgb8();
+        nv_flip::FlipImageRgb8::with_data(i.width(), i.height(), raw.as_raw())
+    };
+    let error = nv_flip::flip(rgb(a), rgb(b), nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+    nv_flip::FlipPool::from_image(&error).mean()
+}
+
+async fn sweep_view_matches_its_golden(c: &Client) {
+    let d = scratch("sweep");
+    let path = d.join("k.json");
+    std::fs::copy(fixture("sweep.json"), &path).unwrap();
+    let (_server, url) = serve(&path);
+    open(c, &url).await;
+    c.find(Locator::Css("[data-action=\"sweep\"]"))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+    settled(c).await;
+    let specs = c
+        .execute(
+            "return [...document.querySelectorAll('[data-sweep-step]')].map(p => p.dataset.spec)",
+            vec![],
+        )
+        .await
+        .unwrap();
+    assert_eq!(
+        specs,
+        serde_json::json!(["cardinal(c=0.0)", "cardinal(c=0.25)", "cardinal(c=0.5)", "cardinal(c=0.75)", "cardinal(c=1.0)"])
+    );
+    let canvas = c.find(Locator::Css("[data-canvas]")).await.unwrap();
+    let png = canvas.screenshot().await.unwrap();
+    let actual = image::load_from_memory(&png).unwrap().to_rgba8();
+    let golden = root().join("assets/golden/editor_sweep.png");
+    if std::env::var("MATSPLINE_BLESS").as_deref() == Ok("1") {
+        actual.save(&golden).unwrap();
+        let page = c.screenshot().await.unwrap();
+        std::fs::write(root().join("docs/editor.png"), page).unwrap();
+        eprintln!("blessed {} and docs/editor.png", golden.display());
+        return;
+    }
+    let expected = image::open(&golden)
+        .unwrap_or_else(|e| panic!("{}: {e}; run with MATSPLINE_BLESS=1", golden.display()))
+        .to_rgba8();
+    assert_eq!(expected.dimensions(), actual.dimensions());
+    let mean = flip_mean(&expected, &actual);
+    if mean > FLIP_MEAN {
+        let out = d.join("editor_sweep-actual.png");
+        actual.save(&out).unwrap();
+        panic!(
+            "sweep view: mean FLIP error {mean:.4} > {FLIP_MEAN}; see {}",
+            out.display()
+        );
+    }
+}
+
+#[test]
+fn editor_in_headless_chromium() {
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap();
+    rt.block_on(async {
+        let Some((_driver, c)) = browser().await else {
+            return;
+        };
+        drag_moves_only_the_segments_locality_predicts(&c).await;
+        parameter_and_family_match_analyze(&c).await;
+        save_is_read_by_tessellate(&c).await;
+        sweep_view_matches_its_golden(&c).await;
+        c.close().await.unwrap();
+    });
+}
