@@ -156,7 +156,10 @@ async fn panel_of(c: &Client, spec: &str) {
     let started = Instant::now();
     loop {
         let now = c
-            .execute("return document.querySelector('[data-analysis]').dataset.spec", vec![])
+            .execute(
+                "return document.querySelector('[data-analysis]').dataset.spec",
+                vec![],
+            )
             .await
             .unwrap();
         if now == spec {
@@ -203,7 +206,9 @@ async fn text(c: &Client, css: &str) -> String {
 /// while it was held.
 async fn drag(c: &Client, i: usize, (dx, dy): (f64, f64)) -> Vec<usize> {
     let handle = c
-        .find(Locator::Css(&format!("circle[data-curve=\"0\"][data-knot=\"{i}\"]")))
+        .find(Locator::Css(&format!(
+            "circle[data-curve=\"0\"][data-knot=\"{i}\"]"
+        )))
         .await
         .unwrap();
     let step = Some(Duration::from_millis(100));
@@ -265,10 +270,16 @@ async fn drag_moves_only_the_segments_locality_predicts(c: &Client) {
         // A uniform B-spline's segment j is its knots j..j+3: knot i moves segments i-3..=i.
         let predicted: Vec<usize> = (knot.saturating_sub(3)..=knot.min(4)).collect();
         let highlighted = drag(c, knot, (30.0, -40.0)).await;
-        assert_eq!(highlighted, predicted, "knot {knot}: highlighted while dragged");
+        assert_eq!(
+            highlighted, predicted,
+            "knot {knot}: highlighted while dragged"
+        );
         let after = segment_paths(c, 0).await;
         let changed: Vec<usize> = (0..5).filter(|&j| before[j] != after[j]).collect();
-        assert_eq!(changed, predicted, "knot {knot}: segments whose geometry changed");
+        assert_eq!(
+            changed, predicted,
+            "knot {knot}: segments whose geometry changed"
+        );
     }
     // The dragged knot moved in the document, the others not.
     let doc = c
@@ -299,20 +310,36 @@ async fn parameter_and_family_match_analyze(c: &Client) {
     .unwrap();
     panel_of(c, "cardinal(c=0.25)").await;
     let panel = text(c, "[data-analysis-text]").await;
-    assert_eq!(panel, matspline(&["analyze", "cardinal(c=0.25)"]).trim_end());
+    assert_eq!(
+        panel,
+        matspline(&["analyze", "cardinal(c=0.25)"]).trim_end()
+    );
     // The per-knot curve: its joints, knot by knot, as `analyze --knots` says them.
-    let curve = c.find(Locator::Css("select[name=\"curve\"]")).await.unwrap();
+    let curve = c
+        .find(Locator::Css("select[name=\"curve\"]"))
+        .await
+        .unwrap();
     curve.select_by_value("1").await.unwrap();
     panel_of(c, "kochanek-bartels(tension=0.0, continuity=0.0, bias=0.0)").await;
     let joints = text(c, "[data-joints-text]").await;
-    assert!(joints.contains("knots with their own parameters"), "{joints}");
-    let by_file = matspline(&["analyze", "--knots", fixture("two_curves.json").to_str().unwrap()]);
+    assert!(
+        joints.contains("knots with their own parameters"),
+        "{joints}"
+    );
+    let by_file = matspline(&[
+        "analyze",
+        "--knots",
+        fixture("two_curves.json").to_str().unwrap(),
+    ]);
     assert!(by_file.contains(&joints), "{joints}\nnot in\n{by_file}");
     // Back to curve 0, another family: its own sliders, its own analysis, another curve.
     curve.select_by_value("0").await.unwrap();
     panel_of(c, "cardinal(c=0.25)").await;
     let before = segment_paths(c, 0).await;
-    let basis = c.find(Locator::Css("select[name=\"basis\"]")).await.unwrap();
+    let basis = c
+        .find(Locator::Css("select[name=\"basis\"]"))
+        .await
+        .unwrap();
     basis.select_by_value("tspline").await.unwrap();
     panel_of(c, "tspline(t1=0.5, t2=1.0)").await;
     for p in ["t1", "t2"] {
@@ -399,8 +426,14 @@ async fn save_is_read_by_tessellate(c: &Client) {
     let start: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(fixture("two_curves.json")).unwrap())
             .unwrap();
-    assert_ne!(saved["curves"][0]["knots"][2], start["curves"][0]["knots"][2]);
-    assert_eq!(saved["curves"][1], start["curves"][1], "the other curve is as it was");
+    assert_ne!(
+        saved["curves"][0]["knots"][2],
+        start["curves"][0]["knots"][2]
+    );
+    assert_eq!(
+        saved["curves"][1], start["curves"][1],
+        "the other curve is as it was"
+    );
 }
 
 fn flip_mean(a: &image::RgbaImage, b: &image::RgbaImage) -> f32 {
@@ -434,7 +467,13 @@ async fn sweep_view_matches_its_golden(c: &Client) {
         .unwrap();
     assert_eq!(
         specs,
-        serde_json::json!(["cardinal(c=0.0)", "cardinal(c=0.25)", "cardinal(c=0.5)", "cardinal(c=0.75)", "cardinal(c=1.0)"])
+        serde_json::json!([
+            "cardinal(c=0.0)",
+            "cardinal(c=0.25)",
+            "cardinal(c=0.5)",
+            "cardinal(c=0.75)",
+            "cardinal(c=1.0)"
+        ])
     );
     let canvas = c.find(Locator::Css("[data-canvas]")).await.unwrap();
     let png = canvas.screenshot().await.unwrap();

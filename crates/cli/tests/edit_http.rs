@@ -22,14 +22,18 @@ impl Drop for Server {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("edit_http").join(name);
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("edit_http")
+        .join(name);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
 
 fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/edit").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/fixtures/edit")
+        .join(name)
 }
 
 /// Starts `matspline edit PATH` and reads the URL off its first line.
@@ -124,8 +128,8 @@ impl Server {
 
 /// A refusal's body: `{"error": "…"}`, one line.
 fn error_of(r: &Reply) -> String {
-    let v: serde_json::Value = serde_json::from_str(&r.body)
-        .unwrap_or_else(|e| panic!("{e}: not JSON: {:?}", r.body));
+    let v: serde_json::Value =
+        serde_json::from_str(&r.body).unwrap_or_else(|e| panic!("{e}: not JSON: {:?}", r.body));
     let msg = v["error"].as_str().expect("an error message").to_string();
     assert!(!msg.contains('\n'), "{msg}");
     msg
@@ -134,10 +138,17 @@ fn error_of(r: &Reply) -> String {
 #[test]
 fn first_line_is_the_url_and_the_page_is_served() {
     let s = start(&fixture("two_curves.json"));
-    assert_eq!(s.url, format!("http://127.0.0.1:{}/?token={}", s.port, s.token));
+    assert_eq!(
+        s.url,
+        format!("http://127.0.0.1:{}/?token={}", s.port, s.token)
+    );
     let page = s.get(&format!("/?token={}", s.token));
     assert_eq!(page.status, 200);
-    for attr in ["select name=\"basis\"", "data-action=\"save\"", "data-analysis"] {
+    for attr in [
+        "select name=\"basis\"",
+        "data-action=\"save\"",
+        "data-analysis",
+    ] {
         assert!(page.body.contains(attr), "page lacks {attr}");
     }
     // The page's own requests carry the token, which the server wrote into it.
@@ -155,7 +166,12 @@ fn first_line_is_the_url_and_the_page_is_served() {
     let v: serde_json::Value = serde_json::from_str(&r.body).unwrap();
     assert_eq!(v["curves"][0]["segments"].as_array().unwrap().len(), 3);
     assert_eq!(v["curves"][1]["per_knot"], true);
-    assert!(v["curves"][0]["analysis_text"].as_str().unwrap().contains("interpolating"));
+    assert!(
+        v["curves"][0]["analysis_text"]
+            .as_str()
+            .unwrap()
+            .contains("interpolating")
+    );
 }
 
 #[test]
@@ -210,13 +226,24 @@ fn a_host_other_than_ours_is_403_against_dns_rebinding() {
         "127.0.0.1".to_string(),
         format!("[::1]:{}", s.port),
     ] {
-        let r = raw(s.port, &format!("GET {target} HTTP/1.1\r\nHost: {host}"), b"");
+        let r = raw(
+            s.port,
+            &format!("GET {target} HTTP/1.1\r\nHost: {host}"),
+            b"",
+        );
         assert_eq!(r.status, 403, "{host}: {}", r.body);
         assert!(error_of(&r).contains("127.0.0.1 or localhost"), "{host}");
         s.still_serving();
     }
-    for host in [format!("localhost:{}", s.port), format!("LocalHost:{}", s.port)] {
-        let r = raw(s.port, &format!("GET {target} HTTP/1.1\r\nHost: {host}"), b"");
+    for host in [
+        format!("localhost:{}", s.port),
+        format!("LocalHost:{}", s.port),
+    ] {
+        let r = raw(
+            s.port,
+            &format!("GET {target} HTTP/1.1\r\nHost: {host}"),
+            b"",
+        );
         assert_eq!(r.status, 200, "{host}");
     }
 }
@@ -239,7 +266,10 @@ fn a_body_over_the_limit_is_413() {
         s.still_serving();
     }
     // Just under the limit is read (and refused for what it is, not for its size).
-    let body = format!("{{\"document\": [[0, 0]], \"x\": \"{}\"}}", "a".repeat(4 * 1024 * 1024 - 64));
+    let body = format!(
+        "{{\"document\": [[0, 0]], \"x\": \"{}\"}}",
+        "a".repeat(4 * 1024 * 1024 - 64)
+    );
     let r = s.post("/api/evaluate", &body);
     assert_eq!(r.status, 400, "{}", r.body);
     assert!(error_of(&r).contains("unknown field `x`"));
@@ -252,19 +282,67 @@ fn malformed_json_and_non_finite_numbers_are_400_with_one_message() {
     let cases = [
         ("/api/evaluate", "{\"document\": ", "bad request JSON: EOF"),
         ("/api/evaluate", "not json", "bad request JSON: expected"),
-        ("/api/evaluate", "{\"document\": [[1e999, 0], [1, 1], [2, 2], [3, 3]]}", "out of range"),
-        ("/api/evaluate", "{\"document\": [[NaN, 0], [1, 1], [2, 2], [3, 3]]}", "bad request JSON"),
-        ("/api/evaluate", "{\"document\": [[Infinity, 0]]}", "bad request JSON"),
+        (
+            "/api/evaluate",
+            "{\"document\": [[1e999, 0], [1, 1], [2, 2], [3, 3]]}",
+            "out of range",
+        ),
+        (
+            "/api/evaluate",
+            "{\"document\": [[NaN, 0], [1, 1], [2, 2], [3, 3]]}",
+            "bad request JSON",
+        ),
+        (
+            "/api/evaluate",
+            "{\"document\": [[Infinity, 0]]}",
+            "bad request JSON",
+        ),
         ("/api/evaluate", "{}", "missing field `document`"),
-        ("/api/evaluate", "{\"document\": {\"curves\": [{\"knots\": [[0, 0]], \"colour\": 1}]}}", "curves[0].colour: unknown key"),
-        ("/api/evaluate", "{\"document\": {\"curves\": [{\"knots\": [[0, 0], [1, 1]], \"basis\": \"bspline\"}]}}", "at least 4 knots"),
-        ("/api/evaluate", "{\"document\": {\"curves\": [{\"knots\": [[0,0],[1,1],[2,2],[3,3]], \"basis\": \"cardinal(c=1e999)\"}]}}", "not a finite number"),
-        ("/api/sweep", "{\"document\": [[0,0],[1,1],[2,2],[3,3]], \"curve\": 0, \"param\": \"c\", \"from\": 1e999}", "out of range"),
-        ("/api/sweep", "{\"document\": [[0,0],[1,1],[2,2],[3,3]], \"curve\": 0, \"param\": \"c\", \"steps\": 100000}", "steps"),
-        ("/api/sweep", "{\"document\": {\"curves\": [{\"knots\": [[0,0],[1,1],[2,2],[3,3]], \"basis\": \"cardinal\"}]}, \"curve\": 0, \"param\": \"zz\"}", "no parameter `zz`"),
-        ("/api/locality", "{\"document\": [[0,0],[1,1],[2,2],[3,3]], \"curve\": 0, \"knot\": 99}", "knot 99"),
-        ("/api/locality", "{\"document\": [[0,0],[1,1],[2,2],[3,3]], \"curve\": 7, \"knot\": 0}", "curve 7"),
-        ("/api/locality", "{\"document\": [[0,0],[1,1],[2,2],[3,3]], \"curve\": -1, \"knot\": 0}", "bad request JSON"),
+        (
+            "/api/evaluate",
+            "{\"document\": {\"curves\": [{\"knots\": [[0, 0]], \"colour\": 1}]}}",
+            "curves[0].colour: unknown key",
+        ),
+        (
+            "/api/evaluate",
+            "{\"document\": {\"curves\": [{\"knots\": [[0, 0], [1, 1]], \"basis\": \"bspline\"}]}}",
+            "at least 4 knots",
+        ),
+        (
+            "/api/evaluate",
+            "{\"document\": {\"curves\": [{\"knots\": [[0,0],[1,1],[2,2],[3,3]], \"basis\": \"cardinal(c=1e999)\"}]}}",
+            "not a finite number",
+        ),
+        (
+            "/api/sweep",
+            "{\"document\": [[0,0],[1,1],[2,2],[3,3]], \"curve\": 0, \"param\": \"c\", \"from\": 1e999}",
+            "out of range",
+        ),
+        (
+            "/api/sweep",
+            "{\"document\": [[0,0],[1,1],[2,2],[3,3]], \"curve\": 0, \"param\": \"c\", \"steps\": 100000}",
+            "steps",
+        ),
+        (
+            "/api/sweep",
+            "{\"document\": {\"curves\": [{\"knots\": [[0,0],[1,1],[2,2],[3,3]], \"basis\": \"cardinal\"}]}, \"curve\": 0, \"param\": \"zz\"}",
+            "no parameter `zz`",
+        ),
+        (
+            "/api/locality",
+            "{\"document\": [[0,0],[1,1],[2,2],[3,3]], \"curve\": 0, \"knot\": 99}",
+            "knot 99",
+        ),
+        (
+            "/api/locality",
+            "{\"document\": [[0,0],[1,1],[2,2],[3,3]], \"curve\": 7, \"knot\": 0}",
+            "curve 7",
+        ),
+        (
+            "/api/locality",
+            "{\"document\": [[0,0],[1,1],[2,2],[3,3]], \"curve\": -1, \"knot\": 0}",
+            "bad request JSON",
+        ),
         ("/api/save", "[1, 2", "bad request JSON"),
         ("/api/evaluate", "\u{0}\u{1}", "bad request JSON"),
     ];
@@ -309,7 +387,10 @@ fn save_writes_path_and_nothing_else() {
     assert_eq!(r.status, 400);
     assert!(error_of(&r).contains("unknown field `path`"));
     // A document the knot-file reader refuses is not saved.
-    let r = s.post("/api/save", "{\"document\": {\"curves\": [{\"knots\": [[0, 0]], \"basis\": \"nurbs\"}]}}");
+    let r = s.post(
+        "/api/save",
+        "{\"document\": {\"curves\": [{\"knots\": [[0, 0]], \"basis\": \"nurbs\"}]}}",
+    );
     assert_eq!(r.status, 400);
     assert!(error_of(&r).contains("unknown basis `nurbs`"));
     assert!(!path.exists());
@@ -327,7 +408,11 @@ fn save_writes_path_and_nothing_else() {
         .arg(&path)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stdout).contains("pinned ends"));
     let back = s.get(&format!("/api/document?token={}", s.token));
     let a: serde_json::Value = serde_json::from_str(&back.body).unwrap();
@@ -341,7 +426,10 @@ fn a_path_that_is_not_a_json_knot_file_is_refused_at_start() {
     let d = scratch("bad_path");
     let csv = d.join("k.csv");
     std::fs::write(&csv, "0,0\n1,1\n2,2\n3,3\n").unwrap();
-    for (path, says) in [(csv, "the editor edits JSON knot files"), (d.clone(), "is a folder")] {
+    for (path, says) in [
+        (csv, "the editor edits JSON knot files"),
+        (d.clone(), "is a folder"),
+    ] {
         let out = Command::new(env!("CARGO_BIN_EXE_matspline"))
             .arg("edit")
             .arg(&path)
@@ -381,10 +469,18 @@ fn exports_are_what_svg_usd_and_render_make() {
         .arg(fixture("two_curves.json"))
         .output()
         .unwrap();
-    assert_eq!(svg.body, String::from_utf8_lossy(&by_command.stdout), "as `matspline svg`");
+    assert_eq!(
+        svg.body,
+        String::from_utf8_lossy(&by_command.stdout),
+        "as `matspline svg`"
+    );
     let usd = s.post("/api/export/usd", &body);
     assert_eq!(usd.status, 200);
-    assert!(usd.body.starts_with("#usda 1.0"), "{}", &usd.body[..40.min(usd.body.len())]);
+    assert!(
+        usd.body.starts_with("#usda 1.0"),
+        "{}",
+        &usd.body[..40.min(usd.body.len())]
+    );
     assert!(usd.body.contains("BasisCurves"));
     let bad = s.post("/api/export/png", "{\"document\": 3}");
     assert_eq!(bad.status, 400);
@@ -404,9 +500,16 @@ fn exports_are_what_svg_usd_and_render_make() {
     let mut bytes = Vec::new();
     t.read_to_end(&mut bytes).unwrap();
     let at = bytes.windows(4).position(|w| w == b"\r\n\r\n").unwrap() + 4;
-    assert!(bytes.starts_with(b"HTTP/1.1 200"), "{}", String::from_utf8_lossy(&bytes[..at]));
+    assert!(
+        bytes.starts_with(b"HTTP/1.1 200"),
+        "{}",
+        String::from_utf8_lossy(&bytes[..at])
+    );
     let png = image::load_from_memory(&bytes[at..]).unwrap().to_rgba8();
     assert_eq!(png.dimensions(), (800, 560));
-    let inked = png.pixels().filter(|p| p.0[0] < 128 || p.0[1] < 128).count();
+    let inked = png
+        .pixels()
+        .filter(|p| p.0[0] < 128 || p.0[1] < 128)
+        .count();
     assert!(inked > 1000, "{inked} inked pixels");
 }

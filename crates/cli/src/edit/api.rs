@@ -72,7 +72,9 @@ pub fn finite(x: f64, what: &str) -> Result<f64, BadRequest> {
     if x.is_finite() {
         Ok(x)
     } else {
-        Err(BadRequest::new(format!("{what}: {x} is not a finite number")))
+        Err(BadRequest::new(format!(
+            "{what}: {x} is not a finite number"
+        )))
     }
 }
 
@@ -84,9 +86,13 @@ mod tests {
     fn bad_bodies_are_one_message() {
         let e = parse::<DocumentRequest>(b"{\"document\": ").err().unwrap();
         assert!(e.0.starts_with("bad request JSON: EOF"), "{}", e.0);
-        let e = parse::<DocumentRequest>(b"{\"document\": [[1e999, 0]]}").err().unwrap();
+        let e = parse::<DocumentRequest>(b"{\"document\": [[1e999, 0]]}")
+            .err()
+            .unwrap();
         assert!(e.0.contains("out of range"), "{}", e.0);
-        let e = parse::<DocumentRequest>(b"{\"document\": 1, \"x\": 2}").err().unwrap();
+        let e = parse::<DocumentRequest>(b"{\"document\": 1, \"x\": 2}")
+            .err()
+            .unwrap();
         assert!(e.0.contains("unknown field `x`"), "{}", e.0);
         assert!(parse::<DocumentRequest>(b"{\"document\": [[0, 0]]}").is_ok());
         assert!(finite(f64::NAN, "from").is_err());

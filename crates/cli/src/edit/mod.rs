@@ -39,11 +39,11 @@ pub fn read_document(path: &Path) -> Result<Value, api::BadRequest> {
             )));
         }
     };
-    let in_file = |e: &dyn std::fmt::Display| api::BadRequest::new(format!("{}: {e}", path.display()));
+    let in_file =
+        |e: &dyn std::fmt::Display| api::BadRequest::new(format!("{}: {e}", path.display()));
     let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
-    let value: Value = serde_json::from_str(text).map_err(|e| in_file(&format!(
-        "the editor edits JSON knot files: {e}"
-    )))?;
+    let value: Value = serde_json::from_str(text)
+        .map_err(|e| in_file(&format!("the editor edits JSON knot files: {e}")))?;
     let value = match value {
         Value::Array(points) => json!({"curves": [{"knots": points}]}),
         other => other,
@@ -63,7 +63,10 @@ fn failure_text(f: Failure) -> String {
 /// as the first line of standard output, and serves until the process is interrupted.
 pub fn edit(path: PathBuf, port: u16) -> Outcome {
     if path.is_dir() {
-        return Err(bad(format!("{}: is a folder; give a knot file", path.display())));
+        return Err(bad(format!(
+            "{}: is a folder; give a knot file",
+            path.display()
+        )));
     }
     read_document(&path).map_err(|e| bad(e.0))?;
     let runtime = tokio::runtime::Builder::new_current_thread()

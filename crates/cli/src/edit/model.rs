@@ -103,7 +103,8 @@ fn curve_json(c: &Built) -> Result<Value, BadRequest> {
         })
         .collect();
     let pair = [(c.curve.clone(), c.origin.clone())];
-    let (text, joints) = per_knot::joints_report(&pair).map_err(|e| fail(&super::failure_text(e)))?;
+    let (text, joints) =
+        per_knot::joints_report(&pair).map_err(|e| fail(&super::failure_text(e)))?;
     let params: Vec<Value> = match &c.family {
         Some(Parsed::Family(f)) => f.values().map(|(k, v)| json!([k, v])).collect(),
         _ => Vec::new(),
@@ -182,7 +183,9 @@ pub fn sweep(
     (from, to, steps): (f64, f64, usize),
 ) -> Result<Value, BadRequest> {
     if !(2..=64).contains(&steps) {
-        return Err(BadRequest::new(format!("steps: {steps} is not from 2 to 64")));
+        return Err(BadRequest::new(format!(
+            "steps: {steps} is not from 2 to 64"
+        )));
     }
     let one = curve_object(document, k)?;
     let base = build(&json!({ "curves": [one.clone()] }))?

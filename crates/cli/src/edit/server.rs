@@ -35,9 +35,18 @@ pub fn router(editor: Arc<Editor>) -> Router {
     let guard = editor.guard.clone();
     Router::new()
         .route("/", get(index))
-        .route("/editor.js", get(|| async { asset("text/javascript", page::JS) }))
-        .route("/editor.css", get(|| async { asset("text/css", page::CSS) }))
-        .route("/api/families", get(|| async { axum::Json(model::families()) }))
+        .route(
+            "/editor.js",
+            get(|| async { asset("text/javascript", page::JS) }),
+        )
+        .route(
+            "/editor.css",
+            get(|| async { asset("text/css", page::CSS) }),
+        )
+        .route(
+            "/api/families",
+            get(|| async { axum::Json(model::families()) }),
+        )
         .route("/api/document", get(document))
         .route("/api/evaluate", post(evaluate))
         .route("/api/locality", post(locality))
