@@ -360,6 +360,141 @@ async fn parameter_and_family_match_analyze(c: &Client) {
     assert_ne!(before, segment_paths(c, 0).await, "the curve is redrawn");
 }
 
+async fn click(c: &Client, css: &str) {
+    c.find(Locator::Css(css))
+        .await
+        .unwrap()
+        .click()
+        .await
+        .unwrap();
+}
+
+async fn knot_count(c: &Client, k: usize) -> usize {
+    let v = c
+        .execute(
+            &format!("return window.matsplineEditor.doc.curves[{k}].knots.length"),
+            vec![],
+        )
+        .await
+        .unwrap();
+    v.as_u64().unwrap() as usize
+}
+
+/// The document the page edits, written where `matspline` can read it.
+async fn document_to(c: &Client, path: &Path) {
+    let doc = c
+        .execute("return window.matsplineEditor.doc", vec![])
+        .await
+        .unwrap();
+    std::fs::write(path, doc.to_string()).unwrap();
+}
+
+async fn knot_params_knot_edits_and_a_typed_matrix(c: &Client) {
+    let d = scratch("knots");
+    let path = d.join("k.json");
+    std::fs::copy(fixture("two_curves.json"), &path).unwrap();
+    let (_server, url) = serve(&path);
+    open(c, &url).await;
+    // A click on knot 2 of the Kochanek–Bartels curve selects it (and leaves it where it is).
+    let before = segment_paths(c, 1).await;
+    click(c, "circle[data-curve=\"1\"][data-knot=\"2\"]").await;
+    settled(c).await;
+    assert_eq!(before, segment_paths(c, 1).await, "a click moves nothing");
+    // Its own tension: the joints, knot by knot, as `analyze --knots` says them of the document.
+    c.execute(
+        "const f = document.querySelector('input[data-knot-param=\"tension\"]'); f.value = '0.9'; \
+         f.dispatchEvent(new Event('change', {bubbles: true}));",
+        vec![],
+    )
+    .await
+    .unwrap();
+    settled(c).await;
+    let params = c
+        .execute(
+            "return window.matsplineEditor.doc.curves[1].params[2]",
+            vec![],
+        )
+        .await
+        .unwrap();
+    assert_eq!(
+        params,
+        serde_json::json!({"continuity": 0.6, "tension": 0.9})
+    );
+    assert_ne!(
+        before,
+        segment_paths(c, 1).await,
+        "the knot's tension redraws the curve"
+    );
+    let file = d.join("as_edited.json");
+    document_to(c, &file).await;
+    let joints = text(c, "[data-joints-text]").await;
+    let by_file = matspline(&["analyze", "--knots", file.to_str().unwrap()]);
+    assert!(by_file.contains(&joints), "{joints}\nnot in\n{by_file}");
+    // Insert after the selected knot, then delete it: the knots and their parameters.
+    let with_tension = segment_paths(c, 1).await;
+    click(c, "[data-action=\"insert\"]").await;
+    settled(c).await;
+    assert_eq!(knot_count(c, 1).await, 7);
+    assert_eq!(
+        segment_paths(c, 1).await.len(),
+        6,
+        "a pinned curve of 7 knots"
+    );
+    click(c, "[data-action=\"delete\"]").await;
+    settled(c).await;
+    assert_eq!(knot_count(c, 1).await, 6);
+    assert_eq!(segment_paths(c, 1).await, with_tension, "back as it was");
+    // Curve 0 with a typed matrix: Catmull-Rom's, which the panel analyses as `analyze` does.
+    let curve = c
+        .find(Locator::Css("select[name=\"curve\"]"))
+        .await
+        .unwrap();
+    curve.select_by_value("0").await.unwrap();
+    let basis = c
+        .find(Locator::Css("select[name=\"basis\"]"))
+        .await
+        .unwrap();
+    basis.select_by_value("matrix").await.unwrap();
+    let typed = "-0.5, 1.5, -1.5, 0.5, 1, -2.5, 2, -0.5, -0.5, 0, 0.5, 0, 0, 1, 0, 0";
+    c.find(Locator::Css("textarea[name=\"matrix\"]"))
+        .await
+        .unwrap()
+        .send_keys(typed)
+        .await
+        .unwrap();
+    click(c, "[data-action=\"apply-matrix\"]").await;
+    let spec = matspline(&["matrix", &format!("matrix({typed})"), "--json"]);
+    assert!(spec.contains("\"step\":1"), "{spec}");
+    let started = Instant::now();
+    let shown = loop {
+        let now = c
+            .execute(
+                "return document.querySelector('[data-analysis]').dataset.spec",
+                vec![],
+            )
+            .await
+            .unwrap();
+        if now.as_str().is_some_and(|s| s.starts_with("matrix(")) {
+            break now.as_str().unwrap().to_string();
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "no matrix: {now}"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    settled(c).await;
+    assert_eq!(
+        text(c, "[data-analysis-text]").await,
+        matspline(&["analyze", &shown]).trim_end()
+    );
+    assert_eq!(
+        text(c, "[data-analysis-text]").await,
+        matspline(&["analyze", "catmull-rom"]).trim_end(),
+        "Catmull-Rom's matrix is Catmull-Rom"
+    );
+}
+
 /// A cubic Bézier at `t`.
 fn bezier(p: &[[f64; 4]; 4], t: f64) -> [f64; 2] {
     let s = 1.0 - t;
@@ -513,6 +648,7 @@ fn editor_in_headless_chromium() {
         };
         drag_moves_only_the_segments_locality_predicts(&c).await;
         parameter_and_family_match_analyze(&c).await;
+        knot_params_knot_edits_and_a_typed_matrix(&c).await;
         save_is_read_by_tessellate(&c).await;
         sweep_view_matches_its_golden(&c).await;
         c.close().await.unwrap();

@@ -66,7 +66,6 @@ function fitView() {
   state.view = { s, ox: W / 2 - s * (lo[0] + hi[0]) / 2, oy: H / 2 + s * (lo[1] + hi[1]) / 2 };
 }
 const toScreen = (p) => [state.view.ox + state.view.s * p[0], state.view.oy - state.view.s * p[1]];
-const toWorld = (x, y) => [(x - state.view.ox) / state.view.s, (state.view.oy - y) / state.view.s];
 const num = (x) => x.toFixed(3);
 
 function segmentPath(seg) {
@@ -266,12 +265,17 @@ function startDrag(e, k, i) {
       .catch((err) => setStatus(err.message, true));
   }
   const canvas = $("[data-canvas]");
+  // The knot follows the pointer's travel since it was pressed, in client pixels scaled to the
+  // drawing's units: the controls above the drawing may change height as a knot is selected, and
+  // a click without a move leaves the knot where it is.
+  const [x0, y0] = current().knots[i], ctm = canvas.getScreenCTM();
+  let moved = false;
   const move = (ev) => {
-    // Client pixels to the drawing's own units (its border and position on the page aside).
-    const at = new DOMPoint(ev.clientX, ev.clientY).matrixTransform(canvas.getScreenCTM().inverse());
-    const [x, y] = toWorld(at.x, at.y);
+    if (!moved && ev.clientX === e.clientX && ev.clientY === e.clientY) return;
+    moved = true;
     const knot = current().knots[i];
-    knot[0] = x; knot[1] = y;
+    knot[0] = x0 + (ev.clientX - e.clientX) / ctm.a / state.view.s;
+    knot[1] = y0 - (ev.clientY - e.clientY) / ctm.d / state.view.s;
     refresh();
   };
   const up = (ev) => {
@@ -279,7 +283,7 @@ function startDrag(e, k, i) {
     window.removeEventListener("pointermove", move);
     window.removeEventListener("pointerup", up);
     state.moved = null;
-    refresh();
+    if (moved) refresh(); else draw();
   };
   // On the window: the handle under the pointer is redrawn with every answer.
   window.addEventListener("pointermove", move);
