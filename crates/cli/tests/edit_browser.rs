@@ -326,6 +326,11 @@ async fn parameter_and_family_match_analyze(c: &Client) {
         joints.contains("knots with their own parameters"),
         "{joints}"
     );
+    assert_eq!(
+        text(c, "[data-analysis-text]").await,
+        matspline(&["analyze", "tcb"]).trim_end(),
+        "the spec's own basis"
+    );
     let by_file = matspline(&[
         "analyze",
         "--knots",

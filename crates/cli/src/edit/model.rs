@@ -93,7 +93,12 @@ fn curve_json(c: &Built) -> Result<Value, BadRequest> {
         .into_iter()
         .map(point)
         .collect();
-    let basis = c.curve.basis;
+    // The spec's own basis, what `matspline analyze SPEC` analyses (a per-knot curve's segments
+    // have matrices of their own: its joints say how they meet).
+    let basis = match &c.family {
+        Some(f) => f.basis().map_err(|e| fail(&e))?,
+        None => c.curve.basis,
+    };
     let a = analysis::analyze(&basis);
     let functions: Vec<[f64; 5]> = (0..=PLOT_SAMPLES)
         .map(|i| {
