@@ -651,11 +651,21 @@ fn editor_in_headless_chromium() {
         let Some((_driver, c)) = browser().await else {
             return;
         };
-        drag_moves_only_the_segments_locality_predicts(&c).await;
-        parameter_and_family_match_analyze(&c).await;
-        knot_params_knot_edits_and_a_typed_matrix(&c).await;
-        save_is_read_by_tessellate(&c).await;
-        sweep_view_matches_its_golden(&c).await;
-        c.close().await.unwrap();
+        // On a task of its own, so that a failed check still ends the browser's session (killing
+        // chromedriver alone would leave Chromium running).
+        let session = c.clone();
+        let checks = tokio::spawn(async move {
+            drag_moves_only_the_segments_locality_predicts(&session).await;
+            parameter_and_family_match_analyze(&session).await;
+            knot_params_knot_edits_and_a_typed_matrix(&session).await;
+            save_is_read_by_tessellate(&session).await;
+            sweep_view_matches_its_golden(&session).await;
+        })
+        .await;
+        let closed = c.close().await;
+        if let Err(failed) = checks {
+            std::panic::resume_unwind(failed.into_panic());
+        }
+        closed.unwrap();
     });
 }
