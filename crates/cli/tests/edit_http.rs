@@ -426,9 +426,15 @@ fn a_path_that_is_not_a_json_knot_file_is_refused_at_start() {
     let d = scratch("bad_path");
     let csv = d.join("k.csv");
     std::fs::write(&csv, "0,0\n1,1\n2,2\n3,3\n").unwrap();
+    let big = d.join("big.json");
+    std::fs::write(&big, format!("[[0, 0]{}]", ", [1, 1]".repeat(600_000))).unwrap();
     for (path, says) in [
         (csv, "the editor edits JSON knot files"),
         (d.clone(), "is a folder"),
+        (
+            big,
+            "larger than the editor's request limit of 4194304 bytes",
+        ),
     ] {
         let out = Command::new(env!("CARGO_BIN_EXE_matspline"))
             .arg("edit")

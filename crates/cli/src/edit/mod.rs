@@ -29,7 +29,7 @@ fn new_document() -> Value {
 /// The knot file as the page edits it: `{"curves": [...]}` (a bare array of points becomes one
 /// curve), checked by the knot-file reader; a new document where PATH does not exist.
 pub fn read_document(path: &Path) -> Result<Value, api::BadRequest> {
-    let text = match std::fs::read_to_string(path) {
+    let text = match read_limited(path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(new_document()),
         Err(e) => {
@@ -50,6 +50,23 @@ pub fn read_document(path: &Path) -> Result<Value, api::BadRequest> {
     };
     model::build(&value).map_err(|e| in_file(&e.0))?;
     Ok(value)
+}
+
+/// The file's text, if it is no larger than a request body may be (the page sends the whole
+/// document back with every request, so a larger one could never be saved).
+fn read_limited(path: &Path) -> std::io::Result<String> {
+    use std::io::Read;
+    let limit = security::BODY_LIMIT as u64;
+    let mut text = String::new();
+    std::fs::File::open(path)?
+        .take(limit + 1)
+        .read_to_string(&mut text)?;
+    if text.len() as u64 > limit {
+        return Err(std::io::Error::other(format!(
+            "it is larger than the editor's request limit of {limit} bytes"
+        )));
+    }
+    Ok(text)
 }
 
 /// A failure's message.
