@@ -488,6 +488,11 @@ fn exports_are_what_svg_usd_and_render_make() {
         &usd.body[..40.min(usd.body.len())]
     );
     assert!(usd.body.contains("BasisCurves"));
+    // A curve's colour goes with it, as `matspline usd` writes it.
+    let coloured = "{\"document\": {\"curves\": [{\"knots\": [[0,0],[1,2],[3,2],[4,0]], \"basis\": \"bspline\", \"color\": [1, 0.5, 0.25]}]}}";
+    let usd = s.post("/api/export/usd", coloured);
+    assert_eq!(usd.status, 200, "{}", usd.body);
+    assert!(usd.body.contains("primvars:displayColor"), "{}", usd.body);
     let bad = s.post("/api/export/png", "{\"document\": 3}");
     assert_eq!(bad.status, 400);
     if std::env::var("MATSPLINE_SKIP_GPU_TESTS").as_deref() == Ok("1") {

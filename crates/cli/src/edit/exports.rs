@@ -17,7 +17,10 @@ pub fn svg(curves: &[Built]) -> Result<String, BadRequest> {
 pub fn usda(curves: &[Built]) -> Result<Vec<u8>, BadRequest> {
     let list: Vec<_> = curves.iter().map(|c| c.curve.clone()).collect();
     let families: Vec<Option<String>> = curves.iter().map(|c| Some(c.spec.clone())).collect();
-    let prim = usd::bezier_prim_with("curves", &list, &families).map_err(BadRequest::new)?;
+    let colours: Vec<_> = curves.iter().map(|c| c.colour.clone()).collect();
+    let prim = usd::bezier_prim_with("curves", &list, &families)
+        .and_then(|p| p.with_colours(&list, &colours))
+        .map_err(BadRequest::new)?;
     usd::stage(&[prim], &StageOptions::default(), StageFormat::Usda).map_err(BadRequest::new)
 }
 

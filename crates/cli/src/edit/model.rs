@@ -6,6 +6,7 @@ use super::api::BadRequest;
 use crate::{output, per_knot};
 use glam::DVec4;
 use matspline::Curve;
+use matspline::formats::Colour;
 use matspline::formats::knot_file::{self, FileCurve, Format};
 use matspline::spline::spec::{self, Parsed};
 use matspline::spline::{Ends, analysis, bezier};
@@ -27,6 +28,8 @@ pub struct Built {
     pub spec: String,
     /// Its family and values, where the basis is a family's.
     pub family: Option<Parsed>,
+    /// Its colour, where the document gives one.
+    pub colour: Option<Colour>,
 }
 
 /// The document's curves, read by the knot-file reader itself (so that what the page edits is
@@ -41,6 +44,7 @@ pub fn build(document: &Value) -> Result<Vec<Built>, BadRequest> {
 
 fn built(fc: FileCurve, default: &Parsed) -> Result<Built, BadRequest> {
     let origin = fc.origin.clone();
+    let colour = fc.colour.clone();
     let family = fc.family.clone().or(match fc.basis {
         Some(_) => None,
         None => Some(default.clone()),
@@ -60,6 +64,7 @@ fn built(fc: FileCurve, default: &Parsed) -> Result<Built, BadRequest> {
         origin,
         spec,
         family,
+        colour,
     })
 }
 
