@@ -363,6 +363,44 @@ async fn parameter_and_family_match_analyze(c: &Client) {
         matspline(&["analyze", "tspline(t1=0.5, t2=1.0)"]).trim_end()
     );
     assert_ne!(before, segment_paths(c, 0).await, "the curve is redrawn");
+    // End modes: 6 knots closed are 6 segments, open 3.
+    let ends = c.find(Locator::Css("select[name=\"ends\"]")).await.unwrap();
+    for (mode, n) in [("closed", 6), ("open", 3)] {
+        ends.select_by_value(mode).await.unwrap();
+        let started = Instant::now();
+        while segment_paths(c, 0).await.len() != n {
+            assert!(
+                started.elapsed() < Duration::from_secs(30),
+                "{mode}: not {n} segments"
+            );
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+        settled(c).await;
+    }
+    // A family the knots cannot make (an open Bézier needs 3n + 1 knots) is refused and undone.
+    basis.select_by_value("bezier").await.unwrap();
+    let started = Instant::now();
+    let status = loop {
+        let s = text(c, "[data-status]").await;
+        if s.contains("(undone)") {
+            break s;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "not refused: {s}"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    settled(c).await;
+    assert!(status.contains("3n + 1"), "{status}");
+    let kept = c
+        .execute(
+            "return [window.matsplineEditor.doc.curves[0].basis, document.querySelector('select[name=\"basis\"]').value]",
+            vec![],
+        )
+        .await
+        .unwrap();
+    assert_eq!(kept, serde_json::json!(["tspline", "tspline"]));
 }
 
 async fn click(c: &Client, css: &str) {

@@ -23,6 +23,7 @@ const state = {
   sweep: null,        // the last POST /api/sweep
   inFlight: false,
   again: false,
+  good: null,         // the last document the server accepted, as JSON
 };
 
 const $ = (sel) => document.querySelector(sel);
@@ -240,11 +241,21 @@ async function refresh(rebuild) {
   if (state.inFlight) { state.again = true; state.rebuild ||= rebuild; return; }
   state.inFlight = true;
   document.body.dataset.pending = "1";
+  const sent = JSON.stringify(state.doc);
   try {
     state.result = await api("POST", "/api/evaluate", { document: state.doc });
+    state.good = sent;
     setStatus(`${curves().length} curve(s)`);
   } catch (e) {
-    setStatus(e.message, true);
+    // An edit the server refuses (a Bézier of 6 knots, a parameter at a pole) is undone: the
+    // page goes on from the last document it accepted, and says why.
+    setStatus(`${e.message} (undone)`, true);
+    if (state.good && !state.again) {
+      state.doc = JSON.parse(state.good);
+      state.curve = Math.min(state.curve, curves().length - 1);
+      rebuild = true;
+      state.sweep = null;
+    }
   }
   state.inFlight = false;
   if (state.again) { state.again = false; return refresh(rebuild || state.rebuild); }
