@@ -79,6 +79,16 @@ fn hair_failure(e: matspline::hair::HairError, picture: &str, origins: &Origins)
 /// Renders `picture` on the headless device and writes the PNG; errors name a curve by
 /// `origins`.
 fn save_png(picture: &Picture, path: &Path, what: &str, origins: &Origins) -> Outcome {
+    io::write_png(path, &render_image(picture, what, origins)?)
+}
+
+/// `picture` rendered on the headless device, as every picture command renders it (`what`: the
+/// flags or keys that sized it, for messages; errors name a curve by `origins`).
+pub fn render_image(
+    picture: &Picture,
+    what: &str,
+    origins: &Origins,
+) -> Result<image::RgbaImage, crate::Failure> {
     let gpu = gpu_start::device(false)?;
     check_canvas(&gpu, picture.width, picture.height, false, what)?;
     let tessellator = Tessellator::new(&gpu.device).map_err(|e| origins.gpu(e, false))?;
@@ -86,10 +96,9 @@ fn save_png(picture: &Picture, path: &Path, what: &str, origins: &Origins) -> Ou
     let canvas = format!("a picture of {w}×{h} pixels ({what})");
     let renderer = Renderer::new(&gpu.device, &tessellator, RendererOptions::png())
         .map_err(|e| render_failure(e, &canvas, origins))?;
-    let image = renderer
+    renderer
         .render_image(&gpu.device, &gpu.queue, picture)
-        .map_err(|e| render_failure(e, &canvas, origins))?;
-    io::write_png(path, &image)
+        .map_err(|e| render_failure(e, &canvas, origins))
 }
 
 /// `matspline figure1`.
