@@ -453,6 +453,7 @@ fn transforms_and_time_samples_are_usds() {
                 &UsdOptions {
                     time: Some(t),
                     prim: None,
+                    ..UsdOptions::default()
                 },
             );
             check_against(&prims, &truth, time);
@@ -476,6 +477,7 @@ fn composition_instancing_and_skipped_prims_follow_usd() {
         &UsdOptions {
             time: None,
             prim: Some(first.clone()),
+            ..UsdOptions::default()
         },
     );
     assert_eq!(some.len(), 1, "{first}");
@@ -484,6 +486,7 @@ fn composition_instancing_and_skipped_prims_follow_usd() {
         &UsdOptions {
             time: None,
             prim: Some(parent.to_string()),
+            ..UsdOptions::default()
         },
     );
     assert!(under.iter().all(|p| p.path.starts_with(parent)));

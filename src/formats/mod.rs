@@ -14,7 +14,7 @@
 //! | `file_curve.rs` | [`FileCurve`], one curve as a file gives it |
 //! | `colour.rs` | [`Colour`], a curve's colour as a file gives it |
 //! | `error.rs` | [`Problem`] and [`KnotFileError`] |
-//! | `read.rs`, `options.rs` | [`read_text`], [`excerpt`], [`is_usd`]; [`READ_LIMIT`] and [`UsdOptions`] |
+//! | `read.rs`, `options.rs` | [`read_text`], [`excerpt`], [`is_usd`]; [`READ_LIMIT`], [`UsdOptions`] and [`MissingArcs`] |
 //! | `stage.rs` | what a USD stage gives the loaders ([`UsdFile`], [`Triangles`]) |
 //! | [`hair_file`] | Cem Yuksel's `.hair` |
 //! | [`tokens`] | USD's `basis` and `wrap` tokens, both ways |
@@ -38,6 +38,6 @@ pub mod usd;
 pub use colour::{Colour, NO_COLOUR};
 pub use error::{KnotFileError, Problem};
 pub use file_curve::{FileCurve, KnotParams};
-pub use options::{READ_LIMIT, UsdOptions};
+pub use options::{ArcWarnings, MissingArcs, READ_LIMIT, UsdOptions};
 pub use read::{excerpt, is_usd, read_text};
 pub use stage::{Triangles, UsdFile};

@@ -30,8 +30,9 @@ pub struct UsdFile {
     pub meshes: Vec<Triangles>,
 }
 
-/// A USD stage's curves and meshes ([`UsdFile`]). The file (its root layer) may be at most
-/// `limit` bytes.
+/// A USD stage's curves and meshes ([`UsdFile`]). The stage's layers (the root, its sublayers,
+/// references and payloads) may be at most `limit` bytes all together; a composition arc that
+/// cannot be read is an error (or a warning, [`UsdOptions::missing_arcs`]).
 pub fn usd_curves(path: &Path, limit: u64, options: &UsdOptions) -> Result<UsdFile, Problem> {
     usd_file(path, limit, options, true)
 }
@@ -48,10 +49,9 @@ pub(crate) fn usd_file(
     if size > limit {
         return Err(Problem::TooLarge { limit });
     }
-    let (prims, meshes) = match meshes {
-        true => usd::read_with_meshes(path, options),
-        false => usd::read(path, options).map(|p| (p, Vec::new())),
-    }?;
+    // The root's size is checked here, before openusd opens anything; every layer, the root
+    // included, is then read within `limit` bytes for all of them together.
+    let (prims, meshes) = usd::read_within(path, options, limit, meshes)?;
     let every_normal = !prims.is_empty() && prims.iter().all(|p| p.normals.is_some());
     let mut curves = Vec::new();
     let mut normals = every_normal.then(Vec::new);

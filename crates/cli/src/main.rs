@@ -4,6 +4,7 @@ use matspline_bench as bench;
 mod budget;
 mod closed_stdout;
 mod io;
+mod missing_arcs;
 mod output;
 mod per_knot;
 mod pictures;
@@ -11,6 +12,7 @@ mod tessellate;
 mod usd_out;
 mod vertices;
 
+use missing_arcs::MissingArcsFlag;
 use clap::{Parser, Subcommand};
 use matspline::gpu::headless;
 use matspline::gpu::ribbons::RibbonError;
@@ -83,6 +85,11 @@ enum Command {
         /// USD strand files only: read only the prims at or below this path.
         #[arg(long, value_name = "PATH", requires = "strands_file")]
         prim: Option<String>,
+        /// USD strand files only: a composition arc (sublayer, reference, payload) whose layer cannot be read
+        /// (missing, a folder, a FIFO or device, too large, not USD) is an error (`error`, status 2)
+        /// or one warning line per arc (`warn`), the stage read without it.
+        #[arg(long, value_enum, default_value_t = MissingArcsFlag::Error, requires = "strands_file")]
+        missing_arcs: MissingArcsFlag,
         /// The basis of strands that name none.
         #[arg(long, default_value = "catmull-rom")]
         basis: String,
@@ -232,6 +239,11 @@ struct CurvesOf {
     /// With --knots: the end mode of curves that do not name one.
     #[arg(long, default_value = "open", value_parser = parse_ends)]
     ends: Ends,
+    /// With --knots, a composition arc (sublayer, reference, payload) whose layer cannot be read
+    /// (missing, a folder, a FIFO or device, too large, not USD) is an error (`error`, status 2)
+    /// or one warning line per arc (`warn`), the stage read without it.
+    #[arg(long, value_enum, default_value_t = MissingArcsFlag::Error, requires = "knots")]
+    missing_arcs: MissingArcsFlag,
 }
 
 impl CurvesOf {
@@ -246,6 +258,7 @@ impl CurvesOf {
             ends: self.ends,
             time: None,
             prim: None,
+            missing_arcs: self.missing_arcs,
         };
         tessellate::curves_with_origins(&input).map(Some)
     }
@@ -271,6 +284,11 @@ struct Input {
     /// USD only: read only the prims at or below this path, such as `/World/groom`.
     #[arg(long, value_name = "PATH")]
     prim: Option<String>,
+    /// USD only: a composition arc (sublayer, reference, payload) whose layer cannot be read
+    /// (missing, a folder, a FIFO or device, too large, not USD) is an error (`error`, status 2)
+    /// or one warning line per arc (`warn`), the stage read without it.
+    #[arg(long, value_enum, default_value_t = MissingArcsFlag::Error)]
+    missing_arcs: MissingArcsFlag,
 }
 
 fn parse_time(s: &str) -> Result<f64, String> {
@@ -425,6 +443,7 @@ fn run(command: Command) -> Outcome {
             strands_file,
             time,
             prim,
+            missing_arcs,
             basis,
             ends,
             samples,
@@ -437,7 +456,11 @@ fn run(command: Command) -> Outcome {
             strands,
             seed,
             strands_file,
-            usd: matspline::formats::UsdOptions { time, prim },
+            usd: matspline::formats::UsdOptions {
+                time,
+                prim,
+                missing_arcs: missing_arcs.options(),
+            },
             basis,
             ends,
             samples,

@@ -98,11 +98,19 @@ fn curves_by_prim(input: &Input) -> Result<Vec<PrimCurves>, Failure> {
     Ok(out.into_iter().map(|(_, run)| run).collect())
 }
 
-/// `--time` and `--prim` are for USD stages only: an input error on any other file.
+/// `--time`, `--prim` and `--missing-arcs warn` are for USD stages only: an input error on any
+/// other file.
 pub fn usd_flags(path: &Path, usd: &matspline::formats::UsdOptions) -> Result<(), Failure> {
     if !matspline::formats::is_usd(path) && (usd.time.is_some() || usd.prim.is_some()) {
         return Err(bad(format!(
             "{}: --time and --prim are for USD stages (.usd, .usda, .usdc, .usdz)",
+            path.display()
+        )));
+    }
+    let warn = matches!(usd.missing_arcs, matspline::formats::MissingArcs::Warn(_));
+    if !matspline::formats::is_usd(path) && warn {
+        return Err(bad(format!(
+            "{}: --missing-arcs is for USD stages (.usd, .usda, .usdc, .usdz)",
             path.display()
         )));
     }
@@ -133,6 +141,7 @@ fn load(input: &Input) -> Result<Vec<Loaded>, Failure> {
     let usd = matspline::formats::UsdOptions {
         time: input.time,
         prim: input.prim.clone(),
+        missing_arcs: input.missing_arcs.options(),
     };
     usd_flags(&input.knots, &usd)?;
     let file = knot_file::load_with(&input.knots, read_limit(), &usd).map_err(bad)?;

@@ -14,6 +14,20 @@ pub enum UsdError {
     /// A stage that cannot be written ([`stage_usda`](super::stage_usda)): openusd's error, with its causes.
     #[error("cannot write the stage: {0:#}")]
     Write(anyhow::Error),
+    /// A composition arc (sublayer, reference, payload) whose layer cannot be read: missing, a
+    /// folder, a FIFO or device, beyond the stage's read budget, not USD. Its fields are escaped
+    /// (no control characters).
+    #[error("the {arc} in {layer} cannot be read: {why}{}", more_arcs(*more))]
+    Arc {
+        /// The arc and its asset path, `reference @./hair.usda@`.
+        arc: String,
+        /// The layer that authors it.
+        layer: String,
+        /// Why it cannot be read.
+        why: String,
+        /// How many more arcs of the stage cannot be read.
+        more: usize,
+    },
     /// A prim or attribute is wrong: `at` is `/World/groom` or `/World/groom.widths`.
     #[error("{at}: {problem}")]
     Prim {
@@ -39,4 +53,13 @@ pub(super) fn fault(prim: &str, attr: &str, problem: impl Into<String>) -> UsdEr
 /// [`fault`] from openusd's error, with its causes.
 pub(super) fn fault_of(prim: &str, attr: &str) -> impl Fn(anyhow::Error) -> UsdError {
     move |e| fault(prim, attr, format!("{e:#}"))
+}
+
+/// ` (and N more arcs that cannot be read)` where `more` is not 0.
+fn more_arcs(more: usize) -> String {
+    match more {
+        0 => String::new(),
+        1 => " (and 1 more arc that cannot be read)".into(),
+        n => format!(" (and {n} more arcs that cannot be read)"),
+    }
 }

@@ -84,9 +84,11 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod arcs;
 mod build;
 mod curves;
 mod error;
+mod layers;
 mod mesh;
 mod prim;
 mod primvar;
@@ -102,5 +104,6 @@ pub use super::UsdOptions;
 pub use curves::{UsdCurves, UsdMesh};
 pub use error::UsdError;
 pub use stage::{read, read_stage, read_with_meshes};
+pub(crate) use stage::read_within;
 pub use stage_write::{StageFormat, StageOptions, UpAxis, stage, stage_usda};
 pub use write::{PrimOut, bezier_prim, bezier_prim_with, linear_prim};

@@ -1,19 +1,22 @@
 //! The walk over a stage: which prims are read (traversal order, `--prim`, visibility, purpose) and by which reader.
 
+use super::arcs;
 use super::curves::{UsdCurves, UsdMesh};
 use super::error::UsdError;
+use super::layers::CappedResolver;
 use super::mesh::read_mesh;
 use super::prim::read_prim;
 use super::values::{Any, When};
-use crate::formats::UsdOptions;
+use crate::formats::{READ_LIMIT, UsdOptions};
 use openusd::schemas::geom::{Imageable, Purpose, Visibility};
 use openusd::usd::{PrimPredicate, Stage};
 use std::path::Path;
 
 /// Reads every drawable curve prim of the stage at `path` (see the module's documentation); its
-/// `Mesh` prims are not read (a bad one is no error here).
+/// `Mesh` prims are not read (a bad one is no error here). All its layers together may be at
+/// most [`READ_LIMIT`] bytes.
 pub fn read(path: &Path, options: &UsdOptions) -> Result<Vec<UsdCurves>, UsdError> {
-    Ok(read_prims(&open(path)?, options, false)?.0)
+    Ok(read_within(path, options, READ_LIMIT, false)?.0)
 }
 
 /// [`read`], and the stage's drawable `Mesh` prims (the same traversal, `--prim`, visibility and
@@ -22,20 +25,43 @@ pub fn read_with_meshes(
     path: &Path,
     options: &UsdOptions,
 ) -> Result<(Vec<UsdCurves>, Vec<UsdMesh>), UsdError> {
-    read_stage(&open(path)?, options)
+    read_within(path, options, READ_LIMIT, true)
 }
 
-fn open(path: &Path) -> Result<Stage, UsdError> {
+/// [`read`] (or, where `meshes_too`, [`read_with_meshes`]) with a read budget of `budget` bytes
+/// for all the stage's layers together.
+pub(crate) fn read_within(
+    path: &Path,
+    options: &UsdOptions,
+    budget: u64,
+    meshes_too: bool,
+) -> Result<(Vec<UsdCurves>, Vec<UsdMesh>), UsdError> {
+    let stage = open(path, budget)?;
+    let read = read_prims(&stage, options, meshes_too);
+    arcs::check(arcs::unread_arcs(&stage), options)?;
+    read
+}
+
+/// Opens the stage at `path` with every layer read through [`CappedResolver`]: regular files
+/// only, `budget` bytes for all of them, `.usdz` entries stored and within their declared sizes.
+fn open(path: &Path, budget: u64) -> Result<Stage, UsdError> {
     let name = path.to_str().ok_or(UsdError::PathNotUtf8)?;
-    Stage::open(name).map_err(UsdError::Open)
+    Stage::builder()
+        .resolver(CappedResolver::new(budget))
+        .open(name)
+        .map_err(UsdError::Open)
 }
 
-/// [`read_with_meshes`] on an open stage.
+/// [`read_with_meshes`] on an open stage. A composition arc that openusd could not follow is an
+/// error, or a warning per arc, as [`UsdOptions::missing_arcs`] says (the stage's own resolver
+/// read its layers: the budget and refusals of [`read`] apply only where matspline opened it).
 pub fn read_stage(
     stage: &Stage,
     options: &UsdOptions,
 ) -> Result<(Vec<UsdCurves>, Vec<UsdMesh>), UsdError> {
-    read_prims(stage, options, true)
+    let read = read_prims(stage, options, true);
+    arcs::check(arcs::unread_arcs(stage), options)?;
+    read
 }
 
 /// The curve prims, and where `meshes` the `Mesh` prims, of an open stage.
