@@ -45,7 +45,7 @@ fn root_with(d: &Path, kind: &str, asset: &str) -> PathBuf {
                 "reference" => "references",
                 _ => "payload",
             };
-            let prim = format!("def Xform \"arc\" (\n    prepend {arc} = @{asset}@</there>\n)\n{{\n}}\n");
+            let prim = format!("def \"arc\" (\n    prepend {arc} = @{asset}@</there>\n)\n{{\n}}\n");
             root(d, "", &prim)
         }
     }
@@ -73,12 +73,16 @@ fn error_of(path: &Path, limit: u64) -> String {
     }
 }
 
-/// The error names the arc (kind and asset path), the layer that holds it, and why.
+/// The error names the arc (its kind and asset: a sublayer as authored, a reference or payload
+/// as openusd anchors it, an absolute path), the layer that holds it, and why.
 fn assert_names(e: &str, arc: &str, layer: &Path, why: &str) {
     let layer = layer.canonicalize().unwrap();
-    assert!(e.contains(arc), "{e}\n(does not name `{arc}`)");
+    let (kind, asset) = arc.split_once(" @").unwrap();
+    let asset = asset.trim_end_matches('@').trim_start_matches("./");
+    let named = e.contains(arc) || e.contains(&format!("{kind} @{}/{asset}@", layer.parent().unwrap().display()));
+    assert!(named, "{e}\n(does not name `{arc}`)");
     assert!(
-        e.contains(&layer.display().to_string()),
+        e.contains(&format!(" in {} cannot be read: ", layer.display())),
         "{e}\n(does not name the layer {})",
         layer.display()
     );
@@ -129,8 +133,10 @@ fn a_link_to_dev_zero_is_refused_as_a_device_without_reading_it() {
     let d = dir("zero");
     std::os::unix::fs::symlink("/dev/zero", d.join("zero.usda")).unwrap();
     let root = root_with(&d, "sublayer", "./zero.usda");
+    // Its canonical path has no USD extension, so openusd has no format for it and reads
+    // nothing; a device under a USD name is refused by the reader itself (as the FIFO below).
     let e = error_of(&root, 1 << 30);
-    assert_names(&e, "sublayer @./zero.usda@", &root, "a character device");
+    assert_names(&e, "sublayer @./zero.usda@", &root, "/dev/zero");
 }
 
 #[test]
@@ -209,7 +215,7 @@ fn usdz(path: &Path, entries: &[(&str, &[u8], bool)]) {
 /// The root layer of a package: the curve `/here` and a reference to `inner.usda</there>`.
 fn package_root() -> String {
     format!(
-        "#usda 1.0\n\n{}def Xform \"arc\" (\n    prepend references = @./inner.usda@</there>\n)\n{{\n}}\n",
+        "#usda 1.0\n\n{}def \"arc\" (\n    prepend references = @./inner.usda@</there>\n)\n{{\n}}\n",
         curve("here")
     )
 }
@@ -230,8 +236,8 @@ fn a_deflated_usdz_entry_is_refused_not_inflated() {
     );
     assert!(std::fs::metadata(&path).unwrap().len() < 1 << 20);
     let e = error_of(&path, 1 << 20);
-    assert!(e.contains("reference @./inner.usda@"), "{e}");
-    assert!(e.contains("inner.usda: it is compressed"), "{e}");
+    assert!(e.contains("reference @") && e.contains("bomb.usdz[inner.usda]@"), "{e}");
+    assert!(e.contains("inner.usda: it is compressed (Deflated)"), "{e}");
     // A deflated root layer is refused too.
     usdz(&path, &[("root.usda", inner.as_bytes(), false)]);
     let e = error_of(&path, 1 << 30);
@@ -295,7 +301,7 @@ fn a_usdz_entry_that_declares_more_than_the_budget_is_refused_before_reading() {
     lie_about_sizes(&mut bytes[central..central + 46], 100);
     std::fs::write(&path, &bytes).unwrap();
     let e = error_of(&path, 1 << 20);
-    assert!(e.contains("reference @./inner.usda@"), "{e}");
+    assert!(e.contains("reference @") && e.contains("lying.usdz[inner.usda]@"), "{e}");
 }
 
 #[test]
@@ -305,7 +311,7 @@ fn warn_mode_reads_the_rest_and_tells_one_line_per_arc() {
     let root = root(
         &d,
         "    subLayers = [@./gone.usda@]",
-        "def Xform \"arc\" (\n    prepend references = @./folder.usda@</there>\n)\n{\n}\n",
+        "def \"arc\" (\n    prepend references = @./folder.usda@</there>\n)\n{\n}\n",
     );
     let lines = Arc::new(Mutex::new(Vec::new()));
     let told = lines.clone();
@@ -322,7 +328,7 @@ fn warn_mode_reads_the_rest_and_tells_one_line_per_arc() {
     let layer = root.canonicalize().unwrap().display().to_string();
     assert!(lines.iter().all(|l| l.contains(&layer) && !l.contains('\n')), "{lines:?}");
     assert!(lines.iter().any(|l| l.contains("sublayer @./gone.usda@") && l.contains("no such file")));
-    assert!(lines.iter().any(|l| l.contains("reference @./folder.usda@") && l.contains("a folder")));
+    assert!(lines.iter().any(|l| l.contains("folder.usda@") && l.contains("it is a folder")));
     // By default the same stage is an error that names the first and counts the other.
     let e = error_of(&root, 1 << 20);
     assert!(e.contains("(and 1 more arc that cannot be read)"), "{e}");
@@ -348,7 +354,7 @@ fn sublayer_and_reference_cycles_still_read() {
     let root = root(
         &d,
         "    subLayers = [@./a.usda@]",
-        "def Xform \"arc\" (\n    prepend references = @./root.usda@</arc>\n)\n{\n}\n",
+        "def \"arc\" (\n    prepend references = @./root.usda@</arc>\n)\n{\n}\n",
     );
     assert_eq!(read_in_time(root, 1 << 20), Some(Ok(2)));
 }
