@@ -79,7 +79,11 @@ fn assert_names(e: &str, arc: &str, layer: &Path, why: &str) {
     let layer = layer.canonicalize().unwrap();
     let (kind, asset) = arc.split_once(" @").unwrap();
     let asset = asset.trim_end_matches('@').trim_start_matches("./");
-    let named = e.contains(arc) || e.contains(&format!("{kind} @{}/{asset}@", layer.parent().unwrap().display()));
+    let named = e.contains(arc)
+        || e.contains(&format!(
+            "{kind} @{}/{asset}@",
+            layer.parent().unwrap().display()
+        ));
     assert!(named, "{e}\n(does not name `{arc}`)");
     assert!(
         e.contains(&format!(" in {} cannot be read: ", layer.display())),
@@ -116,7 +120,12 @@ fn a_folder_not_usd_text_and_etc_passwd_are_errors_that_say_why() {
     let d = dir("kinds");
     std::fs::create_dir(d.join("folder.usda")).unwrap();
     let root = root_with(&d, "reference", "./folder.usda");
-    assert_names(&error_of(&root, 1 << 20), "reference @./folder.usda@", &root, "a folder");
+    assert_names(
+        &error_of(&root, 1 << 20),
+        "reference @./folder.usda@",
+        &root,
+        "a folder",
+    );
 
     std::fs::write(d.join("text.usda"), "hello, I am not USD\n").unwrap();
     let root = root_with(&d, "sublayer", "./text.usda");
@@ -169,9 +178,16 @@ fn a_sparse_sublayer_beyond_the_budget_is_refused_before_it_is_read() {
         .unwrap();
     let root = root_with(&d, "sublayer", "./huge.usda");
     let e = error_of(&root, 1 << 20);
-    assert_names(&e, "sublayer @./huge.usda@", &root, "read budget of 1048576 bytes");
+    assert_names(
+        &e,
+        "sublayer @./huge.usda@",
+        &root,
+        "read budget of 1048576 bytes",
+    );
     // And under the default budget of 1 GiB.
-    let e = usd::read(&root, &UsdOptions::default()).unwrap_err().to_string();
+    let e = usd::read(&root, &UsdOptions::default())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("read budget of 1073741824 bytes"), "{e}");
 }
 
@@ -236,7 +252,10 @@ fn a_deflated_usdz_entry_is_refused_not_inflated() {
     );
     assert!(std::fs::metadata(&path).unwrap().len() < 1 << 20);
     let e = error_of(&path, 1 << 20);
-    assert!(e.contains("reference @") && e.contains("bomb.usdz[inner.usda]@"), "{e}");
+    assert!(
+        e.contains("reference @") && e.contains("bomb.usdz[inner.usda]@"),
+        "{e}"
+    );
     assert!(e.contains("inner.usda: it is compressed (Deflated)"), "{e}");
     // A deflated root layer is refused too.
     usdz(&path, &[("root.usda", inner.as_bytes(), false)]);
@@ -294,14 +313,24 @@ fn a_usdz_entry_that_declares_more_than_the_budget_is_refused_before_reading() {
     let mut bytes = std::fs::read(&path).unwrap();
     // Only the inner entry's headers (its local one, then its central one) say 100 bytes.
     let name = |w: &[u8]| w == b"inner.usda";
-    let before = |end: usize, sig: [u8; 4]| bytes[..end].windows(4).rposition(|w| w == sig).unwrap();
-    let local = before(bytes.windows(10).position(name).unwrap(), [0x50, 0x4b, 0x03, 0x04]);
-    let central = before(bytes.windows(10).rposition(name).unwrap(), [0x50, 0x4b, 0x01, 0x02]);
+    let before =
+        |end: usize, sig: [u8; 4]| bytes[..end].windows(4).rposition(|w| w == sig).unwrap();
+    let local = before(
+        bytes.windows(10).position(name).unwrap(),
+        [0x50, 0x4b, 0x03, 0x04],
+    );
+    let central = before(
+        bytes.windows(10).rposition(name).unwrap(),
+        [0x50, 0x4b, 0x01, 0x02],
+    );
     lie_about_sizes(&mut bytes[local..local + 30], 100);
     lie_about_sizes(&mut bytes[central..central + 46], 100);
     std::fs::write(&path, &bytes).unwrap();
     let e = error_of(&path, 1 << 20);
-    assert!(e.contains("reference @") && e.contains("lying.usdz[inner.usda]@"), "{e}");
+    assert!(
+        e.contains("reference @") && e.contains("lying.usdz[inner.usda]@"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -326,9 +355,22 @@ fn warn_mode_reads_the_rest_and_tells_one_line_per_arc() {
     let lines = lines.lock().unwrap();
     assert_eq!(lines.len(), 2, "{lines:?}");
     let layer = root.canonicalize().unwrap().display().to_string();
-    assert!(lines.iter().all(|l| l.contains(&layer) && !l.contains('\n')), "{lines:?}");
-    assert!(lines.iter().any(|l| l.contains("sublayer @./gone.usda@") && l.contains("no such file")));
-    assert!(lines.iter().any(|l| l.contains("folder.usda@") && l.contains("it is a folder")));
+    assert!(
+        lines
+            .iter()
+            .all(|l| l.contains(&layer) && !l.contains('\n')),
+        "{lines:?}"
+    );
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.contains("sublayer @./gone.usda@") && l.contains("no such file"))
+    );
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.contains("folder.usda@") && l.contains("it is a folder"))
+    );
     // By default the same stage is an error that names the first and counts the other.
     let e = error_of(&root, 1 << 20);
     assert!(e.contains("(and 1 more arc that cannot be read)"), "{e}");
@@ -348,7 +390,10 @@ fn sublayer_and_reference_cycles_still_read() {
     let d = dir("cycles");
     std::fs::write(
         d.join("a.usda"),
-        format!("#usda 1.0\n(\n    subLayers = [@./root.usda@]\n)\n{}", curve("a")),
+        format!(
+            "#usda 1.0\n(\n    subLayers = [@./root.usda@]\n)\n{}",
+            curve("a")
+        ),
     )
     .unwrap();
     let root = root(

@@ -12,12 +12,12 @@ mod tessellate;
 mod usd_out;
 mod vertices;
 
-use missing_arcs::MissingArcsFlag;
 use clap::{Parser, Subcommand};
 use matspline::gpu::headless;
 use matspline::gpu::ribbons::RibbonError;
 use matspline::spline::analysis::{self, Analysis};
 use matspline::{Basis, Curve, Ends, GpuError};
+use missing_arcs::MissingArcsFlag;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use tessellate::Sampling;

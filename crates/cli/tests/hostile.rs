@@ -6,6 +6,9 @@ mod common;
 // The second round's classes (issue 24), in a file of their own to keep this one short.
 #[path = "hostile/round2.rs"]
 mod round2;
+// Classes 5 and 6 (composition arcs and the capped read of every layer).
+#[path = "hostile/round2_arcs.rs"]
+mod round2_arcs;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

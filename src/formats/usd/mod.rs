@@ -103,7 +103,7 @@ pub mod write;
 pub use super::UsdOptions;
 pub use curves::{UsdCurves, UsdMesh};
 pub use error::UsdError;
-pub use stage::{read, read_stage, read_with_meshes};
 pub(crate) use stage::read_within;
+pub use stage::{read, read_stage, read_with_meshes};
 pub use stage_write::{StageFormat, StageOptions, UpAxis, stage, stage_usda};
 pub use write::{PrimOut, bezier_prim, bezier_prim_with, linear_prim};
