@@ -403,3 +403,34 @@ fn sublayer_and_reference_cycles_still_read() {
     );
     assert_eq!(read_in_time(root, 1 << 20), Some(Ok(2)));
 }
+
+#[test]
+fn an_arc_to_a_prim_its_layer_lacks_is_an_error_too() {
+    let d = dir("no-prim");
+    std::fs::write(
+        d.join("other.usda"),
+        format!("#usda 1.0\n\n{}", curve("elsewhere")),
+    )
+    .unwrap();
+    // A payload's `</there>`: the layer has no such prim. (openusd, as Pixar's library, reports
+    // this for payloads; a reference to an absent prim is composed as an empty one.)
+    let named = root_with(&d, "payload", "./other.usda");
+    let e = error_of(&named, 1 << 20);
+    assert!(e.contains("payload @") && e.contains("other.usda@<"), "{e}");
+    assert_names(&e, "payload @./other.usda@", &named, "no prim at that path");
+    // No prim named and no defaultPrim: the arc has nothing to bring in.
+    let root = root(
+        &d,
+        "",
+        "def \"arc\" (\n    prepend references = @./other.usda@\n)\n{\n}\n",
+    );
+    let e = error_of(&root, 1 << 20);
+    assert!(
+        e.contains("reference @") && e.contains("other.usda@"),
+        "{e}"
+    );
+    assert!(
+        e.contains("in the prim /arc cannot be read: that layer has no defaultPrim"),
+        "{e}"
+    );
+}

@@ -17,7 +17,8 @@ pub(super) struct UnreadArc {
     /// `sublayer`, `reference` or `payload` (or another arc's name), and its asset path:
     /// `reference @./hair.usda@`.
     pub arc: String,
-    /// The layer that authors the arc (its identifier, a path).
+    /// The layer that authors the arc (its identifier, a path), or `the prim /World/arc` where
+    /// openusd names the prim instead.
     pub layer: String,
     /// Why it could not be followed.
     pub why: String,
@@ -115,8 +116,37 @@ fn unread_arc(e: &pcp::Error) -> Option<UnreadArc> {
             layer: escape(introduced_by),
             why: "that layer has no prim at that path".into(),
         },
+        pcp::Error::MissingDefaultPrim {
+            layer_id,
+            arc,
+            site_path,
+        } => prim_site(
+            *arc,
+            layer_id,
+            site_path,
+            "that layer has no defaultPrim, and the arc names no prim",
+        ),
+        pcp::Error::InvalidDefaultPrim {
+            layer_id,
+            arc,
+            site_path,
+        } => prim_site(
+            *arc,
+            layer_id,
+            site_path,
+            "that layer's defaultPrim is not a prim path",
+        ),
         _ => return None,
     })
+}
+
+/// An arc whose error names the prim that authors it, not the layer.
+fn prim_site(arc: ArcType, target: &str, site: &openusd::sdf::Path, why: &str) -> UnreadArc {
+    UnreadArc {
+        arc: format!("{} @{}@", arc_name(arc), escape(target)),
+        layer: format!("the prim {}", escape(site.as_str())),
+        why: why.into(),
+    }
 }
 
 /// Why an arc whose asset resolution did not find is not read.

@@ -21,7 +21,7 @@ pub enum UsdError {
     Arc {
         /// The arc and its asset path, `reference @./hair.usda@`.
         arc: String,
-        /// The layer that authors it.
+        /// The layer that authors it (`the prim /World/arc` where only the prim is known).
         layer: String,
         /// Why it cannot be read.
         why: String,

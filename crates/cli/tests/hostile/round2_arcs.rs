@@ -28,12 +28,15 @@ fn an_arc_that_cannot_be_read_is_an_input_error_naming_it_and_its_layer() {
     let (root, layer) = stage_with_bad_arcs(&d);
     let out = d.join("out.usda");
     let out = out.to_str().unwrap();
-    let commands: [&[&str]; 5] = [
+    let png = d.join("out.png");
+    let png = png.to_str().unwrap();
+    let commands: [&[&str]; 6] = [
         &["tessellate", "--cpu", "--knots", &root],
         &["svg", "--knots", &root],
         &["usd", "--knots", &root, "-o", out],
         &["analyze", "--knots", &root],
         &["matrix", "--knots", &root],
+        &["hair", "--strands-file", &root, "-o", png],
     ];
     let in_layer = format!(" in {} cannot be read: ", layer.display());
     for args in commands {
@@ -49,7 +52,7 @@ fn an_arc_that_cannot_be_read_is_an_input_error_naming_it_and_its_layer() {
         );
         assert!(o.stdout.is_empty(), "{args:?}");
     }
-    assert!(!Path::new(out).exists());
+    assert!(!Path::new(out).exists() && !Path::new(png).exists());
 }
 
 /// `--missing-arcs warn`: status 0, the rest of the stage read, and one line per arc on standard
