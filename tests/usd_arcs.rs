@@ -434,3 +434,24 @@ fn an_arc_to_a_prim_its_layer_lacks_is_an_error_too() {
         "{e}"
     );
 }
+
+#[test]
+fn a_package_is_counted_once_however_its_entries_are_read() {
+    let d = dir("package-once");
+    let path = d.join("big.usdz");
+    let inner = padded_layer("there", 600_000);
+    usdz(
+        &path,
+        &[
+            ("root.usda", package_root().as_bytes(), true),
+            ("inner.usda", inner.as_bytes(), true),
+        ],
+    );
+    // openusd reads the package whole (to list it), then each entry: within 1 MB, all once.
+    let size = std::fs::metadata(&path).unwrap().len();
+    assert!(size > 600_000 && size < 700_000, "{size}");
+    assert_eq!(read_in_time(path.clone(), 1 << 20), Some(Ok(2)));
+    // The package itself is larger than 500 000 bytes: refused as the file named.
+    let e = error_of(&path, 500_000);
+    assert!(e.contains("larger than the 500000 bytes"), "{e}");
+}

@@ -9,7 +9,8 @@
 //! - only a regular file is opened (checked before opening, since opening a FIFO blocks, then
 //!   opened without blocking and checked again);
 //! - the stage has one budget of bytes, shared by all its layers: a layer is read only as far as
-//!   what is left of it, and a layer read twice (openusd re-opens some) is counted once;
+//!   what is left of it, and a layer read twice (openusd re-opens some) is counted once, as is a
+//!   `.usdz` package however many of its entries are read;
 //! - a `.usdz` entry is read only if it is stored uncompressed and its declared sizes fit.
 //!
 //! Every refusal is an `io::Error` whose message says why; openusd carries it into its
@@ -99,21 +100,24 @@ impl CappedResolver {
         Ok(bytes)
     }
 
-    /// The entry `inner` of the `.usdz` package at `package`, read within the budget.
-    fn read_entry(&self, package: &Path, inner: &str, key: &str) -> io::Result<Vec<u8>> {
+    /// The entry `inner` of the `.usdz` package at `package`, read within the budget. The
+    /// package is charged for its whole size, once (under the same key as when openusd reads
+    /// it whole to list its entries): its entries are within it.
+    fn read_entry(&self, package: &str, inner: &str) -> io::Result<Vec<u8>> {
         if ar::is_package_relative_path(inner) {
             return Err(refusal(format!(
                 "`{}` is a package inside a package, which is not read",
                 inner.escape_debug()
             )));
         }
-        let allowance = self.allowance(key);
-        let file = open_regular(package)?;
-        if file.metadata()?.len() > allowance {
+        let allowance = self.allowance(package);
+        let file = open_regular(Path::new(package))?;
+        let size = file.metadata()?.len();
+        if size > allowance {
             return Err(self.too_large(allowance));
         }
         let bytes = ar::read_package_entry(file, inner, allowance)?;
-        self.charge(key, bytes.len() as u64);
+        self.charge(package, size);
         Ok(bytes)
     }
 }
@@ -135,7 +139,7 @@ impl Resolver for CappedResolver {
         let key = resolved.to_string_lossy().into_owned();
         let bytes = match ar::split_package_relative_path_outer(&key) {
             Some((package, inner)) if ar::is_package_relative_path(&key) => {
-                self.read_entry(Path::new(&package), &inner, &key)?
+                self.read_entry(&package, &inner)?
             }
             _ => self.read_file(resolved, &key)?,
         };
