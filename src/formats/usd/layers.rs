@@ -21,12 +21,12 @@ use std::collections::HashMap;
 use std::fs::{File, Metadata};
 use std::io::{self, Cursor, Read};
 use std::path::Path;
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 
 /// openusd's resolution, matspline's reading ([module documentation](self)).
 pub(super) struct CappedResolver {
     inner: DefaultResolver,
-    budget: Arc<Mutex<Budget>>,
+    budget: Mutex<Budget>,
 }
 
 /// What is left of a stage's bytes, and what each layer already took.
@@ -44,11 +44,11 @@ impl CappedResolver {
     pub(super) fn new(total: u64) -> Self {
         Self {
             inner: DefaultResolver::new(),
-            budget: Arc::new(Mutex::new(Budget {
+            budget: Mutex::new(Budget {
                 total,
                 left: total,
                 taken: HashMap::new(),
-            })),
+            }),
         }
     }
 
