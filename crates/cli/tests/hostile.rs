@@ -9,6 +9,9 @@ mod round2;
 // The command line's own classes of that round (8, 13, 14).
 #[path = "hostile/round2_cli.rs"]
 mod round2_cli;
+// Classes 5 and 6 (composition arcs and the capped read of every layer).
+#[path = "hostile/round2_arcs.rs"]
+mod round2_arcs;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

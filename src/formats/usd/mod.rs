@@ -84,9 +84,11 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod arcs;
 mod build;
 mod curves;
 mod error;
+mod layers;
 mod mesh;
 mod prim;
 mod primvar;
@@ -101,6 +103,7 @@ pub mod write;
 pub use super::UsdOptions;
 pub use curves::{UsdCurves, UsdMesh};
 pub use error::UsdError;
+pub(crate) use stage::read_within;
 pub use stage::{read, read_stage, read_with_meshes};
 pub use stage_write::{StageFormat, StageOptions, UpAxis, stage, stage_usda};
 pub use write::{PrimOut, bezier_prim, bezier_prim_with, linear_prim};
