@@ -134,11 +134,29 @@ fn apply(bytes: &mut Vec<u8>, change: &Mutation) {
     }
 }
 
+/// The folder of the cases, holding the layers `composed.usda` composes (its sublayer, reference
+/// and payload), so that a mutated `composed.usda` composes them as the fixture does.
+fn case_dir() -> &'static Path {
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = std::env::temp_dir().join(format!("matspline-usd-fuzz-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/usd");
+        for layer in [
+            "composed_sublayer.usda",
+            "strand_asset.usda",
+            "strand_payload.usda",
+        ] {
+            std::fs::copy(fixtures.join(layer), dir.join(layer)).unwrap();
+        }
+        dir
+    })
+}
+
 /// A fresh temp file for one case, with the seed's extension (the reader picks the format by it).
 fn case_file(name: &str, bytes: &[u8]) -> PathBuf {
     static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let dir = std::env::temp_dir().join(format!("matspline-usd-fuzz-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = case_dir();
     let ext = Path::new(name).extension().unwrap().to_str().unwrap();
     let path = dir.join(format!(
         "case{}.{ext}",
@@ -166,6 +184,22 @@ fn read_watched(path: &Path) -> Result<(), String> {
             Err(format!("the read did not end within {WATCHDOG:?}"))
         }
         Err(mpsc::RecvTimeoutError::Disconnected) => Err("the read panicked".into()),
+    }
+}
+
+/// The harness reads what it fuzzes: every seed, unmutated, reads to at least one curve prim.
+#[test]
+fn every_seed_reads() {
+    for which in 0..SEEDS.len() {
+        let (name, bytes) = seed(which);
+        let path = case_file(name, &bytes);
+        let prims = usd::read(&path, &UsdOptions::default());
+        let _ = std::fs::remove_file(&path);
+        assert!(
+            matches!(&prims, Ok(p) if !p.is_empty()),
+            "{name}: {:?}",
+            prims.map(|p| p.len())
+        );
     }
 }
 
