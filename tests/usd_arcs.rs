@@ -412,12 +412,23 @@ fn an_arc_to_a_prim_its_layer_lacks_is_an_error_too() {
         format!("#usda 1.0\n\n{}", curve("elsewhere")),
     )
     .unwrap();
-    // A payload's `</there>`: the layer has no such prim. (openusd, as Pixar's library, reports
-    // this for payloads; a reference to an absent prim is composed as an empty one.)
-    let named = root_with(&d, "payload", "./other.usda");
-    let e = error_of(&named, 1 << 20);
-    assert!(e.contains("payload @") && e.contains("other.usda@<"), "{e}");
-    assert_names(&e, "payload @./other.usda@", &named, "no prim at that path");
+    // A payload's or a reference's `</there>`: the layer has no such prim. (Pixar's library
+    // reports both as an unresolved prim path; openusd 0.6.0 reported payloads only, and
+    // composed a reference to an absent prim as an empty one.)
+    for kind in ["payload", "reference"] {
+        let named = root_with(&d, kind, "./other.usda");
+        let e = error_of(&named, 1 << 20);
+        assert!(
+            e.contains(&format!("{kind} @")) && e.contains("other.usda@<"),
+            "{e}"
+        );
+        assert_names(
+            &e,
+            &format!("{kind} @./other.usda@"),
+            &named,
+            "no prim at that path",
+        );
+    }
     // No prim named and no defaultPrim: the arc has nothing to bring in.
     let root = root(
         &d,
