@@ -265,6 +265,29 @@ fn a_body_over_the_limit_is_413() {
         assert!(error_of(&r).contains("over the limit"), "{api}");
         s.still_serving();
     }
+    // A body of no declared length (chunked) is cut off as it grows past the limit, with the
+    // same one-line refusal.
+    let chunk = vec![b' '; 1 << 20];
+    let mut chunked = Vec::new();
+    for _ in 0..5 {
+        chunked.extend_from_slice(format!("{:x}\r\n", chunk.len()).as_bytes());
+        chunked.extend_from_slice(&chunk);
+        chunked.extend_from_slice(b"\r\n");
+    }
+    chunked.extend_from_slice(b"0\r\n\r\n");
+    let head = format!(
+        "POST /api/evaluate?token={} HTTP/1.1\r\nHost: {}\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked",
+        s.token,
+        s.host()
+    );
+    let r = raw(s.port, &head, &chunked);
+    assert_eq!(r.status, 413, "chunked: {}", r.body);
+    assert!(
+        error_of(&r).contains("over the limit"),
+        "chunked: {}",
+        r.body
+    );
+    s.still_serving();
     // Just under the limit is read (and refused for what it is, not for its size).
     let body = format!(
         "{{\"document\": [[0, 0]], \"x\": \"{}\"}}",

@@ -111,7 +111,16 @@ pub async fn check(State(guard): State<Arc<Guard>>, request: Request, next: Next
             &format!("the request body is over the limit of {BODY_LIMIT} bytes"),
         );
     }
-    next.run(request).await
+    let response = next.run(request).await;
+    // A body of no declared length (chunked) is cut off by `DefaultBodyLimit` as it grows past
+    // the limit, and axum's rejection is plain text: it gets the same one-line JSON refusal.
+    if response.status() == StatusCode::PAYLOAD_TOO_LARGE {
+        return refuse(
+            StatusCode::PAYLOAD_TOO_LARGE,
+            &format!("the request body is over the limit of {BODY_LIMIT} bytes"),
+        );
+    }
+    response
 }
 
 #[cfg(test)]
