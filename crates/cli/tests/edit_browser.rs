@@ -15,33 +15,24 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+
 const CHROMIUM: &str = "/usr/bin/chromium";
 const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
 /// The mean FLIP error a golden screenshot may differ by (the library's goldens' bound).
 const FLIP_MEAN: f32 = 0.005;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
 fn fixture(name: &str) -> PathBuf {
-    root().join("tests/fixtures/edit").join(name)
+    common::root().join("tests/fixtures/edit").join(name)
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("edit_browser")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// An empty scratch folder `target/tmp/edit_browser/NAME`.
+fn fresh(name: &str) -> PathBuf {
+    common::fresh_scratch("edit_browser", name)
 }
 
 fn matspline(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_matspline"))
-        .args(args)
-        .output()
-        .unwrap();
+    let out = common::matspline(args);
     assert!(
         out.status.success(),
         "matspline {args:?}: {}",
@@ -62,7 +53,7 @@ impl Drop for Killed {
 
 /// `matspline edit PATH`, and the URL it printed.
 fn serve(path: &Path) -> (Killed, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_matspline"))
+    let mut child = Command::new(common::bin())
         .arg("edit")
         .arg(path)
         .stdout(Stdio::piped())
@@ -183,6 +174,16 @@ async fn open(c: &Client, url: &str) {
     settled(c).await;
 }
 
+/// Copies the fixture `name` to `file` in a fresh scratch folder `group`, serves it with
+/// `matspline edit` and opens the page: the server (ended when dropped) and the copy's path.
+async fn edit_copy(c: &Client, group: &str, name: &str, file: &str) -> (Killed, PathBuf) {
+    let path = fresh(group).join(file);
+    std::fs::copy(fixture(name), &path).unwrap();
+    let (server, url) = serve(&path);
+    open(c, &url).await;
+    (server, path)
+}
+
 /// Each segment's drawn path of curve `k`, in order.
 async fn segment_paths(c: &Client, k: usize) -> Vec<String> {
     let script = format!(
@@ -258,11 +259,7 @@ async fn drag(c: &Client, i: usize, (dx, dy): (f64, f64)) -> Vec<usize> {
 }
 
 async fn drag_moves_only_the_segments_locality_predicts(c: &Client) {
-    let d = scratch("drag");
-    let path = d.join("k.json");
-    std::fs::copy(fixture("bspline.json"), &path).unwrap();
-    let (_server, url) = serve(&path);
-    open(c, &url).await;
+    let (_server, _) = edit_copy(c, "drag", "bspline.json", "k.json").await;
     let before = segment_paths(c, 0).await;
     assert_eq!(before.len(), 5, "8 knots of an open B-spline: 5 segments");
     for knot in [3usize, 0, 7] {
@@ -295,11 +292,7 @@ async fn drag_moves_only_the_segments_locality_predicts(c: &Client) {
 }
 
 async fn parameter_and_family_match_analyze(c: &Client) {
-    let d = scratch("params");
-    let path = d.join("k.json");
-    std::fs::copy(fixture("two_curves.json"), &path).unwrap();
-    let (_server, url) = serve(&path);
-    open(c, &url).await;
+    let (_server, _) = edit_copy(c, "params", "two_curves.json", "k.json").await;
     // The slider `c` to 0.25, as a person's drag of it ends.
     c.execute(
         "const s = document.querySelector('input[data-param=\"c\"]'); s.value = '0.25'; \
@@ -433,11 +426,7 @@ async fn document_to(c: &Client, path: &Path) {
 }
 
 async fn knot_params_knot_edits_and_a_typed_matrix(c: &Client) {
-    let d = scratch("knots");
-    let path = d.join("k.json");
-    std::fs::copy(fixture("two_curves.json"), &path).unwrap();
-    let (_server, url) = serve(&path);
-    open(c, &url).await;
+    let (_server, path) = edit_copy(c, "knots", "two_curves.json", "k.json").await;
     // A click on knot 2 of the Kochanek–Bartels curve selects it (and leaves it where it is).
     let before = segment_paths(c, 1).await;
     click(c, "circle[data-curve=\"1\"][data-knot=\"2\"]").await;
@@ -468,7 +457,7 @@ async fn knot_params_knot_edits_and_a_typed_matrix(c: &Client) {
         segment_paths(c, 1).await,
         "the knot's tension redraws the curve"
     );
-    let file = d.join("as_edited.json");
+    let file = path.with_file_name("as_edited.json");
     document_to(c, &file).await;
     let joints = text(c, "[data-joints-text]").await;
     let by_file = matspline(&["analyze", "--knots", file.to_str().unwrap()]);
@@ -551,11 +540,7 @@ fn bezier(p: &[[f64; 4]; 4], t: f64) -> [f64; 2] {
 }
 
 async fn save_is_read_by_tessellate(c: &Client) {
-    let d = scratch("save");
-    let path = d.join("edited.json");
-    std::fs::copy(fixture("two_curves.json"), &path).unwrap();
-    let (_server, url) = serve(&path);
-    open(c, &url).await;
+    let (_server, path) = edit_copy(c, "save", "two_curves.json", "edited.json").await;
     drag(c, 2, (-25.0, 35.0)).await;
     c.find(Locator::Css("[data-action=\"save\"]"))
         .await
@@ -624,11 +609,7 @@ fn flip_mean(a: &image::RgbaImage, b: &image::RgbaImage) -> f32 {
 }
 
 async fn sweep_view_matches_its_golden(c: &Client) {
-    let d = scratch("sweep");
-    let path = d.join("k.json");
-    std::fs::copy(fixture("sweep.json"), &path).unwrap();
-    let (_server, url) = serve(&path);
-    open(c, &url).await;
+    let (_server, path) = edit_copy(c, "sweep", "sweep.json", "k.json").await;
     c.find(Locator::Css("[data-action=\"sweep\"]"))
         .await
         .unwrap()
@@ -656,11 +637,11 @@ async fn sweep_view_matches_its_golden(c: &Client) {
     let canvas = c.find(Locator::Css("[data-canvas]")).await.unwrap();
     let png = canvas.screenshot().await.unwrap();
     let actual = image::load_from_memory(&png).unwrap().to_rgba8();
-    let golden = root().join("assets/golden/editor_sweep.png");
+    let golden = common::root().join("assets/golden/editor_sweep.png");
     if std::env::var("MATSPLINE_BLESS").as_deref() == Ok("1") {
         actual.save(&golden).unwrap();
         let page = c.screenshot().await.unwrap();
-        std::fs::write(root().join("docs/editor.png"), page).unwrap();
+        std::fs::write(common::root().join("docs/editor.png"), page).unwrap();
         eprintln!("blessed {} and docs/editor.png", golden.display());
         return;
     }
@@ -670,7 +651,7 @@ async fn sweep_view_matches_its_golden(c: &Client) {
     assert_eq!(expected.dimensions(), actual.dimensions());
     let mean = flip_mean(&expected, &actual);
     if mean > FLIP_MEAN {
-        let out = d.join("editor_sweep-actual.png");
+        let out = path.with_file_name("editor_sweep-actual.png");
         actual.save(&out).unwrap();
         panic!(
             "sweep view: mean FLIP error {mean:.4} > {FLIP_MEAN}; see {}",

@@ -6,6 +6,8 @@ use std::net::TcpStream;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 
+mod common;
+
 /// A running `matspline edit`, killed when dropped.
 struct Server {
     child: Child,
@@ -21,24 +23,18 @@ impl Drop for Server {
     }
 }
 
+/// An empty scratch folder `target/tmp/edit_http/NAME`.
 fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("edit_http")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::fresh_scratch("edit_http", name)
 }
 
 fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/fixtures/edit")
-        .join(name)
+    common::root().join("tests/fixtures/edit").join(name)
 }
 
 /// Starts `matspline edit PATH` and reads the URL off its first line.
 fn start(path: &Path) -> Server {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_matspline"))
+    let mut child = Command::new(common::bin())
         .arg("edit")
         .arg(path)
         .stdout(Stdio::piped())
@@ -426,7 +422,7 @@ fn save_writes_path_and_nothing_else() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names, ["knots.json"], "only PATH, no temporary left");
-    let out = Command::new(env!("CARGO_BIN_EXE_matspline"))
+    let out = Command::new(common::bin())
         .args(["analyze", "--knots"])
         .arg(&path)
         .output()
@@ -459,7 +455,7 @@ fn a_path_that_is_not_a_json_knot_file_is_refused_at_start() {
             "larger than the editor's request limit of 4194304 bytes",
         ),
     ] {
-        let out = Command::new(env!("CARGO_BIN_EXE_matspline"))
+        let out = Command::new(common::bin())
             .arg("edit")
             .arg(&path)
             .output()
@@ -493,7 +489,7 @@ fn exports_are_what_svg_usd_and_render_make() {
     let body = format!("{{\"document\": {doc}}}");
     let svg = s.post("/api/export/svg", &body);
     assert_eq!(svg.status, 200);
-    let by_command = Command::new(env!("CARGO_BIN_EXE_matspline"))
+    let by_command = Command::new(common::bin())
         .args(["svg", "--knots"])
         .arg(fixture("two_curves.json"))
         .output()

@@ -24,6 +24,15 @@ pub fn scratch(group: &str, name: &str) -> PathBuf {
     d
 }
 
+/// [`scratch`], emptied first: for a test whose files must not be there yet.
+pub fn fresh_scratch(group: &str, name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(group)
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    scratch(group, name)
+}
+
 /// A device and the pipelines built on it, for the tests that also call the library directly.
 pub struct Gpu {
     /// The headless device.
