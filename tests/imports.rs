@@ -267,3 +267,55 @@ fn a_ring_through_re_exports_is_seen() {
     assert_eq!(to, vec![m("a/c"), m("a"), m("a/b")], "{to:?}");
     // And a real ring is reported by the main test's search: here `b` reaches `c` and the parent.
 }
+
+/// Every `.rs` file under `dir`, recursively.
+fn rust_files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                out.push(path);
+            }
+        }
+    }
+    out
+}
+
+/// The vendored openusd's save-to-path APIs (`Layer::export`, `Layer::save`,
+/// `CrateWriter::write_to_file`) create their final path with `File::create`, so a failed write
+/// would leave a truncated file where the user's was. matspline writes stages to bytes
+/// (`formats::usd::stage`) and the command line writes those through its temporary-then-rename
+/// `-o`: no library or command-line source may call those APIs.
+#[test]
+fn no_source_writes_usd_through_openusds_file_apis() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut dirs = vec![root.join("src")];
+    for krate in std::fs::read_dir(root.join("crates")).unwrap() {
+        dirs.push(krate.unwrap().path().join("src"));
+    }
+    let mut found = Vec::new();
+    for file in dirs
+        .iter()
+        .filter(|d| d.is_dir())
+        .flat_map(|d| rust_files(d))
+    {
+        let text = std::fs::read_to_string(&file).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            if ["write_to_file(", ".export(", ".save()"]
+                .iter()
+                .any(|api| line.contains(api))
+            {
+                found.push(format!("{}:{}: {}", file.display(), n + 1, line.trim()));
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "openusd's path writers called:\n{}",
+        found.join("\n")
+    );
+}
