@@ -1,4 +1,4 @@
-//! The CPU layers' files import one another without circles: in `src/spline` and `src/formats`, no file imports (through any chain of `use`s) a file that imports it back.
+//! The crate's files keep to their layers: in `src/spline` and `src/formats` no file imports (through any chain of `use`s) a file that imports it back, and no source writes USD through openusd's path APIs.
 //!
 //! Each `use` is resolved to the file that defines what it names: a path is followed through
 //! module files (`super::`, `crate::`, `self::`), and where it names an item a `mod.rs` re-exports
