@@ -18,6 +18,13 @@ pub fn is_usd(path: &Path) -> bool {
 pub fn read_text(path: &Path, limit: u64) -> Result<String, Problem> {
     let file = std::fs::File::open(path).map_err(Problem::Io)?;
     let mut bytes = Vec::new();
+    // The whole file at once where its size is known and within the limit, so that the buffer
+    // is not copied as it grows (a size that lies costs growth, no more).
+    if let Ok(m) = file.metadata() {
+        if m.is_file() && m.len() <= limit {
+            let _ = bytes.try_reserve_exact(m.len() as usize + 1);
+        }
+    }
     file.take(limit.saturating_add(1))
         .read_to_end(&mut bytes)
         .map_err(Problem::Io)?;

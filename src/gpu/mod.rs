@@ -43,6 +43,7 @@ pub mod ribbons;
 mod scan;
 pub(crate) mod scope;
 mod status;
+mod stream;
 pub(crate) mod tessellator;
 mod uniform;
 
@@ -57,4 +58,5 @@ pub(crate) use order::CurveOrder;
 pub use output::{AdaptiveStatus, CurveDraw, Draws, Tessellated};
 pub use records::RESTART;
 pub use status::StatusReadback;
+pub use stream::StreamOptions;
 pub use tessellator::{Tessellator, TessellatorOptions};

@@ -17,11 +17,43 @@ pub(crate) fn wait(device: &wgpu::Device) -> Result<(), GpuError> {
 }
 
 /// Maps a `MAP_READ` buffer (after its copy was submitted), hands `range`'s bytes to `f`, and
-/// unmaps it. Blocks.
+/// unmaps it. Blocks until all submitted work is done.
 pub(crate) fn read_mapped<T>(
     device: &wgpu::Device,
     buffer: &wgpu::Buffer,
     range: std::ops::Range<u64>,
+    f: impl FnOnce(&[u8]) -> T,
+) -> Result<T, GpuError> {
+    read_mapped_when(
+        device,
+        buffer,
+        range,
+        wgpu::PollType::wait_indefinitely(),
+        f,
+    )
+}
+
+/// [`read_mapped`], waiting only for `submission` (the one that wrote `buffer`), so that work
+/// submitted after it goes on meanwhile.
+pub(crate) fn read_mapped_after<T>(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+    range: std::ops::Range<u64>,
+    submission: wgpu::SubmissionIndex,
+    f: impl FnOnce(&[u8]) -> T,
+) -> Result<T, GpuError> {
+    let wait = wgpu::PollType::Wait {
+        submission_index: Some(submission),
+        timeout: None,
+    };
+    read_mapped_when(device, buffer, range, wait, f)
+}
+
+fn read_mapped_when<T>(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+    range: std::ops::Range<u64>,
+    wait: wgpu::PollType,
     f: impl FnOnce(&[u8]) -> T,
 ) -> Result<T, GpuError> {
     let slice = buffer.slice(range);
@@ -29,7 +61,9 @@ pub(crate) fn read_mapped<T>(
     slice.map_async(wgpu::MapMode::Read, move |r| {
         let _ = tx.send(r);
     });
-    wait(device)?;
+    device
+        .poll(wait)
+        .map_err(|e| GpuError::Poll(e.to_string()))?;
     rx.recv()
         .map_err(|e| GpuError::Map(e.to_string()))?
         .map_err(|e| GpuError::Map(e.to_string()))?;

@@ -49,28 +49,94 @@ pub fn uniform(
     curve: &Curve,
     samples: u32,
 ) -> Result<impl Iterator<Item = RefVertex> + '_, CurveError> {
-    if samples == 0 {
-        return Err(CurveError::NoSamples);
+    let sampler = Uniform::new(curve, samples)?;
+    Ok((0..sampler.len()).map(move |k| sampler.vertex(k)))
+}
+
+/// A curve made ready for uniform sampling at `samples` vertices a segment: its control points
+/// and segment matrices, found once, and any vertex of the tessellation ([`uniform`]) by its
+/// number. It is `Sync`, so that threads can each evaluate their own range of one curve:
+///
+/// ```
+/// use matspline::{Basis, Curve, Ends};
+/// use matspline::spline::reference::{self, Uniform};
+/// use glam::DVec4;
+///
+/// let knots = (0..9).map(|i| DVec4::new(i as f64, (i * i) as f64, 0.0, 1.0)).collect();
+/// let curve = Curve::new(knots, Basis::bspline(), Ends::Open);
+/// let sampler = Uniform::new(&curve, 8)?;
+/// let halves: Vec<_> = std::thread::scope(|s| {
+///     let half = sampler.len() / 2;
+///     let a = s.spawn(|| sampler.range(0..half).collect::<Vec<_>>());
+///     let b = s.spawn(|| sampler.range(half..sampler.len()).collect::<Vec<_>>());
+///     [a.join().unwrap(), b.join().unwrap()].concat()
+/// });
+/// assert_eq!(halves, reference::uniform(&curve, 8)?.collect::<Vec<_>>());
+/// # Ok::<(), matspline::CurveError>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct Uniform<'a> {
+    points: Vec<DVec4>,
+    bases: crate::spline::SegmentBases<'a>,
+    step: usize,
+    segments: usize,
+    samples: u32,
+    count: u64,
+}
+
+impl<'a> Uniform<'a> {
+    /// `curve` made ready for `samples` vertices a segment: an error where it has no segments, or
+    /// `samples` is 0.
+    pub fn new(curve: &'a Curve, samples: u32) -> Result<Uniform<'a>, CurveError> {
+        if samples == 0 {
+            return Err(CurveError::NoSamples);
+        }
+        let points = curve.control_points()?;
+        let segments = curve.segment_count()?;
+        let bases = curve.segment_bases()?;
+        let step = bases.get(0).step();
+        // The control points are in memory, so n·S + 1 vertices are addressable unless S is
+        // absurd: vertices are counted in u64.
+        let count = vertex_count(segments as u64, samples).ok_or(CurveError::NoSamples)?;
+        Ok(Uniform {
+            points,
+            bases,
+            step,
+            segments,
+            samples,
+            count,
+        })
     }
-    let points = curve.control_points()?;
-    let n = curve.segment_count()?;
-    let bases = curve.segment_bases()?;
-    let step = bases.get(0).step();
-    // The control points are in memory, so n·S + 1 vertices are addressable unless S is absurd:
-    // the iterator counts in u64 and yields them one by one.
-    let count = vertex_count(n as u64, samples).ok_or(CurveError::NoSamples)?;
-    Ok((0..count).map(move |k| {
-        let (i, t) = uniform_site(k as usize, n, samples);
-        let window = window(&points, i * step).expect("the control points cover every segment");
-        let basis = bases.get(i);
+
+    /// The number of vertices, `n·S + 1`.
+    pub fn len(&self) -> u64 {
+        self.count
+    }
+
+    /// Whether there are none (never: a curve that samples has a vertex at least).
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// Vertex `k` (less than [`len`](Self::len)), as [`uniform`] yields it.
+    pub fn vertex(&self, k: u64) -> RefVertex {
+        let (i, t) = uniform_site(k as usize, self.segments, self.samples);
+        let window =
+            window(&self.points, i * self.step).expect("the control points cover every segment");
+        let basis = self.bases.get(i);
         RefVertex {
             segment: i,
             t,
             position: eval(basis, window, t),
             tangent: eval_d1(basis, window, t).truncate(),
-            u: (i as f64 + t) / n as f64,
+            u: (i as f64 + t) / self.segments as f64,
         }
-    }))
+    }
+
+    /// Vertices `range` (within [`len`](Self::len)), in order.
+    pub fn range(&self, range: std::ops::Range<u64>) -> impl Iterator<Item = RefVertex> + '_ {
+        range.map(|k| self.vertex(k))
+    }
 }
 
 /// The adaptive tessellation of `curve`: segment `i` gets its own count `S_i` from

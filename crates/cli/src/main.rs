@@ -7,11 +7,13 @@ mod edit;
 mod gpu_start;
 mod io;
 mod missing_arcs;
+mod ordered;
 mod origins;
 mod output;
 mod per_knot;
 mod pictures;
 mod tessellate;
+mod timings;
 mod usd_out;
 mod vertices;
 
@@ -424,6 +426,7 @@ fn one_paragraph(msg: &str) -> String {
 }
 
 fn main() -> ExitCode {
+    timings::start();
     io::remove_temporaries_on_signal();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -435,7 +438,9 @@ fn main() -> ExitCode {
         height: 900,
         tolerance: None,
     });
-    exit_code(run(command))
+    let code = exit_code(run(command));
+    timings::phase("done");
+    code
 }
 
 /// Runs one command: each to the module or function that does it.

@@ -6,7 +6,7 @@
 //! atomically ([`io::write_png`]).
 
 use crate::origins::Origins;
-use crate::{Outcome, bad, basis, budget, family, gpu_start, io};
+use crate::{Outcome, bad, basis, budget, family, gpu_start, io, timings};
 use matspline::formats::knot_file;
 use matspline::gpu::headless::Headless;
 use matspline::gpu::ribbons::RibbonVertex;
@@ -221,6 +221,7 @@ pub fn hair(a: HairArgs) -> Outcome {
     let b = basis(&a.basis)?;
     // The device first: its limits decide what a groom may be before anything is grown.
     let gpu = gpu_start::device(false)?;
+    timings::phase("started the device");
     check_canvas(&gpu, a.width, a.height, true, "--width/--height")?;
     let (groom, what, origins) = match &a.strands_file {
         Some(path) => groom_of_file(path, &a)?,
@@ -259,6 +260,7 @@ pub fn hair(a: HairArgs) -> Outcome {
             (groom, what, origins)
         }
     };
+    timings::phase("grew or read the groom");
     let mut scene = HairScene::framing(&groom, a.width, a.height, a.samples);
     scene.tolerance = a.tolerance.map(|t| t as f32);
     // The CPU's adaptive counts are the GPU's, so the vertices are known before the GPU is asked.
@@ -289,10 +291,13 @@ pub fn hair(a: HairArgs) -> Outcome {
     );
     let renderer = HairRenderer::new(&gpu.device, &tessellator, HairRenderer::png_options())
         .map_err(|e| hair_failure(e, &canvas, &origins))?;
+    timings::phase("made the pipelines");
     let image = renderer
         .render_image(&gpu.device, &gpu.queue, &groom, &scene)
         .map_err(|e| hair_failure(e, &canvas, &origins))?;
+    timings::phase("drew the picture");
     io::write_png(&a.output, &image)?;
+    timings::phase("wrote the PNG");
     io::say(&format!(
         "wrote {} ({}×{}): {what}, {vertices} vertices at {sampling}, in {:.1} s",
         a.output.display(),

@@ -8,10 +8,10 @@
 use crate::origins::Origins;
 use crate::usd_out::{self, StageFlags};
 use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
-use crate::{Failure, Input, Outcome, bad, budget, family, gpu_start, io};
+use crate::{Failure, Input, Outcome, bad, budget, family, gpu_start, io, timings};
 use matspline::formats::usd::StageFormat;
 use matspline::formats::{Colour, knot_file};
-use matspline::gpu::UploadOptions;
+use matspline::gpu::{StreamOptions, UploadOptions};
 use matspline::spline::{Tolerance, bezier, flatten, reference};
 use matspline::wgpu;
 use matspline::{Batch, Curve, GpuError, Tessellator, Vertex};
@@ -220,8 +220,10 @@ pub fn tessellate(
 ) -> Outcome {
     let (curves, origins): (Vec<Curve>, Vec<String>) =
         curves_with_origins(input)?.into_iter().unzip();
+    timings::phase("read the knots");
     let origins = Origins::listed(input.knots.display().to_string(), origins);
     let (counts, total) = plan_counts(&curves, sampling)?;
+    timings::phase("counted the vertices");
     let output_bytes = total * Vertex::SIZE as u128;
     // An output larger than the memory the run may take is refused before anything is made
     // (the command line's contract), with the size it would have needed.
@@ -234,10 +236,17 @@ pub fn tessellate(
         write_cpu(format, out.writer(), &curves, sampling)
     } else {
         let gpu = gpu_start::device(true)?;
+        timings::phase("started the device");
         let tessellator = gpu.tessellator().map_err(|e| origins.gpu(e, true))?;
+        timings::phase("made the tessellator");
         let limits = tessellator.batch_limits();
-        // The device holds one batch's output at a time, the host a 64 MiB piece of it.
-        let held = output_bytes.min(limits.buffer as u128) + (64 << 20);
+        // The device holds two 32 MiB windows of a uniform batch's output (a whole adaptive
+        // batch's output), the host a 64 MiB piece of it.
+        let device_output = match sampling {
+            Sampling::Uniform(_) => 64 << 20,
+            Sampling::Tolerance(_) => output_bytes.min(limits.buffer as u128),
+        };
+        let held = device_output + (64 << 20);
         budget::check(
             held + curves
                 .iter()
@@ -248,6 +257,7 @@ pub fn tessellate(
         // Batched before anything is written: a curve the GPU cannot take is refused, naming
         // its file and origin, with nothing on standard output.
         let parts = split(&curves, sampling, &tessellator, &origins)?;
+        timings::phase("laid out the batches");
         write_gpu(
             format,
             &mut out,
@@ -257,26 +267,33 @@ pub fn tessellate(
             &origins,
         )?
     };
-    out.finish(written)
+    timings::phase("tessellated and wrote the vertices");
+    let done = out.finish(written);
+    timings::phase("finished the output");
+    done
 }
 
-/// The reference's vertices, curve by curve.
+/// The reference's vertices, curve by curve: for a uniform `S`, made on every core a block at a
+/// time ([`ordered::write_blocks`]), byte for byte what one vertex after another writes.
 fn write_cpu(
     format: Format,
     out: &mut dyn std::io::Write,
     curves: &[Curve],
     sampling: Sampling,
 ) -> std::io::Result<()> {
-    let mut writer = RefWriter::new(format);
     vertices::begin(format, out)?;
-    for (n, c) in curves.iter().enumerate() {
-        match sampling {
-            Sampling::Uniform(s) => {
-                for v in reference::uniform(c, s).map_err(std::io::Error::other)? {
-                    writer.write(out, n, &v)?;
-                }
-            }
-            Sampling::Tolerance(t) => {
+    match sampling {
+        Sampling::Uniform(s) => {
+            let samplers = curves
+                .iter()
+                .map(|c| reference::Uniform::new(c, s))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(std::io::Error::other)?;
+            vertices::write_reference(format, out, &samplers)?;
+        }
+        Sampling::Tolerance(t) => {
+            let mut writer = RefWriter::new(format);
+            for (n, c) in curves.iter().enumerate() {
                 for v in reference::adaptive(c, t).map_err(std::io::Error::other)? {
                     writer.write(out, n, &v)?;
                 }
@@ -365,19 +382,32 @@ fn on_gpu(
             .iter()
             .map(|c| c.iter().map(|&n| n as u64).sum::<u64>() + 1)
             .sum();
-        let mut gpu = tessellator
-            .upload(device, part, &sampling.upload_options(vertices))
-            .map_err(|e| origins.gpu(e, true))?;
-        let total = tessellator
-            .run(device, queue, &mut gpu)
-            .map_err(|e| origins.gpu(e, true))?;
+        let total = match sampling {
+            // Streamed through two windows of 32 MiB: the device holds the inputs and those, not
+            // the whole output (nor does it zero and fault in memory for all of it).
+            Sampling::Uniform(_) => tessellator
+                .stream(device, queue, part, StreamOptions::default(), &mut each)
+                .map_err(|e| origins.gpu(e, true))?,
+            Sampling::Tolerance(_) => {
+                let mut gpu = tessellator
+                    .upload(device, part, &sampling.upload_options(vertices))
+                    .map_err(|e| origins.gpu(e, true))?;
+                let total = tessellator
+                    .run(device, queue, &mut gpu)
+                    .map_err(|e| origins.gpu(e, true))?;
+                if total == vertices {
+                    gpu.read_vertices_with(device, queue, &mut each)
+                        .map_err(|e| origins.gpu(e, true))?;
+                }
+                total
+            }
+        };
+        timings::phase("tessellated and wrote a batch");
         if total != vertices {
             return Err(Failure::Other(format!(
                 "the GPU counted {total} vertices where the CPU counts {vertices}; this is a bug"
             )));
         }
-        gpu.read_vertices_with(device, queue, &mut each)
-            .map_err(|e| origins.gpu(e, true))?;
         if !going {
             break;
         }

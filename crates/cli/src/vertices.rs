@@ -2,12 +2,14 @@
 //! reference and from the GPU.
 //!
 //! The GPU's vertices come back in pieces of up to 64 MiB ([`Chunks::write`]): a binary piece is
-//! written as it is, a text piece is cut into one part per core, each part formatted on its own
-//! thread into a buffer of its own from its place in the numbering ([`Sites`]), and the buffers
-//! written in order. The text is that of one vertex at a time ([`fn@line`]), whichever path made it.
+//! written as it is, a text piece is cut into blocks formatted on every core, each from its place
+//! in the numbering ([`Sites`]), and written in order as they are done ([`write_blocks`]). The
+//! reference's uniform vertices are made and written the same way ([`write_reference`]). The text
+//! is that of one vertex at a time ([`fn@line`]), whichever path made it.
 
+use crate::ordered::{self, write_blocks};
 use matspline::Vertex;
-use matspline::spline::reference::RefVertex;
+use matspline::spline::reference::{RefVertex, Uniform};
 use std::fmt::{Debug, Write as _};
 use std::io::{self, Write};
 
@@ -39,21 +41,66 @@ pub fn end(format: Format, out: &mut dyn Write) -> io::Result<()> {
     }
 }
 
-/// A number in shortest round-trip form; in JSON, `null` for the non-finite values it cannot hold.
-fn num<F: Debug + Into<f64> + Copy>(out: &mut String, x: F, format: Format) {
-    if format == Format::Json && !x.into().is_finite() {
-        out.push_str("null");
-    } else {
-        // Writing into a String cannot fail.
-        let _ = write!(out, "{x:?}");
+/// A float of the vertex formats: `f32` (the GPU's) or `f64` (the reference's).
+pub trait Number: Debug + Copy + zmij::Float {
+    /// Whether it is finite.
+    fn finite(self) -> bool;
+    /// Whether Rust's `{:?}` writes it without an exponent: zero, or a magnitude in
+    /// `[1e-4, 1e16)` of its own type (`core::fmt`'s rule for `Debug`).
+    fn decimal(self) -> bool;
+}
+
+impl Number for f32 {
+    fn finite(self) -> bool {
+        self.is_finite()
     }
+    fn decimal(self) -> bool {
+        let a = self.abs();
+        a == 0.0 || (1e-4..1e16).contains(&a)
+    }
+}
+
+impl Number for f64 {
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+    fn decimal(self) -> bool {
+        let a = self.abs();
+        a == 0.0 || (1e-4..1e16).contains(&a)
+    }
+}
+
+/// A number in shortest round-trip form, as Rust's `{:?}` writes it; in JSON, `null` for the
+/// non-finite values it cannot hold. Written by `zmij` (several times faster) where both write
+/// the same form, without an exponent, and by `{:?}` elsewhere: the same digits either way, since
+/// both write the shortest digits that read back as the number, the nearest where several do
+/// (checked against `{:?}` by the tests below).
+fn num<F: Number>(out: &mut String, x: F, format: Format) {
+    if !x.finite() {
+        if format == Format::Json {
+            out.push_str("null");
+        } else {
+            let _ = write!(out, "{x:?}");
+        }
+        return;
+    }
+    if x.decimal() {
+        let mut buffer = zmij::Buffer::new();
+        let text = buffer.format_finite(x);
+        if !text.contains('e') {
+            out.push_str(text);
+            return;
+        }
+    }
+    // Writing into a String cannot fail.
+    let _ = write!(out, "{x:?}");
 }
 
 /// One vertex as text, appended to `out`: `curve`, `segment` and `t` from its place in the
 /// numbering, then `x y z w dx dy dz u` in shortest round-trip form. In JSON, `first` says
 /// whether it opens the array (no comma before it).
 #[allow(clippy::too_many_arguments)]
-fn line<F: Debug + Into<f64> + Copy>(
+fn line<F: Number>(
     out: &mut String,
     format: Format,
     first: bool,
@@ -68,7 +115,11 @@ fn line<F: Debug + Into<f64> + Copy>(
     ];
     let names = match format {
         Format::Csv => {
-            let _ = write!(out, "{curve},{segment},");
+            let mut n = itoa::Buffer::new();
+            out.push_str(n.format(curve));
+            out.push(',');
+            out.push_str(n.format(segment));
+            out.push(',');
             &CSV
         }
         _ => {
@@ -107,13 +158,68 @@ impl RefWriter {
         if self.format == Format::Bin {
             return out.write_all(bytemuck::bytes_of(&Vertex::from(v)));
         }
-        let (p, d) = (v.position, v.tangent);
-        let f = [p.x, p.y, p.z, p.w, d.x, d.y, d.z, v.u];
         self.line.clear();
         let first = std::mem::take(&mut self.first);
-        line(&mut self.line, self.format, first, curve, v.segment, v.t, f);
+        ref_line(&mut self.line, self.format, first, curve, v);
         out.write_all(self.line.as_bytes())
     }
+}
+
+/// A reference vertex of curve `curve` as text ([`fn@line`]), its numbers in `f64`.
+fn ref_line(out: &mut String, format: Format, first: bool, curve: usize, v: &RefVertex) {
+    let (p, d) = (v.position, v.tangent);
+    let f = [p.x, p.y, p.z, p.w, d.x, d.y, d.z, v.u];
+    line(out, format, first, curve, v.segment, v.t, f);
+}
+
+/// Vertices in a block of the reference's uniform output: 1 MiB of records, a few of text.
+const REF_BLOCK: u64 = 32 << 10;
+
+/// The uniform reference vertices of `samplers` (one a curve, numbered from 0), made on every
+/// core a block at a time and written in order: the bytes [`RefWriter`] writes one vertex after
+/// another.
+pub fn write_reference(
+    format: Format,
+    out: &mut dyn Write,
+    samplers: &[Uniform<'_>],
+) -> io::Result<()> {
+    // Where each curve's vertices start in the output, and the total.
+    let mut starts = Vec::with_capacity(samplers.len());
+    let mut total = 0u64;
+    for s in samplers {
+        starts.push(total);
+        total += s.len();
+    }
+    // Block `b`'s vertices, each with its curve and its number in the output.
+    let each = |b: usize, visit: &mut dyn FnMut(usize, u64, RefVertex)| {
+        let from = b as u64 * REF_BLOCK;
+        let to = (from + REF_BLOCK).min(total);
+        // The curve the block starts in (every curve has a vertex, so the starts increase).
+        let mut c = starts.partition_point(|&s| s <= from) - 1;
+        let mut k = from;
+        while k < to {
+            let end = (starts[c] + samplers[c].len()).min(to);
+            for v in samplers[c].range(k - starts[c]..end - starts[c]) {
+                visit(c, k, v);
+                k += 1;
+            }
+            c += 1;
+        }
+    };
+    let blocks = total.div_ceil(REF_BLOCK) as usize;
+    if format == Format::Bin {
+        let make = |b: usize, buf: &mut Vec<u8>| {
+            each(b, &mut |_, _, v| {
+                buf.extend_from_slice(bytemuck::bytes_of(&Vertex::from(&v)))
+            })
+        };
+        return write_blocks(blocks, ordered::threads(), make, |buf| out.write_all(buf));
+    }
+    let make =
+        |b: usize, buf: &mut String| each(b, &mut |c, k, v| ref_line(buf, format, k == 0, c, &v));
+    write_blocks(blocks, ordered::threads(), make, |buf| {
+        out.write_all(buf.as_bytes())
+    })
 }
 
 /// A place in the numbering of vertices (`docs/conventions.md`): curve after curve, segment `i`
@@ -189,36 +295,28 @@ impl<'a> Sites<'a> {
 pub struct Chunks {
     format: Format,
     first: bool,
-    /// One per thread.
-    buffers: Vec<String>,
-    /// Rounds shorter than this are formatted on one thread.
-    parallel_from: usize,
-    /// Vertices a thread formats in one round.
-    round: usize,
+    threads: usize,
+    /// Vertices a block of text holds.
+    block: usize,
 }
 
-/// Vertices below which a round is formatted on one thread (a thread costs more than it saves).
-const PARALLEL_FROM: usize = 16 << 10;
-
-/// Vertices a thread formats in one round: a few MB of text.
-const ROUND: usize = 32 << 10;
+/// Vertices a block of text holds: a few MB.
+const BLOCK: usize = 32 << 10;
 
 impl Chunks {
-    /// A writer for `format`, with one text buffer per core.
+    /// A writer for `format`, formatting on every core.
     pub fn new(format: Format) -> Chunks {
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(16));
         Chunks {
             format,
             first: true,
-            buffers: vec![String::new(); threads],
-            parallel_from: PARALLEL_FROM,
-            round: ROUND,
+            threads: ordered::threads(),
+            block: BLOCK,
         }
     }
 
     /// Writes `chunk`, the vertices from `sites` on, and moves `sites` past them. Text is
-    /// formatted in rounds of at most `round` ([`ROUND`]) vertices a thread, so that the buffers stay small
-    /// whatever the piece.
+    /// formatted in blocks of [`BLOCK`] vertices on every core ([`write_blocks`]), each from its
+    /// own place in the numbering, so that the buffers stay small whatever the piece.
     pub fn write(
         &mut self,
         out: &mut dyn Write,
@@ -234,50 +332,141 @@ impl Chunks {
             }
             return Ok(());
         }
-        let threads = self.buffers.len();
-        for round in chunk.chunks(self.round * threads) {
-            let parts = if round.len() < self.parallel_from {
-                1
-            } else {
-                threads
-            };
-            let per = round.len().div_ceil(parts);
-            let first = std::mem::take(&mut self.first);
-            let format = self.format;
-            std::thread::scope(|scope| {
-                let mut start = sites.clone();
-                for (k, (part, buffer)) in round.chunks(per).zip(&mut self.buffers).enumerate() {
-                    let mut at = start.clone();
-                    start.advance(part.len() as u64);
-                    let mut work = move || {
-                        buffer.clear();
-                        for (n, v) in part.iter().enumerate() {
-                            let (curve, segment, t) = at.next_site();
-                            let (p, d) = (v.position, v.tangent);
-                            let f = [p[0], p[1], p[2], p[3], d[0], d[1], d[2], d[3]];
-                            let first = first && k == 0 && n == 0;
-                            line(buffer, format, first, curve, segment, t, f);
-                        }
-                    };
-                    if parts == 1 {
-                        work();
-                    } else {
-                        scope.spawn(work);
-                    }
-                }
-            });
-            sites.advance(round.len() as u64);
-            for buffer in &self.buffers[..round.len().div_ceil(per)] {
-                out.write_all(buffer.as_bytes())?;
+        // Each block's first place in the numbering.
+        let starts: Vec<Sites<'_>> = chunk
+            .chunks(self.block)
+            .map(|block| {
+                let at = sites.clone();
+                sites.advance(block.len() as u64);
+                at
+            })
+            .collect();
+        let first = std::mem::take(&mut self.first);
+        let (format, block) = (self.format, self.block);
+        let make = |b: usize, buffer: &mut String| {
+            let mut at = starts[b].clone();
+            let part = &chunk[b * block..((b + 1) * block).min(chunk.len())];
+            for (n, v) in part.iter().enumerate() {
+                let (curve, segment, t) = at.next_site();
+                let (p, d) = (v.position, v.tangent);
+                let f = [p[0], p[1], p[2], p[3], d[0], d[1], d[2], d[3]];
+                line(
+                    buffer,
+                    format,
+                    first && b == 0 && n == 0,
+                    curve,
+                    segment,
+                    t,
+                    f,
+                );
             }
-        }
-        Ok(())
+        };
+        write_blocks(starts.len(), self.threads, make, |buffer| {
+            out.write_all(buffer.as_bytes())
+        })
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    fn written<F: Number>(x: F) -> String {
+        let mut s = String::new();
+        num(&mut s, x, Format::Csv);
+        s
+    }
+
+    /// Where the forms change, the smallest and largest, subnormals, and numbers of few digits.
+    #[test]
+    fn numbers_at_the_edges_are_written_as_debug_writes_them() {
+        let f64s = [
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            0.1,
+            1.0 / 3.0,
+            1e-4,
+            1e-4f64.next_down(),
+            1e-5,
+            1e16,
+            1e16f64.next_down(),
+            1e15,
+            123456789012345680.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::MAX,
+            f64::EPSILON,
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+        ];
+        for x in f64s {
+            assert_eq!(written(x), format!("{x:?}"), "{x:e}");
+        }
+        let f32s = [
+            0.0f32,
+            -0.0,
+            1.0,
+            0.1,
+            1e-4,
+            1e-4f32.next_down(),
+            1e12,
+            1e13,
+            1.2345678e13,
+            1e16f32.next_down(),
+            1e16,
+            f32::MIN_POSITIVE,
+            1e-45,
+            f32::MAX,
+            16777216.0,
+            f32::NAN,
+        ];
+        for x in f32s {
+            assert_eq!(written(x), format!("{x:?}"), "{x:e}");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+        /// Any `f64` and any `f32`, by their bits: what `{:?}` writes.
+        #[test]
+        fn numbers_are_written_as_debug_writes_them(a in any::<u64>(), b in any::<u32>(), c in 1e-6f64..1e17) {
+            let (a, b) = (f64::from_bits(a), f32::from_bits(b));
+            prop_assert_eq!(written(a), format!("{a:?}"));
+            prop_assert_eq!(written(b), format!("{b:?}"));
+            prop_assert_eq!(written(c), format!("{c:?}"));
+            prop_assert_eq!(written(c as f32), format!("{:?}", c as f32));
+        }
+    }
+
+    /// Every `f32` there is (about a minute in release): `cargo test --release -p matspline-cli
+    /// every_f32 -- --ignored`.
+    #[test]
+    #[ignore = "four billion numbers: run by hand"]
+    fn every_f32_is_written_as_debug_writes_it() {
+        let threads = ordered::threads() as u64;
+        std::thread::scope(|s| {
+            for t in 0..threads {
+                s.spawn(move || {
+                    let mut a = String::new();
+                    let mut b = String::new();
+                    let mut bits = t;
+                    while bits <= u32::MAX as u64 {
+                        let x = f32::from_bits(bits as u32);
+                        a.clear();
+                        b.clear();
+                        num(&mut a, x, Format::Csv);
+                        let _ = write!(b, "{x:?}");
+                        assert_eq!(a, b, "bits {bits:#x}");
+                        bits += threads;
+                    }
+                });
+            }
+        });
+    }
 
     /// The sites of every vertex, one at a time.
     fn all(counts: &[Vec<u32>]) -> Vec<(usize, usize, f64)> {
@@ -348,10 +537,9 @@ mod tests {
             end(format, &mut want).unwrap();
             for piece in [1, 3, 50, vertices.len()] {
                 let mut chunks = Chunks::new(format);
-                // Three threads however small the piece, so that parts of every size are cut.
-                chunks.buffers = vec![String::new(); 3];
-                chunks.parallel_from = 0;
-                chunks.round = 4;
+                // Three threads however small the piece, so that blocks of every size are cut.
+                chunks.threads = 3;
+                chunks.block = 4;
                 let mut got = Vec::new();
                 begin(format, &mut got).unwrap();
                 let mut s = Sites::new(&counts, 7);
