@@ -20,7 +20,9 @@ pub struct Headless {
 /// The adapter must pass [`crate::Tessellator::check_adapter`]. The device asks for the adapter's
 /// full limits, for `TIMESTAMP_QUERY` where the adapter has it (for tools that time passes), and
 /// for `MAPPABLE_PRIMARY_BUFFERS` where the adapter's memory is the host's (a CPU or integrated
-/// GPU that offers it; [`Headless::tessellator_options`]).
+/// GPU that offers it; [`Headless::tessellator_options`]), and for `PIPELINE_CACHE` where the
+/// adapter offers it (Vulkan), so that a tool can keep its compiled pipelines between runs
+/// ([`crate::gpu::TessellatorOptions::pipeline_cache`]).
 pub fn device() -> Result<Headless, GpuError> {
     device_on(adapter()?)
 }
@@ -51,14 +53,15 @@ pub fn adapter() -> Result<wgpu::Adapter, GpuError> {
 
 /// [`device`]'s device and queue on `adapter` (from [`adapter`]).
 pub fn device_on(adapter: wgpu::Adapter) -> Result<Headless, GpuError> {
-    // Timestamps where the adapter has them, for tools that time their passes; mappable outputs
-    // where the adapter's memory is the host's, so that outputs are read in place.
+    // Timestamps where the adapter has them, for tools that time their passes; pipeline caches,
+    // for tools that keep their pipelines between runs; mappable outputs where the adapter's
+    // memory is the host's, so that outputs are read in place.
     let info = adapter.get_info();
     let host_memory = matches!(
         info.device_type,
         wgpu::DeviceType::Cpu | wgpu::DeviceType::IntegratedGpu
     );
-    let mut wanted = wgpu::Features::TIMESTAMP_QUERY;
+    let mut wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::PIPELINE_CACHE;
     if host_memory {
         wanted |= wgpu::Features::MAPPABLE_PRIMARY_BUFFERS;
     }

@@ -30,6 +30,7 @@ impl Pipelines {
         tessellate: &wgpu::ShaderModule,
         extend: &wgpu::ComputePipeline,
         scan_run: u32,
+        cache: Option<&wgpu::PipelineCache>,
     ) -> Pipelines {
         let run = [("RUN", scan_run as f64)];
         let compute = |label, module: &wgpu::ShaderModule, entry_point, layout, scan: bool| {
@@ -42,7 +43,7 @@ impl Pipelines {
                     constants: if scan { &run } else { &[] },
                     ..Default::default()
                 },
-                cache: None,
+                cache,
             })
         };
         // The two scan entry points share one explicit layout, so one bind group serves both.

@@ -21,8 +21,8 @@ use std::sync::{Arc, Mutex, OnceLock};
 /// Sample counts up to this get a pipeline of their own, whose loop the shader compiler unrolls.
 const SPECIALISE_UP_TO: u32 = 64;
 
-/// How a [`Tessellator`] plans its work.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// How a [`Tessellator`] plans its work, and where it keeps its compiled pipelines.
+#[derive(Clone, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub struct TessellatorOptions {
     /// The largest window of an output bound per dispatch, bytes; `None` for the device's
@@ -39,6 +39,14 @@ pub struct TessellatorOptions {
     /// slower memory, so it is off by default ([`crate::gpu::headless::Headless::tessellator_options`]
     /// turns it on where it pays).
     pub mapped_output: bool,
+    /// A pipeline cache that every pipeline of this tessellator, and of the renderers made with
+    /// it ([`crate::render::Renderer`], the hair renderer), is compiled through: where the
+    /// caller made it from the data of an earlier run ([`wgpu::PipelineCache::get_data`]), the
+    /// driver skips the compilation it kept. The device must have `Features::PIPELINE_CACHE`
+    /// (Vulkan offers it). `None` (the default) leaves caching to the driver. Saving the data,
+    /// and trusting it when it is read back, is the caller's: creating a cache from data is
+    /// `unsafe` in wgpu, so this crate only uses one it is given.
+    pub pipeline_cache: Option<wgpu::PipelineCache>,
 }
 
 impl Default for TessellatorOptions {
@@ -47,6 +55,7 @@ impl Default for TessellatorOptions {
             binding_limit: None,
             scan_run: pipelines::SCAN_RUN,
             mapped_output: false,
+            pipeline_cache: None,
         }
     }
 }
@@ -182,7 +191,7 @@ impl Tessellator {
                 module: &module,
                 entry_point: Some("extend"),
                 compilation_options: Default::default(),
-                cache: None,
+                cache: options.pipeline_cache.as_ref(),
             });
             let no_conditions = init(
                 device,
@@ -232,7 +241,7 @@ impl Tessellator {
     pub fn with_scan_run(self, run: u32) -> Tessellator {
         let options = TessellatorOptions {
             scan_run: run,
-            ..self.inner.options
+            ..self.inner.options.clone()
         };
         self.with(options)
     }
@@ -242,14 +251,20 @@ impl Tessellator {
     pub fn with_binding_limit(self, bytes: u64) -> Tessellator {
         let options = TessellatorOptions {
             binding_limit: Some(bytes),
-            ..self.inner.options
+            ..self.inner.options.clone()
         };
         self.with(options)
     }
 
     /// Its options.
     pub fn options(&self) -> TessellatorOptions {
-        self.inner.options
+        self.inner.options.clone()
+    }
+
+    /// The pipeline cache its pipelines, and its renderers', are compiled through
+    /// ([`TessellatorOptions::pipeline_cache`]).
+    pub(crate) fn pipeline_cache(&self) -> Option<&wgpu::PipelineCache> {
+        self.inner.options.pipeline_cache.as_ref()
     }
 
     /// The usage of every output buffer it makes: drawn, bound as storage, copied, and mapped
@@ -329,7 +344,7 @@ impl Tessellator {
                         constants: &[("SAMPLES", samples as f64)],
                         ..Default::default()
                     },
-                    cache: None,
+                    cache: self.pipeline_cache(),
                 })
             })
             .clone()
@@ -348,6 +363,7 @@ impl Tessellator {
                 &self.inner.module,
                 &self.inner.extend,
                 self.inner.options.scan_run,
+                self.pipeline_cache(),
             )
         })?;
         // Another thread may have made them meanwhile: either set is as good.

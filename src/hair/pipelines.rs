@@ -5,10 +5,11 @@ use crate::gpu::ribbons::RibbonVertex;
 use crate::render::RendererOptions;
 
 /// The backdrop's, the occluding meshes' and the hair's render pipelines, for passes `options`
-/// describes, sharing one layout (the frame's uniform).
+/// describes, sharing one layout (the frame's uniform), compiled through `cache`.
 pub(super) fn pipelines(
     device: &wgpu::Device,
     options: RendererOptions,
+    cache: Option<&wgpu::PipelineCache>,
 ) -> (
     wgpu::RenderPipeline,
     wgpu::RenderPipeline,
@@ -79,7 +80,7 @@ pub(super) fn pipelines(
                     })],
                 }),
                 multiview_mask: None,
-                cache: None,
+                cache,
             })
         };
     let backdrop = pipeline(

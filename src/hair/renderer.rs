@@ -145,9 +145,11 @@ impl HairRenderer {
         options: RendererOptions,
     ) -> Result<HairRenderer, HairError> {
         tessellator.check_errors()?;
-        let ribbons = Ribbons::new(device)?;
+        let cache = tessellator.pipeline_cache();
+        let ribbons = Ribbons::with_pipeline_cache(device, cache)?;
         let errors = Deferred::default();
-        let (backdrop, mesh, hair) = scoped(device, &errors, || pipelines(device, options))?;
+        let (backdrop, mesh, hair) =
+            scoped(device, &errors, || pipelines(device, options, cache))?;
         Ok(HairRenderer {
             tessellator: tessellator.clone(),
             ribbons,

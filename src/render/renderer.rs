@@ -173,7 +173,7 @@ impl Renderer {
                 module: &lines_module,
                 entry_point: Some("prep"),
                 compilation_options: Default::default(),
-                cache: None,
+                cache: tessellator.pipeline_cache(),
             });
             let quad_pipeline = |label, module: &wgpu::ShaderModule, vs, fs| {
                 device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -209,7 +209,7 @@ impl Renderer {
                         })],
                     }),
                     multiview_mask: None,
-                    cache: None,
+                    cache: tessellator.pipeline_cache(),
                 })
             };
             let lines = quad_pipeline("matspline lines", &lines_module, "vs_line", "fs_line");

@@ -2,7 +2,16 @@
 //!
 //! - `cli-bin`, `cli-csv`: `matspline tessellate --format bin|csv -o FILE` on a knot file of the
 //!   helix (reading the knots, the device, the tessellation, writing the file, new each run);
-//!   `cli-bin-cpu` and `cli-csv-cpu` the same with `--cpu`. Their `bytes` are the file's.
+//!   `cli-bin-cpu` and `cli-csv-cpu` the same with `--cpu`. Their `bytes` are the file's. The
+//!   commands keep their compiled pipelines in a cache folder of their own (`XDG_CACHE_HOME`) that
+//!   lasts from run to run, as a user's does: `cli-bin` is a second run; `cli-bin-first` is the
+//!   same command with an empty cache folder each run, a user's very first.
+//! - `cli-read-csv`: `tessellate --samples 1 --cpu --format bin` of the `cli-bin` knot file: the
+//!   reading, and one vertex a segment made and written (a sixteenth of `cli-bin-cpu`'s). Its
+//!   `bytes` are the knot file's.
+//! - `cli-read-usdc`, `cli-read-usda`: the same command on the `cli-hair` groom written as exact
+//!   Bézier `BasisCurves` in a binary and a text stage: opening, composing and reading the stage,
+//!   and one vertex a segment. Their `bytes` are the stage's.
 //! - `cli-hair`: `matspline hair -o FILE.png`, the default groom and picture (in the full run): the
 //!   groom grown, sorted, tessellated, built into ribbons, drawn and written. Its `bytes` are the
 //!   PNG's.
@@ -12,7 +21,8 @@
 //! minutes of a noisy machine: rows `NAME@baseline`.
 
 use super::{HAIR_SAMPLES, Options, Row, median, row, workload};
-use matspline::hair::GroomOptions;
+use matspline::formats::usd::{self, StageFormat, StageOptions};
+use matspline::hair::{GroomOptions, procedural};
 use matspline::{Basis, GpuError};
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -24,15 +34,34 @@ struct Job {
     name: String,
     args: Vec<OsString>,
     output: PathBuf,
+    /// The file whose size is the row's `bytes`: the output, or the input a reading row reads.
+    measured: PathBuf,
+    /// Whether each run starts with an empty pipeline cache (a first run) rather than the cache
+    /// the runs before left.
+    first_run: bool,
     /// The row it makes, from the median time.
     row: Box<dyn Fn(f64) -> Row>,
+}
+
+/// The arguments, as `OsString`s.
+fn args<S: Into<OsString>>(words: impl IntoIterator<Item = S>) -> Vec<OsString> {
+    words.into_iter().map(Into::into).collect()
+}
+
+/// A row of `segments` segments at one sample each (the reading rows).
+fn one_sample(name: &str, basis: &'static str, segments: u64, t: f64) -> Row {
+    let mut r = row(name, basis, segments, t, "wall");
+    r.samples = 1;
+    r.vertices = segments + 1;
+    r.vertices_per_s = r.vertices as f64 / t;
+    r
 }
 
 /// The `cli-*` rows, in a scratch folder removed after.
 pub fn rows(options: &Options) -> Result<Vec<Row>, GpuError> {
     let dir = std::env::temp_dir().join(format!("matspline-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| fail(e.to_string()))?;
-    let result = jobs(options, &dir).and_then(|jobs| run(options, &jobs));
+    let result = jobs(options, &dir).and_then(|jobs| run(options, &jobs, &dir));
     let _ = std::fs::remove_dir_all(&dir);
     result
 }
@@ -54,34 +83,94 @@ fn jobs(options: &Options, dir: &Path) -> Result<Vec<Job>, GpuError> {
             .map(|k| format!("{:?},{:?},{:?}\n", k.x, k.y, k.z))
             .collect();
         std::fs::write(&knots, text).map_err(|e| fail(e.to_string()))?;
-        for cpu in [false, true] {
-            let name = format!("cli-{format}{}", if cpu { "-cpu" } else { "" });
-            let mut args: Vec<OsString> = ["tessellate", "--basis", "bspline", "--samples", "16"]
-                .into_iter()
-                .map(OsString::from)
-                .collect();
+        let runs: &[(&str, bool, bool)] = match format {
+            "bin" => &[("", false, false), ("-first", false, true), ("-cpu", true, false)],
+            _ => &[("", false, false), ("-cpu", true, false)],
+        };
+        for &(suffix, cpu, first_run) in runs {
+            let name = format!("cli-{format}{suffix}");
+            let mut args = args(["tessellate", "--basis", "bspline", "--samples", "16"]);
             args.extend(["--format".into(), format.into(), "--knots".into()]);
             args.push(knots.clone().into());
             if cpu {
                 args.push("--cpu".into());
             }
             let row_name = name.clone();
+            let output = dir.join(format!("{name}.{format}"));
             jobs.push(Job {
-                output: dir.join(format!("{name}.{format}")),
+                measured: output.clone(),
+                output,
                 name,
                 args,
+                first_run,
                 row: Box::new(move |t| row(&row_name, "bspline", segments, t, "wall")),
             });
         }
+        if format == "bin" {
+            let mut args = args(["tessellate", "--basis", "bspline", "--samples", "1"]);
+            args.extend(["--cpu", "--format", "bin", "--knots"].map(OsString::from));
+            args.push(knots.clone().into());
+            jobs.push(Job {
+                name: "cli-read-csv".into(),
+                args,
+                output: dir.join("cli-read-csv.bin"),
+                measured: knots,
+                first_run: false,
+                row: Box::new(move |t| one_sample("cli-read-csv", "bspline", segments, t)),
+            });
+        }
+    }
+    // The hair row's groom, as the stages a pipeline's tools write it to.
+    let groom = procedural(&GroomOptions {
+        strands: options.cli_hair.0,
+        ..Default::default()
+    });
+    let prim = usd::bezier_prim("hair", &groom.strands).map_err(|e| fail(e.to_string()))?;
+    let segments: u64 = groom
+        .strands
+        .iter()
+        .map(|c| c.segment_count().map(|n| n as u64))
+        .sum::<Result<u64, _>>()
+        .map_err(|e| fail(e.to_string()))?;
+    for format in [StageFormat::Usdc, StageFormat::Usda] {
+        let ext = match format {
+            StageFormat::Usda => "usda",
+            _ => "usdc",
+        };
+        let stage = dir.join(format!("groom.{ext}"));
+        let bytes = usd::stage(std::slice::from_ref(&prim), &StageOptions::default(), format)
+            .map_err(|e| fail(e.to_string()))?;
+        std::fs::write(&stage, bytes).map_err(|e| fail(e.to_string()))?;
+        let name = format!("cli-read-{ext}");
+        let mut args = args(["tessellate", "--samples", "1", "--cpu", "--format", "bin"]);
+        args.extend(["--knots".into(), stage.clone().into()]);
+        let row_name = name.clone();
+        let strands = groom.strands.len() as u64;
+        let knots: u64 = groom.strands.iter().map(|c| c.knots.len() as u64).sum();
+        jobs.push(Job {
+            output: dir.join(format!("{name}.bin")),
+            name,
+            args,
+            measured: stage,
+            first_run: false,
+            row: Box::new(move |t| {
+                let mut r = one_sample(&row_name, "bezier", segments, t);
+                r.strands = Some(strands);
+                r.knots = Some(knots);
+                r
+            }),
+        });
     }
     let (strands, width, height) = options.cli_hair;
-    let mut args: Vec<OsString> = vec!["hair".into(), "--strands".into()];
+    let mut args = args(["hair", "--strands"]);
     args.extend([strands.to_string(), "--width".into(), width.to_string()].map(OsString::from));
     args.extend(["--height".into(), height.to_string()].map(OsString::from));
     jobs.push(Job {
         name: "cli-hair".into(),
         args,
         output: dir.join("cli-hair.png"),
+        measured: dir.join("cli-hair.png"),
+        first_run: false,
         row: Box::new(move |t| {
             // The procedural groom's strands: pinned, so a segment fewer than their knots.
             let knots = GroomOptions::default().knots as u64;
@@ -101,7 +190,7 @@ fn jobs(options: &Options, dir: &Path) -> Result<Vec<Job>, GpuError> {
 
 /// Runs every job (and the baseline's) once to warm up and `options.runs` times more, the
 /// builds taking turns, and makes their rows.
-fn run(options: &Options, jobs: &[Job]) -> Result<Vec<Row>, GpuError> {
+fn run(options: &Options, jobs: &[Job], dir: &Path) -> Result<Vec<Row>, GpuError> {
     let Some(ours) = options.program.as_deref() else {
         return Ok(Vec::new());
     };
@@ -115,13 +204,18 @@ fn run(options: &Options, jobs: &[Job]) -> Result<Vec<Row>, GpuError> {
         let mut bytes = vec![0; builds.len()];
         for run in 0..=options.runs.max(1) {
             for (b, &(exe, _)) in builds.iter().enumerate() {
-                let (t, peak) = spawn(exe, job)?;
+                // Each build keeps its own pipeline cache, so that neither reads the other's.
+                let cache = dir.join(format!("cache-{b}"));
+                if job.first_run {
+                    let _ = std::fs::remove_dir_all(&cache);
+                }
+                let (t, peak) = spawn(exe, job, &cache)?;
                 if run > 0 {
                     times[b].push(t);
                     peaks[b] = peaks[b].max(peak);
                 }
-                bytes[b] = std::fs::metadata(&job.output)
-                    .map_err(|e| fail(format!("{}: {e}", job.output.display())))?
+                bytes[b] = std::fs::metadata(&job.measured)
+                    .map_err(|e| fail(format!("{}: {e}", job.measured.display())))?
                     .len();
             }
         }
@@ -140,8 +234,8 @@ fn run(options: &Options, jobs: &[Job]) -> Result<Vec<Row>, GpuError> {
 
 /// Runs `exe` on the job to a new output file: the wall-clock seconds from spawn to exit, and its
 /// peak resident memory where `/proc` reports it (its high-water mark, read every 2 ms until it
-/// exits).
-fn spawn(exe: &Path, job: &Job) -> Result<(f64, Option<u64>), GpuError> {
+/// exits). Its cache folder (`XDG_CACHE_HOME`) is `cache`.
+fn spawn(exe: &Path, job: &Job, cache: &Path) -> Result<(f64, Option<u64>), GpuError> {
     // A new file each run, as a user's first run writes (a file replaced is also synced to the
     // disk: about a second a GB more, on either path).
     let _ = std::fs::remove_file(&job.output);
@@ -150,6 +244,7 @@ fn spawn(exe: &Path, job: &Job) -> Result<(f64, Option<u64>), GpuError> {
         .args(&job.args)
         .arg("-o")
         .arg(&job.output)
+        .env("XDG_CACHE_HOME", cache)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()

@@ -156,6 +156,21 @@ pub struct Options {
     /// Another build of matspline whose commands the `cli-*` rows also time, run for run with
     /// this one's (rows `…@baseline`).
     pub baseline: Option<std::path::PathBuf>,
+    /// Only this group of rows (see [`GROUPS`]); `None` for all.
+    pub only: Option<String>,
+}
+
+/// The groups of rows, by the names `Options::only` takes: the uniform GPU rows (with the
+/// store ceiling and read-backs), the adaptive rows, the CPU rows (ours and the peers'), the
+/// per-knot rows, the hair frame, USD loading and the whole commands.
+pub const GROUPS: [&str; 7] = ["gpu", "adaptive", "cpu", "per-knot", "hair", "usd", "cli"];
+
+impl Options {
+    /// Whether the rows of `group` (one of [`GROUPS`]) are measured.
+    fn wants(&self, group: &str) -> bool {
+        debug_assert!(GROUPS.contains(&group));
+        self.only.as_deref().is_none_or(|g| g == group)
+    }
 }
 
 impl Options {
@@ -175,6 +190,7 @@ impl Options {
             per_knot_sizes: vec![1_000_000],
             program: None,
             baseline: None,
+            only: None,
         }
     }
 
@@ -194,6 +210,7 @@ impl Options {
             per_knot_sizes: vec![20_000],
             program: None,
             baseline: None,
+            only: None,
         }
     }
 }
@@ -604,31 +621,45 @@ pub fn run(
         max_output: limits.max_buffer_size.min(1 << 30),
     };
     for (name, basis) in bases() {
-        bench.uniform_rows(name, &basis, &mut push)?;
-        bench.adaptive_rows(name, &basis, &mut push)?;
-        bench.cpu_rows(name, &basis, &mut push)?;
+        if options.wants("gpu") {
+            bench.uniform_rows(name, &basis, &mut push)?;
+        }
+        if options.wants("adaptive") {
+            bench.adaptive_rows(name, &basis, &mut push)?;
+        }
+        if options.wants("cpu") {
+            bench.cpu_rows(name, &basis, &mut push)?;
+        }
     }
-    for r in per_knot::rows(
-        gpu,
-        &tessellator,
-        stamps.as_ref(),
-        &options.per_knot_sizes,
-        options.runs,
-    )? {
-        push(r);
-    }
-    for &strands in &options.hair_strands {
-        for r in hair_rows(gpu, &tessellator, stamps.as_ref(), strands, options.runs)? {
+    if options.wants("per-knot") {
+        for r in per_knot::rows(
+            gpu,
+            &tessellator,
+            stamps.as_ref(),
+            &options.per_knot_sizes,
+            options.runs,
+        )? {
             push(r);
         }
     }
-    for &strands in &options.usd_strands {
-        for r in usd::rows(gpu, &tessellator, strands, options.runs)? {
-            push(r);
+    if options.wants("hair") {
+        for &strands in &options.hair_strands {
+            for r in hair_rows(gpu, &tessellator, stamps.as_ref(), strands, options.runs)? {
+                push(r);
+            }
         }
     }
-    for r in cli::rows(options)? {
-        push(r);
+    if options.wants("usd") {
+        for &strands in &options.usd_strands {
+            for r in usd::rows(gpu, &tessellator, strands, options.runs)? {
+                push(r);
+            }
+        }
+    }
+    if options.wants("cli") {
+        for r in cli::rows(options)? {
+            push(r);
+        }
     }
     Ok(Report {
         adapter: gpu.info.name.clone(),

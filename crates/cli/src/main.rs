@@ -12,6 +12,7 @@ mod origins;
 mod output;
 mod per_knot;
 mod pictures;
+mod pipeline_cache;
 mod tessellate;
 mod timings;
 mod usd_out;
@@ -129,6 +130,9 @@ enum Command {
         /// in rows `cli-…@baseline`.
         #[arg(long, value_name = "PATH")]
         baseline: Option<std::path::PathBuf>,
+        /// Only one group of rows: gpu, adaptive, cpu, per-knot, hair, usd or cli.
+        #[arg(long, value_name = "GROUP", value_parser = clap::builder::PossibleValuesParser::new(bench::GROUPS))]
+        only: Option<String>,
     },
     /// Print a basis matrix (rows for t³ t² t 1), or its M-spline parameters; with --knots,
     /// each segment's matrix of the curves of a knot file (whose knots may carry parameters).
@@ -490,7 +494,8 @@ fn run(command: Command) -> Outcome {
             json,
             quick,
             baseline,
-        } => bench(json, quick, baseline),
+            only,
+        } => bench(json, quick, baseline, only),
         Command::Matrix {
             spec,
             as_m,
@@ -684,7 +689,12 @@ fn ribbon_failure(e: RibbonError) -> Failure {
     }
 }
 
-fn bench(json: bool, quick: bool, baseline: Option<std::path::PathBuf>) -> Outcome {
+fn bench(
+    json: bool,
+    quick: bool,
+    baseline: Option<std::path::PathBuf>,
+    only: Option<String>,
+) -> Outcome {
     let gpu = gpu_start::device(false)?;
     let mut options = if quick {
         bench::Options::quick()
@@ -697,6 +707,7 @@ fn bench(json: bool, quick: bool, baseline: Option<std::path::PathBuf>) -> Outco
         }
     }
     options.baseline = baseline;
+    options.only = only;
     options.program = Some(std::env::current_exe().map_err(|e| Failure::Other(e.to_string()))?);
     let note = |text: &str| {
         if io::warn(text) {

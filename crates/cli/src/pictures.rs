@@ -6,7 +6,7 @@
 //! atomically ([`io::write_png`]).
 
 use crate::origins::Origins;
-use crate::{Outcome, bad, basis, budget, family, gpu_start, io, timings};
+use crate::{Outcome, bad, basis, budget, family, gpu_start, io, pipeline_cache, timings};
 use matspline::formats::knot_file;
 use matspline::gpu::headless::Headless;
 use matspline::gpu::ribbons::RibbonVertex;
@@ -91,14 +91,18 @@ pub fn render_image(
 ) -> Result<image::RgbaImage, crate::Failure> {
     let gpu = gpu_start::device(false)?;
     check_canvas(&gpu, picture.width, picture.height, false, what)?;
-    let tessellator = Tessellator::new(&gpu.device).map_err(|e| origins.gpu(e, false))?;
+    let kept = pipeline_cache::Kept::open(&gpu);
+    let tessellator = Tessellator::with_options(&gpu.device, kept.options(Default::default()))
+        .map_err(|e| origins.gpu(e, false))?;
     let (w, h) = (picture.width, picture.height);
     let canvas = format!("a picture of {w}×{h} pixels ({what})");
     let renderer = Renderer::new(&gpu.device, &tessellator, RendererOptions::png())
         .map_err(|e| render_failure(e, &canvas, origins))?;
-    renderer
+    let image = renderer
         .render_image(&gpu.device, &gpu.queue, picture)
-        .map_err(|e| render_failure(e, &canvas, origins))
+        .map_err(|e| render_failure(e, &canvas, origins))?;
+    kept.save();
+    Ok(image)
 }
 
 /// `matspline figure1`.
@@ -284,7 +288,9 @@ pub fn hair(a: HairArgs) -> Outcome {
         }
     };
     check_strand_vertices(&gpu, vertices, &sampling)?;
-    let tessellator = Tessellator::new(&gpu.device).map_err(|e| origins.gpu(e, false))?;
+    let kept = pipeline_cache::Kept::open(&gpu);
+    let tessellator = Tessellator::with_options(&gpu.device, kept.options(Default::default()))
+        .map_err(|e| origins.gpu(e, false))?;
     let canvas = format!(
         "a picture of {}×{} pixels (--width/--height) with {vertices} ribbon vertices ({sampling})",
         a.width, a.height
@@ -296,6 +302,7 @@ pub fn hair(a: HairArgs) -> Outcome {
         .render_image(&gpu.device, &gpu.queue, &groom, &scene)
         .map_err(|e| hair_failure(e, &canvas, &origins))?;
     timings::phase("drew the picture");
+    kept.save();
     io::write_png(&a.output, &image)?;
     timings::phase("wrote the PNG");
     io::say(&format!(

@@ -8,7 +8,9 @@
 use crate::origins::Origins;
 use crate::usd_out::{self, StageFlags};
 use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
-use crate::{Failure, Input, Outcome, bad, budget, family, gpu_start, io, timings};
+use crate::{
+    Failure, Input, Outcome, bad, budget, family, gpu_start, io, pipeline_cache, timings,
+};
 use matspline::formats::usd::StageFormat;
 use matspline::formats::{Colour, knot_file};
 use matspline::gpu::{StreamOptions, UploadOptions};
@@ -237,7 +239,9 @@ pub fn tessellate(
     } else {
         let gpu = gpu_start::device(true)?;
         timings::phase("started the device");
-        let tessellator = gpu.tessellator().map_err(|e| origins.gpu(e, true))?;
+        let kept = pipeline_cache::Kept::open(&gpu);
+        let tessellator = Tessellator::with_options(&gpu.device, kept.options(gpu.tessellator_options()))
+            .map_err(|e| origins.gpu(e, true))?;
         timings::phase("made the tessellator");
         let limits = tessellator.batch_limits();
         // The device holds two 32 MiB windows of a uniform batch's output (a whole adaptive
@@ -258,14 +262,17 @@ pub fn tessellate(
         // its file and origin, with nothing on standard output.
         let parts = split(&curves, sampling, &tessellator, &origins)?;
         timings::phase("laid out the batches");
-        write_gpu(
+        let written = write_gpu(
             format,
             &mut out,
             (&parts, &counts),
             sampling,
             (&gpu.device, &gpu.queue, &tessellator),
             &origins,
-        )?
+        )?;
+        // The pipelines are compiled: kept for the next run.
+        kept.save();
+        written
     };
     timings::phase("tessellated and wrote the vertices");
     let done = out.finish(written);
@@ -516,7 +523,9 @@ fn gpu_polylines(
     let gpu = gpu_start::device(true)?;
     // Again with the driver started, which maps hundreds of MB (lavapipe): the stage must still fit.
     budget::check(need, what)?;
-    let tessellator = gpu.tessellator().map_err(|e| origins.gpu(e, true))?;
+    let kept = pipeline_cache::Kept::open(&gpu);
+    let tessellator = Tessellator::with_options(&gpu.device, kept.options(gpu.tessellator_options()))
+        .map_err(|e| origins.gpu(e, true))?;
     let parts = split(curves, sampling, &tessellator, origins)?;
     let mut all: Vec<Vertex> = Vec::new();
     let device = (&gpu.device, &gpu.queue, &tessellator);
@@ -524,6 +533,7 @@ fn gpu_polylines(
         all.extend_from_slice(chunk);
         true
     })?;
+    kept.save();
     let mut at = 0;
     counts
         .iter()

@@ -48,6 +48,17 @@ pub trait Number: Debug + Copy + zmij::Float {
     /// Whether Rust's `{:?}` writes it without an exponent: zero, or a magnitude in
     /// `[1e-4, 1e16)` of its own type (`core::fmt`'s rule for `Debug`).
     fn decimal(self) -> bool;
+    /// How many binary digits it has after the point, `k` for `m·2⁻ᵏ` with `m` odd (0 for
+    /// whole numbers): its exact decimal expansion has just as many digits after the point.
+    fn fraction_bits(self) -> u32;
+}
+
+/// `k` for the finite float `m·2^e` (`m` the significand with its hidden bit, `e` its exponent).
+fn fraction_bits(m: u64, e: i32) -> u32 {
+    if m == 0 {
+        return 0;
+    }
+    (-(e + m.trailing_zeros() as i32)).max(0) as u32
 }
 
 impl Number for f32 {
@@ -57,6 +68,14 @@ impl Number for f32 {
     fn decimal(self) -> bool {
         let a = self.abs();
         a == 0.0 || (1e-4..1e16).contains(&a)
+    }
+    fn fraction_bits(self) -> u32 {
+        let (bits, exp) = (self.to_bits(), (self.to_bits() >> 23) & 0xff);
+        let m = (bits & 0x7f_ffff) as u64;
+        match exp {
+            0 => fraction_bits(m, -149),
+            _ => fraction_bits(m | 0x80_0000, exp as i32 - 150),
+        }
     }
 }
 
@@ -68,13 +87,25 @@ impl Number for f64 {
         let a = self.abs();
         a == 0.0 || (1e-4..1e16).contains(&a)
     }
+    fn fraction_bits(self) -> u32 {
+        let (bits, exp) = (self.to_bits(), (self.to_bits() >> 52) & 0x7ff);
+        let m = bits & 0xf_ffff_ffff_ffff;
+        match exp {
+            0 => fraction_bits(m, -1074),
+            _ => fraction_bits(m | 1 << 52, exp as i32 - 1075),
+        }
+    }
 }
 
 /// A number in shortest round-trip form, as Rust's `{:?}` writes it; in JSON, `null` for the
 /// non-finite values it cannot hold. Written by `zmij` (several times faster) where both write
-/// the same form, without an exponent, and by `{:?}` elsewhere: the same digits either way, since
-/// both write the shortest digits that read back as the number, the nearest where several do
-/// (checked against `{:?}` by the tests below).
+/// the same form, without an exponent, and by `{:?}` elsewhere. Both write the shortest digits
+/// that read back as the number, the nearest where several do; they part only on a tie, where the
+/// number lies exactly halfway between the two nearest (`16.0078125f32` is `16.007812` to `zmij`,
+/// which rounds to even, and `16.007813` to `{:?}`, which rounds half up). A tie needs the exact
+/// expansion to end one digit past the shortest, in a 5, and a float's exact expansion has as many
+/// digits after the point as it has bits there, so a number with that many goes to `{:?}`
+/// (checked against `{:?}` by the tests below, and for every `f32` by the ignored one).
 fn num<F: Number>(out: &mut String, x: F, format: Format) {
     if !x.finite() {
         if format == Format::Json {
@@ -88,8 +119,11 @@ fn num<F: Number>(out: &mut String, x: F, format: Format) {
         let mut buffer = zmij::Buffer::new();
         let text = buffer.format_finite(x);
         if !text.contains('e') {
-            out.push_str(text);
-            return;
+            let digits = text.find('.').map_or(0, |point| text.len() - point - 1);
+            if x.fraction_bits() as usize != digits + 1 {
+                out.push_str(text);
+                return;
+            }
         }
     }
     // Writing into a String cannot fail.
@@ -399,6 +433,9 @@ mod tests {
             5e-324,
             f64::MAX,
             f64::EPSILON,
+            // A tie: 0.00048923492431640625 exactly, `{:?}` ends it ...063 where ...062 also
+            // reads back.
+            513.0 / 1048576.0,
             f64::NAN,
             f64::INFINITY,
             -f64::INFINITY,
@@ -422,6 +459,11 @@ mod tests {
             1e-45,
             f32::MAX,
             16777216.0,
+            // Ties, halfway between two shortest forms: `{:?}` rounds them up.
+            16.0078125,
+            -16.0078125,
+            0.5078125,
+            1.0009765625,
             f32::NAN,
         ];
         for x in f32s {
@@ -439,6 +481,16 @@ mod tests {
             prop_assert_eq!(written(b), format!("{b:?}"));
             prop_assert_eq!(written(c), format!("{c:?}"));
             prop_assert_eq!(written(c as f32), format!("{:?}", c as f32));
+        }
+
+        /// Numbers of few bits after the point, `n/2ᵏ`, where ties are common (random bits
+        /// rarely make one).
+        #[test]
+        fn dyadic_numbers_are_written_as_debug_writes_them(n in 1u64..1 << 53, k in 0i32..80) {
+            let a = n as f64 * 2f64.powi(-k);
+            let b = (n >> 29) as f32 * 2f32.powi(-k.min(60));
+            prop_assert_eq!(written(a), format!("{a:?}"));
+            prop_assert_eq!(written(b), format!("{b:?}"));
         }
     }
 

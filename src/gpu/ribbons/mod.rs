@@ -291,6 +291,15 @@ impl Ribbons {
     /// Compiles the pipelines on `device`, reading its limits for splitting large batches. Does
     /// not block.
     pub fn new(device: &wgpu::Device) -> Result<Ribbons, RibbonError> {
+        Self::with_pipeline_cache(device, None)
+    }
+
+    /// [`Ribbons::new`], compiling through `cache` (see
+    /// [`crate::gpu::TessellatorOptions::pipeline_cache`]).
+    pub fn with_pipeline_cache(
+        device: &wgpu::Device,
+        cache: Option<&wgpu::PipelineCache>,
+    ) -> Result<Ribbons, RibbonError> {
         crate::gpu::tessellator::check_limits(
             &device.limits(),
             &crate::Tessellator::required_limits(),
@@ -306,7 +315,7 @@ impl Ribbons {
                     module: &module,
                     entry_point: Some(entry_point),
                     compilation_options: Default::default(),
-                    cache: None,
+                    cache,
                 })
             };
             (
