@@ -252,38 +252,39 @@ pub fn procedural(o: &GroomOptions) -> Groom {
         .collect();
     let r = o.radius;
     let stiff = stiffness(o, k);
-    let strands = (0..o.strands)
-        .map(|n| {
-            let mut rng = Rng::new(o.seed, n as u64);
-            let root = rng.scalp();
-            let guide = guides
-                .iter()
-                .max_by(|a, b| root.dot(a.root).total_cmp(&root.dot(b.root)))
-                .expect("at least 8 guides");
-            let offset = root * r - guide.path[0];
-            let clump = rng.range(0.2, 0.75);
-            let reach = rng.range(0.8, 1.0);
-            let frizz = rng.range(0.0, 0.04) * r;
-            let knots = (0..k)
-                .map(|i| {
-                    let s = i as f64 / (k - 1) as f64;
-                    let width = o.root_width * (1.0 - (1.0 - o.tip_taper) * s * s);
-                    if i == 0 {
-                        return (root * r).extend(width);
-                    }
-                    let p = along(&guide.path, s * reach)
-                        + offset * (1.0 - clump * s)
-                        + rng.direction() * frizz * s;
-                    collide(p, r * 1.01).extend(width)
-                })
-                .collect();
-            match &stiff {
-                Some(cs) => Curve::per_knot(knots, cs.clone(), o.ends)
-                    .expect("finite conditions, one per knot"),
-                None => Curve::new(knots, o.basis, o.ends),
+    // Each strand grows from its own random stream, so the strands are grown on every core and
+    // are the same, in the same order, however many there are.
+    let strands = on_every_core(o.strands, |n| {
+        let mut rng = Rng::new(o.seed, n as u64);
+        let root = rng.scalp();
+        let guide = guides
+            .iter()
+            .max_by(|a, b| root.dot(a.root).total_cmp(&root.dot(b.root)))
+            .expect("at least 8 guides");
+        let offset = root * r - guide.path[0];
+        let clump = rng.range(0.2, 0.75);
+        let reach = rng.range(0.8, 1.0);
+        let frizz = rng.range(0.0, 0.04) * r;
+        let knots = (0..k)
+            .map(|i| {
+                let s = i as f64 / (k - 1) as f64;
+                let width = o.root_width * (1.0 - (1.0 - o.tip_taper) * s * s);
+                if i == 0 {
+                    return (root * r).extend(width);
+                }
+                let p = along(&guide.path, s * reach)
+                    + offset * (1.0 - clump * s)
+                    + rng.direction() * frizz * s;
+                collide(p, r * 1.01).extend(width)
+            })
+            .collect();
+        match &stiff {
+            Some(cs) => {
+                Curve::per_knot(knots, cs.clone(), o.ends).expect("finite conditions, one per knot")
             }
-        })
-        .collect();
+            None => Curve::new(knots, o.basis, o.ends),
+        }
+    });
     Groom {
         strands,
         normals: None,
@@ -291,6 +292,31 @@ pub fn procedural(o: &GroomOptions) -> Groom {
         head: Some((DVec3::ZERO, r)),
         meshes: Vec::new(),
     }
+}
+
+/// `f(0), …, f(n − 1)` in order, made in contiguous runs on every core (one thread for a small
+/// `n`, where starting threads would cost more than it saves).
+fn on_every_core<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    const PER_THREAD_AT_LEAST: usize = 2048;
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get().min(16));
+    let threads = cores.min(n / PER_THREAD_AT_LEAST).max(1);
+    if threads == 1 {
+        return (0..n).map(f).collect();
+    }
+    let run = n.div_ceil(threads);
+    let f = &f;
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                scope.spawn(move || (t * run..n.min((t + 1) * run)).map(f).collect::<Vec<T>>())
+            })
+            .collect();
+        let mut all = Vec::with_capacity(n);
+        for h in handles {
+            all.extend(h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
+        }
+        all
+    })
 }
 
 #[cfg(test)]
@@ -346,6 +372,15 @@ mod tests {
         GroomOptions {
             strands: 300,
             ..Default::default()
+        }
+    }
+
+    /// The runs made on each core come back whole and in order, the threshold's either side.
+    #[test]
+    fn work_done_on_every_core_comes_back_in_order() {
+        for n in [0, 1, 4095, 4096, 10_001] {
+            let expected: Vec<usize> = (0..n).map(|i| i * 3).collect();
+            assert_eq!(on_every_core(n, |i| i * 3), expected, "{n}");
         }
     }
 

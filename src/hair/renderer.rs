@@ -148,8 +148,7 @@ impl HairRenderer {
         let cache = tessellator.pipeline_cache();
         let ribbons = Ribbons::with_pipeline_cache(device, cache)?;
         let errors = Deferred::default();
-        let (backdrop, mesh, hair) =
-            scoped(device, &errors, || pipelines(device, options, cache))?;
+        let (backdrop, mesh, hair) = scoped(device, &errors, || pipelines(device, options, cache))?;
         Ok(HairRenderer {
             tessellator: tessellator.clone(),
             ribbons,

@@ -84,7 +84,11 @@ fn jobs(options: &Options, dir: &Path) -> Result<Vec<Job>, GpuError> {
             .collect();
         std::fs::write(&knots, text).map_err(|e| fail(e.to_string()))?;
         let runs: &[(&str, bool, bool)] = match format {
-            "bin" => &[("", false, false), ("-first", false, true), ("-cpu", true, false)],
+            "bin" => &[
+                ("", false, false),
+                ("-first", false, true),
+                ("-cpu", true, false),
+            ],
             _ => &[("", false, false), ("-cpu", true, false)],
         };
         for &(suffix, cpu, first_run) in runs {
@@ -138,8 +142,12 @@ fn jobs(options: &Options, dir: &Path) -> Result<Vec<Job>, GpuError> {
             _ => "usdc",
         };
         let stage = dir.join(format!("groom.{ext}"));
-        let bytes = usd::stage(std::slice::from_ref(&prim), &StageOptions::default(), format)
-            .map_err(|e| fail(e.to_string()))?;
+        let bytes = usd::stage(
+            std::slice::from_ref(&prim),
+            &StageOptions::default(),
+            format,
+        )
+        .map_err(|e| fail(e.to_string()))?;
         std::fs::write(&stage, bytes).map_err(|e| fail(e.to_string()))?;
         let name = format!("cli-read-{ext}");
         let mut args = args(["tessellate", "--samples", "1", "--cpu", "--format", "bin"]);

@@ -47,7 +47,11 @@ impl Kept {
             cache: None,
             read: None,
         };
-        if !gpu.device.features().contains(wgpu::Features::PIPELINE_CACHE) {
+        if !gpu
+            .device
+            .features()
+            .contains(wgpu::Features::PIPELINE_CACHE)
+        {
             return none;
         }
         let (Some(folder), Some(key)) = (folder(), wgpu::util::pipeline_cache_key(&gpu.info))
@@ -132,9 +136,8 @@ fn unwrap(bytes: &[u8]) -> Option<Vec<u8>> {
     let word = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().expect("4 bytes"));
     let length = u64::from_le_bytes(bytes[16..24].try_into().expect("8 bytes"));
     let data = &bytes[HEADER..];
-    let whole = word(8) == FORMAT
-        && length == data.len() as u64
-        && word(12) == crc32fast::hash(data);
+    let whole =
+        word(8) == FORMAT && length == data.len() as u64 && word(12) == crc32fast::hash(data);
     whole.then(|| data.to_vec())
 }
 
@@ -155,7 +158,8 @@ fn write(path: &Path, data: &[u8]) -> std::io::Result<()> {
     std::fs::create_dir_all(folder)?;
     let temporary = folder.join(format!(
         ".{}.{}.tmp",
-        path.file_name().map_or("cache".into(), |n| n.to_string_lossy()),
+        path.file_name()
+            .map_or("cache".into(), |n| n.to_string_lossy()),
         std::process::id()
     ));
     let result = std::fs::File::create(&temporary)
@@ -198,7 +202,10 @@ mod tests {
         let bytes = std::fs::read(&path).unwrap();
         assert_eq!(unwrap(&bytes).as_deref(), Some(&b"second"[..]));
         // No temporary is left beside it.
-        assert_eq!(std::fs::read_dir(path.parent().unwrap()).unwrap().count(), 1);
+        assert_eq!(
+            std::fs::read_dir(path.parent().unwrap()).unwrap().count(),
+            1
+        );
         std::fs::remove_dir_all(&folder).unwrap();
     }
 }

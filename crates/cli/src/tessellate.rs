@@ -8,9 +8,7 @@
 use crate::origins::Origins;
 use crate::usd_out::{self, StageFlags};
 use crate::vertices::{self, Chunks, Format, RefWriter, Sites};
-use crate::{
-    Failure, Input, Outcome, bad, budget, family, gpu_start, io, pipeline_cache, timings,
-};
+use crate::{Failure, Input, Outcome, bad, budget, family, gpu_start, io, pipeline_cache, timings};
 use matspline::formats::usd::StageFormat;
 use matspline::formats::{Colour, knot_file};
 use matspline::gpu::{StreamOptions, UploadOptions};
@@ -240,8 +238,9 @@ pub fn tessellate(
         let gpu = gpu_start::device(true)?;
         timings::phase("started the device");
         let kept = pipeline_cache::Kept::open(&gpu);
-        let tessellator = Tessellator::with_options(&gpu.device, kept.options(gpu.tessellator_options()))
-            .map_err(|e| origins.gpu(e, true))?;
+        let tessellator =
+            Tessellator::with_options(&gpu.device, kept.options(gpu.tessellator_options()))
+                .map_err(|e| origins.gpu(e, true))?;
         timings::phase("made the tessellator");
         let limits = tessellator.batch_limits();
         // The device holds two 32 MiB windows of a uniform batch's output (a whole adaptive
@@ -524,8 +523,9 @@ fn gpu_polylines(
     // Again with the driver started, which maps hundreds of MB (lavapipe): the stage must still fit.
     budget::check(need, what)?;
     let kept = pipeline_cache::Kept::open(&gpu);
-    let tessellator = Tessellator::with_options(&gpu.device, kept.options(gpu.tessellator_options()))
-        .map_err(|e| origins.gpu(e, true))?;
+    let tessellator =
+        Tessellator::with_options(&gpu.device, kept.options(gpu.tessellator_options()))
+            .map_err(|e| origins.gpu(e, true))?;
     let parts = split(curves, sampling, &tessellator, origins)?;
     let mut all: Vec<Vertex> = Vec::new();
     let device = (&gpu.device, &gpu.queue, &tessellator);
