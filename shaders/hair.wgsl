@@ -160,6 +160,41 @@ fn vs_hair(in: RibbonIn, @builtin(vertex_index) index: u32) -> HairOut {
     return out;
 }
 
+// A thin strand's vertex (src/hair/lines.rs): the tessellated vertex itself, and its strand.
+struct LineIn {
+    @location(0) position: vec4<f32>,  // the centre; w = the width
+    @location(1) tangent: vec4<f32>,   // the derivative; w = u
+    @location(2) strand: u32,          // its strand's place in the drawing order
+}
+
+@vertex
+fn vs_hair_line(in: LineIn, @builtin(vertex_index) index: u32) -> HairOut {
+    let c = frame.view_proj * vec4<f32>(in.position.xyz, 1.0);
+    let pixel = frame.eye.w * max(c.w, 1e-6);  // a pixel's size at the centre, world
+    // Where the derivative vanishes (a repeated knot) there is no tangent: any direction.
+    let dl = length(in.tangent.xyz);
+    let t = select(vec3<f32>(0.0, 1.0, 0.0), in.tangent.xyz / dl, dl > 1e-30);
+    // The line covers one pixel per step along its major axis on screen; the strand covers its
+    // width in pixels times its screen length per step there (1 to √2): that fraction is the
+    // alpha. The screen direction is the tangent's, a pixel's length along it projected.
+    let ahead = frame.view_proj * vec4<f32>(in.position.xyz + t * pixel, 1.0);
+    let d = (ahead.xy / max(ahead.w, 1e-6) - c.xy / max(c.w, 1e-6)) * frame.viewport.xy;
+    let major = max(abs(d.x), abs(d.y));
+    let per_step = select(1.0, length(d) / major, major > 0.0);
+    var alpha = min(abs(in.position.w) / pixel * per_step, 1.0);
+    var own = vec4<f32>(-1.0);
+    if (frame.viewport.w > 0.5) {
+        // The colours are tessellated vertices too: vertex k's colour is its position.
+        own = clamp(colours[2u * index], vec4<f32>(0.0), vec4<f32>(1.0));
+        alpha *= own.a;
+    }
+    var out: HairOut;
+    out.clip = c;
+    let colour = shade(in.position.xyz, t, in.tangent.w, in.strand, own.rgb);
+    out.colour = vec4<f32>(colour * alpha, alpha);
+    return out;
+}
+
 // Three numbers in [0, 1) from a strand's index (PCG's output permutation).
 fn hash3(n: u32) -> vec3<f32> {
     var s = n * 747796405u + 2891336453u;

@@ -859,6 +859,15 @@ fn render(groom: &Groom, width: u32, height: u32) -> Option<image::RgbaImage> {
 
 /// The picture of `groom` in `scene`, and how many vertices its strands were tessellated into.
 fn render_scene(groom: &Groom, scene: &HairScene) -> Option<(image::RgbaImage, u64)> {
+    render_scene_as(groom, scene, false)
+}
+
+/// [`render_scene`], as ribbons where `ribbons` even if the strands are thin enough for lines.
+fn render_scene_as(
+    groom: &Groom,
+    scene: &HairScene,
+    ribbons: bool,
+) -> Option<(image::RgbaImage, u64)> {
     static RENDERER: OnceLock<HairRenderer> = OnceLock::new();
     let gpu = common::gpu()?;
     let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
@@ -866,6 +875,9 @@ fn render_scene(groom: &Groom, scene: &HairScene) -> Option<(image::RgbaImage, u
         HairRenderer::new(device, &gpu.tessellator, HairRenderer::png_options()).expect("pipelines")
     });
     let prepared = r.prepare(device, queue, groom, scene).expect("prepares");
+    if ribbons {
+        let _ = prepared.ribbons();
+    }
     let img = r.image(device, queue, &prepared).expect("renders");
     Some((img, prepared.vertex_count()))
 }
@@ -933,16 +945,74 @@ fn one_sample_a_pixel_is_as_near_supersampling_as_multisampling() {
     );
 }
 
+/// A groom whose strands are all thinner than `1/√2` pixel is drawn as lines, one line strip per
+/// strand with its coverage as alpha, and that picture is at least as near a 16×-supersampled
+/// one as its ribbons' (here 0.0546 against 0.0562 for the default 100 000-strand picture); a
+/// camera near enough to widen the strands, or moved knots, bring the ribbons back.
+#[test]
+fn thin_strands_are_drawn_as_lines_as_near_supersampling_as_ribbons() {
+    let groom = small_groom();
+    let Some(gpu) = common::gpu() else {
+        return;
+    };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let renderer =
+        HairRenderer::new(device, &gpu.tessellator, HairRenderer::png_options()).unwrap();
+    let scene = HairScene::framing(&groom, 320, 240, 4);
+    let as_lines = renderer.prepare(device, queue, &groom, &scene).unwrap();
+    assert!(as_lines.drawn_as_lines());
+    let lines = renderer.image(device, queue, &as_lines).unwrap();
+    // The same groom as ribbons: asking for them turns the lines off.
+    let as_ribbons = renderer.prepare(device, queue, &groom, &scene).unwrap();
+    let _ = as_ribbons.ribbons();
+    assert!(!as_ribbons.drawn_as_lines());
+    let ribbons = renderer.image(device, queue, &as_ribbons).unwrap();
+    // Strands several pixels wide stay ribbons.
+    let near = HairScene::framing(&groom, 4800, 3600, 4);
+    let near = renderer.prepare(device, queue, &groom, &near).unwrap();
+    assert!(!near.drawn_as_lines(), "strands 15× wider stay ribbons");
+    // The reference: 16 samples a pixel, the ribbons'.
+    let big_scene = HairScene::framing(&groom, 1280, 960, 4);
+    let big = renderer.prepare(device, queue, &groom, &big_scene).unwrap();
+    let _ = big.ribbons();
+    let big = image::DynamicImage::ImageRgba8(renderer.image(device, queue, &big).unwrap());
+    let reference = image::DynamicImage::ImageRgb8(
+        compare_pictures::box_down(&big.to_rgb8(), 320, 240).unwrap(),
+    )
+    .to_rgba8();
+    let (line_error, ribbon_error) = (
+        common::flip_mean(&reference, &lines),
+        common::flip_mean(&reference, &ribbons),
+    );
+    eprintln!("FLIP against 16× supersampling: lines {line_error}, ribbons {ribbon_error}");
+    assert!(
+        line_error <= ribbon_error,
+        "lines {line_error}, ribbons {ribbon_error}"
+    );
+    // The two pictures differ (the comparison above compares two things).
+    assert!(common::flip_mean(&lines, &ribbons) > 0.0);
+    // Moved knots: ribbons from then on.
+    let knots: Vec<DVec4> = groom.strands.iter().flat_map(|s| s.knots.clone()).collect();
+    as_lines.write_knots(queue, &knots).unwrap();
+    assert!(!as_lines.drawn_as_lines());
+    let moved = renderer.image(device, queue, &as_lines).unwrap();
+    assert!(
+        common::flip_mean(&moved, &ribbons) < 1e-6,
+        "after a knot write the ribbons are drawn, the same picture"
+    );
+}
+
 /// A groom drawn within a tenth of a pixel is the picture of a densely sampled one (as close
 /// as the golden images must be), from far fewer vertices, and its tessellated strands are the
 /// CPU reference's. (At 0.25 px it scored about 0.006 against 64 samples: adaptive sampling takes
 /// every piece close to the bound, so its mean error is larger than uniform sampling's at the
-/// same worst case, and FLIP averages.)
+/// same worst case, and FLIP averages.) Adaptive strands are ribbons, so the uniform ones they
+/// are compared with are too: the comparison is of the sampling, not of lines and ribbons.
 #[test]
 fn a_groom_drawn_to_a_tolerance_looks_like_a_dense_one() {
     let groom = small_groom();
     let mut scene = HairScene::framing(&groom, 320, 240, 32);
-    let Some((dense, dense_vertices)) = render_scene(&groom, &scene) else {
+    let Some((dense, dense_vertices)) = render_scene_as(&groom, &scene, true) else {
         return;
     };
     scene.tolerance = Some(0.1);
@@ -959,7 +1029,7 @@ fn a_groom_drawn_to_a_tolerance_looks_like_a_dense_one() {
     // And coarse sampling is visibly different, so the comparison can fail.
     scene.tolerance = None;
     scene.samples = 1;
-    let (coarse, _) = render_scene(&groom, &scene).unwrap();
+    let (coarse, _) = render_scene_as(&groom, &scene, true).unwrap();
     let coarse_mean = common::flip_mean(&dense, &coarse);
     assert!(
         coarse_mean > mean,

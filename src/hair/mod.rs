@@ -4,8 +4,10 @@
 //! strand file. A [`HairScene`] frames it (camera, light, colours, an optional pixel tolerance);
 //! a [`HairRenderer`] draws it into the app's render pass, or to PNG.
 
+mod cores;
 mod error;
 mod groom;
+mod lines;
 mod pipelines;
 mod procedural;
 pub(crate) mod records;

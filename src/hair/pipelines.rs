@@ -1,20 +1,31 @@
-//! The hair renderer's render pipelines: the backdrop, the occluding meshes and the ribbons, sharing one bind group layout (the frame's uniform and the strands' colours).
+//! The hair renderer's render pipelines: the backdrop, the occluding meshes, the ribbons and the thin strands' lines, sharing one bind group layout (the frame's uniform and the strands' colours).
 
+use super::lines::Lines;
 use super::records::{Frame, MeshVertex};
 use crate::gpu::ribbons::RibbonVertex;
 use crate::render::RendererOptions;
 
-/// The backdrop's, the occluding meshes' and the hair's render pipelines, for passes `options`
-/// describes, sharing one layout (the frame's uniform), compiled through `cache`.
+/// The hair renderer's render pipelines.
+#[derive(Debug)]
+pub(super) struct Pipelines {
+    /// The gradient and the ray-traced head.
+    pub backdrop: wgpu::RenderPipeline,
+    /// The groom's occluding meshes.
+    pub mesh: wgpu::RenderPipeline,
+    /// The strands as ribbons: one indexed triangle strip per strand.
+    pub ribbons: wgpu::RenderPipeline,
+    /// Thin strands as lines ([`super::lines`]): one indexed line strip per strand, from the
+    /// tessellated vertices and each vertex's strand.
+    pub lines: wgpu::RenderPipeline,
+}
+
+/// The hair renderer's render pipelines, for passes `options` describes, sharing one layout (the
+/// frame's uniform), compiled through `cache`.
 pub(super) fn pipelines(
     device: &wgpu::Device,
     options: RendererOptions,
     cache: Option<&wgpu::PipelineCache>,
-) -> (
-    wgpu::RenderPipeline,
-    wgpu::RenderPipeline,
-    wgpu::RenderPipeline,
-) {
+) -> Pipelines {
     let module = crate::shaders::module(device, "matspline hair", crate::shaders::HAIR);
     let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("matspline hair frame"),
@@ -101,18 +112,33 @@ pub(super) fn pipelines(
         wgpu::CompareFunction::Less,
         None,
     );
-    let hair = pipeline(
+    let strips = |topology| wgpu::PrimitiveState {
+        topology,
+        strip_index_format: Some(wgpu::IndexFormat::Uint32),
+        ..Default::default()
+    };
+    let ribbons = pipeline(
         "matspline hair ribbons",
         "vs_hair",
         "fs_hair",
         &[Some(RibbonVertex::LAYOUT)],
-        wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleStrip,
-            strip_index_format: Some(wgpu::IndexFormat::Uint32),
-            ..Default::default()
-        },
+        strips(wgpu::PrimitiveTopology::TriangleStrip),
         wgpu::CompareFunction::Less,
         Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
     );
-    (backdrop, mesh, hair)
+    let lines = pipeline(
+        "matspline hair lines",
+        "vs_hair_line",
+        "fs_hair",
+        &[Some(crate::Vertex::LAYOUT), Some(Lines::STRAND_LAYOUT)],
+        strips(wgpu::PrimitiveTopology::LineStrip),
+        wgpu::CompareFunction::Less,
+        Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+    );
+    Pipelines {
+        backdrop,
+        mesh,
+        ribbons,
+        lines,
+    }
 }

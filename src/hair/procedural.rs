@@ -1,5 +1,6 @@
 //! A procedural groom ([`procedural`]): strands grown from a scalp by a seeded generator, combed, kept out of the head and tapered.
 
+use super::cores::on_every_core;
 use super::groom::Groom;
 use crate::spline::per_knot::KnotConditions;
 use crate::spline::{Basis, Curve, Ends, MSplineParams};
@@ -294,31 +295,6 @@ pub fn procedural(o: &GroomOptions) -> Groom {
     }
 }
 
-/// `f(0), …, f(n − 1)` in order, made in contiguous runs on every core (one thread for a small
-/// `n`, where starting threads would cost more than it saves).
-fn on_every_core<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
-    const PER_THREAD_AT_LEAST: usize = 2048;
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get().min(16));
-    let threads = cores.min(n / PER_THREAD_AT_LEAST).max(1);
-    if threads == 1 {
-        return (0..n).map(f).collect();
-    }
-    let run = n.div_ceil(threads);
-    let f = &f;
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..threads)
-            .map(|t| {
-                scope.spawn(move || (t * run..n.min((t + 1) * run)).map(f).collect::<Vec<T>>())
-            })
-            .collect();
-        let mut all = Vec::with_capacity(n);
-        for h in handles {
-            all.extend(h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
-        }
-        all
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -372,15 +348,6 @@ mod tests {
         GroomOptions {
             strands: 300,
             ..Default::default()
-        }
-    }
-
-    /// The runs made on each core come back whole and in order, the threshold's either side.
-    #[test]
-    fn work_done_on_every_core_comes_back_in_order() {
-        for n in [0, 1, 4095, 4096, 10_001] {
-            let expected: Vec<usize> = (0..n).map(|i| i * 3).collect();
-            assert_eq!(on_every_core(n, |i| i * 3), expected, "{n}");
         }
     }
 

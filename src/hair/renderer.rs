@@ -19,7 +19,11 @@
 //! overlapping strands their coverage is what the eye sees, and its picture is as near a
 //! 16×-supersampled one as 4× multisampling's, in a third of the time on a software rasteriser;
 //! the head's silhouette is filtered in its shader. In an app's multisampled pass the samples
-//! smooth every edge. Shading is Kajiya–Kay from the tangent, per vertex (see
+//! smooth every edge. A groom whose every strand is at most `1/√2` pixel wide, on one sample a
+//! pixel, facing the camera and sampled uniformly, is drawn as lines instead
+//! ([`PreparedHair::drawn_as_lines`]): one line strip per strand straight from the tessellated
+//! vertices, its coverage as alpha, with no ribbons made at all (the default picture's largest
+//! saving), until its knots or camera move. Shading is Kajiya–Kay from the tangent, per vertex (see
 //! `shaders/hair.wgsl`): diffuse `sin(T, L)`, two specular lobes `sqrt(1 − (T'·H)²)^p`, colour
 //! from root to tip by the curve parameter `u`, or, where the groom has colours
 //! ([`Groom::colours`]), the strand's own: its colour curves are tessellated with the strands
@@ -27,7 +31,8 @@
 
 use super::Groom;
 use super::error::HairError;
-use super::pipelines::pipelines;
+use super::lines::{Lines, WIDEST_PX};
+use super::pipelines::{Pipelines, pipelines};
 use super::records::{Frame, MeshVertex};
 use super::scene::HairScene;
 use crate::gpu::Knot;
@@ -39,6 +44,7 @@ use crate::gpu::{
 };
 use crate::render::{RendererOptions, Target, render_offscreen_passes};
 use std::ops::Range;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The most ribbon indices the PNG path draws in one render pass (about 23 000 strands of 45
 /// vertices): a software rasteriser holds every triangle of a pass until it ends, about 70 bytes
@@ -77,9 +83,7 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 pub struct HairRenderer {
     tessellator: Tessellator,
     ribbons: Ribbons,
-    backdrop: wgpu::RenderPipeline,
-    mesh: wgpu::RenderPipeline,
-    hair: wgpu::RenderPipeline,
+    pipelines: Pipelines,
     options: RendererOptions,
     errors: Deferred,
 }
@@ -115,6 +119,13 @@ pub struct PreparedHair {
     /// The ribbons' indices in runs of whole strands, at most [`PASS_INDICES`] each (the PNG
     /// path's render passes).
     passes: Vec<Range<u32>>,
+    /// The strands as lines, where they are thin enough ([`super::lines`]).
+    lines: Option<Lines>,
+    /// Set once ribbons are wanted instead of the lines (the knots or the camera moved, or the
+    /// ribbons were asked for): every encode from then on makes them.
+    ribbons_wanted: AtomicBool,
+    /// Whether the last [`HairRenderer::encode`] left lines to draw rather than ribbons.
+    encoded_lines: AtomicBool,
     strands: usize,
     vertices: u64,
 }
@@ -148,13 +159,11 @@ impl HairRenderer {
         let cache = tessellator.pipeline_cache();
         let ribbons = Ribbons::with_pipeline_cache(device, cache)?;
         let errors = Deferred::default();
-        let (backdrop, mesh, hair) = scoped(device, &errors, || pipelines(device, options, cache))?;
+        let pipelines = scoped(device, &errors, || pipelines(device, options, cache))?;
         Ok(HairRenderer {
             tessellator: tessellator.clone(),
             ribbons,
-            backdrop,
-            mesh,
-            hair,
+            pipelines,
             options,
             errors,
         })
@@ -208,8 +217,24 @@ impl HairRenderer {
             .is_some()
             .then(|| strands_on_gpu.attribute_count() - 1);
         let vertices = counts.iter().sum();
-        let passes = index_runs(&counts);
+        let passes = index_runs(&counts, 2);
         let samples = self.options.sample_count;
+        // Lines where they carry each strand's coverage exactly (src/hair/lines.rs): one sample a
+        // pixel, strands facing the camera, sampled uniformly (the counts fixed), widened to no
+        // more than a pixel, and none wider than `WIDEST_PX` at its nearest.
+        let thin = samples == 1
+            && normals.is_none()
+            && !strands_on_gpu.is_adaptive()
+            && scene.style.min_width_px <= 1.0
+            && scene
+                .widest_strand_px(&strands)
+                .is_some_and(|w| w <= WIDEST_PX);
+        let lines = match thin {
+            true => scoped(device, &self.errors, || {
+                Lines::new(device, &counts, index_runs(&counts, 1))
+            })?,
+            false => None,
+        };
         let coloured = colour_attribute.is_some();
         let frame = scene.frame(groom.head, samples, coloured);
         let meshes = occluder_vertices(device, &groom.meshes)?;
@@ -254,6 +279,9 @@ impl HairRenderer {
             height: scene.height,
             samples,
             passes,
+            lines,
+            ribbons_wanted: AtomicBool::new(false),
+            encoded_lines: AtomicBool::new(false),
             strands: strands.len(),
             vertices,
         })
@@ -304,13 +332,22 @@ impl HairRenderer {
     /// Records the groom's compute work into `encoder`, before the render pass that draws it:
     /// the strands' tessellation (uniform or adaptive) and the ribbons.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, prepared: &PreparedHair) {
+        self.encode_as(encoder, prepared, prepared.as_lines());
+    }
+
+    /// [`HairRenderer::encode`], making the ribbons unless the strands are drawn as `lines`
+    /// (which need nothing but the tessellated strands).
+    fn encode_as(&self, encoder: &mut wgpu::CommandEncoder, prepared: &PreparedHair, lines: bool) {
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("matspline hair"),
             timestamp_writes: None,
         });
         self.tessellator
             .encode_pass(&mut pass, &prepared.strands_on_gpu);
-        self.ribbons.encode_pass(&mut pass, &prepared.ribbons);
+        if !lines {
+            self.ribbons.encode_pass(&mut pass, &prepared.ribbons);
+        }
+        prepared.encoded_lines.store(lines, Ordering::Release);
     }
 
     /// Records the picture's own background into the caller's render pass: the gradient, the
@@ -318,10 +355,10 @@ impl HairRenderer {
     /// is hidden). Draw it first.
     pub fn render_backdrop(&self, pass: &mut wgpu::RenderPass<'_>, prepared: &PreparedHair) {
         pass.set_bind_group(0, &prepared.group, &[]);
-        pass.set_pipeline(&self.backdrop);
+        pass.set_pipeline(&self.pipelines.backdrop);
         pass.draw(0..3, 0..1);
         if let Some((buffer, n)) = &prepared.meshes {
-            pass.set_pipeline(&self.mesh);
+            pass.set_pipeline(&self.pipelines.mesh);
             pass.set_vertex_buffer(0, buffer.slice(..));
             pass.draw(0..*n, 0..1);
         }
@@ -329,14 +366,40 @@ impl HairRenderer {
 
     /// Records the ribbons' draw into the caller's render pass (of [`HairRenderer::options`]).
     pub fn render(&self, pass: &mut wgpu::RenderPass<'_>, prepared: &PreparedHair) {
-        self.bind_ribbons(pass, prepared);
-        pass.draw_indexed_indirect(prepared.ribbons.draw(), 0);
+        match &prepared.lines {
+            Some(lines) if prepared.encoded_lines.load(Ordering::Acquire) => {
+                let all = lines.passes.first().map_or(0, |r| r.start)
+                    ..lines.passes.last().map_or(0, |r| r.end);
+                self.draw_lines(pass, prepared, lines, all);
+            }
+            _ => {
+                self.bind_ribbons(pass, prepared);
+                pass.draw_indexed_indirect(prepared.ribbons.draw(), 0);
+            }
+        }
+    }
+
+    /// Records the strands' lines `indices` into the caller's render pass.
+    fn draw_lines(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        prepared: &PreparedHair,
+        lines: &Lines,
+        indices: Range<u32>,
+    ) {
+        let strands = &prepared.strands_on_gpu;
+        pass.set_bind_group(0, &prepared.group, &[]);
+        pass.set_pipeline(&self.pipelines.lines);
+        pass.set_vertex_buffer(0, strands.vertices().slice(strands.vertex_offset()..));
+        pass.set_vertex_buffer(1, lines.strands.slice(..));
+        pass.set_index_buffer(lines.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(indices, 0, 0..1);
     }
 
     /// The ribbons' pipeline, uniforms and buffers.
     fn bind_ribbons(&self, pass: &mut wgpu::RenderPass<'_>, prepared: &PreparedHair) {
         pass.set_bind_group(0, &prepared.group, &[]);
-        pass.set_pipeline(&self.hair);
+        pass.set_pipeline(&self.pipelines.ribbons);
         pass.set_vertex_buffer(0, prepared.ribbons.vertices().slice(..));
         pass.set_index_buffer(
             prepared.ribbons.indices().slice(..),
@@ -368,11 +431,14 @@ impl HairRenderer {
         prepared: &PreparedHair,
     ) -> Result<image::RgbaImage, HairError> {
         let target = Target::new(device, self.options, prepared.size())?;
-        // The strands in runs of whole strands, a render pass each, in the order they are drawn.
+        // The strands in runs of whole strands, a render pass each, in the order they are drawn:
+        // as lines, or as ribbons.
+        let lines = prepared.lines.as_ref().filter(|_| prepared.as_lines());
         let posed;
-        let runs = match prepared.strands_on_gpu.is_adaptive() {
-            false => &prepared.passes,
-            true => {
+        let runs = match (lines, prepared.strands_on_gpu.is_adaptive()) {
+            (Some(lines), _) => &lines.passes,
+            (None, false) => &prepared.passes,
+            (None, true) => {
                 posed = self.posed_runs(device, queue, prepared)?;
                 &posed
             }
@@ -383,15 +449,19 @@ impl HairRenderer {
             &self.errors,
             &target,
             wgpu::Color::BLACK,
-            |encoder| self.encode(encoder, prepared),
+            |encoder| self.encode_as(encoder, prepared, lines.is_some()),
             runs.len(),
             |k, pass| {
                 if k == 0 {
                     self.render_backdrop(pass, prepared);
                 }
-                if let Some(run) = runs.get(k) {
-                    self.bind_ribbons(pass, prepared);
-                    pass.draw_indexed(run.clone(), 0, 0..1);
+                match (runs.get(k), lines) {
+                    (Some(run), Some(lines)) => self.draw_lines(pass, prepared, lines, run.clone()),
+                    (Some(run), None) => {
+                        self.bind_ribbons(pass, prepared);
+                        pass.draw_indexed(run.clone(), 0, 0..1);
+                    }
+                    (None, _) => {}
                 }
             },
         )?)
@@ -426,7 +496,7 @@ impl HairRenderer {
         };
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("matspline hair frame"),
-            layout: &self.hair.get_bind_group_layout(0),
+            layout: &self.pipelines.ribbons.get_bind_group_layout(0),
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: crate::gpu::bindings::hair::FRAME,
@@ -492,7 +562,7 @@ impl HairRenderer {
             .map(|d| d.vertex_count)
             .take_while(|&n| n > 0)
             .collect();
-        Ok(index_runs(&counts))
+        Ok(index_runs(&counts, 2))
     }
 }
 
@@ -576,14 +646,14 @@ fn occluder_vertices(
     Ok(Some(out))
 }
 
-/// The ribbons' index ranges of runs of whole strands, at most [`PASS_INDICES`] each (or one
-/// strand, where a strand alone has more): strand `s` of `v` vertices takes `2v` indices and a
-/// restart ([`crate::gpu::ribbons`]' layout).
-fn index_runs(vertices: &[u64]) -> Vec<Range<u32>> {
+/// The index ranges of runs of whole strands, at most [`PASS_INDICES`] each (or one strand,
+/// where a strand alone has more), where a strand of `v` vertices takes `per_vertex·v` indices
+/// and a restart: 2 for the ribbons ([`crate::gpu::ribbons`]' layout), 1 for the lines.
+fn index_runs(vertices: &[u64], per_vertex: u64) -> Vec<Range<u32>> {
     let mut runs = Vec::new();
     let (mut start, mut end) = (0u64, 0u64);
     for &v in vertices {
-        let next = end + 2 * v + 1;
+        let next = end + per_vertex * v + 1;
         if next - start > PASS_INDICES && end > start {
             runs.push(start as u32..end as u32);
             start = end;
@@ -597,6 +667,24 @@ fn index_runs(vertices: &[u64]) -> Vec<Range<u32>> {
 }
 
 impl PreparedHair {
+    /// Whether the next encode draws the strands as lines rather than ribbons.
+    fn as_lines(&self) -> bool {
+        self.lines.is_some() && !self.ribbons_wanted.load(Ordering::Acquire)
+    }
+
+    /// From now on, ribbons: the knots or the camera moved (the strands' widths on screen are no
+    /// longer known), or the ribbons were asked for.
+    fn want_ribbons(&self) {
+        self.ribbons_wanted.store(true, Ordering::Release);
+    }
+
+    /// Whether the strands are drawn as lines (one line strip per strand, its coverage its alpha),
+    /// which a groom gets where every strand is at most `1/√2` pixel wide on one sample a pixel
+    /// (see [`HairRenderer`]), until its knots or camera move or its ribbons are asked for.
+    pub fn drawn_as_lines(&self) -> bool {
+        self.as_lines()
+    }
+
     /// The scene's size in pixels: the viewport it is drawn for.
     pub fn size(&self) -> (u32, u32) {
         (self.width, self.height)
@@ -646,6 +734,7 @@ impl PreparedHair {
     /// order (the same counts), written before the next [`HairRenderer::encode`]. Each must be a
     /// finite `f32` within the groom's bound; nothing is written unless all are.
     pub fn write_knots<K: Knot>(&self, queue: &wgpu::Queue, knots: &[K]) -> Result<(), GpuError> {
+        self.want_ribbons();
         let expected = self.places.knot_count();
         if knots.len() != expected {
             return Err(GpuError::KnotCount {
@@ -663,6 +752,7 @@ impl PreparedHair {
         strand: usize,
         knots: &[K],
     ) -> Result<(), GpuError> {
+        self.want_ribbons();
         let place = self.places.place(strand)?;
         self.strands_on_gpu.write_curve_knots(queue, place, knots)
     }
@@ -675,6 +765,7 @@ impl PreparedHair {
         first: usize,
         knots: &[K],
     ) -> Result<(), GpuError> {
+        self.want_ribbons();
         self.strands_on_gpu
             .write_ordered(queue, &self.places, first, knots)
     }
@@ -688,6 +779,7 @@ impl PreparedHair {
         first: usize,
         knots: &[K],
     ) -> Result<(), GpuError> {
+        self.want_ribbons();
         self.strands_on_gpu
             .encode_ordered(encoder, belt, &self.places, first, knots)
     }
@@ -706,8 +798,10 @@ impl PreparedHair {
             .write_attribute_ordered(queue, 0, &self.places, 0, knots)
     }
 
-    /// The ribbons, for reading back or drawing elsewhere.
+    /// The ribbons, for reading back or drawing elsewhere (made by every encode from now on,
+    /// where the strands were drawn as lines).
     pub fn ribbons(&self) -> &GpuRibbons {
+        self.want_ribbons();
         &self.ribbons
     }
 
@@ -726,6 +820,7 @@ impl PreparedHair {
             0,
             bytemuck::bytes_of(&scene.frame(head, self.samples, self.coloured)),
         );
+        self.want_ribbons();
         self.eye = scene.camera.eye.as_vec3();
         self.ribbons.set_eye(queue, Eye::Point(self.eye));
     }

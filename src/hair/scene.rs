@@ -1,6 +1,7 @@
 //! What a groom is drawn as: a perspective [`Camera`], a light, colours ([`HairStyle`]), and the pixel tolerance of adaptive strands.
 
 use super::Groom;
+use super::cores::on_every_core;
 use super::records::Frame;
 use crate::gpu::BatchError;
 use crate::spline::{Curve, Tolerance};
@@ -179,6 +180,37 @@ impl HairScene {
             light,
             style: HairStyle::default(),
         }
+    }
+
+    /// The widest any of `strands` is drawn, in pixels, as the hair shader measures a width:
+    /// `f·w/z` for world width `w` at view depth `z`, `f` the focal length in pixels. Each point
+    /// of a segment is a convex combination of its exact Bézier control points (widths included),
+    /// and the ratio `Σλᵢwᵢ / Σλᵢzᵢ` of two such combinations is at most the largest `wᵢ/zᵢ`; so
+    /// the largest over the control points bounds the curve (depths taken at least at the near
+    /// plane, nearer being clipped; a strand wholly outside the near and far planes is never drawn
+    /// and counts for nothing). `None` where a strand has no segments.
+    pub(crate) fn widest_strand_px(&self, strands: &[Curve]) -> Option<f64> {
+        let forward = (self.camera.target - self.camera.eye).normalize_or(-DVec3::Z);
+        let focal =
+            self.height.max(1) as f64 / (2.0 * (self.camera.fov_y.to_radians() / 2.0).tan());
+        let (near, far) = (self.camera.near, self.camera.far);
+        let widest = |c: &Curve| -> Option<f64> {
+            let beziers = crate::spline::bezier::curve_to_beziers(c).ok()?;
+            let (mut nearest, mut farthest, mut ratio) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
+            for p in beziers.iter().flatten() {
+                let z = (p.truncate() - self.camera.eye).dot(forward);
+                (nearest, farthest) = (nearest.min(z), farthest.max(z));
+                ratio = f64::max(ratio, p.w.abs() / z.max(near));
+            }
+            Some(match farthest >= near && nearest <= far {
+                true => focal * ratio,
+                false => 0.0,
+            })
+        };
+        // A strand's Bézier points take as long as its tessellation on the CPU: on every core.
+        on_every_core(strands.len(), |n| widest(&strands[n]))
+            .into_iter()
+            .try_fold(0.0, |w, s| Some(f64::max(w, s?)))
     }
 
     /// The world tolerance of each of `strands` that keeps it within [`HairScene::tolerance`]
