@@ -1,4 +1,4 @@
-//! The perspective hair renderer: a [`Groom`] tessellated, built into ribbons and shaded on the GPU, recorded into the app's frame.
+//! The perspective hair renderer: a [`Groom`] tessellated, built into ribbons (or, thin, drawn as lines) and shaded on the GPU, recorded into the app's frame.
 //!
 //! Like the curve renderer: [`HairRenderer::new`] builds the pipelines once for a kind of render
 //! pass ([`RendererOptions`]: format, samples, depth), sharing the app's [`Tessellator`].

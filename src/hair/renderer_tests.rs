@@ -41,50 +41,64 @@ fn differing(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
     a.pixels().zip(b.pixels()).filter(|(x, y)| x != y).count()
 }
 
+/// Runs of whole strands, within the limit, for the ribbons (two indices a vertex and a restart)
+/// and for the lines (one and a restart).
 #[test]
 fn index_runs_are_whole_strands_within_the_limit() {
     let vertices = [45, 45, 3, 2_000_000, 1, 45];
-    let runs = index_runs(&vertices);
-    // Strand starts: 2·(vertices before) + strands before.
-    let mut starts = vec![0u64];
-    for &v in &vertices {
-        starts.push(starts.last().unwrap() + 2 * v + 1);
+    for (per_vertex, expected_runs) in [(2, 3), (1, 1)] {
+        let runs = index_runs(&vertices, per_vertex);
+        // Strand starts: per_vertex·(vertices before) + strands before.
+        let mut starts = vec![0u64];
+        for &v in &vertices {
+            starts.push(starts.last().unwrap() + per_vertex * v + 1);
+        }
+        assert_eq!(runs.first().unwrap().start, 0);
+        assert_eq!(runs.last().unwrap().end as u64, *starts.last().unwrap());
+        for pair in runs.windows(2) {
+            assert_eq!(pair[0].end, pair[1].start);
+        }
+        for r in &runs {
+            assert!(starts.contains(&(r.start as u64)) && starts.contains(&(r.end as u64)));
+            // Within the limit, unless a strand alone is larger.
+            let strands = starts
+                .iter()
+                .filter(|&&s| s > r.start as u64 && s <= r.end as u64)
+                .count();
+            assert!(r.len() as u64 <= PASS_INDICES || strands == 1, "{r:?}");
+        }
+        // As ribbons the 2 000 000-vertex strand is a run of its own and the small ones share
+        // theirs; as lines all fit one.
+        assert_eq!(runs.len(), expected_runs, "{runs:?}");
+        assert!(index_runs(&[], per_vertex).is_empty());
     }
-    assert_eq!(runs.first().unwrap().start, 0);
-    assert_eq!(runs.last().unwrap().end as u64, *starts.last().unwrap());
-    for pair in runs.windows(2) {
-        assert_eq!(pair[0].end, pair[1].start);
-    }
-    for r in &runs {
-        assert!(starts.contains(&(r.start as u64)) && starts.contains(&(r.end as u64)));
-        // Within the limit, unless a strand alone is larger.
-        let strands = starts
-            .iter()
-            .filter(|&&s| s > r.start as u64 && s <= r.end as u64)
-            .count();
-        assert!(r.len() as u64 <= PASS_INDICES || strands == 1, "{r:?}");
-    }
-    // The 2 000 000-vertex strand is a run of its own; the small ones share theirs.
-    assert_eq!(runs.len(), 3, "{runs:?}");
-    assert!(index_runs(&[]).is_empty());
 }
 
-/// A groom of more indices than one pass draws: the passes make the picture one pass makes.
+/// A groom of more indices than one pass draws: the passes make the picture one pass makes, as
+/// lines (its strands are thin) and as ribbons.
 #[test]
 fn a_picture_in_several_passes_is_the_picture_in_one() {
     let Some(gpu) = gpu() else { return };
     let groom = procedural(&GroomOptions {
-        strands: 30_000,
+        strands: 50_000,
         ..Default::default()
     });
     let tessellator = Tessellator::new(&gpu.device).unwrap();
     let r = HairRenderer::new(&gpu.device, &tessellator, HairRenderer::png_options()).unwrap();
     let scene = HairScene::framing(&groom, 160, 120, 4);
     let prepared = r.prepare(&gpu.device, &gpu.queue, &groom, &scene).unwrap();
+    assert!(prepared.drawn_as_lines());
+    let passes = prepared.lines.as_ref().map(|l| l.passes.len());
+    assert!(passes > Some(1), "{passes:?}");
+    let several = r.image(&gpu.device, &gpu.queue, &prepared).unwrap();
+    let differ = differing(&app_image(&gpu, &r, &prepared), &several);
+    assert_eq!(differ, 0, "as lines, {differ} pixels differ");
+    // As ribbons.
+    let _ = prepared.ribbons();
     assert!(prepared.passes.len() > 1, "{:?}", prepared.passes);
     let several = r.image(&gpu.device, &gpu.queue, &prepared).unwrap();
     let differ = differing(&app_image(&gpu, &r, &prepared), &several);
-    assert_eq!(differ, 0, "{differ} pixels differ");
+    assert_eq!(differ, 0, "as ribbons, {differ} pixels differ");
 }
 
 /// An adaptive groom moved to a pose of fewer vertices is drawn as that pose: the PNG path's runs

@@ -13,7 +13,7 @@
 //!   Bézier `BasisCurves` in a binary and a text stage: opening, composing and reading the stage,
 //!   and one vertex a segment. Their `bytes` are the stage's.
 //! - `cli-hair`: `matspline hair -o FILE.png`, the default groom and picture (in the full run): the
-//!   groom grown, sorted, tessellated, built into ribbons, drawn and written. Its `bytes` are the
+//!   groom grown, sorted, tessellated, drawn (as lines: its strands are thinner than 1/√2 px) and written. Its `bytes` are the
 //!   PNG's.
 //!
 //! With a baseline (`matspline bench --baseline PATH`, another build of matspline), each command
