@@ -10,8 +10,9 @@
 //!   reading, and one vertex a segment made and written (a sixteenth of `cli-bin-cpu`'s). Its
 //!   `bytes` are the knot file's.
 //! - `cli-read-usdc`, `cli-read-usda`: the same command on the `cli-hair` groom written as exact
-//!   Bézier `BasisCurves` in a binary and a text stage: opening, composing and reading the stage,
-//!   and one vertex a segment. Their `bytes` are the stage's.
+//!   Bézier `BasisCurves` in a binary and a text stage, as another tool writes them (without
+//!   matspline's record of its curves): opening, composing and reading the stage, and one vertex
+//!   a segment. Their `bytes` are the stage's.
 //! - `cli-hair`: `matspline hair -o FILE.png`, the default groom and picture (in the full run): the
 //!   groom grown, sorted, tessellated, drawn (as lines: its strands are thinner than 1/√2 px) and written. Its `bytes` are the
 //!   PNG's.
@@ -124,12 +125,16 @@ fn jobs(options: &Options, dir: &Path) -> Result<Vec<Job>, GpuError> {
             });
         }
     }
-    // The hair row's groom, as the stages a pipeline's tools write it to.
+    // The hair row's groom, as the stages a pipeline's tools write it to: exact Bézier curves
+    // without matspline's record of its own curves (which a build that reads it reads besides,
+    // so builds with and without that reading would not read the same).
     let groom = procedural(&GroomOptions {
         strands: options.cli_hair.0,
         ..Default::default()
     });
-    let prim = usd::bezier_prim("hair", &groom.strands).map_err(|e| fail(e.to_string()))?;
+    let prim = usd::bezier_prim("hair", &groom.strands)
+        .map_err(|e| fail(e.to_string()))?
+        .without_record();
     let segments: u64 = groom
         .strands
         .iter()
