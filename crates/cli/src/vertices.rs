@@ -459,11 +459,12 @@ mod tests {
             1e-45,
             f32::MAX,
             16777216.0,
-            // Ties, halfway between two shortest forms: `{:?}` rounds them up.
-            16.0078125,
-            -16.0078125,
-            0.5078125,
-            1.0009765625,
+            // Ties, halfway between two shortest forms (16.0078125 is 16.007812 and 16.007813 to
+            // equal distance): `{:?}` rounds them up.
+            16.0 + 1.0 / 128.0,
+            -(16.0 + 1.0 / 128.0),
+            0.5 + 1.0 / 128.0,
+            1.0 + 1.0 / 1024.0,
             f32::NAN,
         ];
         for x in f32s {
