@@ -513,12 +513,11 @@ mod tests {
         let want = one_thread(&text).unwrap();
         assert_eq!(parse_csv(&text).unwrap(), want);
         assert!(want.len() > 10);
-        let bad = text.replace("117000,", "117000x,");
-        let line = bad
-            .lines()
-            .position(|l| l.contains('x') && l.contains("117000"))
-            .unwrap()
-            + 1;
+        // Knot 117 000's line, its last field made bad: an error in the last part, numbered as
+        // the file numbers it.
+        let bad = text.replace(",117000\n", ",117000x\n");
+        assert_ne!(bad, text);
+        let line = bad.lines().position(|l| l.ends_with(",117000x")).unwrap() + 1;
         let err = parse_csv(&bad).unwrap_err().to_string();
         assert!(err.starts_with(&format!("line {line}: ")), "{err}");
     }
