@@ -65,10 +65,10 @@ pub fn uniform(
 /// let knots = (0..9).map(|i| DVec4::new(i as f64, (i * i) as f64, 0.0, 1.0)).collect();
 /// let curve = Curve::new(knots, Basis::bspline(), Ends::Open);
 /// let sampler = Uniform::new(&curve, 8)?;
+/// let (sampler, half) = (&sampler, sampler.len() / 2);
 /// let halves: Vec<_> = std::thread::scope(|s| {
-///     let half = sampler.len() / 2;
-///     let a = s.spawn(|| sampler.range(0..half).collect::<Vec<_>>());
-///     let b = s.spawn(|| sampler.range(half..sampler.len()).collect::<Vec<_>>());
+///     let a = s.spawn(move || sampler.range(0..half).collect::<Vec<_>>());
+///     let b = s.spawn(move || sampler.range(half..sampler.len()).collect::<Vec<_>>());
 ///     [a.join().unwrap(), b.join().unwrap()].concat()
 /// });
 /// assert_eq!(halves, reference::uniform(&curve, 8)?.collect::<Vec<_>>());

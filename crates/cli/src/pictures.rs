@@ -101,7 +101,7 @@ pub fn render_image(
     let image = renderer
         .render_image(&gpu.device, &gpu.queue, picture)
         .map_err(|e| render_failure(e, &canvas, origins))?;
-    kept.save();
+    kept.keep();
     Ok(image)
 }
 
@@ -302,7 +302,7 @@ pub fn hair(a: HairArgs) -> Outcome {
         .render_image(&gpu.device, &gpu.queue, &groom, &scene)
         .map_err(|e| hair_failure(e, &canvas, &origins))?;
     timings::phase("drew the picture");
-    kept.save();
+    kept.keep();
     io::write_png(&a.output, &image)?;
     timings::phase("wrote the PNG");
     io::say(&format!(

@@ -82,9 +82,9 @@ impl Kept {
         options
     }
 
-    /// Saves the cache where its data changed since it was read; errors are ignored (the next
+    /// Keeps the cache for the next run, written where its data changed since it was read; errors are ignored (the next
     /// run compiles again).
-    pub fn save(self) {
+    pub fn keep(self) {
         let Some((cache, path)) = self.cache else {
             return;
         };

@@ -270,7 +270,7 @@ pub fn tessellate(
             &origins,
         )?;
         // The pipelines are compiled: kept for the next run.
-        kept.save();
+        kept.keep();
         written
     };
     timings::phase("tessellated and wrote the vertices");
@@ -533,7 +533,7 @@ fn gpu_polylines(
         all.extend_from_slice(chunk);
         true
     })?;
-    kept.save();
+    kept.keep();
     let mut at = 0;
     counts
         .iter()
