@@ -578,6 +578,56 @@ fn a_colour_runs_along_a_strand() {
     assert!(count(&tip, false) >= 5 && count(&tip, true) == 0, "{tip:?}");
 }
 
+/// Thinned until it is drawn as a line (its colours read per tessellated vertex, not per ribbon
+/// vertex), the strand is still red near the root and blue near the tip.
+#[test]
+fn a_thin_strand_drawn_as_a_line_keeps_its_colours() {
+    let mut groom = groom_of("along.usda");
+    let scene = HairScene::framing(&groom, 120, 160, 8);
+    let Some(gpu) = common::gpu() else {
+        return;
+    };
+    let (device, queue) = (&gpu.headless.device, &gpu.headless.queue);
+    let r = HairRenderer::new(device, &gpu.tessellator, HairRenderer::png_options()).unwrap();
+    let mut thinned = 0;
+    let prepared = loop {
+        let prepared = r.prepare(device, queue, &groom, &scene).unwrap();
+        if prepared.drawn_as_lines() {
+            break prepared;
+        }
+        // Three quarters as wide, until it is thin enough (the first width that is, so about
+        // half a pixel: a line drawn strongly enough to show its colour).
+        for k in &mut groom.strands[0].knots {
+            k.w *= 0.75;
+        }
+        thinned += 1;
+        assert!(thinned < 60, "never drawn as a line");
+    };
+    assert!(thinned > 0, "the fixture's strand was already thin");
+    let img = r.image(device, queue, &prepared).unwrap();
+    let knots = &groom.strands[0].knots;
+    let root = pixels_at(&img, &scene, knots[1].truncate());
+    let tip = pixels_at(&img, &scene, knots[5].truncate());
+    // Faint (half a pixel's coverage over the dark backdrop), so a smaller margin than `count`'s.
+    let faint = |pixels: &[[u8; 4]], red: bool| {
+        pixels
+            .iter()
+            .filter(|p| {
+                let (r, g, b) = (p[0] as i32, p[1] as i32, p[2] as i32);
+                match red {
+                    true => r > b + 20 && r > g + 20,
+                    false => b > r + 20 && b > g + 20,
+                }
+            })
+            .count()
+    };
+    assert!(
+        faint(&root, true) >= 2 && faint(&root, false) == 0,
+        "{root:?}"
+    );
+    assert!(faint(&tip, false) >= 2 && faint(&tip, true) == 0, "{tip:?}");
+}
+
 /// The hair camera frames the stage's meshes as well as its strands: every point of a mesh far
 /// larger than the one strand is in view.
 #[test]
