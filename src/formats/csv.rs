@@ -315,18 +315,42 @@ fn first_body(text: &str) -> Option<(usize, &str, &str)> {
     None
 }
 
-pub(crate) fn parse_csv(text: &str) -> Result<Vec<FileCurve>, Problem> {
+/// A CSV text's knot lines: after the header where there is one, else from the first body line.
+struct KnotLines<'a> {
+    header: Option<Header>,
+    text: &'a str,
+    /// The number of its first line in the file.
+    first: usize,
+}
+
+/// `text`'s knot lines; `None` for a text with no body line.
+fn knot_lines(text: &str) -> Result<Option<KnotLines<'_>>, Problem> {
     let Some((first_line, body, from)) = first_body(text) else {
-        return Ok(Vec::new());
+        return Ok(None);
     };
     let header = csv_header(body, first_line)?;
-    // The knot lines: after the header where there is one, else from the first body line.
-    let (knot_text, first) = match header {
-        Some(_) => match from.split_once('\n') {
-            Some((_, rest)) => (rest, first_line + 1),
-            None => ("", first_line + 1),
+    Ok(Some(match header {
+        Some(_) => KnotLines {
+            header,
+            text: from.split_once('\n').map_or("", |(_, rest)| rest),
+            first: first_line + 1,
         },
-        None => (from, first_line),
+        None => KnotLines {
+            header,
+            text: from,
+            first: first_line,
+        },
+    }))
+}
+
+pub(crate) fn parse_csv(text: &str) -> Result<Vec<FileCurve>, Problem> {
+    let Some(KnotLines {
+        header,
+        text: knot_text,
+        first,
+    }) = knot_lines(text)?
+    else {
+        return Ok(Vec::new());
     };
     let threads = if knot_text.len() < PARALLEL_FROM {
         1
@@ -406,32 +430,19 @@ mod tests {
 
     /// The file read on one thread, line by line, as every part reads it.
     fn one_thread(text: &str) -> Result<Vec<FileCurve>, Problem> {
-        let Some((first_line, body, from)) = first_body(text) else {
-            return Ok(Vec::new());
-        };
-        let header = csv_header(body, first_line)?;
-        let (knots, first) = match header {
-            Some(_) => (from.split_once('\n').map_or("", |(_, r)| r), first_line + 1),
-            None => (from, first_line),
-        };
-        join(vec![read_part(knots, header.as_ref())], first)
+        in_parts(text, 1)
     }
 
     /// The same text cut into `parts` parts at every line end it may fall on.
     fn in_parts(text: &str, parts: usize) -> Result<Vec<FileCurve>, Problem> {
-        let Some((first_line, body, from)) = first_body(text) else {
+        let Some(lines) = knot_lines(text)? else {
             return Ok(Vec::new());
         };
-        let header = csv_header(body, first_line)?;
-        let (knots, first) = match header {
-            Some(_) => (from.split_once('\n').map_or("", |(_, r)| r), first_line + 1),
-            None => (from, first_line),
-        };
-        let read = cut(knots, parts)
+        let read = cut(lines.text, parts)
             .into_iter()
-            .map(|t| read_part(t, header.as_ref()))
+            .map(|t| read_part(t, lines.header.as_ref()))
             .collect();
-        join(read, first)
+        join(read, lines.first)
     }
 
     fn same(a: &Result<Vec<FileCurve>, Problem>, b: &Result<Vec<FileCurve>, Problem>) -> bool {

@@ -332,7 +332,7 @@ impl HairRenderer {
     /// Records the groom's compute work into `encoder`, before the render pass that draws it:
     /// the strands' tessellation (uniform or adaptive) and the ribbons.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, prepared: &PreparedHair) {
-        self.encode_as(encoder, prepared, prepared.as_lines());
+        self.encode_as(encoder, prepared, prepared.drawn_as_lines());
     }
 
     /// [`HairRenderer::encode`], making the ribbons unless the strands are drawn as `lines`
@@ -433,7 +433,10 @@ impl HairRenderer {
         let target = Target::new(device, self.options, prepared.size())?;
         // The strands in runs of whole strands, a render pass each, in the order they are drawn:
         // as lines, or as ribbons.
-        let lines = prepared.lines.as_ref().filter(|_| prepared.as_lines());
+        let lines = prepared
+            .lines
+            .as_ref()
+            .filter(|_| prepared.drawn_as_lines());
         let posed;
         let runs = match (lines, prepared.strands_on_gpu.is_adaptive()) {
             (Some(lines), _) => &lines.passes,
@@ -667,11 +670,6 @@ fn index_runs(vertices: &[u64], per_vertex: u64) -> Vec<Range<u32>> {
 }
 
 impl PreparedHair {
-    /// Whether the next encode draws the strands as lines rather than ribbons.
-    fn as_lines(&self) -> bool {
-        self.lines.is_some() && !self.ribbons_wanted.load(Ordering::Acquire)
-    }
-
     /// From now on, ribbons: the knots or the camera moved (the strands' widths on screen are no
     /// longer known), or the ribbons were asked for.
     fn want_ribbons(&self) {
@@ -682,7 +680,7 @@ impl PreparedHair {
     /// which a groom gets where every strand is at most `1/√2` pixel wide on one sample a pixel
     /// (see [`HairRenderer`]), until its knots or camera move or its ribbons are asked for.
     pub fn drawn_as_lines(&self) -> bool {
-        self.as_lines()
+        self.lines.is_some() && !self.ribbons_wanted.load(Ordering::Acquire)
     }
 
     /// The scene's size in pixels: the viewport it is drawn for.

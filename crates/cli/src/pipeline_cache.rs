@@ -20,7 +20,6 @@
 use matspline::gpu::TessellatorOptions;
 use matspline::gpu::headless::Headless;
 use matspline::wgpu;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The start of every file.
@@ -152,23 +151,15 @@ fn wrap(data: &[u8]) -> Vec<u8> {
     bytes
 }
 
-/// Writes `data` to `path` whole: to a temporary file in its folder, renamed over it.
-fn write(path: &Path, data: &[u8]) -> std::io::Result<()> {
-    let folder = path.parent().ok_or(std::io::ErrorKind::InvalidInput)?;
-    std::fs::create_dir_all(folder)?;
-    let temporary = folder.join(format!(
-        ".{}.{}.tmp",
-        path.file_name()
-            .map_or("cache".into(), |n| n.to_string_lossy()),
-        std::process::id()
-    ));
-    let result = std::fs::File::create(&temporary)
-        .and_then(|mut f| f.write_all(&wrap(data)))
-        .and_then(|()| std::fs::rename(&temporary, path));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temporary);
-    }
-    result
+/// Writes `data` to `path` whole, as every output is written ([`crate::io::write_file`]: an
+/// exclusive temporary beside it, removed on failure and on Ctrl-C, renamed over it when complete).
+fn write(path: &Path, data: &[u8]) -> Result<(), crate::Failure> {
+    let folder = path
+        .parent()
+        .ok_or_else(|| crate::bad("a cache path without a folder"))?;
+    std::fs::create_dir_all(folder)
+        .map_err(|e| crate::bad(format!("{}: {e}", folder.display())))?;
+    crate::io::write_file(path, |w| w.write_all(&wrap(data)))
 }
 
 #[cfg(test)]

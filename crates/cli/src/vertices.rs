@@ -495,10 +495,13 @@ mod tests {
         }
     }
 
-    /// Every `f32` there is (about a minute in release): `cargo test --release -p matspline-cli
-    /// every_f32 -- --ignored`.
+    /// Every `f32` there is: `cargo test --release -p matspline-cli every_f32 -- --ignored`.
+    /// Ignored because it takes minutes even in release (430 s on two cores here, far more in
+    /// the debug profile `cargo test` builds), too long for every run; the plan is to run it by
+    /// hand whenever [`num`] or the `zmij` version changes (it was, for the tie rule above, and
+    /// passed), while the edge cases and proptests above run every time.
     #[test]
-    #[ignore = "four billion numbers: run by hand"]
+    #[ignore = "four billion numbers, minutes in release: run by hand when num() or zmij changes"]
     fn every_f32_is_written_as_debug_writes_it() {
         let threads = ordered::threads() as u64;
         std::thread::scope(|s| {
